@@ -8,17 +8,18 @@ use numpy::{
     Element, PyArray, PyArray2, PyArray3, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
     PyUntypedArray, PyUntypedArrayMethods, dtype,
 };
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::errors::{DastarError, invalid_input};
 
 /// Exactly `N` values of `T` from any iterable (tuple, list, numpy array), or an error naming
 /// `what`: `TypeError` for something that is not iterable or holds values of the wrong type,
-/// `InvalidInputError` for the wrong count.
+/// `InvalidInputError` for the wrong count or a number too large for `T` (Python's bare
+/// `OverflowError` would not say which argument).
 fn fixed<'py, T, const N: usize>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<[T; N]>
 where
-    T: Copy + Default + for<'a> FromPyObject<'a, 'py, Error = PyErr>,
+    T: for<'a> FromPyObject<'a, 'py, Error = PyErr>,
 {
     let py = obj.py();
     let iter = obj.try_iter().map_err(|_| {
@@ -30,22 +31,99 @@ where
             "{what} must be a sequence of {N} numbers, got {type_name}"
         ))
     })?;
-    let mut out = [T::default(); N];
+    let mut out = Vec::with_capacity(N);
     let mut count = 0usize;
     for item in iter {
         let item = item?;
         if count < N {
-            out[count] = item.extract::<T>()?;
+            out.push(item.extract::<T>().map_err(|e| {
+                if e.is_instance_of::<PyOverflowError>(py) {
+                    invalid_input(
+                        py,
+                        format!(
+                            "{what} value {count} is out of range, got {}",
+                            int_text(&item)
+                        ),
+                    )
+                } else {
+                    e
+                }
+            })?);
         }
         count += 1;
     }
-    if count == N {
-        Ok(out)
-    } else {
-        Err(invalid_input(
+    // `out` holds at most `N` values, so the conversion fails exactly when there were fewer.
+    match <[T; N]>::try_from(out) {
+        Ok(values) if count == N => Ok(values),
+        _ => Err(invalid_input(
             py,
             format!("{what} must have {N} values, got {count}"),
-        ))
+        )),
+    }
+}
+
+/// The decimal text of a Python integer for an error message, or its size in bits when Python
+/// refuses to print it (past `sys.get_int_max_str_digits()`, 4300 digits by default).
+fn int_text(obj: &Bound<'_, PyAny>) -> String {
+    if let Ok(text) = obj.str() {
+        return text.to_string();
+    }
+    obj.call_method0("bit_length")
+        .and_then(|bits| bits.extract::<u64>())
+        .map_or_else(
+            |_| "a huge integer".to_owned(),
+            |bits| format!("an integer of {bits} bits"),
+        )
+}
+
+/// A Python `int` (or anything with `__index__`, such as a numpy integer) of any size, as an
+/// argument type. Values past `i128` keep their text, so [`whole`] can refuse them with an
+/// `InvalidInputError` that names the argument instead of Python's bare `OverflowError`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Int {
+    /// A value that fits `i128`.
+    Fits(i128),
+    /// A value past `i128`, as its decimal text (or its size in bits when very long).
+    Huge(String),
+}
+
+impl From<i128> for Int {
+    fn from(value: i128) -> Self {
+        Self::Fits(value)
+    }
+}
+
+impl std::fmt::Display for Int {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Fits(value) => write!(f, "{value}"),
+            Self::Huge(text) => f.write_str(text),
+        }
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Int {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        match obj.extract::<i128>() {
+            Ok(value) => Ok(Self::Fits(value)),
+            // A TypeError (not an integer) propagates, and pyo3 prefixes the argument name.
+            Err(e) if e.is_instance_of::<PyOverflowError>(obj.py()) => {
+                Ok(Self::Huge(int_text(&obj)))
+            }
+            Err(e) => Err(e),
+        }
+    }
+}
+
+impl Int {
+    /// The value as `T`, or `None` when it does not fit.
+    pub fn to<T: TryFrom<i128>>(&self) -> Option<T> {
+        match self {
+            Self::Fits(value) => T::try_from(*value).ok(),
+            Self::Huge(_) => None,
+        }
     }
 }
 
@@ -83,13 +161,14 @@ pub fn box6(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 6]> {
 /// A cell `(i, j, k)` of a grid of `dims` cells from any sequence of 3 integers.
 ///
 /// # Errors
-/// `InvalidInputError` for a component that is negative or too large to be a cell index
-/// (larger ones that fit are checked by the grid or planner, which names the grid).
+/// `InvalidInputError` for a component that is negative or too large to be a cell index, however
+/// large (smaller ones outside the grid are checked by the grid or planner, which names the
+/// grid).
 pub fn cell3(obj: &Bound<'_, PyAny>, what: &str, dims: [u32; 3]) -> PyResult<GridIndex> {
-    let raw = fixed::<i64, 3>(obj, what)?;
+    let raw = fixed::<Int, 3>(obj, what)?;
     let mut cell = [0u32; 3];
-    for (c, &r) in cell.iter_mut().zip(&raw) {
-        *c = u32::try_from(r).map_err(|_| {
+    for (c, r) in cell.iter_mut().zip(&raw) {
+        *c = r.to::<u32>().ok_or_else(|| {
             invalid_input(
                 obj.py(),
                 format!(
@@ -107,9 +186,11 @@ pub fn tuple3(p: Point3<f64>) -> (f64, f64, f64) {
     (p.x, p.y, p.z)
 }
 
-/// A non-negative integer argument `name` as `T`, or `InvalidInputError` saying its range.
-pub fn whole<T: TryFrom<i128>>(py: Python<'_>, name: &str, value: i128) -> PyResult<T> {
-    T::try_from(value).map_err(|_| {
+/// A non-negative integer argument `name` as `T`, or `InvalidInputError` saying its range and
+/// value. Takes an `i128` or an [`Int`] (which also holds integers past `i128`).
+pub fn whole<T: TryFrom<i128>>(py: Python<'_>, name: &str, value: impl Into<Int>) -> PyResult<T> {
+    let value = value.into();
+    value.to::<T>().ok_or_else(|| {
         invalid_input(
             py,
             format!("{name} must be a whole number ≥ 0 in range, got {value}"),

@@ -5,7 +5,8 @@
 //! └── DastarError
 //!     ├── InvalidInputError (also a ValueError)  bad arguments: shapes, NaN, config, endpoints
 //!     ├── NoPathError                             the goal is not reachable from the start
-//!     │   └── BudgetExhaustedError                `max_expansions` ran out first
+//!     ├── BudgetExhaustedError                    `max_expansions` ran out first (a path may
+//!     │                                           still exist, so it is not a NoPathError)
 //!     ├── MapFormatError                          a malformed `.3dmap` file (names the line)
 //!     ├── SceneGenerationError                    `Scene.random_urban` could not place its boxes
 //!     └── CertificationError                      no curve through the path could be certified
@@ -51,8 +52,9 @@ create_exception!(
 create_exception!(
     dastar_rs,
     BudgetExhaustedError,
-    NoPathError,
-    "The search expanded `max_expansions` nodes without reaching the goal."
+    DastarError,
+    "The search expanded `max_expansions` nodes without reaching the goal. A path may still \
+     exist (a larger budget may find it), so this is not a NoPathError."
 );
 create_exception!(
     dastar_rs,

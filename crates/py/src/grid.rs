@@ -2,14 +2,17 @@
 
 use std::path::PathBuf;
 
-use dastar::grid::{Aabb, OutsideCells, Scene, UrbanSceneConfig, VoxelGrid, read_3dmap};
+use dastar::grid::{Aabb, GridError, OutsideCells, Scene, UrbanSceneConfig, VoxelGrid, read_3dmap};
 use dastar::nalgebra::Point3;
+use numpy::ndarray::{ArrayView1, ArrayView3, s};
 use numpy::{PyArray2, PyArray3, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
 use numpy::{PyUntypedArrayMethods, dtype};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-use crate::convert::{Xyz, box6, cell3, float_rows, grid_array, point3, rows_array, tuple3, whole};
+use crate::convert::{
+    Int, Xyz, box6, cell3, float_rows, grid_array, point3, rows_array, tuple3, whole,
+};
 use crate::detach;
 use crate::errors::invalid_input;
 
@@ -28,9 +31,11 @@ impl From<VoxelGrid> for PyVoxelGrid {
     }
 }
 
-/// The dimensions and flat occupancy (`i` fastest) of a `(nx, ny, nz)` numpy bool array of any
-/// memory order or strides.
-fn occupancy_from_numpy(obj: &Bound<'_, PyAny>) -> PyResult<([u32; 3], Vec<bool>)> {
+/// The dimensions and a `uint8` view, sharing the memory, of a `(nx, ny, nz)` numpy bool array
+/// of any memory order or strides.
+fn occupancy_from_numpy<'py>(
+    obj: &Bound<'py, PyAny>,
+) -> PyResult<([u32; 3], Bound<'py, PyArray3<u8>>)> {
     let py = obj.py();
     let array = obj.cast::<PyUntypedArray>().map_err(|_| {
         let type_name = obj
@@ -56,15 +61,164 @@ fn occupancy_from_numpy(obj: &Bound<'_, PyAny>) -> PyResult<([u32; 3], Vec<bool>
     }
     let mut dims = [0u32; 3];
     for (d, &s) in dims.iter_mut().zip(shape) {
-        *d = u32::try_from(s)
-            .map_err(|_| invalid_input(py, format!("occupancy shape {shape:?} is too large")))?;
+        *d = u32::try_from(s).map_err(|_| {
+            invalid_input(
+                py,
+                format!(
+                    "occupancy shape {shape:?} is too large: at most {} cells per axis",
+                    u32::MAX
+                ),
+            )
+        })?;
     }
-    let typed = array.cast::<PyArray3<bool>>()?;
-    let readonly = typed.try_readonly()?;
-    // Transposed, the logical (row-major) order of the view is k slowest, i fastest: the grid's
-    // flat order, whatever the array's memory layout.
-    let flat: Vec<bool> = readonly.as_array().t().iter().copied().collect();
-    Ok((dims, flat))
+    // The bytes as `u8`, not `bool`: a byte other than 0 or 1 (from `.view(bool)` on other data)
+    // then reads as occupied instead of being an invalid Rust `bool`. Same item size, so numpy
+    // makes this view for any strides without copying.
+    let bytes = array
+        .call_method1("view", (dtype::<u8>(py),))?
+        .cast_into::<PyArray3<u8>>()?;
+    Ok((dims, bytes))
+}
+
+/// Marks occupied in `grid` (all free, of the same dims) the nonzero cells of `cells`, an
+/// `(nx, ny, nz)` array of any memory layout, without an intermediate copy: bits are packed 64
+/// at a time along `i` (the grid's fastest axis) and the memory is read in close to address
+/// order, so a C-ordered array costs about what a Fortran-ordered one does.
+fn pack_occupancy(grid: &mut VoxelGrid, cells: &ArrayView3<'_, u8>) {
+    if let Some(flat) = cells.t().to_slice() {
+        // Fortran-contiguous: the memory is the grid's flat order.
+        for (n, bytes) in flat.chunks(64).enumerate() {
+            mark_word(grid, 64 * n, pack_bytes(bytes));
+        }
+        return;
+    }
+    let strides = cells.strides();
+    let [si, sj, sk] = [0, 1, 2].map(|axis| strides[axis].unsigned_abs());
+    if si <= sj.min(sk) {
+        pack_lanes(grid, cells, sk >= sj);
+    } else {
+        pack_blocks(grid, cells, sk <= sj);
+    }
+}
+
+/// [`pack_occupancy`] for an array whose `i` axis is the fastest in memory (Fortran order): each
+/// `(j, k)` lane along `i` is `nx` consecutive flat indices. `k_outer` walks the lanes with `j`
+/// inner, the faster of the two in memory.
+fn pack_lanes(grid: &mut VoxelGrid, cells: &ArrayView3<'_, u8>, k_outer: bool) {
+    let &[nx, ny, nz] = cells.shape() else {
+        return;
+    };
+    let pack_lane = |grid: &mut VoxelGrid, j: usize, k: usize| {
+        let base = nx * (j + ny * k);
+        let lane = cells.slice(s![.., j, k]);
+        for start in (0..nx).step_by(64) {
+            let word = pack_bits(&lane.slice(s![start..(start + 64).min(nx)]));
+            mark_word(grid, base + start, word);
+        }
+    };
+    if k_outer {
+        for k in 0..nz {
+            for j in 0..ny {
+                pack_lane(grid, j, k);
+            }
+        }
+    } else {
+        for j in 0..ny {
+            for k in 0..nz {
+                pack_lane(grid, j, k);
+            }
+        }
+    }
+}
+
+/// [`pack_occupancy`] for an array whose `i` axis is not the fastest in memory (C order): for 64
+/// values of `i` at a time, the rows along the fastest of `j` and `k` are read in address order
+/// and their bits gathered into one word per cell of the row, each word 64 consecutive flat
+/// indices.
+fn pack_blocks(grid: &mut VoxelGrid, cells: &ArrayView3<'_, u8>, k_inner: bool) {
+    let &[nx, ny, nz] = cells.shape() else {
+        return;
+    };
+    let (outer_len, inner_len) = if k_inner { (ny, nz) } else { (nz, ny) };
+    let mut words = vec![0u64; inner_len];
+    for i0 in (0..nx).step_by(64) {
+        for outer in 0..outer_len {
+            words.fill(0);
+            for i in i0..(i0 + 64).min(nx) {
+                let row = if k_inner {
+                    cells.slice(s![i, outer, ..])
+                } else {
+                    cells.slice(s![i, .., outer])
+                };
+                let shift = i - i0;
+                if let Some(bytes) = row.as_slice() {
+                    for (word, &byte) in words.iter_mut().zip(bytes) {
+                        *word |= u64::from(byte != 0) << shift;
+                    }
+                } else {
+                    for (word, &byte) in words.iter_mut().zip(row.iter()) {
+                        *word |= u64::from(byte != 0) << shift;
+                    }
+                }
+            }
+            for (inner, &word) in words.iter().enumerate() {
+                let (j, k) = if k_inner {
+                    (outer, inner)
+                } else {
+                    (inner, outer)
+                };
+                mark_word(grid, i0 + nx * (j + ny * k), word);
+            }
+        }
+    }
+}
+
+/// Up to 64 cells as bits, bit `b` = `values[b]` nonzero.
+fn pack_bits(values: &ArrayView1<'_, u8>) -> u64 {
+    match values.as_slice() {
+        Some(bytes) => pack_bytes(bytes),
+        None => values
+            .iter()
+            .enumerate()
+            .fold(0, |word, (b, &byte)| word | (u64::from(byte != 0) << b)),
+    }
+}
+
+/// Up to 64 bytes as bits, bit `b` = `bytes[b]` nonzero, eight bytes at a time.
+fn pack_bytes(bytes: &[u8]) -> u64 {
+    let mut word = 0;
+    for (n, group) in bytes.chunks(8).enumerate() {
+        let mut raw = [0u8; 8];
+        raw[..group.len()].copy_from_slice(group);
+        let mut x = u64::from_le_bytes(raw);
+        // Bit 0 of each byte becomes the OR of its 8 bits: shifts of 4 + 2 + 1 < 8 never carry
+        // a neighbouring byte's bits down to bit 0.
+        x |= x >> 4;
+        x |= x >> 2;
+        x |= x >> 1;
+        // The multiply moves bit 0 of byte `b` to bit `56 + b`, with no two partial products on
+        // the same bit (so no carries).
+        let bits = ((x & 0x0101_0101_0101_0101).wrapping_mul(0x0102_0408_1020_4080)) >> 56;
+        word |= bits << (8 * n);
+    }
+    word
+}
+
+/// Marks occupied the cells of the set bits of `word`, bit `b` being flat index `start + b`: one
+/// `fill_flat_range` per run of set bits, as the grid has no word-wide write.
+fn mark_word(grid: &mut VoxelGrid, start: usize, mut word: u64) {
+    while word != 0 {
+        let offset = word.trailing_zeros();
+        // The run of ones from `offset`; past bit 63 the shifted-in zeros end it.
+        let run = (!(word >> offset)).trailing_zeros();
+        grid.fill_flat_range(start + offset as usize, run as usize, true);
+        let end = offset + run;
+        word = if end >= 64 {
+            0
+        } else {
+            word & (u64::MAX << end)
+        };
+    }
 }
 
 /// `OutsideCells` from its Python name.
@@ -93,9 +247,17 @@ impl PyVoxelGrid {
         resolution: f64,
         origin: Xyz,
     ) -> PyResult<Self> {
-        let (dims, flat) = occupancy_from_numpy(occupancy)?;
+        let (dims, bytes) = occupancy_from_numpy(occupancy)?;
+        let readonly = bytes.try_readonly()?;
+        let cells = readonly.as_array();
+        // Packed straight from numpy's memory with the GIL released (the readonly borrow keeps
+        // other Rust code from writing it; a Python thread writing it meanwhile races, as with
+        // any numpy routine that releases the GIL). The grid checks the dims, resolution and
+        // origin before allocating anything.
         detach(py, move || {
-            VoxelGrid::from_occupancy(dims, resolution, origin.0, &flat)
+            let mut grid = VoxelGrid::new(dims, resolution, origin.0)?;
+            pack_occupancy(&mut grid, &cells);
+            Ok::<_, GridError>(grid)
         })
         .map(Self::from)
     }
@@ -243,8 +405,8 @@ impl PyScene {
         signature = (
             *,
             size_m = Xyz::new(UrbanSceneConfig::default().size_m),
-            obstacles = UrbanSceneConfig::default().obstacles as i128,
-            seed = 0,
+            obstacles = Int::Fits(UrbanSceneConfig::default().obstacles as i128),
+            seed = Int::Fits(0),
             start = Xyz(UrbanSceneConfig::default().start),
             goal = Xyz(UrbanSceneConfig::default().goal),
             min_footprint_m = UrbanSceneConfig::default().min_footprint_m,
@@ -254,7 +416,7 @@ impl PyScene {
             keep_clear_m = UrbanSceneConfig::default().keep_clear_m,
             uav_radius_m = UrbanSceneConfig::default().uav_radius_m,
             resolution_m = UrbanSceneConfig::default().resolution_m,
-            max_attempts = UrbanSceneConfig::default().max_attempts as i128,
+            max_attempts = Int::Fits(UrbanSceneConfig::default().max_attempts as i128),
         ),
         text_signature = "(*, size_m=(60.0, 50.0, 20.0), obstacles=10, seed=0, \
             start=(2.5, 2.5, 1.5), goal=(57.5, 47.5, 1.5), min_footprint_m=5.0, \
@@ -265,8 +427,8 @@ impl PyScene {
     fn random_urban(
         py: Python<'_>,
         size_m: Xyz,
-        obstacles: i128,
-        seed: i128,
+        obstacles: Int,
+        seed: Int,
         start: Xyz,
         goal: Xyz,
         min_footprint_m: f64,
@@ -276,7 +438,7 @@ impl PyScene {
         keep_clear_m: f64,
         uav_radius_m: f64,
         resolution_m: f64,
-        max_attempts: i128,
+        max_attempts: Int,
     ) -> PyResult<Self> {
         let config = UrbanSceneConfig {
             size_m: size_m.0.coords.into(),

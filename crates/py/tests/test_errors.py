@@ -46,7 +46,11 @@ def test_hierarchy() -> None:
     assert issubclass(InvalidInputError, ValueError)
     assert issubclass(NoPathError, DastarError)
     assert not issubclass(NoPathError, ValueError)
-    assert issubclass(BudgetExhaustedError, NoPathError)
+    # An exhausted budget says nothing about reachability: a larger budget may find a path.
+    assert issubclass(BudgetExhaustedError, DastarError)
+    assert not issubclass(BudgetExhaustedError, NoPathError)
+    assert not issubclass(NoPathError, BudgetExhaustedError)
+    assert not issubclass(BudgetExhaustedError, ValueError)
     assert issubclass(MapFormatError, DastarError)
     assert issubclass(SceneGenerationError, DastarError)
     assert issubclass(CertificationError, DastarError)
@@ -68,8 +72,13 @@ def test_exceptions_can_be_raised_and_caught_from_python() -> None:
         raise InvalidInputError("boom")
     with pytest.raises(ValueError):
         raise InvalidInputError("boom")
-    with pytest.raises(NoPathError):
+    with pytest.raises(DastarError):
         raise BudgetExhaustedError("out of budget")
+    with pytest.raises(BudgetExhaustedError):
+        try:
+            raise BudgetExhaustedError("out of budget")
+        except NoPathError:  # must not catch it
+            pytest.fail("a NoPathError handler caught BudgetExhaustedError")
 
 
 def test_invalid_input_is_the_same_class_every_time(grid: VoxelGrid) -> None:
@@ -114,10 +123,11 @@ def test_unreachable_goal(walled: VoxelGrid) -> None:
 
 def test_expansion_budget(walled: VoxelGrid) -> None:
     grid = VoxelGrid(np.zeros((20, 20, 20), dtype=bool))
-    with pytest.raises(BudgetExhaustedError, match="budget of 3 nodes"):
+    with pytest.raises(BudgetExhaustedError, match="budget of 3 nodes") as info:
         Planner(grid, max_expansions=3).plan_cells((0, 0, 0), (19, 19, 19))
-    with pytest.raises(NoPathError):
-        Planner(grid, max_expansions=3).plan_cells((0, 0, 0), (19, 19, 19))
+    # The goal is reachable (the last line finds it), so the error is not a NoPathError.
+    assert not isinstance(info.value, NoPathError)
+    assert isinstance(info.value, DastarError)
     assert Planner(grid, max_expansions=10**6).plan_cells((0, 0, 0), (19, 19, 19)).cost > 0
 
 
@@ -151,6 +161,24 @@ def test_points_and_cells_of_the_wrong_type(grid: VoxelGrid) -> None:
         Planner(grid).plan_cells((0.5, 0, 0), (1, 1, 1))
     with pytest.raises(TypeError):
         Planner("not a grid")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("value", [2**64, 2**70, -(2**70), 2**127, 2**200])
+def test_cell_indices_past_64_bits(grid: VoxelGrid, value: int) -> None:
+    """Python ints of any size are cell indices outside the grid, not a bare OverflowError."""
+    with pytest.raises(InvalidInputError, match=rf"start cell \({value}, 0, 0\) lies outside the 5×6×7 grid"):
+        Planner(grid).plan_cells((value, 0, 0), (0, 0, 0))
+    with pytest.raises(InvalidInputError, match=rf"goal cell \(0, 0, {value}\) lies outside"):
+        Planner(grid).plan_cells((0, 0, 0), np.array([0, 0, value], dtype=object))
+    with pytest.raises(InvalidInputError, match=rf"cell \(0, {value}, 0\) lies outside"):
+        grid.cell_center((0, value, 0))
+
+
+def test_point_coordinates_past_float_range(grid: VoxelGrid) -> None:
+    with pytest.raises(InvalidInputError, match=rf"start value 1 is out of range, got {10**400}"):
+        Planner(grid).plan((0.5, 10**400, 0.5), (4.5, 5.5, 6.5))
+    with pytest.raises(InvalidInputError, match=r"point value 2 is out of range, got an integer of 16610 bits"):
+        grid.world_to_cell((0.0, 0.0, -(10**5000)))  # too long for str()
 
 
 def test_cell_center_outside(grid: VoxelGrid) -> None:
@@ -219,6 +247,19 @@ def test_occupancy_of_the_wrong_ndim(shape: tuple) -> None:
 def test_empty_occupancy(shape: tuple) -> None:
     with pytest.raises(InvalidInputError, match="grid dimensions must all be at least 1"):
         VoxelGrid(np.zeros(shape, dtype=bool))
+
+
+def test_occupancy_dims_past_u32() -> None:
+    # Zero-stride views: any shape numpy allows, with no memory behind it.
+    with pytest.raises(InvalidInputError, match=r"occupancy shape \[4294967296, 1, 1\] is too large"):
+        VoxelGrid(np.broadcast_to(np.False_, (2**32, 1, 1)))
+    with pytest.raises(InvalidInputError, match=r"occupancy shape \[1, 1, 1099511627776\] is too large"):
+        VoxelGrid(np.broadcast_to(np.False_, (1, 1, 2**40)))
+
+
+def test_occupancy_with_too_many_cells_is_refused_before_allocating() -> None:
+    with pytest.raises(InvalidInputError, match=r"a 2097152×2097152×1024 grid has 4503599627370496 cells, more than the limit"):
+        VoxelGrid(np.broadcast_to(np.True_, (2**21, 2**21, 2**10)))
 
 
 @pytest.mark.parametrize("resolution", [0.0, -1.0, math.nan, math.inf])
@@ -359,11 +400,31 @@ def test_invalid_scene_parameters(kwargs: dict, name: str) -> None:
         Scene.random_urban(**kwargs)
 
 
-@pytest.mark.parametrize("kwargs", [{"seed": -1}, {"seed": 2**64}, {"obstacles": -1}, {"max_attempts": -3}])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"seed": -1},
+        {"seed": 2**64},
+        {"seed": 2**127},
+        {"seed": -(2**200)},
+        {"obstacles": -1},
+        {"obstacles": 2**70},
+        {"obstacles": 2**200},
+        {"max_attempts": -3},
+        {"max_attempts": 2**130},
+    ],
+)
 def test_negative_or_huge_integers(kwargs: dict) -> None:
-    name = next(iter(kwargs))
-    with pytest.raises(InvalidInputError, match=f"{name} must be a whole number"):
+    """Counts past any machine integer name the argument and the value, not a bare OverflowError."""
+    ((name, value),) = kwargs.items()
+    with pytest.raises(InvalidInputError, match=f"{name} must be a whole number ≥ 0 in range, got {value}$"):
         Scene.random_urban(**kwargs)
+
+
+def test_counts_of_the_wrong_type() -> None:
+    with pytest.raises(TypeError, match="obstacles"):
+        Scene.random_urban(obstacles=2.0)  # type: ignore[arg-type]
+    assert len(Scene.random_urban(obstacles=np.int64(3), max_attempts=np.uint64(1000))) == 3
 
 
 def test_scene_generation_failure() -> None:

@@ -43,8 +43,83 @@ def test_round_trip_fortran_order(occ: np.ndarray) -> None:
 
 @given(arrays(np.bool_, (9, 8, 7), elements=st.booleans()))
 def test_round_trip_strided_views(occ: np.ndarray) -> None:
-    for view in (occ[::2, 1::3, :], occ[::-1, :, ::2], occ.transpose(2, 0, 1), occ[1:, ::-2, 3:]):
+    for view in (
+        occ[::2, 1::3, :],
+        occ[::-1, :, ::2],
+        occ.transpose(2, 0, 1),
+        occ[1:, ::-2, 3:],
+        occ.transpose(1, 2, 0)[::-1],
+        occ.transpose(0, 2, 1),
+        np.asfortranarray(occ)[:, ::-1, ::2],
+        np.asfortranarray(occ).transpose(0, 2, 1),
+        np.asfortranarray(occ)[::-2],
+    ):
         np.testing.assert_array_equal(VoxelGrid(view).occupancy, view)
+
+
+# Shapes that cross the 64-cell words and blocks along i, with rows along j and k too short and
+# too long for a word.
+wide_shapes = st.tuples(st.integers(1, 200), st.integers(1, 9), st.integers(1, 70))
+wide_occupancies = wide_shapes.flatmap(
+    lambda s: st.tuples(st.integers(0, 2**32 - 1), st.floats(0.0, 1.0)).map(
+        lambda seed_p: np.random.default_rng(seed_p[0]).random(s) < seed_p[1]
+    )
+)
+
+
+@given(wide_occupancies)
+def test_c_and_fortran_order_give_the_same_grid(occ: np.ndarray) -> None:
+    c_grid = VoxelGrid(np.ascontiguousarray(occ))
+    f_grid = VoxelGrid(np.asfortranarray(occ))
+    assert c_grid == f_grid
+    assert c_grid.occupied_count == int(occ.sum())
+    # `occupancy` reads every cell back through the grid's own bit lookup.
+    np.testing.assert_array_equal(c_grid.occupancy, occ)
+
+
+def test_c_and_fortran_order_agree_cell_by_cell() -> None:
+    """Random cells looked up through the planner, not through the numpy conversion."""
+    rng = np.random.default_rng(5)
+    occ = rng.random((131, 7, 66)) < 0.5
+    for grid in (VoxelGrid(np.ascontiguousarray(occ)), VoxelGrid(np.asfortranarray(occ))):
+        planner = dastar_rs.Planner(grid)
+        for cell in map(tuple, rng.integers(0, occ.shape, size=(40, 3))):
+            if occ[cell]:
+                with pytest.raises(dastar_rs.InvalidInputError, match="is occupied"):
+                    planner.plan_cells(cell, cell)
+            else:
+                assert len(planner.plan_cells(cell, cell)) == 1
+
+
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_full_and_empty_grids_across_words(order: str) -> None:
+    for shape in [(64, 2, 3), (65, 3, 2), (200, 1, 1), (1, 1, 200), (3, 130, 2)]:
+        full = VoxelGrid(np.ones(shape, dtype=bool, order=order))
+        assert full.occupied_count == math.prod(shape)
+        assert full.occupancy.all()
+        assert VoxelGrid(np.zeros(shape, dtype=bool, order=order)).occupied_count == 0
+
+
+def test_broadcast_views_with_zero_strides() -> None:
+    row = np.array([True, False, False, True, True])
+    for view in (np.broadcast_to(row, (3, 4, 5)), np.broadcast_to(row[:, None, None], (5, 70, 2))):
+        assert 0 in view.strides
+        np.testing.assert_array_equal(VoxelGrid(view).occupancy, view)
+    assert VoxelGrid(np.broadcast_to(np.True_, (100, 3, 9))).occupied_count == 2700
+
+
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_any_nonzero_byte_is_occupied(order: str) -> None:
+    """A bool array made by viewing other bytes: every nonzero byte counts as True, as numpy
+    itself treats it."""
+    raw = np.zeros((70, 2, 3), dtype=np.uint8, order=order)
+    # Each single bit, in each byte position of an 8-byte group, and all bits.
+    for n, value in enumerate([1, 2, 4, 8, 16, 32, 64, 128, 255]):
+        raw[n * 7 + n % 8 // 4, n % 2, n % 3] = value
+    occ = raw.view(bool)
+    grid = VoxelGrid(occ)
+    assert grid.occupied_count == 9
+    np.testing.assert_array_equal(grid.occupancy, raw != 0)
 
 
 def test_read_only_array() -> None:

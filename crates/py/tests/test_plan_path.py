@@ -10,11 +10,11 @@ import pytest
 
 import dastar_rs
 from dastar_rs import (
+    BudgetExhaustedError,
     Certificate,
     CertificationError,
     DastarError,
     InvalidInputError,
-    NoPathError,
     NurbsCurve,
     Path,
     Pipeline,
@@ -179,7 +179,7 @@ def test_concurrent_queries_agree(scene: Scene) -> None:
         (START, GOAL, {"certify_spacing_m": 0.0}, InvalidInputError, r"certify_spacing_m"),
         (START, GOAL, {"degree": 0}, InvalidInputError, r"degree"),
         (START, GOAL, {"density_threshold": 2.0}, InvalidInputError, r"density_threshold"),
-        (START, GOAL, {"max_expansions": 10}, NoPathError, r"expan"),
+        (START, GOAL, {"max_expansions": 10}, BudgetExhaustedError, r"expan"),
         (START, GOAL, {"bogus": 1}, TypeError, r"bogus"),
         ((2.5, 2.5), GOAL, {}, InvalidInputError, r"start must have 3 values"),
     ],

@@ -27,7 +27,9 @@ True
 (True, True)
 
 Errors derive from :class:`DastarError`; bad arguments raise :class:`InvalidInputError`, which is
-also a :class:`ValueError`; a curve that cannot be made collision-free raises
+also a :class:`ValueError`; an unreachable goal raises :class:`NoPathError`, and a search that
+runs out of ``max_expansions`` raises :class:`BudgetExhaustedError`, which is not a
+:class:`NoPathError` (a path may still exist); a curve that cannot be made collision-free raises
 :class:`CertificationError`.
 """
 

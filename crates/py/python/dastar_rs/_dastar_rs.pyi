@@ -42,8 +42,10 @@ class VoxelGrid:
     ) -> None:
         """A grid from a numpy bool array of shape ``(nx, ny, nz)``, ``True`` = occupied.
 
-        Any memory order or strides is accepted; ``occupancy[i, j, k]`` is cell ``(i, j, k)``.
-        ``resolution`` is the cell edge in metres, ``origin`` the world position of the min corner.
+        Any memory order or strides is accepted, at about the same speed (the bits are packed
+        straight from the array's memory, without a copy, with the GIL released);
+        ``occupancy[i, j, k]`` is cell ``(i, j, k)``. ``resolution`` is the cell edge in metres,
+        ``origin`` the world position of the min corner.
 
         Raises:
             TypeError: ``occupancy`` is not a numpy array of dtype bool.
@@ -795,7 +797,8 @@ class Pipeline:
         Raises:
             InvalidInputError: a point not 3 finite numbers, outside the map or in the safety
                 zone; start and goal in the same cell.
-            NoPathError: the goal cannot be reached (``BudgetExhaustedError`` for a budget).
+            NoPathError: the goal cannot be reached.
+            BudgetExhaustedError: ``max_expansions`` ran out first.
             CertificationError: no curve could be certified collision-free.
             DastarError: the speed-profile solver did not converge.
         """
@@ -880,8 +883,8 @@ def plan_path(
 
     Raises:
         TypeError: an unknown keyword argument, or ``scene_or_grid`` of the wrong type.
-        InvalidInputError, NoPathError, CertificationError, DastarError: as
-            :class:`Pipeline` and :meth:`Pipeline.run`.
+        InvalidInputError, NoPathError, BudgetExhaustedError, CertificationError, DastarError:
+            as :class:`Pipeline` and :meth:`Pipeline.run`.
     """
 
 @final
@@ -1036,7 +1039,8 @@ def fly(
     Raises:
         InvalidInputError: as :func:`plan_path` and :func:`simulate`, or
             ``follower="trajectory"`` with ``smooth=False``.
-        NoPathError, CertificationError, DastarError, TypeError: as :func:`plan_path`.
+        NoPathError, BudgetExhaustedError, CertificationError, DastarError, TypeError: as
+            :func:`plan_path`.
     """
 
 def write_mcap(path: Union[str, os.PathLike[str]], result: Union[FlyResult, Flight]) -> str:
@@ -1062,8 +1066,9 @@ class InvalidInputError(DastarError, ValueError):
 class NoPathError(DastarError):
     """No path joins start and goal: they lie in different free components of the grid."""
 
-class BudgetExhaustedError(NoPathError):
-    """The search expanded ``max_expansions`` nodes without reaching the goal."""
+class BudgetExhaustedError(DastarError):
+    """The search expanded ``max_expansions`` nodes without reaching the goal. A path may still
+    exist (a larger budget may find it), so this is not a :class:`NoPathError`."""
 
 class MapFormatError(DastarError):
     """A map file is malformed; the message names the file and the 1-based line."""
