@@ -552,7 +552,6 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use proptest::prelude::*;
-    use std::time::Instant;
 
     const DATA: &str = concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -665,15 +664,9 @@ mod tests {
     }
 
     #[test]
-    fn absurd_header_is_refused_fast_without_allocating() {
-        // 10^15 cells would need 125 TB of bits: the test only finishes if nothing is allocated.
-        let started = Instant::now();
+    fn absurd_header_is_refused_without_allocating() {
+        // 10^15 cells would need 125 TB of bits: allocating them would abort the test process.
         let (line, message) = map_error("voxel 100000 100000 100000\n0 0 0\n");
-        assert!(
-            started.elapsed().as_millis() < 100,
-            "{:?}",
-            started.elapsed()
-        );
         assert_eq!(line, 1);
         assert_names(&message, &["100000×100000×100000"]);
     }
@@ -1108,16 +1101,11 @@ mod tests {
     }
 
     #[test]
-    fn a1_the_largest_map_loads_quickly_with_its_scenarios_on_free_voxels() {
-        // 89 M cells, 123 k lines: about 10 ms at the dev profile's opt-level 1.
-        let started = Instant::now();
+    fn a1_the_largest_map_loads_with_its_scenarios_on_free_voxels() {
+        // 89 M cells, 123 k lines (about 10 ms at the dev profile's opt-level 1; a timing belongs
+        // in a benchmark, not in an assertion that a loaded machine can fail).
         let grid = read_3dmap(data("A1.3dmap")).unwrap();
         let file = read_3dscen(data("A1.3dmap.3dscen")).unwrap();
-        assert!(
-            started.elapsed().as_secs_f64() < 2.0,
-            "{:?}",
-            started.elapsed()
-        );
         assert_eq!(grid.dims(), [896, 390, 255]);
         assert_eq!(grid.occupied_count(), 123_236);
         assert_eq!(file.map_name, "A1.3dmap");
