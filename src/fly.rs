@@ -1,7 +1,9 @@
-//! Fly and compare (issue 4, the paper's Table 4): plan on a scene, turn each plan into a
+//! Fly and compare (issue 4, the paper's Table 4): plan on a map, turn each plan into a
 //! reference for the quadrotor simulation ([`dastar_quadsim`]), fly it, and measure the flight.
 //!
-//! [`fly_comparison`] produces four rows ([`Variant`]):
+//! The map is a [`Scene`] of boxes ([`fly_comparison`]; [`read_scene`] reads one from a small
+//! text format) or a [`VoxelGrid`] of raw occupancy such as a `MovingAI` `.3dmap`
+//! ([`fly_comparison_on_grid`]). Either produces four rows ([`Variant`]):
 //!
 //! 1. **Original A\*** — the paper's baseline: the Euclidean-heuristic A\* path on the inflated
 //!    grid, *every* path node a waypoint, no smoothing, flown by the triplet follower (Eq. 9–10).
@@ -14,10 +16,11 @@
 //!    time-optimal speed profile ([`Trajectory`] converted to a [`TimedReference`]).
 //!
 //! Every row is measured with [`FlightMetrics::compute`] against the row's own reference
-//! polyline (the raw path for row 1, the dense certified curve samples for rows 2–3, the
-//! profile's positions for row 4). The minimum clearance is exact: the distance from each logged
-//! position to the nearest *scene* box ([`ObstacleWorld::distance_to_nearest`] over the
-//! un-inflated obstacles), so it is directly comparable with the UAV radius.
+//! polyline (the raw path for row 1, the dense certified curve samples for rows 2–4). The
+//! minimum clearance is exact: the distance from each logged position to the nearest raw obstacle
+//! box ([`ObstacleWorld::distance_to_nearest`] over the un-inflated obstacles: the scene's boxes,
+//! or the grid's occupied cells merged into boxes), so it is directly comparable with the UAV
+//! radius.
 //!
 //! The simulation uses [`SimConfig::default`], whose velocity PID is our tuned
 //! [`PidGains::default`](dastar_quadsim::PidGains::default): the paper's `0.08 / 0.01 / 0.01`
@@ -39,9 +42,10 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
-use dastar_grid::{ObstacleWorld, Scene, UrbanSceneConfig};
-use dastar_nurbs::Trajectory;
+use dastar_grid::{Aabb, GridError, ObstacleWorld, Scene, UrbanSceneConfig, VoxelGrid};
+use dastar_nurbs::{NurbsCurve, Trajectory};
 use dastar_planner::{Heuristic, PlannedPath, Planner, PlannerConfig};
 use dastar_quadsim::{
     Box3, Flight, FlightMetrics, LineStyle, McapLog, Outcome, PathTopic, Reference, STATE_PITCH,
@@ -177,6 +181,14 @@ pub struct Comparison {
     pub dastar: PipelineResult,
     /// The rows, in [`Variant::ALL`] order.
     pub rows: Vec<FlyRow>,
+    /// The raw obstacles (no safety zone) the curves were certified and the clearances measured
+    /// against, world frame, metres: the scene's boxes in order ([`fly_comparison`]), or the
+    /// grid's occupied cells merged into boxes ([`fly_comparison_on_grid`]). The MCAP log and
+    /// the picture draw these.
+    pub obstacles: Vec<Aabb>,
+    /// The map's bounds, world frame, metres: the scene's bounds, or the grid from its origin to
+    /// its max corner. The picture's axes span them.
+    pub bounds: Aabb,
 }
 
 /// A row of the paper's Table 4.
@@ -211,6 +223,163 @@ pub const PAPER_TABLE4: [PaperTable4Row; 2] = [
         mean_speed_mps: 0.89,
     },
 ];
+
+/// Axis names in scene-file messages.
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// Parses a scene file (the `--scene` format of `dastar fly`): a text file of axis-aligned boxes,
+/// world frame (ENU, z up), metres.
+///
+/// - `#` starts a comment that runs to the end of the line; blank lines are skipped.
+/// - Numbers are separated by whitespace, commas, or both.
+/// - Exactly one line `bounds min_x min_y min_z max_x max_y max_z` gives the map's bounds
+///   (`min < max` on every axis).
+/// - Every other line is one obstacle, `min_x min_y min_z max_x max_y max_z` (`min ≤ max`;
+///   flat boxes are allowed, and boxes may reach outside the bounds, as in [`Scene::new`]).
+///
+/// `source` names the input in error messages (a file name, or `<memory>`).
+///
+/// ```
+/// use dastar::fly::parse_scene;
+///
+/// let text = "\
+/// bounds 0 0 0 60 50 20   # the paper's 60 × 50 × 20 m map
+/// 10 10 0  14 16 12   # a 12 m tower
+/// 30, 20, 0, 38, 26, 8
+/// ";
+/// let scene = parse_scene(text, "<memory>")?;
+/// assert_eq!(scene.bounds().to_array(), [0.0, 0.0, 0.0, 60.0, 50.0, 20.0]);
+/// assert_eq!(scene.obstacles().len(), 2);
+/// assert_eq!(scene.obstacles()[1].to_array(), [30.0, 20.0, 0.0, 38.0, 26.0, 8.0]);
+///
+/// let bad = parse_scene("bounds 0 0 0 10 10 10\n1 2 3 4 5\n", "city.txt").unwrap_err();
+/// assert_eq!(bad.to_string(), "city.txt:2: expected 6 numbers (min_x min_y min_z max_x max_y max_z), got 5");
+/// # Ok::<(), dastar::Error>(())
+/// ```
+///
+/// # Errors
+/// [`GridError::MapFormat`] (as [`Error::Grid`]) naming `source`, the 1-based line and the
+/// offending value: a field that is not a finite number, a line without six numbers, a box with
+/// `min > max` or bounds without `min < max` on some axis, a second `bounds` line, or none.
+pub fn parse_scene(text: &str, source: &str) -> Result<Scene> {
+    let error = |line: usize, message: String| {
+        Error::Grid(GridError::MapFormat {
+            path: source.to_owned(),
+            line,
+            message,
+        })
+    };
+    let mut bounds: Option<(usize, Aabb)> = None;
+    let mut obstacles = Vec::new();
+    let mut lines = 0;
+    for (n, text_line) in text.lines().enumerate() {
+        let line = n + 1;
+        lines = line;
+        let content = text_line
+            .split_once('#')
+            .map_or(text_line, |(before, _)| before);
+        let mut fields = content
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|f| !f.is_empty())
+            .peekable();
+        let Some(&first) = fields.peek() else {
+            continue;
+        };
+        let is_bounds = first == "bounds";
+        if is_bounds {
+            fields.next();
+        }
+        let fields: Vec<&str> = fields.collect();
+        if fields.len() != 6 {
+            return Err(error(
+                line,
+                format!(
+                    "expected 6 numbers (min_x min_y min_z max_x max_y max_z), got {}",
+                    fields.len()
+                ),
+            ));
+        }
+        let mut v = [0.0; 6];
+        for (slot, field) in v.iter_mut().zip(&fields) {
+            *slot = match field.parse::<f64>() {
+                Ok(x) if x.is_finite() => x,
+                Ok(_) => return Err(error(line, format!("{field:?} is not a finite number"))),
+                Err(_) if field.chars().next().is_some_and(char::is_alphabetic) => {
+                    return Err(error(
+                        line,
+                        format!(
+                            "{field:?} is not a number (a line is `bounds` and six numbers, or the six numbers of a box)"
+                        ),
+                    ));
+                }
+                Err(_) => return Err(error(line, format!("{field:?} is not a number"))),
+            };
+        }
+        let (min, max) = (Point3::new(v[0], v[1], v[2]), Point3::new(v[3], v[4], v[5]));
+        if is_bounds {
+            if let Some((first_line, _)) = bounds {
+                return Err(error(
+                    line,
+                    format!("a second `bounds` line (the first is line {first_line})"),
+                ));
+            }
+            if let Some(a) = (0..3).find(|&a| min[a] >= max[a]) {
+                return Err(error(
+                    line,
+                    format!(
+                        "bounds need min < max on every axis, got min_{0} = {1} and max_{0} = {2}",
+                        AXES[a], min[a], max[a]
+                    ),
+                ));
+            }
+            bounds = Some((line, Aabb { min, max }));
+        } else {
+            if let Some(a) = (0..3).find(|&a| min[a] > max[a]) {
+                return Err(error(
+                    line,
+                    format!(
+                        "box has min_{0} = {1} > max_{0} = {2}",
+                        AXES[a], min[a], max[a]
+                    ),
+                ));
+            }
+            obstacles.push(Aabb { min, max });
+        }
+    }
+    let Some((_, bounds)) = bounds else {
+        return Err(error(
+            lines.max(1),
+            "no `bounds min_x min_y min_z max_x max_y max_z` line".to_owned(),
+        ));
+    };
+    Ok(Scene::new(bounds, obstacles)?)
+}
+
+/// Reads a scene file; see [`parse_scene`] for the format.
+///
+/// # Errors
+/// [`GridError::Io`] (as [`Error::Grid`]) when the file cannot be read (or is not UTF-8 text),
+/// then as [`parse_scene`].
+pub fn read_scene(path: impl AsRef<Path>) -> Result<Scene> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|source| GridError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_scene(&text, &path.display().to_string())
+}
+
+/// A scene in the [`parse_scene`] format: the `bounds` line, then one obstacle per line. Numbers
+/// are written in Rust's shortest round-trip form, so parsing the text gives the same scene.
+pub fn format_scene(scene: &Scene) -> String {
+    let mut s = String::from("# dastar scene: min_x min_y min_z max_x max_y max_z, metres, z up\n");
+    let row = |b: &Aabb| b.to_array().map(|v| v.to_string()).join(" ");
+    let _ = writeln!(s, "bounds {}", row(scene.bounds()));
+    for b in scene.obstacles() {
+        let _ = writeln!(s, "{}", row(b));
+    }
+    s
+}
 
 /// Points every `spacing_m` of arc length along the polyline `points`, always keeping the first
 /// and the last point (linear interpolation between the given points).
@@ -264,7 +433,23 @@ pub fn trajectory_reference(trajectory: &Trajectory) -> Result<TimedReference> {
     )?)
 }
 
-/// Flies `reference` and measures it against `polyline` with the exact scene clearance.
+/// Arc-length step of the trajectory follower's reference along the curve, m.
+pub const REFERENCE_STEP_M: f64 = 0.05;
+
+/// The time-optimal profile as the trajectory follower's reference, resampled every
+/// [`REFERENCE_STEP_M`] along `curve` ([`Trajectory::resample_along`]) so the follower tracks
+/// the curve, not the chords between the profile's grid points.
+///
+/// # Errors
+/// As [`Trajectory::resample_along`] and [`TimedReference::new`].
+pub fn trajectory_reference_along(
+    curve: &NurbsCurve,
+    trajectory: &Trajectory,
+) -> Result<TimedReference> {
+    trajectory_reference(&trajectory.resample_along(curve, REFERENCE_STEP_M)?)
+}
+
+/// Flies `reference` and measures it against `polyline`, with the exact clearance to `world`.
 fn fly_row(
     variant: Variant,
     reference: &Reference,
@@ -294,9 +479,13 @@ fn fly_row(
 
 /// Plans, smooths and flies the four [`Variant`]s from `start` to `goal` in `scene`.
 ///
+/// The scene is voxelized at `config.pipeline.resolution_m` and grown by the safety zone for the
+/// searches ([`Pipeline::from_scene`]); clearances are measured to the scene's boxes themselves.
+///
 /// # Errors
 /// The errors of [`FlyConfig::validate`]; [`Error::Grid`] / [`Error::Plan`] /
-/// [`Error::Nurbs`] / [`Error::Uncertifiable`] when a plan fails (as [`Pipeline::run`]);
+/// [`Error::Nurbs`] / [`Error::Uncertifiable`] when a plan fails (as [`Pipeline::run`], for
+/// example a start outside the map or inside an obstacle or its safety zone);
 /// [`Error::Sim`] when the simulation rejects a reference.
 pub fn fly_comparison(
     scene: &Scene,
@@ -305,10 +494,63 @@ pub fn fly_comparison(
     config: &FlyConfig,
 ) -> Result<Comparison> {
     config.validate()?;
-    let world = ObstacleWorld::from_scene(scene)?;
+    let pipeline = Pipeline::from_scene(scene, config.pipeline)?;
+    compare(pipeline, *scene.bounds(), start, goal, config)
+}
 
+/// As [`fly_comparison`], on a voxel grid of *raw* occupancy (obstacles only, no safety zone:
+/// [`Pipeline::from_grid`] adds it), for example a `MovingAI` map read with
+/// [`read_3dmap`](dastar_grid::read_3dmap). The grid keeps its own resolution
+/// (`config.pipeline.resolution_m` is not used). Clearances are exact distances to the
+/// occupied cells, merged into boxes ([`ObstacleWorld::from_grid`]); those boxes and the grid's
+/// bounds are what [`Comparison::write_mcap`] and [`plot_run`] draw.
+///
+/// ```
+/// use dastar::fly::{FlyConfig, Variant, fly_comparison_on_grid};
+/// use dastar::prelude::*;
+///
+/// // 24 × 12 × 6 m of 1 m cells with a wall across x = 12 that leaves a gap at y ≥ 8.
+/// let mut grid = VoxelGrid::new([24, 12, 6], 1.0, Point3::origin())?;
+/// for j in 0..8 {
+///     for k in 0..6 {
+///         grid.set(GridIndex::new(12, j, k), true)?;
+///     }
+/// }
+/// let (start, goal) = (Point3::new(2.5, 2.5, 2.5), Point3::new(21.5, 2.5, 2.5));
+/// let comparison = fly_comparison_on_grid(&grid, start, goal, &FlyConfig::default())?;
+/// assert_eq!(comparison.obstacles.len(), 1, "the wall's 48 cells merge into one box");
+/// let dastar = comparison.row(Variant::DaStarTrajectory).unwrap();
+/// assert_eq!(dastar.outcome, Outcome::Reached);
+/// // Around the wall, never through it: the UAV keeps its 0.5 m radius from the wall.
+/// assert!(dastar.metrics.min_clearance_m.unwrap() >= 0.5);
+/// # Ok::<(), dastar::Error>(())
+/// ```
+///
+/// # Errors
+/// As [`fly_comparison`]; [`Error::Grid`] when the grid holds more boxes than an
+/// [`ObstacleWorld`] can.
+pub fn fly_comparison_on_grid(
+    grid: &VoxelGrid,
+    start: Point3<f64>,
+    goal: Point3<f64>,
+    config: &FlyConfig,
+) -> Result<Comparison> {
+    config.validate()?;
+    let bounds = Aabb::new(grid.origin(), grid.max_corner())?;
+    let pipeline = Pipeline::from_grid(grid, config.pipeline)?;
+    compare(pipeline, bounds, start, goal, config)
+}
+
+/// The four rows on one map: `pipeline` holds the inflated grid every search runs on and the
+/// raw obstacles every curve is certified and every clearance measured against.
+fn compare(
+    mut pipeline: Pipeline,
+    bounds: Aabb,
+    start: Point3<f64>,
+    goal: Point3<f64>,
+    config: &FlyConfig,
+) -> Result<Comparison> {
     // Rows 3–4: the full DA* pipeline.
-    let mut pipeline = Pipeline::from_scene(scene, config.pipeline)?;
     let dastar = pipeline.run(start, goal)?;
 
     // Row 1: the paper's A* (Euclidean heuristic, otherwise the same search) on the same grid.
@@ -318,17 +560,17 @@ pub fn fly_comparison(
     };
     let astar_raw = Planner::new(pipeline.grid(), astar_config)?.plan_world(start, goal)?;
 
-    // Row 2: octile A* through our smoothing.
-    let octile = PipelineConfig {
-        planner: PlannerConfig::default(),
-        ..config.pipeline
-    };
-    // From the scene, like the DA* pipeline: `from_grid` expects raw occupancy and would add
-    // the safety zone a second time.
-    let astar_smoothed =
-        Pipeline::from_scene(scene, octile)?.run_without_speed_profile(start, goal)?;
-    drop(pipeline);
+    // Row 2: octile A* on the same grid through the same smoothing. `smooth_path` uses only the
+    // pipeline's simplify, smoothing and certification settings, so this equals a second
+    // pipeline with the octile planner, without inflating and merging the map again.
+    let clock = Instant::now();
+    let octile_raw =
+        Planner::new(pipeline.grid(), PlannerConfig::default())?.plan_world(start, goal)?;
+    let octile_plan = clock.elapsed();
+    let mut astar_smoothed = pipeline.smooth_path(octile_raw)?;
+    astar_smoothed.timings.plan = octile_plan;
 
+    let world = pipeline.world();
     let spacing = config.waypoint_spacing_m;
     let sim = &config.sim;
     let rows = vec![
@@ -337,7 +579,7 @@ pub fn fly_comparison(
             &Reference::Waypoints(astar_raw.points.clone()),
             astar_raw.points.clone(),
             astar_raw.length_m,
-            &world,
+            world,
             sim,
         )?,
         fly_row(
@@ -345,7 +587,7 @@ pub fn fly_comparison(
             &Reference::Waypoints(resample_polyline(&astar_smoothed.samples, spacing)),
             astar_smoothed.samples.clone(),
             polyline_length(&astar_smoothed.samples),
-            &world,
+            world,
             sim,
         )?,
         fly_row(
@@ -353,15 +595,18 @@ pub fn fly_comparison(
             &Reference::Waypoints(resample_polyline(&dastar.samples, spacing)),
             dastar.samples.clone(),
             polyline_length(&dastar.samples),
-            &world,
+            world,
             sim,
         )?,
         fly_row(
             Variant::DaStarTrajectory,
-            &Reference::Timed(trajectory_reference(&dastar.trajectory)?),
-            dastar.trajectory.position.clone(),
+            &Reference::Timed(trajectory_reference_along(
+                &dastar.curve,
+                &dastar.trajectory,
+            )?),
+            dastar.samples.clone(),
             polyline_length(&dastar.samples),
-            &world,
+            world,
             sim,
         )?,
     ];
@@ -370,6 +615,8 @@ pub fn fly_comparison(
         astar_smoothed,
         dastar,
         rows,
+        obstacles: world.boxes().to_vec(),
+        bounds,
     })
 }
 
@@ -421,15 +668,16 @@ impl Comparison {
         serde_json::Value::Object(map)
     }
 
-    /// Writes a Foxglove-ready MCAP log: the scene's obstacles, the DA\* raw path, waypoints and
-    /// smoothed curve, the DA\*-triplet flight's pose, and [`metrics_json`](Self::metrics_json).
-    /// Returns the final path (the file is renamed into place when complete).
+    /// Writes a Foxglove-ready MCAP log: the [`obstacles`](Self::obstacles), the DA\* raw path,
+    /// waypoints and smoothed curve, the DA\*-triplet flight's pose, and
+    /// [`metrics_json`](Self::metrics_json). Returns the final path (the file is renamed into
+    /// place when complete).
     ///
     /// # Errors
     /// [`Error::Sim`] when the log cannot be written or a box is degenerate.
-    pub fn write_mcap(&self, scene: &Scene, path: &Path) -> Result<PathBuf> {
-        let boxes = scene
-            .obstacles()
+    pub fn write_mcap(&self, path: &Path) -> Result<PathBuf> {
+        let boxes = self
+            .obstacles
             .iter()
             .map(|b| Box3::new(b.min, b.max))
             .collect::<std::result::Result<Vec<_>, _>>()?;
@@ -507,8 +755,8 @@ pub fn paper_table4_markdown() -> String {
 ///
 /// # Errors
 /// [`Error::Plot`] when drawing or encoding fails (for example an unwritable path).
-pub fn plot_run(comparison: &Comparison, scene: &Scene, path: &Path) -> Result<()> {
-    plot::draw(comparison, scene, path).map_err(|reason| Error::Plot {
+pub fn plot_run(comparison: &Comparison, path: &Path) -> Result<()> {
+    plot::draw(comparison, path).map_err(|reason| Error::Plot {
         path: path.to_path_buf(),
         reason,
     })
@@ -527,14 +775,14 @@ pub struct FlyFiles {
 ///
 /// # Errors
 /// [`Error::Io`] when `dir` cannot be created; as [`Comparison::write_mcap`] and [`plot_run`].
-pub fn write_fly(comparison: &Comparison, scene: &Scene, dir: &Path) -> Result<FlyFiles> {
+pub fn write_fly(comparison: &Comparison, dir: &Path) -> Result<FlyFiles> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io {
         path: dir.to_path_buf(),
         source,
     })?;
-    let mcap = comparison.write_mcap(scene, &dir.join("flight.mcap"))?;
+    let mcap = comparison.write_mcap(&dir.join("flight.mcap"))?;
     let png = dir.join("flight.png");
-    plot_run(comparison, scene, &png)?;
+    plot_run(comparison, &png)?;
     Ok(FlyFiles { mcap, png })
 }
 
@@ -792,7 +1040,7 @@ impl Table4 {
 mod plot {
     use std::path::Path;
 
-    use dastar_grid::Scene;
+    use dastar_grid::Aabb;
     use nalgebra::Point3;
     use plotters::coord::types::RangedCoordf64;
     use plotters::prelude::*;
@@ -893,6 +1141,94 @@ mod plot {
         nice * magnitude
     }
 
+    /// The obstacles of one panel, split by whether they reach the slab the paths fly in
+    /// (along the axis the panel projects away).
+    struct Rects {
+        /// Boxes that overlap the slab, drawn dark.
+        near: Vec<Rect>,
+        /// The others, drawn light underneath: on a many-storey voxel map the floors and ceilings
+        /// above and below the flight would otherwise cover the whole top view.
+        far: Vec<Rect>,
+    }
+
+    impl Rects {
+        /// Projects `boxes` with `project` and clips them to the panel's `window` (x range,
+        /// y range), dropping those outside it; a box is near when its extent along `axis`
+        /// overlaps `slab`.
+        fn split(
+            boxes: &[Aabb],
+            axis: usize,
+            slab: (f64, f64),
+            project: fn(&Point3<f64>) -> (f64, f64),
+            window: ((f64, f64), (f64, f64)),
+        ) -> Self {
+            let (mut near, mut far) = (Vec::new(), Vec::new());
+            let ((wx0, wx1), (wy0, wy1)) = window;
+            for b in boxes {
+                let ((x0, y0), (x1, y1)) = (project(&b.min), project(&b.max));
+                let (x0, x1, y0, y1) = (x0.max(wx0), x1.min(wx1), y0.max(wy0), y1.min(wy1));
+                if x0 > x1 || y0 > y1 {
+                    continue;
+                }
+                let rect = ((x0, y0), (x1, y1));
+                if b.max[axis] >= slab.0 && b.min[axis] <= slab.1 {
+                    near.push(rect);
+                } else {
+                    far.push(rect);
+                }
+            }
+            Self { near, far }
+        }
+    }
+
+    /// The range of coordinate `axis` over every drawn path and flight, grown by `margin_m`.
+    fn slab(c: &Comparison, axis: usize, margin_m: f64) -> (f64, f64) {
+        let paths = [&c.astar_raw.points, &c.dastar.raw.points, &c.dastar.samples];
+        let flights = c.rows.iter().flat_map(|r| r.flight.positions());
+        let (lo, hi) = paths
+            .iter()
+            .flat_map(|ps| ps.iter().copied())
+            .chain(flights)
+            .map(|p| p[axis])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        (lo - margin_m, hi + margin_m)
+    }
+
+    /// The least margin shown around the paths on a map larger than them, m.
+    const VIEW_PAD_M: f64 = 20.0;
+    /// The tallest panel at the common scale, pixels.
+    const MAX_PANEL_H: f64 = 2000.0;
+
+    /// The range of `axis` drawn: the paths' range grown by a quarter of itself (at least
+    /// [`VIEW_PAD_M`]) and cut to the map's `bounds`, so a flight across a small part of a large
+    /// voxel map is not a few pixels wide. On the paper scene it is the whole map.
+    fn window(c: &Comparison, axis: usize, bounds: (f64, f64)) -> (f64, f64) {
+        let (lo, hi) = slab(c, axis, 0.0);
+        if lo > hi {
+            return bounds;
+        }
+        let pad = (0.25 * (hi - lo)).max(VIEW_PAD_M);
+        // Never cut off a flight that strays past the bounds.
+        (
+            (lo - pad).max(bounds.0.min(lo)),
+            (hi + pad).min(bounds.1.max(hi)),
+        )
+    }
+
+    /// `range` widened to at least `span`, about its centre, inside `limits` where they allow.
+    fn widen(range: (f64, f64), span: f64, limits: (f64, f64)) -> (f64, f64) {
+        if range.1 - range.0 >= span {
+            return range;
+        }
+        let span = span.min(limits.1 - limits.0).max(range.1 - range.0);
+        let lo = (0.5 * (range.0 + range.1) - 0.5 * span)
+            .min(limits.1 - span)
+            .max(limits.0);
+        (lo, lo + span)
+    }
+
     /// One panel: a frame with metre ticks, filled obstacle rectangles, then the lines.
     #[expect(
         clippy::too_many_arguments,
@@ -905,7 +1241,7 @@ mod plot {
         title: &str,
         x: (f64, f64),
         y: (f64, f64),
-        rects: &[Rect],
+        rects: &Rects,
         lines: &[Line],
     ) -> Outcome {
         let mut chart: Chart<'_, '_> = ChartBuilder::on(&area.margin(TITLE, BELOW, SIDE.0, SIDE.1))
@@ -940,7 +1276,15 @@ mod plot {
         }
         chart
             .draw_series(
-                rects.iter().map(|&(a, b)| {
+                rects
+                    .far
+                    .iter()
+                    .map(|&(a, b)| Rectangle::new([a, b], RGBColor(222, 224, 228).filled())),
+            )
+            .map_err(area_error)?;
+        chart
+            .draw_series(
+                rects.near.iter().map(|&(a, b)| {
                     Rectangle::new([a, b], RGBColor(150, 155, 165).mix(0.75).filled())
                 }),
             )
@@ -977,33 +1321,47 @@ mod plot {
     }
 
     /// Draws the top view (x–y) above the side view (x–z).
-    pub(super) fn draw(c: &Comparison, scene: &Scene, path: &Path) -> Outcome {
+    pub(super) fn draw(c: &Comparison, path: &Path) -> Outcome {
         let text = Text::new()?;
-        let b = scene.bounds();
-        let (x, y, z) = ((b.min.x, b.max.x), (b.min.y, b.max.y), (b.min.z, b.max.z));
+        let b = &c.bounds;
+        let bounds = |a: usize| (b.min[a], b.max[a]);
+        let (x, y, z) = (
+            window(c, 0, bounds(0)),
+            window(c, 1, bounds(1)),
+            window(c, 2, bounds(2)),
+        );
         let plot_w = f64::from(WIDTH - SIDE.0 - SIDE.1);
+        // Wide enough that neither panel passes MAX_PANEL_H at the common scale.
+        let x = widen(
+            x,
+            (y.1 - y.0).max(z.1 - z.0) * plot_w / MAX_PANEL_H,
+            bounds(0),
+        );
         // Same metres per pixel in both panels and both axes.
         let scale = plot_w / (x.1 - x.0).max(1e-9);
-        let top_h = ((y.1 - y.0) * scale).round().clamp(50.0, 2000.0) as u32 + TITLE + BELOW;
-        let side_h = ((z.1 - z.0) * scale).round().clamp(50.0, 2000.0) as u32 + TITLE + BELOW;
+        let height =
+            |span: f64| (span * scale).round().clamp(50.0, MAX_PANEL_H) as u32 + TITLE + BELOW;
+        let (top_h, side_h) = (height(y.1 - y.0), height(z.1 - z.0));
         let root = BitMapBackend::new(path, (WIDTH, top_h + side_h)).into_drawing_area();
         root.fill(&WHITE).map_err(area_error)?;
         let (upper, lower) = root.split_vertically(top_h);
 
-        let obstacles = scene.obstacles();
-        let top_rects: Vec<_> = obstacles
-            .iter()
-            .map(|o| ((o.min.x, o.min.y), (o.max.x, o.max.y)))
-            .collect();
-        let side_rects: Vec<_> = obstacles
-            .iter()
-            .map(|o| ((o.min.x, o.min.z), (o.max.x, o.max.z)))
-            .collect();
+        // An obstacle the UAV sphere could touch overlaps the paths' slab grown by its radius.
+        let margin = c.dastar.certified_radius_m;
+        let top_rects = Rects::split(&c.obstacles, 2, slab(c, 2, margin), |p| (p.x, p.y), (x, y));
+        let side_rects = Rects::split(&c.obstacles, 1, slab(c, 1, margin), |p| (p.x, p.z), (x, z));
+        let title = |view: &str, rects: &Rects, slab_name: &str| {
+            if rects.far.is_empty() {
+                view.to_owned()
+            } else {
+                format!("{view}; light grey: obstacles outside the flown {slab_name}")
+            }
+        };
         panel(
             &root,
             &upper,
             &text,
-            "Top view (x east, y north; m)",
+            &title("Top view (x east, y north; m)", &top_rects, "heights"),
             x,
             y,
             &top_rects,
@@ -1013,7 +1371,7 @@ mod plot {
             &root,
             &lower,
             &text,
-            "Side view (x east, z up; m)",
+            &title("Side view (x east, z up; m)", &side_rects, "y range"),
             x,
             z,
             &side_rects,
@@ -1025,6 +1383,10 @@ mod plot {
 }
 
 #[cfg(test)]
+#[allow(
+    clippy::float_cmp,
+    reason = "scene-file numbers are short decimals that parse to the same bits as the literals"
+)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
@@ -1052,6 +1414,106 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    /// The message of the error `parse_scene` gives for `text`.
+    fn scene_error(text: &str) -> String {
+        match parse_scene(text, "s.txt") {
+            Err(e @ Error::Grid(GridError::MapFormat { .. })) => e.to_string(),
+            other => panic!("expected a format error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn scene_files_take_comments_commas_and_crlf() {
+        let scene = parse_scene(
+            "# header\r\n\r\n  bounds 0,0,0, 10,10,5 # map\r\n1 2 0 3 4 5\r\n-1,-1,0,0.5,0.5,0\r\n",
+            "s.txt",
+        )
+        .unwrap();
+        assert_eq!(scene.bounds().to_array(), [0.0, 0.0, 0.0, 10.0, 10.0, 5.0]);
+        assert_eq!(
+            scene
+                .obstacles()
+                .iter()
+                .map(Aabb::to_array)
+                .collect::<Vec<_>>(),
+            [
+                [1.0, 2.0, 0.0, 3.0, 4.0, 5.0],
+                [-1.0, -1.0, 0.0, 0.5, 0.5, 0.0]
+            ]
+        );
+    }
+
+    #[test]
+    fn a_scene_file_without_bounds_is_rejected() {
+        assert_eq!(
+            scene_error("1 2 0 3 4 5\n# end\n"),
+            "s.txt:2: no `bounds min_x min_y min_z max_x max_y max_z` line"
+        );
+        assert_eq!(
+            scene_error(""),
+            "s.txt:1: no `bounds min_x min_y min_z max_x max_y max_z` line"
+        );
+    }
+
+    #[test]
+    fn a_second_bounds_line_is_rejected() {
+        assert_eq!(
+            scene_error("bounds 0 0 0 1 1 1\n\nbounds 0 0 0 2 2 2\n"),
+            "s.txt:3: a second `bounds` line (the first is line 1)"
+        );
+    }
+
+    #[test]
+    fn a_scene_line_needs_six_numbers() {
+        assert_eq!(
+            scene_error("bounds 0 0 0 1 1 1\n1 2 3 4 5 6 7\n"),
+            "s.txt:2: expected 6 numbers (min_x min_y min_z max_x max_y max_z), got 7"
+        );
+        assert_eq!(
+            scene_error("bounds\n"),
+            "s.txt:1: expected 6 numbers (min_x min_y min_z max_x max_y max_z), got 0"
+        );
+    }
+
+    #[test]
+    fn a_scene_field_must_be_a_finite_number() {
+        assert_eq!(
+            scene_error("bounds 0 0 0 1 1 1\n0 0 0 1 1 x1\n"),
+            "s.txt:2: \"x1\" is not a number (a line is `bounds` and six numbers, or the six numbers of a box)"
+        );
+        assert_eq!(
+            scene_error("bounds 0 0 0 1 1 1\n0 0 0 1 1 1.2.3\n"),
+            "s.txt:2: \"1.2.3\" is not a number"
+        );
+        assert_eq!(
+            scene_error("bounds 0 0 0 inf 1 1\n"),
+            "s.txt:1: \"inf\" is not a finite number"
+        );
+    }
+
+    #[test]
+    fn a_scene_box_needs_min_at_most_max() {
+        assert_eq!(
+            scene_error("bounds 0 0 0 9 9 9\n0 5 0 1 4 1\n"),
+            "s.txt:2: box has min_y = 5 > max_y = 4"
+        );
+    }
+
+    #[test]
+    fn scene_bounds_need_volume() {
+        assert_eq!(
+            scene_error("bounds 0 0 3 9 9 3\n"),
+            "s.txt:1: bounds need min < max on every axis, got min_z = 3 and max_z = 3"
+        );
+    }
+
+    #[test]
+    fn a_missing_scene_file_names_the_path() {
+        let err = read_scene("/nonexistent/city.txt").unwrap_err();
+        assert!(matches!(err, Error::Grid(GridError::Io { .. })), "{err:?}");
+        assert!(err.to_string().contains("/nonexistent/city.txt"), "{err}");
     }
 
     #[test]

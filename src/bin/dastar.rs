@@ -31,20 +31,42 @@ enum Command {
     Scen(ScenArgs),
     /// Reproduce one of the paper's results.
     Reproduce(ReproduceArgs),
-    /// Plan and fly the paper's scene four ways (Original A*, A* + smoothing, DA* under the
-    /// triplet and the trajectory follower), print a Table-4-style comparison, and write
-    /// flight.mcap and flight.png.
+    /// Plan and fly four ways (Original A*, A* + smoothing, DA* under the triplet and the
+    /// trajectory follower) on the paper's scene, a .3dmap file (--map) or a scene file
+    /// (--scene), print a Table-4-style comparison, and write flight.mcap and flight.png.
     Fly(FlyArgs),
 }
 
 #[derive(Args)]
+#[command(allow_negative_numbers = true)]
 struct FlyArgs {
-    /// Seed of the random paper scene.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Number of buildings in the scene.
-    #[arg(long, default_value_t = 10)]
-    obstacles: usize,
+    /// Fly on this MovingAI .3dmap file (1 m cells, origin 0) instead of the paper scene;
+    /// needs --start and --goal.
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// Fly on this scene file instead of the paper scene; needs --start and --goal. One box per
+    /// line, `min_x min_y min_z max_x max_y max_z` in metres (spaces or commas), one line
+    /// `bounds min_x min_y min_z max_x max_y max_z`, `#` comments.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Seed of the random paper scene [default: 0].
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number of buildings in the random paper scene [default: 10].
+    #[arg(long)]
+    obstacles: Option<usize>,
+    /// Start point in metres, x,y,z (default: the paper scene's start corner; required with
+    /// --map and --scene).
+    #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
+    start: Option<[f64; 3]>,
+    /// Goal point in metres, x,y,z (default: the paper scene's goal corner; required with
+    /// --map and --scene).
+    #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
+    goal: Option<[f64; 3]>,
+    /// UAV radius in metres: the safety zone added around obstacles for the searches, and the
+    /// clearance every curve is certified with.
+    #[arg(long, default_value_t = 0.5)]
+    uav_radius: f64,
     /// Directory for flight.mcap and flight.png (created if missing).
     #[arg(long, default_value = "dastar-out")]
     out: PathBuf,
@@ -533,22 +555,132 @@ fn reproduce_table2(args: &Table2Args) -> CliResult {
     Ok(ExitCode::SUCCESS)
 }
 
+/// What `dastar fly` flies on, as chosen by its flags: the paper scene with optional start and
+/// goal (its corners by default), or a map or scene file with both.
+enum FlyMap {
+    Paper {
+        seed: u64,
+        obstacles: usize,
+        start: Option<Point3<f64>>,
+        goal: Option<Point3<f64>>,
+    },
+    /// `--map`: a MovingAI .3dmap file.
+    Map {
+        path: PathBuf,
+        start: Point3<f64>,
+        goal: Point3<f64>,
+    },
+    /// `--scene`: a scene file of boxes.
+    Scene {
+        path: PathBuf,
+        start: Point3<f64>,
+        goal: Point3<f64>,
+    },
+}
+
+impl FlyArgs {
+    /// Checks the combination of flags; each mistake is one line.
+    fn map(&self) -> Result<FlyMap, String> {
+        let (start, goal) = (self.start.map(Point3::from), self.goal.map(Point3::from));
+        let (flag, path, is_map) = match (&self.map, &self.scene) {
+            (Some(_), Some(_)) => return Err("--map and --scene cannot be combined".to_owned()),
+            (Some(map), None) => ("--map", map.clone(), true),
+            (None, Some(scene)) => ("--scene", scene.clone(), false),
+            (None, None) => {
+                return Ok(FlyMap::Paper {
+                    seed: self.seed.unwrap_or(0),
+                    obstacles: self.obstacles.unwrap_or(10),
+                    start,
+                    goal,
+                });
+            }
+        };
+        if self.seed.is_some() || self.obstacles.is_some() {
+            return Err(format!(
+                "--seed and --obstacles choose the random paper scene and cannot be combined with {flag}"
+            ));
+        }
+        let (Some(start), Some(goal)) = (start, goal) else {
+            return Err(format!("--start and --goal are required with {flag}"));
+        };
+        Ok(if is_map {
+            FlyMap::Map { path, start, goal }
+        } else {
+            FlyMap::Scene { path, start, goal }
+        })
+    }
+}
+
+fn fmt_point(p: &Point3<f64>) -> String {
+    format!("({}, {}, {})", p.x, p.y, p.z)
+}
+
 fn fly(args: &FlyArgs) -> CliResult {
-    let scene_config = UrbanSceneConfig {
-        obstacles: args.obstacles,
-        ..UrbanSceneConfig::default()
-    };
-    let scene = Scene::random_urban(&scene_config, args.seed)?;
+    let map = args.map()?;
     let mut config = dastar::fly::FlyConfig::default();
+    config.pipeline.uav_radius_m = args.uav_radius;
     config.sim.max_time_s = args.max_time;
     config.waypoint_spacing_m = args.waypoint_spacing;
-    let comparison =
-        dastar::fly::fly_comparison(&scene, scene_config.start, scene_config.goal, &config)?;
-    let files = dastar::fly::write_fly(&comparison, &scene, &args.out)?;
-    println!(
-        "Flights on the paper scene ({} buildings, seed {}):\n",
-        args.obstacles, args.seed
-    );
+    config.validate()?;
+    let (comparison, title) = match map {
+        FlyMap::Paper {
+            seed,
+            obstacles,
+            start,
+            goal,
+        } => {
+            let scene_config = UrbanSceneConfig {
+                obstacles,
+                ..UrbanSceneConfig::default()
+            };
+            let scene = Scene::random_urban(&scene_config, seed)?;
+            let (start, goal) = (
+                start.unwrap_or(scene_config.start),
+                goal.unwrap_or(scene_config.goal),
+            );
+            let comparison = dastar::fly::fly_comparison(&scene, start, goal, &config)?;
+            let ends = if (start, goal) == (scene_config.start, scene_config.goal) {
+                String::new()
+            } else {
+                format!(", from {} to {} m", fmt_point(&start), fmt_point(&goal))
+            };
+            let title =
+                format!("Flights on the paper scene ({obstacles} buildings, seed {seed}{ends}):");
+            (comparison, title)
+        }
+        FlyMap::Map { path, start, goal } => {
+            let grid = grid::read_3dmap(&path)?;
+            let comparison = dastar::fly::fly_comparison_on_grid(&grid, start, goal, &config)?;
+            let [nx, ny, nz] = grid.dims();
+            let title = format!(
+                "Flights on map {} ({nx}×{ny}×{nz} cells of {} m, {} occupied, merged into {} boxes), from {} to {} m:",
+                path.display(),
+                grid.resolution_m(),
+                grid.occupied_count(),
+                comparison.obstacles.len(),
+                fmt_point(&start),
+                fmt_point(&goal),
+            );
+            (comparison, title)
+        }
+        FlyMap::Scene { path, start, goal } => {
+            let scene = dastar::fly::read_scene(&path)?;
+            let comparison = dastar::fly::fly_comparison(&scene, start, goal, &config)?;
+            let b = scene.bounds();
+            let title = format!(
+                "Flights on scene {} ({} boxes in {} to {} m), from {} to {} m:",
+                path.display(),
+                scene.obstacles().len(),
+                fmt_point(&b.min),
+                fmt_point(&b.max),
+                fmt_point(&start),
+                fmt_point(&goal),
+            );
+            (comparison, title)
+        }
+    };
+    let files = dastar::fly::write_fly(&comparison, &args.out)?;
+    println!("{title}\n");
     print!("{}", comparison.markdown());
     eprintln!("wrote {} and {}", files.mcap.display(), files.png.display());
     Ok(ExitCode::SUCCESS)

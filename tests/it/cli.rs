@@ -195,3 +195,161 @@ fn scen_with_a_malformed_file_names_the_line() {
     assert_clean_failure(&out, "bad.3dmap:3");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The first scenario of `Simple.3dmap.3dscen`, `56 76 52 48 85 45` (15.3 m), at cell centres.
+const SIMPLE_START: &str = "56.5,76.5,52.5";
+const SIMPLE_GOAL: &str = "48.5,85.5,45.5";
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("dastar-it-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// `assert_clean_failure`, and the message is a single line.
+fn assert_one_line_failure(out: &Output, needle: &str) {
+    assert_clean_failure(out, needle);
+    assert_eq!(stderr(out).trim_end().lines().count(), 1, "{}", stderr(out));
+}
+
+#[test]
+fn fly_on_a_map_file_prints_the_comparison_and_writes_both_files() {
+    let map = data_dir().join("Simple.3dmap");
+    let dir = temp_dir("fly-map");
+    let out = dastar(&[
+        "fly",
+        "--map",
+        map.to_str().expect("utf-8"),
+        "--start",
+        SIMPLE_START,
+        "--goal",
+        SIMPLE_GOAL,
+        "--out",
+        dir.to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("Simple.3dmap (105×132×105 cells of 1 m, 512 occupied, merged into 4 boxes)"),
+        "{text}"
+    );
+    for label in [
+        "Original A* (raw nodes, triplet) | reached",
+        "A* + smoothing (triplet) | reached",
+        "DA* (triplet) | reached",
+        "DA* (trajectory, time-optimal) | reached",
+    ] {
+        assert!(text.contains(label), "{label:?} in {text}");
+    }
+    for file in ["flight.mcap", "flight.png"] {
+        let len = std::fs::metadata(dir.join(file)).map(|m| m.len());
+        assert!(len.as_ref().is_ok_and(|&n| n > 1000), "{file}: {len:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn fly_on_a_scene_file_prints_the_comparison() {
+    let dir = temp_dir("fly-scene");
+    let scene = dir.join("city.txt");
+    std::fs::write(
+        &scene,
+        "# two towers\nbounds 0 0 0 30 20 10\n8 0 0 12 12 10\n18 8 0 22 20 10\n",
+    )
+    .expect("write");
+    let out = dastar(&[
+        "fly",
+        "--scene",
+        scene.to_str().expect("utf-8"),
+        "--start",
+        "2.5,2.5,2.5",
+        "--goal",
+        "27.5,17.5,2.5",
+        "--out",
+        dir.to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("city.txt (2 boxes in (0, 0, 0) to (30, 20, 10) m)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("DA* (trajectory, time-optimal) | reached"),
+        "{text}"
+    );
+    assert!(dir.join("flight.png").is_file());
+
+    std::fs::write(&scene, "bounds 0 0 0 30 20 10\n8 0 0 12 12\n").expect("write");
+    let out = dastar(&[
+        "fly",
+        "--scene",
+        scene.to_str().expect("utf-8"),
+        "--start",
+        "2.5,2.5,2.5",
+        "--goal",
+        "27.5,17.5,2.5",
+    ]);
+    assert_one_line_failure(&out, "city.txt:2: expected 6 numbers");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn fly_flag_mistakes_are_one_line_errors() {
+    let map = data_dir().join("Simple.3dmap");
+    let map = map.to_str().expect("utf-8");
+    let ends = ["--start", SIMPLE_START, "--goal", SIMPLE_GOAL];
+    let with_ends = |extra: &[&str]| {
+        let mut args = vec!["fly"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&ends);
+        dastar(&args)
+    };
+    assert_one_line_failure(
+        &dastar(&["fly", "--map", map]),
+        "error: --start and --goal are required with --map",
+    );
+    assert_one_line_failure(
+        &dastar(&["fly", "--scene", "city.txt", "--start", "1,1,1"]),
+        "error: --start and --goal are required with --scene",
+    );
+    assert_one_line_failure(
+        &with_ends(&["--map", map, "--seed", "3"]),
+        "error: --seed and --obstacles choose the random paper scene and cannot be combined with --map",
+    );
+    assert_one_line_failure(
+        &with_ends(&["--scene", "city.txt", "--obstacles", "5"]),
+        "cannot be combined with --scene",
+    );
+    assert_one_line_failure(
+        &with_ends(&["--map", map, "--scene", "city.txt"]),
+        "error: --map and --scene cannot be combined",
+    );
+    assert_one_line_failure(
+        &with_ends(&["--map", map, "--uav-radius", "-1"]),
+        "uav_radius_m",
+    );
+    assert_one_line_failure(
+        &with_ends(&["--scene", "/nonexistent/city.txt"]),
+        "error: cannot access /nonexistent/city.txt",
+    );
+}
+
+#[test]
+fn fly_from_inside_an_obstacle_is_a_clear_error() {
+    let map = data_dir().join("Simple.3dmap");
+    // Voxel (50, 50, 50) is the first one the map lists as blocked.
+    let out = dastar(&[
+        "fly",
+        "--map",
+        map.to_str().expect("utf-8"),
+        "--start",
+        "50.5,50.5,50.5",
+        "--goal",
+        SIMPLE_GOAL,
+    ]);
+    assert_one_line_failure(
+        &out,
+        "error: start cell (50, 50, 50) is occupied (an obstacle or its safety zone)",
+    );
+}

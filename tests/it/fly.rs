@@ -1,9 +1,15 @@
-//! `dastar fly` and the Table-4 comparison: one paper scene (seed 0), flown four ways.
+//! `dastar fly` and the Table-4 comparison: one paper scene (seed 0), flown four ways, and a
+//! small voxel grid flown the same way.
 
 use std::process::Command;
 use std::sync::OnceLock;
 
-use dastar::fly::{Comparison, FlyConfig, Variant, fly_comparison, resample_polyline};
+use dastar::Error;
+use dastar::fly::{
+    Comparison, FlyConfig, Variant, fly_comparison, fly_comparison_on_grid, format_scene,
+    parse_scene, resample_polyline, write_fly,
+};
+use dastar::planner::Endpoint;
 use dastar::prelude::*;
 
 /// The flights take ~40 s of simulated time each; 120 s leaves a wide margin while keeping the
@@ -143,4 +149,95 @@ fn dastar_fly_writes_mcap_and_png() {
     let png = std::fs::read(dir.join("flight.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// 30 × 16 × 6 m of 1 m cells, a wall across x = 15 with a 3 m hole at 6 ≤ y < 9 (all heights).
+/// The 0.5 m safety zone closes the hole's outer cells, y = 6 and y = 8, and leaves y = 7 open:
+/// had the grid been inflated twice, the goal would be unreachable.
+fn walled_grid() -> VoxelGrid {
+    let mut grid = VoxelGrid::new([30, 16, 6], 1.0, Point3::origin()).expect("valid dims");
+    for j in (0..16).filter(|j| !(6..9).contains(j)) {
+        for k in 0..6 {
+            grid.set(GridIndex::new(15, j, k), true).expect("inside");
+        }
+    }
+    grid
+}
+
+#[test]
+fn flying_on_a_voxel_grid_goes_through_the_hole_and_writes_both_files() {
+    let grid = walled_grid();
+    let (start, goal) = (Point3::new(3.5, 2.5, 2.5), Point3::new(26.5, 2.5, 2.5));
+    let c = fly_comparison_on_grid(&grid, start, goal, &config()).expect("the grid flies");
+    // The wall's cells merge into two boxes, one on each side of the hole.
+    assert_eq!(c.obstacles.len(), 2, "{:?}", c.obstacles);
+    let corner = Point3::new(30.0, 16.0, 6.0);
+    assert_eq!(c.bounds, Aabb::new(Point3::origin(), corner).unwrap());
+    assert!(
+        c.dastar
+            .raw
+            .cells
+            .iter()
+            .any(|cell| cell.i == 15 && cell.j == 7),
+        "the DA* path crosses the wall through its one open cell"
+    );
+    for r in &c.rows {
+        assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.variant);
+    }
+    for variant in [Variant::AStarSmoothed, Variant::DaStarTrajectory] {
+        let clearance = row_of(&c, variant).metrics.min_clearance_m.unwrap();
+        // Through the hole the UAV can be at most 1.5 m from the wall's edges.
+        assert!(
+            (0.5..1.5).contains(&clearance),
+            "{variant:?}: min clearance {clearance} m"
+        );
+    }
+
+    let dir = std::env::temp_dir().join(format!("dastar-fly-grid-test-{}", std::process::id()));
+    let files = write_fly(&c, &dir).expect("files are written");
+    let mcap = std::fs::read(&files.mcap).unwrap();
+    assert_eq!(&mcap[..8], b"\x89MCAP0\r\n");
+    assert_eq!(&mcap[mcap.len() - 8..], b"\x89MCAP0\r\n");
+    let png = std::fs::read(&files.png).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn row_of(c: &Comparison, variant: Variant) -> &dastar::fly::FlyRow {
+    c.row(variant).expect("every variant has a row")
+}
+
+#[test]
+fn a_start_inside_an_obstacle_is_a_clear_error() {
+    let err = fly_comparison_on_grid(
+        &walled_grid(),
+        Point3::new(15.5, 2.5, 2.5),
+        Point3::new(26.5, 2.5, 2.5),
+        &config(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::Plan(PlanError::Blocked {
+                which: Endpoint::Start,
+                cell,
+            }) if cell == GridIndex::new(15, 2, 2)
+        ),
+        "{err:?}"
+    );
+    assert_eq!(
+        err.to_string(),
+        "start cell (15, 2, 2) is occupied (an obstacle or its safety zone)"
+    );
+}
+
+#[test]
+fn a_scene_file_round_trips_and_the_comparison_keeps_the_scene() {
+    let scene = scene();
+    // Same scene, same flights: the comparison is deterministic in its inputs.
+    let text = format_scene(&scene);
+    assert_eq!(parse_scene(&text, "<memory>").expect("parses"), scene);
+    assert_eq!(comparison().obstacles, scene.obstacles());
+    assert_eq!(comparison().bounds, *scene.bounds());
 }

@@ -51,6 +51,7 @@
 mod curve;
 mod error;
 mod knots;
+mod resample;
 mod speed;
 mod weights;
 
