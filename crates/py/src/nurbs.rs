@@ -14,8 +14,8 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::convert::{
-    flat_points, flat_vectors, float_array, float_vector, points_array, points_from, shaped_array,
-    vectors_array, whole,
+    Int, flat_points, flat_vectors, float_array, float_vector, points_array, points_from,
+    shaped_array, vectors_array, whole,
 };
 use crate::detach;
 
@@ -97,7 +97,7 @@ impl PyNurbsCurve {
         control_points: &Bound<'_, PyAny>,
         weights: &Bound<'_, PyAny>,
         knots: &Bound<'_, PyAny>,
-        degree: i128,
+        degree: Int,
     ) -> PyResult<Self> {
         let control_points = points_from(control_points, "control_points")?;
         let weights = float_vector(weights, "weights")?;
@@ -117,7 +117,7 @@ impl PyNurbsCurve {
             points,
             d_obs,
             *,
-            degree = SmoothingConfig::default().degree as i128,
+            degree = Int::from(SmoothingConfig::default().degree as i128),
             alpha = SmoothingConfig::default().alpha,
             w_low = SmoothingConfig::default().w_low,
             w_high = SmoothingConfig::default().w_high,
@@ -132,7 +132,7 @@ impl PyNurbsCurve {
         py: Python<'_>,
         points: &Bound<'_, PyAny>,
         d_obs: &Bound<'_, PyAny>,
-        degree: i128,
+        degree: Int,
         alpha: f64,
         w_low: f64,
         w_high: f64,
@@ -168,12 +168,12 @@ impl PyNurbsCurve {
     }
 
     /// The `order`-th derivative with respect to `u` (0, 1 or 2): shape `np.shape(u) + (3,)`.
-    #[pyo3(signature = (u, order = 1))]
+    #[pyo3(signature = (u, order = Int::Fits(1)), text_signature = "($self, u, order=1)")]
     fn derivative<'py>(
         &self,
         py: Python<'py>,
         u: &Bound<'py, PyAny>,
-        order: i128,
+        order: Int,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let order: usize = whole(py, "order", order)?;
         let (shape, params) = float_array(u, "u")?;
@@ -219,7 +219,7 @@ impl PyNurbsCurve {
     fn parameters_by_arc_length<'py>(
         &self,
         py: Python<'py>,
-        n: i128,
+        n: Int,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let n: usize = whole(py, "n", n)?;
         let params = detach(py, || self.inner.parameters_by_arc_length(n))?;
@@ -230,7 +230,7 @@ impl PyNurbsCurve {
     fn sample_by_arc_length<'py>(
         &self,
         py: Python<'py>,
-        n: i128,
+        n: Int,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n: usize = whole(py, "n", n)?;
         let points = detach(py, || self.inner.sample_by_arc_length(n))?;
@@ -367,7 +367,7 @@ pub(crate) fn speed_limits(
     py: Python<'_>,
     v_max: f64,
     a_max: f64,
-    samples: i128,
+    samples: Int,
     norm: &str,
 ) -> PyResult<SpeedLimits> {
     let limits = SpeedLimits {
@@ -404,7 +404,7 @@ pub(crate) fn norm_name(norm: LimitNorm) -> &'static str {
         *,
         v_max = SpeedLimits::default().v_max_mps,
         a_max = SpeedLimits::default().a_max_mps2,
-        samples = SpeedLimits::default().samples as i128,
+        samples = Int::from(SpeedLimits::default().samples as i128),
         norm = norm_name(SpeedLimits::default().bound),
     ),
     text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=50, norm='euclidean')"
@@ -414,7 +414,7 @@ pub fn py_time_optimal(
     curve: &Bound<'_, PyNurbsCurve>,
     v_max: f64,
     a_max: f64,
-    samples: i128,
+    samples: Int,
     norm: &str,
 ) -> PyResult<PyTrajectory> {
     let limits = speed_limits(py, v_max, a_max, samples, norm)?;
@@ -431,7 +431,7 @@ pub fn py_time_optimal(
         *,
         v_max = SpeedLimits::default().v_max_mps,
         a_max = SpeedLimits::default().a_max_mps2,
-        samples = SpeedLimits::default().samples as i128,
+        samples = Int::from(SpeedLimits::default().samples as i128),
         norm = norm_name(SpeedLimits::default().bound),
     ),
     text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=50, norm='euclidean')"
@@ -441,7 +441,7 @@ pub fn py_trapezoidal(
     curve: &Bound<'_, PyNurbsCurve>,
     v_max: f64,
     a_max: f64,
-    samples: i128,
+    samples: Int,
     norm: &str,
 ) -> PyResult<PyTrajectory> {
     let limits = speed_limits(py, v_max, a_max, samples, norm)?;

@@ -13,7 +13,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{point3, points_array, whole};
+use crate::convert::{Int, point3, points_array, whole};
 use crate::detach;
 use crate::errors::PyDastarError;
 use crate::grid::{PyScene, PyVoxelGrid};
@@ -69,7 +69,7 @@ impl PyPipeline {
             uav_radius_m = PipelineConfig::default().uav_radius_m,
             resolution_m = PipelineConfig::default().resolution_m,
             heuristic = name_of(&HEURISTICS, PipelineConfig::default().planner.heuristic),
-            connectivity = i64::from(PipelineConfig::default().planner.connectivity.neighbours()),
+            connectivity = Int::from(i128::from(PipelineConfig::default().planner.connectivity.neighbours())),
             corner_cutting = PipelineConfig::default().planner.corner_cutting,
             w_alt = PipelineConfig::default().planner.w_alt,
             w_obs = PipelineConfig::default().planner.w_obs,
@@ -79,7 +79,7 @@ impl PyPipeline {
             density_threshold = PipelineConfig::default().simplify.density_threshold,
             angle_threshold_deg = PipelineConfig::default().simplify.angle_threshold_rad.to_degrees(),
             check_line_of_sight = PipelineConfig::default().simplify.check_line_of_sight,
-            degree = PipelineConfig::default().smoothing.degree as i128,
+            degree = Int::from(PipelineConfig::default().smoothing.degree as i128),
             alpha = PipelineConfig::default().smoothing.alpha,
             w_low = PipelineConfig::default().smoothing.w_low,
             w_high = PipelineConfig::default().smoothing.w_high,
@@ -87,12 +87,12 @@ impl PyPipeline {
             knots = knots_name(PipelineConfig::default().smoothing.knots),
             v_max = PipelineConfig::default().speed.v_max_mps,
             a_max = PipelineConfig::default().speed.a_max_mps2,
-            samples = PipelineConfig::default().speed.samples as i128,
+            samples = Int::from(PipelineConfig::default().speed.samples as i128),
             norm = norm_name(PipelineConfig::default().speed.bound),
             certify_spacing_m = PipelineConfig::default().certify_spacing_m,
             alpha_step = PipelineConfig::default().alpha_step,
             max_alpha = PipelineConfig::default().max_alpha,
-            max_refinements = PipelineConfig::default().max_refinements as i128,
+            max_refinements = Int::from(PipelineConfig::default().max_refinements as i128),
         ),
         text_signature = "(scene_or_grid, *, uav_radius_m=0.5, resolution_m=1.0, \
             heuristic='density', connectivity=26, corner_cutting=False, w_alt=1.2, w_obs=3.0, \
@@ -103,23 +103,24 @@ impl PyPipeline {
             max_alpha=1.0, max_refinements=8)"
     )]
     #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
     fn new(
         py: Python<'_>,
         scene_or_grid: &Bound<'_, PyAny>,
         uav_radius_m: f64,
         resolution_m: f64,
         heuristic: &str,
-        connectivity: i64,
+        connectivity: Int,
         corner_cutting: bool,
         w_alt: f64,
         w_obs: f64,
         penalty: &str,
-        max_expansions: Option<i128>,
+        max_expansions: Option<Int>,
         density_outside: &str,
         density_threshold: f64,
         angle_threshold_deg: f64,
         check_line_of_sight: bool,
-        degree: i128,
+        degree: Int,
         alpha: f64,
         w_low: f64,
         w_high: f64,
@@ -127,24 +128,24 @@ impl PyPipeline {
         knots: &str,
         v_max: f64,
         a_max: f64,
-        samples: i128,
+        samples: Int,
         norm: &str,
         certify_spacing_m: f64,
         alpha_step: f64,
         max_alpha: f64,
-        max_refinements: i128,
+        max_refinements: Int,
     ) -> PyResult<Self> {
         let config = PipelineConfig {
             uav_radius_m,
             resolution_m,
             planner: planner_config(
                 heuristic,
-                connectivity,
+                &connectivity,
                 corner_cutting,
                 w_alt,
                 w_obs,
                 penalty,
-                max_expansions,
+                max_expansions.as_ref(),
                 density_outside,
             )?,
             simplify: SimplifyConfig {

@@ -10,7 +10,7 @@ use dastar::planner::{
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::prelude::*;
 
-use crate::convert::{cell3, point3, points_array, rows_array};
+use crate::convert::{Int, cell3, point3, points_array, rows_array};
 use crate::detach;
 use crate::errors::PyDastarError;
 use crate::grid::PyVoxelGrid;
@@ -64,16 +64,18 @@ pub(crate) fn name_of<T: Copy + PartialEq>(table: &[(&'static str, T)], value: T
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn planner_config(
     heuristic: &str,
-    connectivity: i64,
+    connectivity: &Int,
     corner_cutting: bool,
     w_alt: f64,
     w_obs: f64,
     penalty: &str,
-    max_expansions: Option<i128>,
+    max_expansions: Option<&Int>,
     density_outside: &str,
 ) -> Result<PlannerConfig, PyDastarError> {
-    let connectivity = u32::try_from(connectivity)
-        .map_err(|_| PlanError::InvalidConfig {
+    // Python integers of any size: one past `u32` (or `u64`) is out of range like any other.
+    let connectivity = connectivity
+        .to::<u32>()
+        .ok_or_else(|| PlanError::InvalidConfig {
             field: "connectivity",
             reason: format!("must be 6, 18 or 26, got {connectivity}"),
         })
@@ -81,10 +83,19 @@ pub(crate) fn planner_config(
         .map_err(PyDastarError::from)?;
     let max_expansions = match max_expansions {
         None => None,
-        Some(n) => Some(u64::try_from(n).map_err(|_| {
+        Some(n) => Some(n.to::<u64>().ok_or_else(|| {
+            let negative = match n {
+                Int::Fits(value) => *value < 0,
+                Int::Huge(text) => text.starts_with('-'),
+            };
+            let bound = if negative {
+                "at least 1".to_owned()
+            } else {
+                format!("at most {}", u64::MAX)
+            };
             PyDastarError::from(PlanError::InvalidConfig {
                 field: "max_expansions",
-                reason: format!("must be at least 1 when set, got {n}"),
+                reason: format!("must be {bound} when set, got {n}"),
             })
         })?),
     };
@@ -136,7 +147,7 @@ impl PyPlanner {
             grid,
             *,
             heuristic = name_of(&HEURISTICS, PlannerConfig::default().heuristic),
-            connectivity = i64::from(PlannerConfig::default().connectivity.neighbours()),
+            connectivity = Int::from(i128::from(PlannerConfig::default().connectivity.neighbours())),
             corner_cutting = PlannerConfig::default().corner_cutting,
             w_alt = PlannerConfig::default().w_alt,
             w_obs = PlannerConfig::default().w_obs,
@@ -149,26 +160,27 @@ impl PyPlanner {
             density_outside='free')"
     )]
     #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
     fn new(
         py: Python<'_>,
         grid: &Bound<'_, PyVoxelGrid>,
         heuristic: &str,
-        connectivity: i64,
+        connectivity: Int,
         corner_cutting: bool,
         w_alt: f64,
         w_obs: f64,
         penalty: &str,
-        max_expansions: Option<i128>,
+        max_expansions: Option<Int>,
         density_outside: &str,
     ) -> PyResult<Self> {
         let config = planner_config(
             heuristic,
-            connectivity,
+            &connectivity,
             corner_cutting,
             w_alt,
             w_obs,
             penalty,
-            max_expansions,
+            max_expansions.as_ref(),
             density_outside,
         )?;
         let grid = grid.get().inner.clone();

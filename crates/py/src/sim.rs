@@ -3,23 +3,23 @@
 
 use std::path::PathBuf;
 
-use dastar::fly::{FlyConfig, resample_polyline, trajectory_reference};
+use dastar::fly::{FlyConfig, resample_polyline, trajectory_reference, trajectory_reference_along};
 use dastar::grid::{Aabb, ObstacleWorld};
 use dastar::nalgebra::Point3;
 use dastar::nurbs::{NurbsCurve, SpeedLimits, time_optimal};
 use dastar::planner::Planner;
 use dastar::quadsim::{
     Box3, CONTROL_LEN, Flight, FlightMetrics, GuidanceConfig, GuidanceModel, LineStyle, McapLog,
-    Outcome, PathTopic, Reference, STATE_LEN, STATE_PITCH, STATE_ROLL, STATE_YAW, SimConfig,
-    SimError, simulate,
+    Outcome, PathTopic, PidGains, QuadState, Reference, STATE_LEN, STATE_PITCH, STATE_ROLL,
+    STATE_YAW, SimConfig, SimError, YawPolicy, simulate,
 };
 use numpy::{PyArray2, PyArrayDyn};
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::json;
 
-use crate::convert::{float_vector, point3, points_from, rows_array, shaped_array};
+use crate::convert::{Int, float_vector, point3, points_from, rows_array, shaped_array, whole};
 use crate::detach;
 use crate::errors::{PyDastarError, invalid_input};
 use crate::nurbs::{PyNurbsCurve, PyTrajectory};
@@ -162,6 +162,11 @@ pub struct PyFlight {
     pub(crate) metrics: FlightMetrics,
 }
 
+/// An optional number as Python prints it (`None` or the float's `repr`), for `__repr__`.
+fn python_option(value: Option<f64>) -> String {
+    value.map_or_else(|| "None".to_owned(), |v| format!("{v:?}"))
+}
+
 /// The Python name of an outcome.
 fn outcome_name(o: Outcome) -> &'static str {
     match o {
@@ -242,24 +247,403 @@ impl PyFlight {
 
     fn __repr__(&self) -> String {
         format!(
-            "Flight(outcome='{}', samples={}, reach_time_s={:?}, distance_m={:.3})",
+            "Flight(outcome='{}', samples={}, reach_time_s={}, distance_m={:.3})",
             outcome_name(self.flight.outcome),
             self.flight.len(),
-            self.flight.reach_time_s,
+            python_option(self.flight.reach_time_s),
             self.metrics.distance_m
         )
     }
 }
 
+/// The follower a flight uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Follower {
+    /// The paper's triplet waypoint follower.
+    Triplet,
+    /// The time-parameterised trajectory follower.
+    Trajectory,
+}
+
+impl Follower {
+    /// The Python name.
+    const fn name(self) -> &'static str {
+        match self {
+            Self::Triplet => "triplet",
+            Self::Trajectory => "trajectory",
+        }
+    }
+}
+
 /// Checks a follower name.
-fn check_follower(py: Python<'_>, follower: &str) -> PyResult<bool> {
+fn check_follower(py: Python<'_>, follower: &str) -> PyResult<Follower> {
     match follower {
-        "triplet" => Ok(false),
-        "trajectory" => Ok(true),
+        "triplet" => Ok(Follower::Triplet),
+        "trajectory" => Ok(Follower::Trajectory),
         other => Err(invalid_input(
             py,
             format!("follower must be one of {FOLLOWERS:?}, got '{other}'"),
         )),
+    }
+}
+
+/// The simulation settings `simulate` and `fly` take as keywords, in the order errors list
+/// them. Each maps onto one field of `SimConfig`; `v_max_mps` and `kp_pos` set the active
+/// follower's field (the triplet and trajectory followers have one each, with different
+/// defaults).
+const SIM_KEYS: [&str; 32] = [
+    "dt",
+    "max_time_s",
+    "log_every",
+    "goal_tolerance_m",
+    "goal_speed_mps",
+    "initial_state",
+    "mass_kg",
+    "pd_roll",
+    "pd_pitch",
+    "p_yaw_rate",
+    "p_thrust",
+    "gravity",
+    "v_max_mps",
+    "kp_pos",
+    "r_reach_m",
+    "advance_near_aim",
+    "acceleration_feedforward",
+    "pid",
+    "pid_kp",
+    "pid_ki",
+    "pid_kd",
+    "pid_integral_limit_mps2",
+    "pid_output_limit_mps2",
+    "pid_derivative_filter_s",
+    "max_tilt_rad",
+    "min_thrust_to_weight",
+    "max_thrust_to_weight",
+    "yaw",
+    "yaw_rad",
+    "yaw_min_speed_mps",
+    "yaw_gain_per_s",
+    "max_yaw_rate_rad_s",
+];
+
+/// The PID presets `pid=` names.
+const PID_PRESETS: [&str; 2] = ["default", "paper"];
+
+/// The yaw policies `yaw=` names.
+const YAW_POLICIES: [&str; 2] = ["hold", "face_velocity"];
+
+/// Speed below which `yaw='face_velocity'` holds the heading unless `yaw_min_speed_mps` says
+/// otherwise, m/s (ours: a tenth of the paper's 5 m/s cruise, where the velocity direction is
+/// still well defined).
+const FACE_VELOCITY_MIN_SPEED_MPS: f64 = 0.5;
+
+/// The Python name of an argument's type, for error messages.
+fn type_name(value: &Bound<'_, PyAny>) -> String {
+    value
+        .get_type()
+        .name()
+        .map_or_else(|_| "?".to_owned(), |n| n.to_string())
+}
+
+/// Setting `key` as a number: `TypeError` naming it for a non-number, `InvalidInputError` for
+/// an integer past the float range.
+fn setting_number(key: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
+    value.extract::<f64>().map_err(|e| {
+        if e.is_instance_of::<PyOverflowError>(value.py()) {
+            invalid_input(
+                value.py(),
+                format!("invalid {key}: out of range, got {value}"),
+            )
+        } else {
+            PyTypeError::new_err(format!("{key} must be a number, got {}", type_name(value)))
+        }
+    })
+}
+
+/// Setting `key` as a flag (`True` or `False`).
+fn setting_flag(key: &str, value: &Bound<'_, PyAny>) -> PyResult<bool> {
+    value.extract::<bool>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{key} must be True or False, got {}",
+            type_name(value)
+        ))
+    })
+}
+
+/// Setting `key` as a name.
+fn setting_name(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
+    value.extract::<String>().map_err(|_| {
+        PyTypeError::new_err(format!("{key} must be a string, got {}", type_name(value)))
+    })
+}
+
+/// Setting `key` as a non-negative integer of any size (huge ones are refused by [`whole`]).
+fn setting_count(key: &str, value: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let count = value.extract::<Int>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{key} must be an integer, got {}",
+            type_name(value)
+        ))
+    })?;
+    whole(value.py(), key, count)
+}
+
+/// Setting `key` as exactly `N` finite numbers.
+fn setting_numbers<const N: usize>(key: &str, value: &Bound<'_, PyAny>) -> PyResult<[f64; N]> {
+    fixed_finite::<N>(value.py(), &float_vector(value, key)?, key)
+}
+
+/// Refuses setting `key` of `owner` when the flight uses another follower: it would be
+/// silently ignored.
+fn for_follower(py: Python<'_>, key: &str, owner: Follower, active: Follower) -> PyResult<()> {
+    if owner == active {
+        Ok(())
+    } else {
+        Err(invalid_input(
+            py,
+            format!(
+                "{key} is a setting of follower='{}', but this flight uses follower='{}'",
+                owner.name(),
+                active.name()
+            ),
+        ))
+    }
+}
+
+/// A configuration check's error, with the field renamed to the Python keyword by `key`.
+fn setting_error(py: Python<'_>, e: SimError, key: impl Fn(&str) -> String) -> PyErr {
+    match e {
+        SimError::InvalidInput { name, reason } => {
+            invalid_input(py, format!("invalid {}: {reason}", key(name)))
+        }
+        other => PyDastarError::from(other).into(),
+    }
+}
+
+/// Checks `config` group by group, so errors name the Python keyword (the followers' configs
+/// share field names, and the PID's `kp` is `pid_kp` here).
+fn check_sim_config(py: Python<'_>, config: &SimConfig) -> PyResult<()> {
+    let same = |field: &str| field.to_owned();
+    config.model.validate().map_err(|e| {
+        setting_error(py, e, |field| match field {
+            "gravity_mps2" => "gravity".to_owned(),
+            other => other.to_owned(),
+        })
+    })?;
+    config
+        .triplet
+        .validate()
+        .map_err(|e| setting_error(py, e, same))?;
+    config
+        .trajectory
+        .validate()
+        .map_err(|e| setting_error(py, e, same))?;
+    config
+        .pid
+        .validate()
+        .map_err(|e| setting_error(py, e, |field| format!("pid_{field}")))?;
+    config.allocation.validate().map_err(|e| {
+        setting_error(py, e, |field| match field {
+            "yaw.yaw_rad" => "yaw_rad".to_owned(),
+            "yaw.min_speed_mps" => "yaw_min_speed_mps".to_owned(),
+            other => other.to_owned(),
+        })
+    })?;
+    // The nested configurations pass, so what is left is the top level and the initial state.
+    config.validate().map_err(|e| {
+        setting_error(py, e, |field| match field {
+            "dt_s" => "dt".to_owned(),
+            other => other.to_owned(),
+        })
+    })
+}
+
+/// The `f64` field of `config` that the plain-number setting `key` sets (`None` for other
+/// keys). `v_max_mps` and `kp_pos` belong to the active `follower`.
+fn number_field<'c>(
+    config: &'c mut SimConfig,
+    follower: Follower,
+    key: &str,
+) -> Option<&'c mut f64> {
+    let (triplet, trajectory) = (&mut config.triplet, &mut config.trajectory);
+    Some(match (key, follower) {
+        ("dt", _) => &mut config.dt_s,
+        ("max_time_s", _) => &mut config.max_time_s,
+        ("goal_tolerance_m", _) => &mut config.goal_tolerance_m,
+        ("goal_speed_mps", _) => &mut config.goal_speed_mps,
+        ("mass_kg", _) => &mut config.model.mass_kg,
+        ("p_yaw_rate", _) => &mut config.model.p_yaw_rate,
+        ("p_thrust", _) => &mut config.model.p_thrust,
+        ("gravity", _) => &mut config.model.gravity_mps2,
+        ("v_max_mps", Follower::Triplet) => &mut triplet.v_max_mps,
+        ("v_max_mps", Follower::Trajectory) => &mut trajectory.v_max_mps,
+        ("kp_pos", Follower::Triplet) => &mut triplet.kp_pos,
+        ("kp_pos", Follower::Trajectory) => &mut trajectory.kp_pos,
+        ("r_reach_m", _) => &mut triplet.r_reach_m,
+        ("pid_kp", _) => &mut config.pid.kp,
+        ("pid_ki", _) => &mut config.pid.ki,
+        ("pid_kd", _) => &mut config.pid.kd,
+        ("pid_integral_limit_mps2", _) => &mut config.pid.integral_limit_mps2,
+        ("pid_output_limit_mps2", _) => &mut config.pid.output_limit_mps2,
+        ("pid_derivative_filter_s", _) => &mut config.pid.derivative_filter_s,
+        ("max_tilt_rad", _) => &mut config.allocation.max_tilt_rad,
+        ("min_thrust_to_weight", _) => &mut config.allocation.min_thrust_to_weight,
+        ("max_thrust_to_weight", _) => &mut config.allocation.max_thrust_to_weight,
+        ("yaw_gain_per_s", _) => &mut config.allocation.yaw_gain_per_s,
+        ("max_yaw_rate_rad_s", _) => &mut config.allocation.max_yaw_rate_rad_s,
+        _ => return None,
+    })
+}
+
+/// The follower a follower-specific setting belongs to (`None` for the others).
+fn owner_of(key: &str) -> Option<Follower> {
+    match key {
+        "r_reach_m" | "advance_near_aim" => Some(Follower::Triplet),
+        "acceleration_feedforward" => Some(Follower::Trajectory),
+        _ => None,
+    }
+}
+
+/// The yaw settings as given, resolved by [`yaw`] once all are read.
+#[derive(Default)]
+struct YawSettings {
+    /// `yaw`: the policy's name.
+    policy: Option<String>,
+    /// `yaw_rad`: the heading `hold` keeps, rad.
+    yaw_rad: Option<f64>,
+    /// `yaw_min_speed_mps`: the speed below which `face_velocity` holds the heading, m/s.
+    min_speed_mps: Option<f64>,
+}
+
+/// The simulation configuration of `base` with the keyword `settings` of `simulate` or `fly`
+/// applied (any of [`SIM_KEYS`]), checked, for a flight with `follower`.
+///
+/// # Errors
+/// `InvalidInputError` for an unknown key (listing the accepted ones), a setting of the other
+/// follower, or a value out of range, naming the key; `TypeError` naming the key for a value of
+/// the wrong type.
+fn sim_config(
+    py: Python<'_>,
+    base: &SimConfig,
+    follower: Follower,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<SimConfig> {
+    let mut config = *base;
+    let mut yaw_settings = YawSettings::default();
+    if let Some(settings) = settings {
+        // The preset first, so `pid_*` settings refine it whatever the keyword order.
+        if let Some(preset) = settings.get_item("pid")? {
+            config.pid = match setting_name("pid", &preset)?.as_str() {
+                "default" => PidGains::default(),
+                "paper" => PidGains::paper(),
+                other => {
+                    return Err(invalid_input(
+                        py,
+                        format!("pid must be one of {PID_PRESETS:?}, got '{other}'"),
+                    ));
+                }
+            };
+        }
+        for (key, value) in settings.iter() {
+            let key: String = key.extract()?;
+            apply_setting(&mut config, &mut yaw_settings, follower, &key, &value)?;
+        }
+    }
+    config.allocation.yaw = yaw(py, config.allocation.yaw, &yaw_settings)?;
+    check_sim_config(py, &config)?;
+    Ok(config)
+}
+
+/// Applies setting `key` to `config` (or, for the yaw policy, to `yaw_settings`).
+fn apply_setting(
+    config: &mut SimConfig,
+    yaw_settings: &mut YawSettings,
+    follower: Follower,
+    key: &str,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<()> {
+    let py = value.py();
+    if let Some(owner) = owner_of(key) {
+        for_follower(py, key, owner, follower)?;
+    }
+    if let Some(field) = number_field(config, follower, key) {
+        *field = setting_number(key, value)?;
+        return Ok(());
+    }
+    match key {
+        "pid" => {} // applied first
+        "log_every" => config.log_every = setting_count(key, value)?,
+        "initial_state" => {
+            config.initial_state = if value.is_none() {
+                None
+            } else {
+                Some(QuadState::from_row(&setting_numbers(key, value)?))
+            };
+        }
+        "pd_roll" => config.model.pd_roll = setting_numbers(key, value)?,
+        "pd_pitch" => config.model.pd_pitch = setting_numbers(key, value)?,
+        "advance_near_aim" => config.triplet.advance_near_aim = setting_flag(key, value)?,
+        "acceleration_feedforward" => {
+            config.trajectory.acceleration_feedforward = setting_flag(key, value)?;
+        }
+        "yaw" => yaw_settings.policy = Some(setting_name(key, value)?),
+        "yaw_rad" => yaw_settings.yaw_rad = Some(setting_number(key, value)?),
+        "yaw_min_speed_mps" => yaw_settings.min_speed_mps = Some(setting_number(key, value)?),
+        other => {
+            return Err(invalid_input(
+                py,
+                format!(
+                    "unknown simulation setting '{other}'; the settings are {}",
+                    SIM_KEYS.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The yaw policy from the `yaw`, `yaw_rad` and `yaw_min_speed_mps` settings over `base`;
+/// a value for the policy not chosen is refused rather than ignored.
+fn yaw(py: Python<'_>, base: YawPolicy, settings: &YawSettings) -> PyResult<YawPolicy> {
+    let hold = match settings.policy.as_deref() {
+        None => matches!(base, YawPolicy::Hold { .. }),
+        Some("hold") => true,
+        Some("face_velocity") => false,
+        Some(other) => {
+            return Err(invalid_input(
+                py,
+                format!("yaw must be one of {YAW_POLICIES:?}, got '{other}'"),
+            ));
+        }
+    };
+    let misplaced = |key: &str, owner: &str, active: &str| {
+        invalid_input(
+            py,
+            format!("{key} is a setting of yaw='{owner}', but this flight uses yaw='{active}'"),
+        )
+    };
+    if hold {
+        if settings.min_speed_mps.is_some() {
+            return Err(misplaced("yaw_min_speed_mps", "face_velocity", "hold"));
+        }
+        let kept = match base {
+            YawPolicy::Hold { yaw_rad } => yaw_rad,
+            YawPolicy::FaceVelocity { .. } => 0.0,
+        };
+        Ok(YawPolicy::Hold {
+            yaw_rad: settings.yaw_rad.unwrap_or(kept),
+        })
+    } else {
+        if settings.yaw_rad.is_some() {
+            return Err(misplaced("yaw_rad", "hold", "face_velocity"));
+        }
+        let kept = match base {
+            YawPolicy::FaceVelocity { min_speed_mps } => min_speed_mps,
+            YawPolicy::Hold { .. } => FACE_VELOCITY_MIN_SPEED_MPS,
+        };
+        Ok(YawPolicy::FaceVelocity {
+            min_speed_mps: settings.min_speed_mps.unwrap_or(kept),
+        })
     }
 }
 
@@ -305,9 +689,10 @@ enum RefSource {
 /// Flies `source` with the chosen follower (call with the GIL released).
 fn simulate_source(
     source: &RefSource,
-    trajectory: bool,
+    follower: Follower,
     config: &SimConfig,
 ) -> Result<PyFlight, PyDastarError> {
+    let trajectory = follower == Follower::Trajectory;
     let spacing = FlyConfig::default().waypoint_spacing_m;
     let (reference, samples) = match source {
         RefSource::Points(points) if trajectory => {
@@ -326,7 +711,7 @@ fn simulate_source(
             let samples = curve_points(curve, METRIC_SPACING_M)?;
             let reference = if trajectory {
                 let profile = time_optimal(curve, &SpeedLimits::default())?;
-                Reference::Timed(trajectory_reference(&profile)?)
+                Reference::Timed(trajectory_reference_along(curve, &profile)?)
             } else {
                 Reference::Waypoints(curve_points(curve, spacing)?)
             };
@@ -348,7 +733,8 @@ fn simulate_source(
 }
 
 /// Simulates the quadrotor flying `reference` (an `(N, 3)` ENU waypoint array, a `NurbsCurve` or
-/// a `Trajectory`) from its first point, with the GIL released.
+/// a `Trajectory`) from its first point, with the GIL released. `gains` are the simulation
+/// settings of [`sim_config`] (vehicle, follower, PID, allocation, goal and log).
 #[pyfunction(name = "simulate")]
 #[pyo3(
     signature = (
@@ -357,8 +743,9 @@ fn simulate_source(
         follower = "triplet",
         dt = SimConfig::default().dt_s,
         max_time_s = SimConfig::default().max_time_s,
+        **gains,
     ),
-    text_signature = "(reference, *, follower='triplet', dt=0.001, max_time_s=600.0)"
+    text_signature = "(reference, *, follower='triplet', dt=0.001, max_time_s=600.0, **gains)"
 )]
 pub fn py_simulate(
     py: Python<'_>,
@@ -366,8 +753,15 @@ pub fn py_simulate(
     follower: &str,
     dt: f64,
     max_time_s: f64,
+    gains: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFlight> {
-    let trajectory = check_follower(py, follower)?;
+    let follower = check_follower(py, follower)?;
+    let base = SimConfig {
+        dt_s: dt,
+        max_time_s,
+        ..SimConfig::default()
+    };
+    let config = sim_config(py, &base, follower, gains)?;
     let source = if let Ok(curve) = reference.cast::<PyNurbsCurve>() {
         RefSource::Curve(curve.get().inner.clone())
     } else if let Ok(t) = reference.cast::<PyTrajectory>() {
@@ -375,12 +769,7 @@ pub fn py_simulate(
     } else {
         RefSource::Points(points_from(reference, "reference")?)
     };
-    let config = SimConfig {
-        dt_s: dt,
-        max_time_s,
-        ..SimConfig::default()
-    };
-    detach(py, || simulate_source(&source, trajectory, &config))
+    detach(py, || simulate_source(&source, follower, &config))
 }
 
 /// A planned and flown run: the stages of `plan_path` (None where `smooth=False` skipped them)
@@ -444,7 +833,7 @@ impl PyFlyResult {
     fn __repr__(&self) -> String {
         let f = self.flight.get();
         format!(
-            "FlyResult(smooth={}, raw_nodes={}, outcome='{}', reach_time_s={:?})",
+            "FlyResult(smooth={}, raw_nodes={}, outcome='{}', reach_time_s={})",
             if self.stages.is_some() {
                 "True"
             } else {
@@ -452,14 +841,15 @@ impl PyFlyResult {
             },
             self.raw.get().path().len(),
             outcome_name(f.flight.outcome),
-            f.flight.reach_time_s
+            python_option(f.flight.reach_time_s)
         )
     }
 }
 
 /// Plans with the pipeline (`Pipeline(scene_or_grid, heuristic=…, uav_radius_m=…, **config)`),
 /// then flies it: the certified curve (`smooth=True`) or every raw path node as a waypoint
-/// (`smooth=False`, the paper's "Original A*").
+/// (`smooth=False`, the paper's "Original A*"). The keys of `config` that are simulation
+/// settings (`dt`, `max_time_s` and those of `simulate`) configure the flight instead.
 #[pyfunction]
 #[pyo3(
     signature = (
@@ -488,26 +878,38 @@ pub fn fly(
     follower: &str,
     config: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFlyResult> {
-    let trajectory = check_follower(py, follower)?;
+    let follower = check_follower(py, follower)?;
+    let trajectory = follower == Follower::Trajectory;
     if trajectory && !smooth {
         return Err(invalid_input(
             py,
             "follower='trajectory' needs smooth=True (the raw path has no speed profile)",
         ));
     }
-    let kwargs = match config {
-        Some(c) => c.copy()?,
-        None => PyDict::new(py),
-    };
-    kwargs.set_item("heuristic", heuristic)?;
-    kwargs.set_item("uav_radius_m", uav_radius_m)?;
+    // Simulation settings go to the simulation, everything else to the `Pipeline` (which
+    // refuses unknown keywords with a TypeError); the simulation's are checked before planning.
+    let pipeline_kwargs = PyDict::new(py);
+    let sim_settings = PyDict::new(py);
+    if let Some(config) = config {
+        for (key, value) in config.iter() {
+            let is_sim = SIM_KEYS.contains(&key.extract::<String>()?.as_str());
+            let target = if is_sim {
+                &sim_settings
+            } else {
+                &pipeline_kwargs
+            };
+            target.set_item(key, value)?;
+        }
+    }
+    let fly_config = FlyConfig::default();
+    let sim = sim_config(py, &fly_config.sim, follower, Some(&sim_settings))?;
+    let spacing = fly_config.waypoint_spacing_m;
+    pipeline_kwargs.set_item("heuristic", heuristic)?;
+    pipeline_kwargs.set_item("uav_radius_m", uav_radius_m)?;
     let pipeline = py
         .get_type::<PyPipeline>()
-        .call((scene_or_grid,), Some(&kwargs))?;
+        .call((scene_or_grid,), Some(&pipeline_kwargs))?;
     let pipeline = pipeline.cast::<PyPipeline>()?.get();
-    let fly_config = FlyConfig::default();
-    let sim = fly_config.sim;
-    let spacing = fly_config.waypoint_spacing_m;
     let world = detach(py, || {
         pipeline.with_pipeline(|p| Ok::<_, PyDastarError>(p.world().clone()))
     })?;
@@ -517,9 +919,10 @@ pub fn fly(
         let result = pipeline.run(py, start, goal)?;
         let samples = result.sample_points().to_vec();
         let timed = result.trajectory(py).get().inner.clone();
+        let curve = result.curve(py).get().inner.clone();
         let flight = detach(py, || {
             let reference = if trajectory {
-                Reference::Timed(trajectory_reference(&timed)?)
+                Reference::Timed(trajectory_reference_along(&curve, &timed)?)
             } else {
                 Reference::Waypoints(resample_polyline(&samples, spacing))
             };

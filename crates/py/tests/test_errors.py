@@ -21,6 +21,10 @@ from dastar_rs import (
 )
 
 
+LINE = dastar_rs.NurbsCurve([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [1, 1, 1], [0, 0, 0, 1, 1, 1], 2)
+"""A straight 2 m quadratic along x."""
+
+
 @pytest.fixture
 def grid() -> VoxelGrid:
     """A 5 x 6 x 7 grid with cell (1, 2, 3) occupied."""
@@ -215,6 +219,66 @@ def test_invalid_planner_config(grid: VoxelGrid, kwargs: dict, message: str) -> 
     with pytest.raises(InvalidInputError) as info:
         Planner(grid, **kwargs)
     assert str(info.value) == f"invalid planner configuration: {message}"
+
+
+HUGE = [2**64, 2**70, -(2**70), 2**200]
+
+
+@pytest.mark.parametrize("value", HUGE)
+def test_planner_integers_past_64_bits(grid: VoxelGrid, value: int) -> None:
+    """Integers of any size are out of range like any other, naming the argument and the value,
+    never a bare OverflowError."""
+    with pytest.raises(InvalidInputError, match=rf"^invalid planner configuration: connectivity must be 6, 18 or 26, got {value}$"):
+        Planner(grid, connectivity=value)
+    bound = "at least 1" if value < 0 else "at most 18446744073709551615"
+    with pytest.raises(InvalidInputError, match=rf"^invalid planner configuration: max_expansions must be {bound} when set, got {value}$"):
+        Planner(grid, max_expansions=value)
+
+
+def test_largest_expansion_budget_is_accepted(grid: VoxelGrid) -> None:
+    assert Planner(grid, max_expansions=2**64 - 1).max_expansions == 2**64 - 1
+
+
+@pytest.mark.parametrize("value", HUGE)
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda n: dastar_rs.NurbsCurve([[0, 0, 0], [1, 1, 0], [2, 0, 0]], [1, 1, 1], [0, 0, 0, 1, 1, 1], n),
+        lambda n: dastar_rs.NurbsCurve.from_waypoints([[0, 0, 0], [1, 1, 0], [2, 0, 0]], [0, 0, 0], degree=n),
+        lambda n: LINE.derivative(0.5, order=n),
+        lambda n: LINE.derivative(0.5, n),
+        lambda n: LINE.sample_by_arc_length(n),
+        lambda n: LINE.parameters_by_arc_length(n),
+        lambda n: dastar_rs.time_optimal(LINE, samples=n),
+        lambda n: dastar_rs.trapezoidal(LINE, samples=n),
+    ],
+    ids=["degree", "from_waypoints-degree", "order", "order-positional", "sample-n", "parameters-n", "time_optimal-samples", "trapezoidal-samples"],
+)
+def test_curve_integers_past_64_bits(call, value: int) -> None:
+    with pytest.raises(InvalidInputError, match=rf"^(degree|order|n|samples) must be a whole number ≥ 0 in range, got {value}$"):
+        call(value)
+
+
+@pytest.mark.parametrize("value", HUGE)
+@pytest.mark.parametrize(
+    ("name", "message"),
+    [
+        ("connectivity", "invalid planner configuration: connectivity must be 6, 18 or 26, got {}"),
+        ("max_expansions", "invalid planner configuration: max_expansions must be {bound} when set, got {}"),
+        ("degree", "degree must be a whole number ≥ 0 in range, got {}"),
+        ("samples", "samples must be a whole number ≥ 0 in range, got {}"),
+        ("max_refinements", "max_refinements must be a whole number ≥ 0 in range, got {}"),
+    ],
+)
+def test_pipeline_integers_past_64_bits(name: str, message: str, value: int) -> None:
+    scene = Scene((0, 0, 0, 10, 10, 5), [])
+    bound = "at least 1" if value < 0 else "at most 18446744073709551615"
+    with pytest.raises(InvalidInputError) as info:
+        dastar_rs.Pipeline(scene, **{name: value})
+    assert str(info.value) == message.format(value, bound=bound)
+    with pytest.raises(InvalidInputError) as info:
+        dastar_rs.plan_path(scene, (1, 1, 1), (9, 9, 1), **{name: value})
+    assert str(info.value) == message.format(value, bound=bound)
 
 
 def test_planner_arguments_past_the_grid_are_keyword_only(grid: VoxelGrid) -> None:

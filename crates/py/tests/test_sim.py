@@ -202,3 +202,228 @@ def test_fly_bad_input(scene) -> None:
         dastar_rs.fly(scene, START, GOAL, no_such_option=1)
     with pytest.raises(TypeError):
         dastar_rs.fly("scene", START, GOAL)
+
+
+# --- simulation settings (`**gains` of simulate, the simulation keys of fly's `**config`) -----
+
+# A valid, non-default value for every simulation setting.
+EVERY_SETTING = {
+    "dt": 0.002,
+    "max_time_s": 100.0,
+    "log_every": 5,
+    "goal_tolerance_m": 0.4,
+    "goal_speed_mps": 0.6,
+    "initial_state": np.r_[SQUARE[0], np.zeros(10)],
+    "mass_kg": 0.2,
+    "pd_roll": (3000.0, 110.0),
+    "pd_pitch": (3000.0, 110.0),
+    "p_yaw_rate": 1000.0,
+    "p_thrust": 2000.0,
+    "gravity": 9.8,
+    "v_max_mps": 4.0,
+    "kp_pos": 0.8,
+    "r_reach_m": 1.5,
+    "advance_near_aim": False,
+    "acceleration_feedforward": False,
+    "pid": "default",
+    "pid_kp": 2.5,
+    "pid_ki": 0.4,
+    "pid_kd": 0.01,
+    "pid_integral_limit_mps2": 1.5,
+    "pid_output_limit_mps2": 3.5,
+    "pid_derivative_filter_s": 0.03,
+    "max_tilt_rad": 0.4,
+    "min_thrust_to_weight": 0.3,
+    "max_thrust_to_weight": 1.8,
+    "yaw": "hold",
+    "yaw_rad": 0.1,
+    "yaw_min_speed_mps": 0.4,
+    "yaw_gain_per_s": 1.5,
+    "max_yaw_rate_rad_s": 1.0,
+}
+TRIPLET_ONLY = {"r_reach_m", "advance_near_aim"}
+TRAJECTORY_ONLY = {"acceleration_feedforward"}
+FACE_VELOCITY_ONLY = {"yaw_min_speed_mps"}
+
+
+def listed_settings() -> set[str]:
+    """The settings the unknown-setting error lists."""
+    with pytest.raises(InvalidInputError, match="unknown simulation setting 'no_such_gain'") as info:
+        dastar_rs.simulate(SQUARE, no_such_gain=1.0)
+    return set(str(info.value).split("the settings are ", 1)[1].split(", "))
+
+
+def test_every_listed_setting_is_accepted() -> None:
+    """The list in the error and the settings simulate takes are the same, and each applies."""
+    assert listed_settings() == set(EVERY_SETTING)
+    explicit = {"dt", "max_time_s"}  # named parameters of simulate, settings in fly's **config
+    for key, value in EVERY_SETTING.items():
+        if key in explicit:
+            continue
+        follower = "trajectory" if key in TRAJECTORY_ONLY else "triplet"
+        reference = dastar_rs.time_optimal(NurbsCurve.from_waypoints(SQUARE[:2], np.zeros(2)))
+        extra = {"yaw": "face_velocity"} if key in FACE_VELOCITY_ONLY else {}
+        flight = dastar_rs.simulate(reference, follower=follower, max_time_s=1.0, **{key: value}, **extra)
+        assert len(flight) > 1, key
+
+
+def test_a_lower_speed_limit_flies_slower() -> None:
+    fast = dastar_rs.simulate(SQUARE)
+    slow = dastar_rs.simulate(SQUARE, v_max_mps=2.0)
+    assert slow.outcome == fast.outcome == "reached"
+    assert fast.metrics["max_speed_mps"] > 4.5
+    assert slow.metrics["max_speed_mps"] < 2.2  # the command is clamped at 2 m/s
+    assert slow.reach_time_s > 1.2 * fast.reach_time_s
+
+
+def test_the_speed_limit_of_the_trajectory_follower(curve: NurbsCurve) -> None:
+    """`v_max_mps` belongs to the active follower: here it clips the trajectory's own speed."""
+    free = dastar_rs.simulate(curve, follower="trajectory")
+    clipped = dastar_rs.simulate(curve, follower="trajectory", v_max_mps=1.0)
+    assert free.metrics["max_speed_mps"] > 4.5
+    assert clipped.metrics["max_speed_mps"] < 0.4 * free.metrics["max_speed_mps"]
+    assert clipped.reach_time_s > 3.0 * free.reach_time_s
+    assert clipped.metrics["max_tracking_error_m"] > free.metrics["max_tracking_error_m"]
+    # The reference's acceleration is fed forward unclipped, so the vehicle overshoots the
+    # clipped velocity command; without it, the speed stays at the limit.
+    plain = dastar_rs.simulate(curve, follower="trajectory", v_max_mps=1.0, acceleration_feedforward=False)
+    assert plain.metrics["max_speed_mps"] < 1.1
+
+
+def test_the_paper_pid_preset_and_its_refinement() -> None:
+    ours = dastar_rs.simulate(SQUARE)
+    paper = dastar_rs.simulate(SQUARE, pid="paper", max_time_s=30.0)
+    # The paper's gains are far too soft for this vehicle (see PidGains::paper): it overshoots.
+    assert paper.metrics["max_tracking_error_m"] > 2.0 * ours.metrics["max_tracking_error_m"]
+    # pid_* refine the preset whatever the keyword order: these are our default gains again.
+    for gains in ({"pid": "paper", "pid_kp": 3.0, "pid_ki": 0.5, "pid_kd": 0.0},
+                  {"pid_kp": 3.0, "pid_ki": 0.5, "pid_kd": 0.0, "pid": "paper"}):
+        np.testing.assert_array_equal(dastar_rs.simulate(SQUARE, **gains).states, ours.states)
+    np.testing.assert_array_equal(dastar_rs.simulate(SQUARE, pid="default").states, ours.states)
+
+
+def test_the_advertised_defaults_are_the_defaults(curve: NurbsCurve) -> None:
+    """Spelling out the documented defaults changes nothing."""
+    triplet = {
+        "log_every": 10, "goal_tolerance_m": 0.3, "goal_speed_mps": 0.5, "initial_state": None,
+        "mass_kg": 0.1, "pd_roll": (3402.97, 116.67), "pd_pitch": (3402.97, 116.67),
+        "p_yaw_rate": 1950.0, "p_thrust": 3900.0, "gravity": 9.81, "v_max_mps": 5.0,
+        "kp_pos": 0.7, "r_reach_m": 2.0, "advance_near_aim": True, "pid": "default",
+        "pid_kp": 3.0, "pid_ki": 0.5, "pid_kd": 0.0, "pid_integral_limit_mps2": 2.0,
+        "pid_output_limit_mps2": 4.0, "pid_derivative_filter_s": 0.02,
+        "max_tilt_rad": math.radians(30.0), "min_thrust_to_weight": 0.2, "max_thrust_to_weight": 2.0,
+        "yaw": "hold", "yaw_rad": 0.0, "yaw_gain_per_s": 2.0, "max_yaw_rate_rad_s": 1.5,
+    }
+    np.testing.assert_array_equal(dastar_rs.simulate(SQUARE, **triplet).states, dastar_rs.simulate(SQUARE).states)
+    trajectory = {"v_max_mps": 8.0, "kp_pos": 2.0, "acceleration_feedforward": True}
+    np.testing.assert_array_equal(
+        dastar_rs.simulate(curve, follower="trajectory", **trajectory).states,
+        dastar_rs.simulate(curve, follower="trajectory").states,
+    )
+
+
+def test_vehicle_log_and_initial_state_settings() -> None:
+    every_step = dastar_rs.simulate(SQUARE, log_every=1, dt=0.002, max_time_s=1.0)
+    np.testing.assert_allclose(np.diff(every_step.t), 0.002, rtol=1e-9)
+    heavy = dastar_rs.simulate(SQUARE, mass_kg=0.5, max_time_s=1.0)
+    assert heavy.states[0, 12] == pytest.approx(0.5 * 9.81)  # hover thrust, N
+    moving = np.r_[SQUARE[0], [1.0, -2.0, 0.5], np.zeros(7)]
+    flight = dastar_rs.simulate(SQUARE, initial_state=moving, max_time_s=1.0)
+    np.testing.assert_allclose(flight.states[0], moving, atol=1e-12)
+
+
+def test_yaw_policies() -> None:
+    held = dastar_rs.simulate(SQUARE, yaw_rad=1.0)
+    assert held.states[0, 6] == 1.0  # the initial hover already holds it
+    np.testing.assert_allclose(held.states[:, 6], 1.0, atol=0.1)  # the Euler coupling in turns
+    facing = dastar_rs.simulate(SQUARE, yaw="face_velocity").states
+    moving = np.hypot(facing[:, 3], facing[:, 4]) > 1.0
+    heading = np.arctan2(facing[moving, 4], facing[moving, 3])
+    lag = np.abs(np.angle(np.exp(1j * (facing[moving, 6] - heading))))
+    assert np.median(lag) < 0.3  # the yaw loop (2 /s, at most 1.5 rad/s) follows with a lag
+    assert abs(np.angle(np.exp(1j * (facing[-1, 6] - math.pi)))) < 0.3  # the last leg flies west
+
+
+@pytest.mark.parametrize(
+    ("gains", "message"),
+    [
+        ({"pid_kp": -1.0}, r"^invalid pid_kp: must be finite and non-negative, got -1$"),
+        ({"pid_output_limit_mps2": 0.0}, r"^invalid pid_output_limit_mps2: "),
+        ({"v_max_mps": 0.0}, r"^invalid v_max_mps: must be finite and positive, got 0$"),
+        ({"kp_pos": math.nan}, r"^invalid kp_pos: "),
+        ({"r_reach_m": -2.0}, r"^invalid r_reach_m: "),
+        ({"mass_kg": 0.0}, r"^invalid mass_kg: "),
+        ({"gravity": -9.81}, r"^invalid gravity: "),
+        ({"pd_roll": (1.0, -1.0)}, r"^invalid pd_roll\[1\]: "),
+        ({"pd_pitch": (1.0,)}, r"^pd_pitch must have 2 elements, got 1$"),
+        ({"max_tilt_rad": 2.0}, r"^invalid max_tilt_rad: must be in \(0, π/2\), got 2$"),
+        ({"max_thrust_to_weight": 0.1}, r"^invalid max_thrust_to_weight: "),
+        ({"yaw_rad": math.inf}, r"^invalid yaw_rad: "),
+        ({"goal_tolerance_m": 0.0}, r"^invalid goal_tolerance_m: "),
+        ({"log_every": 0}, r"^invalid log_every: must be at least 1, got 0$"),
+        ({"log_every": -1}, r"^log_every must be a whole number ≥ 0 in range, got -1$"),
+        ({"log_every": 2**70}, rf"^log_every must be a whole number ≥ 0 in range, got {2**70}$"),
+        ({"pid_ki": 10**400}, r"^invalid pid_ki: out of range"),
+        ({"initial_state": np.zeros(12)}, r"^initial_state must have 13 elements, got 12$"),
+        ({"initial_state": np.full(13, np.nan)}, r"^initial_state\[0\] must be finite"),
+        ({"pid": "matlab"}, r"^pid must be one of \[\"default\", \"paper\"\], got 'matlab'$"),
+        ({"yaw": "north"}, r"^yaw must be one of \[\"hold\", \"face_velocity\"\], got 'north'$"),
+        ({"yaw_min_speed_mps": 1.0}, r"^yaw_min_speed_mps is a setting of yaw='face_velocity', but this flight uses yaw='hold'$"),
+        ({"yaw": "face_velocity", "yaw_rad": 1.0}, r"^yaw_rad is a setting of yaw='hold'"),
+        ({"acceleration_feedforward": False}, r"^acceleration_feedforward is a setting of follower='trajectory', but this flight uses follower='triplet'$"),
+        ({"Pid_kp": 1.0}, r"^unknown simulation setting 'Pid_kp'; the settings are dt, max_time_s, .*pid_kp"),
+    ],
+)
+def test_bad_settings_name_the_key(gains: dict, message: str) -> None:
+    with pytest.raises(InvalidInputError, match=message):
+        dastar_rs.simulate(SQUARE, **gains)
+
+
+def test_triplet_settings_with_the_trajectory_follower(curve: NurbsCurve) -> None:
+    for key, value in (("r_reach_m", 1.0), ("advance_near_aim", False)):
+        with pytest.raises(InvalidInputError, match=rf"^{key} is a setting of follower='triplet', but this flight uses follower='trajectory'$"):
+            dastar_rs.simulate(curve, follower="trajectory", **{key: value})
+
+
+@pytest.mark.parametrize(
+    ("gains", "message"),
+    [
+        ({"pid_kp": "fast"}, "pid_kp must be a number, got str"),
+        ({"pd_roll": "stiff"}, "pd_roll must hold real numbers"),
+        ({"advance_near_aim": 1}, "advance_near_aim must be True or False, got int"),
+        ({"pid": 1}, "pid must be a string, got int"),
+        ({"log_every": 2.5}, "log_every must be an integer, got float"),
+    ],
+)
+def test_settings_of_the_wrong_type_name_the_key(gains: dict, message: str) -> None:
+    with pytest.raises(TypeError, match=message):
+        dastar_rs.simulate(SQUARE, **gains)
+
+
+def test_fly_passes_simulation_settings_through(scene) -> None:
+    run = dastar_rs.fly(scene, START, GOAL, max_time_s=1.0)
+    assert run.flight.outcome == "timed_out"
+    assert run.flight.t[-1] <= 1.0 + 1e-9
+    fine = dastar_rs.fly(scene, START, GOAL, smooth=False, heuristic="euclidean", dt=0.0005, log_every=2)
+    np.testing.assert_allclose(np.diff(fine.flight.t[:-1]), 0.001, rtol=1e-9)
+    slow = dastar_rs.fly(scene, START, GOAL, v_max_mps=2.0, alpha=0.3)  # a pipeline key beside it
+    assert slow.flight.outcome == "reached"
+    assert slow.flight.metrics["max_speed_mps"] < 2.2
+    assert slow.pipeline.alpha_used >= 0.3
+
+
+def test_fly_checks_simulation_settings_before_planning(scene) -> None:
+    with pytest.raises(InvalidInputError, match=r"^invalid pid_kd: "):
+        dastar_rs.fly(scene, START, GOAL, pid_kd=-0.1)
+    with pytest.raises(InvalidInputError, match=r"^invalid dt: "):
+        dastar_rs.fly(scene, START, GOAL, dt=0.5)
+    with pytest.raises(InvalidInputError, match="acceleration_feedforward is a setting of follower='trajectory'"):
+        dastar_rs.fly(scene, START, GOAL, smooth=False, acceleration_feedforward=False)
+    with pytest.raises(InvalidInputError, match="r_reach_m is a setting of follower='triplet'"):
+        dastar_rs.fly(scene, START, GOAL, follower="trajectory", r_reach_m=1.0)
+
+
+def test_reprs_print_python_values() -> None:
+    assert "reach_time_s=None" in repr(dastar_rs.simulate(SQUARE, max_time_s=1.0))
+    flight = dastar_rs.simulate(SQUARE)
+    assert f"reach_time_s={flight.reach_time_s!r}" in repr(flight)

@@ -7,10 +7,11 @@ Conventions: world frame ENU (z up), metres. Cell ``(i, j, k)`` covers
 
 import os
 from collections.abc import Sequence
-from typing import Any, Literal, Optional, SupportsFloat, SupportsIndex, Union, final
+from typing import Any, Literal, Optional, SupportsFloat, SupportsIndex, TypedDict, Union, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import Unpack
 
 __version__: str
 
@@ -999,12 +1000,52 @@ class FlyResult:
     def flight(self) -> Flight:
         """The simulated flight; its ``min_clearance_m`` is to the planning obstacles."""
 
+_SimSettings = TypedDict(
+    "_SimSettings",
+    {
+        "log_every": SupportsIndex,
+        "goal_tolerance_m": float,
+        "goal_speed_mps": float,
+        "initial_state": Optional[npt.ArrayLike],
+        "mass_kg": float,
+        "pd_roll": Sequence[float],
+        "pd_pitch": Sequence[float],
+        "p_yaw_rate": float,
+        "p_thrust": float,
+        "gravity": float,
+        "v_max_mps": float,
+        "kp_pos": float,
+        "r_reach_m": float,
+        "advance_near_aim": bool,
+        "acceleration_feedforward": bool,
+        "pid": Literal["default", "paper"],
+        "pid_kp": float,
+        "pid_ki": float,
+        "pid_kd": float,
+        "pid_integral_limit_mps2": float,
+        "pid_output_limit_mps2": float,
+        "pid_derivative_filter_s": float,
+        "max_tilt_rad": float,
+        "min_thrust_to_weight": float,
+        "max_thrust_to_weight": float,
+        "yaw": Literal["hold", "face_velocity"],
+        "yaw_rad": float,
+        "yaw_min_speed_mps": float,
+        "yaw_gain_per_s": float,
+        "max_yaw_rate_rad_s": float,
+    },
+    total=False,
+)
+"""The simulation settings :func:`simulate` takes as ``**gains`` and :func:`fly` in ``**config``
+(``fly`` also takes ``dt`` and ``max_time_s`` there); see :func:`simulate` for their meaning."""
+
 def simulate(
     reference: Union[npt.ArrayLike, NurbsCurve, Trajectory],
     *,
     follower: Literal["triplet", "trajectory"] = "triplet",
     dt: float = 0.001,
     max_time_s: float = 600.0,
+    **gains: Unpack[_SimSettings],
 ) -> Flight:
     """Simulates the quadrotor (default :class:`GuidanceModel`, velocity PID, ENU) flying
     ``reference`` from its first point, releasing the GIL. ``reference`` is an ``(N, 3)`` ENU
@@ -1013,10 +1054,44 @@ def simulate(
     ``"trajectory"``) or a :class:`Trajectory` (its positions as waypoints for ``"triplet"``).
     Tracking errors are measured against the reference; ``min_clearance_m`` is None.
 
+    ``dt`` is the fixed step of the controller and the model (s, in ``(0, 0.05]``) and
+    ``max_time_s`` the time limit (s), at which the flight ends ``"timed_out"``.
+
+    ``gains`` are optional simulation settings (defaults are the Rust ``SimConfig::default()``):
+
+    - Goal and log: ``goal_tolerance_m=0.3`` and ``goal_speed_mps=0.5`` (the goal counts as
+      reached within this distance of the reference's end, slower than this speed);
+      ``log_every=10`` (log every 10th step: 100 Hz at the default ``dt``; the first and last
+      states are always logged); ``initial_state=None`` (a ``(13,)`` ENU state in the layout of
+      :attr:`Flight.states`; None: level hover at the reference's first point).
+    - Vehicle, as :class:`GuidanceModel`: ``mass_kg=0.1``, ``pd_roll=(3402.97, 116.67)``,
+      ``pd_pitch=(3402.97, 116.67)`` (``(kp, kd)`` in 1/s² and 1/s), ``p_yaw_rate=1950.0`` and
+      ``p_thrust=3900.0`` (1/s), ``gravity=9.81`` (m/s²).
+    - Follower, the active one's: ``v_max_mps``, the speed limit on the velocity command (m/s;
+      5.0 for ``"triplet"``, the paper's, and 8.0 for ``"trajectory"``); ``kp_pos``, the position
+      gain (1/s; 0.7 for ``"triplet"``, the paper's, and 2.0 for ``"trajectory"``).
+      ``"triplet"`` only: ``r_reach_m=2.0`` (waypoint reach radius, m, the paper's) and
+      ``advance_near_aim=True`` (also advance within ``r_reach_m`` of the blended aim point).
+      ``"trajectory"`` only: ``acceleration_feedforward=True`` (pass the reference's acceleration
+      to the PID).
+    - Velocity PID (output: acceleration, per ENU axis): ``pid="default"`` (ours: ``kp=3.0`` 1/s,
+      ``ki=0.5`` 1/s², ``kd=0.0``) or ``"paper"`` (the paper's Table 3: 0.08 / 0.01 / 0.01, far
+      too soft for this vehicle: it overshoots and oscillates), then refined by ``pid_kp``,
+      ``pid_ki``, ``pid_kd``, ``pid_integral_limit_mps2=2.0`` (anti-windup bound, m/s²),
+      ``pid_output_limit_mps2=4.0`` (m/s² per axis) and ``pid_derivative_filter_s=0.02`` (s).
+    - Attitude and thrust allocation: ``max_tilt_rad=0.5236`` (30°, in ``(0, π/2)``),
+      ``min_thrust_to_weight=0.2``, ``max_thrust_to_weight=2.0``; ``yaw="hold"`` with
+      ``yaw_rad=0.0`` (ENU, from east, counter-clockwise) or ``"face_velocity"`` with
+      ``yaw_min_speed_mps=0.5`` (hold the heading below it); ``yaw_gain_per_s=2.0`` (1/s),
+      ``max_yaw_rate_rad_s=1.5``.
+
     Raises:
         InvalidInputError: an empty or non-finite reference, a bad shape, an unknown follower,
-            waypoints with ``follower="trajectory"``, ``dt`` or ``max_time_s`` out of range.
-        TypeError: a reference that is not an array of real numbers.
+            waypoints with ``follower="trajectory"``, ``dt``, ``max_time_s`` or a setting out of
+            range (the message names it), an unknown setting (the message lists them), or a
+            setting of the other follower or yaw policy (it would be ignored).
+        TypeError: a reference that is not an array of real numbers, or a setting of the wrong
+            type (the message names it).
     """
 
 def fly(
@@ -1036,11 +1111,18 @@ def fly(
     when not (the paper's "Original A*", typically with ``heuristic="euclidean"``). The flight's
     ``min_clearance_m`` is measured against the pipeline's obstacles.
 
+    The keys of ``config`` that are simulation settings go to the simulation instead of the
+    pipeline: ``dt`` and ``max_time_s`` (as in :func:`simulate`) and every setting of
+    :func:`simulate`'s ``**gains``; they are checked before planning. Note ``v_max`` (the speed
+    profile's limit, a pipeline setting) beside ``v_max_mps`` (the follower's speed limit).
+
     Raises:
         InvalidInputError: as :func:`plan_path` and :func:`simulate`, or
             ``follower="trajectory"`` with ``smooth=False``.
-        NoPathError, BudgetExhaustedError, CertificationError, DastarError, TypeError: as
+        NoPathError, BudgetExhaustedError, CertificationError, DastarError: as
             :func:`plan_path`.
+        TypeError: as :func:`plan_path` (including a key that is neither a pipeline nor a
+            simulation setting) and :func:`simulate`.
     """
 
 def write_mcap(path: Union[str, os.PathLike[str]], result: Union[FlyResult, Flight]) -> str:
