@@ -284,8 +284,9 @@ def test_the_speed_limit_of_the_trajectory_follower(curve: NurbsCurve) -> None:
     assert clipped.metrics["max_speed_mps"] < 0.4 * free.metrics["max_speed_mps"]
     assert clipped.reach_time_s > 3.0 * free.reach_time_s
     assert clipped.metrics["max_tracking_error_m"] > free.metrics["max_tracking_error_m"]
-    # The reference's acceleration is fed forward unclipped, so the vehicle overshoots the
-    # clipped velocity command; without it, the speed stays at the limit.
+    # The feed-forward shrinks with the clamped command, so the speed stays at the limit with
+    # it as without it.
+    assert clipped.metrics["max_speed_mps"] < 1.1
     plain = dastar_rs.simulate(curve, follower="trajectory", v_max_mps=1.0, acceleration_feedforward=False)
     assert plain.metrics["max_speed_mps"] < 1.1
 

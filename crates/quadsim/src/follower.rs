@@ -272,7 +272,8 @@ impl TrajectoryConfig {
 }
 
 /// Tracks a [`TimedReference`]: `v_cmd = v_ref(t) + kp_pos·(p_ref(t) − p)`, norm-clamped at
-/// `v_max`, with `a_ref(t)` as acceleration feed-forward.
+/// `v_max`, with `a_ref(t)` as acceleration feed-forward (scaled by `λ²` when the clamp
+/// shortens the command by `λ`, so the feed-forward does not undo the speed limit).
 ///
 /// # Example
 /// ```
@@ -337,10 +338,19 @@ impl<'a> TrajectoryFollower<'a> {
     ) -> (FollowerCommand, ReferenceSample, usize) {
         let sample = self.reference.sample(t_s, &mut self.cursor);
         let velocity = sample.velocity + (sample.position - position) * self.config.kp_pos;
+        let clamped = clamp_norm(velocity, self.config.v_max_mps);
+        // A command shortened by λ = |clamped|/|velocity| follows the reference slowed down by λ,
+        // whose acceleration is λ² times the reference's: feeding the full acceleration forward
+        // would push the vehicle past the speed limit the clamp just enforced.
+        let slowdown = if velocity.norm() > 0.0 {
+            clamped.norm() / velocity.norm()
+        } else {
+            1.0
+        };
         let command = FollowerCommand {
-            velocity_mps: clamp_norm(velocity, self.config.v_max_mps),
+            velocity_mps: clamped,
             acceleration_mps2: if self.config.acceleration_feedforward {
-                sample.acceleration
+                sample.acceleration * (slowdown * slowdown)
             } else {
                 Vector3::zeros()
             },
@@ -471,6 +481,51 @@ mod tests {
             assert_eq!(with.velocity_command(p), without.velocity_command(p));
             assert_eq!(with.current_index(), without.current_index());
         }
+    }
+
+    #[test]
+    fn clamped_command_scales_the_feedforward() {
+        // 10 m/s along x, accelerating at 2 m/s² sideways; the follower is limited to 5 m/s.
+        let reference = TimedReference::new(
+            vec![0.0, 1.0, 2.0],
+            vec![
+                Point3::origin(),
+                Point3::new(10.0, 1.0, 0.0),
+                Point3::new(20.0, 4.0, 0.0),
+            ],
+            vec![
+                Vector3::new(10.0, 0.0, 0.0),
+                Vector3::new(10.0, 2.0, 0.0),
+                Vector3::new(10.0, 4.0, 0.0),
+            ],
+        )
+        .unwrap();
+        let config = TrajectoryConfig {
+            kp_pos: 0.0,
+            v_max_mps: 5.0,
+            acceleration_feedforward: true,
+        };
+        let mut follower = TrajectoryFollower::new(&reference, config).unwrap();
+        let (command, sample, _) = follower.command_and_sample(1.0, Point3::new(10.0, 1.0, 0.0));
+        let lambda = 5.0 / sample.velocity.norm();
+        assert_relative_eq!(command.velocity_mps.norm(), 5.0, epsilon = 1e-12);
+        assert_relative_eq!(
+            command.acceleration_mps2,
+            sample.acceleration * (lambda * lambda),
+            epsilon = 1e-12
+        );
+        // Within the limit the feed-forward passes unchanged.
+        let mut free = TrajectoryFollower::new(
+            &reference,
+            TrajectoryConfig {
+                v_max_mps: 50.0,
+                ..config
+            },
+        )
+        .unwrap();
+        let (command, sample, _) = free.command_and_sample(1.0, Point3::new(10.0, 1.0, 0.0));
+        assert_relative_eq!(command.acceleration_mps2, sample.acceleration, epsilon = 1e-12);
+        assert!(sample.acceleration.norm() > 1.0, "the reference accelerates");
     }
 
     #[test]
