@@ -197,7 +197,7 @@ mod tests {
         let c = curve();
         let coarse = time_optimal(&c, &SpeedLimits::default()).unwrap();
         let dense = coarse.resample_along(&c, 0.05).unwrap();
-        assert!(dense.len() > 10 * coarse.len());
+        assert!(dense.len() as f64 >= c.arc_length() / 0.05);
         for w in dense.s_m.windows(2) {
             assert!(w[1] - w[0] <= 0.05 + 1e-12);
         }

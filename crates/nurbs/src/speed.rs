@@ -12,6 +12,15 @@
 //! every interval (with that interval's `a`), so every sample a [`Trajectory`] reports satisfies
 //! them, in the Euclidean norm or per axis (see [`LimitNorm`]).
 //!
+//! At each grid point `q''` is the larger of the path's point curvature vector and its mean
+//! turning rate over the two neighbouring intervals, `|q'_{k+1} − q'_{k−1}| / (s_{k+1} − s_{k−1})`
+//! (perpendicular to the tangent). A corner sharper than the grid therefore still costs the speed
+//! of a turn of the same angle spread over two intervals, instead of slipping between two grid
+//! points at full speed; on smooth paths the point curvature is the larger and nothing changes.
+//! The curvature *inside* a near-corner narrower than the grid is not bounded by this (a
+//! vehicle flying the profile cuts such a corner by a little), so resample the profile along
+//! the path ([`Trajectory::resample_along`]) to fly it.
+//!
 //! - [`time_optimal`] solves the convex second-order-cone program of Verscheure et al. (2009,
 //!   "Time-optimal path tracking for robots: a convex optimization approach") in the form of
 //!   Lipp & Boyd (2014, "Minimum-time speed optimisation over a fixed path") with clarabel.
@@ -85,15 +94,21 @@ impl Default for SpeedLimits {
     /// - `v_max_mps = 5.0`: the paper's Table 3 `v_max`.
     /// - `a_max_mps2 = 2.0`: ours; the paper gives no acceleration limit. About 0.2 g, gentle for a
     ///   small multirotor.
-    /// - `samples = 50`: ours. Measured on helices and the paper's smoothed paths: 50 samples
-    ///   give durations within about 1–2 % of 400 samples, and clarabel solves them in about
-    ///   2.5 ms (200 samples: about 9–20 ms). Raise it for long paths that need finer limits.
+    /// - `samples = 80`: ours. On helices (radius 1–10 m, 13–96 m long) 50 samples already give
+    ///   durations within 0.7–1.3 % of 400 samples. The smoothed paths of the paper's scenes
+    ///   (75–95 m) are harder: their density weights leave near-corners millimetres wide
+    ///   (curvature up to about 115 m⁻¹) that the grid sees as its mean turning rate over two
+    ///   intervals (see the module docs). With 80 samples (about 1.1 m apart) their durations
+    ///   are 0.4–10.8 % shorter than with 400 (50 samples: 2.5–13.5 %), and the simulated
+    ///   quadrotor's trajectory follower stays within 0.33 m of the curve on ten such scenes
+    ///   (50 samples: 0.48 m). [`time_optimal`] takes about 1 ms at 50 samples and 7 ms at 200;
+    ///   raise `samples` for long paths that need finer limits.
     /// - `bound = LimitNorm::Euclidean` (see [`LimitNorm::default`]).
     fn default() -> Self {
         Self {
             v_max_mps: 5.0,
             a_max_mps2: 2.0,
-            samples: 50,
+            samples: 80,
             bound: LimitNorm::default(),
         }
     }
@@ -275,12 +290,89 @@ impl Grid {
             grid.d1.push(d1);
             grid.d2.push(d2);
         }
+        grid.include_turning_rate();
         Ok(grid)
+    }
+
+    /// Raises each grid point's curvature vector to the path's mean turning rate over its two
+    /// neighbouring intervals, `|T_{k+1} − T_{k−1}| / (s_{k+1} − s_{k−1})`, where that is larger
+    /// (pointing along the turn's part perpendicular to the tangent).
+    ///
+    /// The point curvature alone lets a corner sharper than the grid slip between two grid
+    /// points: the smoothed paths have near-corners a few millimetres wide (curvature up to
+    /// 115 m⁻¹) that a 1.7 m grid steps over, so the profile would time a 90° turn at full speed.
+    /// The turning rate is the mean centripetal acceleration per `ṡ²` over the window, so a corner
+    /// costs the speed of a turn of the same angle spread over two intervals. On a circle it never
+    /// exceeds the point curvature (`sin(Δs/r)/Δs ≤ 1/r`), so smooth paths are unaffected.
+    fn include_turning_rate(&mut self) {
+        let n = self.s.len();
+        let raised: Vec<Vector3<f64>> = (0..n)
+            .map(|k| {
+                let (before, after) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                let span = self.s[after] - self.s[before];
+                let tangent = self.d1[k];
+                let speed2 = tangent.norm_squared();
+                if !(span > 0.0 && speed2 > 0.0) {
+                    return self.d2[k];
+                }
+                let turn = (self.d1[after] - self.d1[before]) / span;
+                let rate = turn.norm();
+                if rate <= self.d2[k].norm() {
+                    return self.d2[k];
+                }
+                // Perpendicular to the tangent (so it does not bias the tangential acceleration)
+                // with the full turning rate as its norm: away from the corner's apex the
+                // turn is not perpendicular to the local tangent, and only its size matters.
+                let normal = turn - tangent * (turn.dot(&tangent) / speed2);
+                let direction = if normal.norm() > 1e-9 * rate {
+                    normal.normalize()
+                } else {
+                    // A reversal: the turn lies along the tangent; any perpendicular will do.
+                    tangent
+                        .cross(&Vector3::z())
+                        .try_normalize(1e-12)
+                        .unwrap_or_else(|| tangent.cross(&Vector3::x()).normalize())
+                };
+                direction * rate
+            })
+            .collect();
+        self.d2 = raised;
     }
 
     /// Number of intervals N.
     fn intervals(&self) -> usize {
         self.s.len() - 1
+    }
+
+    /// The time to traverse the grid at squared speeds `b` (ends 0): `Σ 2Δs / (√b_k + √b_{k+1})`,
+    /// infinite when an interval has zero speed at both ends.
+    fn duration_s(&self, b: &[f64]) -> f64 {
+        b.windows(2)
+            .map(|w| 2.0 * self.ds / (w[0].sqrt() + w[1].sqrt()))
+            .sum()
+    }
+
+    /// Divides all of `b` by the largest ratio `r > 1` of an interval-end acceleration
+    /// `‖q''_j b_j + q'_j a_k‖` (in the norm of `limits`) to `a_max`, if there is one. The
+    /// accelerations scale with `b`, so afterwards every one is within `a_max` to rounding;
+    /// the velocity caps, being upper bounds on `b`, still hold.
+    fn enforce_acceleration(&self, b: &mut [f64], limits: &SpeedLimits) {
+        let size = |g: Vector3<f64>| match limits.bound {
+            LimitNorm::Euclidean => g.norm(),
+            LimitNorm::PerAxis => g.amax(),
+        };
+        let mut worst = 1.0_f64;
+        for k in 0..self.intervals() {
+            let a = (b[k + 1] - b[k]) / (2.0 * self.ds);
+            for j in [k, k + 1] {
+                worst = worst.max(size(self.d2[j] * b[j] + self.d1[j] * a) / limits.a_max_mps2);
+            }
+        }
+        if worst > 1.0 {
+            for bk in b.iter_mut() {
+                *bk /= worst;
+            }
+        }
     }
 
     /// Samples the trajectory for squared speeds `b` (one per grid point, ends 0).
@@ -334,14 +426,29 @@ impl Grid {
 ///             b_0 = b_N = 0
 /// ```
 ///
-/// The acceleration bound is a second-order cone for [`LimitNorm::Euclidean`] and six linear
-/// inequalities for [`LimitNorm::PerAxis`]. `a_k` and the end values are substituted out, so the
-/// variables are `b_1..b_{N−1}`, `c_1..c_{N−1}` and `d_0..d_{N−1}`.
+/// The acceleration bound is six linear inequalities for [`LimitNorm::PerAxis`] and, for
+/// [`LimitNorm::Euclidean`], a second-order cone of dimension 3: the vector lies in the plane
+/// of `q'` and `q''`, so `‖q'' b + q' a‖ = ‖R (a, b)‖` with `R` the 2×2 Cholesky factor of their
+/// Gram matrix (exact, and one row per cone fewer than the 3-D vector). `a_k` and the end values
+/// are substituted out, so the variables are `b_1..b_{N−1}`, `c_1..c_{N−1}` and `d_0..d_{N−1}`.
+/// The program is stated in units of `v_max` and `a_max` (lengths in `v_max²/a_max`), so every
+/// limit is 1 and the data are of order one whatever the path's scale.
+///
+/// clarabel runs with duality-gap and feasibility tolerances of `1e-6` (a duration needs no
+/// more), without its equilibration (the units above already balance the data, and it costs
+/// iterations here) and without iterative refinement; should that attempt not reach `Solved`
+/// or `AlmostSolved`, it solves again with clarabel's defaults. The solution is then made to
+/// meet the limits to rounding rather than to the solver's tolerance: `b` is clamped into
+/// `[0, v_max²/‖q'‖²]` and, if an interval-end acceleration still exceeds `a_max` by a factor
+/// `r > 1`, all of `b` is divided by `r` (accelerations scale with `b`, the duration by
+/// `√r`). If that leaves it slower than the [`trapezoidal`] profile, which meets the same
+/// constraints, the trapezoidal one is returned: the result is never slower.
 ///
 /// # Errors
 /// - [`NurbsError::InvalidInput`] for invalid `limits` (see [`SpeedLimits::validate`]), a path
 ///   length that is not finite and positive, or a non-finite frame.
-/// - [`NurbsError::SolverFailed`] when clarabel does not reach `Solved` or `AlmostSolved`.
+/// - [`NurbsError::SolverFailed`] when clarabel reaches neither `Solved` nor `AlmostSolved`
+///   with either settings.
 ///
 /// # Example
 /// ```
@@ -361,7 +468,7 @@ impl Grid {
 /// let fast = time_optimal(&Line, &limits)?;
 /// // Bang-coast-bang: accelerate 2.5 s, cruise 1.5 s at 5 m/s, brake 2.5 s: L/v + v/a = 6.5 s.
 /// approx::assert_relative_eq!(fast.duration_s(), 6.5, max_relative = 0.01);
-/// assert!(fast.duration_s() <= trapezoidal(&Line, &limits)?.duration_s() * (1.0 + 1e-6));
+/// assert!(fast.duration_s() <= trapezoidal(&Line, &limits)?.duration_s());
 /// assert!(fast.velocity[0].norm() < 1e-9 && fast.velocity[fast.len() - 1].norm() < 1e-9);
 /// # Ok::<(), dastar_nurbs::NurbsError>(())
 /// ```
@@ -370,50 +477,45 @@ pub fn time_optimal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<
     let layout = Layout {
         n_int: grid.intervals(),
     };
-    let program = Program::build(&grid, limits, layout);
-    let n_var = layout.n_var();
-    let a_mat = CscMatrix::new_from_triplets(
-        program.rhs.len(),
-        n_var,
-        program.rows,
-        program.cols,
-        program.vals,
-    );
-    let p_mat = CscMatrix::zeros((n_var, n_var));
-    let settings = DefaultSettings {
-        verbose: false,
-        ..DefaultSettings::default()
-    };
-    let mut solver = DefaultSolver::new(
-        &p_mat,
-        &program.q,
-        &a_mat,
-        &program.rhs,
-        &program.cones,
-        settings,
-    )
-    .map_err(|e| NurbsError::SolverFailed {
-        status: format!("setup failed: {e}"),
-    })?;
-    solver.solve();
-    let status = solver.solution.status;
-    if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-        return Err(NurbsError::SolverFailed {
-            status: format!("{status:?}"),
-        });
-    }
+    let units = Units::of(limits);
+    let program = Program::build(&grid, limits, layout, units);
+    let (x, status) = program.solve(layout.n_var())?;
 
-    // Clamp interior-point round-off into [0, cap] so the velocity limit holds exactly.
-    let x = &solver.solution.x;
+    // Interior-point round-off: into [0, cap] for the velocity, then back within a_max.
     let mut b = vec![0.0; layout.n_int + 1];
     for (k, bk) in b.iter_mut().enumerate() {
         if let Some(j) = layout.b(k) {
-            *bk = x[j].clamp(0.0, grid.b_cap[k]);
+            *bk = (x[j] * units.b).clamp(0.0, grid.b_cap[k]);
         }
+    }
+    grid.enforce_acceleration(&mut b, limits);
+    let trapezoid = trapezoid_speeds(&grid, limits);
+    if grid.duration_s(&trapezoid) < grid.duration_s(&b) {
+        b = trapezoid;
     }
     grid.trajectory(&b).ok_or_else(|| NurbsError::SolverFailed {
         status: format!("{status:?}, but with zero speed over a whole interval"),
     })
+}
+
+/// The units [`time_optimal`]'s program is stated in: speeds in `v_max` and accelerations in
+/// `a_max`, hence lengths in `Λ = v_max² / a_max` and times in `v_max / a_max`.
+#[derive(Clone, Copy)]
+struct Units {
+    /// `v_max²`: the program's `b` times this is `ṡ²` in m²/s².
+    b: f64,
+    /// `Λ` in metres.
+    length_m: f64,
+}
+
+impl Units {
+    fn of(limits: &SpeedLimits) -> Self {
+        let b = limits.v_max_mps * limits.v_max_mps;
+        Self {
+            b,
+            length_m: b / limits.a_max_mps2,
+        }
+    }
 }
 
 /// Where each variable of the program sits in clarabel's `x`: `b_1..b_{N−1}`, then
@@ -443,7 +545,7 @@ impl Layout {
 }
 
 /// The conic program in clarabel's form `min qᵀx  s.t.  A x + s = rhs, s ∈ K`, with `A` as
-/// triplets. Each constraint row sets its slack `s = rhs − A x`.
+/// triplets, in [`Units`]. Each constraint row sets its slack `s = rhs − A x`.
 struct Program {
     q: Vec<f64>,
     rows: Vec<usize>,
@@ -451,14 +553,37 @@ struct Program {
     vals: Vec<f64>,
     rhs: Vec<f64>,
     cones: Vec<SupportedConeT<f64>>,
+    /// Grid spacing Δs in units of length.
+    ds: f64,
+    /// `q''` per grid point, in inverse units of length.
+    d2: Vec<Vector3<f64>>,
+}
+
+/// clarabel's settings for the first attempt: see [`time_optimal`]. Measured on the pipeline
+/// benchmark's ten smoothed paths (50 samples), against clarabel's defaults: the `1e-6`
+/// tolerances save 8 % of the iterations, dropping equilibration another 25 % (about 11 per
+/// solve instead of 16), and dropping iterative refinement a third of the time per iteration.
+/// Over 1080 solves (those paths, 3 to 400 samples, both norms, `v_max` 0.1–20 m/s, `a_max`
+/// 0.1–10 m/s²) every one reached `Solved`, with durations within a relative `1.4e-6` of the
+/// earlier program (4-row acceleration cones, stated in metres) under clarabel's defaults.
+fn fast_settings() -> DefaultSettings<f64> {
+    DefaultSettings {
+        verbose: false,
+        tol_gap_abs: 1e-6,
+        tol_gap_rel: 1e-6,
+        tol_feas: 1e-6,
+        equilibrate_enable: false,
+        iterative_refinement_enable: false,
+        ..DefaultSettings::default()
+    }
 }
 
 impl Program {
-    fn build(grid: &Grid, limits: &SpeedLimits, layout: Layout) -> Self {
+    fn build(grid: &Grid, limits: &SpeedLimits, layout: Layout, units: Units) -> Self {
         let n_int = layout.n_int;
         let acc_rows = match limits.bound {
             LimitNorm::PerAxis => 6,
-            LimitNorm::Euclidean => 4,
+            LimitNorm::Euclidean => 3,
         };
         let n_rows = layout.interior() * 4 + 2 * n_int * acc_rows + 3 * n_int;
         let mut program = Self {
@@ -468,26 +593,56 @@ impl Program {
             vals: Vec::with_capacity(4 * n_rows),
             rhs: Vec::with_capacity(n_rows),
             cones: Vec::with_capacity(1 + 2 * n_int + layout.interior() + n_int),
+            ds: grid.ds / units.length_m,
+            d2: grid.d2.iter().map(|d2| d2 * units.length_m).collect(),
         };
         for k in 0..n_int {
-            program.q[layout.d(k)] = 2.0 * grid.ds;
+            program.q[layout.d(k)] = 2.0 * program.ds;
         }
         // The nonnegative rows (velocity, and per-axis acceleration) come first, in one cone.
-        let n_vel = program.velocity(grid, layout);
+        let n_vel = program.velocity(grid, layout, units);
         match limits.bound {
             LimitNorm::PerAxis => {
-                program.acceleration_per_axis(grid, layout, limits.a_max_mps2);
+                program.acceleration_per_axis(grid, layout);
                 program.cones.push(NonnegativeConeT(program.rhs.len()));
             }
             LimitNorm::Euclidean => {
                 program.cones.push(NonnegativeConeT(n_vel));
-                program.acceleration_euclidean(grid, layout, limits.a_max_mps2);
+                program.acceleration_euclidean(grid, layout);
             }
         }
         program.square_roots(layout);
         program.interval_times(layout);
         debug_assert!(program.rhs.len() <= n_rows, "row estimate");
         program
+    }
+
+    /// Solves with [`fast_settings`], then with clarabel's defaults if that fails; returns `x`
+    /// and the status.
+    fn solve(self, n_var: usize) -> Result<(Vec<f64>, SolverStatus)> {
+        let a_mat =
+            CscMatrix::new_from_triplets(self.rhs.len(), n_var, self.rows, self.cols, self.vals);
+        let p_mat = CscMatrix::zeros((n_var, n_var));
+        let robust = DefaultSettings {
+            verbose: false,
+            ..DefaultSettings::default()
+        };
+        let mut status = SolverStatus::Unsolved;
+        for settings in [fast_settings(), robust] {
+            let mut solver =
+                DefaultSolver::new(&p_mat, &self.q, &a_mat, &self.rhs, &self.cones, settings)
+                    .map_err(|e| NurbsError::SolverFailed {
+                        status: format!("setup failed: {e}"),
+                    })?;
+            solver.solve();
+            status = solver.solution.status;
+            if matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+                return Ok((std::mem::take(&mut solver.solution.x), status));
+            }
+        }
+        Err(NurbsError::SolverFailed {
+            status: format!("{status:?}"),
+        })
     }
 
     /// Starts a new row with right-hand side `rhs`; returns its index.
@@ -503,11 +658,11 @@ impl Program {
     }
 
     /// `s = cap_k − b_k ≥ 0`; an infinite cap (zero tangent) is no constraint. Returns the row count.
-    fn velocity(&mut self, grid: &Grid, layout: Layout) -> usize {
+    fn velocity(&mut self, grid: &Grid, layout: Layout, units: Units) -> usize {
         let first = self.rhs.len();
         for k in 1..layout.n_int {
             if let (Some(j), true) = (layout.b(k), grid.b_cap[k].is_finite()) {
-                let r = self.row(grid.b_cap[k]);
+                let r = self.row(grid.b_cap[k] / units.b);
                 self.entry(r, j, 1.0);
             }
         }
@@ -517,13 +672,14 @@ impl Program {
     /// The acceleration `g = q''_j b_j + q'_j (b_{k+1} − b_k)/(2Δs)` at end `j ∈ {k, k+1}` of
     /// interval `k`, as (variable, coefficient) pairs; the constant ends `b_0 = b_N = 0` drop out.
     fn acceleration_terms(
+        &self,
         grid: &Grid,
         layout: Layout,
         k: usize,
         j: usize,
     ) -> [(Option<usize>, Vector3<f64>); 2] {
-        let inv2ds = 1.0 / (2.0 * grid.ds);
-        let (d1, d2) = (grid.d1[j], grid.d2[j]);
+        let inv2ds = 1.0 / (2.0 * self.ds);
+        let (d1, d2) = (grid.d1[j], self.d2[j]);
         if j == k {
             [
                 (layout.b(k), d2 - d1 * inv2ds),
@@ -537,14 +693,14 @@ impl Program {
         }
     }
 
-    /// `−a_max ≤ g_i ≤ a_max` per axis at both ends of every interval: `s = a_max ∓ g_i ≥ 0`.
-    fn acceleration_per_axis(&mut self, grid: &Grid, layout: Layout, a_max: f64) {
+    /// `−1 ≤ g_i ≤ 1` per axis at both ends of every interval: `s = 1 ∓ g_i ≥ 0`.
+    fn acceleration_per_axis(&mut self, grid: &Grid, layout: Layout) {
         for k in 0..layout.n_int {
             for j in [k, k + 1] {
-                let terms = Self::acceleration_terms(grid, layout, k, j);
+                let terms = self.acceleration_terms(grid, layout, k, j);
                 for axis in 0..3 {
                     for sign in [1.0, -1.0] {
-                        let r = self.row(a_max);
+                        let r = self.row(1.0);
                         for (var, coef) in &terms {
                             if let Some(v) = *var {
                                 self.entry(r, v, sign * coef[axis]);
@@ -556,21 +712,37 @@ impl Program {
         }
     }
 
-    /// `‖g‖ ≤ a_max` at both ends of every interval: `s = (a_max, g)` in the SOC of dimension 4.
-    fn acceleration_euclidean(&mut self, grid: &Grid, layout: Layout, a_max: f64) {
+    /// `‖g‖ ≤ 1` at both ends of every interval as `s = (1, R₁₁ a + R₁₂ b_j, R₂₂ b_j)` in the
+    /// SOC of dimension 3, where `RᵀR` is the Gram matrix of `(q'_j, q''_j)`, so that
+    /// `‖q''_j b_j + q'_j a‖ = ‖R (a, b_j)‖`.
+    fn acceleration_euclidean(&mut self, grid: &Grid, layout: Layout) {
+        let inv2ds = 1.0 / (2.0 * self.ds);
         for k in 0..layout.n_int {
             for j in [k, k + 1] {
-                let terms = Self::acceleration_terms(grid, layout, k, j);
-                self.row(a_max);
-                for axis in 0..3 {
-                    let r = self.row(0.0);
-                    for (var, coef) in &terms {
-                        if let Some(v) = *var {
-                            self.entry(r, v, -coef[axis]);
-                        }
+                let (d1, d2) = (grid.d1[j], self.d2[j]);
+                let r11 = d1.norm();
+                // A zero tangent leaves g = q'' b_j: R = diag(0, ‖q''‖).
+                let r12 = if r11 > 0.0 { d2.dot(&d1) / r11 } else { 0.0 };
+                let r22 = (d2.norm_squared() - r12 * r12).max(0.0).sqrt();
+                // R₁₁ a + R₁₂ b_j with a = (b_{k+1} − b_k)/(2Δs), as (variable, coefficient).
+                let (mut at_k, mut at_k1) = (-r11 * inv2ds, r11 * inv2ds);
+                if j == k {
+                    at_k += r12;
+                } else {
+                    at_k1 += r12;
+                }
+                self.row(1.0);
+                let r1 = self.row(0.0);
+                let r2 = self.row(0.0);
+                for (var, coef) in [(layout.b(k), at_k), (layout.b(k + 1), at_k1)] {
+                    if let Some(v) = var {
+                        self.entry(r1, v, -coef);
                     }
                 }
-                self.cones.push(SecondOrderConeT(4));
+                if let Some(v) = layout.b(j) {
+                    self.entry(r2, v, -r22);
+                }
+                self.cones.push(SecondOrderConeT(3));
             }
         }
     }
@@ -633,6 +805,16 @@ const NORMAL_SHARE: f64 = std::f64::consts::FRAC_1_SQRT_2;
 /// positive, or a non-finite frame.
 pub fn trapezoidal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<Trajectory> {
     let grid = Grid::new(path, limits)?;
+    let b = trapezoid_speeds(&grid, limits);
+    grid.trajectory(&b).ok_or_else(|| NurbsError::InvalidInput {
+        name: "path",
+        reason: "the speed cap is zero over a whole interval (infinite curvature or tangent)"
+            .to_owned(),
+    })
+}
+
+/// The squared speeds `b_k` of [`trapezoidal`] on `grid`.
+fn trapezoid_speeds(grid: &Grid, limits: &SpeedLimits) -> Vec<f64> {
     let n = grid.s.len();
     let a_max = limits.a_max_mps2;
     let mut b = vec![0.0; n];
@@ -672,11 +854,7 @@ pub fn trapezoidal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<T
         let step = 2.0 * grid.ds * a_tan[k].min(a_tan[k + 1]);
         b[k] = b[k].min(b[k + 1] + step);
     }
-    grid.trajectory(&b).ok_or_else(|| NurbsError::InvalidInput {
-        name: "path",
-        reason: "the speed cap is zero over a whole interval (infinite curvature or tangent)"
-            .to_owned(),
-    })
+    b
 }
 
 #[cfg(test)]
@@ -815,6 +993,11 @@ mod tests {
 
     /// Every sample within the limits (relative tolerance 1e-3) in the given norm.
     fn assert_within(traj: &Trajectory, lim: &SpeedLimits, norm: LimitNorm) {
+        assert_within_by(traj, lim, norm, 1e-3);
+    }
+
+    /// Every sample within the limits, up to the relative excess `excess`, in the given norm.
+    fn assert_within_by(traj: &Trajectory, lim: &SpeedLimits, norm: LimitNorm, excess: f64) {
         let size = |v: &Vector3<f64>| match norm {
             LimitNorm::Euclidean => v.norm(),
             LimitNorm::PerAxis => v.amax(),
@@ -822,8 +1005,11 @@ mod tests {
         for k in 0..traj.len() {
             let v = size(&traj.velocity[k]);
             let a = size(&traj.acceleration[k]);
-            assert!(v <= lim.v_max_mps * (1.0 + 1e-3), "sample {k}: |v| = {v}");
-            assert!(a <= lim.a_max_mps2 * (1.0 + 1e-3), "sample {k}: |a| = {a}");
+            assert!(v <= lim.v_max_mps * (1.0 + excess), "sample {k}: |v| = {v}");
+            assert!(
+                a <= lim.a_max_mps2 * (1.0 + excess),
+                "sample {k}: |a| = {a}"
+            );
         }
     }
 
@@ -936,6 +1122,81 @@ mod tests {
         }
     }
 
+    /// Two 10 m legs joined by a 90° arc of radius 1 cm: a corner far narrower than the grid.
+    struct Corner;
+
+    impl Corner {
+        const LEG: f64 = 10.0;
+        const R: f64 = 0.01;
+        fn arc() -> f64 {
+            Self::R * std::f64::consts::FRAC_PI_2
+        }
+    }
+
+    impl ArcLengthPath for Corner {
+        fn length(&self) -> f64 {
+            2.0 * Self::LEG + Self::arc()
+        }
+        fn frame_at(&self, s: f64) -> (Point3<f64>, Vector3<f64>, Vector3<f64>) {
+            let (leg, r) = (Self::LEG, Self::R);
+            if s <= leg {
+                (Point3::new(s, 0.0, 0.0), Vector3::x(), Vector3::zeros())
+            } else if s <= leg + Self::arc() {
+                let a = (s - leg) / r;
+                let (sin, cos) = a.sin_cos();
+                (
+                    Point3::new(leg + r * sin, r * (1.0 - cos), 0.0),
+                    Vector3::new(cos, sin, 0.0),
+                    Vector3::new(-sin, cos, 0.0) / r,
+                )
+            } else {
+                let y = r + s - leg - Self::arc();
+                (Point3::new(leg + r, y, 0.0), Vector3::y(), Vector3::zeros())
+            }
+        }
+    }
+
+    #[test]
+    fn a_corner_narrower_than_the_grid_still_costs_speed() {
+        // 22 samples, 0.95 m apart: no grid point falls on the 1.6 cm arc (the nearest are
+        // 0.47 m before and after it), where the curvature is 100 m⁻¹. The mean turning rate over
+        // two intervals is |y − x| / 2Δs = √2 / 2Δs.
+        let limits = SpeedLimits {
+            samples: 22,
+            ..SpeedLimits::default()
+        };
+        let traj = time_optimal(&Corner, &limits).unwrap();
+        let ds = Corner.length() / 21.0;
+        assert!(
+            traj.s_m
+                .iter()
+                .all(|&s| !(Corner::LEG..=Corner::LEG + Corner::arc()).contains(&s))
+        );
+        let corner = (0..traj.len())
+            .min_by(|&a, &b| {
+                (traj.s_m[a] - Corner::LEG)
+                    .abs()
+                    .total_cmp(&(traj.s_m[b] - Corner::LEG).abs())
+            })
+            .unwrap();
+        let turning = std::f64::consts::SQRT_2 / (2.0 * ds);
+        let allowed = (limits.a_max_mps2 / turning).sqrt();
+        assert!(
+            traj.velocity[corner].norm() <= allowed * (1.0 + 1e-6),
+            "{} m/s at the corner, allowed {allowed}",
+            traj.velocity[corner].norm()
+        );
+        // Far slower than the 5 m/s a point-curvature grid would allow there, and the whole
+        // profile is slower than a straight 20 m at the same limits.
+        assert!(allowed < 2.0);
+        let line = Line {
+            length: Corner.length(),
+            dir: Vector3::x(),
+        };
+        let straight = time_optimal(&line, &limits).unwrap();
+        assert!(traj.duration_s() > straight.duration_s() + 1.0);
+    }
+
     #[test]
     fn optimum_never_slower_than_trapezoid() {
         check_never_slower(&Line {
@@ -949,6 +1210,113 @@ mod tests {
             turns: 1.5,
         });
         check_never_slower(&SCurve { r: 4.0 });
+    }
+
+    #[test]
+    fn optimum_meets_the_limits_to_rounding() {
+        // clarabel stops at a 1e-6 tolerance; the optimum must still not exceed a limit by
+        // more than rounding, where the limits bind (the arc and S cruise at full acceleration).
+        let helix = Helix {
+            r: 2.0,
+            h: 0.5,
+            turns: 1.5,
+        };
+        let paths: [&dyn ArcLengthPath; 3] =
+            [&SCurve { r: 4.0 }, &helix, &Arc { r: 3.0, angle: 2.0 }];
+        for bound in [LimitNorm::Euclidean, LimitNorm::PerAxis] {
+            let lim = limits(bound);
+            for path in paths {
+                let opt = time_optimal(&path, &lim).unwrap();
+                assert_within_by(&opt, &lim, bound, 1e-12);
+                assert!(
+                    opt.max_acceleration_mps2() > 0.99 * lim.a_max_mps2,
+                    "a limit binds"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn enforce_acceleration_scales_only_an_excess_away() {
+        let path = SCurve { r: 4.0 };
+        for bound in [LimitNorm::Euclidean, LimitNorm::PerAxis] {
+            let lim = limits(bound);
+            let grid = Grid::new(&path, &lim).unwrap();
+            // The trapezoid is on the limits (to rounding); 90 % of it is strictly inside.
+            let feasible = trapezoid_speeds(&grid, &lim);
+            let inside: Vec<f64> = feasible.iter().map(|b| 0.9 * b).collect();
+            let mut same = inside.clone();
+            grid.enforce_acceleration(&mut same, &lim);
+            assert_eq!(same, inside, "{bound:?}: a feasible profile is left alone");
+            // 30 % too fast everywhere: the accelerations exceed a_max by up to 30 %.
+            let mut fast: Vec<f64> = feasible.iter().map(|b| 1.3 * b).collect();
+            grid.enforce_acceleration(&mut fast, &lim);
+            let ratio = fast[1] / feasible[1];
+            assert!(ratio < 1.0 + 1e-12, "{bound:?}: scaled back, ratio {ratio}");
+            for (f, b) in fast.iter().zip(&feasible) {
+                assert_relative_eq!(*f, ratio * b, max_relative = 1e-12);
+            }
+            let traj = grid.trajectory(&fast).unwrap();
+            assert_within_by(&traj, &lim, bound, 1e-12);
+        }
+    }
+
+    #[test]
+    fn euclidean_cone_rows_are_the_acceleration_norm() {
+        // The 3-row cone ‖R (a, b_j)‖ must equal ‖q'' b_j + q' a‖ for any q', q'' (here not
+        // unit, not orthogonal, one tangent zero), at both ends of every interval.
+        let d1 = [
+            Vector3::new(0.6, 0.0, 0.8),
+            Vector3::new(1.0, 2.0, -0.5),
+            Vector3::zeros(),
+            Vector3::new(-0.3, 0.1, 0.2),
+            Vector3::new(0.0, 1.0, 0.0),
+        ];
+        let d2 = [
+            Vector3::new(0.5, -1.0, 0.2),
+            Vector3::new(2.0, 4.0, -1.0),
+            Vector3::new(0.0, 3.0, 1.0),
+            Vector3::new(0.4, 0.7, -2.0),
+            Vector3::zeros(),
+        ];
+        let n = d1.len();
+        let grid = Grid {
+            ds: 0.7,
+            s: (0..n).map(|k| 0.7 * k as f64).collect(),
+            p: vec![Point3::origin(); n],
+            d1: d1.to_vec(),
+            d2: d2.to_vec(),
+            b_cap: vec![f64::INFINITY; n],
+        };
+        let lim = SpeedLimits {
+            samples: n,
+            ..SpeedLimits::default()
+        };
+        let layout = Layout { n_int: n - 1 };
+        let units = Units::of(&lim);
+        let program = Program::build(&grid, &lim, layout, units);
+        // Interior b_1..b_3 (in units), arbitrary; c and d play no part in these rows.
+        let b = [0.0, 0.9, 0.35, 1.7, 0.0];
+        let mut x = vec![0.0; layout.n_var()];
+        for k in 1..n - 1 {
+            x[layout.b(k).unwrap()] = b[k];
+        }
+        let mut slack = program.rhs.clone();
+        for ((&r, &c), &v) in program.rows.iter().zip(&program.cols).zip(&program.vals) {
+            slack[r] -= v * x[c];
+        }
+        // The velocity cone is empty (infinite caps), so the acceleration cones come first.
+        let mut row = 0;
+        for k in 0..n - 1 {
+            let a = (b[k + 1] - b[k]) / (2.0 * program.ds);
+            for j in [k, k + 1] {
+                let direct = (program.d2[j] * b[j] + d1[j] * a).norm();
+                assert_relative_eq!(slack[row], 1.0);
+                let cone = slack[row + 1].hypot(slack[row + 2]);
+                assert_relative_eq!(cone, direct, max_relative = 1e-12, epsilon = 1e-12);
+                row += 3;
+            }
+        }
     }
 
     #[test]

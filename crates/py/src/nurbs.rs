@@ -407,7 +407,7 @@ pub(crate) fn norm_name(norm: LimitNorm) -> &'static str {
         samples = Int::from(SpeedLimits::default().samples as i128),
         norm = norm_name(SpeedLimits::default().bound),
     ),
-    text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=50, norm='euclidean')"
+    text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=80, norm='euclidean')"
 )]
 pub fn py_time_optimal(
     py: Python<'_>,
@@ -434,7 +434,7 @@ pub fn py_time_optimal(
         samples = Int::from(SpeedLimits::default().samples as i128),
         norm = norm_name(SpeedLimits::default().bound),
     ),
-    text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=50, norm='euclidean')"
+    text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=80, norm='euclidean')"
 )]
 pub fn py_trapezoidal(
     py: Python<'_>,

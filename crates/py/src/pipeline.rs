@@ -99,7 +99,7 @@ impl PyPipeline {
             penalty='heuristic', max_expansions=None, density_outside='free', \
             density_threshold=0.3, angle_threshold_deg=20.0, check_line_of_sight=True, degree=3, \
             alpha=0.5, w_low=0.5, w_high=10.0, eps=0.001, knots='chord_length', v_max=5.0, \
-            a_max=2.0, samples=50, norm='euclidean', certify_spacing_m=0.1, alpha_step=0.1, \
+            a_max=2.0, samples=80, norm='euclidean', certify_spacing_m=0.1, alpha_step=0.1, \
             max_alpha=1.0, max_refinements=8)"
     )]
     #[allow(clippy::too_many_arguments)]

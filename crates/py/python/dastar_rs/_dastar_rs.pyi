@@ -693,7 +693,7 @@ def time_optimal(
     *,
     v_max: float = 5.0,
     a_max: float = 2.0,
-    samples: int = 50,
+    samples: int = 80,
     norm: _Norm = "euclidean",
 ) -> Trajectory:
     """The minimum-time traversal of ``curve``, at rest at both ends, under ``|v| <= v_max``
@@ -715,7 +715,7 @@ def trapezoidal(
     *,
     v_max: float = 5.0,
     a_max: float = 2.0,
-    samples: int = 50,
+    samples: int = 80,
     norm: _Norm = "euclidean",
 ) -> Trajectory:
     """The curvature-limited trapezoidal speed profile along ``curve`` (forward and backward
@@ -758,7 +758,7 @@ class Pipeline:
         knots: _Knots = "chord_length",
         v_max: float = 5.0,
         a_max: float = 2.0,
-        samples: int = 50,
+        samples: int = 80,
         norm: _Norm = "euclidean",
         certify_spacing_m: float = 0.1,
         alpha_step: float = 0.1,
