@@ -524,8 +524,15 @@ mod tests {
         )
         .unwrap();
         let (command, sample, _) = free.command_and_sample(1.0, Point3::new(10.0, 1.0, 0.0));
-        assert_relative_eq!(command.acceleration_mps2, sample.acceleration, epsilon = 1e-12);
-        assert!(sample.acceleration.norm() > 1.0, "the reference accelerates");
+        assert_relative_eq!(
+            command.acceleration_mps2,
+            sample.acceleration,
+            epsilon = 1e-12
+        );
+        assert!(
+            sample.acceleration.norm() > 1.0,
+            "the reference accelerates"
+        );
     }
 
     #[test]
