@@ -13,7 +13,8 @@
 //!    [`FlyConfig::waypoint_spacing_m`] along the certified curve.
 //! 3. **DA\* (triplet)** — the full DA\* pipeline ([`Pipeline::run`]) flown the same way.
 //! 4. **DA\* (trajectory)** — the same curve flown by the trajectory follower on the
-//!    time-optimal speed profile ([`Trajectory`] converted to a [`TimedReference`]).
+//!    time-optimal speed profile, resampled every [`REFERENCE_STEP_M`] along the curve
+//!    ([`trajectory_reference_along`]).
 //!
 //! Every row is measured with [`FlightMetrics::compute`] against the row's own reference
 //! polyline (the raw path for row 1, the dense certified curve samples for rows 2–4). The
@@ -1225,8 +1226,25 @@ mod plot {
         let span = span.min(limits.1 - limits.0).max(range.1 - range.0);
         let lo = (0.5 * (range.0 + range.1) - 0.5 * span)
             .min(limits.1 - span)
-            .max(limits.0);
+            .max(limits.0)
+            // …but never so far inside the limits that a flight straying past them is cut off.
+            .min(range.0)
+            .max(range.1 - span);
         (lo, lo + span)
+    }
+
+    #[cfg(test)]
+    #[test]
+    fn widen_keeps_a_range_that_strays_past_the_limits() {
+        // Inside the limits: centred, then pushed inside.
+        assert_eq!(widen((4.0, 6.0), 4.0, (0.0, 100.0)), (3.0, 7.0));
+        assert_eq!(widen((0.0, 2.0), 4.0, (0.0, 100.0)), (0.0, 4.0));
+        // A flight 1 m past the lower limit stays in view.
+        let (lo, hi) = widen((-1.0, 1.0), 4.0, (0.0, 100.0));
+        assert!(
+            lo <= -1.0 && hi >= 1.0 && (hi - lo - 4.0).abs() < 1e-12,
+            "{lo}..{hi}"
+        );
     }
 
     /// One panel: a frame with metre ticks, filled obstacle rectangles, then the lines.

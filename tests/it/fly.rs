@@ -235,7 +235,7 @@ fn a_start_inside_an_obstacle_is_a_clear_error() {
 #[test]
 fn a_scene_file_round_trips_and_the_comparison_keeps_the_scene() {
     let scene = scene();
-    // Same scene, same flights: the comparison is deterministic in its inputs.
+    // The text format reproduces the scene exactly, so a scene file flies like the scene.
     let text = format_scene(&scene);
     assert_eq!(parse_scene(&text, "<memory>").expect("parses"), scene);
     assert_eq!(comparison().obstacles, scene.obstacles());

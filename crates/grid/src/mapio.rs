@@ -664,8 +664,8 @@ mod tests {
     }
 
     #[test]
-    fn absurd_header_is_refused_without_allocating() {
-        // 10^15 cells would need 125 TB of bits: allocating them would abort the test process.
+    fn absurd_header_is_refused_before_reading_cells() {
+        // 10^15 cells would need 125 TB of bits: the header alone is refused, naming the size.
         let (line, message) = map_error("voxel 100000 100000 100000\n0 0 0\n");
         assert_eq!(line, 1);
         assert_names(&message, &["100000×100000×100000"]);

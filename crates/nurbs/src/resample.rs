@@ -1,9 +1,9 @@
 //! Dense resampling of a speed profile along its path.
 //!
 //! [`time_optimal`](crate::time_optimal) and [`trapezoidal`](crate::trapezoidal) solve on a
-//! coarse arc-length grid (50 points by default), and between grid points a
+//! coarse arc-length grid (80 points by default), and between grid points a
 //! [`Trajectory`] only knows straight chords. A follower that interpolates those chords
-//! flies the chords, not the curve: on an 80 m path the chords are 1.6 m long and cut a tight
+//! flies the chords, not the curve: on an 80 m path the chords are 1 m long and cut a tight
 //! bend by tens of centimetres. [`Trajectory::resample_along`] puts the samples back on the
 //! path, with the timing the profile implies exactly.
 use std::cmp::Ordering;

@@ -9,17 +9,17 @@
 //!
 //! The world-frame velocity and acceleration of the vehicle are `q'(s) √b` and
 //! `q''(s) b + q'(s) a`. The limits `|v| ≤ v_max` and `|a| ≤ a_max` are enforced at both ends of
-//! every interval (with that interval's `a`), so every sample a [`Trajectory`] reports satisfies
-//! them, in the Euclidean norm or per axis (see [`LimitNorm`]).
+//! every interval (with that interval's `a`), so every grid sample a [`Trajectory`] reports
+//! satisfies them, in the Euclidean norm or per axis (see [`LimitNorm`]).
 //!
-//! At each grid point `q''` is the larger of the path's point curvature vector and its mean
-//! turning rate over the two neighbouring intervals, `|q'_{k+1} − q'_{k−1}| / (s_{k+1} − s_{k−1})`
-//! (perpendicular to the tangent). A corner sharper than the grid therefore still costs the speed
-//! of a turn of the same angle spread over two intervals, instead of slipping between two grid
-//! points at full speed; on smooth paths the point curvature is the larger and nothing changes.
-//! The curvature *inside* a near-corner narrower than the grid is not bounded by this (a
-//! vehicle flying the profile cuts such a corner by a little), so resample the profile along
-//! the path ([`Trajectory::resample_along`]) to fly it.
+//! At each grid point `q''` is the point curvature vector, lengthened to the path's mean turning
+//! rate over the two neighbouring intervals, `|q'_{k+1} − q'_{k−1}| / (s_{k+1} − s_{k−1})`, where
+//! that is larger. A corner sharper than the grid therefore still costs the speed of a turn of
+//! the same angle spread over two intervals, instead of slipping between two grid points at full
+//! speed. On a circle the point curvature is the larger and nothing changes; where the curvature
+//! varies the profile can only become more conservative. The curvature *inside* a near-corner
+//! narrower than the grid is not bounded by this (a vehicle flying the profile cuts such a corner
+//! by a little); to fly a profile, resample it along the path ([`Trajectory::resample_along`]).
 //!
 //! - [`time_optimal`] solves the convex second-order-cone program of Verscheure et al. (2009,
 //!   "Time-optimal path tracking for robots: a convex optimization approach") in the form of
@@ -162,6 +162,10 @@ pub struct Trajectory {
     pub velocity: Vec<Vector3<f64>>,
     /// Acceleration `q''(s) ṡ² + q'(s) s̈`; at an interior grid point `s̈` is the mean of the two
     /// adjacent intervals' constant values (both of which satisfy the limit, so the mean does).
+    /// At the profiles' grid points `q''` is the curvature vector the limits were enforced with,
+    /// raised to the path's mean turning rate where that is larger (see the module docs); samples
+    /// added by [`Trajectory::resample_along`] use the path's point curvature, which inside a
+    /// near-corner narrower than the grid can far exceed the limit.
     pub acceleration: Vec<Vector3<f64>>,
 }
 
@@ -295,15 +299,19 @@ impl Grid {
     }
 
     /// Raises each grid point's curvature vector to the path's mean turning rate over its two
-    /// neighbouring intervals, `|T_{k+1} − T_{k−1}| / (s_{k+1} − s_{k−1})`, where that is larger
-    /// (pointing along the turn's part perpendicular to the tangent).
+    /// neighbouring intervals, `|T_{k+1} − T_{k−1}| / (s_{k+1} − s_{k−1})`, where that is larger.
+    /// The raised vector keeps the point curvature's direction (so it bounds the point value in
+    /// every norm, per axis too); only where the point curvature vanishes (a straight stretch
+    /// next to a corner) does it point along the turn's part perpendicular to the tangent.
     ///
     /// The point curvature alone lets a corner sharper than the grid slip between two grid
     /// points: the smoothed paths have near-corners a few millimetres wide (curvature up to
-    /// 115 m⁻¹) that a 1.7 m grid steps over, so the profile would time a 90° turn at full speed.
-    /// The turning rate is the mean centripetal acceleration per `ṡ²` over the window, so a corner
-    /// costs the speed of a turn of the same angle spread over two intervals. On a circle it never
-    /// exceeds the point curvature (`sin(Δs/r)/Δs ≤ 1/r`), so smooth paths are unaffected.
+    /// 115 m⁻¹) that a grid a metre or more apart steps over, so the profile would time a 90°
+    /// turn at full speed. The turning rate is the mean centripetal acceleration per `ṡ²` over
+    /// the window, so a corner costs the speed of a turn of the same angle spread over two
+    /// intervals. On a circle it never exceeds the point curvature (`sin(Δs/r)/Δs ≤ 1/r`); where
+    /// the curvature varies (an inflection, a straight-to-arc joint) it can, but never beyond the
+    /// window's largest curvature, so the profile only becomes more conservative there.
     fn include_turning_rate(&mut self) {
         let n = self.s.len();
         let raised: Vec<Vector3<f64>> = (0..n)
@@ -320,9 +328,14 @@ impl Grid {
                 if rate <= self.d2[k].norm() {
                     return self.d2[k];
                 }
-                // Perpendicular to the tangent (so it does not bias the tangential acceleration)
-                // with the full turning rate as its norm: away from the corner's apex the
-                // turn is not perpendicular to the local tangent, and only its size matters.
+                // Along the point curvature where there is one; otherwise perpendicular to the
+                // tangent (so it does not bias the tangential acceleration) with the full turning
+                // rate as its norm: away from the corner's apex the turn is not perpendicular to
+                // the local tangent, and only its size matters.
+                let point = self.d2[k].norm();
+                if point > 1e-9 * rate {
+                    return self.d2[k] * (rate / point);
+                }
                 let normal = turn - tangent * (turn.dot(&tangent) / speed2);
                 let direction = if normal.norm() > 1e-9 * rate {
                     normal.normalize()
@@ -432,7 +445,8 @@ impl Grid {
 /// Gram matrix (exact, and one row per cone fewer than the 3-D vector). `a_k` and the end values
 /// are substituted out, so the variables are `b_1..b_{N−1}`, `c_1..c_{N−1}` and `d_0..d_{N−1}`.
 /// The program is stated in units of `v_max` and `a_max` (lengths in `v_max²/a_max`), so every
-/// limit is 1 and the data are of order one whatever the path's scale.
+/// limit is 1; the path data (`Δs`, curvature) are scaled by the same length, which balances
+/// them for ordinary paths (a near-corner's curvature stays large).
 ///
 /// clarabel runs with duality-gap and feasibility tolerances of `1e-6` (a duration needs no
 /// more), without its equilibration (the units above already balance the data, and it costs
@@ -490,7 +504,9 @@ pub fn time_optimal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<
     }
     grid.enforce_acceleration(&mut b, limits);
     let trapezoid = trapezoid_speeds(&grid, limits);
-    if grid.duration_s(&trapezoid) < grid.duration_s(&b) {
+    // Also when the solution is not a number: the trapezoid is always feasible.
+    let optimum = grid.duration_s(&b);
+    if optimum.is_nan() || optimum > grid.duration_s(&trapezoid) {
         b = trapezoid;
     }
     grid.trajectory(&b).ok_or_else(|| NurbsError::SolverFailed {
@@ -1258,6 +1274,19 @@ mod tests {
             }
             let traj = grid.trajectory(&fast).unwrap();
             assert_within_by(&traj, &lim, bound, 1e-12);
+            // Scaled back exactly onto the limit, not below it: the worst interval-end
+            // acceleration is a_max.
+            let size = |g: Vector3<f64>| match bound {
+                LimitNorm::Euclidean => g.norm(),
+                LimitNorm::PerAxis => g.amax(),
+            };
+            let worst = (0..grid.intervals())
+                .flat_map(|k| {
+                    let a = (fast[k + 1] - fast[k]) / (2.0 * grid.ds);
+                    [k, k + 1].map(|j| size(grid.d2[j] * fast[j] + grid.d1[j] * a))
+                })
+                .fold(0.0, f64::max);
+            assert_relative_eq!(worst, lim.a_max_mps2, max_relative = 1e-9);
         }
     }
 

@@ -64,15 +64,21 @@ where
 
 /// The decimal text of a Python integer for an error message, or its size in bits when Python
 /// refuses to print it (past `sys.get_int_max_str_digits()`, 4300 digits by default).
-fn int_text(obj: &Bound<'_, PyAny>) -> String {
+pub(crate) fn int_text(obj: &Bound<'_, PyAny>) -> String {
     if let Ok(text) = obj.str() {
         return text.to_string();
     }
+    // Past Python's 4300-digit printing limit: say how big, keeping the sign.
+    let sign = if obj.lt(0).unwrap_or(false) {
+        "a negative"
+    } else {
+        "an"
+    };
     obj.call_method0("bit_length")
         .and_then(|bits| bits.extract::<u64>())
         .map_or_else(
-            |_| "a huge integer".to_owned(),
-            |bits| format!("an integer of {bits} bits"),
+            |_| format!("{sign} huge integer"),
+            |bits| format!("{sign} integer of {bits} bits"),
         )
 }
 

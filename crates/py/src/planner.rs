@@ -86,7 +86,8 @@ pub(crate) fn planner_config(
         Some(n) => Some(n.to::<u64>().ok_or_else(|| {
             let negative = match n {
                 Int::Fits(value) => *value < 0,
-                Int::Huge(text) => text.starts_with('-'),
+                // Either printed digits or int_text's "a negative integer of N bits".
+                Int::Huge(text) => text.starts_with('-') || text.starts_with("a negative"),
             };
             let bound = if negative {
                 "at least 1".to_owned()

@@ -19,7 +19,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::json;
 
-use crate::convert::{Int, float_vector, point3, points_from, rows_array, shaped_array, whole};
+use crate::convert::{
+    Int, float_vector, int_text, point3, points_from, rows_array, shaped_array, whole,
+};
 use crate::detach;
 use crate::errors::{PyDastarError, invalid_input};
 use crate::nurbs::{PyNurbsCurve, PyTrajectory};
@@ -352,7 +354,7 @@ fn setting_number(key: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
         if e.is_instance_of::<PyOverflowError>(value.py()) {
             invalid_input(
                 value.py(),
-                format!("invalid {key}: out of range, got {value}"),
+                format!("invalid {key}: out of range, got {}", int_text(value)),
             )
         } else {
             PyTypeError::new_err(format!("{key} must be a number, got {}", type_name(value)))

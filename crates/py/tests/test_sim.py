@@ -254,7 +254,8 @@ def listed_settings() -> set[str]:
 
 
 def test_every_listed_setting_is_accepted() -> None:
-    """The list in the error and the settings simulate takes are the same, and each applies."""
+    """The list in the error and the settings simulate takes are the same, and each is accepted
+    (the tests below check the effect of the ones a short flight can show)."""
     assert listed_settings() == set(EVERY_SETTING)
     explicit = {"dt", "max_time_s"}  # named parameters of simulate, settings in fly's **config
     for key, value in EVERY_SETTING.items():

@@ -43,8 +43,8 @@ class VoxelGrid:
     ) -> None:
         """A grid from a numpy bool array of shape ``(nx, ny, nz)``, ``True`` = occupied.
 
-        Any memory order or strides is accepted, at about the same speed (the bits are packed
-        straight from the array's memory, without a copy, with the GIL released);
+        Any memory order or strides is accepted (the bits are packed straight from the array's
+        memory, without a copy, with the GIL released);
         ``occupancy[i, j, k]`` is cell ``(i, j, k)``. ``resolution`` is the cell edge in metres,
         ``origin`` the world position of the min corner.
 
@@ -1050,8 +1050,10 @@ def simulate(
     """Simulates the quadrotor (default :class:`GuidanceModel`, velocity PID, ENU) flying
     ``reference`` from its first point, releasing the GIL. ``reference`` is an ``(N, 3)`` ENU
     waypoint array (triplet follower only), a :class:`NurbsCurve` (sampled every ~1 m as waypoints
-    for ``"triplet"``; time-parameterised with :func:`time_optimal`'s defaults for
-    ``"trajectory"``) or a :class:`Trajectory` (its positions as waypoints for ``"triplet"``).
+    for ``"triplet"``; time-parameterised with :func:`time_optimal`'s defaults and resampled every
+    5 cm along the curve for ``"trajectory"``) or a :class:`Trajectory` (its positions as
+    waypoints for ``"triplet"``; for ``"trajectory"`` it is followed as given, interpolating
+    straight between its samples, since it carries no curve — pass the curve to fly the curve).
     Tracking errors are measured against the reference; ``min_clearance_m`` is None.
 
     ``dt`` is the fixed step of the controller and the model (s, in ``(0, 0.05]``) and
