@@ -72,8 +72,10 @@ pub struct FlyConfig {
 impl Default for FlyConfig {
     /// - `pipeline = PipelineConfig::default()`: the paper's DA\*, 1 m cells, 0.5 m UAV radius.
     /// - `sim = SimConfig::default()`: 1 kHz, 600 s limit, our tuned PID (see the module docs).
-    /// - `waypoint_spacing_m = 1.0`: ours; the paper's raw paths have one node per 1 m cell, so
-    ///   the smoothed rows get the same waypoint density as the Original A\* row.
+    /// - `waypoint_spacing_m = 1.0`: ours; about the waypoint density of the Original A\* row,
+    ///   whose raw nodes are one cell (1–1.73 m) apart, 1.1 m on average on the paper's scenes.
+    ///   The triplet follower's speed grows with the spacing (see the README's Table 4): at the
+    ///   raw path's own 1.1–1.2 m, DA\* and Original A\* take the same time to within 3 %.
     fn default() -> Self {
         Self {
             pipeline: PipelineConfig::default(),

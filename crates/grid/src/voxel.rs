@@ -264,6 +264,55 @@ impl VoxelGrid {
         }
     }
 
+    /// Marks occupied the cells of the set bits of `bits`, bit `b` being flat index `flat + b`,
+    /// leaving the other cells as they are (a bitwise OR of 64 cells, at any bit offset).
+    ///
+    /// Bits that would land past the last cell (flat index `≥ cell_count()`) are ignored, as
+    /// [`VoxelGrid::bits_at`] reads them as zero; so is all of `bits` when `flat ≥
+    /// cell_count()`. Nothing past the grid is ever written, so the padding bits of
+    /// [`VoxelGrid::words`] stay zero. Writing no bits leaves shared bits shared.
+    ///
+    /// ```
+    /// use dastar_grid::VoxelGrid;
+    /// use nalgebra::Point3;
+    ///
+    /// let mut grid = VoxelGrid::new([100, 1, 1], 1.0, Point3::origin())?;
+    /// grid.or_bits_at(60, 0b1011);
+    /// assert_eq!(grid.occupied_flat().collect::<Vec<_>>(), vec![60, 61, 63]);
+    /// // Cells 100 and up do not exist: only cell 99 is marked.
+    /// grid.or_bits_at(99, 0b111);
+    /// assert_eq!(grid.occupied_count(), 4);
+    /// assert!(grid.is_occupied_flat(99));
+    /// # Ok::<(), dastar_grid::GridError>(())
+    /// ```
+    #[inline]
+    pub fn or_bits_at(&mut self, flat: usize, bits: u64) {
+        let cells = self.cell_count();
+        if flat >= cells {
+            return;
+        }
+        let left = cells - flat; // cells from `flat` to the end of the grid, ≥ 1
+        let bits = if left < 64 {
+            bits & ((1u64 << left) - 1)
+        } else {
+            bits
+        };
+        if bits == 0 {
+            return;
+        }
+        let (word, shift) = (flat >> 6, flat & 63);
+        let words = Arc::make_mut(&mut self.bits);
+        words[word] |= bits << shift;
+        // The bits shifted out of `word` belong to the next one; a set one there is a cell
+        // below `cells` (the mask above), so that word exists.
+        if shift != 0 {
+            let high = bits >> (64 - shift);
+            if high != 0 {
+                words[word + 1] |= high;
+            }
+        }
+    }
+
     /// Swaps occupied and free in every cell.
     pub fn invert(&mut self) {
         let cells = self.cell_count();
@@ -558,6 +607,93 @@ mod tests {
         assert_eq!(grid.words()[1] >> 36, 0, "padding bits stay zero");
     }
 
+    /// The occupied flat indices after OR-ing `bits` at `flat` into `grid`.
+    fn after_or(mut grid: VoxelGrid, flat: usize, bits: u64) -> Vec<usize> {
+        grid.or_bits_at(flat, bits);
+        grid.occupied_flat().collect()
+    }
+
+    #[test]
+    fn or_bits_at_a_word_boundary_sets_that_word() {
+        let grid = VoxelGrid::new([200, 1, 1], 1.0, Point3::origin()).unwrap();
+        assert_eq!(
+            after_or(grid.clone(), 64, u64::MAX),
+            (64..128).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            after_or(grid, 0, (1 << 63) | 0b101),
+            vec![0, 2, 63],
+            "bit b is cell flat + b"
+        );
+    }
+
+    #[test]
+    fn or_bits_at_an_offset_inside_a_word() {
+        let grid = VoxelGrid::new([200, 1, 1], 1.0, Point3::origin()).unwrap();
+        assert_eq!(after_or(grid, 70, 0b1_0011), vec![70, 71, 74]);
+    }
+
+    #[test]
+    fn or_bits_straddling_two_words_split_between_them() {
+        let grid = VoxelGrid::new([200, 1, 1], 1.0, Point3::origin()).unwrap();
+        assert_eq!(
+            after_or(grid.clone(), 100, u64::MAX),
+            (100..164).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            after_or(grid, 60, (1 << 63) | (1 << 4) | (1 << 3) | 1),
+            vec![60, 63, 64, 123],
+            "bits 3 and 4 sit either side of the boundary at 64"
+        );
+    }
+
+    #[test]
+    fn or_bits_keep_the_cells_already_occupied() {
+        let mut grid = VoxelGrid::new([200, 1, 1], 1.0, Point3::origin()).unwrap();
+        grid.fill_flat_range(10, 5, true);
+        grid.or_bits_at(12, 0b1_1001);
+        assert_eq!(
+            grid.occupied_flat().collect::<Vec<_>>(),
+            vec![10, 11, 12, 13, 14, 15, 16]
+        );
+    }
+
+    #[test]
+    fn or_bits_at_the_end_of_the_grid_write_nothing_past_it() {
+        // 100 cells: the last word holds cells 64..100 and 28 padding bits.
+        let grid = VoxelGrid::new([10, 10, 1], 1.0, Point3::origin()).unwrap();
+        for flat in [36, 50, 64, 90, 99] {
+            let mut g = grid.clone();
+            g.or_bits_at(flat, u64::MAX);
+            assert_eq!(
+                g.occupied_flat().collect::<Vec<_>>(),
+                (flat..100).collect::<Vec<_>>(),
+                "from {flat}"
+            );
+            assert_eq!(g.words()[1] >> 36, 0, "padding bits stay zero from {flat}");
+            assert_eq!(g.occupied_count(), 100 - flat);
+        }
+        // A grid whose cells fill its last word exactly ends at a word boundary.
+        let mut exact = VoxelGrid::new([8, 8, 2], 1.0, Point3::origin()).unwrap();
+        exact.or_bits_at(100, u64::MAX);
+        assert_eq!(exact.occupied_count(), 28, "cells 100..128");
+    }
+
+    #[test]
+    fn or_bits_entirely_past_the_grid_are_ignored() {
+        let grid = VoxelGrid::new([10, 10, 1], 1.0, Point3::origin()).unwrap();
+        let mut g = grid.clone();
+        for flat in [100, 101, 128, usize::MAX] {
+            g.or_bits_at(flat, u64::MAX);
+        }
+        g.or_bits_at(99, u64::MAX << 1);
+        assert_eq!(g, grid, "bits past the last cell are never written");
+        assert!(
+            Arc::ptr_eq(&g.bits, &grid.bits),
+            "writing no bits leaves the shared bits shared"
+        );
+    }
+
     #[test]
     fn absurd_u64_dimensions_do_not_overflow() {
         assert!(matches!(
@@ -576,6 +712,24 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn or_bits_at_matches_setting_each_bit(nx in 1u32..150, nz in 1u32..3, flat in 0usize..320,
+                                               bits in any::<u64>(), before in any::<u64>()) {
+            let mut grid = VoxelGrid::new([nx, 1, nz], 1.0, Point3::origin()).unwrap();
+            let cells = grid.cell_count();
+            for b in (0..64).filter(|&b| (before >> b) & 1 == 1 && b < cells) {
+                grid.set_flat(b, true);
+            }
+            let mut expected = grid.clone();
+            for b in 0..64 {
+                if (bits >> b) & 1 == 1 && flat + b < expected.cell_count() {
+                    expected.set_flat(flat + b, true);
+                }
+            }
+            grid.or_bits_at(flat, bits);
+            prop_assert_eq!(grid, expected);
+        }
+
         #[test]
         fn flat_index_round_trips(nx in 1u32..40, ny in 1u32..40, nz in 1u32..40, seed in any::<u64>()) {
             let grid = VoxelGrid::new([nx, ny, nz], 1.0, Point3::origin()).unwrap();

@@ -88,7 +88,7 @@ fn pack_occupancy(grid: &mut VoxelGrid, cells: &ArrayView3<'_, u8>) {
     if let Some(flat) = cells.t().to_slice() {
         // Fortran-contiguous: the memory is the grid's flat order.
         for (n, bytes) in flat.chunks(64).enumerate() {
-            mark_word(grid, 64 * n, pack_bytes(bytes));
+            grid.or_bits_at(64 * n, pack_bytes(bytes));
         }
         return;
     }
@@ -113,7 +113,7 @@ fn pack_lanes(grid: &mut VoxelGrid, cells: &ArrayView3<'_, u8>, k_outer: bool) {
         let lane = cells.slice(s![.., j, k]);
         for start in (0..nx).step_by(64) {
             let word = pack_bits(&lane.slice(s![start..(start + 64).min(nx)]));
-            mark_word(grid, base + start, word);
+            grid.or_bits_at(base + start, word);
         }
     };
     if k_outer {
@@ -150,15 +150,11 @@ fn pack_blocks(grid: &mut VoxelGrid, cells: &ArrayView3<'_, u8>, k_inner: bool) 
                 } else {
                     cells.slice(s![i, .., outer])
                 };
-                let shift = i - i0;
-                if let Some(bytes) = row.as_slice() {
-                    for (word, &byte) in words.iter_mut().zip(bytes) {
-                        *word |= u64::from(byte != 0) << shift;
-                    }
-                } else {
-                    for (word, &byte) in words.iter_mut().zip(row.iter()) {
-                        *word |= u64::from(byte != 0) << shift;
-                    }
+                // The same loop either way; over a slice (the usual C-ordered row) it compiles to
+                // a much faster one than over ndarray's strided iterator.
+                match row.as_slice() {
+                    Some(bytes) => or_row(&mut words, bytes, i - i0),
+                    None => or_row(&mut words, row.iter(), i - i0),
                 }
             }
             for (inner, &word) in words.iter().enumerate() {
@@ -167,9 +163,16 @@ fn pack_blocks(grid: &mut VoxelGrid, cells: &ArrayView3<'_, u8>, k_inner: bool) 
                 } else {
                     (inner, outer)
                 };
-                mark_word(grid, i0 + nx * (j + ny * k), word);
+                grid.or_bits_at(i0 + nx * (j + ny * k), word);
             }
         }
+    }
+}
+
+/// Sets bit `shift` of `words[n]` where byte `n` of `row` is nonzero.
+fn or_row<'a>(words: &mut [u64], row: impl IntoIterator<Item = &'a u8>, shift: usize) {
+    for (word, &byte) in words.iter_mut().zip(row) {
+        *word |= u64::from(byte != 0) << shift;
     }
 }
 
@@ -202,23 +205,6 @@ fn pack_bytes(bytes: &[u8]) -> u64 {
         word |= bits << (8 * n);
     }
     word
-}
-
-/// Marks occupied the cells of the set bits of `word`, bit `b` being flat index `start + b`: one
-/// `fill_flat_range` per run of set bits, as the grid has no word-wide write.
-fn mark_word(grid: &mut VoxelGrid, start: usize, mut word: u64) {
-    while word != 0 {
-        let offset = word.trailing_zeros();
-        // The run of ones from `offset`; past bit 63 the shifted-in zeros end it.
-        let run = (!(word >> offset)).trailing_zeros();
-        grid.fill_flat_range(start + offset as usize, run as usize, true);
-        let end = offset + run;
-        word = if end >= 64 {
-            0
-        } else {
-            word & (u64::MAX << end)
-        };
-    }
 }
 
 /// `OutsideCells` from its Python name.

@@ -290,10 +290,10 @@ fn check_follower(py: Python<'_>, follower: &str) -> PyResult<Follower> {
 }
 
 /// The simulation settings `simulate` and `fly` take as keywords, in the order errors list
-/// them. Each maps onto one field of `SimConfig`; `v_max_mps` and `kp_pos` set the active
-/// follower's field (the triplet and trajectory followers have one each, with different
-/// defaults).
-const SIM_KEYS: [&str; 32] = [
+/// them. Each maps onto one field of `SimConfig`, except `waypoint_spacing_m`
+/// (`FlyConfig::waypoint_spacing_m`); `v_max_mps` and `kp_pos` set the active follower's field
+/// (the triplet and trajectory followers have one each, with different defaults).
+const SIM_KEYS: [&str; 33] = [
     "dt",
     "max_time_s",
     "log_every",
@@ -310,6 +310,7 @@ const SIM_KEYS: [&str; 32] = [
     "kp_pos",
     "r_reach_m",
     "advance_near_aim",
+    "waypoint_spacing_m",
     "acceleration_feedforward",
     "pid",
     "pid_kp",
@@ -500,7 +501,7 @@ fn number_field<'c>(
 /// The follower a follower-specific setting belongs to (`None` for the others).
 fn owner_of(key: &str) -> Option<Follower> {
     match key {
-        "r_reach_m" | "advance_near_aim" => Some(Follower::Triplet),
+        "r_reach_m" | "advance_near_aim" | "waypoint_spacing_m" => Some(Follower::Triplet),
         "acceleration_feedforward" => Some(Follower::Trajectory),
         _ => None,
     }
@@ -517,25 +518,51 @@ struct YawSettings {
     min_speed_mps: Option<f64>,
 }
 
-/// The simulation configuration of `base` with the keyword `settings` of `simulate` or `fly`
-/// applied (any of [`SIM_KEYS`]), checked, for a flight with `follower`.
+/// Where the triplet follower's waypoints come from, which decides whether the
+/// `waypoint_spacing_m` setting applies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Waypoints {
+    /// Spaced `waypoint_spacing_m` apart along a curve.
+    AlongCurve,
+    /// Flown as given; the text completes "this flight …" in the error refusing
+    /// `waypoint_spacing_m`.
+    Given(&'static str),
+}
+
+/// The settings of a flight: the simulator's, and the spacing of the triplet follower's
+/// waypoints along a curve.
+#[derive(Clone, Copy, Debug)]
+struct FlightSettings {
+    /// The simulation configuration.
+    sim: SimConfig,
+    /// The `waypoint_spacing_m` setting, metres (`FlyConfig::waypoint_spacing_m`).
+    waypoint_spacing_m: f64,
+}
+
+/// The simulation configuration of `base` (and `FlyConfig::default()`'s waypoint spacing) with
+/// the keyword `settings` of `simulate` or `fly` applied (any of [`SIM_KEYS`]), checked, for a
+/// flight with `follower` whose waypoints come from `waypoints`.
 ///
 /// # Errors
 /// `InvalidInputError` for an unknown key (listing the accepted ones), a setting of the other
-/// follower, or a value out of range, naming the key; `TypeError` naming the key for a value of
-/// the wrong type.
+/// follower, `waypoint_spacing_m` for waypoints not along a curve, or a value out of range,
+/// naming the key; `TypeError` naming the key for a value of the wrong type.
 fn sim_config(
     py: Python<'_>,
     base: &SimConfig,
     follower: Follower,
+    waypoints: Waypoints,
     settings: Option<&Bound<'_, PyDict>>,
-) -> PyResult<SimConfig> {
-    let mut config = *base;
+) -> PyResult<FlightSettings> {
+    let mut flight = FlightSettings {
+        sim: *base,
+        waypoint_spacing_m: FlyConfig::default().waypoint_spacing_m,
+    };
     let mut yaw_settings = YawSettings::default();
     if let Some(settings) = settings {
         // The preset first, so `pid_*` settings refine it whatever the keyword order.
         if let Some(preset) = settings.get_item("pid")? {
-            config.pid = match setting_name("pid", &preset)?.as_str() {
+            flight.sim.pid = match setting_name("pid", &preset)?.as_str() {
                 "default" => PidGains::default(),
                 "paper" => PidGains::paper(),
                 other => {
@@ -548,19 +575,28 @@ fn sim_config(
         }
         for (key, value) in settings.iter() {
             let key: String = key.extract()?;
-            apply_setting(&mut config, &mut yaw_settings, follower, &key, &value)?;
+            apply_setting(
+                &mut flight,
+                &mut yaw_settings,
+                follower,
+                waypoints,
+                &key,
+                &value,
+            )?;
         }
     }
+    let config = &mut flight.sim;
     config.allocation.yaw = yaw(py, config.allocation.yaw, &yaw_settings)?;
-    check_sim_config(py, &config)?;
-    Ok(config)
+    check_sim_config(py, config)?;
+    Ok(flight)
 }
 
-/// Applies setting `key` to `config` (or, for the yaw policy, to `yaw_settings`).
+/// Applies setting `key` to `flight` (or, for the yaw policy, to `yaw_settings`).
 fn apply_setting(
-    config: &mut SimConfig,
+    flight: &mut FlightSettings,
     yaw_settings: &mut YawSettings,
     follower: Follower,
+    waypoints: Waypoints,
     key: &str,
     value: &Bound<'_, PyAny>,
 ) -> PyResult<()> {
@@ -568,6 +604,7 @@ fn apply_setting(
     if let Some(owner) = owner_of(key) {
         for_follower(py, key, owner, follower)?;
     }
+    let config = &mut flight.sim;
     if let Some(field) = number_field(config, follower, key) {
         *field = setting_number(key, value)?;
         return Ok(());
@@ -591,6 +628,9 @@ fn apply_setting(
         "yaw" => yaw_settings.policy = Some(setting_name(key, value)?),
         "yaw_rad" => yaw_settings.yaw_rad = Some(setting_number(key, value)?),
         "yaw_min_speed_mps" => yaw_settings.min_speed_mps = Some(setting_number(key, value)?),
+        "waypoint_spacing_m" => {
+            flight.waypoint_spacing_m = waypoint_spacing(key, value, waypoints)?;
+        }
         other => {
             return Err(invalid_input(
                 py,
@@ -602,6 +642,31 @@ fn apply_setting(
         }
     }
     Ok(())
+}
+
+/// The `waypoint_spacing_m` setting (`key`): a finite number of metres ≥ 0.01, refused (it
+/// would be ignored) when the flight's waypoints are not spaced along a curve.
+fn waypoint_spacing(key: &str, value: &Bound<'_, PyAny>, waypoints: Waypoints) -> PyResult<f64> {
+    let py = value.py();
+    if let Waypoints::Given(what) = waypoints {
+        return Err(invalid_input(
+            py,
+            format!(
+                "{key} spaces the triplet follower's waypoints along a curve (simulate with a \
+                 NurbsCurve, fly with smooth=True), but this flight {what}"
+            ),
+        ));
+    }
+    let spacing_m = setting_number(key, value)?;
+    // `FlyConfig::validate`'s rule: below a centimetre the waypoints stop making sense.
+    if spacing_m.is_finite() && spacing_m >= 0.01 {
+        Ok(spacing_m)
+    } else {
+        Err(invalid_input(
+            py,
+            format!("invalid {key}: must be a finite number of metres ≥ 0.01, got {spacing_m}"),
+        ))
+    }
 }
 
 /// The yaw policy from the `yaw`, `yaw_rad` and `yaw_min_speed_mps` settings over `base`;
@@ -688,14 +753,25 @@ enum RefSource {
     Trajectory(dastar::nurbs::Trajectory),
 }
 
-/// Flies `source` with the chosen follower (call with the GIL released).
+impl RefSource {
+    /// Where the triplet follower's waypoints come from when it flies this reference.
+    fn waypoints(&self) -> Waypoints {
+        match self {
+            Self::Points(_) => Waypoints::Given("flies a waypoint array as given"),
+            Self::Curve(_) => Waypoints::AlongCurve,
+            Self::Trajectory(_) => Waypoints::Given("flies a Trajectory's samples as given"),
+        }
+    }
+}
+
+/// Flies `source` with the chosen follower and `settings` (call with the GIL released).
 fn simulate_source(
     source: &RefSource,
     follower: Follower,
-    config: &SimConfig,
+    settings: &FlightSettings,
 ) -> Result<PyFlight, PyDastarError> {
     let trajectory = follower == Follower::Trajectory;
-    let spacing = FlyConfig::default().waypoint_spacing_m;
+    let (config, spacing) = (&settings.sim, settings.waypoint_spacing_m);
     let (reference, samples) = match source {
         RefSource::Points(points) if trajectory => {
             return Err(SimError::InvalidInput {
@@ -763,7 +839,6 @@ pub fn py_simulate(
         max_time_s,
         ..SimConfig::default()
     };
-    let config = sim_config(py, &base, follower, gains)?;
     let source = if let Ok(curve) = reference.cast::<PyNurbsCurve>() {
         RefSource::Curve(curve.get().inner.clone())
     } else if let Ok(t) = reference.cast::<PyTrajectory>() {
@@ -771,7 +846,8 @@ pub fn py_simulate(
     } else {
         RefSource::Points(points_from(reference, "reference")?)
     };
-    detach(py, || simulate_source(&source, follower, &config))
+    let settings = sim_config(py, &base, follower, source.waypoints(), gains)?;
+    detach(py, || simulate_source(&source, follower, &settings))
 }
 
 /// A planned and flown run: the stages of `plan_path` (None where `smooth=False` skipped them)
@@ -903,9 +979,19 @@ pub fn fly(
             target.set_item(key, value)?;
         }
     }
-    let fly_config = FlyConfig::default();
-    let sim = sim_config(py, &fly_config.sim, follower, Some(&sim_settings))?;
-    let spacing = fly_config.waypoint_spacing_m;
+    let waypoints = if smooth {
+        Waypoints::AlongCurve
+    } else {
+        Waypoints::Given("flies the raw path nodes (smooth=False)")
+    };
+    let settings = sim_config(
+        py,
+        &FlyConfig::default().sim,
+        follower,
+        waypoints,
+        Some(&sim_settings),
+    )?;
+    let (sim, spacing) = (settings.sim, settings.waypoint_spacing_m);
     pipeline_kwargs.set_item("heuristic", heuristic)?;
     pipeline_kwargs.set_item("uav_radius_m", uav_radius_m)?;
     let pipeline = py

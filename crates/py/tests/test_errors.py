@@ -181,7 +181,7 @@ def test_cell_indices_past_64_bits(grid: VoxelGrid, value: int) -> None:
 def test_point_coordinates_past_float_range(grid: VoxelGrid) -> None:
     with pytest.raises(InvalidInputError, match=rf"start value 1 is out of range, got {10**400}"):
         Planner(grid).plan((0.5, 10**400, 0.5), (4.5, 5.5, 6.5))
-    with pytest.raises(InvalidInputError, match=r"point value 2 is out of range, got an integer of 16610 bits"):
+    with pytest.raises(InvalidInputError, match=r"point value 2 is out of range, got a negative integer of 16610 bits"):
         grid.world_to_cell((0.0, 0.0, -(10**5000)))  # too long for str()
 
 

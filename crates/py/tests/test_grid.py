@@ -100,6 +100,17 @@ def test_full_and_empty_grids_across_words(order: str) -> None:
         assert VoxelGrid(np.zeros(shape, dtype=bool, order=order)).occupied_count == 0
 
 
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_checkerboard_across_unaligned_words(order: str) -> None:
+    """Every other cell occupied, with lanes of 131 cells: most 64-cell words start inside a word
+    of the grid and end in the next."""
+    i, j, k = np.indices((131, 5, 3), sparse=True)
+    occ = np.asarray((i + j + k) % 2 == 1, order=order)
+    grid = VoxelGrid(occ)
+    assert grid.occupied_count == int(occ.sum())
+    np.testing.assert_array_equal(grid.occupancy, occ)
+
+
 def test_broadcast_views_with_zero_strides() -> None:
     row = np.array([True, False, False, True, True])
     for view in (np.broadcast_to(row, (3, 4, 5)), np.broadcast_to(row[:, None, None], (5, 70, 2))):

@@ -224,6 +224,7 @@ EVERY_SETTING = {
     "kp_pos": 0.8,
     "r_reach_m": 1.5,
     "advance_near_aim": False,
+    "waypoint_spacing_m": 2.0,
     "acceleration_feedforward": False,
     "pid": "default",
     "pid_kp": 2.5,
@@ -241,8 +242,9 @@ EVERY_SETTING = {
     "yaw_gain_per_s": 1.5,
     "max_yaw_rate_rad_s": 1.0,
 }
-TRIPLET_ONLY = {"r_reach_m", "advance_near_aim"}
+TRIPLET_ONLY = {"r_reach_m", "advance_near_aim", "waypoint_spacing_m"}
 TRAJECTORY_ONLY = {"acceleration_feedforward"}
+CURVE_ONLY = {"waypoint_spacing_m"}  # and only with the triplet follower
 FACE_VELOCITY_ONLY = {"yaw_min_speed_mps"}
 
 
@@ -262,7 +264,9 @@ def test_every_listed_setting_is_accepted() -> None:
         if key in explicit:
             continue
         follower = "trajectory" if key in TRAJECTORY_ONLY else "triplet"
-        reference = dastar_rs.time_optimal(NurbsCurve.from_waypoints(SQUARE[:2], np.zeros(2)))
+        reference = NurbsCurve.from_waypoints(SQUARE[:2], np.zeros(2))
+        if key not in CURVE_ONLY:
+            reference = dastar_rs.time_optimal(reference)
         extra = {"yaw": "face_velocity"} if key in FACE_VELOCITY_ONLY else {}
         flight = dastar_rs.simulate(reference, follower=follower, max_time_s=1.0, **{key: value}, **extra)
         assert len(flight) > 1, key
@@ -317,6 +321,9 @@ def test_the_advertised_defaults_are_the_defaults(curve: NurbsCurve) -> None:
         "yaw": "hold", "yaw_rad": 0.0, "yaw_gain_per_s": 2.0, "max_yaw_rate_rad_s": 1.5,
     }
     np.testing.assert_array_equal(dastar_rs.simulate(SQUARE, **triplet).states, dastar_rs.simulate(SQUARE).states)
+    np.testing.assert_array_equal(
+        dastar_rs.simulate(curve, waypoint_spacing_m=1.0).states, dastar_rs.simulate(curve).states
+    )
     trajectory = {"v_max_mps": 8.0, "kp_pos": 2.0, "acceleration_feedforward": True}
     np.testing.assert_array_equal(
         dastar_rs.simulate(curve, follower="trajectory", **trajectory).states,
@@ -400,6 +407,56 @@ def test_triplet_settings_with_the_trajectory_follower(curve: NurbsCurve) -> Non
 def test_settings_of_the_wrong_type_name_the_key(gains: dict, message: str) -> None:
     with pytest.raises(TypeError, match=message):
         dastar_rs.simulate(SQUARE, **gains)
+
+
+# --- the triplet follower's waypoint spacing along a curve ------------------------------------
+
+
+def test_a_wider_waypoint_spacing_flies_the_curve_faster(curve: NurbsCurve) -> None:
+    """The triplet follower aims at waypoints ahead of it: farther apart, they let it keep more
+    of its speed through the turns (and cut them more)."""
+    default = dastar_rs.simulate(curve)
+    wide = dastar_rs.simulate(curve, waypoint_spacing_m=4.0)
+    dense = dastar_rs.simulate(curve, waypoint_spacing_m=0.25)
+    assert wide.outcome == default.outcome == dense.outcome == "reached"
+    assert wide.reach_time_s < 0.85 * default.reach_time_s
+    assert dense.reach_time_s > 1.1 * default.reach_time_s
+    assert wide.metrics["max_tracking_error_m"] > default.metrics["max_tracking_error_m"]
+    assert dastar_rs.simulate(curve, waypoint_spacing_m=0.01).outcome == "reached"  # the minimum
+
+
+def test_fly_spaces_the_waypoints_along_the_certified_curve(scene) -> None:
+    default = dastar_rs.fly(scene, START, GOAL)
+    wide = dastar_rs.fly(scene, START, GOAL, waypoint_spacing_m=3.0)
+    assert wide.flight.outcome == default.flight.outcome == "reached"
+    assert wide.flight.reach_time_s < 0.9 * default.flight.reach_time_s
+
+
+@pytest.mark.parametrize("spacing", [0.0, 0.005, -1.0, math.nan, math.inf])
+def test_a_bad_waypoint_spacing_names_the_key(curve: NurbsCurve, spacing: float) -> None:
+    with pytest.raises(InvalidInputError, match=r"^invalid waypoint_spacing_m: must be a finite number of metres ≥ 0\.01, got "):
+        dastar_rs.simulate(curve, waypoint_spacing_m=spacing)
+
+
+def test_a_waypoint_spacing_of_the_wrong_type_names_the_key(curve: NurbsCurve) -> None:
+    with pytest.raises(TypeError, match="^waypoint_spacing_m must be a number, got str$"):
+        dastar_rs.simulate(curve, waypoint_spacing_m="wide")
+
+
+def test_a_waypoint_spacing_without_a_curve_is_refused(curve: NurbsCurve, scene) -> None:
+    """Waypoints flown as given, or the trajectory follower, would ignore it."""
+    not_along_a_curve = r"^waypoint_spacing_m spaces the triplet follower's waypoints along a curve .*, but this flight flies "
+    with pytest.raises(InvalidInputError, match=not_along_a_curve + "a waypoint array"):
+        dastar_rs.simulate(SQUARE, waypoint_spacing_m=2.0)
+    with pytest.raises(InvalidInputError, match=not_along_a_curve + "a Trajectory's samples"):
+        dastar_rs.simulate(dastar_rs.time_optimal(curve), waypoint_spacing_m=2.0)
+    with pytest.raises(InvalidInputError, match=not_along_a_curve + r"the raw path nodes \(smooth=False\)"):
+        dastar_rs.fly(scene, START, GOAL, smooth=False, waypoint_spacing_m=2.0)
+    other_follower = r"^waypoint_spacing_m is a setting of follower='triplet', but this flight uses follower='trajectory'$"
+    with pytest.raises(InvalidInputError, match=other_follower):
+        dastar_rs.simulate(curve, follower="trajectory", waypoint_spacing_m=2.0)
+    with pytest.raises(InvalidInputError, match=other_follower):
+        dastar_rs.fly(scene, START, GOAL, follower="trajectory", waypoint_spacing_m=2.0)
 
 
 def test_fly_passes_simulation_settings_through(scene) -> None:

@@ -227,6 +227,29 @@ impl TripletFollower {
     }
 }
 
+/// The acceleration feed-forward for a velocity command `unclamped` that the speed limit
+/// shortened to `clamped` (unchanged when it was not shortened).
+///
+/// Shortened by `λ = |clamped| / |unclamped|`, the command follows the reference slowed down by
+/// `λ`, whose turning (perpendicular) acceleration is `λ²` times the reference's. Its tangential
+/// part is kept only where it slows the vehicle down: at the limit, speeding up further is what
+/// the clamp forbids, and feeding it forward would push the vehicle past `v_max`.
+fn clamped_feedforward(
+    acceleration: Vector3<f64>,
+    unclamped: Vector3<f64>,
+    clamped: Vector3<f64>,
+) -> Vector3<f64> {
+    let (full, short) = (unclamped.norm(), clamped.norm());
+    if short >= full || short <= 0.0 || full.is_nan() {
+        return acceleration;
+    }
+    let lambda = short / full;
+    let direction = clamped / short;
+    let along = acceleration.dot(&direction);
+    let across = acceleration - direction * along;
+    (across + direction * along.min(0.0)) * (lambda * lambda)
+}
+
 /// Gains of the [`TrajectoryFollower`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrajectoryConfig {
@@ -272,8 +295,9 @@ impl TrajectoryConfig {
 }
 
 /// Tracks a [`TimedReference`]: `v_cmd = v_ref(t) + kp_pos·(p_ref(t) − p)`, norm-clamped at
-/// `v_max`, with `a_ref(t)` as acceleration feed-forward (scaled by `λ²` when the clamp
-/// shortens the command by `λ`, so the feed-forward does not undo the speed limit).
+/// `v_max`, with `a_ref(t)` as acceleration feed-forward (when the clamp shortens the command by
+/// `λ`: its turning part scaled by `λ²` and no tangential speeding up, so the feed-forward does
+/// not undo the speed limit).
 ///
 /// # Example
 /// ```
@@ -339,18 +363,10 @@ impl<'a> TrajectoryFollower<'a> {
         let sample = self.reference.sample(t_s, &mut self.cursor);
         let velocity = sample.velocity + (sample.position - position) * self.config.kp_pos;
         let clamped = clamp_norm(velocity, self.config.v_max_mps);
-        // A command shortened by λ = |clamped|/|velocity| follows the reference slowed down by λ,
-        // whose acceleration is λ² times the reference's: feeding the full acceleration forward
-        // would push the vehicle past the speed limit the clamp just enforced.
-        let slowdown = if velocity.norm() > 0.0 {
-            clamped.norm() / velocity.norm()
-        } else {
-            1.0
-        };
         let command = FollowerCommand {
             velocity_mps: clamped,
             acceleration_mps2: if self.config.acceleration_feedforward {
-                sample.acceleration * (slowdown * slowdown)
+                clamped_feedforward(sample.acceleration, velocity, clamped)
             } else {
                 Vector3::zeros()
             },
@@ -509,11 +525,19 @@ mod tests {
         let (command, sample, _) = follower.command_and_sample(1.0, Point3::new(10.0, 1.0, 0.0));
         let lambda = 5.0 / sample.velocity.norm();
         assert_relative_eq!(command.velocity_mps.norm(), 5.0, epsilon = 1e-12);
+        // The turning part scaled by λ², the speeding-up part (along the command) removed.
+        let u = command.velocity_mps.normalize();
+        let across = sample.acceleration - u * sample.acceleration.dot(&u);
+        assert!(
+            sample.acceleration.dot(&u) > 0.0,
+            "the reference speeds up here"
+        );
         assert_relative_eq!(
             command.acceleration_mps2,
-            sample.acceleration * (lambda * lambda),
+            across * (lambda * lambda),
             epsilon = 1e-12
         );
+        assert!(command.acceleration_mps2.dot(&u).abs() < 1e-12);
         // Within the limit the feed-forward passes unchanged.
         let mut free = TrajectoryFollower::new(
             &reference,

@@ -1017,6 +1017,7 @@ _SimSettings = TypedDict(
         "kp_pos": float,
         "r_reach_m": float,
         "advance_near_aim": bool,
+        "waypoint_spacing_m": float,
         "acceleration_feedforward": bool,
         "pid": Literal["default", "paper"],
         "pid_kp": float,
@@ -1049,9 +1050,10 @@ def simulate(
 ) -> Flight:
     """Simulates the quadrotor (default :class:`GuidanceModel`, velocity PID, ENU) flying
     ``reference`` from its first point, releasing the GIL. ``reference`` is an ``(N, 3)`` ENU
-    waypoint array (triplet follower only), a :class:`NurbsCurve` (sampled every ~1 m as waypoints
-    for ``"triplet"``; time-parameterised with :func:`time_optimal`'s defaults and resampled every
-    5 cm along the curve for ``"trajectory"``) or a :class:`Trajectory` (its positions as
+    waypoint array (triplet follower only), a :class:`NurbsCurve` (sampled every
+    ``waypoint_spacing_m`` or a little less as waypoints for ``"triplet"``; time-parameterised
+    with :func:`time_optimal`'s defaults and resampled every 5 cm along the curve for
+    ``"trajectory"``) or a :class:`Trajectory` (its positions as
     waypoints for ``"triplet"``; for ``"trajectory"`` it is followed as given, interpolating
     straight between its samples, since it carries no curve — pass the curve to fly the curve).
     Tracking errors are measured against the reference; ``min_clearance_m`` is None.
@@ -1072,8 +1074,12 @@ def simulate(
     - Follower, the active one's: ``v_max_mps``, the speed limit on the velocity command (m/s;
       5.0 for ``"triplet"``, the paper's, and 8.0 for ``"trajectory"``); ``kp_pos``, the position
       gain (1/s; 0.7 for ``"triplet"``, the paper's, and 2.0 for ``"trajectory"``).
-      ``"triplet"`` only: ``r_reach_m=2.0`` (waypoint reach radius, m, the paper's) and
-      ``advance_near_aim=True`` (also advance within ``r_reach_m`` of the blended aim point).
+      ``"triplet"`` only: ``r_reach_m=2.0`` (waypoint reach radius, m, the paper's),
+      ``advance_near_aim=True`` (also advance within ``r_reach_m`` of the blended aim point) and,
+      when it flies a curve (a :class:`NurbsCurve` reference; :func:`fly` with ``smooth=True``),
+      ``waypoint_spacing_m=1.0`` (arc length between its waypoints along the curve, m, finite and
+      ≥ 0.01; ours, ``FlyConfig::default()``: the follower flies faster, and cuts corners more,
+      as the spacing grows).
       ``"trajectory"`` only: ``acceleration_feedforward=True`` (pass the reference's acceleration
       to the PID).
     - Velocity PID (output: acceleration, per ENU axis): ``pid="default"`` (ours: ``kp=3.0`` 1/s,
@@ -1090,8 +1096,9 @@ def simulate(
     Raises:
         InvalidInputError: an empty or non-finite reference, a bad shape, an unknown follower,
             waypoints with ``follower="trajectory"``, ``dt``, ``max_time_s`` or a setting out of
-            range (the message names it), an unknown setting (the message lists them), or a
-            setting of the other follower or yaw policy (it would be ignored).
+            range (the message names it), an unknown setting (the message lists them), a
+            setting of the other follower or yaw policy, or ``waypoint_spacing_m`` with a
+            waypoint array or a :class:`Trajectory` (it would be ignored).
         TypeError: a reference that is not an array of real numbers, or a setting of the wrong
             type (the message names it).
     """
@@ -1108,10 +1115,11 @@ def fly(
     **config: Any,
 ) -> FlyResult:
     """Plans with ``Pipeline(scene_or_grid, heuristic=heuristic, uav_radius_m=uav_radius_m,
-    **config)`` and flies the result: the certified curve resampled every 1 m (``"triplet"``) or
-    its time-optimal profile (``"trajectory"``) when ``smooth``; every raw path node as a waypoint
-    when not (the paper's "Original A*", typically with ``heuristic="euclidean"``). The flight's
-    ``min_clearance_m`` is measured against the pipeline's obstacles.
+    **config)`` and flies the result: the certified curve resampled every ``waypoint_spacing_m``
+    (default 1 m; ``"triplet"``) or its time-optimal profile (``"trajectory"``) when ``smooth``;
+    every raw path node as a waypoint when not (the paper's "Original A*", typically with
+    ``heuristic="euclidean"``). The flight's ``min_clearance_m`` is measured against the
+    pipeline's obstacles.
 
     The keys of ``config`` that are simulation settings go to the simulation instead of the
     pipeline: ``dt`` and ``max_time_s`` (as in :func:`simulate`) and every setting of
@@ -1119,8 +1127,9 @@ def fly(
     profile's limit, a pipeline setting) beside ``v_max_mps`` (the follower's speed limit).
 
     Raises:
-        InvalidInputError: as :func:`plan_path` and :func:`simulate`, or
-            ``follower="trajectory"`` with ``smooth=False``.
+        InvalidInputError: as :func:`plan_path` and :func:`simulate`,
+            ``follower="trajectory"`` with ``smooth=False``, or ``waypoint_spacing_m`` with
+            ``smooth=False`` (the raw nodes are flown as they are).
         NoPathError, BudgetExhaustedError, CertificationError, DastarError: as
             :func:`plan_path`.
         TypeError: as :func:`plan_path` (including a key that is neither a pipeline nor a
