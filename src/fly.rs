@@ -1,7 +1,7 @@
 //! Fly and compare (issue 4, the paper's Table 4): plan on a map, turn each plan into a
 //! reference for the quadrotor simulation ([`dastar_quadsim`]), fly it, and measure the flight.
 //!
-//! The map is a [`Scene`] of boxes ([`fly_comparison`]; [`read_scene`] reads one from a small
+//! The map is a [`Scene`] of boxes ([`fly_comparison`]; [`read_scene`](dastar_grid::read_scene) reads one from a small
 //! text format) or a [`VoxelGrid`] of raw occupancy such as a `MovingAI` `.3dmap`
 //! ([`fly_comparison_on_grid`]). Either produces four rows ([`Variant`]):
 //!
@@ -45,7 +45,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dastar_grid::{Aabb, GridError, ObstacleWorld, Scene, UrbanSceneConfig, VoxelGrid};
+use dastar_grid::{Aabb, ObstacleWorld, Scene, UrbanSceneConfig, VoxelGrid};
 use dastar_nurbs::{NurbsCurve, Trajectory};
 use dastar_planner::{Heuristic, PlannedPath, Planner, PlannerConfig};
 use dastar_quadsim::{
@@ -226,163 +226,6 @@ pub const PAPER_TABLE4: [PaperTable4Row; 2] = [
         mean_speed_mps: 0.89,
     },
 ];
-
-/// Axis names in scene-file messages.
-const AXES: [&str; 3] = ["x", "y", "z"];
-
-/// Parses a scene file (the `--scene` format of `dastar fly`): a text file of axis-aligned boxes,
-/// world frame (ENU, z up), metres.
-///
-/// - `#` starts a comment that runs to the end of the line; blank lines are skipped.
-/// - Numbers are separated by whitespace, commas, or both.
-/// - Exactly one line `bounds min_x min_y min_z max_x max_y max_z` gives the map's bounds
-///   (`min < max` on every axis).
-/// - Every other line is one obstacle, `min_x min_y min_z max_x max_y max_z` (`min ≤ max`;
-///   flat boxes are allowed, and boxes may reach outside the bounds, as in [`Scene::new`]).
-///
-/// `source` names the input in error messages (a file name, or `<memory>`).
-///
-/// ```
-/// use dastar::fly::parse_scene;
-///
-/// let text = "\
-/// bounds 0 0 0 60 50 20   # the paper's 60 × 50 × 20 m map
-/// 10 10 0  14 16 12   # a 12 m tower
-/// 30, 20, 0, 38, 26, 8
-/// ";
-/// let scene = parse_scene(text, "<memory>")?;
-/// assert_eq!(scene.bounds().to_array(), [0.0, 0.0, 0.0, 60.0, 50.0, 20.0]);
-/// assert_eq!(scene.obstacles().len(), 2);
-/// assert_eq!(scene.obstacles()[1].to_array(), [30.0, 20.0, 0.0, 38.0, 26.0, 8.0]);
-///
-/// let bad = parse_scene("bounds 0 0 0 10 10 10\n1 2 3 4 5\n", "city.txt").unwrap_err();
-/// assert_eq!(bad.to_string(), "city.txt:2: expected 6 numbers (min_x min_y min_z max_x max_y max_z), got 5");
-/// # Ok::<(), dastar::Error>(())
-/// ```
-///
-/// # Errors
-/// [`GridError::MapFormat`] (as [`Error::Grid`]) naming `source`, the 1-based line and the
-/// offending value: a field that is not a finite number, a line without six numbers, a box with
-/// `min > max` or bounds without `min < max` on some axis, a second `bounds` line, or none.
-pub fn parse_scene(text: &str, source: &str) -> Result<Scene> {
-    let error = |line: usize, message: String| {
-        Error::Grid(GridError::MapFormat {
-            path: source.to_owned(),
-            line,
-            message,
-        })
-    };
-    let mut bounds: Option<(usize, Aabb)> = None;
-    let mut obstacles = Vec::new();
-    let mut lines = 0;
-    for (n, text_line) in text.lines().enumerate() {
-        let line = n + 1;
-        lines = line;
-        let content = text_line
-            .split_once('#')
-            .map_or(text_line, |(before, _)| before);
-        let mut fields = content
-            .split(|c: char| c == ',' || c.is_whitespace())
-            .filter(|f| !f.is_empty())
-            .peekable();
-        let Some(&first) = fields.peek() else {
-            continue;
-        };
-        let is_bounds = first == "bounds";
-        if is_bounds {
-            fields.next();
-        }
-        let fields: Vec<&str> = fields.collect();
-        if fields.len() != 6 {
-            return Err(error(
-                line,
-                format!(
-                    "expected 6 numbers (min_x min_y min_z max_x max_y max_z), got {}",
-                    fields.len()
-                ),
-            ));
-        }
-        let mut v = [0.0; 6];
-        for (slot, field) in v.iter_mut().zip(&fields) {
-            *slot = match field.parse::<f64>() {
-                Ok(x) if x.is_finite() => x,
-                Ok(_) => return Err(error(line, format!("{field:?} is not a finite number"))),
-                Err(_) if field.chars().next().is_some_and(char::is_alphabetic) => {
-                    return Err(error(
-                        line,
-                        format!(
-                            "{field:?} is not a number (a line is `bounds` and six numbers, or the six numbers of a box)"
-                        ),
-                    ));
-                }
-                Err(_) => return Err(error(line, format!("{field:?} is not a number"))),
-            };
-        }
-        let (min, max) = (Point3::new(v[0], v[1], v[2]), Point3::new(v[3], v[4], v[5]));
-        if is_bounds {
-            if let Some((first_line, _)) = bounds {
-                return Err(error(
-                    line,
-                    format!("a second `bounds` line (the first is line {first_line})"),
-                ));
-            }
-            if let Some(a) = (0..3).find(|&a| min[a] >= max[a]) {
-                return Err(error(
-                    line,
-                    format!(
-                        "bounds need min < max on every axis, got min_{0} = {1} and max_{0} = {2}",
-                        AXES[a], min[a], max[a]
-                    ),
-                ));
-            }
-            bounds = Some((line, Aabb { min, max }));
-        } else {
-            if let Some(a) = (0..3).find(|&a| min[a] > max[a]) {
-                return Err(error(
-                    line,
-                    format!(
-                        "box has min_{0} = {1} > max_{0} = {2}",
-                        AXES[a], min[a], max[a]
-                    ),
-                ));
-            }
-            obstacles.push(Aabb { min, max });
-        }
-    }
-    let Some((_, bounds)) = bounds else {
-        return Err(error(
-            lines.max(1),
-            "no `bounds min_x min_y min_z max_x max_y max_z` line".to_owned(),
-        ));
-    };
-    Ok(Scene::new(bounds, obstacles)?)
-}
-
-/// Reads a scene file; see [`parse_scene`] for the format.
-///
-/// # Errors
-/// [`GridError::Io`] (as [`Error::Grid`]) when the file cannot be read (or is not UTF-8 text),
-/// then as [`parse_scene`].
-pub fn read_scene(path: impl AsRef<Path>) -> Result<Scene> {
-    let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| GridError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    parse_scene(&text, &path.display().to_string())
-}
-
-/// A scene in the [`parse_scene`] format: the `bounds` line, then one obstacle per line. Numbers
-/// are written in Rust's shortest round-trip form, so parsing the text gives the same scene.
-pub fn format_scene(scene: &Scene) -> String {
-    let mut s = String::from("# dastar scene: min_x min_y min_z max_x max_y max_z, metres, z up\n");
-    let row = |b: &Aabb| b.to_array().map(|v| v.to_string()).join(" ");
-    let _ = writeln!(s, "bounds {}", row(scene.bounds()));
-    for b in scene.obstacles() {
-        let _ = writeln!(s, "{}", row(b));
-    }
-    s
-}
 
 /// Points every `spacing_m` of arc length along the polyline `points`, always keeping the first
 /// and the last point (linear interpolation between the given points).
@@ -1434,106 +1277,6 @@ mod tests {
                 ..
             })
         ));
-    }
-
-    /// The message of the error `parse_scene` gives for `text`.
-    fn scene_error(text: &str) -> String {
-        match parse_scene(text, "s.txt") {
-            Err(e @ Error::Grid(GridError::MapFormat { .. })) => e.to_string(),
-            other => panic!("expected a format error, got {other:?}"),
-        }
-    }
-
-    #[test]
-    fn scene_files_take_comments_commas_and_crlf() {
-        let scene = parse_scene(
-            "# header\r\n\r\n  bounds 0,0,0, 10,10,5 # map\r\n1 2 0 3 4 5\r\n-1,-1,0,0.5,0.5,0\r\n",
-            "s.txt",
-        )
-        .unwrap();
-        assert_eq!(scene.bounds().to_array(), [0.0, 0.0, 0.0, 10.0, 10.0, 5.0]);
-        assert_eq!(
-            scene
-                .obstacles()
-                .iter()
-                .map(Aabb::to_array)
-                .collect::<Vec<_>>(),
-            [
-                [1.0, 2.0, 0.0, 3.0, 4.0, 5.0],
-                [-1.0, -1.0, 0.0, 0.5, 0.5, 0.0]
-            ]
-        );
-    }
-
-    #[test]
-    fn a_scene_file_without_bounds_is_rejected() {
-        assert_eq!(
-            scene_error("1 2 0 3 4 5\n# end\n"),
-            "s.txt:2: no `bounds min_x min_y min_z max_x max_y max_z` line"
-        );
-        assert_eq!(
-            scene_error(""),
-            "s.txt:1: no `bounds min_x min_y min_z max_x max_y max_z` line"
-        );
-    }
-
-    #[test]
-    fn a_second_bounds_line_is_rejected() {
-        assert_eq!(
-            scene_error("bounds 0 0 0 1 1 1\n\nbounds 0 0 0 2 2 2\n"),
-            "s.txt:3: a second `bounds` line (the first is line 1)"
-        );
-    }
-
-    #[test]
-    fn a_scene_line_needs_six_numbers() {
-        assert_eq!(
-            scene_error("bounds 0 0 0 1 1 1\n1 2 3 4 5 6 7\n"),
-            "s.txt:2: expected 6 numbers (min_x min_y min_z max_x max_y max_z), got 7"
-        );
-        assert_eq!(
-            scene_error("bounds\n"),
-            "s.txt:1: expected 6 numbers (min_x min_y min_z max_x max_y max_z), got 0"
-        );
-    }
-
-    #[test]
-    fn a_scene_field_must_be_a_finite_number() {
-        assert_eq!(
-            scene_error("bounds 0 0 0 1 1 1\n0 0 0 1 1 x1\n"),
-            "s.txt:2: \"x1\" is not a number (a line is `bounds` and six numbers, or the six numbers of a box)"
-        );
-        assert_eq!(
-            scene_error("bounds 0 0 0 1 1 1\n0 0 0 1 1 1.2.3\n"),
-            "s.txt:2: \"1.2.3\" is not a number"
-        );
-        assert_eq!(
-            scene_error("bounds 0 0 0 inf 1 1\n"),
-            "s.txt:1: \"inf\" is not a finite number"
-        );
-    }
-
-    #[test]
-    fn a_scene_box_needs_min_at_most_max() {
-        assert_eq!(
-            scene_error("bounds 0 0 0 9 9 9\n0 5 0 1 4 1\n"),
-            "s.txt:2: box has min_y = 5 > max_y = 4"
-        );
-    }
-
-    #[test]
-    fn scene_bounds_need_volume() {
-        assert_eq!(
-            scene_error("bounds 0 0 3 9 9 3\n"),
-            "s.txt:1: bounds need min < max on every axis, got min_z = 3 and max_z = 3"
-        );
-    }
-
-    #[test]
-    fn a_missing_scene_file_names_the_path() {
-        let err = read_scene("/nonexistent/city.txt").unwrap_err();
-        assert!(matches!(err, Error::Grid(GridError::Io { .. })), "{err:?}");
-        assert!(err.to_string().contains("/nonexistent/city.txt"), "{err}");
     }
 
     #[test]

@@ -664,7 +664,7 @@ fn fly(args: &FlyArgs) -> CliResult {
             (comparison, title)
         }
         FlyMap::Scene { path, start, goal } => {
-            let scene = dastar::fly::read_scene(&path)?;
+            let scene = dastar::grid::read_scene(&path)?;
             let comparison = dastar::fly::fly_comparison(&scene, start, goal, &config)?;
             let b = scene.bounds();
             let title = format!(

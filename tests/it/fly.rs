@@ -6,9 +6,10 @@ use std::sync::OnceLock;
 
 use dastar::Error;
 use dastar::fly::{
-    Comparison, FlyConfig, Variant, fly_comparison, fly_comparison_on_grid, format_scene,
-    parse_scene, resample_polyline, write_fly,
+    Comparison, FlyConfig, Variant, fly_comparison, fly_comparison_on_grid, resample_polyline,
+    write_fly,
 };
+use dastar::grid::{format_scene, parse_scene};
 use dastar::planner::Endpoint;
 use dastar::prelude::*;
 
