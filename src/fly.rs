@@ -892,7 +892,7 @@ mod plot {
     use plotters::prelude::*;
 
     use super::{Comparison, Variant};
-    use crate::reproduce::figure::{Align, Area, Outcome, Text};
+    use crate::reproduce::figure::{Align, Area, Outcome, Text, nice_step};
 
     type Chart<'a, 'b> =
         ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -968,23 +968,6 @@ mod plot {
                 points: flown(Variant::DaStarTrajectory),
             },
         ]
-    }
-
-    /// A round step giving about `target` intervals over `span`: 1, 2 or 5 times a power of ten.
-    fn nice_step(span: f64, target: f64) -> f64 {
-        let raw = (span / target).max(f64::MIN_POSITIVE);
-        let magnitude = 10f64.powf(raw.log10().floor());
-        let mantissa = raw / magnitude;
-        let nice = if mantissa <= 1.0 {
-            1.0
-        } else if mantissa <= 2.0 {
-            2.0
-        } else if mantissa <= 5.0 {
-            5.0
-        } else {
-            10.0
-        };
-        nice * magnitude
     }
 
     /// The obstacles of one panel, split by whether they reach the slab the paths fly in

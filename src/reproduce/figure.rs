@@ -109,7 +109,7 @@ impl Text {
 }
 
 /// A round step giving about `target` intervals over `span`: 1, 2 or 5 times a power of ten.
-fn nice_step(span: f64, target: f64) -> f64 {
+pub(crate) fn nice_step(span: f64, target: f64) -> f64 {
     let raw = (span / target).max(f64::MIN_POSITIVE);
     let magnitude = 10f64.powf(raw.log10().floor());
     let mantissa = raw / magnitude;
