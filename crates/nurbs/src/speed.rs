@@ -84,8 +84,13 @@ pub struct SpeedLimits {
     /// Maximum acceleration in m/s² (centripetal and tangential together).
     pub a_max_mps2: f64,
     /// Number of grid points along the arc length, ends included (at least 3: with only the two
-    /// ends, both at rest, the vehicle could never move).
+    /// ends, both at rest, the vehicle could never move); more on a long path, see
+    /// [`max_spacing_m`](Self::max_spacing_m).
     pub samples: usize,
+    /// Largest arc length between grid points, m: a path longer than
+    /// `(samples − 1)·max_spacing_m` gets `⌈length / max_spacing_m⌉ + 1` points, so the limits
+    /// keep the same resolution on a 500 m path as on a 50 m one. `None`: exactly `samples`.
+    pub max_spacing_m: Option<f64>,
     /// The norm of both limits.
     pub bound: LimitNorm,
 }
@@ -94,21 +99,26 @@ impl Default for SpeedLimits {
     /// - `v_max_mps = 5.0`: the paper's Table 3 `v_max`.
     /// - `a_max_mps2 = 2.0`: ours; the paper gives no acceleration limit. About 0.2 g, gentle for a
     ///   small multirotor.
-    /// - `samples = 80`: ours. On helices (radius 1–10 m, 13–96 m long) 50 samples already give
-    ///   durations within 0.7–1.3 % of 400 samples. The smoothed paths of the paper's scenes
-    ///   (75–95 m) are harder: their density weights leave near-corners millimetres wide
-    ///   (curvature up to about 115 m⁻¹) that the grid sees as its mean turning rate over two
-    ///   intervals (see the module docs). With 80 samples (about 1.1 m apart) their durations
-    ///   are 0.4–10.8 % shorter than with 400 (50 samples: 2.5–13.5 %), and the simulated
-    ///   quadrotor's trajectory follower stays within 0.33 m of the curve on ten such scenes
-    ///   (50 samples: 0.48 m). [`time_optimal`] takes about 1 ms at 50 samples and 7 ms at 200;
-    ///   raise `samples` for long paths that need finer limits.
+    /// - `samples = 80`: ours, the fewest grid points on any path. On helices (radius 1–10 m,
+    ///   13–96 m long) 50 samples already give durations within 0.7–1.3 % of 400 samples. The
+    ///   smoothed paths of the paper's scenes (75–95 m) are harder: their density weights leave
+    ///   near-corners millimetres wide (curvature up to about 115 m⁻¹) that the grid sees as its
+    ///   mean turning rate over two intervals (see the module docs). With exactly 80 samples
+    ///   (about 1.1 m apart) their durations are 0.4–10.8 % shorter than with 400 (50 samples:
+    ///   2.5–13.5 %). [`time_optimal`] takes about 1 ms at 50 samples and 7 ms at 200.
+    /// - `max_spacing_m = Some(0.75)`: ours. How closely the simulated quadrotor's trajectory
+    ///   follower keeps to the curve on the ten Table-4 scenes depends on the grid: its largest
+    ///   error is 0.48 m with 50 fixed samples, 0.32 m with 80, 0.46 m at 1 m spacing, 0.26 m at
+    ///   0.75 m (reach time 25.1 s on average) and 0.21 m at 0.5 m (25.3 s). A fixed count would
+    ///   also time long paths more coarsely: on a 555 m path across the MovingAI `A1` map,
+    ///   80 samples (7 m apart) let the follower stray 1.25 m from the curve, 1 m spacing 0.28 m.
     /// - `bound = LimitNorm::Euclidean` (see [`LimitNorm::default`]).
     fn default() -> Self {
         Self {
             v_max_mps: 5.0,
             a_max_mps2: 2.0,
             samples: 80,
+            max_spacing_m: Some(0.75),
             bound: LimitNorm::default(),
         }
     }
@@ -118,8 +128,8 @@ impl SpeedLimits {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`NurbsError::InvalidInput`] naming the field when `v_max_mps` or `a_max_mps2` is not
-    /// finite and positive, or `samples < 3`.
+    /// [`NurbsError::InvalidInput`] naming the field when `v_max_mps`, `a_max_mps2` or a given
+    /// `max_spacing_m` is not finite and positive, or `samples < 3`.
     pub fn validate(&self) -> Result<()> {
         let positive = |name: &'static str, value: f64| {
             if value.is_finite() && value > 0.0 {
@@ -133,6 +143,9 @@ impl SpeedLimits {
         };
         positive("v_max_mps", self.v_max_mps)?;
         positive("a_max_mps2", self.a_max_mps2)?;
+        if let Some(spacing) = self.max_spacing_m {
+            positive("max_spacing_m", spacing)?;
+        }
         if self.samples < 3 {
             return Err(NurbsError::InvalidInput {
                 name: "samples",
@@ -143,6 +156,34 @@ impl SpeedLimits {
             });
         }
         Ok(())
+    }
+}
+
+/// Most grid points a profile is computed on (a guard against absurd spacings; 1 m over 1000 km).
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
+impl SpeedLimits {
+    /// The number of grid points on a path of `length_m`: `samples`, or more when
+    /// [`max_spacing_m`](Self::max_spacing_m) asks for it.
+    ///
+    /// # Errors
+    /// [`NurbsError::InvalidInput`] naming `max_spacing_m` when that would exceed
+    /// [`MAX_GRID_POINTS`].
+    pub fn grid_points(&self, length_m: f64) -> Result<usize> {
+        let Some(spacing) = self.max_spacing_m else {
+            return Ok(self.samples);
+        };
+        let wanted = (length_m / spacing).ceil() + 1.0;
+        if wanted.is_nan() || wanted > MAX_GRID_POINTS as f64 {
+            return Err(NurbsError::InvalidInput {
+                name: "max_spacing_m",
+                reason: format!(
+                    "{spacing} m over a {length_m} m path would need more than {MAX_GRID_POINTS} \
+                     grid points"
+                ),
+            });
+        }
+        Ok(self.samples.max(wanted as usize))
     }
 }
 
@@ -262,7 +303,7 @@ impl Grid {
                 reason: format!("length must be finite and positive, got {length}"),
             });
         }
-        let n = limits.samples;
+        let n = limits.grid_points(length)?;
         let ds = length / (n - 1) as f64;
         let mut grid = Self {
             ds,
@@ -1504,6 +1545,50 @@ mod tests {
             ..SpeedLimits::default()
         };
         assert!(time_optimal(&unit_line(), &lim).unwrap().duration_s() > 0.0);
+    }
+
+    #[test]
+    fn long_paths_get_grid_points_at_most_max_spacing_apart() {
+        let lim = SpeedLimits {
+            max_spacing_m: Some(1.0),
+            ..SpeedLimits::default()
+        }; // 80 samples, at most 1 m apart
+        assert_eq!(lim.grid_points(20.0).unwrap(), 80);
+        assert_eq!(lim.grid_points(79.0).unwrap(), 80);
+        assert_eq!(lim.grid_points(500.0).unwrap(), 501);
+        assert_eq!(lim.grid_points(500.5).unwrap(), 502);
+        let fixed = SpeedLimits {
+            max_spacing_m: None,
+            ..lim
+        };
+        assert_eq!(fixed.grid_points(500.0).unwrap(), 80);
+        // The profile's samples really are that far apart.
+        let line = Line {
+            length: 300.0,
+            dir: Vector3::x(),
+        };
+        let traj = time_optimal(&line, &lim).unwrap();
+        assert_eq!(traj.len(), 301);
+        assert!(traj.s_m.windows(2).all(|w| w[1] - w[0] <= 1.0 + 1e-9));
+    }
+
+    #[test]
+    fn rejects_bad_max_spacing() {
+        for spacing in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let lim = SpeedLimits {
+                max_spacing_m: Some(spacing),
+                ..SpeedLimits::default()
+            };
+            both_reject(&lim, &unit_line(), "max_spacing_m");
+        }
+        // So fine that the grid would be absurd: refused before anything is allocated.
+        let lim = SpeedLimits {
+            max_spacing_m: Some(1e-9),
+            ..SpeedLimits::default()
+        };
+        let err = time_optimal(&unit_line(), &lim).unwrap_err();
+        assert_eq!(invalid_name(&err), "max_spacing_m");
+        assert!(err.to_string().contains("1000000"), "{err}");
     }
 
     #[test]

@@ -368,12 +368,14 @@ pub(crate) fn speed_limits(
     v_max: f64,
     a_max: f64,
     samples: Int,
+    max_spacing_m: Option<f64>,
     norm: &str,
 ) -> PyResult<SpeedLimits> {
     let limits = SpeedLimits {
         v_max_mps: v_max,
         a_max_mps2: a_max,
         samples: whole(py, "samples", samples)?,
+        max_spacing_m,
         bound: lookup(&NORMS, "norm", norm).map_err(crate::errors::PyDastarError::from)?,
     };
     limits
@@ -405,9 +407,10 @@ pub(crate) fn norm_name(norm: LimitNorm) -> &'static str {
         v_max = SpeedLimits::default().v_max_mps,
         a_max = SpeedLimits::default().a_max_mps2,
         samples = Int::from(SpeedLimits::default().samples as i128),
+        max_spacing_m = SpeedLimits::default().max_spacing_m,
         norm = norm_name(SpeedLimits::default().bound),
     ),
-    text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=80, norm='euclidean')"
+    text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=80, max_spacing_m=0.75, norm='euclidean')"
 )]
 pub fn py_time_optimal(
     py: Python<'_>,
@@ -415,9 +418,10 @@ pub fn py_time_optimal(
     v_max: f64,
     a_max: f64,
     samples: Int,
+    max_spacing_m: Option<f64>,
     norm: &str,
 ) -> PyResult<PyTrajectory> {
-    let limits = speed_limits(py, v_max, a_max, samples, norm)?;
+    let limits = speed_limits(py, v_max, a_max, samples, max_spacing_m, norm)?;
     let curve = &curve.get().inner;
     detach(py, || time_optimal(curve, &limits)).map(PyTrajectory::from)
 }
@@ -432,9 +436,10 @@ pub fn py_time_optimal(
         v_max = SpeedLimits::default().v_max_mps,
         a_max = SpeedLimits::default().a_max_mps2,
         samples = Int::from(SpeedLimits::default().samples as i128),
+        max_spacing_m = SpeedLimits::default().max_spacing_m,
         norm = norm_name(SpeedLimits::default().bound),
     ),
-    text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=80, norm='euclidean')"
+    text_signature = "(curve, *, v_max=5.0, a_max=2.0, samples=80, max_spacing_m=0.75, norm='euclidean')"
 )]
 pub fn py_trapezoidal(
     py: Python<'_>,
@@ -442,9 +447,10 @@ pub fn py_trapezoidal(
     v_max: f64,
     a_max: f64,
     samples: Int,
+    max_spacing_m: Option<f64>,
     norm: &str,
 ) -> PyResult<PyTrajectory> {
-    let limits = speed_limits(py, v_max, a_max, samples, norm)?;
+    let limits = speed_limits(py, v_max, a_max, samples, max_spacing_m, norm)?;
     let curve = &curve.get().inner;
     detach(py, || trapezoidal(curve, &limits)).map(PyTrajectory::from)
 }

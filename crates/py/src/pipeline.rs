@@ -88,6 +88,7 @@ impl PyPipeline {
             v_max = PipelineConfig::default().speed.v_max_mps,
             a_max = PipelineConfig::default().speed.a_max_mps2,
             samples = Int::from(PipelineConfig::default().speed.samples as i128),
+            max_spacing_m = PipelineConfig::default().speed.max_spacing_m,
             norm = norm_name(PipelineConfig::default().speed.bound),
             certify_spacing_m = PipelineConfig::default().certify_spacing_m,
             alpha_step = PipelineConfig::default().alpha_step,
@@ -99,7 +100,8 @@ impl PyPipeline {
             penalty='heuristic', max_expansions=None, density_outside='free', \
             density_threshold=0.3, angle_threshold_deg=20.0, check_line_of_sight=True, degree=3, \
             alpha=0.5, w_low=0.5, w_high=10.0, eps=0.001, knots='chord_length', v_max=5.0, \
-            a_max=2.0, samples=80, norm='euclidean', certify_spacing_m=0.1, alpha_step=0.1, \
+            a_max=2.0, samples=80, max_spacing_m=0.75, norm='euclidean', certify_spacing_m=0.1, \
+            alpha_step=0.1, \
             max_alpha=1.0, max_refinements=8)"
     )]
     #[allow(clippy::too_many_arguments)]
@@ -129,6 +131,7 @@ impl PyPipeline {
         v_max: f64,
         a_max: f64,
         samples: Int,
+        max_spacing_m: Option<f64>,
         norm: &str,
         certify_spacing_m: f64,
         alpha_step: f64,
@@ -162,7 +165,7 @@ impl PyPipeline {
                 eps,
                 knots: lookup_knots(knots).map_err(PyDastarError::from)?,
             },
-            speed: speed_limits(py, v_max, a_max, samples, norm)?,
+            speed: speed_limits(py, v_max, a_max, samples, max_spacing_m, norm)?,
             certify_spacing_m,
             alpha_step,
             max_alpha,

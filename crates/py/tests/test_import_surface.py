@@ -1,6 +1,7 @@
 """The import surface of dastar_rs matches its hand-written stubs, `_dastar_rs.pyi`."""
 
 import ast
+import math
 import inspect
 from pathlib import Path
 
@@ -191,14 +192,17 @@ def test_advertised_defaults_are_the_rust_defaults() -> None:
 
     for profile in (dastar_rs.time_optimal, dastar_rs.trapezoidal):
         implicit, explicit = profile(curve), profile(curve, **advertised_defaults(profile))
-        assert len(implicit) == len(explicit) == advertised_defaults(profile)["samples"]
+        defaults = advertised_defaults(profile)
+        spaced = math.ceil(curve.length() / defaults["max_spacing_m"]) + 1
+        assert len(implicit) == len(explicit) == max(defaults["samples"], spaced)
         np.testing.assert_array_equal(implicit.t, explicit.t)
 
     pipeline = advertised_defaults(dastar_rs.Pipeline)
     implicit = dastar_rs.Pipeline(scene).run(start, goal)
     explicit = dastar_rs.Pipeline(scene, **pipeline).run(start, goal)
     assert implicit.curve == explicit.curve
-    assert len(implicit.trajectory) == len(explicit.trajectory) == pipeline["samples"]
+    spaced = math.ceil(implicit.curve.length() / pipeline["max_spacing_m"]) + 1
+    assert len(implicit.trajectory) == len(explicit.trajectory) == max(pipeline["samples"], spaced)
     np.testing.assert_array_equal(implicit.trajectory.t, explicit.trajectory.t)
     assert implicit.alpha_used == explicit.alpha_used
     np.testing.assert_array_equal(implicit.samples, explicit.samples)

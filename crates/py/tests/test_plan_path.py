@@ -117,8 +117,13 @@ def test_a_raw_grid_works_too(scene: Scene) -> None:
 
 
 def test_config_is_forwarded(scene: Scene) -> None:
-    octile = plan_path(scene, START, GOAL, heuristic="octile", max_alpha=0.5, certify_spacing_m=0.5, samples=50)
+    octile = plan_path(scene, START, GOAL, heuristic="octile", max_alpha=0.5, certify_spacing_m=0.5, samples=50,
+                       max_spacing_m=None)
     assert len(octile.trajectory) == 50
+    # By default a long path gets grid points at most 0.75 m apart, whatever `samples` says.
+    spaced = plan_path(scene, START, GOAL, heuristic="octile", samples=50)
+    assert len(spaced.trajectory) >= spaced.curve.length() / 0.75 + 1
+    assert np.diff(spaced.trajectory.s).max() <= 0.75 + 1e-9
     assert octile.alpha_used == 0.5
     density = plan_path(scene, START, GOAL, heuristic="density")
     assert octile.raw.expanded != density.raw.expanded

@@ -15,6 +15,7 @@ from dastar_rs import InvalidInputError, NurbsCurve, Planner, Scene, Trajectory,
 PROFILES = [time_optimal, trapezoidal]
 TOL = 1e-6
 SAMPLES = inspect.signature(time_optimal).parameters["samples"].default
+MAX_SPACING_M = inspect.signature(time_optimal).parameters["max_spacing_m"].default
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +51,9 @@ def check_at_rest_at_both_ends(traj: Trajectory) -> None:
 def test_profiles_respect_limits_and_rest(city_curve: NurbsCurve, profile, norm: str) -> None:
     traj = profile(city_curve, v_max=5.0, a_max=2.0, norm=norm)
     assert isinstance(traj, Trajectory)
-    assert len(traj) == SAMPLES
+    # `samples` grid points at least, and more on a long curve: at most `max_spacing_m` apart.
+    assert len(traj) == max(SAMPLES, math.ceil(city_curve.length() / MAX_SPACING_M) + 1)
+    assert np.diff(traj.s).max() <= MAX_SPACING_M + 1e-9
     check_limits(traj, 5.0, 2.0, norm)
     check_at_rest_at_both_ends(traj)
     assert traj.t[0] == 0.0 and np.all(np.diff(traj.t) > 0)
@@ -58,10 +61,10 @@ def test_profiles_respect_limits_and_rest(city_curve: NurbsCurve, profile, norm:
     assert traj.max_speed_mps == pytest.approx(np.linalg.norm(traj.velocity, axis=1).max())
     assert traj.max_acceleration_mps2 == pytest.approx(np.linalg.norm(traj.acceleration, axis=1).max())
     # Samples are the curve evenly spaced in arc length.
-    np.testing.assert_allclose(traj.s, np.linspace(0, city_curve.length(), SAMPLES), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(traj.s, np.linspace(0, city_curve.length(), len(traj)), rtol=1e-9, atol=1e-9)
     expected = city_curve.evaluate([city_curve.parameter_at_length(s) for s in traj.s])
     np.testing.assert_allclose(traj.position, expected, atol=1e-6)
-    assert traj.position.shape == traj.velocity.shape == traj.acceleration.shape == (SAMPLES, 3)
+    assert traj.position.shape == traj.velocity.shape == traj.acceleration.shape == (len(traj), 3)
 
 
 @pytest.mark.parametrize("profile", PROFILES)
@@ -140,6 +143,9 @@ def test_threads_share_a_curve(city_curve: NurbsCurve) -> None:
         ({"samples": 2}, r"invalid samples: must be at least 3"),
         ({"samples": -5}, r"samples must be a whole number"),
         ({"norm": "max"}, r"invalid norm: must be one of 'euclidean', 'per_axis', got 'max'"),
+        ({"max_spacing_m": 0.0}, r"invalid max_spacing_m: must be finite and positive, got 0"),
+        ({"max_spacing_m": math.nan}, r"invalid max_spacing_m"),
+        ({"max_spacing_m": 1e-12}, r"invalid max_spacing_m: .*more than 1000000 grid points"),
     ],
 )
 def test_invalid_limits(profile, kwargs: dict, message: str) -> None:

@@ -694,19 +694,21 @@ def time_optimal(
     v_max: float = 5.0,
     a_max: float = 2.0,
     samples: int = 80,
+    max_spacing_m: Optional[float] = 0.75,
     norm: _Norm = "euclidean",
 ) -> Trajectory:
     """The minimum-time traversal of ``curve``, at rest at both ends, under ``|v| <= v_max``
     (m/s) and ``|a| <= a_max`` (m/s², tangential and centripetal together): the convex
     second-order-cone program over ``b(s) = ṡ²`` (Verscheure et al. 2009; Lipp & Boyd 2014)
-    on ``samples`` evenly spaced arc lengths, solved with clarabel. Both limits hold at every
+    on ``samples`` evenly spaced arc lengths (more on a long path: at most ``max_spacing_m``
+    apart; ``None`` for exactly ``samples``), solved with clarabel. Both limits hold at every
     sample. ``norm="euclidean"`` bounds the vector norms (the physical choice for a multirotor),
     ``"per_axis"`` each component. Defaults are the Rust ``SpeedLimits::default()`` (``v_max``
     from the paper's Table 3). Releases the GIL.
 
     Raises:
-        InvalidInputError: ``v_max`` or ``a_max`` not positive and finite, ``samples < 3``, an
-            unknown ``norm``.
+        InvalidInputError: ``v_max``, ``a_max`` or ``max_spacing_m`` not positive and finite,
+            ``samples < 3``, an unknown ``norm``.
         DastarError: the solver did not converge.
     """
 
@@ -716,6 +718,7 @@ def trapezoidal(
     v_max: float = 5.0,
     a_max: float = 2.0,
     samples: int = 80,
+    max_spacing_m: Optional[float] = 0.75,
     norm: _Norm = "euclidean",
 ) -> Trajectory:
     """The curvature-limited trapezoidal speed profile along ``curve`` (forward and backward
@@ -759,6 +762,7 @@ class Pipeline:
         v_max: float = 5.0,
         a_max: float = 2.0,
         samples: int = 80,
+        max_spacing_m: Optional[float] = 0.75,
         norm: _Norm = "euclidean",
         certify_spacing_m: float = 0.1,
         alpha_step: float = 0.1,
@@ -780,7 +784,8 @@ class Pipeline:
             degree, alpha, w_low, w_high, eps, knots: the curve, as for
                 :meth:`NurbsCurve.from_waypoints`; ``alpha`` is the first mobility setting
                 tried.
-            v_max, a_max, samples, norm: the speed profile, as for :func:`time_optimal`.
+            v_max, a_max, samples, max_spacing_m, norm: the speed profile, as for
+                :func:`time_optimal`.
             certify_spacing_m: arc-length spacing of the certified samples, metres.
             alpha_step: how much ``alpha`` grows per re-fit after a collision.
             max_alpha: the highest ``alpha`` tried, in ``[alpha, 1]``.
