@@ -72,7 +72,7 @@ fn dastar_rows_reach_the_goal_clear_of_obstacles() {
 
 #[test]
 fn tracking_errors_are_as_measured() {
-    // The trajectory follower meets the paper's 0.5 m claim on this scene (measured 0.12 m).
+    // The trajectory follower meets the paper's 0.5 m claim on this scene (measured 0.06 m).
     let trajectory = row(Variant::DaStarTrajectory).metrics.max_tracking_error_m;
     assert!(
         trajectory < 0.5,
