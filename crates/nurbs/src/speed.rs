@@ -105,7 +105,8 @@ impl Default for SpeedLimits {
     ///   near-corners millimetres wide (curvature up to about 115 m⁻¹) that the grid sees as its
     ///   mean turning rate over two intervals (see the module docs). With exactly 80 samples
     ///   (about 1.1 m apart) their durations are 0.4–10.8 % shorter than with 400 (50 samples:
-    ///   2.5–13.5 %). [`time_optimal`] takes about 1 ms at 50 samples and 7 ms at 200.
+    ///   2.5–13.5 %). [`time_optimal`] takes about 1 ms at 50 samples, 2.2 ms at the ~110 the
+    ///   defaults give those paths, and 7 ms at 200.
     /// - `max_spacing_m = Some(0.75)`: ours. How closely the simulated quadrotor's trajectory
     ///   follower keeps to the curve on the ten Table-4 scenes depends on the grid: its largest
     ///   error is 0.48 m with 50 fixed samples, 0.32 m with 80, 0.46 m at 1 m spacing, 0.26 m at
