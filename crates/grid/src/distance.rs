@@ -1,4 +1,5 @@
-//! Exact Euclidean distance fields and safety-zone inflation.
+//! Exact Euclidean distance fields, and the capped transform that safety-zone inflation
+//! (`inflate.rs`) runs on tiles for large radii.
 //!
 //! The distance of a cell is measured from its centre to the nearest point of any occupied cell,
 //! an occupied cell being the closed cube it covers. Along one axis, a centre at integer offset
@@ -20,16 +21,16 @@
 
 use std::ops::{Add, Mul, Sub};
 
-use crate::{GridError, GridIndex, Result, VoxelGrid};
+use crate::{GridIndex, VoxelGrid};
 
 /// Relative tolerance on the squared radius of [`VoxelGrid::inflate`], so that a radius which is
 /// meant to reach a cell exactly (`0.5` m at `1` m resolution reaches the face neighbours) does even
 /// when `radius / resolution` is off by a rounding error.
-const RADIUS_REL_TOL: f64 = 1e-9;
+pub(crate) const RADIUS_REL_TOL: f64 = 1e-9;
 
 /// Longest axis, in cells, for which the integer passes use `i64` arithmetic: positions then stay
 /// below 2¹⁷ half-cells, so every product of the envelope algorithm stays below 2⁵⁴.
-const MAX_INTEGER_AXIS: u32 = 65_535;
+pub(crate) const MAX_INTEGER_AXIS: u32 = 65_535;
 
 /// The Euclidean distance, in metres, from each cell's centre to the nearest occupied cell.
 ///
@@ -132,78 +133,10 @@ impl VoxelGrid {
             values,
         }
     }
-
-    /// The grid grown by a safety zone of `radius_m` metres: every cell whose centre lies within
-    /// `radius_m` (inclusive) of an occupied cell, measured to the closed cube that cell covers as
-    /// in [`DistanceField`], is occupied. Occupied cells stay occupied; `radius_m = 0` returns an
-    /// identical grid.
-    ///
-    /// The comparison is made on exact squared distances with a relative tolerance of 10⁻⁹ on
-    /// `radius_m²`, so a radius meant to reach a cell exactly does (`0.5·res` reaches the face
-    /// neighbours, `√0.5·res` the edge neighbours). Runs in O(cells) time with a 2-byte buffer per
-    /// cell for radii under 128 cells (4 bytes beyond, 8 for grids with an axis over 65 535 cells).
-    ///
-    /// ```
-    /// use dastar_grid::{GridIndex, VoxelGrid};
-    /// use nalgebra::Point3;
-    ///
-    /// let mut grid = VoxelGrid::new([5, 5, 5], 1.0, Point3::origin())?;
-    /// grid.set(GridIndex::new(2, 2, 2), true)?;
-    /// // Face neighbours are 0.5 m away, edge neighbours 0.707 m, corner neighbours 0.866 m.
-    /// assert_eq!(grid.inflate(0.5)?.occupied_count(), 1 + 6);
-    /// assert_eq!(grid.inflate(0.75)?.occupied_count(), 1 + 6 + 12);
-    /// assert_eq!(grid.inflate(0.9)?.occupied_count(), 27);
-    /// # Ok::<(), dastar_grid::GridError>(())
-    /// ```
-    ///
-    /// # Errors
-    /// [`GridError::InvalidRadius`] when `radius_m` is negative, NaN or infinite.
-    pub fn inflate(&self, radius_m: f64) -> Result<VoxelGrid> {
-        if !(radius_m.is_finite() && radius_m >= 0.0) {
-            return Err(GridError::InvalidRadius { value: radius_m });
-        }
-        if radius_m <= 0.0 || self.occupied_count() == 0 {
-            return Ok(self.clone());
-        }
-        let ratio = radius_m / self.resolution_m();
-        // Squared radius in half-cell units: a cell is marked iff its squared distance ≤ limit.
-        let limit = (4.0 * ratio * ratio * (1.0 + RADIUS_REL_TOL)).floor();
-        if limit >= squared_bound(self.dims()) {
-            // The radius spans the whole grid.
-            let mut out = self.clone();
-            for flat in 0..self.cell_count() {
-                out.set_flat(flat, true);
-            }
-            return Ok(out);
-        }
-        let short_axes = self.dims().iter().all(|&n| n <= MAX_INTEGER_AXIS);
-        // Capping the transform just above the limit keeps the buffer small: only "≤ limit or not"
-        // matters, and a pass capped at limit + 1 stores exactly min(true value, limit + 1).
-        Ok(if short_axes && limit < f64::from(u16::MAX) {
-            let limit = limit as u16;
-            self.mark_within(&half_cell_squares(self, limit + 1), limit)
-        } else if short_axes && limit < f64::from(u32::MAX) {
-            let limit = limit as u32;
-            self.mark_within(&half_cell_squares(self, limit + 1), limit)
-        } else {
-            self.mark_within(&half_cell_squares(self, limit + 1.0), limit)
-        })
-    }
-
-    /// `self` with every cell whose squared half-cell distance is at most `limit` occupied.
-    fn mark_within<S: Lane>(&self, squares: &[S], limit: S) -> VoxelGrid {
-        let mut out = self.clone();
-        for (flat, &v) in squares.iter().enumerate() {
-            if v <= limit && !out.is_occupied_flat(flat) {
-                out.set_flat(flat, true);
-            }
-        }
-        out
-    }
 }
 
 /// An upper bound on every finite squared distance in half-cell units: `Σ (2n + 1)²`.
-fn squared_bound(dims: [u32; 3]) -> f64 {
+pub(crate) fn squared_bound(dims: [u32; 3]) -> f64 {
     dims.iter()
         .map(|&n| {
             let h = 2.0 * f64::from(n) + 1.0;
@@ -213,7 +146,7 @@ fn squared_bound(dims: [u32; 3]) -> f64 {
 }
 
 /// A storage type for squared half-cell distances, with the arithmetic type its passes use.
-trait Lane: Copy + PartialOrd {
+pub(crate) trait Lane: Copy + PartialOrd {
     /// Arithmetic type: wide enough for every product of the envelope algorithm.
     type W: Copy
         + PartialOrd
@@ -276,7 +209,7 @@ impl Lane for f64 {
 /// `min(value, cap)`: exact when `cap` exceeds [`squared_bound`] (then `cap` means "no occupied
 /// cell"), and all [`VoxelGrid::inflate`] needs when `cap` is one past its limit. Every pass keeps
 /// this form: a value or term that reaches `cap` cannot bring any result below `cap`.
-fn half_cell_squares<S: Lane>(grid: &VoxelGrid, cap: S) -> Vec<S> {
+pub(crate) fn half_cell_squares<S: Lane>(grid: &VoxelGrid, cap: S) -> Vec<S> {
     let [nx, ny, nz] = grid.dims().map(|n| n as usize);
     let mut buf = vec![cap; grid.cell_count()];
     pass_x(grid, &mut buf, cap);
@@ -477,6 +410,7 @@ fn transform_line<S: Lane>(h: &mut [S], cap: S, env: &mut Envelope<S::W>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::GridError;
     use approx::assert_relative_eq;
     use nalgebra::Point3;
     use proptest::prelude::*;

@@ -20,6 +20,7 @@ mod density;
 mod distance;
 mod error;
 mod index;
+mod inflate;
 mod mapio;
 mod scene;
 mod scenefile;

@@ -332,6 +332,12 @@ impl VoxelGrid {
         &self.bits
     }
 
+    /// The occupancy bit words for writing (unshared first), as [`VoxelGrid::words`]. Callers
+    /// keep the padding bits past the last cell zero.
+    pub(crate) fn words_mut(&mut self) -> &mut [u64] {
+        Arc::make_mut(&mut self.bits).as_mut_slice()
+    }
+
     /// `count` (≤ 57) consecutive occupancy bits starting at flat index `flat`, bit 0 = `flat`.
     /// Bits past the end of the grid read as zero.
     #[inline]

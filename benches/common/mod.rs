@@ -1,0 +1,3 @@
+//! Inputs shared by benchmarks and examples.
+
+pub mod city;

@@ -1,0 +1,829 @@
+//! Safety-zone inflation without a per-cell buffer.
+//!
+//! A cell is inflated iff its centre lies within `r` of an occupied cube. In half-cell units
+//! (see [`crate::distance`]) that is `G(di) + G(dj) + G(dk) ≤ L` for some occupied cell at offset
+//! `(di, dj, dk)`, with `G(0) = 0`, `G(d) = (2|d| − 1)²` and `L` the squared radius. The offsets
+//! that pass form a fixed "ball", and the inflated grid is the occupancy dilated by that ball.
+//! For each `(dj, dk)` the passing `di` form an interval `|di| ≤ w(dj, dk)`, so:
+//!
+//! - **bit path** (reach up to [`BIT_MAX_REACH`] cells): each input z layer is read into
+//!   word-aligned rows, dilated along x by `1, 2, …, reach` cells (shift-or on 64-bit words), and
+//!   the rows `j ± dj` of the level `w(dj, dk)` are OR-ed into output row `j` of layers `k ± dk`.
+//!   Work per layer grows with the number of `(dj, dk)` pairs (≈ π·reach²/2), memory with
+//!   `(reach + 1)` copies of a strip of the layer's bits.
+//! - **tiled transform** (larger reaches): the exact capped transform of [`crate::distance`] runs
+//!   on tiles of the grid with a halo of `reach` cells, enough because a cell farther than
+//!   `reach` along any axis is past the radius.
+//!
+//! Both write straight into the output bit grid, which is split into z bands of whole words that
+//! rayon fills in parallel; a band reads the `reach` layers either side of its own.
+
+use std::ops::Range;
+
+use rayon::prelude::*;
+
+use crate::distance::{Lane, MAX_INTEGER_AXIS, RADIUS_REL_TOL, half_cell_squares, squared_bound};
+use crate::{GridError, Result, VoxelGrid};
+
+/// Largest reach, in cells, for which the bit path runs; beyond, the tiled transform is faster
+/// (measured by `benches/grid.rs`: the bit path's work grows with the square of the reach).
+const BIT_MAX_REACH: usize = 24;
+
+/// Bytes of x-dilated rows a band of the bit path keeps at once (all levels of one strip).
+const STRIP_BYTES: usize = 4 << 20;
+
+/// Most bytes of x-dilated rows the bit path may need for a strip of a single row; past it (rows
+/// of millions of cells) the tiled transform runs instead.
+const BIT_MAX_BYTES: usize = 64 << 20;
+
+/// Cells of one tile of the tiled transform, halo included (32 MB of `u16` per band).
+const TILE_CELLS: usize = 1 << 24;
+
+/// How [`VoxelGrid::inflate`] splits its work; tests shrink every size to reach every branch.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Plan {
+    /// Z bands filled in parallel (at most; fewer when the grid is thin).
+    pub bands: usize,
+    /// Largest reach of the bit path.
+    pub bit_max_reach: usize,
+    /// Bytes of x-dilated rows per strip of the bit path.
+    pub strip_bytes: usize,
+    /// Cells per tile of the tiled transform.
+    pub tile_cells: usize,
+}
+
+impl Plan {
+    /// The sizes used by [`VoxelGrid::inflate`] for `grid` and a reach of `reach` cells.
+    fn for_grid(grid: &VoxelGrid, reach: usize) -> Self {
+        let threads = rayon::current_num_threads().max(1);
+        // Two bands per thread balance uneven layers; each band of the bit path re-reads
+        // 2·reach layers, so those bands stay at least 4·reach layers thick.
+        let nz = grid.nz() as usize;
+        let bands = if reach <= BIT_MAX_REACH {
+            (2 * threads).min(nz / (4 * reach).max(1)).max(1)
+        } else {
+            2 * threads
+        };
+        Self {
+            bands,
+            bit_max_reach: BIT_MAX_REACH,
+            strip_bytes: STRIP_BYTES,
+            tile_cells: TILE_CELLS,
+        }
+    }
+}
+
+impl VoxelGrid {
+    /// The grid grown by a safety zone of `radius_m` metres: every cell whose centre lies within
+    /// `radius_m` (inclusive) of an occupied cell, measured to the closed cube that cell covers as
+    /// in [`crate::DistanceField`], is occupied. Occupied cells stay occupied; `radius_m = 0`
+    /// returns an identical grid.
+    ///
+    /// The comparison is made on exact squared distances with a relative tolerance of 10⁻⁹ on
+    /// `radius_m²`, so a radius meant to reach a cell exactly does (`0.5·res` reaches the face
+    /// neighbours, `√0.5·res` the edge neighbours).
+    ///
+    /// No per-cell buffer is made: radii up to 24 cells dilate the bits directly, a z layer at a
+    /// time (memory: the output grid plus about 4 MB per thread); larger radii run the exact
+    /// distance transform on tiles of 16 M cells with a halo of one radius (32–128 MB per
+    /// thread). Z bands of the grid are inflated in parallel on rayon's thread pool.
+    ///
+    /// ```
+    /// use dastar_grid::{GridIndex, VoxelGrid};
+    /// use nalgebra::Point3;
+    ///
+    /// let mut grid = VoxelGrid::new([5, 5, 5], 1.0, Point3::origin())?;
+    /// grid.set(GridIndex::new(2, 2, 2), true)?;
+    /// // Face neighbours are 0.5 m away, edge neighbours 0.707 m, corner neighbours 0.866 m.
+    /// assert_eq!(grid.inflate(0.5)?.occupied_count(), 1 + 6);
+    /// assert_eq!(grid.inflate(0.75)?.occupied_count(), 1 + 6 + 12);
+    /// assert_eq!(grid.inflate(0.9)?.occupied_count(), 27);
+    /// # Ok::<(), dastar_grid::GridError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`GridError::InvalidRadius`] when `radius_m` is negative, NaN or infinite.
+    pub fn inflate(&self, radius_m: f64) -> Result<VoxelGrid> {
+        let Some(limit) = self.inflation_limit(radius_m)? else {
+            return Ok(self.clone());
+        };
+        let reach = reach_cells(limit, self.dims());
+        Ok(self.inflate_with(limit, reach, Plan::for_grid(self, reach)))
+    }
+
+    /// The squared radius in half-cell units (a cell is inflated iff its squared distance is at
+    /// most this), or `None` when inflation changes nothing.
+    pub(crate) fn inflation_limit(&self, radius_m: f64) -> Result<Option<f64>> {
+        if !(radius_m.is_finite() && radius_m >= 0.0) {
+            return Err(GridError::InvalidRadius { value: radius_m });
+        }
+        if radius_m <= 0.0 || self.occupied_count() == 0 {
+            return Ok(None);
+        }
+        let ratio = radius_m / self.resolution_m();
+        Ok(Some((4.0 * ratio * ratio * (1.0 + RADIUS_REL_TOL)).floor()))
+    }
+
+    /// Inflation to squared half-cell radius `limit` (reach `reach` cells), split as `plan` says.
+    pub(crate) fn inflate_with(&self, limit: f64, reach: usize, plan: Plan) -> VoxelGrid {
+        let mut out = self.empty_like();
+        if limit >= squared_bound(self.dims()) {
+            // The radius spans the whole grid.
+            out.fill_flat_range(0, self.cell_count(), true);
+            return out;
+        }
+        let [nx, ny, nz] = self.dims().map(|n| n as usize);
+        let row_words = nx.div_ceil(64);
+        let min_strip = (reach + 1) * (2 * reach + 1) * row_words * 8;
+        let bit_path = reach <= plan.bit_max_reach && min_strip <= BIT_MAX_BYTES;
+        let mut bands = split_bands(out.words_mut(), nx * ny, nz, plan.bands);
+        if bit_path {
+            let ball = Ball::new(limit as u64, reach);
+            let strip_rows = (plan.strip_bytes / ((reach + 1) * row_words * 8))
+                .saturating_sub(2 * reach)
+                .clamp(1, ny);
+            bands
+                .par_iter_mut()
+                .for_each(|band| dilate_band(self, &ball, strip_rows, band));
+        } else {
+            bands
+                .par_iter_mut()
+                .for_each(|band| transform_band(self, limit, reach, plan.tile_cells, band));
+        }
+        out
+    }
+}
+
+/// `G(d)`: the squared half-cell distance from a centre to a cube `d` cells away along one axis.
+fn cube_square(d: usize) -> u64 {
+    if d == 0 {
+        0
+    } else {
+        let h = 2 * d as u64 - 1;
+        h * h
+    }
+}
+
+/// The reach in cells of squared half-cell radius `limit`: no offset past it along any axis can
+/// be within the radius. Exact for the bit path's small limits, one cell generous beyond (a
+/// larger halo only costs time), and never more than the longest axis.
+fn reach_cells(limit: f64, dims: [u32; 3]) -> usize {
+    let longest = dims.iter().copied().max().unwrap_or(1) as usize;
+    if limit < 1e12 {
+        let limit = limit as u64;
+        // G(d) ≤ limit ⇔ 2d − 1 ≤ √limit; start from the float root and settle exactly.
+        let mut d = (((limit as f64).sqrt() + 1.0) / 2.0) as usize;
+        while d > 0 && cube_square(d) > limit {
+            d -= 1;
+        }
+        while cube_square(d + 1) <= limit {
+            d += 1;
+        }
+        d.min(longest)
+    } else {
+        ((((limit.sqrt() + 1.0) / 2.0) as usize).saturating_add(1)).min(longest)
+    }
+}
+
+/// The offsets within the radius, as x half-widths: `rows[dk][n] = (dj, w)` says that the cells
+/// `|di| ≤ w` of the row `dj` rows and `dk` layers away (either sign) are within it.
+struct Ball {
+    reach: usize,
+    rows: Vec<Vec<(usize, usize)>>,
+}
+
+impl Ball {
+    fn new(limit: u64, reach: usize) -> Self {
+        let widest = |budget: u64| (0..=reach).take_while(|&d| cube_square(d) <= budget).last();
+        let rows = (0..=reach)
+            .map(|dk| {
+                (0..=reach)
+                    .filter_map(|dj| {
+                        let used = cube_square(dk) + cube_square(dj);
+                        let budget = limit.checked_sub(used)?;
+                        widest(budget).map(|w| (dj, w))
+                    })
+                    .collect()
+            })
+            .collect();
+        Self { reach, rows }
+    }
+}
+
+/// One z band of the output: whole words `word0..word0 + words.len()` of the output grid, and
+/// the layers whose cells they hold (the first and last possibly shared with the next band).
+struct Band<'a> {
+    words: &'a mut [u64],
+    word0: usize,
+    layers: Range<usize>,
+}
+
+impl Band<'_> {
+    /// ORs `row` (bit `b` of word `t` = cell `flat + 64·t + b`, no bits past the row's cells) into
+    /// the output, keeping only the words this band owns.
+    fn or_row(&mut self, flat: usize, row: &[u64]) {
+        let end = self.word0 + self.words.len();
+        let mut put = |word: usize, bits: u64| {
+            if bits != 0 && (self.word0..end).contains(&word) {
+                self.words[word - self.word0] |= bits;
+            }
+        };
+        let shift = flat & 63;
+        for (t, &v) in row.iter().enumerate() {
+            if v == 0 {
+                continue;
+            }
+            let word = (flat >> 6) + t;
+            put(word, v << shift);
+            if shift != 0 {
+                put(word + 1, v >> (64 - shift));
+            }
+        }
+    }
+}
+
+/// Splits `words` into at most `count` bands of whole words, each starting at the word that holds
+/// the first cell of a layer.
+fn split_bands(words: &mut [u64], layer_cells: usize, nz: usize, count: usize) -> Vec<Band<'_>> {
+    let count = count.clamp(1, nz);
+    let total_words = words.len();
+    let cells = layer_cells * nz;
+    let mut starts: Vec<usize> = (0..count)
+        .map(|b| (b * nz / count) * layer_cells / 64)
+        .collect();
+    starts.dedup();
+    let mut bands = Vec::with_capacity(starts.len());
+    let mut rest = words;
+    for (n, &start) in starts.iter().enumerate() {
+        let end = starts.get(n + 1).copied().unwrap_or(total_words);
+        let (mine, tail) = rest.split_at_mut(end - start);
+        rest = tail;
+        let first_cell = start * 64;
+        let last_cell = (end * 64).min(cells) - 1;
+        bands.push(Band {
+            words: mine,
+            word0: start,
+            layers: first_cell / layer_cells..last_cell / layer_cells + 1,
+        });
+    }
+    bands
+}
+
+/// The 64 bits of `words` from bit `start` on (bit 0 = `start`), zero past the end.
+#[inline]
+fn bits64(words: &[u64], start: usize) -> u64 {
+    let (w, s) = (start >> 6, start & 63);
+    let lo = words.get(w).map_or(0, |&v| v >> s);
+    if s == 0 {
+        lo
+    } else {
+        lo | words.get(w + 1).map_or(0, |&v| v << (64 - s))
+    }
+}
+
+/// Reads the `len` cells from flat index `flat` into `row` (word-aligned, bits past `len` zero);
+/// returns whether any is occupied.
+fn read_row(words: &[u64], flat: usize, len: usize, row: &mut [u64]) -> bool {
+    let mut any = 0;
+    for (t, slot) in row.iter_mut().enumerate() {
+        let left = len - 64 * t;
+        let v = bits64(words, flat + 64 * t);
+        *slot = if left < 64 { v & ((1 << left) - 1) } else { v };
+        any |= *slot;
+    }
+    any != 0
+}
+
+/// Whether the cells `flat..flat + len` are all free.
+fn range_is_free(words: &[u64], flat: usize, len: usize) -> bool {
+    let end = flat + len;
+    let (w0, w1) = (flat >> 6, end.div_ceil(64));
+    words[w0..w1].iter().enumerate().all(|(n, &v)| {
+        let w = w0 + n;
+        let lo = if w == w0 { flat & 63 } else { 0 };
+        let hi = if w + 1 == w1 && end & 63 != 0 {
+            end & 63
+        } else {
+            64
+        };
+        let mask = (u64::MAX >> (64 - (hi - lo))) << lo;
+        v & mask == 0
+    })
+}
+
+/// `next` = `prev` dilated by one cell along x, row by row (`row_words` words per row, `len`
+/// cells), keeping the bits past `len` zero.
+fn dilate_rows(prev: &[u64], next: &mut [u64], row_words: usize, len: usize) {
+    let tail = if len % 64 == 0 {
+        u64::MAX
+    } else {
+        (1 << (len % 64)) - 1
+    };
+    for (p, n) in prev
+        .chunks_exact(row_words)
+        .zip(next.chunks_exact_mut(row_words))
+    {
+        for t in 0..row_words {
+            let v = p[t];
+            let from_below = if t > 0 { p[t - 1] >> 63 } else { 0 };
+            let from_above = if t + 1 < row_words { p[t + 1] << 63 } else { 0 };
+            n[t] = v | (v << 1) | (v >> 1) | from_below | from_above;
+        }
+        n[row_words - 1] &= tail;
+    }
+}
+
+/// The bit path for one band: every input layer within `ball.reach` of the band, in strips of
+/// `strip_rows` output rows, dilated and OR-ed into the band's layers.
+fn dilate_band(grid: &VoxelGrid, ball: &Ball, strip_rows: usize, band: &mut Band<'_>) {
+    let [nx, ny, nz] = grid.dims().map(|n| n as usize);
+    let reach = ball.reach;
+    let row_words = nx.div_ceil(64);
+    let levels = reach + 1;
+    let rows_max = (strip_rows + 2 * reach).min(ny);
+    let level_words = rows_max * row_words;
+    let mut dilated = vec![0u64; levels * level_words];
+    let mut occupied_rows = vec![false; rows_max];
+    let mut out_row = vec![0u64; row_words];
+    let words = grid.words();
+    let layer_cells = nx * ny;
+    let first = band.layers.start.saturating_sub(reach);
+    let last = (band.layers.end + reach).min(nz);
+    for layer in first..last {
+        if range_is_free(words, layer * layer_cells, layer_cells) {
+            continue;
+        }
+        // Output layers this input layer reaches, by |dk|.
+        let target = |dk: usize, up: bool| {
+            let t = if up {
+                layer + dk
+            } else {
+                layer.checked_sub(dk)?
+            };
+            band.layers.contains(&t).then_some(t)
+        };
+        let targets: Vec<[Option<usize>; 2]> = (0..=reach)
+            .map(|dk| {
+                [
+                    target(dk, true),
+                    if dk > 0 { target(dk, false) } else { None },
+                ]
+            })
+            .collect();
+        if targets.iter().all(|t| t.iter().all(Option::is_none)) {
+            continue;
+        }
+        for j0 in (0..ny).step_by(strip_rows) {
+            let j1 = (j0 + strip_rows).min(ny);
+            let (a, b) = (j0.saturating_sub(reach), (j1 + reach).min(ny));
+            let rows = b - a;
+            let mut any = false;
+            for (r, row) in dilated[..level_words]
+                .chunks_exact_mut(row_words)
+                .take(rows)
+                .enumerate()
+            {
+                occupied_rows[r] = read_row(words, nx * (a + r + ny * layer), nx, row);
+                any |= occupied_rows[r];
+            }
+            if !any {
+                continue;
+            }
+            // Level w holds the strip dilated by w cells along x.
+            let used = rows * row_words;
+            for w in 1..levels {
+                let (done, rest) = dilated.split_at_mut(w * level_words);
+                let prev = &done[(w - 1) * level_words..][..used];
+                dilate_rows(prev, &mut rest[..used], row_words, nx);
+            }
+            for (dk, pair) in targets.iter().enumerate() {
+                if pair.iter().all(Option::is_none) {
+                    continue;
+                }
+                for j in j0..j1 {
+                    out_row.fill(0);
+                    let mut hit = false;
+                    for &(dj, w) in &ball.rows[dk] {
+                        let level = &dilated[w * level_words..];
+                        let mut take = |src: Option<usize>| {
+                            if let Some(s) =
+                                src.filter(|&s| s >= a && s < b && occupied_rows[s - a])
+                            {
+                                let from = &level[(s - a) * row_words..(s - a + 1) * row_words];
+                                for (o, &v) in out_row.iter_mut().zip(from) {
+                                    *o |= v;
+                                }
+                                hit = true;
+                            }
+                        };
+                        take(Some(j + dj));
+                        if dj > 0 {
+                            take(j.checked_sub(dj));
+                        }
+                    }
+                    if hit {
+                        for &t in pair.iter().flatten() {
+                            band.or_row(nx * (j + ny * t), &out_row);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The tiled transform for one band: cores of the band's layers, each transformed with a halo
+/// of `reach` cells and its cells within `limit` OR-ed into the band.
+fn transform_band(
+    grid: &VoxelGrid,
+    limit: f64,
+    reach: usize,
+    tile_cells: usize,
+    band: &mut Band<'_>,
+) {
+    let dims = grid.dims().map(|n| n as usize);
+    let layers = band.layers.clone();
+    let padded = |core: [usize; 3]| -> usize {
+        (0..3).map(|a| (core[a] + 2 * reach).min(dims[a])).product()
+    };
+    // Halve the longest core axis until the padded tile fits, but not below the halo: past that
+    // the halo dominates and a larger tile is cheaper.
+    let mut core = [dims[0], dims[1], layers.len()];
+    while padded(core) > tile_cells {
+        let Some(a) = (0..3)
+            .filter(|&a| core[a] > reach.max(1))
+            .max_by_key(|&a| core[a])
+        else {
+            break;
+        };
+        core[a] = core[a].div_ceil(2);
+    }
+    for z0 in layers.clone().step_by(core[2]) {
+        for y0 in (0..dims[1]).step_by(core[1]) {
+            for x0 in (0..dims[0]).step_by(core[0]) {
+                let lo = [x0, y0, z0];
+                let hi = [
+                    (x0 + core[0]).min(dims[0]),
+                    (y0 + core[1]).min(dims[1]),
+                    (z0 + core[2]).min(layers.end),
+                ];
+                transform_tile(grid, limit, reach, lo, hi, band);
+            }
+        }
+    }
+}
+
+/// Transforms the core `lo..hi` (per axis) with its halo and ORs its cells within `limit` into
+/// `band`.
+fn transform_tile(
+    grid: &VoxelGrid,
+    limit: f64,
+    reach: usize,
+    lo: [usize; 3],
+    hi: [usize; 3],
+    band: &mut Band<'_>,
+) {
+    let dims = grid.dims().map(|n| n as usize);
+    let from: [usize; 3] = std::array::from_fn(|a| lo[a].saturating_sub(reach));
+    let to: [usize; 3] = std::array::from_fn(|a| (hi[a] + reach).min(dims[a]));
+    let size: [usize; 3] = std::array::from_fn(|a| to[a] - from[a]);
+    let mut tile = VoxelGrid::new(size.map(|n| n as u32), grid.resolution_m(), grid.origin())
+        .expect("a tile is a non-empty part of a valid grid");
+    let mut row = vec![0u64; size[0].div_ceil(64)];
+    let mut any = false;
+    for k in 0..size[2] {
+        for j in 0..size[1] {
+            let src = from[0] + dims[0] * (from[1] + j + dims[1] * (from[2] + k));
+            if read_row(grid.words(), src, size[0], &mut row) {
+                any = true;
+                let dst = size[0] * (j + size[1] * k);
+                for (t, &v) in row.iter().enumerate() {
+                    tile.or_bits_at(dst + 64 * t, v);
+                }
+            }
+        }
+    }
+    if !any {
+        return;
+    }
+    let short_axes = size.iter().all(|&n| n <= MAX_INTEGER_AXIS as usize);
+    let core = Core {
+        lo,
+        hi,
+        from,
+        size,
+        nx: dims[0],
+        ny: dims[1],
+    };
+    if short_axes && limit < f64::from(u16::MAX) {
+        let limit = limit as u16;
+        core.mark(&half_cell_squares(&tile, limit + 1), limit, band);
+    } else if short_axes && limit < f64::from(u32::MAX) {
+        let limit = limit as u32;
+        core.mark(&half_cell_squares(&tile, limit + 1), limit, band);
+    } else {
+        core.mark(&half_cell_squares(&tile, limit + 1.0), limit, band);
+    }
+}
+
+/// Where a tile's core sits, in the grid and in the tile.
+struct Core {
+    lo: [usize; 3],
+    hi: [usize; 3],
+    from: [usize; 3],
+    size: [usize; 3],
+    nx: usize,
+    ny: usize,
+}
+
+impl Core {
+    /// ORs the core's cells with a squared distance of at most `limit` into `band`, a row at a time.
+    fn mark<S: Lane>(&self, squares: &[S], limit: S, band: &mut Band<'_>) {
+        let width = self.hi[0] - self.lo[0];
+        let mut row = vec![0u64; width.div_ceil(64)];
+        for k in self.lo[2]..self.hi[2] {
+            for j in self.lo[1]..self.hi[1] {
+                let at = (self.lo[0] - self.from[0])
+                    + self.size[0] * ((j - self.from[1]) + self.size[1] * (k - self.from[2]));
+                row.fill(0);
+                for (i, &v) in squares[at..at + width].iter().enumerate() {
+                    if v <= limit {
+                        row[i >> 6] |= 1 << (i & 63);
+                    }
+                }
+                band.or_row(self.lo[0] + self.nx * (j + self.ny * k), &row);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GridIndex;
+    use nalgebra::Point3;
+    use proptest::prelude::*;
+
+    /// The implementation before banding, kept as the oracle: the whole-grid capped transform
+    /// and a per-cell comparison.
+    fn reference_inflate(grid: &VoxelGrid, radius_m: f64) -> VoxelGrid {
+        let Some(limit) = grid.inflation_limit(radius_m).unwrap() else {
+            return grid.clone();
+        };
+        let mut out = grid.clone();
+        if limit >= squared_bound(grid.dims()) {
+            out.fill_flat_range(0, grid.cell_count(), true);
+            return out;
+        }
+        let short_axes = grid.dims().iter().all(|&n| n <= MAX_INTEGER_AXIS);
+        let mut mark = |flat: usize, within: bool| {
+            if within && !out.is_occupied_flat(flat) {
+                out.set_flat(flat, true);
+            }
+        };
+        if short_axes && limit < f64::from(u16::MAX) {
+            let limit = limit as u16;
+            for (f, v) in half_cell_squares(grid, limit + 1).into_iter().enumerate() {
+                mark(f, v <= limit);
+            }
+        } else if short_axes && limit < f64::from(u32::MAX) {
+            let limit = limit as u32;
+            for (f, v) in half_cell_squares(grid, limit + 1).into_iter().enumerate() {
+                mark(f, v <= limit);
+            }
+        } else {
+            for (f, v) in half_cell_squares(grid, limit + 1.0).into_iter().enumerate() {
+                mark(f, v <= limit);
+            }
+        }
+        out
+    }
+
+    /// Every way `inflate_with` can split the work on a small grid.
+    fn plans(bands: usize) -> [Plan; 4] {
+        [
+            // Bit path, whole layers.
+            Plan {
+                bands,
+                bit_max_reach: usize::MAX,
+                strip_bytes: STRIP_BYTES,
+                tile_cells: TILE_CELLS,
+            },
+            // Bit path, strips of a single row.
+            Plan {
+                bands,
+                bit_max_reach: usize::MAX,
+                strip_bytes: 1,
+                tile_cells: TILE_CELLS,
+            },
+            // Tiled transform, one tile per band.
+            Plan {
+                bands,
+                bit_max_reach: 0,
+                strip_bytes: STRIP_BYTES,
+                tile_cells: TILE_CELLS,
+            },
+            // Tiled transform, tiny tiles: halos everywhere.
+            Plan {
+                bands,
+                bit_max_reach: 0,
+                strip_bytes: STRIP_BYTES,
+                tile_cells: 1,
+            },
+        ]
+    }
+
+    fn check_all_plans(grid: &VoxelGrid, radius_m: f64) {
+        let expected = reference_inflate(grid, radius_m);
+        assert_eq!(
+            grid.inflate(radius_m).unwrap(),
+            expected,
+            "default plan, r {radius_m}"
+        );
+        let Some(limit) = grid.inflation_limit(radius_m).unwrap() else {
+            return;
+        };
+        let reach = reach_cells(limit, grid.dims());
+        for bands in [1, 2, 3, 7] {
+            for plan in plans(bands) {
+                assert_eq!(
+                    grid.inflate_with(limit, reach, plan),
+                    expected,
+                    "{:?} r {radius_m} {plan:?}",
+                    grid.dims()
+                );
+            }
+        }
+    }
+
+    /// A seeded grid with about `p` of its cells occupied (xorshift, no bool array needed).
+    fn random_grid(dims: [u32; 3], res: f64, p: f64, seed: u64) -> VoxelGrid {
+        let mut grid = VoxelGrid::new(dims, res, Point3::new(0.5, -1.0, 2.0)).unwrap();
+        let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        for f in 0..grid.cell_count() {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            if (s >> 11) as f64 / (1u64 << 53) as f64 <= p {
+                grid.set_flat(f, true);
+            }
+        }
+        grid
+    }
+
+    #[test]
+    fn reach_is_the_last_offset_within_the_limit() {
+        for limit in 0..5000u64 {
+            let r = reach_cells(limit as f64, [10_000, 1, 1]);
+            assert!(cube_square(r) <= limit, "limit {limit}");
+            assert!(cube_square(r + 1) > limit, "limit {limit}");
+        }
+        assert_eq!(
+            reach_cells(1e9, [30, 5, 2]),
+            30,
+            "clipped to the longest axis"
+        );
+        let huge = reach_cells(4e12, [u32::MAX, 1, 1]);
+        assert!(
+            cube_square(huge) >= 4_000_000_000_000,
+            "generous beyond the exact range"
+        );
+    }
+
+    #[test]
+    fn ball_of_half_a_cell_is_the_face_neighbours() {
+        let ball = Ball::new(1, 1);
+        assert_eq!(ball.rows, vec![vec![(0, 1), (1, 0)], vec![(0, 0)]]);
+        // 2 m at 1 m: limit 16.
+        let ball = Ball::new(16, 2);
+        assert_eq!(ball.rows[0], vec![(0, 2), (1, 2), (2, 1)]);
+        assert_eq!(ball.rows[2], vec![(0, 1), (1, 1)]);
+    }
+
+    #[test]
+    fn bands_cover_every_word_once_and_own_their_layers() {
+        for (layer_cells, nz) in [(1usize, 100usize), (10, 13), (64, 4), (100, 7), (4096, 3)] {
+            let cells = layer_cells * nz;
+            let mut words = vec![0u64; cells.div_ceil(64)];
+            for count in [1, 2, 3, 5, 8, 200] {
+                let bands = split_bands(&mut words, layer_cells, nz, count);
+                let mut next = 0;
+                for band in &bands {
+                    assert_eq!(band.word0, next);
+                    next += band.words.len();
+                    let (c0, c1) = (64 * band.word0, (64 * next).min(cells));
+                    assert!(band.layers.start * layer_cells <= c0);
+                    assert!(band.layers.end * layer_cells >= c1);
+                    assert!((band.layers.end - 1) * layer_cells < c1);
+                }
+                assert_eq!(next, words.len(), "{layer_cells} x {nz} in {count}");
+            }
+        }
+    }
+
+    #[test]
+    fn listed_radii_match_the_reference_on_random_grids() {
+        let radii_cells = [0.0, 0.5, 0.7, 0.9, 1.0, 1.5, 2.0, 2.3, 3.1, 5.0];
+        for (n, dims) in [
+            [17, 9, 11],
+            [70, 5, 3],
+            [3, 40, 20],
+            [65, 66, 4],
+            [128, 2, 9],
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            for (p, res) in [(0.02, 1.0), (0.2, 0.3)] {
+                let grid = random_grid(dims, res, p, n as u64 + 1);
+                for r in radii_cells {
+                    check_all_plans(&grid, r * res);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn tiny_and_one_cell_thick_grids_match_the_reference() {
+        for dims in [
+            [1, 1, 1],
+            [1, 1, 9],
+            [9, 1, 1],
+            [1, 9, 1],
+            [64, 1, 1],
+            [65, 1, 3],
+            [1, 70, 2],
+            [40, 30, 1],
+        ] {
+            let grid = random_grid(dims, 0.5, 0.1, u64::from(dims[0] * 31 + dims[1]));
+            let mut single = VoxelGrid::new(dims, 0.5, Point3::origin()).unwrap();
+            single.set(GridIndex::new(0, 0, 0), true).unwrap();
+            for g in [&grid, &single] {
+                for r in [0.25, 0.3, 0.5, 1.15, 2.5, 40.0] {
+                    check_all_plans(g, r);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn map_edges_and_corners_match_the_reference() {
+        // Obstacles on every face, edge and corner of the map.
+        let dims = [67, 13, 9];
+        let mut grid = VoxelGrid::new(dims, 1.0, Point3::origin()).unwrap();
+        for &i in &[0, 1, 63, 64, 65, 66] {
+            for &j in &[0, 6, 12] {
+                for &k in &[0, 4, 8] {
+                    grid.set(GridIndex::new(i, j, k), true).unwrap();
+                }
+            }
+        }
+        for r in [0.5, 0.75, 1.0, 1.5, 2.3, 5.0, 7.0] {
+            check_all_plans(&grid, r);
+        }
+    }
+
+    #[test]
+    fn city_blocks_match_the_reference() {
+        // A miniature of the benchmark's city: blocks of 8 cells, streets of 2, random heights.
+        let dims = [100, 90, 30];
+        let mut grid = VoxelGrid::new(dims, 1.0, Point3::origin()).unwrap();
+        for (n, (bx, by)) in (0..100)
+            .step_by(10)
+            .flat_map(|x| (0..90).step_by(10).map(move |y| (x, y)))
+            .enumerate()
+        {
+            let top = 3 + (n * 7919) % 25;
+            for k in 0..top {
+                for j in by + 2..by + 10 {
+                    grid.fill_flat_range(bx + 2 + 100 * (j + 90 * k), 8, true);
+                }
+            }
+        }
+        for r in [0.5, 2.0, 4.5, 12.0, 26.0] {
+            check_all_plans(&grid, r);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        #[test]
+        fn random_grids_and_radii_match_the_reference(
+            nx in 1u32..=80, ny in 1u32..=12, nz in 1u32..=12,
+            res in 0.05f64..3.0, p in 0.0f64..0.3, seed in any::<u64>(),
+            radius_cells in 0.0f64..6.0, bands in 1usize..5,
+        ) {
+            let grid = random_grid([nx, ny, nz], res, p, seed);
+            let radius = radius_cells * res;
+            let expected = reference_inflate(&grid, radius);
+            prop_assert_eq!(grid.inflate(radius).unwrap(), expected.clone());
+            if let Some(limit) = grid.inflation_limit(radius).unwrap() {
+                let reach = reach_cells(limit, grid.dims());
+                for plan in plans(bands) {
+                    prop_assert_eq!(grid.inflate_with(limit, reach, plan), expected.clone(), "{:?}", plan);
+                }
+            }
+        }
+    }
+}
