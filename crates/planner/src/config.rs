@@ -85,6 +85,21 @@ pub enum PenaltyPlacement {
     EdgeCost,
 }
 
+/// Which exact search a [`crate::Planner`] runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Algorithm {
+    /// A* over every cell: any heuristic and cost model.
+    AStar,
+    /// Jump point search (Nobes et al., SoCS 2022, diagonal-first): the same optimal cost as
+    /// A* with far fewer expansions, for uniform step costs under a consistent heuristic only
+    /// (see [`PlannerConfig::jps_applies`]); other configurations are refused.
+    Jps,
+    /// The fastest exact method that applies: jump point search where it applies, A* otherwise.
+    /// The default.
+    #[default]
+    Auto,
+}
+
 /// How a [`crate::Planner`] searches.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlannerConfig {
@@ -107,6 +122,8 @@ pub struct PlannerConfig {
     /// How cells outside the map count in the density `d_obs`. Default
     /// [`OutsideCells::Free`] (DESIGN.md, decision 3). For movement, outside is always blocked.
     pub density_outside: OutsideCells,
+    /// The search run. Default [`Algorithm::Auto`]: jump point search where it applies.
+    pub algorithm: Algorithm,
 }
 
 impl Default for PlannerConfig {
@@ -120,6 +137,7 @@ impl Default for PlannerConfig {
             penalty: PenaltyPlacement::Heuristic,
             max_expansions: None,
             density_outside: OutsideCells::Free,
+            algorithm: Algorithm::Auto,
         }
     }
 }
@@ -174,11 +192,34 @@ impl PlannerConfig {
         }
     }
 
+    /// Sets the search algorithm.
+    #[must_use]
+    pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
+        self.algorithm = algorithm;
+        self
+    }
+
+    /// Whether jump point search returns the optimal cost under this configuration: every step
+    /// costs its length (no Density-A* penalties) and the heuristic is consistent (octile,
+    /// Euclidean or Chebyshev; Manhattan only with 6-connectivity).
+    pub fn jps_applies(&self) -> bool {
+        self.heuristic != Heuristic::Density && self.is_admissible()
+    }
+
+    /// The algorithm [`Algorithm::Auto`] stands for here (the others stand for themselves).
+    pub fn resolved_algorithm(&self) -> Algorithm {
+        match self.algorithm {
+            Algorithm::Auto if self.jps_applies() => Algorithm::Jps,
+            Algorithm::Auto => Algorithm::AStar,
+            other => other,
+        }
+    }
+
     /// Checks every field.
     ///
     /// # Errors
     /// [`PlanError::InvalidConfig`] naming the field: weights must be finite and ≥ 0, an
-    /// expansion budget at least 1.
+    /// expansion budget at least 1, and [`Algorithm::Jps`] needs a configuration it applies to.
     pub fn validate(&self) -> Result<()> {
         for (field, value) in [("w_alt", self.w_alt), ("w_obs", self.w_obs)] {
             if !(value.is_finite() && value >= 0.0) {
@@ -187,6 +228,19 @@ impl PlannerConfig {
                     reason: format!("must be a finite number ≥ 0, got {value}"),
                 });
             }
+        }
+        if self.algorithm == Algorithm::Jps && !self.jps_applies() {
+            return Err(PlanError::InvalidConfig {
+                field: "algorithm",
+                reason: format!(
+                    "jump point search needs uniform step costs and a consistent heuristic \
+                     (octile, Euclidean or Chebyshev; Manhattan only with 6-connectivity), got \
+                     {:?} with {:?} and {}-connectivity; use Algorithm::AStar or Auto",
+                    self.heuristic,
+                    self.penalty,
+                    self.connectivity.neighbours()
+                ),
+            });
         }
         if self.max_expansions == Some(0) {
             return Err(PlanError::InvalidConfig {

@@ -4,6 +4,8 @@
 //!   strict no-corner-cutting rule by default.
 //! - Heuristics: Euclidean, Manhattan, Chebyshev, octile-3D, and the paper's Density heuristic
 //!   (Eq. 5) with its penalties in the heuristic (faithful) or on the edges (provably optimal).
+//! - Jump point search ([`Algorithm::Jps`], chosen by the default [`Algorithm::Auto`] wherever
+//!   every step costs its length): the same optimal cost as A* with far fewer expansions.
 //! - Unreachable goals are detected from precomputed free-space components, without a search.
 //! - Search state lives in pages that grow with the cells a search touches and are reused by
 //!   later queries.
@@ -26,6 +28,7 @@
 
 mod config;
 mod error;
+mod jps;
 mod moves;
 mod path;
 mod planner;
@@ -33,7 +36,7 @@ mod reach;
 mod simplify;
 mod workspace;
 
-pub use config::{Connectivity, Heuristic, PenaltyPlacement, PlannerConfig};
+pub use config::{Algorithm, Connectivity, Heuristic, PenaltyPlacement, PlannerConfig};
 pub use error::{Endpoint, PlanError, Result};
 pub use path::{PlannedPath, SearchStats};
 pub use planner::Planner;

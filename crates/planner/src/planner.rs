@@ -5,19 +5,22 @@ use std::time::Instant;
 use dastar_grid::{GridIndex, OutsideCells, VoxelGrid};
 use nalgebra::Point3;
 
+use crate::jps::Jps;
 use crate::moves::{DIRECTIONS, Move, Neighbourhood, moves};
 use crate::reach::Reachability;
 use crate::workspace::{
     CLOSED, NO_PARENT, NOT_OPEN, ON_STACK, OpenEntry, UNKNOWN_DENSITY, Workspace,
 };
-use crate::{Endpoint, Heuristic, PenaltyPlacement, PlanError, PlannedPath, PlannerConfig, Result};
+use crate::{
+    Algorithm, Endpoint, Heuristic, PenaltyPlacement, PlanError, PlannedPath, PlannerConfig, Result,
+};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const SQRT3: f64 = 1.732_050_807_568_877_2;
 
 /// Relative slack under which two `f` values count as a tie: rounding makes `g + h` of nodes
 /// on one optimal plateau differ in the last bits. Bounds the cost error at this fraction.
-const TIE_TOLERANCE: f64 = 1e-12;
+pub(crate) const TIE_TOLERANCE: f64 = 1e-12;
 
 /// `d_obs` per occupied neighbour.
 const INV_26: f64 = 1.0 / 26.0;
@@ -53,6 +56,8 @@ pub struct Planner {
     moves: Vec<Move>,
     reach: Reachability,
     workspace: Workspace,
+    /// Jump point search, when the configuration runs it.
+    jps: Option<Jps>,
 }
 
 impl Planner {
@@ -70,13 +75,30 @@ impl Planner {
         Workspace::check_dims(grid.dims())?;
         Reachability::check_dims(grid.dims())?;
         let max_axes = config.connectivity.max_axes();
+        let jps = if config.resolved_algorithm() == Algorithm::Jps {
+            Jps::check_dims(grid.dims())?;
+            Some(Jps::new(grid, max_axes, config.corner_cutting))
+        } else {
+            None
+        };
         Ok(Self {
             grid: grid.clone(),
             config,
             moves: moves(max_axes, config.corner_cutting, grid.resolution_m()),
             reach: Reachability::new(grid, max_axes, config.corner_cutting),
             workspace: Workspace::new(grid.dims()),
+            jps,
         })
+    }
+
+    /// The search this planner runs: [`Algorithm::AStar`] or [`Algorithm::Jps`] (what
+    /// [`Algorithm::Auto`] picked for the configuration).
+    pub fn algorithm(&self) -> Algorithm {
+        if self.jps.is_some() {
+            Algorithm::Jps
+        } else {
+            Algorithm::AStar
+        }
     }
 
     /// The grid searched.
@@ -92,7 +114,10 @@ impl Planner {
     /// Bytes of heap memory the planner holds beyond the grid: component labels and search
     /// workspace.
     pub fn memory_bytes(&self) -> usize {
-        self.reach.bytes() + self.workspace.bytes() + self.moves.capacity() * size_of::<Move>()
+        self.reach.bytes()
+            + self.workspace.bytes()
+            + self.moves.capacity() * size_of::<Move>()
+            + self.jps.as_ref().map_or(0, Jps::bytes)
     }
 
     /// The cells one legal step away from `cell` under the planner's connectivity and corner
@@ -165,8 +190,24 @@ impl Planner {
         if start_component != goal_component {
             return Err(PlanError::Unreachable { start, goal });
         }
-        let goal_node = self.search(start, goal, path)?;
-        self.trace(goal_node, path);
+        if let Some(jps) = &mut self.jps {
+            let estimate = Estimator::new(&self.config, self.grid.resolution_m(), goal.to_array());
+            let budget = self.config.max_expansions.unwrap_or(u64::MAX);
+            let goal_node = jps.search(
+                &self.grid,
+                &mut self.workspace,
+                &estimate,
+                start,
+                goal,
+                budget,
+                path,
+            )?;
+            jps.trace(&self.workspace, goal_node, &mut path.cells);
+            self.describe(path);
+        } else {
+            let goal_node = self.search(start, goal, path)?;
+            self.trace(goal_node, path);
+        }
         path.stats.elapsed = clock.elapsed();
         Ok(())
     }
@@ -319,7 +360,6 @@ impl Planner {
     /// Fills `path` by walking parent directions back from the goal.
     fn trace(&self, goal_node: u32, path: &mut PlannedPath) {
         let ws = &self.workspace;
-        let outside_occupied = self.config.density_outside == OutsideCells::Occupied;
         let mut cell = ws.cell(goal_node);
         let mut node = goal_node;
         loop {
@@ -341,6 +381,12 @@ impl Planner {
             node = n;
         }
         path.cells.reverse();
+        self.describe(path);
+    }
+
+    /// Fills in the length, points and densities of `path.cells`.
+    fn describe(&self, path: &mut PlannedPath) {
+        let outside_occupied = self.config.density_outside == OutsideCells::Occupied;
         let res = self.grid.resolution_m();
         for w in path.cells.windows(2) {
             let axes = u32::from(w[0].i != w[1].i)
@@ -375,7 +421,7 @@ fn density(
 
 /// The heuristic of a configuration, towards a fixed goal.
 #[derive(Clone, Copy, Debug)]
-struct Estimator {
+pub(crate) struct Estimator {
     heuristic: Heuristic,
     penalty: PenaltyPlacement,
     six: bool,
@@ -386,7 +432,7 @@ struct Estimator {
 }
 
 impl Estimator {
-    fn new(cfg: &PlannerConfig, res: f64, goal: [u32; 3]) -> Self {
+    pub(crate) fn new(cfg: &PlannerConfig, res: f64, goal: [u32; 3]) -> Self {
         Self {
             heuristic: cfg.heuristic,
             penalty: cfg.penalty,
@@ -400,7 +446,7 @@ impl Estimator {
 
     /// `h` at `cell`, whose density is `d_obs` (used by the paper's Density mode only).
     #[inline]
-    fn get(&self, cell: [u32; 3], d_obs: f64) -> f64 {
+    pub(crate) fn get(&self, cell: [u32; 3], d_obs: f64) -> f64 {
         let d = [0, 1, 2].map(|a| f64::from(cell[a].abs_diff(self.goal[a])));
         let cells = match self.heuristic {
             Heuristic::Euclidean => (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),

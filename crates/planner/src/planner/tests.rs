@@ -7,7 +7,8 @@ use nalgebra::Point3;
 use proptest::prelude::*;
 
 use crate::{
-    Connectivity, Endpoint, Heuristic, PenaltyPlacement, PlanError, Planner, PlannerConfig,
+    Algorithm, Connectivity, Endpoint, Heuristic, PenaltyPlacement, PlanError, Planner,
+    PlannerConfig,
 };
 
 /// Whether a step from `a` by `d` is legal, written from the rule's definition rather than from
@@ -152,12 +153,18 @@ fn configs() -> Vec<PlannerConfig> {
                 Heuristic::Chebyshev,
                 Heuristic::Octile,
             ] {
-                out.push(PlannerConfig {
+                let cfg = PlannerConfig {
                     connectivity,
                     corner_cutting,
                     heuristic,
+                    algorithm: Algorithm::AStar,
                     ..PlannerConfig::default()
-                });
+                };
+                out.push(cfg);
+                // Jump point search wherever it accepts the configuration.
+                if cfg.jps_applies() {
+                    out.push(cfg.with_algorithm(Algorithm::Jps));
+                }
             }
             out.push(PlannerConfig {
                 connectivity,
@@ -382,6 +389,7 @@ fn expansion_budget_is_enforced() {
         &open_grid([50, 50, 5]),
         PlannerConfig {
             max_expansions: Some(10),
+            algorithm: Algorithm::AStar,
             ..PlannerConfig::default()
         },
     )
@@ -398,6 +406,23 @@ fn expansion_budget_is_enforced() {
         .plan(GridIndex::new(0, 0, 0), GridIndex::new(3, 0, 0))
         .unwrap();
     assert_eq!(ok.cells.len(), 4);
+    // Jump point search counts its expansions (jump points) against the budget too.
+    let mut jps = Planner::new(
+        &open_grid([50, 50, 5]),
+        PlannerConfig {
+            max_expansions: Some(1),
+            algorithm: Algorithm::Jps,
+            ..PlannerConfig::default()
+        },
+    )
+    .unwrap();
+    let err = jps
+        .plan(GridIndex::new(0, 0, 0), GridIndex::new(49, 49, 4))
+        .unwrap_err();
+    assert!(
+        matches!(err, PlanError::BudgetExhausted { budget: 1 }),
+        "{err}"
+    );
 }
 
 #[test]
@@ -502,4 +527,111 @@ fn absurd_map_shapes_are_refused_before_allocating() {
     let err = Planner::new(&grid, PlannerConfig::default()).unwrap_err();
     assert!(matches!(err, PlanError::MapTooLarge { .. }), "{err}");
     assert!(err.to_string().contains("too large to search"), "{err}");
+}
+
+/// A grid of random boxes: long open runs and many corners, where jumps matter (the tiny
+/// random grids above have neither).
+fn boxes_grid(dims: [u32; 3], boxes: &[[u32; 6]]) -> VoxelGrid {
+    let mut grid = open_grid(dims);
+    for b in boxes {
+        let lo = [b[0] % dims[0], b[1] % dims[1], b[2] % dims[2]];
+        for k in lo[2]..(lo[2] + 1 + b[5] % 6).min(dims[2]) {
+            for j in lo[1]..(lo[1] + 1 + b[4] % 8).min(dims[1]) {
+                for i in lo[0]..(lo[0] + 1 + b[3] % 8).min(dims[0]) {
+                    grid.set(GridIndex::new(i, j, k), true).unwrap();
+                }
+            }
+        }
+    }
+    grid
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Jump point search returns the Dijkstra-optimal cost, with a legal cell-by-cell path, for
+    /// every configuration it accepts, on maps big enough for long jumps.
+    #[test]
+    fn jump_point_search_is_optimal_among_boxes(
+        nx in 8u32..40, ny in 8u32..30, nz in 2u32..12,
+        boxes in proptest::collection::vec(proptest::array::uniform6(any::<u32>()), 0..40),
+        a in any::<u32>(), b in any::<u32>()) {
+        let grid = boxes_grid([nx, ny, nz], &boxes);
+        let n = grid.cell_count();
+        let (s, g) = (grid.cell_of_flat(a as usize % n), grid.cell_of_flat(b as usize % n));
+        prop_assume!(!grid.is_occupied(s) && !grid.is_occupied(g));
+        for cfg in configs().into_iter().filter(|c| c.algorithm == Algorithm::Jps) {
+            let mut planner = Planner::new(&grid, cfg).unwrap();
+            prop_assert_eq!(planner.algorithm(), Algorithm::Jps);
+            let truth = dijkstra(&grid, s, g, &cfg);
+            match (planner.plan(s, g), truth) {
+                (Ok(path), Some(best)) => {
+                    check_path(&grid, &path, &cfg);
+                    prop_assert_eq!(path.cells.first(), Some(&s));
+                    prop_assert_eq!(path.cells.last(), Some(&g));
+                    prop_assert!((path.cost - best).abs() <= 1e-9 * best.max(1.0),
+                        "{:?}: cost {} vs optimum {}", cfg, path.cost, best);
+                    prop_assert!((path.length_m - best).abs() <= 1e-9 * best.max(1.0));
+                }
+                (Err(PlanError::Unreachable { .. }), None) => {}
+                (r, t) => prop_assert!(false, "{:?}: planner {:?} vs dijkstra {:?}", cfg, r, t),
+            }
+        }
+    }
+}
+
+#[test]
+fn auto_picks_jump_point_search_only_where_it_is_exact() {
+    let grid = open_grid([8, 8, 8]);
+    let auto = Planner::new(&grid, PlannerConfig::default()).unwrap();
+    assert_eq!(auto.algorithm(), Algorithm::Jps);
+    for cfg in [
+        PlannerConfig::paper_density(),
+        PlannerConfig::density_cost(),
+        PlannerConfig::default().with_heuristic(Heuristic::Manhattan),
+        PlannerConfig::default().with_algorithm(Algorithm::AStar),
+    ] {
+        assert_eq!(
+            Planner::new(&grid, cfg).unwrap().algorithm(),
+            Algorithm::AStar
+        );
+        let jps = cfg.with_algorithm(Algorithm::Jps);
+        if cfg.jps_applies() {
+            continue;
+        }
+        let err = Planner::new(&grid, jps).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                PlanError::InvalidConfig {
+                    field: "algorithm",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+    }
+    let six = PlannerConfig::default()
+        .with_connectivity(Connectivity::Six)
+        .with_heuristic(Heuristic::Manhattan);
+    assert!(
+        six.jps_applies(),
+        "Manhattan is consistent under 6-connectivity"
+    );
+}
+
+/// The jump point path visits every cell between its jump points, so a straight open run comes
+/// back as all of its cells.
+#[test]
+fn jump_point_paths_come_back_cell_by_cell() {
+    let grid = open_grid([50, 3, 3]);
+    let cfg = PlannerConfig::default().with_algorithm(Algorithm::Jps);
+    let mut p = Planner::new(&grid, cfg).unwrap();
+    let path = p
+        .plan(GridIndex::new(0, 1, 1), GridIndex::new(49, 1, 1))
+        .unwrap();
+    assert_eq!(path.cells.len(), 50);
+    assert_eq!(path.rows().len(), 50);
+    assert!(path.stats.expanded <= 2, "one jump: {:?}", path.stats);
+    assert_relative_eq!(path.cost, 49.0);
 }

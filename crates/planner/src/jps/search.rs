@@ -1,0 +1,241 @@
+//! A* over jump points.
+//!
+//! A node remembers every direction it was reached by at its best cost, not only the first:
+//! expanding it generates the successors of each, so no optimal path is lost when two jumps
+//! arrive with equal cost from different sides (a closed node reached again that way is reopened
+//! for the new direction only).
+
+use dastar_grid::{GridIndex, VoxelGrid};
+
+use super::jump::Jumper;
+use super::rows::{AxisRows, Layouts};
+use super::rules::{DIRS, Rules};
+use crate::moves::DIRECTIONS;
+use crate::planner::{Estimator, TIE_TOLERANCE};
+use crate::workspace::{CLOSED, NOT_OPEN, OpenEntry, Workspace};
+use crate::{PlanError, PlannedPath, Result};
+
+/// The most bytes the three layouts may take (they are about 3 bits per cell, so this only
+/// refuses maps the grid itself could barely hold).
+const MAX_LAYOUT_BYTES: u128 = 1 << 34;
+
+/// `dirs` flag of the start: every legal move is a successor.
+const START: u32 = 1 << DIRS;
+/// `parent` of a node without one.
+const NO_PARENT: u32 = u32::MAX;
+
+/// Per-node state beside the workspace's.
+#[derive(Clone, Copy, Debug)]
+struct Extra {
+    /// Directions the node was reached by at its cost (bit per direction, [`START`]).
+    dirs: u32,
+    /// Directions already expanded.
+    done: u32,
+    /// The jump point the node was reached from.
+    parent: u32,
+}
+
+/// Jump point search over one grid: its layouts, rules and per-node state.
+#[derive(Debug)]
+pub(crate) struct Jps {
+    rules: &'static Rules,
+    layouts: Layouts,
+    /// Step length of each direction in metres.
+    step_m: [f64; DIRS],
+    extra: Vec<Extra>,
+    /// Straight scans run by the last query.
+    pub scans: u64,
+}
+
+impl Jps {
+    /// Refuses grids whose layouts would be absurd.
+    pub fn check_dims(dims: [u32; 3]) -> Result<()> {
+        let bytes: u128 = (0..3).map(|a| AxisRows::bytes_for(dims, a)).sum();
+        if bytes > MAX_LAYOUT_BYTES {
+            return Err(PlanError::MapTooLarge {
+                dims,
+                what: "the axis-major occupancy copies of jump point search",
+                bytes,
+            });
+        }
+        Ok(())
+    }
+
+    /// Jump point search on `grid` with steps changing at most `max_axes` coordinates.
+    pub fn new(grid: &VoxelGrid, max_axes: u32, corner_cutting: bool) -> Self {
+        let res = grid.resolution_m();
+        Self {
+            rules: Rules::get(max_axes, corner_cutting),
+            layouts: Layouts::new(grid),
+            step_m: std::array::from_fn(|d| {
+                f64::from(DIRECTIONS[d].iter().filter(|&&v| v != 0).count() as u32).sqrt() * res
+            }),
+            extra: Vec::new(),
+            scans: 0,
+        }
+    }
+
+    /// Heap bytes held.
+    pub fn bytes(&self) -> usize {
+        self.layouts.bytes() + self.extra.capacity() * size_of::<Extra>()
+    }
+
+    /// Runs the search; returns the goal's node, the cost in `path.cost` and the counters in
+    /// `path.stats`.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the planner's parts, borrowed separately"
+    )]
+    pub fn search(
+        &mut self,
+        grid: &VoxelGrid,
+        ws: &mut Workspace,
+        estimate: &Estimator,
+        start: GridIndex,
+        goal: GridIndex,
+        budget: u64,
+        path: &mut PlannedPath,
+    ) -> Result<u32> {
+        let mut jumper = Jumper {
+            grid,
+            layouts: &self.layouts,
+            rules: self.rules,
+            goal: goal.to_array(),
+            scans: 0,
+        };
+        ws.reset();
+        let start_node = ws.node(start.to_array());
+        grow(&mut self.extra, ws.state.len());
+        ws.state[start_node as usize].g = 0.0;
+        self.extra[start_node as usize] = Extra {
+            dirs: START,
+            done: 0,
+            parent: NO_PARENT,
+        };
+        let h0 = estimate.get(start.to_array(), 0.0);
+        ws.open_push(OpenEntry {
+            f: h0,
+            h: h0 as f32,
+            node: start_node,
+        });
+        path.stats.generated = 1;
+        let outcome = loop {
+            let Some(top) = ws.open_pop() else {
+                debug_assert!(false, "open list exhausted between connected cells");
+                break Err(PlanError::Unreachable { start, goal });
+            };
+            let node = top.node;
+            let n = node as usize;
+            let cell = ws.cell(node);
+            let g = ws.state[n].g;
+            if cell == jumper.goal {
+                path.cost = g;
+                break Ok(node);
+            }
+            if path.stats.expanded == budget {
+                break Err(PlanError::BudgetExhausted { budget });
+            }
+            path.stats.expanded += 1;
+            ws.state[n].meta |= CLOSED;
+            let pending = self.extra[n].dirs & !self.extra[n].done;
+            self.extra[n].done |= pending;
+            let occupied = jumper.occupied(cell);
+            let legal = self.rules.legal(occupied);
+            let mut successors = if pending & START != 0 { legal } else { 0 };
+            let mut rest = pending & !START;
+            while rest != 0 {
+                let d = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                successors |= self.rules.natural[d] | self.rules.forced(d, occupied);
+            }
+            successors &= legal;
+            while successors != 0 {
+                let e = successors.trailing_zeros() as usize;
+                successors &= successors - 1;
+                let Some((next, steps)) = jumper.jump(cell, e, occupied) else {
+                    continue;
+                };
+                let ng = g + f64::from(steps) * self.step_m[e];
+                let m = ws.node(next);
+                grow(&mut self.extra, ws.state.len());
+                let (mu, bit) = (m as usize, 1u32 << e);
+                let old = ws.state[mu].g;
+                if ng < old * (1.0 - TIE_TOLERANCE) {
+                    let state = &mut ws.state[mu];
+                    state.g = ng;
+                    state.meta = e as u8;
+                    self.extra[mu] = Extra {
+                        dirs: bit,
+                        done: 0,
+                        parent: node,
+                    };
+                    let h = estimate.get(next, 0.0);
+                    path.stats.generated += 1;
+                    ws.open_push(OpenEntry {
+                        f: ng + h,
+                        h: h as f32,
+                        node: m,
+                    });
+                } else if ng <= old * (1.0 + TIE_TOLERANCE) && self.extra[mu].dirs & bit == 0 {
+                    // An equally good arrival from another side: its successors count too.
+                    self.extra[mu].dirs |= bit;
+                    if ws.state[mu].position == NOT_OPEN {
+                        let h = estimate.get(next, 0.0);
+                        path.stats.generated += 1;
+                        ws.open_push(OpenEntry {
+                            f: old + h,
+                            h: h as f32,
+                            node: m,
+                        });
+                    }
+                }
+            }
+        };
+        self.scans = jumper.scans;
+        outcome
+    }
+
+    /// The cells from the start to `goal_node`, every step a single legal move: the cells
+    /// between jump points are filled in. Appended to `cells`.
+    pub fn trace(&self, ws: &Workspace, goal_node: u32, cells: &mut Vec<GridIndex>) {
+        let mut node = goal_node;
+        loop {
+            let cell = ws.cell(node);
+            cells.push(GridIndex::from(cell));
+            let parent = self.extra[node as usize].parent;
+            if parent == NO_PARENT {
+                break;
+            }
+            let back = DIRECTIONS[(ws.state[node as usize].meta & !CLOSED) as usize];
+            let from = ws.cell(parent);
+            let steps = (0..3).map(|a| cell[a].abs_diff(from[a])).max().unwrap_or(0);
+            let mut c = cell;
+            for _ in 1..steps {
+                c = [
+                    c[0].wrapping_add_signed(-back[0]),
+                    c[1].wrapping_add_signed(-back[1]),
+                    c[2].wrapping_add_signed(-back[2]),
+                ];
+                cells.push(GridIndex::from(c));
+            }
+            node = parent;
+        }
+        cells.reverse();
+    }
+}
+
+/// Grows the per-node state with the workspace's pages (fresh pages are recognised by their
+/// infinite cost, so stale entries are never read).
+#[inline]
+fn grow(extra: &mut Vec<Extra>, len: usize) {
+    if extra.len() < len {
+        extra.resize(
+            len,
+            Extra {
+                dirs: 0,
+                done: 0,
+                parent: NO_PARENT,
+            },
+        );
+    }
+}
