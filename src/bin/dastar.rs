@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use dastar::grid::{self, Scene, UrbanSceneConfig, VoxelGrid};
 use dastar::planner::{
-    Connectivity, Heuristic, PenaltyPlacement, PlannedPath, Planner, PlannerConfig,
+    Algorithm, Connectivity, Heuristic, PenaltyPlacement, PlannedPath, Planner, PlannerConfig,
 };
 use dastar::reproduce;
 use dastar::scenarios::{self, ScenarioResult};
@@ -153,9 +153,32 @@ enum PenaltyArg {
     EdgeCost,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum AlgorithmArg {
+    /// A* over every cell.
+    Astar,
+    /// Jump point search (uniform step costs with a consistent heuristic only).
+    Jps,
+    /// Jump point search where it applies, A* otherwise.
+    Auto,
+}
+
+impl From<AlgorithmArg> for Algorithm {
+    fn from(a: AlgorithmArg) -> Self {
+        match a {
+            AlgorithmArg::Astar => Self::AStar,
+            AlgorithmArg::Jps => Self::Jps,
+            AlgorithmArg::Auto => Self::Auto,
+        }
+    }
+}
+
 /// Search options shared by both commands.
 #[derive(Args)]
 struct SearchArgs {
+    /// Search algorithm: both exact; `auto` runs jump point search where it applies.
+    #[arg(long, value_enum, default_value = "auto")]
+    algorithm: AlgorithmArg,
     /// Neighbours per step: 6, 18 or 26.
     #[arg(long, default_value_t = 26)]
     connectivity: u32,
@@ -289,6 +312,7 @@ fn planner_config(
         corner_cutting: search.corner_cutting,
         heuristic: heuristic.into(),
         max_expansions: search.max_expansions,
+        algorithm: search.algorithm.into(),
         ..PlannerConfig::default()
     })
 }
@@ -362,10 +386,11 @@ fn plan(args: &PlanArgs) -> CliResult {
             "expanded": path.stats.expanded,
             "generated": path.stats.generated,
             "elapsed_us": path.stats.elapsed.as_micros() as u64,
+            "algorithm": format!("{:?}", planner.algorithm()),
         });
         println!("{out}");
     } else {
-        print_summary(&source, &raw, &searched, radius, &config, &path);
+        print_summary(&source, &raw, &searched, radius, &planner, &path);
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -375,9 +400,10 @@ fn print_summary(
     raw: &VoxelGrid,
     searched: &VoxelGrid,
     radius: f64,
-    config: &PlannerConfig,
+    planner: &Planner,
     path: &PlannedPath,
 ) {
+    let config = planner.config();
     let [nx, ny, nz] = raw.dims();
     println!("dastar plan · {source}");
     println!(
@@ -387,7 +413,8 @@ fn print_summary(
         searched.occupied_count()
     );
     println!(
-        "  search      {:?} heuristic, {}-connected, corner cutting {}",
+        "  search      {:?}, {:?} heuristic, {}-connected, corner cutting {}",
+        planner.algorithm(),
         config.heuristic,
         config.connectivity.neighbours(),
         if config.corner_cutting { "on" } else { "off" }

@@ -4,20 +4,30 @@
 use std::path::PathBuf;
 
 use dastar::grid::{read_3dmap, read_3dscen};
+use dastar::planner::{Algorithm, PlannerConfig};
 use dastar::scenarios::{self, ScenarioResult};
 
 pub fn data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/voxel-benchmarks")
 }
 
-/// Solves the selected scenarios of one map and returns the results.
-fn solve(map: &str, every: usize, limit: Option<usize>) -> Vec<ScenarioResult> {
+/// Solves the selected scenarios of one map with `algorithm` and returns the results.
+fn solve(
+    map: &str,
+    every: usize,
+    limit: Option<usize>,
+    algorithm: Algorithm,
+) -> Vec<ScenarioResult> {
     let dir = data_dir();
     let grid = read_3dmap(dir.join(format!("{map}.3dmap"))).expect("benchmark map loads");
     let file = read_3dscen(dir.join(format!("{map}.3dmap.3dscen"))).expect("scenario file loads");
     assert_eq!(file.map_name, format!("{map}.3dmap"));
     let selected = scenarios::select(&file.scenarios, every, limit);
-    scenarios::solve(&grid, &selected, scenarios::benchmark_config(), |_| {}).expect("valid config")
+    let config = PlannerConfig {
+        algorithm,
+        ..scenarios::benchmark_config()
+    };
+    scenarios::solve(&grid, &selected, config, |_| {}).expect("valid config")
 }
 
 fn assert_all_match(map: &str, results: &[ScenarioResult], expected: usize) {
@@ -33,28 +43,43 @@ fn assert_all_match(map: &str, results: &[ScenarioResult], expected: usize) {
 
 #[test]
 fn first_1000_of_simple_match_the_listed_optima() {
-    let results = solve("Simple", 1, Some(1000));
+    let results = solve("Simple", 1, Some(1000), Algorithm::AStar);
     assert_all_match("Simple", &results, 1000);
 }
 
 #[test]
 fn first_1000_of_complex_match_the_listed_optima() {
-    let results = solve("Complex", 1, Some(1000));
+    let results = solve("Complex", 1, Some(1000), Algorithm::AStar);
     assert_all_match("Complex", &results, 1000);
 }
 
-/// Every 10th scenario of all five maps, 5,000 queries: minutes in a release build, so it is
-/// run on demand with `make verify-benchmarks`.
+#[test]
+fn first_1000_of_simple_match_the_listed_optima_with_jump_point_search() {
+    let results = solve("Simple", 1, Some(1000), Algorithm::Jps);
+    assert_all_match("Simple", &results, 1000);
+}
+
+#[test]
+fn first_1000_of_complex_match_the_listed_optima_with_jump_point_search() {
+    let results = solve("Complex", 1, Some(1000), Algorithm::Jps);
+    assert_all_match("Complex", &results, 1000);
+}
+
+/// Every 10th scenario of all five maps, 5,000 queries, by A* and by jump point search:
+/// minutes in a release build, so it is run on demand with `make verify-benchmarks`.
 #[test]
 #[ignore = "5,000 queries on up to 89 M cells; run with `make verify-benchmarks`"]
 fn every_tenth_scenario_of_all_five_maps_matches() {
-    for map in ["Simple", "Complex", "DA1", "BC1", "A1"] {
+    for (map, algorithm) in ["Simple", "Complex", "DA1", "BC1", "A1"]
+        .into_iter()
+        .flat_map(|m| [(m, Algorithm::AStar), (m, Algorithm::Jps)])
+    {
         let clock = std::time::Instant::now();
-        let results = solve(map, 10, None);
+        let results = solve(map, 10, None, algorithm);
         let expanded: u64 = results.iter().map(|r| r.expanded).sum();
         let search_s: f64 = results.iter().map(|r| r.elapsed.as_secs_f64()).sum();
         println!(
-            "{map}: {} scenarios, {} match; search {search_s:.2} s, {:.2} M expansions/s; wall {:.2} s",
+            "{map} {algorithm:?}: {} scenarios, {} match; search {search_s:.2} s, {:.2} M expansions/s; wall {:.2} s",
             results.len(),
             results.iter().filter(|r| r.matches()).count(),
             expanded as f64 / search_s / 1e6,

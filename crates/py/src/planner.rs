@@ -4,8 +4,8 @@ use std::sync::Mutex;
 
 use dastar::grid::{OutsideCells, VoxelGrid};
 use dastar::planner::{
-    Connectivity, Heuristic, PenaltyPlacement, PlanError, PlannedPath, Planner, PlannerConfig,
-    SimplifyConfig, Waypoints, simplify,
+    Algorithm, Connectivity, Heuristic, PenaltyPlacement, PlanError, PlannedPath, Planner,
+    PlannerConfig, SimplifyConfig, Waypoints, simplify,
 };
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::prelude::*;
@@ -28,6 +28,13 @@ pub(crate) const HEURISTICS: [(&str, Heuristic); 5] = [
 pub(crate) const PENALTIES: [(&str, PenaltyPlacement); 2] = [
     ("heuristic", PenaltyPlacement::Heuristic),
     ("edge_cost", PenaltyPlacement::EdgeCost),
+];
+
+/// The Python names of the search algorithms.
+pub(crate) const ALGORITHMS: [(&str, Algorithm); 3] = [
+    ("astar", Algorithm::AStar),
+    ("jps", Algorithm::Jps),
+    ("auto", Algorithm::Auto),
 ];
 
 /// The Python names of the ways cells outside the map count in the density.
@@ -110,6 +117,7 @@ pub(crate) fn planner_config(
         max_expansions,
         density_outside: lookup(&OUTSIDE, "density_outside", density_outside)
             .map_err(PyDastarError::from)?,
+        ..PlannerConfig::default()
     })
 }
 
@@ -155,10 +163,11 @@ impl PyPlanner {
             penalty = name_of(&PENALTIES, PlannerConfig::default().penalty),
             max_expansions = None,
             density_outside = name_of(&OUTSIDE, PlannerConfig::default().density_outside),
+            algorithm = name_of(&ALGORITHMS, PlannerConfig::default().algorithm),
         ),
         text_signature = "(grid, *, heuristic='octile', connectivity=26, corner_cutting=False, \
             w_alt=1.2, w_obs=3.0, penalty='heuristic', max_expansions=None, \
-            density_outside='free')"
+            density_outside='free', algorithm='auto')"
     )]
     #[allow(clippy::too_many_arguments)]
     #[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
@@ -173,8 +182,9 @@ impl PyPlanner {
         penalty: &str,
         max_expansions: Option<Int>,
         density_outside: &str,
+        algorithm: &str,
     ) -> PyResult<Self> {
-        let config = planner_config(
+        let mut config = planner_config(
             heuristic,
             &connectivity,
             corner_cutting,
@@ -184,6 +194,8 @@ impl PyPlanner {
             max_expansions.as_ref(),
             density_outside,
         )?;
+        config.algorithm =
+            lookup(&ALGORITHMS, "algorithm", algorithm).map_err(PyDastarError::from)?;
         let grid = grid.get().inner.clone();
         let planner = detach(py, || Planner::new(&grid, config))?;
         Ok(Self {
@@ -273,6 +285,18 @@ impl PyPlanner {
         name_of(&OUTSIDE, self.config.density_outside)
     }
 
+    /// The algorithm asked for: `"astar"`, `"jps"` or `"auto"`.
+    #[getter]
+    fn algorithm(&self) -> &'static str {
+        name_of(&ALGORITHMS, self.config.algorithm)
+    }
+
+    /// The search that runs: `"astar"` or `"jps"` (what `"auto"` picked).
+    #[getter]
+    fn resolved_algorithm(&self) -> &'static str {
+        name_of(&ALGORITHMS, self.config.resolved_algorithm())
+    }
+
     fn __repr__(&self) -> String {
         let [nx, ny, nz] = self.grid.dims();
         let c = &self.config;
@@ -282,7 +306,7 @@ impl PyPlanner {
         format!(
             "Planner(shape=({nx}, {ny}, {nz}), heuristic='{}', connectivity={}, \
              corner_cutting={}, w_alt={:?}, w_obs={:?}, penalty='{}', max_expansions={budget}, \
-             density_outside='{}')",
+             density_outside='{}', algorithm='{}')",
             self.heuristic(),
             c.connectivity.neighbours(),
             if c.corner_cutting { "True" } else { "False" },
@@ -290,6 +314,7 @@ impl PyPlanner {
             c.w_obs,
             self.penalty(),
             self.density_outside(),
+            self.algorithm(),
         )
     }
 }

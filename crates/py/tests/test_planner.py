@@ -170,8 +170,10 @@ def test_defaults_and_properties() -> None:
     assert planner.grid == grid
     assert repr(planner) == (
         "Planner(shape=(4, 4, 4), heuristic='octile', connectivity=26, corner_cutting=False, "
-        "w_alt=1.2, w_obs=3.0, penalty='heuristic', max_expansions=None, density_outside='free')"
+        "w_alt=1.2, w_obs=3.0, penalty='heuristic', max_expansions=None, density_outside='free', "
+        "algorithm='auto')"
     )
+    assert planner.algorithm == "auto" and planner.resolved_algorithm == "jps"
     custom = Planner(
         grid,
         heuristic="density",
@@ -186,6 +188,22 @@ def test_defaults_and_properties() -> None:
     assert (custom.heuristic, custom.connectivity, custom.corner_cutting) == ("density", 18, True)
     assert (custom.w_alt, custom.w_obs, custom.penalty) == (0.5, 0.0, "edge_cost")
     assert (custom.max_expansions, custom.density_outside) == (1000, "occupied")
+    assert (custom.algorithm, custom.resolved_algorithm) == ("auto", "astar")
+
+
+def test_algorithm_choice() -> None:
+    grid = VoxelGrid(np.zeros((6, 5, 4), dtype=bool))
+    for algorithm, resolved in [("astar", "astar"), ("jps", "jps"), ("auto", "jps")]:
+        planner = Planner(grid, algorithm=algorithm)
+        assert planner.resolved_algorithm == resolved
+        assert planner.plan_cells((0, 0, 0), (5, 4, 3)).cost == pytest.approx(
+            octile((0, 0, 0), (5, 4, 3)), rel=1e-12
+        )
+    # The density heuristic is not a uniform-cost search: jump point search refuses it.
+    with pytest.raises(dastar_rs.InvalidInputError, match="algorithm"):
+        Planner(grid, heuristic="density", algorithm="jps")
+    with pytest.raises(dastar_rs.InvalidInputError, match="algorithm"):
+        Planner(grid, algorithm="dijkstra")
 
 
 @pytest.mark.parametrize("heuristic", ["euclidean", "manhattan", "chebyshev", "octile", "density"])
@@ -230,10 +248,11 @@ def test_simple_benchmark_optimal_costs(simple_map: VoxelGrid, simple_scenarios:
     """Every 500th scenario of Simple.3dmap.3dscen, plus the first five, to 1e-6 relative."""
     assert len(simple_scenarios) == 10000
     chosen = simple_scenarios[:5] + simple_scenarios[::500]
-    planner = Planner(simple_map)
-    for start, goal, optimal in chosen:
-        cost = planner.plan_cells(start, goal).cost
-        assert cost == pytest.approx(optimal, rel=1e-6), (start, goal)
+    for algorithm in ["astar", "jps"]:
+        planner = Planner(simple_map, algorithm=algorithm)
+        for start, goal, optimal in chosen:
+            cost = planner.plan_cells(start, goal).cost
+            assert cost == pytest.approx(optimal, rel=1e-6), (algorithm, start, goal)
 
 
 small_grids = st.tuples(st.integers(1, 6), st.integers(1, 6), st.integers(1, 4)).flatmap(
@@ -270,6 +289,7 @@ def test_every_admissible_configuration_equals_dijkstra(occ: np.ndarray, data: s
     admissible = ["euclidean", "chebyshev", "octile"] + (["manhattan"] if connectivity == 6 else [])
     heuristic = data.draw(st.sampled_from(admissible), label="heuristic")
     resolution = data.draw(st.sampled_from([0.5, 1.0, 2.0]), label="resolution")
+    algorithm = data.draw(st.sampled_from(["astar", "jps"]), label="algorithm")
     expected = dijkstra(occ, start, goal, connectivity, corner_cutting)
     event("unreachable" if expected is None else "reachable")
     planner = Planner(
@@ -277,6 +297,7 @@ def test_every_admissible_configuration_equals_dijkstra(occ: np.ndarray, data: s
         heuristic=heuristic,
         connectivity=connectivity,
         corner_cutting=corner_cutting,
+        algorithm=algorithm,
     )
     if expected is None:
         with pytest.raises(dastar_rs.NoPathError):

@@ -3,7 +3,7 @@
 use dastar_grid::VoxelGrid;
 
 use super::rows::{Layouts, Stop};
-use super::rules::Rules;
+use super::rules::{ForcedCache, Rules};
 use crate::moves::{DIRECTIONS, Neighbourhood};
 
 /// What a jump needs to know: the grid, its layouts, the rules and the goal.
@@ -11,9 +11,13 @@ pub(crate) struct Jumper<'a> {
     pub grid: &'a VoxelGrid,
     pub layouts: &'a Layouts,
     pub rules: &'a Rules,
+    pub cache: &'a mut ForcedCache,
     pub goal: [u32; 3],
-    /// Straight scans tried and cells they covered, for the notes on scan cost.
+    /// Straight scans run, for the notes on scan cost.
     pub scans: u64,
+    /// Most steps of a diagonal jump by its number of axes (index 2 and 3): the cell reached
+    /// then is returned as a jump point, which is always safe.
+    pub diagonal_limit: [u32; 4],
 }
 
 /// The single axis a straight direction moves along, with its sign.
@@ -57,16 +61,17 @@ impl Jumper<'_> {
             return self.scan(from, dir, axis, sign);
         }
         let delta = DIRECTIONS[dir];
+        let limit = self.diagonal_limit[delta.iter().filter(|&&v| v != 0).count()];
         let mut cell = from;
         let mut steps = 0;
         loop {
             cell = offset(cell, delta);
             steps += 1;
-            if cell == self.goal {
+            if cell == self.goal || steps >= limit {
                 return Some((cell, steps));
             }
             let occ = self.occupied(cell);
-            if occ != 0 && self.rules.forced(dir, occ) != 0 {
+            if self.cache.forced(self.rules, dir, occ) != 0 {
                 return Some((cell, steps));
             }
             let mut subs = self.rules.sub[dir];
@@ -119,7 +124,7 @@ impl Jumper<'_> {
                         return Some((at, steps));
                     }
                     let occ = self.occupied(at);
-                    if self.rules.forced(dir, occ) != 0 {
+                    if self.cache.forced(self.rules, dir, occ) != 0 {
                         return Some((at, steps));
                     }
                     if occ & self.rules.required[dir] != 0 {

@@ -44,6 +44,50 @@ pub(crate) struct Rules {
     witnesses: Vec<u32>,
 }
 
+/// log2 of the number of [`ForcedCache`] slots.
+const CACHE_BITS: u32 = 16;
+
+/// A direct-mapped cache of [`Rules::forced`]: the same few neighbourhood shapes recur
+/// all over a map, and a lookup is cheaper than testing every witness.
+#[derive(Debug)]
+pub(crate) struct ForcedCache {
+    /// `occupied | dir << 27` of each slot (`u32::MAX` when empty: no direction is 31).
+    keys: Vec<u32>,
+    values: Vec<u32>,
+}
+
+impl ForcedCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self {
+            keys: vec![u32::MAX; 1 << CACHE_BITS],
+            values: vec![0; 1 << CACHE_BITS],
+        }
+    }
+
+    /// Heap bytes held.
+    pub fn bytes(&self) -> usize {
+        (self.keys.capacity() + self.values.capacity()) * 4
+    }
+
+    /// [`Rules::forced`] through the cache.
+    #[inline]
+    pub fn forced(&mut self, rules: &Rules, dir: usize, occupied: u32) -> u32 {
+        if occupied == 0 {
+            return 0; // every witness is free
+        }
+        let key = occupied | (dir as u32) << 27;
+        let slot = (key.wrapping_mul(0x9E37_79B1) >> (32 - CACHE_BITS)) as usize;
+        if self.keys[slot] == key {
+            return self.values[slot];
+        }
+        let value = rules.forced(dir, occupied);
+        self.keys[slot] = key;
+        self.values[slot] = value;
+        value
+    }
+}
+
 /// A move's key in the canonical order: more axes first, then the direction index.
 fn key(dir: usize) -> (i32, usize) {
     let axes = DIRECTIONS[dir].iter().filter(|&&v| v != 0).count() as i32;
@@ -138,21 +182,6 @@ impl Rules {
             candidates,
             witnesses,
         }
-    }
-
-    /// The directions legal from a cell whose neighbourhood has `occupied` cells.
-    #[inline]
-    pub fn legal(&self, occupied: u32) -> u32 {
-        let mut out = 0;
-        let mut rest = self.available;
-        while rest != 0 {
-            let e = rest.trailing_zeros() as usize;
-            rest &= rest - 1;
-            if occupied & self.required[e] == 0 {
-                out |= 1 << e;
-            }
-        }
-        out
     }
 
     /// The forced successors of a cell entered by `dir` whose neighbourhood has `occupied`

@@ -9,7 +9,7 @@ use dastar_grid::{GridIndex, VoxelGrid};
 
 use super::jump::Jumper;
 use super::rows::{AxisRows, Layouts};
-use super::rules::{DIRS, Rules};
+use super::rules::{DIRS, ForcedCache, Rules};
 use crate::moves::DIRECTIONS;
 use crate::planner::{Estimator, TIE_TOLERANCE};
 use crate::workspace::{CLOSED, NOT_OPEN, OpenEntry, Workspace};
@@ -18,6 +18,11 @@ use crate::{PlanError, PlannedPath, Result};
 /// The most bytes the three layouts may take (they are about 3 bits per cell, so this only
 /// refuses maps the grid itself could barely hold).
 const MAX_LAYOUT_BYTES: u128 = 1 << 34;
+
+/// Most steps of a diagonal jump, by the number of axes it changes: diagonal moves step one
+/// cell (a jump point each), straight moves jump. Measured on the Warframe maps, Nobes et al.'s
+/// recursive diagonal jumps (unbounded here) cost 2-3x more scans than the expansions they save.
+const DIAGONAL_LIMIT: [u32; 4] = [u32::MAX, u32::MAX, 1, 1];
 
 /// `dirs` flag of the start: every legal move is a successor.
 const START: u32 = 1 << DIRS;
@@ -43,6 +48,7 @@ pub(crate) struct Jps {
     /// Step length of each direction in metres.
     step_m: [f64; DIRS],
     extra: Vec<Extra>,
+    cache: ForcedCache,
     /// Straight scans run by the last query.
     pub scans: u64,
 }
@@ -71,13 +77,14 @@ impl Jps {
                 f64::from(DIRECTIONS[d].iter().filter(|&&v| v != 0).count() as u32).sqrt() * res
             }),
             extra: Vec::new(),
+            cache: ForcedCache::new(),
             scans: 0,
         }
     }
 
     /// Heap bytes held.
     pub fn bytes(&self) -> usize {
-        self.layouts.bytes() + self.extra.capacity() * size_of::<Extra>()
+        self.layouts.bytes() + self.extra.capacity() * size_of::<Extra>() + self.cache.bytes()
     }
 
     /// Runs the search; returns the goal's node, the cost in `path.cost` and the counters in
@@ -100,8 +107,10 @@ impl Jps {
             grid,
             layouts: &self.layouts,
             rules: self.rules,
+            cache: &mut self.cache,
             goal: goal.to_array(),
             scans: 0,
+            diagonal_limit: DIAGONAL_LIMIT,
         };
         ws.reset();
         let start_node = ws.node(start.to_array());
@@ -140,15 +149,18 @@ impl Jps {
             let pending = self.extra[n].dirs & !self.extra[n].done;
             self.extra[n].done |= pending;
             let occupied = jumper.occupied(cell);
-            let legal = self.rules.legal(occupied);
-            let mut successors = if pending & START != 0 { legal } else { 0 };
+            // Illegal successors are dropped by the jump's first test.
+            let mut successors = if pending & START != 0 {
+                self.rules.available
+            } else {
+                0
+            };
             let mut rest = pending & !START;
             while rest != 0 {
                 let d = rest.trailing_zeros() as usize;
                 rest &= rest - 1;
-                successors |= self.rules.natural[d] | self.rules.forced(d, occupied);
+                successors |= self.rules.natural[d] | jumper.cache.forced(self.rules, d, occupied);
             }
-            successors &= legal;
             while successors != 0 {
                 let e = successors.trailing_zeros() as usize;
                 successors &= successors - 1;

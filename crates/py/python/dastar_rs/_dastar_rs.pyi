@@ -22,6 +22,7 @@ _Cell = Sequence[SupportsIndex]
 _Heuristic = Literal["euclidean", "manhattan", "chebyshev", "octile", "density"]
 _Penalty = Literal["heuristic", "edge_cost"]
 _Outside = Literal["free", "occupied"]
+_Algorithm = Literal["astar", "jps", "auto"]
 _Knots = Literal["chord_length", "clamped_uniform"]
 _Norm = Literal["euclidean", "per_axis"]
 _Params = Union[float, npt.ArrayLike]
@@ -222,6 +223,7 @@ class Planner:
         penalty: _Penalty = "heuristic",
         max_expansions: Optional[int] = None,
         density_outside: _Outside = "free",
+        algorithm: _Algorithm = "auto",
     ) -> None:
         """A planner for ``grid``. Defaults are the Rust ``PlannerConfig::default()``.
 
@@ -239,10 +241,14 @@ class Planner:
             max_expansions: stop with :class:`BudgetExhaustedError` after this many expansions.
             density_outside: whether cells beyond the map count as ``"free"`` or ``"occupied"``
                 in the density.
+            algorithm: ``"auto"`` (jump point search wherever every step costs its length and
+                the heuristic is consistent, A* otherwise), ``"astar"`` or ``"jps"``. Both are
+                exact: the same optimal cost, jump point search with far fewer expansions.
 
         Raises:
             InvalidInputError: an unknown name, a connectivity other than 6, 18 or 26, a negative
-                or non-finite weight, or a budget below 1.
+                or non-finite weight, a budget below 1, or ``algorithm="jps"`` with the density
+                heuristic or Manhattan beyond 6-connectivity.
         """
 
     def plan(self, start: _Point, goal: _Point) -> Path:
@@ -300,6 +306,12 @@ class Planner:
     @property
     def density_outside(self) -> _Outside:
         """How cells beyond the map count in ``d_obs``."""
+    @property
+    def algorithm(self) -> _Algorithm:
+        """The algorithm asked for: ``"astar"``, ``"jps"`` or ``"auto"``."""
+    @property
+    def resolved_algorithm(self) -> Literal["astar", "jps"]:
+        """The search that runs (what ``"auto"`` picked)."""
 
 @final
 class Path:
