@@ -1,6 +1,7 @@
 //! Planner benchmarks: our octile A* and the paper's Density-A* on seeded random urban maps, and
 //! octile A* on the first 1,000 scenarios of the MovingAI `Simple` voxel map, each beside the
-//! `pathfinding` crate's A* searching the same graph.
+//! `pathfinding` crate's A* searching the same graph; and A* against jump point search on the
+//! first 1,000 scenarios of `Complex`.
 //!
 //! The peer walks exactly our graph ([`Planner::successors`]: 26-connected, strict no corner
 //! cutting, step lengths in metres) under the same octile heuristic, and its costs are checked
@@ -20,7 +21,7 @@ use criterion::{
 };
 use dastar::grid::nalgebra::Point3;
 use dastar::grid::{GridIndex, Scene, UrbanSceneConfig, VoxelGrid, read_3dmap, read_3dscen};
-use dastar::planner::{Planner, PlannerConfig};
+use dastar::planner::{Algorithm, Planner, PlannerConfig};
 use ordered_float::OrderedFloat;
 use pathfinding::directed::astar::astar;
 
@@ -210,7 +211,10 @@ fn families(c: &mut Criterion) {
     for (label, size_m, obstacles, goal) in cases {
         let queries = family_queries(size_m, obstacles, goal);
         let mut planners = vec![
-            planners_for(&queries, PlannerConfig::default()),
+            planners_for(
+                &queries,
+                PlannerConfig::default().with_algorithm(Algorithm::AStar),
+            ),
             planners_for(&queries, PlannerConfig::paper_density()),
         ];
         let (totals, peer_total) = check(&queries, &mut planners, label);
@@ -256,7 +260,8 @@ fn warframe(c: &mut Criterion) {
     file.check_against(&grid)
         .expect("Simple's scenarios lie inside its map");
     let scenarios = &file.scenarios[..SCENARIOS.min(file.scenarios.len())];
-    let mut planner = Planner::new(&grid, PlannerConfig::default()).expect("default config");
+    let astar = PlannerConfig::default().with_algorithm(Algorithm::AStar);
+    let mut planner = Planner::new(&grid, astar).expect("default config");
     let resolution_m = grid.resolution_m();
 
     let (mut ours_total, mut peer_total) = (0, 0);
@@ -317,5 +322,53 @@ fn warframe(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, families, warframe);
+/// A* against jump point search on the first 1,000 scenarios of `Complex`, both checked
+/// against the listed optima first.
+fn jump_point_search(c: &mut Criterion) {
+    let grid = read_3dmap(format!("{DATA_DIR}Complex.3dmap")).expect("Complex.3dmap reads");
+    let file =
+        read_3dscen(format!("{DATA_DIR}Complex.3dmap.3dscen")).expect("Complex.3dmap.3dscen reads");
+    file.check_against(&grid)
+        .expect("Complex's scenarios lie inside its map");
+    let scenarios = &file.scenarios[..SCENARIOS.min(file.scenarios.len())];
+    let label = format!("warframe/Complex/first-{}", scenarios.len());
+    let mut group = c.benchmark_group(&label);
+    group
+        .sampling_mode(SamplingMode::Flat)
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(2))
+        .measurement_time(Duration::from_secs(20));
+    for (name, algorithm) in [
+        ("astar-octile", Algorithm::AStar),
+        ("jps-octile", Algorithm::Jps),
+    ] {
+        let config = PlannerConfig::default().with_algorithm(algorithm);
+        let mut planner = Planner::new(&grid, config).expect("default config");
+        let mut expanded = 0;
+        for (row, s) in scenarios.iter().enumerate() {
+            let path = planner
+                .plan(s.start, s.goal)
+                .unwrap_or_else(|e| panic!("Complex, scenario {row}: {e}"));
+            expanded += path.stats.expanded;
+            let listed_m = s.optimal_cost * grid.resolution_m();
+            assert!(
+                relative_difference(path.cost, listed_m) <= LISTED_TOLERANCE,
+                "Complex, scenario {row}, {name}: cost {} but the file lists {listed_m}",
+                path.cost
+            );
+        }
+        eprintln!("{label}: {name} expands {expanded}; every cost equals the listed optimum");
+        group.throughput(Throughput::Elements(expanded));
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                for s in scenarios {
+                    black_box(planner.plan(black_box(s.start), black_box(s.goal)).ok());
+                }
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, families, warframe, jump_point_search);
 criterion_main!(benches);

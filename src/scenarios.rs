@@ -23,6 +23,8 @@ pub struct ScenarioResult {
     pub optimal: f64,
     /// Nodes expanded.
     pub expanded: u64,
+    /// Word scans of jump point search (0 for A*).
+    pub scans: u64,
     /// Wall time of the query.
     pub elapsed: Duration,
     /// Why the planner failed, if it did.
@@ -85,6 +87,7 @@ pub fn solve(
             cost: outcome.as_ref().ok().map(|()| path.cost),
             optimal: sc.optimal_cost,
             expanded: path.stats.expanded,
+            scans: path.stats.scans,
             elapsed,
             error: outcome.err().map(|e| e.to_string()),
         };

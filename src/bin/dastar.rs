@@ -505,6 +505,7 @@ fn json_line(r: &ScenarioResult) -> String {
         "optimal": r.optimal,
         "matches": r.matches(),
         "expanded": r.expanded,
+        "scans": r.scans,
         "elapsed_us": r.elapsed.as_micros() as u64,
         "error": r.error,
     })

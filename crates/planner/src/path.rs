@@ -12,6 +12,9 @@ pub struct SearchStats {
     pub expanded: u64,
     /// Nodes pushed onto the open list (a node whose cost improves is pushed again).
     pub generated: u64,
+    /// Straight word scans of jump point search (0 for A*): each reads 64 cells of the 3×3
+    /// rows around a line per step.
+    pub scans: u64,
     /// Wall time of the whole query, validation included.
     pub elapsed: Duration,
 }

@@ -13,7 +13,7 @@ pub(crate) struct Jumper<'a> {
     pub rules: &'a Rules,
     pub cache: &'a mut ForcedCache,
     pub goal: [u32; 3],
-    /// Straight scans run, for the notes on scan cost.
+    /// Word scans run (one per 64-cell chunk and per restart after a candidate).
     pub scans: u64,
     /// Most steps of a diagonal jump by its number of axes (index 2 and 3): the cell reached
     /// then is returned as a jump point, which is always safe.
@@ -110,8 +110,7 @@ impl Jumper<'_> {
         };
         let mut at = from;
         loop {
-            self.scans += 1;
-            match rows.scan([at[axis], at[b], at[c]], sign, limit) {
+            match rows.scan([at[axis], at[b], at[c]], sign, limit, &mut self.scans) {
                 Stop::Blocked => return None,
                 Stop::Limit => {
                     debug_assert!(on_line, "a scan without the goal ends blocked");

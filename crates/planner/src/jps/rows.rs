@@ -119,7 +119,7 @@ impl AxisRows {
     /// before, at and after it, 3×3 each) are not all equal, `Stop::Candidate(t)`. `t` never
     /// passes `limit` (the goal's coordinate, or the map's end): `Stop::Limit` when it is
     /// reached first.
-    pub fn scan(&self, [t0, b0, c0]: [u32; 3], sign: i32, limit: i64) -> Stop {
+    pub fn scan(&self, [t0, b0, c0]: [u32; 3], sign: i32, limit: i64, words: &mut u64) -> Stop {
         let rows: [usize; 9] =
             std::array::from_fn(|r| self.row(b0 + (r % 3) as u32, c0 + (r / 3) as u32));
         let t0 = i64::from(t0);
@@ -127,6 +127,7 @@ impl AxisRows {
         // Chunks of 64 cells: forward [s, s + 64), backward (s − 64, s].
         let mut s = t0 + i64::from(sign);
         loop {
+            *words += 1;
             let base = if sign > 0 { s } else { s - 63 };
             let mut changed = 0u64;
             for &row in &rows {
@@ -276,7 +277,7 @@ mod tests {
             }
             .clamp(-1, len);
             let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
-            let got = rows.scan([cell[axis], cell[b], cell[c]], sign, limit);
+            let got = rows.scan([cell[axis], cell[b], cell[c]], sign, limit, &mut 0);
             prop_assert_eq!(got, slow_scan(&grid, cell, axis, sign, limit));
         }
     }

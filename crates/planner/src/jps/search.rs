@@ -12,7 +12,7 @@ use super::rows::{AxisRows, Layouts};
 use super::rules::{DIRS, ForcedCache, Rules};
 use crate::moves::DIRECTIONS;
 use crate::planner::{Estimator, TIE_TOLERANCE};
-use crate::workspace::{CLOSED, NOT_OPEN, OpenEntry, Workspace};
+use crate::workspace::{CLOSED, NOT_OPEN, ON_STACK, OpenEntry, Workspace};
 use crate::{PlanError, PlannedPath, Result};
 
 /// The most bytes the three layouts may take (they are about 3 bits per cell, so this only
@@ -49,8 +49,6 @@ pub(crate) struct Jps {
     step_m: [f64; DIRS],
     extra: Vec<Extra>,
     cache: ForcedCache,
-    /// Straight scans run by the last query.
-    pub scans: u64,
 }
 
 impl Jps {
@@ -78,7 +76,6 @@ impl Jps {
             }),
             extra: Vec::new(),
             cache: ForcedCache::new(),
-            scans: 0,
         }
     }
 
@@ -128,12 +125,20 @@ impl Jps {
             node: start_node,
         });
         path.stats.generated = 1;
+        // As in A*: a node whose f ties the last heap pop is expanded next anyway, so it goes on
+        // a LIFO stack instead of the heap (the heuristic is consistent along jumps too).
+        let mut tie_limit = f64::NEG_INFINITY;
         let outcome = loop {
-            let Some(top) = ws.open_pop() else {
+            let node = if let Some(node) = ws.stack.pop() {
+                ws.state[node as usize].position = NOT_OPEN;
+                node
+            } else if let Some(top) = ws.open_pop() {
+                tie_limit = top.f + top.f.abs() * TIE_TOLERANCE;
+                top.node
+            } else {
                 debug_assert!(false, "open list exhausted between connected cells");
                 break Err(PlanError::Unreachable { start, goal });
             };
-            let node = top.node;
             let n = node as usize;
             let cell = ws.cell(node);
             let g = ws.state[n].g;
@@ -181,29 +186,19 @@ impl Jps {
                         done: 0,
                         parent: node,
                     };
-                    let h = estimate.get(next, 0.0);
                     path.stats.generated += 1;
-                    ws.open_push(OpenEntry {
-                        f: ng + h,
-                        h: h as f32,
-                        node: m,
-                    });
+                    enqueue(ws, m, ng, estimate.get(next, 0.0), tie_limit);
                 } else if ng <= old * (1.0 + TIE_TOLERANCE) && self.extra[mu].dirs & bit == 0 {
                     // An equally good arrival from another side: its successors count too.
                     self.extra[mu].dirs |= bit;
                     if ws.state[mu].position == NOT_OPEN {
-                        let h = estimate.get(next, 0.0);
                         path.stats.generated += 1;
-                        ws.open_push(OpenEntry {
-                            f: old + h,
-                            h: h as f32,
-                            node: m,
-                        });
+                        enqueue(ws, m, old, estimate.get(next, 0.0), tie_limit);
                     }
                 }
             }
         };
-        self.scans = jumper.scans;
+        path.stats.scans = jumper.scans;
         outcome
     }
 
@@ -233,6 +228,24 @@ impl Jps {
             node = parent;
         }
         cells.reverse();
+    }
+}
+
+/// Queues `node` (cost `g`, estimate `h`) on the tie stack when its `f` ties the last heap pop,
+/// else on the heap (or moves it up there); a node already on the stack stays.
+#[inline]
+fn enqueue(ws: &mut Workspace, node: u32, g: f64, h: f64, tie_limit: f64) {
+    let position = ws.state[node as usize].position;
+    let f = g + h;
+    if position == NOT_OPEN && f <= tie_limit {
+        ws.state[node as usize].position = ON_STACK;
+        ws.stack.push(node);
+    } else if position != ON_STACK {
+        ws.open_push(OpenEntry {
+            f,
+            h: h as f32,
+            node,
+        });
     }
 }
 
