@@ -70,7 +70,9 @@ pub struct FlyConfig {
 }
 
 impl Default for FlyConfig {
-    /// - `pipeline = PipelineConfig::default()`: the paper's DA\*, 1 m cells, 0.5 m UAV radius.
+    /// - `pipeline = PipelineConfig::default()`: the density-aware DA\* that scales
+    ///   ([`PlannerConfig::density_aware`]), 1 m cells, 0.5 m UAV radius. [`FlyConfig::paper`]
+    ///   flies the paper's printed Eq. 5 instead.
     /// - `sim = SimConfig::default()`: 1 kHz, 600 s limit, our tuned PID (see the module docs).
     /// - `waypoint_spacing_m = 1.0`: ours; about the waypoint density of the Original A\* row,
     ///   whose raw nodes are one cell (1–1.73 m) apart, 1.1 m on average on the paper's scenes.
@@ -86,6 +88,15 @@ impl Default for FlyConfig {
 }
 
 impl FlyConfig {
+    /// [`FlyConfig::default`] with the paper's DA\* as printed (Eq. 5, penalties in the
+    /// heuristic; [`PipelineConfig::paper`]): what `dastar reproduce table4` flies.
+    pub fn paper() -> Self {
+        Self {
+            pipeline: PipelineConfig::paper(),
+            ..Self::default()
+        }
+    }
+
     /// Checks every field and the nested configurations.
     ///
     /// # Errors
@@ -402,6 +413,8 @@ fn compare(
     // Row 1: the paper's A* (Euclidean heuristic, otherwise the same search) on the same grid.
     let astar_config = PlannerConfig {
         heuristic: Heuristic::Euclidean,
+        // Exact, whatever weight the DA* rows search with.
+        weight: 1.0,
         ..config.pipeline.planner
     };
     let astar_raw = Planner::new(pipeline.grid(), astar_config)?.plan_world(start, goal)?;
@@ -646,13 +659,14 @@ pub struct Table4Config {
 }
 
 impl Default for Table4Config {
-    /// `maps = 10`, `seed = 0`, `obstacles = 10` (the paper's map), `fly = FlyConfig::default()`.
+    /// `maps = 10`, `seed = 0`, `obstacles = 10` (the paper's map), `fly = FlyConfig::paper()`
+    /// (the paper's DA\* as printed).
     fn default() -> Self {
         Self {
             maps: 10,
             seed: 0,
             obstacles: 10,
-            fly: FlyConfig::default(),
+            fly: FlyConfig::paper(),
         }
     }
 }

@@ -42,8 +42,8 @@ pub use nalgebra;
 pub mod prelude {
     pub use crate::fly::{Comparison, FlyConfig, FlyRow, Variant, fly_comparison, plot_run};
     pub use crate::grid::{
-        Aabb, Certificate, GridIndex, ObstacleWorld, OutsideCells, Scene, UrbanSceneConfig,
-        VoxelGrid,
+        Aabb, Certificate, CityConfig, GridIndex, ObstacleWorld, OutsideCells, Scene,
+        UrbanSceneConfig, VoxelGrid,
     };
     pub use crate::nurbs::{NurbsCurve, SmoothingConfig, SpeedLimits, Trajectory};
     pub use crate::pipeline::{

@@ -99,7 +99,9 @@ impl Default for PipelineConfig {
     /// - `uav_radius_m = 0.5`: ours; the radius the paper's map set-up uses throughout
     ///   ([`dastar_grid::UrbanSceneConfig`]'s default).
     /// - `resolution_m = 1.0`: the paper's 1 m grid (§2).
-    /// - `planner = PlannerConfig::paper_density()`: the paper's DA* (Eq. 5, Table 1 weights).
+    /// - `planner = PlannerConfig::density_aware()`: DA* that scales — the paper's Table 1
+    ///   penalties charged on edges under a weighted A* whose cost is at most 1.5× the optimal
+    ///   penalised cost. [`PipelineConfig::paper`] uses the paper's Eq. 5 as printed.
     /// - `simplify = SimplifyConfig::default()`: its documented thresholds; its extra
     ///   `uav_radius_m` stays 0 because the grid is already inflated.
     /// - `smoothing = SmoothingConfig::default()`: cubic, α = 0.5, Eq. 8's `w_low = 0.5`,
@@ -116,7 +118,7 @@ impl Default for PipelineConfig {
         Self {
             uav_radius_m: 0.5,
             resolution_m: 1.0,
-            planner: PlannerConfig::paper_density(),
+            planner: PlannerConfig::density_aware(),
             simplify: SimplifyConfig::default(),
             smoothing: SmoothingConfig::default(),
             speed: SpeedLimits::default(),
@@ -129,6 +131,16 @@ impl Default for PipelineConfig {
 }
 
 impl PipelineConfig {
+    /// [`PipelineConfig::default`] with the paper's DA* as printed
+    /// ([`PlannerConfig::paper_density`]: Eq. 5, penalties in the heuristic), as the `dastar
+    /// reproduce` commands run it.
+    pub fn paper() -> Self {
+        Self {
+            planner: PlannerConfig::paper_density(),
+            ..Self::default()
+        }
+    }
+
     /// Checks every field, the nested configurations included.
     ///
     /// # Errors

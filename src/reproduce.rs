@@ -85,8 +85,9 @@ pub struct Table2Config {
     /// [`UrbanSceneConfig::default`] (the paper's map; start and goal at opposite ground
     /// corners).
     pub scene: UrbanSceneConfig,
-    /// The DA\* path generator. Default [`PipelineConfig::default`]. A\* uses its planner settings
-    /// with the heuristic replaced by [`Heuristic::Euclidean`].
+    /// The DA\* path generator. Default [`PipelineConfig::paper`] (the paper's Eq. 5 as printed).
+    /// A\* uses its planner settings with the heuristic replaced by [`Heuristic::Euclidean`] and
+    /// the weight set to 1.
     pub pipeline: PipelineConfig,
 }
 
@@ -97,7 +98,7 @@ impl Default for Table2Config {
             seed: 0,
             obstacle_counts: vec![5, 10, 15],
             scene: UrbanSceneConfig::default(),
-            pipeline: PipelineConfig::default(),
+            pipeline: PipelineConfig::paper(),
         }
     }
 }
@@ -303,6 +304,7 @@ pub fn table2(config: &Table2Config, mut on_run: impl FnMut(&MapRun)) -> Result<
     config.validate()?;
     let astar_config = PlannerConfig {
         heuristic: Heuristic::Euclidean,
+        weight: 1.0,
         ..config.pipeline.planner
     };
     let (start, goal) = (config.scene.start, config.scene.goal);

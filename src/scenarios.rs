@@ -23,7 +23,7 @@ pub struct ScenarioResult {
     pub optimal: f64,
     /// Nodes expanded.
     pub expanded: u64,
-    /// Wall time of the query.
+    /// Wall time of the query (zero when it failed).
     pub elapsed: Duration,
     /// Why the planner failed, if it did.
     pub error: Option<String>,
@@ -69,27 +69,47 @@ pub fn solve(
     grid: &VoxelGrid,
     selected: &[(usize, Scenario)],
     config: PlannerConfig,
+    each: impl FnMut(&ScenarioResult),
+) -> Result<Vec<ScenarioResult>, PlanError> {
+    solve_threads(grid, selected, config, 1, each)
+}
+
+/// As [`solve`] on `threads` threads (0: every core) with [`Planner::plan_many_each`]: the
+/// results, and the calls of `each`, come in the order of `selected`, and each is exactly what
+/// the one-thread run gives but for its wall time.
+///
+/// # Errors
+/// As [`solve`].
+pub fn solve_threads(
+    grid: &VoxelGrid,
+    selected: &[(usize, Scenario)],
+    config: PlannerConfig,
+    threads: usize,
     mut each: impl FnMut(&ScenarioResult),
 ) -> Result<Vec<ScenarioResult>, PlanError> {
     let mut planner = Planner::new(grid, config)?;
-    let mut path = dastar_planner::PlannedPath::default();
+    let queries: Vec<(GridIndex, GridIndex)> =
+        selected.iter().map(|(_, sc)| (sc.start, sc.goal)).collect();
     let mut out = Vec::with_capacity(selected.len());
-    for &(index, sc) in selected {
-        let clock = std::time::Instant::now();
-        let outcome = planner.plan_into(sc.start, sc.goal, &mut path);
-        let elapsed = clock.elapsed();
+    planner.plan_many_each(&queries, threads, |at, outcome| {
+        let (index, sc) = selected[at];
+        let (expanded, elapsed) = match &outcome {
+            Ok(path) => (path.stats.expanded, path.stats.elapsed),
+            Err(PlanError::BudgetExhausted { budget }) => (*budget, Duration::ZERO),
+            Err(_) => (0, Duration::ZERO),
+        };
         let result = ScenarioResult {
             index,
             start: sc.start,
             goal: sc.goal,
-            cost: outcome.as_ref().ok().map(|()| path.cost),
+            cost: outcome.as_ref().ok().map(|path| path.cost),
             optimal: sc.optimal_cost,
-            expanded: path.stats.expanded,
+            expanded,
             elapsed,
             error: outcome.err().map(|e| e.to_string()),
         };
         each(&result);
         out.push(result);
-    }
+    });
     Ok(out)
 }

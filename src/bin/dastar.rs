@@ -76,6 +76,10 @@ struct FlyArgs {
     /// Spacing of the triplet follower's waypoints along a smoothed curve, m.
     #[arg(long, default_value_t = 1.0)]
     waypoint_spacing: f64,
+    /// Where the DA* rows place their penalties: `edge-cost` (the default) is the density-aware
+    /// mode that scales; `heuristic` flies the paper's Eq. 5 as printed.
+    #[arg(long, value_enum, default_value = "edge-cost")]
+    penalty: PenaltyArg,
 }
 
 #[derive(Args)]
@@ -147,9 +151,9 @@ impl From<HeuristicArg> for Heuristic {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum PenaltyArg {
-    /// In the heuristic, as the paper (fast, not optimal).
+    /// In the heuristic, as the paper prints Eq. 5 (not optimal for any stated cost).
     Heuristic,
-    /// On the edges (optimal for the penalised cost).
+    /// On the edges (optimal for the penalised cost, or within --weight of it).
     EdgeCost,
 }
 
@@ -191,12 +195,17 @@ struct PlanArgs {
     /// Goal point in metres, x,y,z (default: the scene's goal corner; required with --map).
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
     goal: Option<[f64; 3]>,
-    /// Search heuristic; `density` is the paper's DA* (Eq. 5).
+    /// Search heuristic; `density` is Density-A* (DA*).
     #[arg(long, value_enum, default_value = "density")]
     heuristic: HeuristicArg,
-    /// Where DA* places its penalties.
-    #[arg(long, value_enum, default_value = "heuristic")]
+    /// Where DA* places its penalties: `edge-cost` (the default) is the density-aware mode that
+    /// scales to cities; `heuristic` is the paper's Eq. 5 as printed.
+    #[arg(long, value_enum, default_value = "edge-cost")]
     penalty: PenaltyArg,
+    /// Weighted A*: the cost found is at most this many times the optimum [default: 1.5 for
+    /// DA* with edge costs, 1 otherwise].
+    #[arg(long)]
+    weight: Option<f64>,
     /// DA* altitude weight (paper: 1.2).
     #[arg(long, default_value_t = 1.2)]
     w_alt: f64,
@@ -229,6 +238,9 @@ struct ScenArgs {
     /// Search heuristic (the listed optima hold for any admissible one).
     #[arg(long, value_enum, default_value = "octile")]
     heuristic: HeuristicArg,
+    /// Threads to solve on; 0 (the default) uses every core. Output keeps the file's order.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
     #[command(flatten)]
     search: SearchArgs,
     /// Print one JSON object per scenario per line, and nothing else.
@@ -301,6 +313,9 @@ fn plan(args: &PlanArgs) -> CliResult {
         PenaltyArg::Heuristic => PenaltyPlacement::Heuristic,
         PenaltyArg::EdgeCost => PenaltyPlacement::EdgeCost,
     };
+    config.weight = args
+        .weight
+        .unwrap_or_else(|| PlannerConfig::default_weight(config.heuristic, config.penalty));
     config.validate()?;
 
     let (raw, source, default_ends, radius) = if let Some(map) = &args.map {
@@ -386,9 +401,15 @@ fn print_summary(
         raw.occupied_count(),
         searched.occupied_count()
     );
+    let penalty = if config.heuristic == Heuristic::Density {
+        format!(" (penalties {:?})", config.penalty)
+    } else {
+        String::new()
+    };
     println!(
-        "  search      {:?} heuristic, {}-connected, corner cutting {}",
+        "  search      {:?} heuristic{penalty}, weight {}, {}-connected, corner cutting {}",
         config.heuristic,
+        config.weight,
         config.connectivity.neighbours(),
         if config.corner_cutting { "on" } else { "off" }
     );
@@ -440,7 +461,8 @@ fn scen(args: &ScenArgs) -> CliResult {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let mut write_error = None;
-    let results = scenarios::solve(&grid, &selected, config, |r| {
+    let clock = std::time::Instant::now();
+    let results = scenarios::solve_threads(&grid, &selected, config, args.threads, |r| {
         bar.inc(1);
         let line = if args.json {
             json_line(r)
@@ -451,6 +473,7 @@ fn scen(args: &ScenArgs) -> CliResult {
             write_error.get_or_insert(e);
         }
     })?;
+    let wall_s = clock.elapsed().as_secs_f64();
     bar.finish_and_clear();
     if let Some(e) = write_error {
         // A closed pipe (for example `| head`) is not worth a complaint.
@@ -460,7 +483,8 @@ fn scen(args: &ScenArgs) -> CliResult {
     }
     let mismatched = results.iter().filter(|r| !r.matches()).count();
     if !args.json {
-        print_scen_summary(&results, mismatched);
+        let threads = Planner::batch_threads(args.threads, selected.len());
+        print_scen_summary(&results, mismatched, wall_s, threads);
     }
     Ok(if mismatched == 0 {
         ExitCode::SUCCESS
@@ -502,7 +526,7 @@ fn text_line(r: &ScenarioResult) -> String {
     )
 }
 
-fn print_scen_summary(results: &[ScenarioResult], mismatched: usize) {
+fn print_scen_summary(results: &[ScenarioResult], mismatched: usize, wall_s: f64, threads: usize) {
     let total_s: f64 = results.iter().map(|r| r.elapsed.as_secs_f64()).sum();
     let expanded: u64 = results.iter().map(|r| r.expanded).sum();
     let worst = results
@@ -522,6 +546,7 @@ fn print_scen_summary(results: &[ScenarioResult], mismatched: usize) {
         1e3 * total_s / results.len().max(1) as f64,
         expanded as f64 / total_s.max(1e-12) / 1e6
     );
+    println!("wall time {wall_s:.3} s on {threads} thread(s)");
 }
 
 fn reproduce_table2(args: &Table2Args) -> CliResult {
@@ -617,7 +642,10 @@ fn fmt_point(p: &Point3<f64>) -> String {
 
 fn fly(args: &FlyArgs) -> CliResult {
     let map = args.map()?;
-    let mut config = dastar::fly::FlyConfig::default();
+    let mut config = match args.penalty {
+        PenaltyArg::EdgeCost => dastar::fly::FlyConfig::default(),
+        PenaltyArg::Heuristic => dastar::fly::FlyConfig::paper(),
+    };
     config.pipeline.uav_radius_m = args.uav_radius;
     config.sim.max_time_s = args.max_time;
     config.waypoint_spacing_m = args.waypoint_spacing;

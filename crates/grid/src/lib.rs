@@ -16,6 +16,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod city;
 mod density;
 mod distance;
 mod error;
@@ -27,6 +28,7 @@ mod urban;
 mod voxel;
 mod world;
 
+pub use city::{CityConfig, MAX_CITY_BUILDINGS};
 pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};

@@ -76,12 +76,14 @@ pub enum Heuristic {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum PenaltyPlacement {
     /// In the heuristic, as the paper prints Eq. 5. Inadmissible: the path is not optimal for any
-    /// stated cost, but this is the faithful reproduction. The default.
-    #[default]
+    /// stated cost, but this is the faithful reproduction ([`PlannerConfig::paper_density`]).
     Heuristic,
     /// On the edges: each step costs `length + w_alt·|Δz| + w_obs·d_obs(next)`, searched under the
     /// consistent heuristic `octile + w_alt·|z_goal − z|` (Manhattan-based with 6-connectivity),
-    /// so the returned path is optimal for the penalised cost.
+    /// so the returned path is optimal for the penalised cost (or within
+    /// [`PlannerConfig::weight`] of it). The default: with the Chebyshev base and the penalties in
+    /// the heuristic, Eq. 5 as printed expands about 100× more nodes than octile A* in a city.
+    #[default]
     EdgeCost,
 }
 
@@ -100,14 +102,26 @@ pub struct PlannerConfig {
     pub w_alt: f64,
     /// Obstacle-density weight of Density-A*. Default 3 (the paper's Table 1).
     pub w_obs: f64,
-    /// Where Density-A* places its penalties. Default: [`PenaltyPlacement::Heuristic`] (the paper).
+    /// Where Density-A* places its penalties. Default: [`PenaltyPlacement::EdgeCost`] (the paper's
+    /// Eq. 5 as printed is [`PenaltyPlacement::Heuristic`]).
     pub penalty: PenaltyPlacement,
     /// Stop with [`PlanError::BudgetExhausted`] after this many expansions. Default `None`.
     pub max_expansions: Option<u64>,
     /// How cells outside the map count in the density `d_obs`. Default
     /// [`OutsideCells::Free`] (DESIGN.md, decision 3). For movement, outside is always blocked.
     pub density_outside: OutsideCells,
+    /// Weighted A*: the search orders nodes by `g + weight·h`. Default 1 (plain A*). Above 1,
+    /// with a consistent heuristic (every admissible configuration), the returned cost is at most
+    /// `weight` times the optimum for the cost the search charges, and no node is expanded twice
+    /// (Likhachev, Gordon and Thrun, *ARA\**, NIPS 2003, Theorem 1); the search then skips the
+    /// tie stack, whose order assumes `f` never drops along an edge. With the paper's printed
+    /// Eq. 5 it only makes an inadmissible search greedier. Must be finite and ≥ 1.
+    pub weight: f64,
 }
+
+/// The weight of [`PlannerConfig::density_aware`]: the smallest of those measured on the 1 km
+/// and 2 km cities (`benches/scale.rs`) that answers within 3× octile A*'s time corner to corner.
+pub const DENSITY_AWARE_WEIGHT: f64 = 1.5;
 
 impl Default for PlannerConfig {
     fn default() -> Self {
@@ -117,9 +131,10 @@ impl Default for PlannerConfig {
             heuristic: Heuristic::Octile,
             w_alt: 1.2,
             w_obs: 3.0,
-            penalty: PenaltyPlacement::Heuristic,
+            penalty: PenaltyPlacement::EdgeCost,
             max_expansions: None,
             density_outside: OutsideCells::Free,
+            weight: 1.0,
         }
     }
 }
@@ -129,6 +144,7 @@ impl PlannerConfig {
     pub fn paper_density() -> Self {
         Self {
             heuristic: Heuristic::Density,
+            penalty: PenaltyPlacement::Heuristic,
             ..Self::default()
         }
     }
@@ -139,6 +155,31 @@ impl PlannerConfig {
             heuristic: Heuristic::Density,
             penalty: PenaltyPlacement::EdgeCost,
             ..Self::default()
+        }
+    }
+
+    /// Density-A* that scales, the default of the path generator: the paper's altitude and density
+    /// penalties charged on edges (as [`PlannerConfig::density_cost`]) under a weighted A* of
+    /// weight [`DENSITY_AWARE_WEIGHT`], so the returned penalised cost is at most 1.5× the
+    /// optimal penalised cost. The exact penalised search ([`PlannerConfig::density_cost`])
+    /// expands about 3× more nodes than octile A* in a city and the printed Eq. 5
+    /// ([`PlannerConfig::paper_density`]) about 100×; this one stays within a small factor of
+    /// octile A*'s time.
+    pub fn density_aware() -> Self {
+        Self {
+            weight: DENSITY_AWARE_WEIGHT,
+            ..Self::density_cost()
+        }
+    }
+
+    /// The weight a configuration of `heuristic` and `penalty` gets when none is given: that of
+    /// [`PlannerConfig::density_aware`] for penalties on edges, 1 otherwise (the exact searches,
+    /// and the paper's printed Eq. 5).
+    pub fn default_weight(heuristic: Heuristic, penalty: PenaltyPlacement) -> f64 {
+        if heuristic == Heuristic::Density && penalty == PenaltyPlacement::EdgeCost {
+            DENSITY_AWARE_WEIGHT
+        } else {
+            1.0
         }
     }
 
@@ -165,8 +206,18 @@ impl PlannerConfig {
 
     /// Whether the returned cost is provably optimal for the cost the search charges: every
     /// heuristic but the paper's Density mode (penalties in the heuristic), and Manhattan only
-    /// with 6-connectivity.
+    /// with 6-connectivity, each with `weight == 1`.
+    #[allow(
+        clippy::float_cmp,
+        reason = "a weight of exactly 1 is the unweighted search"
+    )]
     pub fn is_admissible(&self) -> bool {
+        self.weight == 1.0 && self.is_consistent()
+    }
+
+    /// Whether the heuristic (before weighting) is admissible and consistent, so that a weight
+    /// `w` bounds the returned cost at `w` times the optimum.
+    pub fn is_consistent(&self) -> bool {
         match self.heuristic {
             Heuristic::Euclidean | Heuristic::Chebyshev | Heuristic::Octile => true,
             Heuristic::Manhattan => self.connectivity == Connectivity::Six,
@@ -178,7 +229,7 @@ impl PlannerConfig {
     ///
     /// # Errors
     /// [`PlanError::InvalidConfig`] naming the field: weights must be finite and ≥ 0, an
-    /// expansion budget at least 1.
+    /// expansion budget at least 1, the weight finite and ≥ 1.
     pub fn validate(&self) -> Result<()> {
         for (field, value) in [("w_alt", self.w_alt), ("w_obs", self.w_obs)] {
             if !(value.is_finite() && value >= 0.0) {
@@ -187,6 +238,12 @@ impl PlannerConfig {
                     reason: format!("must be a finite number ≥ 0, got {value}"),
                 });
             }
+        }
+        if !(self.weight.is_finite() && self.weight >= 1.0) {
+            return Err(PlanError::InvalidConfig {
+                field: "weight",
+                reason: format!("must be a finite number ≥ 1, got {}", self.weight),
+            });
         }
         if self.max_expansions == Some(0) {
             return Err(PlanError::InvalidConfig {

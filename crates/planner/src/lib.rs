@@ -7,6 +7,8 @@
 //! - Unreachable goals are detected from precomputed free-space components, without a search.
 //! - Search state lives in pages that grow with the cells a search touches and are reused by
 //!   later queries.
+//! - Weighted A* with a stated bound ([`PlannerConfig::weight`]), and batches of queries on
+//!   several threads ([`Planner::plan_many`]), one workspace per thread.
 //!
 //! ```
 //! use dastar_grid::{GridIndex, VoxelGrid};
@@ -33,7 +35,7 @@ mod reach;
 mod simplify;
 mod workspace;
 
-pub use config::{Connectivity, Heuristic, PenaltyPlacement, PlannerConfig};
+pub use config::{Connectivity, DENSITY_AWARE_WEIGHT, Heuristic, PenaltyPlacement, PlannerConfig};
 pub use error::{Endpoint, PlanError, Result};
 pub use path::{PlannedPath, SearchStats};
 pub use planner::Planner;

@@ -1,5 +1,6 @@
 //! The A* engine.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use dastar_grid::{GridIndex, OutsideCells, VoxelGrid};
@@ -51,8 +52,11 @@ pub struct Planner {
     grid: VoxelGrid,
     config: PlannerConfig,
     moves: Vec<Move>,
-    reach: Reachability,
+    reach: Arc<Reachability>,
     workspace: Workspace,
+    /// The planners of the extra threads of [`Planner::plan_many`], kept for later batches: each
+    /// shares the grid and components and owns its workspace.
+    helpers: Vec<Planner>,
 }
 
 impl Planner {
@@ -74,8 +78,9 @@ impl Planner {
             grid: grid.clone(),
             config,
             moves: moves(max_axes, config.corner_cutting, grid.resolution_m()),
-            reach: Reachability::new(grid, max_axes, config.corner_cutting),
+            reach: Arc::new(Reachability::new(grid, max_axes, config.corner_cutting)),
             workspace: Workspace::new(grid.dims()),
+            helpers: Vec::new(),
         })
     }
 
@@ -90,9 +95,16 @@ impl Planner {
     }
 
     /// Bytes of heap memory the planner holds beyond the grid: component labels and search
-    /// workspace.
+    /// workspaces (its own and those of [`Planner::plan_many`]'s extra threads).
     pub fn memory_bytes(&self) -> usize {
-        self.reach.bytes() + self.workspace.bytes() + self.moves.capacity() * size_of::<Move>()
+        self.reach.bytes()
+            + self.workspace.bytes()
+            + self.moves.capacity() * size_of::<Move>()
+            + self
+                .helpers
+                .iter()
+                .map(|h| h.workspace.bytes() + h.moves.capacity() * size_of::<Move>())
+                .sum::<usize>()
     }
 
     /// The cells one legal step away from `cell` under the planner's connectivity and corner
@@ -195,7 +207,8 @@ impl Planner {
         let outside_occupied = cfg.density_outside == OutsideCells::Occupied;
         let budget = cfg.max_expansions.unwrap_or(u64::MAX);
         // Both shortcuts rely on a consistent heuristic (f never drops along an edge); the
-        // paper's Eq. 5 is not one, so its search stays plain best-first.
+        // paper's Eq. 5 is not one, so its search stays plain best-first. A weighted search
+        // (weight > 1) skips closed nodes too: without re-expansions its bound still holds.
         let check_closed = !cfg.is_admissible();
         let use_tie_stack = cfg.is_admissible();
         let estimate = Estimator::new(&cfg, res, goal);
@@ -382,6 +395,7 @@ struct Estimator {
     res: f64,
     w_alt: f64,
     w_obs: f64,
+    weight: f64,
     goal: [u32; 3],
 }
 
@@ -394,13 +408,21 @@ impl Estimator {
             res,
             w_alt: cfg.w_alt,
             w_obs: cfg.w_obs,
+            weight: cfg.weight,
             goal,
         }
     }
 
-    /// `h` at `cell`, whose density is `d_obs` (used by the paper's Density mode only).
+    /// `weight·h` at `cell`, whose density is `d_obs` (used by the paper's Density mode only).
+    /// A weight of 1 multiplies exactly, so unweighted searches are unchanged bit for bit.
     #[inline]
     fn get(&self, cell: [u32; 3], d_obs: f64) -> f64 {
+        self.weight * self.unweighted(cell, d_obs)
+    }
+
+    /// `h` at `cell`, whose density is `d_obs`.
+    #[inline]
+    fn unweighted(&self, cell: [u32; 3], d_obs: f64) -> f64 {
         let d = [0, 1, 2].map(|a| f64::from(cell[a].abs_diff(self.goal[a])));
         let cells = match self.heuristic {
             Heuristic::Euclidean => (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
@@ -442,5 +464,6 @@ fn octile(d: [f64; 3]) -> f64 {
     (SQRT3 - SQRT2) * min + (SQRT2 - 1.0) * mid + max
 }
 
+mod batch;
 #[cfg(test)]
 mod tests;

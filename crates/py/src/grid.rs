@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use dastar::grid::{Aabb, GridError, OutsideCells, Scene, UrbanSceneConfig, VoxelGrid, read_3dmap};
+use dastar::grid::{
+    Aabb, CityConfig, GridError, OutsideCells, Scene, UrbanSceneConfig, VoxelGrid, read_3dmap,
+};
 use dastar::nalgebra::Point3;
 use numpy::ndarray::{ArrayView1, ArrayView3, s};
 use numpy::{PyArray2, PyArray3, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
@@ -442,6 +444,57 @@ impl PyScene {
         };
         let seed: u64 = whole(py, "seed", seed)?;
         let inner = detach(py, || Scene::random_urban(&config, seed))?;
+        Ok(Self { inner })
+    }
+
+    /// A seeded procedural city: blocks and streets, log-normal building heights; defaults are
+    /// `CityConfig::default()` (1 km × 1 km × 150 m).
+    #[staticmethod]
+    #[pyo3(
+        signature = (
+            *,
+            size_m = Xyz::new(CityConfig::default().size_m),
+            seed = Int::Fits(0),
+            block_m = CityConfig::default().block_m,
+            street_m = CityConfig::default().street_m,
+            median_height_m = CityConfig::default().median_height_m,
+            height_sigma = CityConfig::default().height_sigma,
+            min_height_m = CityConfig::default().min_height_m,
+            max_height_m = CityConfig::default().max_height_m,
+            empty_lot_share = CityConfig::default().empty_lot_share,
+            max_setback_m = CityConfig::default().max_setback_m,
+        ),
+        text_signature = "(*, size_m=(1000.0, 1000.0, 150.0), seed=0, block_m=80.0, \
+            street_m=20.0, median_height_m=20.0, height_sigma=0.6, min_height_m=3.0, \
+            max_height_m=120.0, empty_lot_share=0.1, max_setback_m=4.0)"
+    )]
+    #[allow(clippy::too_many_arguments)]
+    fn city(
+        py: Python<'_>,
+        size_m: Xyz,
+        seed: Int,
+        block_m: f64,
+        street_m: f64,
+        median_height_m: f64,
+        height_sigma: f64,
+        min_height_m: f64,
+        max_height_m: f64,
+        empty_lot_share: f64,
+        max_setback_m: f64,
+    ) -> PyResult<Self> {
+        let config = CityConfig {
+            size_m: size_m.0.coords.into(),
+            block_m,
+            street_m,
+            median_height_m,
+            height_sigma,
+            min_height_m,
+            max_height_m,
+            empty_lot_share,
+            max_setback_m,
+        };
+        let seed: u64 = whole(py, "seed", seed)?;
+        let inner = detach(py, || Scene::city(&config, seed))?;
         Ok(Self { inner })
     }
 

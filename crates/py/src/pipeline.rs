@@ -76,6 +76,7 @@ impl PyPipeline {
             penalty = name_of(&PENALTIES, PipelineConfig::default().planner.penalty),
             max_expansions = None,
             density_outside = name_of(&OUTSIDE, PipelineConfig::default().planner.density_outside),
+            weight = None,
             density_threshold = PipelineConfig::default().simplify.density_threshold,
             angle_threshold_deg = PipelineConfig::default().simplify.angle_threshold_rad.to_degrees(),
             check_line_of_sight = PipelineConfig::default().simplify.check_line_of_sight,
@@ -97,7 +98,7 @@ impl PyPipeline {
         ),
         text_signature = "(scene_or_grid, *, uav_radius_m=0.5, resolution_m=1.0, \
             heuristic='density', connectivity=26, corner_cutting=False, w_alt=1.2, w_obs=3.0, \
-            penalty='heuristic', max_expansions=None, density_outside='free', \
+            penalty='edge_cost', max_expansions=None, density_outside='free', weight=None, \
             density_threshold=0.3, angle_threshold_deg=20.0, check_line_of_sight=True, degree=3, \
             alpha=0.5, w_low=0.5, w_high=10.0, eps=0.001, knots='chord_length', v_max=5.0, \
             a_max=2.0, samples=80, max_spacing_m=0.75, norm='euclidean', certify_spacing_m=0.1, \
@@ -119,6 +120,7 @@ impl PyPipeline {
         penalty: &str,
         max_expansions: Option<Int>,
         density_outside: &str,
+        weight: Option<f64>,
         density_threshold: f64,
         angle_threshold_deg: f64,
         check_line_of_sight: bool,
@@ -150,6 +152,7 @@ impl PyPipeline {
                 penalty,
                 max_expansions.as_ref(),
                 density_outside,
+                weight,
             )?,
             simplify: SimplifyConfig {
                 density_threshold,

@@ -10,9 +10,9 @@ use dastar::planner::{
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::prelude::*;
 
-use crate::convert::{Int, cell3, point3, points_array, rows_array};
+use crate::convert::{Int, cell3, point3, points_array, points_from, rows_array};
 use crate::detach;
-use crate::errors::PyDastarError;
+use crate::errors::{PyDastarError, invalid_input};
 use crate::grid::PyVoxelGrid;
 
 /// The Python names of the heuristics, in the order of the `Heuristic` docs.
@@ -71,6 +71,7 @@ pub(crate) fn planner_config(
     penalty: &str,
     max_expansions: Option<&Int>,
     density_outside: &str,
+    weight: Option<f64>,
 ) -> Result<PlannerConfig, PyDastarError> {
     // Python integers of any size: one past `u32` (or `u64`) is out of range like any other.
     let connectivity = connectivity
@@ -100,16 +101,21 @@ pub(crate) fn planner_config(
             })
         })?),
     };
+    let heuristic = lookup(&HEURISTICS, "heuristic", heuristic).map_err(PyDastarError::from)?;
+    let penalty = lookup(&PENALTIES, "penalty", penalty).map_err(PyDastarError::from)?;
     Ok(PlannerConfig {
         connectivity,
         corner_cutting,
-        heuristic: lookup(&HEURISTICS, "heuristic", heuristic).map_err(PyDastarError::from)?,
+        heuristic,
         w_alt,
         w_obs,
-        penalty: lookup(&PENALTIES, "penalty", penalty).map_err(PyDastarError::from)?,
+        penalty,
         max_expansions,
         density_outside: lookup(&OUTSIDE, "density_outside", density_outside)
             .map_err(PyDastarError::from)?,
+        // `None`: the mode's own default (1.5 for DA* with edge costs, 1 otherwise).
+        weight: weight.unwrap_or_else(|| PlannerConfig::default_weight(heuristic, penalty)),
+        ..PlannerConfig::default()
     })
 }
 
@@ -155,10 +161,11 @@ impl PyPlanner {
             penalty = name_of(&PENALTIES, PlannerConfig::default().penalty),
             max_expansions = None,
             density_outside = name_of(&OUTSIDE, PlannerConfig::default().density_outside),
+            weight = None,
         ),
         text_signature = "(grid, *, heuristic='octile', connectivity=26, corner_cutting=False, \
             w_alt=1.2, w_obs=3.0, penalty='heuristic', max_expansions=None, \
-            density_outside='free')"
+            density_outside='free', weight=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     #[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
@@ -173,6 +180,7 @@ impl PyPlanner {
         penalty: &str,
         max_expansions: Option<Int>,
         density_outside: &str,
+        weight: Option<f64>,
     ) -> PyResult<Self> {
         let config = planner_config(
             heuristic,
@@ -183,6 +191,7 @@ impl PyPlanner {
             penalty,
             max_expansions.as_ref(),
             density_outside,
+            weight,
         )?;
         let grid = grid.get().inner.clone();
         let planner = detach(py, || Planner::new(&grid, config))?;
@@ -203,6 +212,57 @@ impl PyPlanner {
         let (start, goal) = (point3(start, "start")?, point3(goal, "goal")?);
         let path = detach(py, || self.with_planner(|p| p.plan_world(start, goal)))?;
         Ok(PyPath::new(path, self.grid.clone()))
+    }
+
+    /// Plans from each row of `starts` to the same row of `goals` (`(Q, 3)` world points, metres)
+    /// on `threads` threads (`None`: every core), one search workspace per thread, with the GIL
+    /// released. Returns a list in input order holding a `Path`, or for a query that failed the
+    /// exception instance `plan` would have raised (returned, not raised).
+    #[pyo3(signature = (starts, goals, *, threads = None))]
+    fn plan_many(
+        &self,
+        py: Python<'_>,
+        starts: &Bound<'_, PyAny>,
+        goals: &Bound<'_, PyAny>,
+        threads: Option<Int>,
+    ) -> PyResult<Vec<Py<PyAny>>> {
+        let starts = points_from(starts, "starts")?;
+        let goals = points_from(goals, "goals")?;
+        if starts.len() != goals.len() {
+            return Err(invalid_input(
+                py,
+                format!(
+                    "starts and goals must have the same number of rows, got {} and {}",
+                    starts.len(),
+                    goals.len()
+                ),
+            ));
+        }
+        let threads = match threads {
+            None => 0,
+            Some(n) => match n.to::<usize>() {
+                Some(t) if t >= 1 => t,
+                _ => {
+                    return Err(invalid_input(
+                        py,
+                        format!("threads must be at least 1 or None, got {n}"),
+                    ));
+                }
+            },
+        };
+        let queries: Vec<_> = starts.into_iter().zip(goals).collect();
+        let results = detach(py, || {
+            self.with_planner(|p| Ok(p.plan_many_world(&queries, threads)))
+        })?;
+        results
+            .into_iter()
+            .map(|result| match result {
+                Ok(path) => Ok(Py::new(py, PyPath::new(path, self.grid.clone()))?.into_any()),
+                Err(e) => Ok(PyErr::from(PyDastarError::from(e))
+                    .into_value(py)
+                    .into_any()),
+            })
+            .collect()
     }
 
     /// Plans from cell `start_cell` to cell `goal_cell`.
@@ -261,6 +321,12 @@ impl PyPlanner {
         name_of(&PENALTIES, self.config.penalty)
     }
 
+    /// The weighted-A* weight: the cost found is at most this many times the optimum.
+    #[getter]
+    fn weight(&self) -> f64 {
+        self.config.weight
+    }
+
     /// The expansion budget, or `None`.
     #[getter]
     fn max_expansions(&self) -> Option<u64> {
@@ -282,7 +348,7 @@ impl PyPlanner {
         format!(
             "Planner(shape=({nx}, {ny}, {nz}), heuristic='{}', connectivity={}, \
              corner_cutting={}, w_alt={:?}, w_obs={:?}, penalty='{}', max_expansions={budget}, \
-             density_outside='{}')",
+             density_outside='{}', weight={:?})",
             self.heuristic(),
             c.connectivity.neighbours(),
             if c.corner_cutting { "True" } else { "False" },
@@ -290,6 +356,7 @@ impl PyPlanner {
             c.w_obs,
             self.penalty(),
             self.density_outside(),
+            c.weight,
         )
     }
 }

@@ -169,6 +169,18 @@ fn configs() -> Vec<PlannerConfig> {
                 corner_cutting,
                 ..PlannerConfig::paper_density()
             });
+            // Weighted searches: the density-aware default and a greedier octile A*.
+            out.push(PlannerConfig {
+                connectivity,
+                corner_cutting,
+                ..PlannerConfig::density_aware()
+            });
+            out.push(PlannerConfig {
+                connectivity,
+                corner_cutting,
+                weight: 2.0,
+                ..PlannerConfig::default()
+            });
         }
     }
     out
@@ -204,6 +216,11 @@ proptest! {
                     if cfg.is_admissible() {
                         prop_assert!((path.cost - best).abs() <= 1e-9 * best.max(1.0),
                             "{:?}: cost {} vs optimum {}", cfg, path.cost, best);
+                    } else if cfg.is_consistent() {
+                        // Weighted A*'s bound (PlannerConfig::weight).
+                        prop_assert!(path.cost >= best - 1e-9);
+                        prop_assert!(path.cost <= cfg.weight * best + 1e-9 * best.max(1.0),
+                            "{:?}: cost {} vs bound {} × {}", cfg, path.cost, cfg.weight, best);
                     } else {
                         prop_assert!(path.cost >= best - 1e-9);
                     }
@@ -419,6 +436,14 @@ fn invalid_configs_are_refused() {
         PlannerConfig {
             max_expansions: Some(0),
             ..PlannerConfig::default()
+        },
+        PlannerConfig {
+            weight: 0.9,
+            ..PlannerConfig::default()
+        },
+        PlannerConfig {
+            weight: f64::NAN,
+            ..PlannerConfig::density_aware()
         },
     ] {
         let err = Planner::new(&grid, cfg).unwrap_err();

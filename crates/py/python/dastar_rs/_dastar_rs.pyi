@@ -177,6 +177,35 @@ class Scene:
             SceneGenerationError: ``max_attempts`` draws did not give a valid scene.
         """
 
+    @staticmethod
+    def city(
+        *,
+        size_m: _Point = (1000.0, 1000.0, 150.0),
+        seed: int = 0,
+        block_m: float = 80.0,
+        street_m: float = 20.0,
+        median_height_m: float = 20.0,
+        height_sigma: float = 0.6,
+        min_height_m: float = 3.0,
+        max_height_m: float = 120.0,
+        empty_lot_share: float = 0.1,
+        max_setback_m: float = 4.0,
+    ) -> Scene:
+        """A seeded procedural city on the map ``[0, size_m]``: square blocks of ``block_m``
+        repeating every ``block_m + street_m`` from ``street_m / 2`` (so every street runs the
+        whole map), each cut into one to four lots; a lot stays empty with probability
+        ``empty_lot_share``, otherwise it carries one building on the ground, set back up to
+        ``max_setback_m`` from each lot edge, whose height is
+        ``median_height_m · exp(height_sigma · N(0, 1))`` clamped to
+        ``[min_height_m, max_height_m]`` and rounded to whole metres. The same seed gives the same
+        city on every machine. Defaults are the Rust ``CityConfig::default()``. Voxelizing fills
+        the bit grid row by row, so a 2 km × 2 km × 200 m city at 1 m (800 M cells) is cheap.
+        Releases the GIL.
+
+        Raises:
+            InvalidInputError: a parameter is out of range (the message names it).
+        """
+
     @property
     def bounds(self) -> tuple[float, float, float, float, float, float]:
         """``(min_x, min_y, min_z, max_x, max_y, max_z)`` of the map, metres."""
@@ -222,6 +251,7 @@ class Planner:
         penalty: _Penalty = "heuristic",
         max_expansions: Optional[int] = None,
         density_outside: _Outside = "free",
+        weight: Optional[float] = None,
     ) -> None:
         """A planner for ``grid``. Defaults are the Rust ``PlannerConfig::default()``.
 
@@ -239,10 +269,14 @@ class Planner:
             max_expansions: stop with :class:`BudgetExhaustedError` after this many expansions.
             density_outside: whether cells beyond the map count as ``"free"`` or ``"occupied"``
                 in the density.
+            weight: weighted A*: nodes are ordered by ``g + weight·h`` and the cost found is at
+                most ``weight`` times the optimum (for every admissible configuration). ``None``
+                is 1.5 for ``heuristic="density", penalty="edge_cost"`` (the density-aware mode
+                that scales) and 1 otherwise.
 
         Raises:
             InvalidInputError: an unknown name, a connectivity other than 6, 18 or 26, a negative
-                or non-finite weight, or a budget below 1.
+                or non-finite weight, a ``weight`` below 1, or a budget below 1.
         """
 
     def plan(self, start: _Point, goal: _Point) -> Path:
@@ -254,6 +288,25 @@ class Planner:
                 occupied cell (the message names the endpoint and cell).
             NoPathError: the goal cannot be reached from the start.
             BudgetExhaustedError: ``max_expansions`` ran out first.
+        """
+
+    def plan_many(
+        self,
+        starts: npt.ArrayLike,
+        goals: npt.ArrayLike,
+        *,
+        threads: Optional[int] = None,
+    ) -> list[Union[Path, DastarError]]:
+        """Plans from each row of ``starts`` to the same row of ``goals`` (``(Q, 3)`` world
+        points, metres) on ``threads`` threads (``None``: every core), one search workspace per
+        thread, with the GIL released. Returns a list in input order: a :class:`Path`, or for a
+        query that failed the exception instance :meth:`plan` would have raised, returned rather
+        than raised (like ``asyncio.gather(return_exceptions=True)``). Each result equals what
+        :meth:`plan` gives for that query.
+
+        Raises:
+            InvalidInputError: ``starts`` or ``goals`` is not ``(Q, 3)``, they differ in length,
+                or ``threads`` is below 1.
         """
 
     def plan_cells(self, start_cell: _Cell, goal_cell: _Cell) -> Path:
@@ -268,6 +321,10 @@ class Planner:
     @property
     def grid(self) -> VoxelGrid:
         """The grid searched."""
+
+    @property
+    def weight(self) -> float:
+        """The weighted-A* weight: the cost found is at most this many times the optimum."""
 
     @property
     def heuristic(self) -> _Heuristic:
@@ -747,9 +804,10 @@ class Pipeline:
         corner_cutting: bool = False,
         w_alt: float = 1.2,
         w_obs: float = 3.0,
-        penalty: _Penalty = "heuristic",
+        penalty: _Penalty = "edge_cost",
         max_expansions: Optional[int] = None,
         density_outside: _Outside = "free",
+        weight: Optional[float] = None,
         density_threshold: float = 0.3,
         angle_threshold_deg: float = 20.0,
         check_line_of_sight: bool = True,
@@ -778,7 +836,11 @@ class Pipeline:
             uav_radius_m: UAV radius, metres: the safety zone and the certified sphere.
             resolution_m: cell size for a scene (ignored for a grid).
             heuristic, connectivity, corner_cutting, w_alt, w_obs, penalty, max_expansions,
-                density_outside: the search, as for :class:`Planner`.
+                density_outside, weight: the search, as for :class:`Planner`. The default is
+                the density-aware DA* that scales: the paper's penalties charged on edges under
+                a weighted A* (weight 1.5, so the penalised cost is at most 1.5× the optimum).
+                ``penalty="heuristic"`` is the paper's Eq. 5 as printed (weight 1), which on a
+                1 km city takes minutes where this takes a fraction of a second.
             density_threshold, angle_threshold_deg, check_line_of_sight: the simplification, as
                 for :meth:`Path.simplify`.
             degree, alpha, w_low, w_high, eps, knots: the curve, as for
