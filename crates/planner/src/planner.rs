@@ -1,5 +1,6 @@
 //! The A* engine.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use dastar_grid::{GridIndex, OutsideCells, VoxelGrid};
@@ -54,10 +55,13 @@ pub struct Planner {
     grid: VoxelGrid,
     config: PlannerConfig,
     moves: Vec<Move>,
-    reach: Reachability,
+    reach: Arc<Reachability>,
     workspace: Workspace,
     /// Jump point search, when the configuration runs it.
     jps: Option<Jps>,
+    /// The planners of the extra threads of [`Planner::plan_many`], kept for later batches: each
+    /// shares the grid and components and owns its workspace.
+    helpers: Vec<Planner>,
 }
 
 impl Planner {
@@ -85,9 +89,10 @@ impl Planner {
             grid: grid.clone(),
             config,
             moves: moves(max_axes, config.corner_cutting, grid.resolution_m()),
-            reach: Reachability::new(grid, max_axes, config.corner_cutting),
+            reach: Arc::new(Reachability::new(grid, max_axes, config.corner_cutting)),
             workspace: Workspace::new(grid.dims()),
             jps,
+            helpers: Vec::new(),
         })
     }
 
@@ -112,12 +117,19 @@ impl Planner {
     }
 
     /// Bytes of heap memory the planner holds beyond the grid: component labels and search
-    /// workspace.
+    /// workspaces (its own and those of [`Planner::plan_many`]'s extra threads).
     pub fn memory_bytes(&self) -> usize {
         self.reach.bytes()
             + self.workspace.bytes()
             + self.moves.capacity() * size_of::<Move>()
             + self.jps.as_ref().map_or(0, Jps::bytes)
+            + self
+                .helpers
+                .iter()
+                .map(|h| h.workspace.bytes()
+                    + h.moves.capacity() * size_of::<Move>()
+                    + h.jps.as_ref().map_or(0, Jps::thread_bytes))
+                .sum::<usize>()
     }
 
     /// The cells one legal step away from `cell` under the planner's connectivity and corner
@@ -236,7 +248,8 @@ impl Planner {
         let outside_occupied = cfg.density_outside == OutsideCells::Occupied;
         let budget = cfg.max_expansions.unwrap_or(u64::MAX);
         // Both shortcuts rely on a consistent heuristic (f never drops along an edge); the
-        // paper's Eq. 5 is not one, so its search stays plain best-first.
+        // paper's Eq. 5 is not one, so its search stays plain best-first. A weighted search
+        // (weight > 1) skips closed nodes too: without re-expansions its bound still holds.
         let check_closed = !cfg.is_admissible();
         let use_tie_stack = cfg.is_admissible();
         let estimate = Estimator::new(&cfg, res, goal);
@@ -428,6 +441,7 @@ pub(crate) struct Estimator {
     res: f64,
     w_alt: f64,
     w_obs: f64,
+    weight: f64,
     goal: [u32; 3],
 }
 
@@ -440,13 +454,21 @@ impl Estimator {
             res,
             w_alt: cfg.w_alt,
             w_obs: cfg.w_obs,
+            weight: cfg.weight,
             goal,
         }
     }
 
-    /// `h` at `cell`, whose density is `d_obs` (used by the paper's Density mode only).
+    /// `weight·h` at `cell`, whose density is `d_obs` (used by the paper's Density mode only).
+    /// A weight of 1 multiplies exactly, so unweighted searches are unchanged bit for bit.
     #[inline]
     pub(crate) fn get(&self, cell: [u32; 3], d_obs: f64) -> f64 {
+        self.weight * self.unweighted(cell, d_obs)
+    }
+
+    /// `h` at `cell`, whose density is `d_obs`.
+    #[inline]
+    fn unweighted(&self, cell: [u32; 3], d_obs: f64) -> f64 {
         let d = [0, 1, 2].map(|a| f64::from(cell[a].abs_diff(self.goal[a])));
         let cells = match self.heuristic {
             Heuristic::Euclidean => (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
@@ -488,5 +510,6 @@ fn octile(d: [f64; 3]) -> f64 {
     (SQRT3 - SQRT2) * min + (SQRT2 - 1.0) * mid + max
 }
 
+mod batch;
 #[cfg(test)]
 mod tests;

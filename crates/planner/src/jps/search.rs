@@ -5,6 +5,8 @@
 //! arrive with equal cost from different sides (a closed node reached again that way is reopened
 //! for the new direction only).
 
+use std::sync::Arc;
+
 use dastar_grid::{GridIndex, VoxelGrid};
 
 use super::jump::Jumper;
@@ -44,7 +46,8 @@ struct Extra {
 #[derive(Debug)]
 pub(crate) struct Jps {
     rules: &'static Rules,
-    layouts: Layouts,
+    /// Shared by the planners of [`crate::Planner::plan_many`]'s threads.
+    layouts: Arc<Layouts>,
     /// Step length of each direction in metres.
     step_m: [f64; DIRS],
     extra: Vec<Extra>,
@@ -70,7 +73,7 @@ impl Jps {
         let res = grid.resolution_m();
         Self {
             rules: Rules::get(max_axes, corner_cutting),
-            layouts: Layouts::new(grid),
+            layouts: Arc::new(Layouts::new(grid)),
             step_m: std::array::from_fn(|d| {
                 f64::from(DIRECTIONS[d].iter().filter(|&&v| v != 0).count() as u32).sqrt() * res
             }),
@@ -81,7 +84,23 @@ impl Jps {
 
     /// Heap bytes held.
     pub fn bytes(&self) -> usize {
-        self.layouts.bytes() + self.extra.capacity() * size_of::<Extra>() + self.cache.bytes()
+        self.layouts.bytes() + self.thread_bytes()
+    }
+
+    /// Heap bytes of this search's own state (the layouts aside, which threads share).
+    pub fn thread_bytes(&self) -> usize {
+        self.extra.capacity() * size_of::<Extra>() + self.cache.bytes()
+    }
+
+    /// The same search for another thread: the layouts shared, the per-node state its own.
+    pub fn for_another_thread(&self) -> Self {
+        Self {
+            rules: self.rules,
+            layouts: Arc::clone(&self.layouts),
+            step_m: self.step_m,
+            extra: Vec::new(),
+            cache: ForcedCache::new(),
+        }
     }
 
     /// Runs the search; returns the goal's node, the cost in `path.cost` and the counters in
