@@ -176,6 +176,19 @@ pub enum GridError {
         /// The limit.
         max: usize,
     },
+    /// A map file (OctoMap, point cloud, mesh, footprints) could not be loaded or written, or
+    /// the options given for it are wrong; see [`crate::MapError`].
+    #[error(transparent)]
+    Map(Box<crate::MapError>),
+}
+
+impl From<crate::MapError> for GridError {
+    fn from(e: crate::MapError) -> Self {
+        match e {
+            crate::MapError::Grid(inner) => *inner,
+            other => Self::Map(Box::new(other)),
+        }
+    }
 }
 
 /// `Result` with [`GridError`].

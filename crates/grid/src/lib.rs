@@ -19,6 +19,7 @@
 mod density;
 mod distance;
 mod error;
+pub mod formats;
 mod index;
 mod mapio;
 mod scene;
@@ -30,6 +31,10 @@ mod world;
 pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};
+pub use formats::{
+    LoadedMap, MapError, MapFormat, MapOptions, MeshFill, UnknownSpace, load_map,
+    load_map_with_report,
+};
 pub use index::GridIndex;
 pub use mapio::*;
 pub use scene::*;

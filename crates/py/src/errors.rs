@@ -7,7 +7,8 @@
 //!     ├── NoPathError                             the goal is not reachable from the start
 //!     ├── BudgetExhaustedError                    `max_expansions` ran out first (a path may
 //!     │                                           still exist, so it is not a NoPathError)
-//!     ├── MapFormatError                          a malformed `.3dmap` file (names the line)
+//!     ├── MapFormatError                          a malformed map file (`.3dmap`, `.bt`, point
+//!     │                                           cloud…): names the file and what is wrong
 //!     ├── SceneGenerationError                    `Scene.random_urban` could not place its boxes
 //!     └── CertificationError                      no curve through the path could be certified
 //!                                                 collision-free
@@ -26,7 +27,7 @@
 //! local [`PyDastarError`], which converts into a [`PyErr`] (the `?` operator does it).
 
 use dastar::Error;
-use dastar::grid::GridError;
+use dastar::grid::{GridError, MapError};
 use dastar::nurbs::NurbsError;
 use dastar::planner::PlanError;
 use dastar::quadsim::SimError;
@@ -60,7 +61,9 @@ create_exception!(
     dastar_rs,
     MapFormatError,
     DastarError,
-    "A map file is malformed; the message names the file and the 1-based line."
+    "A map file is malformed (a .3dmap, OctoMap .bt, point cloud or other map file), or its \
+     format is unknown; the message names the file and what is wrong (the line, where there is \
+     one)."
 );
 create_exception!(
     dastar_rs,
@@ -138,6 +141,12 @@ impl From<GridError> for PyDastarError {
     }
 }
 
+impl From<MapError> for PyDastarError {
+    fn from(e: MapError) -> Self {
+        Self::Dastar(Error::Grid(GridError::from(e)))
+    }
+}
+
 impl From<PlanError> for PyDastarError {
     fn from(e: PlanError) -> Self {
         Self::Dastar(Error::Plan(e))
@@ -205,7 +214,19 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         GridError::MapFormat { .. } => MapFormatError::new_err(e.to_string()),
         GridError::SceneGenerationFailed { .. } => SceneGenerationError::new_err(e.to_string()),
         GridError::Io { path, source } => os_error(&path, &source),
+        GridError::Map(e) => map_error(py, *e),
         other => DastarError::new_err(other.to_string()),
+    }
+}
+
+/// The exception for a map-file error: bad options are `InvalidInputError`, an unreadable file
+/// an `OSError`, anything wrong with the file a `MapFormatError`.
+fn map_error(py: Python<'_>, e: MapError) -> PyErr {
+    match e {
+        MapError::Io { path, source } => os_error(&path, &source),
+        MapError::Grid(e) => grid_error(py, *e),
+        e if e.is_invalid_input() => invalid_input(py, e.to_string()),
+        other => MapFormatError::new_err(other.to_string()),
     }
 }
 

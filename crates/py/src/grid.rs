@@ -2,7 +2,11 @@
 
 use std::path::PathBuf;
 
-use dastar::grid::{Aabb, GridError, OutsideCells, Scene, UrbanSceneConfig, VoxelGrid, read_3dmap};
+use dastar::grid::formats::octomap::save_octomap;
+use dastar::grid::{
+    Aabb, GridError, MapOptions, OutsideCells, Scene, UrbanSceneConfig, VoxelGrid,
+    load_map_with_report, read_3dmap,
+};
 use dastar::nalgebra::Point3;
 use numpy::ndarray::{ArrayView1, ArrayView3, s};
 use numpy::{PyArray2, PyArray3, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
@@ -13,8 +17,8 @@ use pyo3::prelude::*;
 use crate::convert::{
     Int, Xyz, box6, cell3, float_rows, grid_array, point3, rows_array, tuple3, whole,
 };
-use crate::detach;
 use crate::errors::invalid_input;
+use crate::{detach, maps};
 
 /// A 3D occupancy grid, one bit per cell (set = occupied). Copies share their bits; compare
 /// grids with `==`.
@@ -252,6 +256,89 @@ impl PyVoxelGrid {
     #[staticmethod]
     fn load_3dmap(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         detach(py, move || read_3dmap(&path)).map(Self::from)
+    }
+
+    /// Loads a map file of any format `dastar_grid::load_map` reads (OctoMap `.bt`, PLY / PCD /
+    /// LAS point clouds, meshes, GeoJSON footprints, `.3dmap`, box scenes), with the GIL
+    /// released. With `return_report=True` returns `(grid, report)`, the report a dict of point
+    /// counts for point clouds and `None` otherwise.
+    #[staticmethod]
+    #[pyo3(signature = (
+        path, *, resolution = None, origin = None, shape = None, unknown = "occupied",
+        min_points = 1, fill = "auto", origin_lonlat = None, height_key = "height".to_owned(),
+        default_height_m = None, return_report = false
+    ))]
+    #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
+    fn load(
+        py: Python<'_>,
+        path: PathBuf,
+        resolution: Option<f64>,
+        origin: Option<Xyz>,
+        shape: Option<(i64, i64, i64)>,
+        unknown: &str,
+        min_points: i64,
+        fill: &str,
+        origin_lonlat: Option<(f64, f64)>,
+        height_key: String,
+        default_height_m: Option<f64>,
+        return_report: bool,
+    ) -> PyResult<Py<PyAny>> {
+        let options = MapOptions {
+            resolution,
+            origin: origin.map(|o| o.0),
+            shape: maps::shape3(py, shape)?,
+            unknown: maps::unknown_space(py, unknown)?,
+            min_points: maps::min_points(py, min_points)?,
+            fill: maps::mesh_fill(py, fill)?,
+            origin_lonlat,
+            height_key,
+            default_height_m,
+        };
+        let loaded = detach(py, move || load_map_with_report(&path, &options))?;
+        let grid = Py::new(py, Self::from(loaded.grid))?.into_any();
+        if !return_report {
+            return Ok(grid);
+        }
+        let report = match &loaded.points {
+            Some(r) => maps::report_dict(py, r)?.into_any().unbind(),
+            None => py.None(),
+        };
+        Ok((grid, report).into_pyobject(py)?.into_any().unbind())
+    }
+
+    /// A grid from an `(N, 3)` float64 or float32 array of points: each point falls in cell
+    /// `floor((p - origin) / resolution)`, and a cell holding at least `min_points` points is
+    /// occupied. Bounds are `origin` and `shape`, or the points' own. The array is read in place
+    /// with the GIL released.
+    #[staticmethod]
+    #[pyo3(signature = (points, resolution, *, origin = None, shape = None, min_points = 1, return_report = false))]
+    fn from_points(
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        resolution: f64,
+        origin: Option<Xyz>,
+        shape: Option<(i64, i64, i64)>,
+        min_points: i64,
+        return_report: bool,
+    ) -> PyResult<Py<PyAny>> {
+        let options = maps::point_options(
+            origin.map(|o| o.0),
+            maps::shape3(py, shape)?,
+            maps::min_points(py, min_points)?,
+        );
+        let (grid, report) = maps::grid_from_array(py, points, resolution, &options)?;
+        let grid = Py::new(py, Self::from(grid))?.into_any();
+        if !return_report {
+            return Ok(grid);
+        }
+        let report = maps::report_dict(py, &report)?.into_any().unbind();
+        Ok((grid, report).into_pyobject(py)?.into_any().unbind())
+    }
+
+    /// Writes the grid as an OctoMap `.bt` file (cells free or occupied, outside unknown),
+    /// readable by the OctoMap library, with the GIL released.
+    fn save_octomap(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        detach(py, || save_octomap(&self.inner, &path))
     }
 
     /// `(nx, ny, nz)`.

@@ -20,6 +20,7 @@
 mod convert;
 pub mod errors;
 pub mod grid;
+pub mod maps;
 pub mod nurbs;
 pub mod pipeline;
 pub mod planner;

@@ -1,0 +1,434 @@
+//! Point clouds (PLY, PCD, LAS/LAZ) binned into occupancy grids.
+//!
+//! A point `p` falls in cell `floor((p - origin) / resolution)` per axis. A cell is occupied when
+//! it holds at least [`MapOptions::min_points`] points (the noise filter; default 1). The bounds
+//! are the caller's ([`MapOptions::origin`] and [`MapOptions::shape`]) or the cloud's own: then
+//! the origin is the cloud's min corner rounded down to a whole number of cells from 0 (so grids
+//! of one place line up, and can be written as OctoMaps) and the grid reaches the max corner.
+//!
+//! Points are never silently dropped or wrapped: NaN points (PCL's marker of "no return" in
+//! organised clouds) and points outside the caller's bounds are skipped and counted in the
+//! [`PointCloudReport`]; an infinite coordinate is an error. Readers stream: with the cloud's
+//! own bounds the file is read twice (bounds, then cells), and nothing but the grid (and, for
+//! `min_points > 1`, one byte per cell) is held in memory. `binary_compressed` PCD files are the
+//! exception: LZF has no random access, so their decompressed points are held once.
+
+pub mod las;
+pub mod lzf;
+pub mod pcd;
+pub mod ply;
+
+use std::io;
+use std::path::Path;
+
+use nalgebra::Point3;
+
+use crate::formats::{MapError, MapFormat, MapOptions};
+use crate::{GridError, VoxelGrid, checked_cell_count};
+
+/// What a point-cloud load did with the points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct PointCloudReport {
+    /// Points in the file.
+    pub points: u64,
+    /// Points that fell in a cell of the grid.
+    pub binned: u64,
+    /// Points with a NaN coordinate, skipped.
+    pub non_finite: u64,
+    /// Finite points outside the caller's bounds, skipped.
+    pub outside: u64,
+}
+
+/// What is wrong with a point-cloud file or array.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PointCloudError {
+    /// A header line is malformed, or the header lacks something.
+    #[error("header line {line}: {message}")]
+    Header {
+        /// 1-based line number.
+        line: usize,
+        /// What was wrong, with the text.
+        message: String,
+    },
+    /// The points have no `x`, `y` or `z` field.
+    #[error("the points have no {field:?} field (fields: {fields})")]
+    MissingField {
+        /// The missing field.
+        field: &'static str,
+        /// The fields the file has.
+        fields: String,
+    },
+    /// The data is shorter than the header says.
+    #[error("truncated: the header describes {expected} bytes of data, the file has {actual}")]
+    Truncated {
+        /// Bytes the header describes.
+        expected: u128,
+        /// Bytes present.
+        actual: u64,
+    },
+    /// The data ends before record `index` (0-based) is complete.
+    #[error("truncated: the data ends in record {index} of {count}")]
+    TruncatedRecord {
+        /// The incomplete record.
+        index: u64,
+        /// Records the header announces.
+        count: u64,
+    },
+    /// Data follows the last record.
+    #[error("{extra} after the last of the {count} records the header announces")]
+    TrailingData {
+        /// How much (for example "12 bytes" or "3 lines").
+        extra: String,
+        /// Records the header announces.
+        count: u64,
+    },
+    /// An ASCII record is malformed.
+    #[error("line {line}: {message}")]
+    Record {
+        /// 1-based line number in the file.
+        line: u64,
+        /// What was wrong, with the text.
+        message: String,
+    },
+    /// A point has an infinite coordinate.
+    #[error("point {index} has an infinite coordinate: ({x}, {y}, {z})")]
+    InfiniteCoordinate {
+        /// 0-based index of the point.
+        index: u64,
+        /// x.
+        x: f64,
+        /// y.
+        y: f64,
+        /// z.
+        z: f64,
+    },
+    /// No finite point to take the cloud's bounds from.
+    #[error(
+        "the cloud has no finite points ({points} points, {non_finite} NaN); give origin and shape for an empty grid"
+    )]
+    NoPoints {
+        /// Points read.
+        points: u64,
+        /// NaN points among them.
+        non_finite: u64,
+    },
+    /// A `binary_compressed` PCD block does not decompress.
+    #[error("LZF data: {0}")]
+    Lzf(String),
+    /// The LAS reader failed.
+    #[error("LAS: {0}")]
+    Las(String),
+    /// The grid cannot be built (too many cells).
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    /// Reading failed.
+    #[error("{0}")]
+    Io(#[from] io::Error),
+}
+
+/// A numeric type of a PLY property or PCD field.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Scalar {
+    /// Signed 8-bit.
+    I8,
+    /// Unsigned 8-bit.
+    U8,
+    /// Signed 16-bit.
+    I16,
+    /// Unsigned 16-bit.
+    U16,
+    /// Signed 32-bit.
+    I32,
+    /// Unsigned 32-bit.
+    U32,
+    /// Signed 64-bit (PCD only).
+    I64,
+    /// Unsigned 64-bit (PCD only).
+    U64,
+    /// 32-bit float.
+    F32,
+    /// 64-bit float.
+    F64,
+}
+
+impl Scalar {
+    /// Bytes per value.
+    pub fn size(self) -> usize {
+        match self {
+            Self::I8 | Self::U8 => 1,
+            Self::I16 | Self::U16 => 2,
+            Self::I32 | Self::U32 | Self::F32 => 4,
+            Self::I64 | Self::U64 | Self::F64 => 8,
+        }
+    }
+
+    /// The value in the first `size()` bytes of `b` (which has at least that many), as `f64`.
+    #[inline]
+    pub fn decode(self, b: &[u8], big_endian: bool) -> f64 {
+        macro_rules! get {
+            ($t:ty, $n:literal) => {{
+                let mut a = [0u8; $n];
+                a.copy_from_slice(&b[..$n]);
+                if big_endian {
+                    <$t>::from_be_bytes(a)
+                } else {
+                    <$t>::from_le_bytes(a)
+                }
+            }};
+        }
+        match self {
+            Self::I8 => f64::from(b[0] as i8),
+            Self::U8 => f64::from(b[0]),
+            Self::I16 => f64::from(get!(i16, 2)),
+            Self::U16 => f64::from(get!(u16, 2)),
+            Self::I32 => f64::from(get!(i32, 4)),
+            Self::U32 => f64::from(get!(u32, 4)),
+            Self::I64 => get!(i64, 8) as f64,
+            Self::U64 => get!(u64, 8) as f64,
+            Self::F32 => f64::from(get!(f32, 4)),
+            Self::F64 => get!(f64, 8),
+        }
+    }
+}
+
+/// Reads the point cloud at `path` (of `format`, one of the point formats) into a grid; see the
+/// [module docs](self).
+///
+/// # Errors
+/// [`MapError::NeedsResolution`] without [`MapOptions::resolution`], [`MapError::PointCloud`]
+/// for a malformed file, [`MapError::Io`] when it cannot be opened.
+pub fn read_point_cloud(
+    path: &Path,
+    format: MapFormat,
+    options: &MapOptions,
+) -> Result<(VoxelGrid, PointCloudReport), MapError> {
+    let Some(resolution) = options.resolution else {
+        return Err(MapError::NeedsResolution {
+            path: path.to_path_buf(),
+            format: format.name(),
+        });
+    };
+    // Open once up front so a missing file is an `Io` error with its errno.
+    std::fs::File::open(path).map_err(|source| MapError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut source = |visit: &mut dyn FnMut([f64; 3])| match format {
+        MapFormat::Pcd => pcd::for_each_point(path, visit),
+        MapFormat::Las => las::for_each_point(path, visit),
+        _ => ply::for_each_point(path, visit),
+    };
+    bin_points(&mut source, resolution, options).map_err(|source| MapError::PointCloud {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Bins the points `source` produces (it calls its argument once per point, and may be called
+/// twice) at `resolution` within `options`' bounds, or the cloud's.
+///
+/// ```
+/// use dastar_grid::MapOptions;
+/// use dastar_grid::formats::pointcloud::bin_points;
+///
+/// let points = [[0.2, 0.2, 0.2], [2.7, 1.2, 0.4], [f64::NAN, 0.0, 0.0]];
+/// let mut source = |visit: &mut dyn FnMut([f64; 3])| {
+///     points.iter().for_each(|&p| visit(p));
+///     Ok(())
+/// };
+/// let (grid, report) = bin_points(&mut source, 0.5, &MapOptions::default())?;
+/// assert_eq!(grid.dims(), [6, 3, 1]);
+/// assert_eq!((report.points, report.binned, report.non_finite), (3, 2, 1));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
+/// # Errors
+/// [`PointCloudError::InfiniteCoordinate`], [`PointCloudError::NoPoints`] (cloud bounds with no
+/// finite point), [`PointCloudError::Grid`] for a grid past [`crate::MAX_CELLS`] (refused
+/// before allocating), and whatever `source` returns.
+pub fn bin_points(
+    source: &mut dyn FnMut(&mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError>,
+    resolution: f64,
+    options: &MapOptions,
+) -> Result<(VoxelGrid, PointCloudReport), PointCloudError> {
+    if !(resolution.is_finite() && resolution > 0.0) {
+        return Err(GridError::InvalidResolution { value: resolution }.into());
+    }
+    let (origin, dims) = match options.bounds() {
+        Some(bounds) => bounds,
+        None => cloud_bounds(source, resolution)?,
+    };
+    let mut grid = VoxelGrid::new(dims, resolution, origin)?;
+    let min_points = options.min_points.clamp(1, 255) as u8;
+    let mut counts = if min_points > 1 {
+        vec![0u8; grid.cell_count()]
+    } else {
+        Vec::new()
+    };
+    let mut report = PointCloudReport::default();
+    let mut infinite = None;
+    let [nx, ny, nz] = dims.map(f64::from);
+    let (sx, sy) = (dims[0] as usize, dims[0] as usize * dims[1] as usize);
+    source(&mut |p| {
+        let index = report.points;
+        report.points += 1;
+        if p.iter().any(|v| v.is_nan()) {
+            report.non_finite += 1;
+            return;
+        }
+        if p.iter().any(|v| v.is_infinite()) {
+            infinite.get_or_insert((index, p));
+            return;
+        }
+        let c = [0, 1, 2].map(|a| ((p[a] - origin[a]) / resolution).floor());
+        if c.iter().any(|&v| v < 0.0) || c[0] >= nx || c[1] >= ny || c[2] >= nz {
+            report.outside += 1;
+            return;
+        }
+        report.binned += 1;
+        let flat = c[0] as usize + sx * c[1] as usize + sy * c[2] as usize;
+        if min_points == 1 {
+            grid.set_flat(flat, true);
+        } else {
+            counts[flat] = counts[flat].saturating_add(1);
+        }
+    })?;
+    if let Some((index, [x, y, z])) = infinite {
+        return Err(PointCloudError::InfiniteCoordinate { index, x, y, z });
+    }
+    if min_points > 1 {
+        for (n, chunk) in counts.chunks(64).enumerate() {
+            let bits = chunk
+                .iter()
+                .enumerate()
+                .fold(0u64, |w, (b, &c)| w | (u64::from(c >= min_points) << b));
+            grid.or_bits_at(64 * n, bits);
+        }
+    }
+    Ok((grid, report))
+}
+
+/// The cloud's bounds: origin at its min corner rounded down to whole cells, enough cells to
+/// hold its max corner.
+fn cloud_bounds(
+    source: &mut dyn FnMut(&mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError>,
+    resolution: f64,
+) -> Result<(Point3<f64>, [u32; 3]), PointCloudError> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let (mut points, mut non_finite) = (0u64, 0u64);
+    let mut infinite = None;
+    source(&mut |p| {
+        points += 1;
+        if p.iter().any(|v| v.is_nan()) {
+            non_finite += 1;
+        } else if p.iter().any(|v| v.is_infinite()) {
+            infinite.get_or_insert((points - 1, p));
+        } else {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+    })?;
+    if let Some((index, [x, y, z])) = infinite {
+        return Err(PointCloudError::InfiniteCoordinate { index, x, y, z });
+    }
+    if lo[0] > hi[0] {
+        return Err(PointCloudError::NoPoints { points, non_finite });
+    }
+    let origin = lo.map(|v| (v / resolution).floor() * resolution);
+    // The same formula the binning uses, so the max point lands in the last cell.
+    let cells = [0, 1, 2].map(|a| ((hi[a] - origin[a]) / resolution).floor() + 1.0);
+    let sizes = cells.map(|c| if c < 1.8e19 { c as u64 } else { u64::MAX });
+    checked_cell_count(sizes)?;
+    Ok((Point3::from(origin), sizes.map(|s| s as u32)))
+}
+
+/// A cloud of points in memory, binned; see [`bin_points`].
+///
+/// # Errors
+/// As [`bin_points`].
+pub fn grid_from_points(
+    points: impl IntoIterator<Item = [f64; 3]> + Clone,
+    resolution: f64,
+    options: &MapOptions,
+) -> Result<(VoxelGrid, PointCloudReport), PointCloudError> {
+    let mut source = |visit: &mut dyn FnMut([f64; 3])| {
+        points.clone().into_iter().for_each(&mut *visit);
+        Ok(())
+    };
+    bin_points(&mut source, resolution, options)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GridIndex;
+
+    #[test]
+    fn points_fall_in_floor_cells() {
+        let pts = vec![
+            [0.0, 0.0, 0.0],
+            [0.99, 0.5, 0.1],
+            [1.0, 2.0, 3.0],
+            [-0.5, 0.0, 0.0],
+        ];
+        let (grid, report) = grid_from_points(pts, 1.0, &MapOptions::default()).expect("bins");
+        assert_eq!(grid.origin(), Point3::new(-1.0, 0.0, 0.0));
+        assert_eq!(grid.dims(), [3, 3, 4]);
+        assert_eq!(report.binned, 4);
+        assert_eq!(grid.occupied_count(), 3);
+        assert!(grid.is_occupied(GridIndex::new(2, 2, 3)));
+    }
+
+    #[test]
+    fn min_points_filters_noise_and_outside_points_are_counted() {
+        let pts = vec![
+            [0.5, 0.5, 0.5],
+            [0.6, 0.5, 0.5],
+            [1.5, 0.5, 0.5],
+            [9.0, 0.0, 0.0],
+        ];
+        let options = MapOptions {
+            origin: Some(Point3::origin()),
+            shape: Some([2, 1, 1]),
+            min_points: 2,
+            ..MapOptions::default()
+        };
+        let (grid, report) = grid_from_points(pts, 1.0, &options).expect("bins");
+        assert_eq!(grid.occupied_flat().collect::<Vec<_>>(), vec![0]);
+        assert_eq!((report.binned, report.outside), (3, 1));
+    }
+
+    #[test]
+    fn infinite_and_empty_clouds_are_errors() {
+        let err = grid_from_points(vec![[0.0, f64::INFINITY, 0.0]], 1.0, &MapOptions::default())
+            .unwrap_err();
+        assert!(
+            matches!(err, PointCloudError::InfiniteCoordinate { index: 0, .. }),
+            "{err}"
+        );
+        let err = grid_from_points(vec![[f64::NAN; 3]], 1.0, &MapOptions::default()).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                PointCloudError::NoPoints {
+                    points: 1,
+                    non_finite: 1
+                }
+            ),
+            "{err}"
+        );
+        let err = grid_from_points(
+            vec![[0.0; 3], [1e12, 0.0, 0.0]],
+            0.001,
+            &MapOptions::default(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(err, PointCloudError::Grid(GridError::TooManyCells { .. })),
+            "{err}"
+        );
+    }
+}

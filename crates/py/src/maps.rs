@@ -1,0 +1,155 @@
+//! Map files and point arrays for `VoxelGrid.load`, `VoxelGrid.from_points` and
+//! `VoxelGrid.save_octomap`: Python arguments into [`MapOptions`], reports into dicts.
+
+use dastar::grid::formats::pointcloud::{PointCloudError, PointCloudReport, grid_from_points};
+use dastar::grid::{MapError, MapOptions, MeshFill, UnknownSpace, VoxelGrid};
+use dastar::nalgebra::Point3;
+use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::detach;
+use crate::errors::invalid_input;
+
+/// `unknown="free" | "occupied"`.
+pub fn unknown_space(py: Python<'_>, name: &str) -> PyResult<UnknownSpace> {
+    match name {
+        "free" => Ok(UnknownSpace::Free),
+        "occupied" => Ok(UnknownSpace::Occupied),
+        other => Err(invalid_input(
+            py,
+            format!("unknown must be \"free\" or \"occupied\", got {other:?}"),
+        )),
+    }
+}
+
+/// `fill="auto" | "surface" | "solid"`.
+pub fn mesh_fill(py: Python<'_>, name: &str) -> PyResult<MeshFill> {
+    match name {
+        "auto" => Ok(MeshFill::Auto),
+        "surface" => Ok(MeshFill::Surface),
+        "solid" => Ok(MeshFill::Solid),
+        other => Err(invalid_input(
+            py,
+            format!("fill must be \"auto\", \"surface\" or \"solid\", got {other:?}"),
+        )),
+    }
+}
+
+/// `shape=(nx, ny, nz)` of positive cell counts.
+pub fn shape3(py: Python<'_>, shape: Option<(i64, i64, i64)>) -> PyResult<Option<[u32; 3]>> {
+    let Some((x, y, z)) = shape else {
+        return Ok(None);
+    };
+    let mut out = [0u32; 3];
+    for (slot, v) in out.iter_mut().zip([x, y, z]) {
+        *slot = u32::try_from(v).ok().filter(|&c| c > 0).ok_or_else(|| {
+            invalid_input(
+                py,
+                format!(
+                    "shape needs 1..={} cells per axis, got ({x}, {y}, {z})",
+                    u32::MAX
+                ),
+            )
+        })?;
+    }
+    Ok(Some(out))
+}
+
+/// `min_points` as the options' `u32` (range-checked by [`MapOptions::validate`]).
+pub fn min_points(py: Python<'_>, value: i64) -> PyResult<u32> {
+    u32::try_from(value)
+        .map_err(|_| invalid_input(py, format!("min_points must be in 1..=255, got {value}")))
+}
+
+/// The report of a point-cloud load as a dict.
+pub fn report_dict<'py>(
+    py: Python<'py>,
+    report: &PointCloudReport,
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    dict.set_item("points", report.points)?;
+    dict.set_item("binned", report.binned)?;
+    dict.set_item("non_finite", report.non_finite)?;
+    dict.set_item("outside", report.outside)?;
+    Ok(dict)
+}
+
+/// Bins an `(N, 3)` float64 or float32 array, read in place with the GIL released.
+pub fn grid_from_array(
+    py: Python<'_>,
+    points: &Bound<'_, PyAny>,
+    resolution: f64,
+    options: &MapOptions,
+) -> PyResult<(VoxelGrid, PointCloudReport)> {
+    let bin = |e: PointCloudError| MapError::PointCloud {
+        path: "<points>".into(),
+        source: e,
+    };
+    options
+        .validate()
+        .map_err(|e| invalid_input(py, e.to_string()))?;
+    let check = |shape: &[usize]| {
+        if shape.len() == 2 && shape[1] == 3 {
+            Ok(())
+        } else {
+            Err(invalid_input(
+                py,
+                format!("points must have shape (N, 3), got {shape:?}"),
+            ))
+        }
+    };
+    if let Ok(array) = points.extract::<PyReadonlyArray2<'_, f64>>() {
+        check(array.shape())?;
+        let view = array.as_array();
+        let n = view.nrows();
+        let rows = (0..n).map(move |i| [view[[i, 0]], view[[i, 1]], view[[i, 2]]]);
+        return detach(py, move || {
+            grid_from_points(rows, resolution, options).map_err(bin)
+        })
+        .map_err(|e| reclassify(py, e));
+    }
+    if let Ok(array) = points.extract::<PyReadonlyArray2<'_, f32>>() {
+        check(array.shape())?;
+        let view = array.as_array();
+        let n = view.nrows();
+        let rows = (0..n).map(move |i| [view[[i, 0]], view[[i, 1]], view[[i, 2]]].map(f64::from));
+        return detach(py, move || {
+            grid_from_points(rows, resolution, options).map_err(bin)
+        })
+        .map_err(|e| reclassify(py, e));
+    }
+    Err(PyTypeError::new_err(
+        "points must be a 2-D numpy array of dtype float64 or float32, shape (N, 3)",
+    ))
+}
+
+/// Bad values in an array the caller passed are bad arguments (`InvalidInputError`), not a
+/// malformed file.
+fn reclassify(py: Python<'_>, e: PyErr) -> PyErr {
+    if e.is_instance_of::<crate::errors::MapFormatError>(py) {
+        let message = e.value(py).to_string();
+        let message = message
+            .strip_prefix("<points>: ")
+            .unwrap_or(&message)
+            .to_owned();
+        invalid_input(py, message)
+    } else {
+        e
+    }
+}
+
+/// The options of `VoxelGrid.from_points`.
+pub fn point_options(
+    origin: Option<Point3<f64>>,
+    shape: Option<[u32; 3]>,
+    min_points: u32,
+) -> MapOptions {
+    MapOptions {
+        origin,
+        shape,
+        min_points,
+        ..MapOptions::default()
+    }
+}
