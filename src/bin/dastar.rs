@@ -2,11 +2,11 @@
 //! MovingAI scenario files against their listed optimal costs.
 
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use dastar::grid::{self, Scene, UrbanSceneConfig, VoxelGrid};
+use dastar::grid::{self, MapOptions, MeshFill, Scene, UnknownSpace, UrbanSceneConfig, VoxelGrid};
 use dastar::planner::{
     Connectivity, Heuristic, PenaltyPlacement, PlannedPath, Planner, PlannerConfig,
 };
@@ -40,10 +40,14 @@ enum Command {
 #[derive(Args)]
 #[command(allow_negative_numbers = true)]
 struct FlyArgs {
-    /// Fly on this MovingAI .3dmap file (1 m cells, origin 0) instead of the paper scene;
-    /// needs --start and --goal.
+    /// Fly on this map file instead of the paper scene; needs --start and --goal. Any format
+    /// `load_map` reads: OctoMap .bt, point clouds .ply/.pcd/.las/.laz, meshes, GeoJSON
+    /// footprints, MovingAI .3dmap, box scenes (.scene/.txt); see --resolution and the other
+    /// map options.
     #[arg(long)]
     map: Option<PathBuf>,
+    #[command(flatten)]
+    map_options: MapArgs,
     /// Fly on this scene file instead of the paper scene; needs --start and --goal. One box per
     /// line, `min_x min_y min_z max_x max_y max_z` in metres (spaces or commas), one line
     /// `bounds min_x min_y min_z max_x max_y max_z`, `#` comments.
@@ -170,9 +174,13 @@ struct SearchArgs {
 #[derive(Args)]
 #[command(allow_negative_numbers = true)]
 struct PlanArgs {
-    /// Plan on this MovingAI .3dmap file (1 m cells, origin 0) instead of a random scene.
+    /// Plan on this map file instead of a random scene: OctoMap .bt, point clouds
+    /// .ply/.pcd/.las/.laz, meshes, GeoJSON footprints, MovingAI .3dmap, box scenes
+    /// (.scene/.txt).
     #[arg(long)]
     map: Option<PathBuf>,
+    #[command(flatten)]
+    map_options: MapArgs,
     /// Random scene size in metres, x,y,z.
     #[arg(long, value_parser = parse_triple, default_value = "60,50,20")]
     size: [f64; 3],
@@ -182,9 +190,6 @@ struct PlanArgs {
     /// Seed of the random scene.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Cell size in metres for the random scene.
-    #[arg(long, default_value_t = 1.0)]
-    resolution: f64,
     /// Start point in metres, x,y,z (default: the scene's start corner; required with --map).
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
     start: Option<[f64; 3]>,
@@ -234,6 +239,93 @@ struct ScenArgs {
     /// Print one JSON object per scenario per line, and nothing else.
     #[arg(long)]
     json: bool,
+}
+
+/// How `--map` files become grids (see `dastar_grid::MapOptions`).
+#[derive(Args)]
+#[command(allow_negative_numbers = true)]
+struct MapArgs {
+    /// Cell size in metres: needed by maps without one of their own (point clouds, meshes,
+    /// footprints, box scenes); on `plan` without --map, that of the random scene [default: 1].
+    #[arg(long)]
+    resolution: Option<f64>,
+    /// What unknown OctoMap cells become (occupied: only fly where a sensor saw free space).
+    #[arg(long, value_enum, default_value = "occupied")]
+    unknown: UnknownArg,
+    /// Point clouds: a cell is occupied when it holds at least this many points (1-255).
+    #[arg(long, default_value_t = 1)]
+    min_points: u32,
+    /// Meshes: fill closed meshes (auto), only the surface, or always solid.
+    #[arg(long, value_enum, default_value = "auto")]
+    fill: FillArg,
+    /// Footprints in lon/lat: the local origin, LON,LAT in degrees (WGS84).
+    #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
+    origin_lonlat: Option<[f64; 2]>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum UnknownArg {
+    Free,
+    Occupied,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FillArg {
+    Auto,
+    Surface,
+    Solid,
+}
+
+impl MapArgs {
+    fn options(&self) -> MapOptions {
+        MapOptions {
+            resolution: self.resolution,
+            unknown: match self.unknown {
+                UnknownArg::Free => UnknownSpace::Free,
+                UnknownArg::Occupied => UnknownSpace::Occupied,
+            },
+            min_points: self.min_points,
+            fill: match self.fill {
+                FillArg::Auto => MeshFill::Auto,
+                FillArg::Surface => MeshFill::Surface,
+                FillArg::Solid => MeshFill::Solid,
+            },
+            origin_lonlat: self.origin_lonlat.map(|[lon, lat]| (lon, lat)),
+            ..MapOptions::default()
+        }
+    }
+
+    /// Loads `path`, noting on stderr the points a point cloud skipped.
+    fn load(&self, path: &Path) -> Result<VoxelGrid, grid::MapError> {
+        let loaded = grid::load_map_with_report(path, &self.options())?;
+        if let Some(r) = loaded.points
+            && (r.non_finite > 0 || r.outside > 0)
+        {
+            eprintln!(
+                "note: {}: {} of {} points skipped ({} NaN, {} outside the bounds)",
+                path.display(),
+                r.non_finite + r.outside,
+                r.points,
+                r.non_finite,
+                r.outside
+            );
+        }
+        Ok(loaded.grid)
+    }
+}
+
+fn parse_lonlat(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [lon, lat] = parts.as_slice() else {
+        return Err(format!(
+            "expected LON,LAT in degrees like 13.4,52.5, got {s:?}"
+        ));
+    };
+    let num = |v: &str| {
+        v.parse::<f64>()
+            .map_err(|_| format!("{v:?} is not a number"))
+    };
+    Ok([num(lon)?, num(lat)?])
 }
 
 fn parse_triple(s: &str) -> Result<[f64; 3], String> {
@@ -304,7 +396,7 @@ fn plan(args: &PlanArgs) -> CliResult {
     config.validate()?;
 
     let (raw, source, default_ends, radius) = if let Some(map) = &args.map {
-        let grid = grid::read_3dmap(map)?;
+        let grid = args.map_options.load(map)?;
         (
             grid,
             format!("map {}", map.display()),
@@ -312,10 +404,11 @@ fn plan(args: &PlanArgs) -> CliResult {
             args.uav_radius.unwrap_or(0.0),
         )
     } else {
+        let resolution = args.map_options.resolution.unwrap_or(1.0);
         let urban = UrbanSceneConfig {
             size_m: args.size,
             obstacles: args.obstacles,
-            resolution_m: args.resolution,
+            resolution_m: resolution,
             uav_radius_m: args.uav_radius.unwrap_or(0.5),
             start: args
                 .start
@@ -326,7 +419,7 @@ fn plan(args: &PlanArgs) -> CliResult {
             ..UrbanSceneConfig::default()
         };
         let scene = Scene::random_urban(&urban, args.seed)?;
-        let grid = scene.voxelize(args.resolution)?;
+        let grid = scene.voxelize(resolution)?;
         let source = format!(
             "random urban scene {}×{}×{} m, {} buildings, seed {}",
             args.size[0], args.size[1], args.size[2], args.obstacles, args.seed
@@ -564,7 +657,7 @@ enum FlyMap {
         start: Option<Point3<f64>>,
         goal: Option<Point3<f64>>,
     },
-    /// `--map`: a MovingAI .3dmap file.
+    /// `--map`: a map file of any format `load_map` reads.
     Map {
         path: PathBuf,
         start: Point3<f64>,
@@ -582,6 +675,9 @@ impl FlyArgs {
     /// Checks the combination of flags; each mistake is one line.
     fn map(&self) -> Result<FlyMap, String> {
         let (start, goal) = (self.start.map(Point3::from), self.goal.map(Point3::from));
+        if self.map.is_none() && self.map_options.resolution.is_some() {
+            return Err("--resolution applies to --map files only".to_owned());
+        }
         let (flag, path, is_map) = match (&self.map, &self.scene) {
             (Some(_), Some(_)) => return Err("--map and --scene cannot be combined".to_owned()),
             (Some(map), None) => ("--map", map.clone(), true),
@@ -649,7 +745,7 @@ fn fly(args: &FlyArgs) -> CliResult {
             (comparison, title)
         }
         FlyMap::Map { path, start, goal } => {
-            let grid = grid::read_3dmap(&path)?;
+            let grid = args.map_options.load(&path)?;
             let comparison = dastar::fly::fly_comparison_on_grid(&grid, start, goal, &config)?;
             let [nx, ny, nz] = grid.dims();
             let title = format!(

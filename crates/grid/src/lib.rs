@@ -1,5 +1,6 @@
 //! Voxel grids for dastar: occupancy, scenes of box obstacles, safety zones, distance fields,
-//! obstacle density and `MovingAI` map files.
+//! obstacle density and map files: `MovingAI` `.3dmap`, box scenes, and in [`formats`] OctoMap
+//! trees and point clouds, all loaded through [`load_map`].
 //!
 //! Conventions: world frame ENU (z up), metres. Cell `(i, j, k)` covers
 //! `origin + [i, i+1) × [j, j+1) × [k, k+1) · resolution`; flat index `i + nx·(j + ny·k)`.

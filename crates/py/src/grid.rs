@@ -267,7 +267,9 @@ impl PyVoxelGrid {
         path, *, resolution = None, origin = None, shape = None, unknown = "occupied",
         min_points = 1, fill = "auto", origin_lonlat = None, height_key = "height".to_owned(),
         default_height_m = None, return_report = false
-    ))]
+    ), text_signature = "(path, *, resolution=None, origin=None, shape=None, unknown='occupied', \
+        min_points=1, fill='auto', origin_lonlat=None, height_key='height', default_height_m=None, \
+        return_report=False)")]
     #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn load(
         py: Python<'_>,

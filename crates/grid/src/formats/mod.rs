@@ -316,7 +316,9 @@ pub enum MapError {
         feature: &'static str,
     },
     /// The format has no cell size of its own and none was given.
-    #[error("{path}: a {format} map needs a resolution (cell size in metres); none was given")]
+    #[error(
+        "{path}: a {format} map needs a resolution (cell size in metres): give --resolution or resolution="
+    )]
     NeedsResolution {
         /// The file.
         path: PathBuf,

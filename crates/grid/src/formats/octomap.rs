@@ -799,7 +799,7 @@ mod tests {
         write_octomap(&grid, &mut bytes).expect("writes");
         for unknown in [UnknownSpace::Free, UnknownSpace::Occupied] {
             let (header, back) = parse_octomap(&bytes, unknown).expect("reads back");
-            assert_eq!(header.resolution_m, 0.25);
+            assert!((header.resolution_m - 0.25).abs() < 1e-12);
             assert_eq!(back, grid);
         }
     }

@@ -22,6 +22,7 @@ _Cell = Sequence[SupportsIndex]
 _Heuristic = Literal["euclidean", "manhattan", "chebyshev", "octile", "density"]
 _Penalty = Literal["heuristic", "edge_cost"]
 _Outside = Literal["free", "occupied"]
+_Fill = Literal["auto", "surface", "solid"]
 _Knots = Literal["chord_length", "clamped_uniform"]
 _Norm = Literal["euclidean", "per_axis"]
 _Params = Union[float, npt.ArrayLike]
@@ -63,6 +64,80 @@ class VoxelGrid:
             FileNotFoundError: the file does not exist (other ``OSError`` subclasses for other
                 failures to open or read it, with ``filename`` set).
             MapFormatError: the file is malformed; the message names the file and line.
+        """
+
+    @staticmethod
+    def load(
+        path: Union[str, os.PathLike[str]],
+        *,
+        resolution: Optional[float] = None,
+        origin: Optional[_Point] = None,
+        shape: Optional[tuple[int, int, int]] = None,
+        unknown: _Outside = "occupied",
+        min_points: int = 1,
+        fill: _Fill = "auto",
+        origin_lonlat: Optional[tuple[float, float]] = None,
+        height_key: str = "height",
+        default_height_m: Optional[float] = None,
+        return_report: bool = False,
+    ) -> Any:
+        """Loads a map file of any format, picked by its extension (``.ply`` with faces is a
+        mesh): OctoMap ``.bt``, point clouds ``.ply`` / ``.pcd`` / ``.las`` / ``.laz``, meshes
+        ``.obj`` / ``.stl`` / ``.gltf`` / ``.glb``, GeoJSON footprints, MovingAI ``.3dmap`` and
+        box scenes ``.scene`` / ``.txt``. Releases the GIL.
+
+        ``resolution`` (metres) is needed by formats without a cell size of their own (all but
+        ``.bt`` and ``.3dmap``, which refuse a different one). ``origin`` and ``shape`` give the
+        grid's bounds instead of the data's. ``unknown`` is what OctoMap cells no sensor saw
+        become: ``"occupied"`` by default, so paths only cross space seen free. A point-cloud
+        cell is occupied with at least ``min_points`` (1-255) points; NaN points and points
+        outside ``origin``/``shape`` are skipped and counted. ``fill``, ``origin_lonlat``,
+        ``height_key`` and ``default_height_m`` are for meshes and footprints.
+
+        Returns the grid, or ``(grid, report)`` with ``return_report=True``: for point clouds
+        a dict ``{"points", "binned", "non_finite", "outside"}``, otherwise ``None``.
+
+        Raises:
+            FileNotFoundError: the file does not exist (other ``OSError`` subclasses likewise).
+            MapFormatError: the file is malformed (truncated, over-long, a header count that
+                disagrees with the data or needs an absurd allocation, an infinite coordinate)
+                or its format unknown or not compiled in; the message names the file.
+            InvalidInputError: a bad option (no resolution where one is needed, a resolution
+                other than the file's own, a longitude/latitude out of range, min_points out of
+                range, origin without shape).
+        """
+
+    @staticmethod
+    def from_points(
+        points: npt.NDArray[Union[np.float64, np.float32]],
+        resolution: float,
+        *,
+        origin: Optional[_Point] = None,
+        shape: Optional[tuple[int, int, int]] = None,
+        min_points: int = 1,
+        return_report: bool = False,
+    ) -> Any:
+        """A grid from an ``(N, 3)`` array of points (read in place, GIL released): point ``p``
+        falls in cell ``floor((p - origin) / resolution)``; a cell with at least ``min_points``
+        points is occupied. Without ``origin``/``shape`` the bounds are the points' own, the
+        origin rounded down to whole cells from 0. NaN points and points outside the bounds are
+        skipped and counted in the report (``return_report=True`` returns ``(grid, report)``).
+
+        Raises:
+            TypeError: ``points`` is not a float64 or float32 numpy array.
+            InvalidInputError: not shape ``(N, 3)``; an infinite coordinate; no finite point
+                without bounds; a bad resolution; too many cells.
+        """
+
+    def save_octomap(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the grid as an OctoMap ``.bt`` file the OctoMap library reads: every cell a
+        free or occupied leaf (equal siblings merged), everything outside unknown. Releases
+        the GIL.
+
+        Raises:
+            MapFormatError: the origin is not a whole number of cells from 0, or the grid
+                reaches past the tree's +-32768 cells per axis.
+            OSError: the file cannot be written.
         """
 
     @property

@@ -1,0 +1,127 @@
+//! `dastar plan|fly --map` on the example map of every format in `examples/maps/`, and the
+//! one-line errors of bad map files and options.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn dastar(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dastar"))
+        .args(args)
+        .output()
+        .expect("dastar runs")
+}
+
+fn examples() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/maps")
+}
+
+/// Exit 1 with exactly one line on stderr, an `error:` line containing `needle`.
+fn assert_one_line_failure(out: &Output, needle: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains(needle),
+        "expected {needle:?} in {err:?}"
+    );
+}
+
+#[test]
+fn fly_on_the_example_map_of_every_format() {
+    let out_dir = std::env::temp_dir().join(format!("dastar-maps-{}", std::process::id()));
+    for name in ["block.bt", "block.ply", "block.pcd", "block.las"] {
+        let path = examples().join(name);
+        let path = path.to_str().expect("utf-8");
+        let mut args = vec![
+            "fly",
+            "--map",
+            path,
+            "--start",
+            "1.5,1.5,2.5",
+            "--goal",
+            "18.5,14.5,2.5",
+        ];
+        if !name.ends_with(".bt") {
+            args.extend(["--resolution", "1"]);
+        }
+        args.extend(["--out", out_dir.to_str().expect("utf-8")]);
+        let out = dastar(&args);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(text.contains(&format!("Flights on map {path}")), "{text}");
+        assert!(
+            text.contains("DA* (trajectory, time-optimal) | reached"),
+            "{name}: {text}"
+        );
+    }
+    std::fs::remove_dir_all(&out_dir).ok();
+}
+
+#[test]
+fn plan_on_an_octomap_reports_its_grid() {
+    let path = examples().join("block.bt");
+    let out = dastar(&[
+        "plan",
+        "--map",
+        path.to_str().expect("utf-8"),
+        "--start",
+        "1.5,1.5,2.5",
+        "--goal",
+        "18.5,14.5,2.5",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["dims"], serde_json::json!([40, 32, 16]));
+    assert_eq!(v["resolution_m"], serde_json::json!(0.5));
+}
+
+#[test]
+fn bad_maps_and_map_options_are_one_line_errors() {
+    let dir = std::env::temp_dir().join(format!("dastar-badmaps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let ends = ["--start", "1.5,1.5,2.5", "--goal", "18.5,14.5,2.5"];
+    let run = |map: &str, extra: &[&str]| {
+        let mut args = vec!["plan", "--map", map];
+        args.extend_from_slice(&ends);
+        args.extend_from_slice(extra);
+        dastar(&args)
+    };
+    let ply = examples().join("block.ply");
+    let ply = ply.to_str().expect("utf-8");
+    assert_one_line_failure(&run(ply, &[]), "needs a resolution");
+    assert_one_line_failure(
+        &run(ply, &["--resolution", "1", "--min-points", "0"]),
+        "min_points",
+    );
+    let bt = std::fs::read(examples().join("block.bt")).expect("example");
+    let truncated = dir.join("truncated.bt");
+    std::fs::write(&truncated, &bt[..bt.len() - 1]).expect("write");
+    assert_one_line_failure(&run(truncated.to_str().expect("utf-8"), &[]), "truncated");
+    assert_one_line_failure(
+        &run(
+            examples().join("block.bt").to_str().expect("utf-8"),
+            &["--resolution", "2"],
+        ),
+        "own resolution",
+    );
+    let geo = dir.join("city.geojson");
+    std::fs::write(&geo, "{}").expect("write");
+    assert_one_line_failure(
+        &run(
+            geo.to_str().expect("utf-8"),
+            &["--resolution", "1", "--origin-lonlat", "200,10"],
+        ),
+        "origin_lonlat",
+    );
+    assert_one_line_failure(&run("map.xyz", &[]), "unknown map format");
+    std::fs::remove_dir_all(&dir).ok();
+}
