@@ -1,5 +1,6 @@
 //! Voxel grids for dastar: occupancy, scenes of box obstacles, safety zones, distance fields,
-//! obstacle density and `MovingAI` map files.
+//! obstacle density and map files: `MovingAI` `.3dmap`, box scenes, and in [`formats`] OctoMap
+//! trees and point clouds, all loaded through [`load_map`].
 //!
 //! Conventions: world frame ENU (z up), metres. Cell `(i, j, k)` covers
 //! `origin + [i, i+1) × [j, j+1) × [k, k+1) · resolution`; flat index `i + nx·(j + ny·k)`.
@@ -20,6 +21,7 @@ mod city;
 mod density;
 mod distance;
 mod error;
+pub mod formats;
 mod index;
 mod inflate;
 mod mapio;
@@ -33,6 +35,10 @@ pub use city::{CityConfig, MAX_CITY_BUILDINGS};
 pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};
+pub use formats::{
+    LoadedMap, MapError, MapFormat, MapOptions, MeshFill, UnknownSpace, load_map,
+    load_map_with_report,
+};
 pub use index::GridIndex;
 pub use mapio::*;
 pub use scene::*;
