@@ -176,6 +176,14 @@ pub enum GridError {
         /// The limit.
         max: usize,
     },
+    /// A mesh file or in-memory mesh is malformed, or a mesh read lacks a setting.
+    #[cfg(feature = "mesh")]
+    #[error(transparent)]
+    Mesh(#[from] crate::formats::mesh::MeshError),
+    /// A building-footprint file is malformed, or a footprint read lacks a setting.
+    #[cfg(feature = "footprints")]
+    #[error(transparent)]
+    Footprint(#[from] crate::formats::footprints::FootprintError),
 }
 
 /// `Result` with [`GridError`].

@@ -19,6 +19,7 @@
 mod density;
 mod distance;
 mod error;
+pub mod formats;
 mod index;
 mod mapio;
 mod scene;

@@ -203,6 +203,12 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         | GridError::InvalidSweepRadius { .. }
         | GridError::TooManyObstacles { .. } => invalid_input(py, e.to_string()),
         GridError::MapFormat { .. } => MapFormatError::new_err(e.to_string()),
+        GridError::Mesh(ref m) if m.is_format_error() => MapFormatError::new_err(e.to_string()),
+        GridError::Mesh(_) => invalid_input(py, e.to_string()),
+        GridError::Footprint(ref f) if f.is_format_error() => {
+            MapFormatError::new_err(e.to_string())
+        }
+        GridError::Footprint(_) => invalid_input(py, e.to_string()),
         GridError::SceneGenerationFailed { .. } => SceneGenerationError::new_err(e.to_string()),
         GridError::Io { path, source } => os_error(&path, &source),
         other => DastarError::new_err(other.to_string()),

@@ -254,6 +254,31 @@ impl PyVoxelGrid {
         detach(py, move || read_3dmap(&path)).map(Self::from)
     }
 
+    /// A grid from a triangle mesh: `vertices` an `(N, 3)` array of metres, `faces` an `(M, 3)`
+    /// array of vertex indices. Every cell a triangle touches is occupied; `fill="solid"` adds
+    /// the cells whose centre is inside, `"auto"` does so when the mesh is closed.
+    #[staticmethod]
+    #[pyo3(
+        signature = (vertices, faces, resolution, *, origin = None, shape = None, fill = "auto"),
+        text_signature = "(vertices, faces, resolution, *, origin=None, shape=None, fill='auto')"
+    )]
+    fn from_mesh(
+        py: Python<'_>,
+        vertices: &Bound<'_, PyAny>,
+        faces: &Bound<'_, PyAny>,
+        resolution: f64,
+        origin: Option<&Bound<'_, PyAny>>,
+        shape: Option<(i128, i128, i128)>,
+        fill: &str,
+    ) -> PyResult<Self> {
+        let fill = crate::geo::mesh_fill(py, fill)?;
+        let vertices = float_rows::<3>(vertices, "vertices", "(N, 3) (x, y, z)")?;
+        let faces = crate::geo::faces_from(faces)?;
+        let origin = crate::geo::origin_from(origin)?;
+        let shape = crate::geo::shape_from(py, shape)?;
+        crate::geo::from_mesh(py, vertices, faces, resolution, origin, shape, fill).map(Self::from)
+    }
+
     /// `(nx, ny, nz)`.
     #[getter]
     fn shape(&self) -> (u32, u32, u32) {
