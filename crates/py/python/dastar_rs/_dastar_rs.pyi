@@ -65,6 +65,33 @@ class VoxelGrid:
             MapFormatError: the file is malformed; the message names the file and line.
         """
 
+    @staticmethod
+    def from_mesh(
+        vertices: npt.ArrayLike,
+        faces: npt.ArrayLike,
+        resolution: float,
+        *,
+        origin: Optional[_Point] = None,
+        shape: Optional[tuple[int, int, int]] = None,
+        fill: Literal["auto", "surface", "solid"] = "auto",
+    ) -> VoxelGrid:
+        """A grid from a triangle mesh, voxelized conservatively (GIL released).
+
+        ``vertices`` is an ``(N, 3)`` array of metres, ``faces`` an ``(M, 3)`` integer array of
+        vertex indices. Every cell a triangle touches (its closed cube) is occupied.
+        ``fill="solid"`` also occupies every cell whose centre lies inside the mesh (parity
+        along rows); ``"auto"`` does so when the mesh is closed (every edge shared by exactly
+        two faces, vertices at equal positions merged); ``"surface"`` never. The grid starts at
+        ``origin`` (default: the mesh's min corner) and has ``shape`` cells (default: enough to
+        reach its max corner); triangles outside are cut off.
+
+        Raises:
+            TypeError: ``faces`` does not hold integers, or ``vertices`` not real numbers.
+            InvalidInputError: wrong array shapes; a face index that is negative or past the
+                vertices; a NaN or infinite vertex; no faces and no ``origin`` and ``shape``;
+                a bad ``resolution`` or ``fill``; too many cells.
+        """
+
     @property
     def shape(self) -> tuple[int, int, int]:
         """``(nx, ny, nz)``: cells along x, y and z."""
@@ -1179,3 +1206,31 @@ class CertificationError(DastarError):
     """No collision-free curve was found: the smoothed curve still touched an obstacle after
     raising the mobility setting ``alpha`` to its maximum and inserting control points. An
     uncertified curve is never returned."""
+
+
+# Private readers for the mesh and footprint formats, used by the tests until
+# ``VoxelGrid.load`` takes these files.
+def _read_mesh(
+    path: Union[str, os.PathLike[str]],
+    resolution: float,
+    *,
+    origin: Optional[_Point] = None,
+    shape: Optional[tuple[int, int, int]] = None,
+    fill: Literal["auto", "surface", "solid"] = "auto",
+) -> VoxelGrid:
+    """Reads ``.obj``, ``.stl``, ``.gltf``/``.glb`` or ``.ply`` (with faces) as ``from_mesh``."""
+
+def _read_footprints(
+    path: Union[str, os.PathLike[str]],
+    resolution: float,
+    *,
+    origin: Optional[_Point] = None,
+    shape: Optional[tuple[int, int, int]] = None,
+    origin_lonlat: Optional[tuple[float, float]] = None,
+    height_key: str = "height",
+    default_height_m: Optional[float] = None,
+) -> VoxelGrid:
+    """Reads GeoJSON building footprints (Polygon/MultiPolygon features) as extruded prisms."""
+
+def _project_lonlat(lon: float, lat: float, origin_lonlat: tuple[float, float]) -> tuple[float, float]:
+    """Local ``(east, north)`` metres of WGS84 degrees, transverse Mercator on the origin."""

@@ -1,4 +1,4 @@
-//! Building footprints from GeoJSON: `Polygon` and `MultiPolygon` features (holes included)
+//! Building footprints from `GeoJSON`: `Polygon` and `MultiPolygon` features (holes included)
 //! extruded from the ground `z = 0` to a height, rasterised conservatively.
 //!
 //! A feature's height is its `height_key` property (default `height`, metres), else its
@@ -50,7 +50,7 @@ pub const METRES_PER_LEVEL: f64 = 3.0;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum FootprintError {
-    /// The file is not valid GeoJSON.
+    /// The file is not valid `GeoJSON`.
     #[error("{path}: invalid GeoJSON: {message}")]
     Json {
         /// The file.
@@ -268,10 +268,10 @@ fn height_cells(lo: f64, hi: f64, nz: u32) -> Option<(u32, u32)> {
     let (lo, hi) = (snap(lo), snap(hi));
     let first = lo.floor().max(0.0);
     let last = (hi.ceil() - 1.0).min(f64::from(nz) - 1.0);
-    (lo < hi && first <= last).then(|| (first as u32, last as u32))
+    (lo < hi && first <= last).then_some((first as u32, last as u32))
 }
 
-/// Reads the GeoJSON file `path` (a `FeatureCollection`, streamed feature by feature, or one
+/// Reads the `GeoJSON` file `path` (a `FeatureCollection`, streamed feature by feature, or one
 /// `Feature`) and rasterises its footprints with `opts.resolution`, `opts.origin`,
 /// `opts.shape`, `opts.origin_lonlat`, `opts.height_key` and `opts.default_height_m`.
 ///
@@ -287,12 +287,13 @@ pub fn read_footprints(path: &Path, opts: &MapOptions) -> Result<VoxelGrid> {
         return Err(FootprintError::NoResolution { path: name }.into());
     };
     let footprints = load_footprints(path, opts)?;
-    let origin = opts.origin.map(Into::into);
-    let shape = opts.shape.map(Into::into);
+    // `Into` takes `MapOptions`' own field types (arrays or points) as they are.
+    #[allow(clippy::useless_conversion)]
+    let (origin, shape) = (opts.origin.map(Into::into), opts.shape.map(Into::into));
     rasterize_in(&name, &footprints, resolution, origin, shape)
 }
 
-/// The checked footprints of the GeoJSON file `path`, in local metres.
+/// The checked footprints of the `GeoJSON` file `path`, in local metres.
 pub fn load_footprints(path: &Path, opts: &MapOptions) -> Result<Vec<Footprint>> {
     let name = path.display().to_string();
     let ctx = Context::new(&name, opts)?;

@@ -7,6 +7,10 @@
 //! the outer ring and its holes): a square that meets the interior but whose centre is outside
 //! holds a boundary point. Edges are clipped to the closed row strip, which can only add cells.
 
+// Geometric predicates compare coordinates exactly on purpose: ties are decided by rule
+// (half-open rows, simulation of simplicity), never by a tolerance.
+#![allow(clippy::float_cmp)]
+
 /// A polygon in cell units: the outer ring, then its holes; each ring closed (first point
 /// repeated last).
 pub(crate) type Rings = [Vec<[f64; 2]>];
@@ -17,7 +21,7 @@ pub(crate) fn rasterize(rings: &Rings, nx: u32, ny: u32, mut mark: impl FnMut(u3
     let clamp_i = |lo: f64, hi: f64| -> Option<(u32, u32)> {
         let first = lo.max(0.0);
         let last = hi.min(f64::from(nx) - 1.0);
-        (first <= last).then(|| (first as u32, last as u32))
+        (first <= last).then_some((first as u32, last as u32))
     };
     // Edges: cells of row j whose open square meets the edge clipped to y ∈ [j, j+1].
     for ring in rings {
@@ -94,7 +98,7 @@ pub(crate) fn rasterize(rings: &Rings, nx: u32, ny: u32, mut mark: impl FnMut(u3
 fn centre_rows(lo: f64, hi: f64, ny: u32) -> Option<(u32, u32)> {
     let first = (lo - 0.5).ceil().max(0.0);
     let last = (hi - 0.5).floor().min(f64::from(ny) - 1.0);
-    (first <= last).then(|| (first as u32, last as u32))
+    (first <= last).then_some((first as u32, last as u32))
 }
 
 /// Twice the signed area of triangle `a b c` (positive when counter-clockwise).

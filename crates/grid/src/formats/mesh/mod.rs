@@ -328,8 +328,9 @@ pub fn read_mesh(path: &Path, opts: &MapOptions) -> Result<VoxelGrid> {
     };
     let mesh = load_mesh(path)?;
     check_mesh(&name, &mesh.vertices, &mesh.faces)?;
-    let origin = opts.origin.map(Into::into);
-    let shape = opts.shape.map(Into::into);
+    // `Into` takes `MapOptions`' own field types (arrays or points) as they are.
+    #[allow(clippy::useless_conversion)]
+    let (origin, shape) = (opts.origin.map(Into::into), opts.shape.map(Into::into));
     voxelize_checked(
         &name,
         &mesh.vertices,
@@ -344,7 +345,7 @@ pub fn read_mesh(path: &Path, opts: &MapOptions) -> Result<VoxelGrid> {
 /// The vertices and triangles of the mesh file `path`, not yet checked.
 pub(crate) fn load_mesh(path: &Path) -> Result<TriangleMesh> {
     let name = path.display().to_string();
-    let format = format_of(path).ok_or_else(|| MeshError::UnknownFormat { path: name })?;
+    let format = format_of(path).ok_or(MeshError::UnknownFormat { path: name })?;
     match format {
         Format::Obj => obj::read(path),
         Format::Stl => stl::read(path),

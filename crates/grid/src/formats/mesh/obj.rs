@@ -17,7 +17,7 @@ pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
     };
     // Occupancy needs no materials: a missing `.mtl` is not an error.
     let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| {
-        Ok((Vec::new(), Default::default()))
+        Ok((Vec::new(), std::collections::HashMap::default()))
     })
     .map_err(|e| malformed(path, format!("invalid OBJ: {e}")))?;
     let mut mesh = TriangleMesh::default();

@@ -104,7 +104,7 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<(Encoding, Vec<Eleme
         };
         match words.as_slice() {
             ["end_header"] => break,
-            [] | ["comment", ..] | ["obj_info", ..] => {}
+            [] | ["comment" | "obj_info", ..] => {}
             ["format", f, _version] => {
                 encoding = Some(match *f {
                     "ascii" => Encoding::Ascii,
@@ -247,6 +247,7 @@ fn io(path: &Path, source: std::io::Error) -> GridError {
 }
 
 /// The vertices and triangles of the PLY file `path`.
+#[allow(clippy::too_many_lines)] // one pass over the elements, kept together
 pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
     let mut r = BufReader::new(open(path)?);
     let (encoding, elements) = read_header(path, &mut r)?;

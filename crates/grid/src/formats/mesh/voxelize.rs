@@ -3,6 +3,10 @@
 //! Everything here works in cell units: a vertex `p` becomes `(p - origin) / resolution`, so cell
 //! `(i, j, k)` is the closed unit cube `[i, i+1] × [j, j+1] × [k, k+1]`.
 
+// Geometric predicates compare coordinates exactly on purpose: ties are decided by rule
+// (half-open rows, simulation of simplicity), never by a tolerance.
+#![allow(clippy::float_cmp)]
+
 use crate::VoxelGrid;
 
 /// Slack, in cells, by which every cell is grown before a triangle is tested against it. It keeps
@@ -86,7 +90,7 @@ fn touched(lo: f64, hi: f64, n: u32) -> Option<(u32, u32)> {
     let first = ((lo - SLACK_CELLS).ceil() - 1.0).max(0.0);
     let last = (hi + SLACK_CELLS).floor().min(f64::from(n) - 1.0);
     // NaN compares false, so a NaN bound touches nothing (vertices are checked finite earlier).
-    (first <= last).then(|| (first as u32, last as u32))
+    (first <= last).then_some((first as u32, last as u32))
 }
 
 /// Marks occupied every cell of `grid` that the triangle `t` (cell units) touches, grown by
@@ -221,7 +225,7 @@ fn min_max(v: [f64; 3]) -> (f64, f64) {
 fn centres_within(lo: f64, hi: f64, n: u32) -> Option<(u32, u32)> {
     let first = (lo - 0.5).ceil().max(0.0);
     let last = (hi - 0.5).floor().min(f64::from(n) - 1.0);
-    (first <= last).then(|| (first as u32, last as u32))
+    (first <= last).then_some((first as u32, last as u32))
 }
 
 /// The sign of the edge function of the directed edge `a → b` at `(py, pz)` in the `(y, z)`
@@ -380,7 +384,10 @@ mod tests {
             &mut grid,
             &[[1.2, 1.2, 2.0], [1.8, 1.2, 2.0], [1.5, 1.8, 2.0]],
         );
-        let cells: Vec<_> = grid.occupied_cells().map(|c| c.to_array()).collect();
+        let cells: Vec<_> = grid
+            .occupied_cells()
+            .map(crate::GridIndex::to_array)
+            .collect();
         assert_eq!(cells, vec![[1, 1, 1], [1, 1, 2]]);
     }
 
