@@ -180,6 +180,14 @@ pub enum GridError {
     /// the options given for it are wrong; see [`crate::MapError`].
     #[error(transparent)]
     Map(Box<crate::MapError>),
+    /// A mesh file or in-memory mesh is malformed, or a mesh read lacks a setting.
+    #[cfg(feature = "mesh")]
+    #[error(transparent)]
+    Mesh(#[from] crate::formats::mesh::MeshError),
+    /// A building-footprint file is malformed, or a footprint read lacks a setting.
+    #[cfg(feature = "footprints")]
+    #[error(transparent)]
+    Footprint(#[from] crate::formats::footprints::FootprintError),
 }
 
 impl From<crate::MapError> for GridError {

@@ -29,15 +29,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-// The `mesh` and `footprints` features arrive with their readers.
-#![allow(unexpected_cfgs)]
-
 use std::path::{Path, PathBuf};
 
 use nalgebra::Point3;
 
 use crate::{GridError, VoxelGrid};
 
+#[cfg(feature = "footprints")]
+pub mod footprints;
+#[cfg(feature = "mesh")]
+pub mod mesh;
 #[cfg(feature = "octomap")]
 pub mod octomap;
 #[cfg(feature = "pointcloud")]
