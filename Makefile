@@ -8,7 +8,7 @@ PY      := $(VENV)/bin/python
 DATA    ?= ../shared/data/voxel-benchmarks
 CARGO   ?= cargo
 
-.PHONY: help run test test-rust test-python python lint fmt bench bench-build ci verify-benchmarks clean
+.PHONY: help run test test-rust test-python test-stubs test-wheel python wheel lint fmt bench bench-build ci verify-benchmarks clean
 
 help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
@@ -16,7 +16,7 @@ help: ## List the targets
 run: ## The main job: plan, smooth, certify and fly A* and DA* on the paper's default scene (writes dastar-out/)
 	$(CARGO) run --release --bin dastar -- fly --out dastar-out
 
-test: test-rust test-python ## Every Rust and Python test (installs what it needs)
+test: test-rust test-python test-stubs test-wheel ## Every Rust and Python test (installs what it needs)
 
 test-rust: ## Rust unit, property, integration and doc tests
 	$(CARGO) test --workspace --exclude dastar-py
@@ -24,7 +24,8 @@ test-rust: ## Rust unit, property, integration and doc tests
 $(VENV)/.installed: crates/py/pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5"
+	$(PY) -m pip install --quiet "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5" \
+		"pandas>=2" "pyarrow>=14" "tqdm>=4.60" "ray>=2.40" "matplotlib>=3.8" "mypy>=1.10" "scipy>=1.10"
 	touch $@
 
 python: $(VENV)/.installed ## Build dastar_rs into the local virtualenv (.venv)
@@ -33,6 +34,22 @@ python: $(VENV)/.installed ## Build dastar_rs into the local virtualenv (.venv)
 
 test-python: python ## Python tests of dastar_rs (pytest + hypothesis)
 	$(PY) -m pytest crates/py/tests -q
+
+test-stubs: python ## The .pyi stubs against the built module (mypy stubtest)
+	$(PY) -m mypy.stubtest dastar_rs
+
+WHEEL_VENV ?= .venv-wheel
+
+wheel: $(VENV)/.installed ## The abi3 wheel of dastar_rs into dist/ (release; reuses the build of `make python`)
+	rm -f dist/dastar_rs-*.whl
+	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
+		$(VENV)/bin/maturin build --quiet --release -m crates/py/Cargo.toml --out dist
+
+test-wheel: wheel ## Installs the wheel into a fresh venv holding only numpy and runs the README's Python there
+	rm -rf $(WHEEL_VENV)
+	$(PYTHON) -m venv $(WHEEL_VENV)
+	$(WHEEL_VENV)/bin/python -m pip install --quiet "numpy>=2,<3" dist/dastar_rs-*.whl
+	cd /tmp && $(abspath $(WHEEL_VENV))/bin/python $(abspath crates/py/tests/wheel_smoke.py) $(abspath README.md)
 
 lint: ## rustfmt and clippy (warnings are errors)
 	$(CARGO) fmt --all --check
@@ -54,4 +71,4 @@ ci: lint test bench-build ## What CI runs
 
 clean: ## Remove build outputs and the virtualenv
 	$(CARGO) clean
-	rm -rf $(VENV)
+	rm -rf $(VENV) $(WHEEL_VENV) dist

@@ -270,9 +270,10 @@ impl PyNurbsCurve {
     fn __repr__(&self) -> String {
         let (min, max) = self.inner.domain();
         format!(
-            "NurbsCurve(degree={}, control_points={}, domain=({min:?}, {max:?}))",
+            "NurbsCurve(degree={}, control_points={}, length_m={:.3}, domain=({min:?}, {max:?}))",
             self.inner.degree(),
-            self.inner.control_points().len()
+            self.inner.control_points().len(),
+            self.inner.arc_length()
         )
     }
 }
@@ -346,9 +347,13 @@ impl PyTrajectory {
 
     fn __repr__(&self) -> String {
         format!(
-            "Trajectory(samples={}, duration_s={:?})",
+            "Trajectory(samples={}, length_m={:.3}, duration_s={:.3}, max_speed_mps={:.3}, \
+             max_acceleration_mps2={:.3})",
             self.inner.len(),
-            self.inner.duration_s()
+            self.inner.s_m.last().copied().unwrap_or(0.0),
+            self.inner.duration_s(),
+            self.inner.max_speed_mps(),
+            self.inner.max_acceleration_mps2()
         )
     }
 }

@@ -302,6 +302,11 @@ impl PyPipelineResult {
     pub(crate) fn sample_points(&self) -> &[Point3<f64>] {
         &self.samples
     }
+
+    /// The certified curve's length, metres.
+    pub(crate) fn curve_length_m(&self) -> f64 {
+        self.curve.get().inner.arc_length()
+    }
 }
 
 #[pymethods]
@@ -382,10 +387,14 @@ impl PyPipelineResult {
         let raw = self.raw.get().path().len();
         let waypoints = self.waypoints.get().inner.len();
         let duration = self.trajectory.get().inner.duration_s();
+        let clearance = self.certificate.get().inner.min_clearance_m();
         format!(
-            "PipelineResult(raw_nodes={raw}, waypoints={waypoints}, alpha_used={:?}, \
-             refinements={}, duration_s={duration:?})",
-            self.alpha_used, self.refinements
+            "PipelineResult(raw_nodes={raw}, waypoints={waypoints}, length_m={:.3}, \
+             alpha_used={:?}, refinements={}, duration_s={duration:.3}, min_clearance_m={})",
+            self.curve_length_m(),
+            self.alpha_used,
+            self.refinements,
+            clearance.map_or_else(|| "None".to_owned(), |c| format!("{c:.3}"))
         )
     }
 }

@@ -248,12 +248,16 @@ impl PyFlight {
     }
 
     fn __repr__(&self) -> String {
+        let m = &self.metrics;
         format!(
-            "Flight(outcome='{}', samples={}, reach_time_s={}, distance_m={:.3})",
+            "Flight(outcome='{}', samples={}, reach_time_s={}, distance_m={:.3}, \
+             max_tracking_error_m={:.3}, min_clearance_m={})",
             outcome_name(self.flight.outcome),
             self.flight.len(),
             python_option(self.flight.reach_time_s),
-            self.metrics.distance_m
+            m.distance_m,
+            m.max_tracking_error_m,
+            python_option(m.min_clearance_m)
         )
     }
 }
@@ -910,16 +914,25 @@ impl PyFlyResult {
 
     fn __repr__(&self) -> String {
         let f = self.flight.get();
+        let raw = self.raw.get().path();
+        // The planned length: the certified curve's when smoothed, else the raw path's.
+        let length = self
+            .stages
+            .as_ref()
+            .map_or(raw.length_m, |s| s.get().curve_length_m());
         format!(
-            "FlyResult(smooth={}, raw_nodes={}, outcome='{}', reach_time_s={})",
+            "FlyResult(smooth={}, raw_nodes={}, length_m={length:.3}, outcome='{}', \
+             reach_time_s={}, max_tracking_error_m={:.3}, min_clearance_m={})",
             if self.stages.is_some() {
                 "True"
             } else {
                 "False"
             },
-            self.raw.get().path().len(),
+            raw.len(),
             outcome_name(f.flight.outcome),
-            python_option(f.flight.reach_time_s)
+            python_option(f.flight.reach_time_s),
+            f.metrics.max_tracking_error_m,
+            python_option(f.metrics.min_clearance_m)
         )
     }
 }

@@ -18,7 +18,7 @@ STUB = ast.parse((PACKAGE_DIR / "_dastar_rs.pyi").read_text())
 REQUIRED = "<required>"
 
 # Special methods the stubs declare and the runtime must provide.
-DUNDERS = {"__init__", "__len__", "__eq__", "__ne__", "__bool__"}
+DUNDERS = {"__new__", "__len__", "__eq__", "__ne__", "__bool__"}
 
 
 def stub_names() -> set[str]:
@@ -99,7 +99,7 @@ def callables_with_signatures() -> list[tuple[str, str]]:
     for cls_name, cls in STUB_CLASSES.items():
         for member, node in stub_members(cls).items():
             decorators = {ast.unparse(d) for d in node.decorator_list}
-            if "property" in decorators or member in DUNDERS - {"__init__"}:
+            if "property" in decorators or member in DUNDERS - {"__new__"}:
                 continue
             if issubclass(getattr(dastar_rs, cls_name), BaseException):
                 continue
@@ -146,7 +146,7 @@ def test_signatures_match_stub(cls_name: str, member: str) -> None:
     """Parameter names, kinds and defaults at runtime are those of the stub."""
     node = stub_members(STUB_CLASSES[cls_name])[member]
     runtime_cls = getattr(dastar_rs, cls_name)
-    runtime = inspect.signature(runtime_cls if member == "__init__" else getattr(runtime_cls, member))
+    runtime = inspect.signature(runtime_cls if member == "__new__" else getattr(runtime_cls, member))
     is_static = "staticmethod" in {ast.unparse(d) for d in node.decorator_list}
     assert actual_parameters(runtime) == expected_parameters(node, is_method=not is_static)
 

@@ -31,6 +31,11 @@ also a :class:`ValueError`; an unreachable goal raises :class:`NoPathError`, and
 runs out of ``max_expansions`` raises :class:`BudgetExhaustedError`, which is not a
 :class:`NoPathError` (a path may still exist); a curve that cannot be made collision-free raises
 :class:`CertificationError`.
+
+Two optional modules are imported on demand: :mod:`dastar_rs.sweep` runs studies over seeds and
+parameters on a process pool or a Ray cluster (``pip install 'dastar-rs[ray]'``), and
+:mod:`dastar_rs.plot` draws runs, speed profiles and studies with matplotlib
+(``pip install 'dastar-rs[plot]'``).
 """
 
 from dastar_rs._dastar_rs import (

@@ -14,6 +14,36 @@ import numpy.typing as npt
 from typing_extensions import Unpack
 
 __version__: str
+__all__ = [
+    "BudgetExhaustedError",
+    "Certificate",
+    "CertificationError",
+    "DastarError",
+    "Flight",
+    "FlyResult",
+    "GuidanceModel",
+    "InvalidInputError",
+    "MapFormatError",
+    "NoPathError",
+    "NurbsCurve",
+    "ObstacleWorld",
+    "Path",
+    "Pipeline",
+    "PipelineResult",
+    "Planner",
+    "Scene",
+    "SceneGenerationError",
+    "Trajectory",
+    "VoxelGrid",
+    "Waypoints",
+    "__version__",
+    "fly",
+    "plan_path",
+    "simulate",
+    "time_optimal",
+    "trapezoidal",
+    "write_mcap",
+]
 
 _Point = Sequence[SupportsFloat]
 """A world point or size ``(x, y, z)`` in metres: any sequence of 3 numbers."""
@@ -34,13 +64,13 @@ class VoxelGrid:
     Copies are cheap: grids share their bits. Compare grids with ``==``.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         occupancy: npt.NDArray[np.bool_],
         *,
         resolution: float = 1.0,
         origin: _Point = (0.0, 0.0, 0.0),
-    ) -> None:
+    ) -> VoxelGrid:
         """A grid from a numpy bool array of shape ``(nx, ny, nz)``, ``True`` = occupied.
 
         Any memory order or strides is accepted (the bits are packed straight from the array's
@@ -125,19 +155,19 @@ class VoxelGrid:
             InvalidInputError: the cell is not 3 integers or lies outside the grid.
         """
 
-    def __eq__(self, other: object) -> bool: ...
-    def __ne__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class Scene:
     """A map: its bounds and axis-aligned box obstacles (world frame, metres). Compare scenes
     with ``==``."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         bounds: Sequence[SupportsFloat],
         boxes: Union[npt.ArrayLike, Sequence[Sequence[SupportsFloat]]],
-    ) -> None:
+    ) -> Scene:
         """A scene from ``bounds = (min_x, min_y, min_z, max_x, max_y, max_z)`` and an ``(n, 6)``
         array-like of boxes in the same layout (an empty sequence for none).
 
@@ -199,8 +229,8 @@ class Scene:
     def __len__(self) -> int:
         """Number of obstacles."""
 
-    def __eq__(self, other: object) -> bool: ...
-    def __ne__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class Planner:
@@ -210,8 +240,8 @@ class Planner:
     queries. Every query releases the GIL; concurrent queries on one planner run one at a time.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         grid: VoxelGrid,
         *,
         heuristic: _Heuristic = "octile",
@@ -222,7 +252,7 @@ class Planner:
         penalty: _Penalty = "heuristic",
         max_expansions: Optional[int] = None,
         density_outside: _Outside = "free",
-    ) -> None:
+    ) -> Planner:
         """A planner for ``grid``. Defaults are the Rust ``PlannerConfig::default()``.
 
         Args:
@@ -421,13 +451,13 @@ class NurbsCurve:
     with ``==``.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         control_points: npt.ArrayLike,
         weights: npt.ArrayLike,
         knots: npt.ArrayLike,
         degree: int,
-    ) -> None:
+    ) -> NurbsCurve:
         """A curve from ``(n, 3)`` control points, ``(n,)`` weights, ``(n + degree + 1,)`` knots
         and its degree (1 to 10, at most ``n - 1``).
 
@@ -547,8 +577,8 @@ class NurbsCurve:
     def domain(self) -> tuple[float, float]:
         """``(first knot, last knot)``: the parameters the curve accepts."""
 
-    def __eq__(self, other: object) -> bool: ...
-    def __ne__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class ObstacleWorld:
@@ -645,8 +675,8 @@ class Certificate:
     def __bool__(self) -> bool:
         """:attr:`ok`."""
 
-    def __eq__(self, other: object) -> bool: ...
-    def __ne__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
 
 @final
 class Trajectory:
@@ -736,8 +766,8 @@ class Pipeline:
     ``alpha`` and then inserting control points on a collision) → time-optimal speed profile.
     Every query releases the GIL; concurrent queries on one pipeline run one at a time."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scene_or_grid: Union[Scene, VoxelGrid],
         *,
         uav_radius_m: float = 0.5,
@@ -768,7 +798,7 @@ class Pipeline:
         alpha_step: float = 0.1,
         max_alpha: float = 1.0,
         max_refinements: int = 8,
-    ) -> None:
+    ) -> Pipeline:
         """A pipeline on a :class:`Scene` (voxelized at ``resolution_m``, curves certified
         against its boxes) or a raw :class:`VoxelGrid` without safety zone (curves certified
         against its occupied cells). The grid is inflated by ``uav_radius_m`` for the search.
@@ -905,8 +935,8 @@ class GuidanceModel:
             and positive.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         mass_kg: float = 0.1,
         pd_roll: tuple[float, float] = (3402.97, 116.67),
@@ -914,7 +944,7 @@ class GuidanceModel:
         p_yaw_rate: float = 1950.0,
         p_thrust: float = 3900.0,
         gravity: float = 9.81,
-    ) -> None: ...
+    ) -> GuidanceModel: ...
     def derivative(self, state: npt.ArrayLike, control: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """The ``(13,)`` time derivative of ``state`` under ``control`` (MATLAB's ``derivative``,
         no wind), NED.
