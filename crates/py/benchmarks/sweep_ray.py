@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import secrets
 import time
 
 import pandas as pd
@@ -44,6 +45,8 @@ def main() -> None:
     parser.add_argument("--cpus", default="1,2", help="worker counts to compare (default 1,2)")
     args = parser.parse_args()
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    # The local clusters' token (Ray's token authentication stays on; nothing goes to ~/.ray).
+    os.environ.setdefault("RAY_AUTH_TOKEN", secrets.token_hex(32))
     counts = [int(c) for c in args.cpus.split(",")]
     results = {k: timed_table2(args.maps, k) for k in counts}
     drop = lambda df: df.drop(columns=[c for c in df.columns if c.endswith("_wall_s")])  # noqa: E731

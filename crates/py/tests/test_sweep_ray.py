@@ -5,6 +5,7 @@ loopback, so every packet stays on 127.0.0.1. The rows must equal the local back
 import contextlib
 import json
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -26,7 +27,14 @@ pytest.importorskip("ray")
 PARAMS = {"obstacles": [5, 15], "variant": ["astar", "dastar"]}
 SEEDS = range(6)
 RAY = str(Path(sys.executable).with_name("ray"))
-ENV = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "RAY_DISABLE_DOCKER_CPU_WARNING": "1"}
+# Ray's token authentication stays on: this cluster's own token, given to every node and driver
+# (nothing is written to ~/.ray).
+ENV = {
+    **os.environ,
+    "RAY_USAGE_STATS_ENABLED": "0",
+    "RAY_DISABLE_DOCKER_CPU_WARNING": "1",
+    "RAY_AUTH_TOKEN": secrets.token_hex(32),
+}
 
 
 def without_walls(df: pd.DataFrame) -> pd.DataFrame:
