@@ -8,7 +8,7 @@ PY      := $(VENV)/bin/python
 DATA    ?= ../shared/data/voxel-benchmarks
 CARGO   ?= cargo
 
-.PHONY: help run test test-rust test-python python lint fmt bench bench-build ci verify-benchmarks clean
+.PHONY: help run test test-rust test-python python lint fmt bench bench-build ci verify-benchmarks fuzz clean
 
 help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
@@ -49,6 +49,17 @@ bench-build: ## Build the benchmarks without running them
 
 verify-benchmarks: ## Every 10th scenario of all five voxel benchmark maps (5,000 queries), release build
 	$(CARGO) test --release --test it -- --ignored --nocapture every_tenth
+
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS = $(sort $(basename $(notdir $(wildcard fuzz/fuzz_targets/*.rs))))
+
+fuzz: ## Every fuzz target for FUZZ_SECONDS each (cargo fuzz + libFuzzer; installs cargo-fuzz)
+	command -v cargo-fuzz >/dev/null || $(CARGO) install cargo-fuzz --locked
+	set -e; for t in $(FUZZ_TARGETS); do \
+		echo "== fuzz $$t ($(FUZZ_SECONDS) s)"; \
+		RUSTC_BOOTSTRAP=1 $(CARGO) fuzz run --fuzz-dir fuzz $$t -- \
+			-max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -print_final_stats=1; \
+	done
 
 ci: lint test bench-build ## What CI runs
 

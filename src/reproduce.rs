@@ -30,10 +30,11 @@
 //! ```
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use dastar_grid::{Scene, UrbanSceneConfig};
+use dastar_grid::{PendingFile, Scene, UrbanSceneConfig, write_atomically};
 use dastar_planner::{Heuristic, Planner, PlannerConfig};
 
 use crate::pipeline::{Pipeline, PipelineConfig};
@@ -555,8 +556,12 @@ pub fn write_table2(table: &Table2, dir: &Path) -> Result<Table2Files> {
         csv: dir.join("table2.csv"),
         figure: dir.join("figure11.png"),
     };
-    std::fs::write(&files.markdown, table.markdown()).map_err(io(&files.markdown))?;
-    std::fs::write(&files.csv, table.csv()).map_err(io(&files.csv))?;
+    write_atomically(&files.markdown, |out| {
+        out.write_all(table.markdown().as_bytes())
+    })
+    .map_err(io(&files.markdown))?;
+    write_atomically(&files.csv, |out| out.write_all(table.csv().as_bytes()))
+        .map_err(io(&files.csv))?;
     plot_figure11(table, &files.figure)?;
     Ok(files)
 }
@@ -568,10 +573,17 @@ pub fn write_table2(table: &Table2, dir: &Path) -> Result<Table2Files> {
 /// # Errors
 /// [`Error::Plot`] when drawing or encoding fails (for example an unwritable path).
 pub fn plot_figure11(table: &Table2, path: &Path) -> Result<()> {
-    figure::draw(table, path).map_err(|reason| Error::Plot {
+    // Drawn into a temporary PNG beside `path`, renamed into place once complete.
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let pending = PendingFile::beside(path).map_err(io)?;
+    figure::draw(table, pending.path()).map_err(|reason| Error::Plot {
         path: path.to_path_buf(),
         reason,
-    })
+    })?;
+    pending.commit().map_err(io)
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 mod alloc;
 mod benchmarks;
 mod cli;
+mod determinism;
 mod fly;
 mod path_generator;
 mod pipeline;

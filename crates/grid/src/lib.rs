@@ -16,6 +16,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod atomic;
 mod density;
 mod distance;
 mod error;
@@ -27,6 +28,7 @@ mod urban;
 mod voxel;
 mod world;
 
+pub use atomic::{PendingFile, write_atomically};
 pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};

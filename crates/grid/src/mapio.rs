@@ -395,8 +395,8 @@ pub fn save_3dmap(grid: &VoxelGrid, path: impl AsRef<Path>, kind: MapKind) -> Re
         path: path.to_path_buf(),
         source,
     };
-    let file = File::create(path).map_err(io_error)?;
-    write_3dmap(grid, file, kind).map_err(io_error)
+    // Written to a temporary file and renamed, so an interrupted save leaves no partial map.
+    crate::write_atomically(path, |out| write_3dmap(grid, out, kind)).map_err(io_error)
 }
 
 /// The names of the eight fields of a version-1 scenario row.
