@@ -602,10 +602,17 @@ pub fn paper_table4_markdown() -> String {
 /// # Errors
 /// [`Error::Plot`] when drawing or encoding fails (for example an unwritable path).
 pub fn plot_run(comparison: &Comparison, path: &Path) -> Result<()> {
-    plot::draw(comparison, path).map_err(|reason| Error::Plot {
+    // Drawn into a temporary PNG beside `path`, renamed into place once complete.
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let pending = dastar_grid::PendingFile::beside(path).map_err(io)?;
+    plot::draw(comparison, pending.path()).map_err(|reason| Error::Plot {
         path: path.to_path_buf(),
         reason,
-    })
+    })?;
+    pending.commit().map_err(io)
 }
 
 /// The files [`write_fly`] wrote.
@@ -872,9 +879,11 @@ impl Table4 {
         };
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         let md = dir.join("table4.md");
-        std::fs::write(&md, self.markdown()).map_err(io(&md))?;
+        dastar_grid::write_atomically(&md, |out| out.write_all(self.markdown().as_bytes()))
+            .map_err(io(&md))?;
         let csv = dir.join("table4.csv");
-        std::fs::write(&csv, self.csv()).map_err(io(&csv))?;
+        dastar_grid::write_atomically(&csv, |out| out.write_all(self.csv().as_bytes()))
+            .map_err(io(&csv))?;
         Ok((md, csv))
     }
 }

@@ -42,12 +42,22 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn the_comparison_repeats_bit_for_bit_in_one_process() {
-    let scene = Scene::random_urban(&UrbanSceneConfig::default(), 3).expect("a paper scene");
-    let config = FlyConfig::default();
-    let run = || fly_comparison(&scene, config.start, config.goal, &config).expect("it flies");
-    // `{:?}` prints every f64 in its shortest round-trip form, so equal text means equal bits:
-    // paths, curves, profiles, flights and metrics of all four variants.
-    assert_eq!(format!("{:?}", run()), format!("{:?}", run()));
+    let urban = UrbanSceneConfig::default();
+    let scene = Scene::random_urban(&urban, 3).expect("a paper scene");
+    let mut config = FlyConfig::default();
+    config.sim.max_time_s = 120.0;
+    let run = || fly_comparison(&scene, urban.start, urban.goal, &config).expect("it flies");
+    let (a, b) = (run(), run());
+    // `{:?}` prints every f64 in its shortest round-trip form, so equal text means equal bits.
+    // The rows hold each variant's reference (the curve's samples), waypoints, metrics and whole
+    // state log; search statistics are left out, as they carry wall-clock times.
+    assert_eq!(format!("{:?}", a.rows), format!("{:?}", b.rows));
+    assert_eq!(a.astar_raw.cells, b.astar_raw.cells);
+    assert_eq!(a.dastar.raw.cells, b.dastar.raw.cells);
+    assert_eq!(
+        format!("{:?}", a.dastar.trajectory),
+        format!("{:?}", b.dastar.trajectory)
+    );
 }
 
 #[test]
