@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 mod city;
+mod atomic;
 mod density;
 mod distance;
 mod error;
@@ -32,6 +33,7 @@ mod voxel;
 mod world;
 
 pub use city::{CityConfig, MAX_CITY_BUILDINGS};
+pub use atomic::{PendingFile, write_atomically};
 pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};
