@@ -8,7 +8,7 @@ PY      := $(VENV)/bin/python
 DATA    ?= ../shared/data/voxel-benchmarks
 CARGO   ?= cargo
 
-.PHONY: help run test test-rust test-python python lint fmt bench bench-build ci verify-benchmarks clean
+.PHONY: help run test test-rust test-python python lint fmt bench bench-build ci verify-benchmarks verify-flight clean
 
 help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
@@ -49,6 +49,9 @@ bench-build: ## Build the benchmarks without running them
 
 verify-benchmarks: ## Every 10th scenario of all five voxel benchmark maps (5,000 queries), release build
 	$(CARGO) test --release --test it -- --ignored --nocapture every_tenth
+
+verify-flight: ## Every follower (all four Table-4 variants) keeps the UAV radius on 100 random scenes, release build
+	$(CARGO) test --release --test it -- --ignored --nocapture every_follower_keeps_the_uav_radius_on_100
 
 ci: lint test bench-build ## What CI runs
 

@@ -67,6 +67,143 @@ pub struct FlyConfig {
     pub sim: SimConfig,
     /// Spacing of the triplet follower's waypoints along a smoothed curve (rows 2–3), m.
     pub waypoint_spacing_m: f64,
+    /// How the triplet follower's reach radius shrinks near obstacles (rows 1–3).
+    pub triplet_reach: TripletReach,
+}
+
+/// The triplet follower's reach radius per waypoint (rows 1–3 of the comparison).
+///
+/// Eq. 9–10 aim the follower between its current and next waypoint, and it advances once
+/// within `r_reach` of the current one: it cuts corners by up to about `r_reach`. With the
+/// paper's fixed `r_reach = 2 m` it comes within the UAV radius of buildings on some scenes.
+/// [`TripletReach::Clearance`] keeps the equations and shrinks `r_reach` where the path runs
+/// close to an obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TripletReach {
+    /// The paper's: `r_reach` ([`TripletConfig::r_reach_m`](dastar_quadsim::TripletConfig))
+    /// at every waypoint.
+    Fixed,
+    /// `r_reach_i = clamp(gain · slack_i, min_m, r_reach)`, where `slack_i` is the smallest
+    /// clearance beyond the UAV radius (distance to the nearest raw obstacle minus the radius)
+    /// of the path points within `r_reach` of waypoint `i` along the path.
+    Clearance {
+        /// Reach radius per metre of slack.
+        gain: f64,
+        /// The smallest reach radius, m.
+        min_m: f64,
+    },
+}
+
+impl TripletReach {
+    /// Checks the fields.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] (`triplet_reach`) when `gain` or `min_m` is not finite and
+    /// positive.
+    pub fn validate(&self) -> Result<()> {
+        if let Self::Clearance { gain, min_m } = *self
+            && !(gain.is_finite() && gain > 0.0 && min_m.is_finite() && min_m > 0.0)
+        {
+            return Err(Error::InvalidConfig {
+                field: "triplet_reach",
+                reason: format!(
+                    "gain and min_m must be finite and positive, got gain {gain}, min_m {min_m}"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The triplet follower's waypoints along a certified curve's `samples`: about `spacing_m`
+    /// apart ([`resample_polyline_within`]), closer at bends, so that no chord strays from a
+    /// sample by more than [`CHORD_TOLERANCE_M`] or half the sample's slack (clearance from
+    /// `world` beyond `uav_radius_m`). With [`TripletReach::Fixed`], every `spacing_m`
+    /// ([`resample_polyline`]), as the paper's follower was fed.
+    pub fn waypoints_along(
+        self,
+        samples: &[Point3<f64>],
+        spacing_m: f64,
+        world: &ObstacleWorld,
+        uav_radius_m: f64,
+    ) -> Vec<Point3<f64>> {
+        match self {
+            Self::Fixed => resample_polyline(samples, spacing_m),
+            Self::Clearance { .. } => resample_polyline_within(samples, spacing_m, |p| {
+                let slack = world
+                    .distance_to_nearest(p)
+                    .map_or(f64::INFINITY, |d| (d.0 - uav_radius_m).max(0.0));
+                CHORD_TOLERANCE_M.min(0.5 * slack)
+            }),
+        }
+    }
+
+    /// The triplet follower's reference for `waypoints` among `world`'s obstacles, for a UAV
+    /// of `uav_radius_m` and a follower whose largest reach radius is `r_reach_m`.
+    pub fn reference(
+        self,
+        waypoints: Vec<Point3<f64>>,
+        world: &ObstacleWorld,
+        uav_radius_m: f64,
+        r_reach_m: f64,
+    ) -> Reference {
+        match self {
+            Self::Fixed => Reference::Waypoints(waypoints),
+            Self::Clearance { gain, min_m } => {
+                let reach_m = clearance_reach(&waypoints, world, uav_radius_m, r_reach_m)
+                    .into_iter()
+                    .map(|slack| (gain * slack).clamp(min_m.min(r_reach_m), r_reach_m))
+                    .collect();
+                Reference::WaypointsWithReach { waypoints, reach_m }
+            }
+        }
+    }
+}
+
+/// Per waypoint, the smallest slack (clearance minus `uav_radius_m`, at least 0) of the
+/// waypoints and segment midpoints within `window_m` of it along the path.
+fn clearance_reach(
+    waypoints: &[Point3<f64>],
+    world: &ObstacleWorld,
+    uav_radius_m: f64,
+    window_m: f64,
+) -> Vec<f64> {
+    let slack = |p: &Point3<f64>| {
+        world
+            .distance_to_nearest(p)
+            .map_or(f64::INFINITY, |d| (d.0 - uav_radius_m).max(0.0))
+    };
+    // Slack at each waypoint and at the midpoint of the segment after it.
+    let at: Vec<f64> = waypoints
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mid = waypoints
+                .get(i + 1)
+                .map_or(f64::INFINITY, |q| slack(&nalgebra::center(p, q)));
+            slack(p).min(mid)
+        })
+        .collect();
+    let mut along = Vec::with_capacity(waypoints.len());
+    let mut s = 0.0;
+    for (i, p) in waypoints.iter().enumerate() {
+        if i > 0 {
+            s += (p - waypoints[i - 1]).norm();
+        }
+        along.push(s);
+    }
+    (0..waypoints.len())
+        .map(|i| {
+            let mut lo = i;
+            while lo > 0 && along[i] - along[lo - 1] <= window_m {
+                lo -= 1;
+            }
+            let mut hi = i;
+            while hi + 1 < waypoints.len() && along[hi + 1] - along[i] <= window_m {
+                hi += 1;
+            }
+            at[lo..=hi].iter().copied().fold(f64::INFINITY, f64::min)
+        })
+        .collect()
 }
 
 impl Default for FlyConfig {
@@ -76,16 +213,26 @@ impl Default for FlyConfig {
     ///   whose raw nodes are one cell (1–1.73 m) apart, 1.1 m on average on the paper's scenes.
     ///   The triplet follower's speed grows with the spacing (see the README's Table 4): at the
     ///   raw path's own 1.1–1.2 m, DA\* and Original A\* take the same time to within 3 %.
+    /// - `triplet_reach = TripletReach::Clearance { gain: 3.0, min_m: 0.1 }`: ours; keeps the
+    ///   triplet rows clear of the UAV radius on 100 random scenes at 1–2 % more reach time
+    ///   than the paper's fixed 2 m (gain 2: 1–7 %, gain 1: 25–35 %; see the README's Table 4).
     fn default() -> Self {
         Self {
             pipeline: PipelineConfig::default(),
             sim: SimConfig::default(),
             waypoint_spacing_m: 1.0,
+            triplet_reach: Self::DEFAULT_TRIPLET_REACH,
         }
     }
 }
 
 impl FlyConfig {
+    /// The default [`triplet_reach`](Self::triplet_reach).
+    pub const DEFAULT_TRIPLET_REACH: TripletReach = TripletReach::Clearance {
+        gain: 3.0,
+        min_m: 0.1,
+    };
+
     /// Checks every field and the nested configurations.
     ///
     /// # Errors
@@ -103,6 +250,7 @@ impl FlyConfig {
                 ),
             });
         }
+        self.triplet_reach.validate()?;
         self.pipeline.validate()?;
         self.sim.validate()?;
         Ok(())
@@ -267,6 +415,58 @@ pub fn resample_polyline(points: &[Point3<f64>], spacing_m: f64) -> Vec<Point3<f
     out
 }
 
+/// Points of `points` (a dense polyline, such as a certified curve's samples) at most
+/// `spacing_m` of arc length apart, chosen greedily so that each chord between two chosen points
+/// passes within `tolerance_m(p)` of every point `p` it skips; always the first and the last.
+///
+/// The triplet follower flies from chord to chord: 1 m chords across a tight bend of the
+/// curve would cut its corner by far more than the curve's certified clearance allows.
+pub fn resample_polyline_within(
+    points: &[Point3<f64>],
+    spacing_m: f64,
+    tolerance_m: impl Fn(&Point3<f64>) -> f64,
+) -> Vec<Point3<f64>> {
+    let (Some(&first), Some(&last)) = (points.first(), points.last()) else {
+        return Vec::new();
+    };
+    let mut out = vec![first];
+    let mut from = 0;
+    while from + 1 < points.len() {
+        let mut to = from + 1;
+        let mut walked = (points[to] - points[from]).norm();
+        while to + 1 < points.len() {
+            let step = (points[to + 1] - points[to]).norm();
+            let (a, b) = (points[from], points[to + 1]);
+            let within = points[from + 1..=to]
+                .iter()
+                .all(|p| point_segment_distance(*p, a, b) <= tolerance_m(p));
+            if walked + step > spacing_m || !within {
+                break;
+            }
+            walked += step;
+            to += 1;
+        }
+        out.push(points[to]);
+        from = to;
+    }
+    if out.last() != Some(&last) {
+        out.push(last);
+    }
+    out.dedup();
+    out
+}
+
+fn point_segment_distance(p: Point3<f64>, a: Point3<f64>, b: Point3<f64>) -> f64 {
+    let ab = b - a;
+    let len_sq = ab.norm_squared();
+    let t = if len_sq > 0.0 {
+        ((p - a).dot(&ab) / len_sq).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t - p).norm()
+}
+
 /// The time-optimal profile as the trajectory follower's reference.
 ///
 /// # Errors
@@ -278,6 +478,10 @@ pub fn trajectory_reference(trajectory: &Trajectory) -> Result<TimedReference> {
         trajectory.velocity.clone(),
     )?)
 }
+
+/// How far the triplet follower's chords may stray from the curve samples they replace, m
+/// ([`resample_polyline_within`]).
+pub const CHORD_TOLERANCE_M: f64 = 0.02;
 
 /// Arc-length step of the trajectory follower's reference along the curve, m.
 pub const REFERENCE_STEP_M: f64 = 0.05;
@@ -295,7 +499,8 @@ pub fn trajectory_reference_along(
     trajectory_reference(&trajectory.resample_along(curve, REFERENCE_STEP_M)?)
 }
 
-/// Flies `reference` and measures it against `polyline`, with the exact clearance to `world`.
+/// Flies `reference` and measures it against `polyline`, with the exact clearance to `world`
+/// judged against `uav_radius_m`.
 fn fly_row(
     variant: Variant,
     reference: &Reference,
@@ -303,12 +508,14 @@ fn fly_row(
     plan_length_m: f64,
     world: &ObstacleWorld,
     sim: &SimConfig,
+    uav_radius_m: f64,
 ) -> Result<FlyRow> {
     let flight = simulate(reference, sim)?;
-    let clearance = |p: Point3<f64>| world.distance_to_nearest(&p).map_or(f64::INFINITY, |d| d.0);
-    let metrics = FlightMetrics::compute(&flight, &polyline, Some(&clearance))?;
+    let metrics = measure_flight(&flight, &polyline, world, uav_radius_m)?;
     let (waypoints, profile_duration_s) = match reference {
-        Reference::Waypoints(w) => (w.clone(), None),
+        Reference::Waypoints(w) | Reference::WaypointsWithReach { waypoints: w, .. } => {
+            (w.clone(), None)
+        }
         Reference::Timed(t) => (Vec::new(), Some(t.duration_s())),
     };
     Ok(FlyRow {
@@ -321,6 +528,27 @@ fn fly_row(
         profile_duration_s,
         flight,
     })
+}
+
+/// The metrics of `flight` against `polyline`, with the exact clearance from every logged state
+/// to `world`'s boxes judged against `uav_radius_m`
+/// ([`FlightMetrics::compute_with_radius`]).
+///
+/// # Errors
+/// As [`FlightMetrics::compute_with_radius`].
+pub fn measure_flight(
+    flight: &Flight,
+    polyline: &[Point3<f64>],
+    world: &ObstacleWorld,
+    uav_radius_m: f64,
+) -> Result<FlightMetrics> {
+    let clearance = |p: Point3<f64>| world.distance_to_nearest(&p).map_or(f64::INFINITY, |d| d.0);
+    Ok(FlightMetrics::compute_with_radius(
+        flight,
+        polyline,
+        Some(&clearance),
+        uav_radius_m,
+    )?)
 }
 
 /// Plans, smooths and flies the four [`Variant`]s from `start` to `goal` in `scene`.
@@ -419,30 +647,49 @@ fn compare(
     let world = pipeline.world();
     let spacing = config.waypoint_spacing_m;
     let sim = &config.sim;
+    let radius = config.pipeline.uav_radius_m;
+    let triplet = |waypoints: Vec<Point3<f64>>| {
+        config
+            .triplet_reach
+            .reference(waypoints, world, radius, sim.triplet.r_reach_m)
+    };
     let rows = vec![
         fly_row(
             Variant::OriginalAStar,
-            &Reference::Waypoints(astar_raw.points.clone()),
+            &triplet(astar_raw.points.clone()),
             astar_raw.points.clone(),
             astar_raw.length_m,
             world,
             sim,
+            radius,
         )?,
         fly_row(
             Variant::AStarSmoothed,
-            &Reference::Waypoints(resample_polyline(&astar_smoothed.samples, spacing)),
+            &triplet(config.triplet_reach.waypoints_along(
+                &astar_smoothed.samples,
+                spacing,
+                world,
+                radius,
+            )),
             astar_smoothed.samples.clone(),
             polyline_length(&astar_smoothed.samples),
             world,
             sim,
+            radius,
         )?,
         fly_row(
             Variant::DaStarTriplet,
-            &Reference::Waypoints(resample_polyline(&dastar.samples, spacing)),
+            &triplet(config.triplet_reach.waypoints_along(
+                &dastar.samples,
+                spacing,
+                world,
+                radius,
+            )),
             dastar.samples.clone(),
             polyline_length(&dastar.samples),
             world,
             sim,
+            radius,
         )?,
         fly_row(
             Variant::DaStarTrajectory,
@@ -454,6 +701,7 @@ fn compare(
             polyline_length(&dastar.samples),
             world,
             sim,
+            radius,
         )?,
     ];
     Ok(Comparison {
@@ -488,7 +736,7 @@ impl Comparison {
             let m = &r.metrics;
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {} |",
+                "| {} | {} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {} | {:.3} |",
                 r.variant.label(),
                 outcome_name(r.outcome),
                 m.distance_m,
@@ -498,6 +746,7 @@ impl Comparison {
                 m.max_tracking_error_m,
                 m.rms_tracking_error_m,
                 fmt_opt(m.min_clearance_m, 3),
+                m.time_inside_radius_s,
             );
         }
         s.push('\n');
@@ -515,13 +764,22 @@ impl Comparison {
     }
 
     /// Writes a Foxglove-ready MCAP log: the [`obstacles`](Self::obstacles), the DA\* raw path,
-    /// waypoints and smoothed curve, the DA\*-triplet flight's pose, and
+    /// waypoints and smoothed curve, the flight's pose of the default follower (the trajectory
+    /// follower on the time-optimal profile, [`Variant::DaStarTrajectory`]), and
     /// [`metrics_json`](Self::metrics_json). Returns the final path (the file is renamed into
     /// place when complete).
     ///
     /// # Errors
     /// [`Error::Sim`] when the log cannot be written or a box is degenerate.
     pub fn write_mcap(&self, path: &Path) -> Result<PathBuf> {
+        self.write_mcap_variant(path, Variant::DaStarTrajectory)
+    }
+
+    /// As [`write_mcap`](Self::write_mcap), with the flight of `variant`.
+    ///
+    /// # Errors
+    /// As [`write_mcap`](Self::write_mcap).
+    pub fn write_mcap_variant(&self, path: &Path, variant: Variant) -> Result<PathBuf> {
         let boxes = self
             .obstacles
             .iter()
@@ -536,7 +794,7 @@ impl Comparison {
         ] {
             log.write_path(topic, points, &LineStyle::for_topic(topic))?;
         }
-        if let Some(row) = self.row(Variant::DaStarTriplet) {
+        if let Some(row) = self.row(variant) {
             let f = &row.flight;
             let positions: Vec<Point3<f64>> = f.positions().collect();
             let ypr: Vec<[f64; 3]> = f
@@ -551,7 +809,7 @@ impl Comparison {
     }
 }
 
-const TABLE_HEADER: &str = "| Variant | Outcome | Distance (m) | Reach time (s) | Max speed (m/s) | Mean speed (m/s) | Max track err (m) | RMS track err (m) | Min clearance (m) |\n|---|---|---|---|---|---|---|---|---|\n";
+const TABLE_HEADER: &str = "| Variant | Outcome | Distance (m) | Reach time (s) | Max speed (m/s) | Mean speed (m/s) | Max track err (m) | RMS track err (m) | Min clearance (m) | Inside radius (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
 
 fn outcome_name(o: Outcome) -> &'static str {
     match o {
@@ -573,6 +831,11 @@ fn row_json(r: &FlyRow) -> serde_json::Value {
         "max_tracking_error_m": m.max_tracking_error_m,
         "rms_tracking_error_m": m.rms_tracking_error_m,
         "min_clearance_m": m.min_clearance_m,
+        "clearance_lower_bound_m": m.clearance_lower_bound_m,
+        "uav_radius_m": m.uav_radius_m,
+        "safety_violations": m.safety_violations,
+        "time_inside_radius_s": m.time_inside_radius_s,
+        "log_spacing_m": m.log_spacing_m,
         "plan_length_m": r.plan_length_m,
         "waypoints": r.waypoints.len(),
         "profile_duration_s": r.profile_duration_s,
@@ -617,16 +880,25 @@ pub struct FlyFiles {
     pub png: PathBuf,
 }
 
-/// Writes `flight.mcap` and `flight.png` for `comparison` into `dir` (created if missing).
+/// Writes `flight.mcap` and `flight.png` for `comparison` into `dir` (created if missing); the
+/// log holds the flight of the default follower ([`Comparison::write_mcap`]).
 ///
 /// # Errors
 /// [`Error::Io`] when `dir` cannot be created; as [`Comparison::write_mcap`] and [`plot_run`].
 pub fn write_fly(comparison: &Comparison, dir: &Path) -> Result<FlyFiles> {
+    write_fly_variant(comparison, dir, Variant::DaStarTrajectory)
+}
+
+/// As [`write_fly`], with the flight of `variant` in the log.
+///
+/// # Errors
+/// As [`write_fly`].
+pub fn write_fly_variant(comparison: &Comparison, dir: &Path, variant: Variant) -> Result<FlyFiles> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io {
         path: dir.to_path_buf(),
         source,
     })?;
-    let mcap = comparison.write_mcap(&dir.join("flight.mcap"))?;
+    let mcap = comparison.write_mcap_variant(&dir.join("flight.mcap"), variant)?;
     let png = dir.join("flight.png");
     plot_run(comparison, &png)?;
     Ok(FlyFiles { mcap, png })
@@ -714,7 +986,10 @@ pub fn table4(config: &Table4Config, mut on_map: impl FnMut(&Table4Map)) -> Resu
     let mut maps = Vec::with_capacity(config.maps);
     for seed in config.seed..config.seed + config.maps as u64 {
         let scene = Scene::random_urban(&scene_config, seed)?;
-        let map = match fly_comparison(&scene, scene_config.start, scene_config.goal, &config.fly) {
+        // Each map its own gusts.
+        let mut fly = config.fly;
+        fly.sim.wind.seed = fly.sim.wind.seed.wrapping_add(seed - config.seed);
+        let map = match fly_comparison(&scene, scene_config.start, scene_config.goal, &fly) {
             Ok(c) => Table4Map {
                 seed,
                 rows: c
@@ -762,6 +1037,10 @@ pub struct Table4Summary {
     pub rms_tracking_error_m: f64,
     /// Smallest clearance over all maps, m.
     pub min_clearance_m: Option<f64>,
+    /// Maps on which the flight came inside the UAV radius of an obstacle.
+    pub maps_with_violations: usize,
+    /// Time inside the UAV radius, summed over the maps, s.
+    pub time_inside_radius_s: f64,
 }
 
 impl Table4 {
@@ -794,6 +1073,11 @@ impl Table4 {
                         .iter()
                         .filter_map(|r| r.2.min_clearance_m)
                         .reduce(f64::min),
+                    maps_with_violations: rows
+                        .iter()
+                        .filter(|r| r.2.safety_violations > 0)
+                        .count(),
+                    time_inside_radius_s: rows.iter().map(|r| r.2.time_inside_radius_s).sum(),
                 }
             })
             .collect()
@@ -809,11 +1093,11 @@ impl Table4 {
             self.config.seed,
             self.config.seed + self.config.maps as u64,
         );
-        s.push_str("| Variant | Reached | Distance (m) | Reach time (s) | Max speed (m/s) | Mean speed (m/s) | Max track err (m) | RMS track err (m) | Min clearance (m) |\n|---|---|---|---|---|---|---|---|---|\n");
+        s.push_str("| Variant | Reached | Distance (m) | Reach time (s) | Max speed (m/s) | Mean speed (m/s) | Max track err (m) | RMS track err (m) | Min clearance (m) | Maps inside radius |\n|---|---|---|---|---|---|---|---|---|---|\n");
         for r in self.summary() {
             let _ = writeln!(
                 s,
-                "| {} | {}/{} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {} |",
+                "| {} | {}/{} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {} | {} |",
                 r.variant.label(),
                 r.reached,
                 r.flown,
@@ -824,6 +1108,7 @@ impl Table4 {
                 r.max_tracking_error_m,
                 r.rms_tracking_error_m,
                 fmt_opt(r.min_clearance_m, 3),
+                r.maps_with_violations,
             );
         }
         s.push('\n');
@@ -834,17 +1119,17 @@ impl Table4 {
     /// One CSV line per map and variant (`error` filled, metrics empty, for a failed map).
     pub fn csv(&self) -> String {
         let mut s = String::from(
-            "seed,variant,outcome,distance_m,reach_time_s,max_speed_mps,mean_speed_mps,max_tracking_error_m,rms_tracking_error_m,min_clearance_m,error\n",
+            "seed,variant,outcome,distance_m,reach_time_s,max_speed_mps,mean_speed_mps,max_tracking_error_m,rms_tracking_error_m,min_clearance_m,safety_violations,time_inside_radius_s,error\n",
         );
         let opt = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
         for m in &self.maps {
             if let Some(e) = &m.error {
-                let _ = writeln!(s, "{},,,,,,,,,,\"{}\"", m.seed, e.replace('"', "\"\""));
+                let _ = writeln!(s, "{},,,,,,,,,,,,\"{}\"", m.seed, e.replace('"', "\"\""));
             }
             for (variant, outcome, x) in &m.rows {
                 let _ = writeln!(
                     s,
-                    "{},{},{},{},{},{},{},{},{},{},",
+                    "{},{},{},{},{},{},{},{},{},{},{},{},",
                     m.seed,
                     variant.key(),
                     outcome_name(*outcome).replace(' ', "_"),
@@ -855,6 +1140,8 @@ impl Table4 {
                     x.max_tracking_error_m,
                     x.rms_tracking_error_m,
                     opt(x.min_clearance_m),
+                    x.safety_violations,
+                    x.time_inside_radius_s,
                 );
             }
         }

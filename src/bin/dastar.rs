@@ -76,6 +76,51 @@ struct FlyArgs {
     /// Spacing of the triplet follower's waypoints along a smoothed curve, m.
     #[arg(long, default_value_t = 1.0)]
     waypoint_spacing: f64,
+    /// Steady wind in m/s, ENU (the direction the air moves toward), WX,WY,WZ; a force
+    /// disturbance of 0.3/s times the wind on every flight.
+    #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
+    wind: Option<[f64; 3]>,
+    /// RMS of the Dryden-style gusts on each axis, m/s.
+    #[arg(long, default_value_t = 0.0)]
+    gust_rms: f64,
+    /// Seed of the gusts.
+    #[arg(long, default_value_t = 0)]
+    wind_seed: u64,
+    /// Standard deviation of the position noise the followers see, m per axis.
+    #[arg(long, default_value_t = 0.0)]
+    position_noise: f64,
+    /// Standard deviation of the velocity noise the followers and the PID see, m/s per axis.
+    #[arg(long, default_value_t = 0.0)]
+    velocity_noise: f64,
+    /// Seed of the measurement noise.
+    #[arg(long, default_value_t = 0)]
+    noise_seed: u64,
+    /// The DA* flight written to flight.mcap: the trajectory follower on the time-optimal
+    /// profile (the default) or the paper's triplet follower.
+    #[arg(long, value_enum, default_value_t = FollowerArg::Trajectory)]
+    follower: FollowerArg,
+    /// The triplet follower's reach radius: shrunk near obstacles (ours, keeps the UAV radius)
+    /// or the paper's fixed 2 m.
+    #[arg(long, value_enum, default_value_t = ReachArg::Clearance)]
+    triplet_reach: ReachArg,
+    /// With `--triplet-reach clearance`: reach radius per metre of slack beyond the UAV radius.
+    #[arg(long, default_value_t = REACH_GAIN)]
+    reach_gain: f64,
+    /// With `--triplet-reach clearance`: the smallest reach radius, m.
+    #[arg(long, default_value_t = REACH_MIN)]
+    reach_min: f64,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FollowerArg {
+    Trajectory,
+    Triplet,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ReachArg {
+    Clearance,
+    Fixed,
 }
 
 #[derive(Args)]
@@ -92,6 +137,44 @@ struct Table4Args {
     /// Directory for table4.md and table4.csv (created if missing).
     #[arg(long, default_value = "dastar-out")]
     out: PathBuf,
+    /// Steady wind in m/s, ENU, WX,WY,WZ (as `dastar fly --wind`).
+    #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
+    wind: Option<[f64; 3]>,
+    /// RMS of the gusts on each axis, m/s.
+    #[arg(long, default_value_t = 0.0)]
+    gust_rms: f64,
+    /// Seed of the gusts (map `i` uses seed + i).
+    #[arg(long, default_value_t = 0)]
+    wind_seed: u64,
+    /// The triplet follower's reach radius (as `dastar fly --triplet-reach`).
+    #[arg(long, value_enum, default_value_t = ReachArg::Clearance)]
+    triplet_reach: ReachArg,
+    /// With `--triplet-reach clearance`: reach radius per metre of slack (as `dastar fly`).
+    #[arg(long, default_value_t = REACH_GAIN)]
+    reach_gain: f64,
+    /// With `--triplet-reach clearance`: the smallest reach radius, m.
+    #[arg(long, default_value_t = REACH_MIN)]
+    reach_min: f64,
+}
+
+/// The default of `--reach-gain`: `FlyConfig::default()`'s.
+const REACH_GAIN: f64 = match dastar::fly::FlyConfig::DEFAULT_TRIPLET_REACH {
+    dastar::fly::TripletReach::Clearance { gain, .. } => gain,
+    dastar::fly::TripletReach::Fixed => 1.0,
+};
+
+/// The default of `--reach-min`: `FlyConfig::default()`'s.
+const REACH_MIN: f64 = match dastar::fly::FlyConfig::DEFAULT_TRIPLET_REACH {
+    dastar::fly::TripletReach::Clearance { min_m, .. } => min_m,
+    dastar::fly::TripletReach::Fixed => 0.1,
+};
+
+/// The triplet reach of the flags.
+fn triplet_reach(reach: ReachArg, gain: f64, min_m: f64) -> dastar::fly::TripletReach {
+    match reach {
+        ReachArg::Fixed => dastar::fly::TripletReach::Fixed,
+        ReachArg::Clearance => dastar::fly::TripletReach::Clearance { gain, min_m },
+    }
 }
 
 #[derive(Args)]
@@ -621,6 +704,13 @@ fn fly(args: &FlyArgs) -> CliResult {
     config.pipeline.uav_radius_m = args.uav_radius;
     config.sim.max_time_s = args.max_time;
     config.waypoint_spacing_m = args.waypoint_spacing;
+    config.sim.wind.steady_mps = args.wind.map_or_else(nalgebra::Vector3::zeros, Into::into);
+    config.sim.wind.gust_rms_mps = args.gust_rms;
+    config.sim.wind.seed = args.wind_seed;
+    config.sim.noise.position_sigma_m = args.position_noise;
+    config.sim.noise.velocity_sigma_mps = args.velocity_noise;
+    config.sim.noise.seed = args.noise_seed;
+    config.triplet_reach = triplet_reach(args.triplet_reach, args.reach_gain, args.reach_min);
     config.validate()?;
     let (comparison, title) = match map {
         FlyMap::Paper {
@@ -679,7 +769,11 @@ fn fly(args: &FlyArgs) -> CliResult {
             (comparison, title)
         }
     };
-    let files = dastar::fly::write_fly(&comparison, &args.out)?;
+    let logged = match args.follower {
+        FollowerArg::Trajectory => dastar::fly::Variant::DaStarTrajectory,
+        FollowerArg::Triplet => dastar::fly::Variant::DaStarTriplet,
+    };
+    let files = dastar::fly::write_fly_variant(&comparison, &args.out, logged)?;
     println!("{title}\n");
     print!("{}", comparison.markdown());
     eprintln!("wrote {} and {}", files.mcap.display(), files.png.display());
@@ -687,12 +781,17 @@ fn fly(args: &FlyArgs) -> CliResult {
 }
 
 fn reproduce_table4(args: &Table4Args) -> CliResult {
-    let config = dastar::fly::Table4Config {
+    let mut config = dastar::fly::Table4Config {
         maps: args.maps,
         seed: args.seed,
         obstacles: args.obstacles,
         ..dastar::fly::Table4Config::default()
     };
+    let wind = &mut config.fly.sim.wind;
+    wind.steady_mps = args.wind.map_or_else(nalgebra::Vector3::zeros, Into::into);
+    wind.gust_rms_mps = args.gust_rms;
+    wind.seed = args.wind_seed;
+    config.fly.triplet_reach = triplet_reach(args.triplet_reach, args.reach_gain, args.reach_min);
     config.validate()?;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(config.maps as u64)

@@ -4,5 +4,6 @@ mod alloc;
 mod benchmarks;
 mod cli;
 mod fly;
+mod flight_safety;
 mod path_generator;
 mod pipeline;

@@ -3,9 +3,11 @@
 
 use std::path::PathBuf;
 
-use dastar::fly::{FlyConfig, resample_polyline, trajectory_reference, trajectory_reference_along};
+use dastar::fly::{
+    FlyConfig, measure_flight, trajectory_reference, trajectory_reference_along,
+};
 use dastar::grid::{Aabb, ObstacleWorld};
-use dastar::nalgebra::Point3;
+use dastar::nalgebra::{Point3, Vector3};
 use dastar::nurbs::{NurbsCurve, SpeedLimits, time_optimal};
 use dastar::planner::Planner;
 use dastar::quadsim::{
@@ -192,6 +194,11 @@ impl PyFlight {
             "max_tracking_error_m": m.max_tracking_error_m,
             "rms_tracking_error_m": m.rms_tracking_error_m,
             "min_clearance_m": m.min_clearance_m,
+            "clearance_lower_bound_m": m.clearance_lower_bound_m,
+            "uav_radius_m": m.uav_radius_m,
+            "safety_violations": m.safety_violations,
+            "time_inside_radius_s": m.time_inside_radius_s,
+            "log_spacing_m": m.log_spacing_m,
         })
     }
 }
@@ -225,7 +232,10 @@ impl PyFlight {
 
     /// The flight's metrics: `distance_m`, `reach_time_s`, `duration_s`, `max_speed_mps`,
     /// `mean_speed_mps`, `distance_mean_speed_mps`, `max_tracking_error_m`,
-    /// `rms_tracking_error_m`, `min_clearance_m` (None when no obstacles are known), `outcome`.
+    /// `rms_tracking_error_m`, `min_clearance_m` (None when no obstacles are known), `outcome`;
+    /// `uav_radius_m` (None when no obstacles are known), `safety_violations` and
+    /// `time_inside_radius_s` (stretches and time inside it), `log_spacing_m` (largest gap
+    /// between logged positions).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.metrics;
@@ -240,6 +250,11 @@ impl PyFlight {
         out.set_item("max_tracking_error_m", m.max_tracking_error_m)?;
         out.set_item("rms_tracking_error_m", m.rms_tracking_error_m)?;
         out.set_item("min_clearance_m", m.min_clearance_m)?;
+        out.set_item("clearance_lower_bound_m", m.clearance_lower_bound_m)?;
+        out.set_item("uav_radius_m", m.uav_radius_m)?;
+        out.set_item("safety_violations", m.safety_violations)?;
+        out.set_item("time_inside_radius_s", m.time_inside_radius_s)?;
+        out.set_item("log_spacing_m", m.log_spacing_m)?;
         Ok(out)
     }
 
@@ -277,12 +292,13 @@ impl Follower {
     }
 }
 
-/// Checks a follower name.
-fn check_follower(py: Python<'_>, follower: &str) -> PyResult<Follower> {
+/// Checks a follower name; `None` is `default`.
+fn check_follower(py: Python<'_>, follower: Option<&str>, default: Follower) -> PyResult<Follower> {
     match follower {
-        "triplet" => Ok(Follower::Triplet),
-        "trajectory" => Ok(Follower::Trajectory),
-        other => Err(invalid_input(
+        None => Ok(default),
+        Some("triplet") => Ok(Follower::Triplet),
+        Some("trajectory") => Ok(Follower::Trajectory),
+        Some(other) => Err(invalid_input(
             py,
             format!("follower must be one of {FOLLOWERS:?}, got '{other}'"),
         )),
@@ -293,7 +309,7 @@ fn check_follower(py: Python<'_>, follower: &str) -> PyResult<Follower> {
 /// them. Each maps onto one field of `SimConfig`, except `waypoint_spacing_m`
 /// (`FlyConfig::waypoint_spacing_m`); `v_max_mps` and `kp_pos` set the active follower's field
 /// (the triplet and trajectory followers have one each, with different defaults).
-const SIM_KEYS: [&str; 33] = [
+const SIM_KEYS: [&str; 43] = [
     "dt",
     "max_time_s",
     "log_every",
@@ -327,6 +343,16 @@ const SIM_KEYS: [&str; 33] = [
     "yaw_min_speed_mps",
     "yaw_gain_per_s",
     "max_yaw_rate_rad_s",
+    "wind_mps",
+    "gust_rms_mps",
+    "wind_seed",
+    "gust_length_m",
+    "gust_vertical_length_m",
+    "gust_speed_mps",
+    "drag_per_s",
+    "position_noise_m",
+    "velocity_noise_mps",
+    "noise_seed",
 ];
 
 /// The PID presets `pid=` names.
@@ -391,6 +417,22 @@ fn setting_count(key: &str, value: &Bound<'_, PyAny>) -> PyResult<usize> {
     whole(value.py(), key, count)
 }
 
+/// Setting `key` as a seed: an integer in `[0, 2**64)`.
+fn setting_seed(key: &str, value: &Bound<'_, PyAny>) -> PyResult<u64> {
+    let seed = value.extract::<Int>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{key} must be an integer, got {}",
+            type_name(value)
+        ))
+    })?;
+    u64::try_from(seed).map_err(|_| {
+        invalid_input(
+            value.py(),
+            format!("invalid {key}: must be in [0, 2**64), got {}", int_text(value)),
+        )
+    })
+}
+
 /// Setting `key` as exactly `N` finite numbers.
 fn setting_numbers<const N: usize>(key: &str, value: &Bound<'_, PyAny>) -> PyResult<[f64; N]> {
     fixed_finite::<N>(value.py(), &float_vector(value, key)?, key)
@@ -445,6 +487,19 @@ fn check_sim_config(py: Python<'_>, config: &SimConfig) -> PyResult<()> {
         .pid
         .validate()
         .map_err(|e| setting_error(py, e, |field| format!("pid_{field}")))?;
+    config.wind.validate().map_err(|e| {
+        setting_error(py, e, |field| match field {
+            "steady_mps" => "wind_mps".to_owned(),
+            other => other.to_owned(),
+        })
+    })?;
+    config.noise.validate().map_err(|e| {
+        setting_error(py, e, |field| match field {
+            "position_sigma_m" => "position_noise_m".to_owned(),
+            "velocity_sigma_mps" => "velocity_noise_mps".to_owned(),
+            other => other.to_owned(),
+        })
+    })?;
     config.allocation.validate().map_err(|e| {
         setting_error(py, e, |field| match field {
             "yaw.yaw_rad" => "yaw_rad".to_owned(),
@@ -494,6 +549,13 @@ fn number_field<'c>(
         ("max_thrust_to_weight", _) => &mut config.allocation.max_thrust_to_weight,
         ("yaw_gain_per_s", _) => &mut config.allocation.yaw_gain_per_s,
         ("max_yaw_rate_rad_s", _) => &mut config.allocation.max_yaw_rate_rad_s,
+        ("gust_rms_mps", _) => &mut config.wind.gust_rms_mps,
+        ("gust_length_m", _) => &mut config.wind.gust_length_m,
+        ("gust_vertical_length_m", _) => &mut config.wind.gust_vertical_length_m,
+        ("gust_speed_mps", _) => &mut config.wind.gust_speed_mps,
+        ("drag_per_s", _) => &mut config.wind.drag_per_s,
+        ("position_noise_m", _) => &mut config.noise.position_sigma_m,
+        ("velocity_noise_mps", _) => &mut config.noise.velocity_sigma_mps,
         _ => return None,
     })
 }
@@ -620,6 +682,11 @@ fn apply_setting(
             };
         }
         "pd_roll" => config.model.pd_roll = setting_numbers(key, value)?,
+        "wind_mps" => {
+            config.wind.steady_mps = Vector3::from(setting_numbers::<3>(key, value)?);
+        }
+        "wind_seed" => config.wind.seed = setting_seed(key, value)?,
+        "noise_seed" => config.noise.seed = setting_seed(key, value)?,
         "pd_pitch" => config.model.pd_pitch = setting_numbers(key, value)?,
         "advance_near_aim" => config.triplet.advance_near_aim = setting_flag(key, value)?,
         "acceleration_feedforward" => {
@@ -723,20 +790,17 @@ fn curve_points(curve: &NurbsCurve, spacing_m: f64) -> Result<Vec<Point3<f64>>, 
     Ok(curve.sample_by_arc_length(n)?)
 }
 
-/// Flies `reference` with `config` and measures it against `samples` (and `world`'s clearance).
+/// Flies `reference` with `config` and measures it against `samples` (and the clearance to
+/// `world`'s boxes, judged against the UAV radius).
 fn fly_and_measure(
     reference: &Reference,
     samples: &[Point3<f64>],
-    world: Option<&ObstacleWorld>,
+    world: Option<(&ObstacleWorld, f64)>,
     config: &SimConfig,
 ) -> Result<PyFlight, PyDastarError> {
     let flight = simulate(reference, config)?;
     let metrics = match world {
-        Some(world) => {
-            let clearance =
-                |p: Point3<f64>| world.distance_to_nearest(&p).map_or(f64::INFINITY, |d| d.0);
-            FlightMetrics::compute(&flight, samples, Some(&clearance))?
-        }
+        Some((world, uav_radius_m)) => measure_flight(&flight, samples, world, uav_radius_m)?,
         None => FlightMetrics::compute(&flight, samples, None)?,
     };
     Ok(PyFlight { flight, metrics })
@@ -818,22 +882,21 @@ fn simulate_source(
     signature = (
         reference,
         *,
-        follower = "triplet",
+        follower = None,
         dt = SimConfig::default().dt_s,
         max_time_s = SimConfig::default().max_time_s,
         **gains,
     ),
-    text_signature = "(reference, *, follower='triplet', dt=0.001, max_time_s=600.0, **gains)"
+    text_signature = "(reference, *, follower=None, dt=0.001, max_time_s=600.0, **gains)"
 )]
 pub fn py_simulate(
     py: Python<'_>,
     reference: &Bound<'_, PyAny>,
-    follower: &str,
+    follower: Option<&str>,
     dt: f64,
     max_time_s: f64,
     gains: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFlight> {
-    let follower = check_follower(py, follower)?;
     let base = SimConfig {
         dt_s: dt,
         max_time_s,
@@ -846,6 +909,13 @@ pub fn py_simulate(
     } else {
         RefSource::Points(points_from(reference, "reference")?)
     };
+    // The trajectory follower on the time-optimal profile, unless the reference is bare
+    // waypoints (which have no timing).
+    let default = match source {
+        RefSource::Points(_) => Follower::Triplet,
+        RefSource::Curve(_) | RefSource::Trajectory(_) => Follower::Trajectory,
+    };
+    let follower = check_follower(py, follower, default)?;
     let settings = sim_config(py, &base, follower, source.waypoints(), gains)?;
     detach(py, || simulate_source(&source, follower, &settings))
 }
@@ -938,11 +1008,11 @@ impl PyFlyResult {
         heuristic = "density",
         smooth = true,
         uav_radius_m = FlyConfig::default().pipeline.uav_radius_m,
-        follower = "triplet",
+        follower = None,
         **config,
     ),
     text_signature = "(scene_or_grid, start, goal, *, heuristic='density', smooth=True, \
-        uav_radius_m=0.5, follower='triplet', **config)"
+        uav_radius_m=0.5, follower=None, **config)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn fly(
@@ -953,10 +1023,16 @@ pub fn fly(
     heuristic: &str,
     smooth: bool,
     uav_radius_m: f64,
-    follower: &str,
+    follower: Option<&str>,
     config: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFlyResult> {
-    let follower = check_follower(py, follower)?;
+    // The trajectory follower on the time-optimal profile when there is one.
+    let default = if smooth {
+        Follower::Trajectory
+    } else {
+        Follower::Triplet
+    };
+    let follower = check_follower(py, follower, default)?;
     let trajectory = follower == Follower::Trajectory;
     if trajectory && !smooth {
         return Err(invalid_input(
@@ -992,6 +1068,8 @@ pub fn fly(
         Some(&sim_settings),
     )?;
     let (sim, spacing) = (settings.sim, settings.waypoint_spacing_m);
+    // The triplet follower's reach shrinks near obstacles, as in `dastar fly`.
+    let triplet_reach = FlyConfig::default().triplet_reach;
     pipeline_kwargs.set_item("heuristic", heuristic)?;
     pipeline_kwargs.set_item("uav_radius_m", uav_radius_m)?;
     let pipeline = py
@@ -1012,9 +1090,14 @@ pub fn fly(
             let reference = if trajectory {
                 Reference::Timed(trajectory_reference_along(&curve, &timed)?)
             } else {
-                Reference::Waypoints(resample_polyline(&samples, spacing))
+                triplet_reach.reference(
+                    triplet_reach.waypoints_along(&samples, spacing, &world, uav_radius_m),
+                    &world,
+                    uav_radius_m,
+                    sim.triplet.r_reach_m,
+                )
             };
-            fly_and_measure(&reference, &samples, Some(&world), &sim)
+            fly_and_measure(&reference, &samples, Some((&world, uav_radius_m)), &sim)
         })?;
         let raw = result.raw(py);
         Ok(PyFlyResult {
@@ -1031,8 +1114,14 @@ pub fn fly(
             let raw = Planner::new(grid, planner_config)
                 .and_then(|mut planner| planner.plan_world(start, goal))
                 .map_err(PyDastarError::from)?;
-            let reference = Reference::Waypoints(raw.points.clone());
-            let flight = fly_and_measure(&reference, &raw.points, Some(&world), &sim)?;
+            let reference = triplet_reach.reference(
+                raw.points.clone(),
+                &world,
+                uav_radius_m,
+                sim.triplet.r_reach_m,
+            );
+            let flight =
+                fly_and_measure(&reference, &raw.points, Some((&world, uav_radius_m)), &sim)?;
             Ok::<_, PyDastarError>((raw, flight))
         })?;
         Ok(PyFlyResult {

@@ -140,6 +140,8 @@ fn positive(name: &'static str, value: f64) -> Result<()> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TripletFollower {
     waypoints: Vec<Point3<f64>>,
+    /// Per-waypoint reach radii, each at most `config.r_reach_m` (`None`: `r_reach_m` for all).
+    reach_m: Option<Vec<f64>>,
     current: usize,
     config: TripletConfig,
 }
@@ -155,9 +157,40 @@ impl TripletFollower {
         config.validate()?;
         Ok(Self {
             waypoints,
+            reach_m: None,
             current: 0,
             config,
         })
+    }
+
+    /// A follower whose reach radius `r_reach` is `reach_m[i]` (capped at
+    /// `config.r_reach_m`) while waypoint `i` is the current one: Eq. 9–10 unchanged, with a
+    /// radius per waypoint. A smaller radius makes the follower advance later and aim closer, so
+    /// it cuts corners less (and flies slower) where the caller shrinks it, for example near
+    /// obstacles.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new); [`SimError::LengthMismatch`] when `reach_m` and `waypoints`
+    /// differ in length; [`SimError::InvalidInput`] (`reach_m`) for a radius that is not
+    /// finite and positive.
+    pub fn with_reach(
+        waypoints: Vec<Point3<f64>>,
+        reach_m: Vec<f64>,
+        config: TripletConfig,
+    ) -> Result<Self> {
+        validate_reach(&waypoints, &reach_m)?;
+        let cap = config.r_reach_m;
+        let mut follower = Self::new(waypoints, config)?;
+        follower.reach_m = Some(reach_m.into_iter().map(|r| r.min(cap)).collect());
+        Ok(follower)
+    }
+
+    /// The reach radius while waypoint `i` is current, m.
+    pub fn reach_radius(&self, i: usize) -> f64 {
+        self.reach_m
+            .as_ref()
+            .and_then(|r| r.get(i).copied())
+            .unwrap_or(self.config.r_reach_m)
     }
 
     /// The waypoints.
@@ -196,17 +229,19 @@ impl TripletFollower {
     pub fn velocity_command(&mut self, position: Point3<f64>) -> Vector3<f64> {
         let c = self.config;
         let last = self.waypoints.len() - 1;
+        let (waypoints, reach_m) = (&self.waypoints, self.reach_m.as_deref());
+        let reach = |i: usize| reach_m.map_or(c.r_reach_m, |r| r[i]);
         let aim = |current: usize| {
-            let cur = self.waypoints[current];
-            let next = self.waypoints[(current + 1).min(last)];
-            let (_, w_next) = triplet_weights((cur - position).norm(), c.r_reach_m);
+            let cur = waypoints[current];
+            let next = waypoints[(current + 1).min(last)];
+            let (_, w_next) = triplet_weights((cur - position).norm(), reach(current));
             // w_cur·cur + w_next·next, with w_cur + w_next = 1.
             cur + (next - cur) * w_next
         };
         while self.current < last {
-            let reached = (self.waypoints[self.current] - position).norm() < c.r_reach_m;
-            let near_aim =
-                c.advance_near_aim && (aim(self.current) - position).norm() < c.r_reach_m;
+            let r_reach = reach(self.current);
+            let reached = (waypoints[self.current] - position).norm() < r_reach;
+            let near_aim = c.advance_near_aim && (aim(self.current) - position).norm() < r_reach;
             if reached || near_aim {
                 self.current += 1;
             } else {
@@ -225,6 +260,24 @@ impl TripletFollower {
             acceleration_mps2: Vector3::zeros(),
         }
     }
+}
+
+/// Checks per-waypoint reach radii against their waypoints.
+pub(crate) fn validate_reach(waypoints: &[Point3<f64>], reach_m: &[f64]) -> Result<()> {
+    if reach_m.len() != waypoints.len() {
+        return Err(SimError::LengthMismatch {
+            name: "reach_m",
+            expected: waypoints.len(),
+            found: reach_m.len(),
+        });
+    }
+    if let Some(i) = reach_m.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
+        return Err(SimError::InvalidInput {
+            name: "reach_m",
+            reason: format!("must be finite and positive, got {} at {i}", reach_m[i]),
+        });
+    }
+    Ok(())
 }
 
 /// The acceleration feed-forward for a velocity command `unclamped` that the speed limit

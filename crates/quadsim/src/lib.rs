@@ -57,6 +57,7 @@ mod metrics;
 mod reference;
 mod sim;
 mod state;
+mod wind;
 
 pub use control::*;
 pub use error::*;
@@ -71,6 +72,7 @@ pub use metrics::*;
 pub use reference::*;
 pub use sim::*;
 pub use state::{QuadState, wrap_angle};
+pub use wind::{NoiseConfig, Wind, WindConfig};
 
 /// The math crate dastar is built on, re-exported so users get the same version.
 pub use nalgebra;

@@ -22,6 +22,13 @@ use crate::{Flight, Result, SimError};
 ///   root of its time average.
 /// - `min_clearance_m`: smallest value of the clearance callback over the logged positions
 ///   (`None` without a callback).
+/// - `clearance_lower_bound_m`: a lower bound of the clearance everywhere along the polyline
+///   through the logged positions: the clearance is 1-Lipschitz, so on a segment of length `L`
+///   between clearances `c0` and `c1` it is at least `(c0 + c1 − L) / 2`.
+/// - `safety_violations`, `time_inside_radius_s` (with a UAV radius,
+///   [`compute_with_radius`](Self::compute_with_radius)): the number of separate stretches of
+///   consecutive logged states whose clearance is below the radius, and the time spent below it
+///   (the clearance interpolated linearly between logged states).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlightMetrics {
     /// Distance flown, m.
@@ -42,6 +49,17 @@ pub struct FlightMetrics {
     pub rms_tracking_error_m: f64,
     /// Smallest clearance reported by the callback along the flown path, m.
     pub min_clearance_m: Option<f64>,
+    /// Lower bound of the clearance along the flown polyline, between logged states too, m
+    /// (`None` without a callback).
+    pub clearance_lower_bound_m: Option<f64>,
+    /// Largest distance between consecutive logged positions, m (0 for a single state).
+    pub log_spacing_m: f64,
+    /// The UAV radius the clearances were judged against, m (`None`: not judged).
+    pub uav_radius_m: Option<f64>,
+    /// Separate stretches of the flight inside the UAV radius of an obstacle (0 when not judged).
+    pub safety_violations: usize,
+    /// Time spent inside the UAV radius of an obstacle, s (0 when not judged).
+    pub time_inside_radius_s: f64,
 }
 
 impl FlightMetrics {
@@ -89,6 +107,68 @@ impl FlightMetrics {
         flight: &Flight,
         reference_curve_samples: &[Point3<f64>],
         clearance: Option<&dyn Fn(Point3<f64>) -> f64>,
+    ) -> Result<Self> {
+        Self::measure(flight, reference_curve_samples, clearance, None)
+    }
+
+    /// As [`compute`](Self::compute), and judges every logged state's clearance against
+    /// `uav_radius_m`: [`safety_violations`](Self::safety_violations) and
+    /// [`time_inside_radius_s`](Self::time_inside_radius_s).
+    ///
+    /// # Errors
+    /// As [`compute`](Self::compute); [`SimError::InvalidInput`] (`uav_radius_m`) for a radius
+    /// that is negative or not finite.
+    ///
+    /// # Example
+    /// ```
+    /// use approx::assert_relative_eq;
+    /// use dastar_quadsim::{Flight, FlightMetrics, Outcome};
+    /// use nalgebra::Point3;
+    ///
+    /// // 1 m/s along x past a wall at y = 1: 0.6 m away, dipping to 0.4 m for 1 s.
+    /// let ys = [0.6, 0.6, 0.4, 0.4, 0.4, 0.6, 0.4];
+    /// let row = |t: f64, y: f64| [t, y, 2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.981];
+    /// let flight = Flight {
+    ///     t_s: (0..7).map(f64::from).collect(),
+    ///     states: ys.iter().enumerate().map(|(i, &y)| row(i as f64, y)).collect(),
+    ///     outcome: Outcome::Reached,
+    ///     reach_time_s: Some(6.0),
+    ///     dt_s: 1.0,
+    ///     steps: 6,
+    /// };
+    /// let wall = |p: Point3<f64>| 1.0 - p.y;
+    /// let reference = [Point3::new(0.0, 0.4, 2.0), Point3::new(6.0, 0.4, 2.0)];
+    /// let m = FlightMetrics::compute_with_radius(&flight, &reference, Some(&wall), 0.5)?;
+    /// assert_eq!(m.safety_violations, 2); // t = 0–1, then around t = 5
+    /// assert_relative_eq!(m.time_inside_radius_s, 1.5 + 1.0, epsilon = 1e-12);
+    /// assert_relative_eq!(m.min_clearance_m.unwrap(), 0.4, epsilon = 1e-12);
+    /// # Ok::<(), dastar_quadsim::SimError>(())
+    /// ```
+    pub fn compute_with_radius(
+        flight: &Flight,
+        reference_curve_samples: &[Point3<f64>],
+        clearance: Option<&dyn Fn(Point3<f64>) -> f64>,
+        uav_radius_m: f64,
+    ) -> Result<Self> {
+        if !(uav_radius_m.is_finite() && uav_radius_m >= 0.0) {
+            return Err(SimError::InvalidInput {
+                name: "uav_radius_m",
+                reason: format!("must be finite and non-negative, got {uav_radius_m}"),
+            });
+        }
+        Self::measure(
+            flight,
+            reference_curve_samples,
+            clearance,
+            Some(uav_radius_m),
+        )
+    }
+
+    fn measure(
+        flight: &Flight,
+        reference_curve_samples: &[Point3<f64>],
+        clearance: Option<&dyn Fn(Point3<f64>) -> f64>,
+        uav_radius_m: Option<f64>,
     ) -> Result<Self> {
         validate_points("reference_curve_samples", reference_curve_samples)?;
         let n = flight.states.len();
@@ -141,6 +221,10 @@ impl FlightMetrics {
         let mut max_speed_mps = 0.0_f64;
         let mut max_tracking_error_m = 0.0_f64;
         let mut min_clearance_m: Option<f64> = None;
+        let mut log_spacing_m = 0.0_f64;
+        let mut lower_bound: Option<f64> = None;
+        let mut last_clearance: Option<f64> = None;
+        let mut safety = Safety::default();
         let mut previous: Option<(f64, Point3<f64>, f64, f64)> = None;
         for i in 0..n {
             let t = flight.t_s[i];
@@ -152,10 +236,21 @@ impl FlightMetrics {
             if let Some(f) = clearance {
                 let c = f(p);
                 min_clearance_m = Some(min_clearance_m.map_or(c, |m| m.min(c)));
+                let between = match (last_clearance, previous) {
+                    (Some(c0), Some((_, p0, _, _))) => 0.5 * (c0 + c - (p - p0).norm()),
+                    _ => c,
+                };
+                lower_bound = Some(lower_bound.map_or(between, |m| m.min(between).min(c)));
+                last_clearance = Some(c);
+                if let Some(radius) = uav_radius_m {
+                    safety.add(t, c - radius);
+                }
             }
             if let Some((t0, p0, speed0, error0)) = previous {
                 let dt = t - t0;
-                distance_m += (p - p0).norm();
+                let step = (p - p0).norm();
+                distance_m += step;
+                log_spacing_m = log_spacing_m.max(step);
                 speed_integral += 0.5 * (speed0 + speed) * dt;
                 speed_sq_integral += 0.5 * (speed0 * speed0 + speed * speed) * dt;
                 errors_sq_integral += 0.5 * (error0 * error0 + error * error) * dt;
@@ -188,7 +283,42 @@ impl FlightMetrics {
             max_tracking_error_m,
             rms_tracking_error_m,
             min_clearance_m,
+            clearance_lower_bound_m: lower_bound,
+            log_spacing_m,
+            uav_radius_m,
+            safety_violations: safety.violations,
+            time_inside_radius_s: safety.inside_s,
         })
+    }
+}
+
+/// Running count of the stretches inside the UAV radius and the time spent there.
+#[derive(Debug, Default)]
+struct Safety {
+    /// The previous logged time and margin (clearance minus radius).
+    previous: Option<(f64, f64)>,
+    violations: usize,
+    inside_s: f64,
+}
+
+impl Safety {
+    fn add(&mut self, t: f64, margin: f64) {
+        let inside = margin < 0.0;
+        match self.previous {
+            None => self.violations += usize::from(inside),
+            Some((t0, m0)) => {
+                self.violations += usize::from(inside && m0 >= 0.0);
+                let dt = t - t0;
+                // Time below zero of the margin interpolated linearly over [t0, t].
+                self.inside_s += match (m0 < 0.0, inside) {
+                    (true, true) => dt,
+                    (false, false) => 0.0,
+                    (true, false) => dt * m0 / (m0 - margin),
+                    (false, true) => dt * margin / (margin - m0),
+                };
+            }
+        }
+        self.previous = Some((t, margin));
     }
 }
 

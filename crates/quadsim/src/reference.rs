@@ -227,6 +227,14 @@ pub enum Reference {
     /// ENU waypoints, flown with the [`TripletFollower`](crate::TripletFollower) (the paper's
     /// §3.2). The first waypoint is where the flight starts.
     Waypoints(Vec<Point3<f64>>),
+    /// ENU waypoints with a reach radius each, flown with
+    /// [`TripletFollower::with_reach`](crate::TripletFollower::with_reach).
+    WaypointsWithReach {
+        /// The waypoints.
+        waypoints: Vec<Point3<f64>>,
+        /// The reach radius while each is current, m (capped at the follower's `r_reach_m`).
+        reach_m: Vec<f64>,
+    },
     /// A timed reference, flown with the [`TrajectoryFollower`](crate::TrajectoryFollower)
     /// (position and velocity feed-forward).
     Timed(TimedReference),
@@ -237,10 +245,15 @@ impl Reference {
     ///
     /// # Errors
     /// [`SimError::EmptyInput`] for no waypoints, [`SimError::NonFinite`] for a NaN or
-    /// infinite waypoint; for [`Reference::Timed`], as [`TimedReference::validate`].
+    /// infinite waypoint; as [`TripletFollower::with_reach`](crate::TripletFollower::with_reach)
+    /// for bad reach radii; for [`Reference::Timed`], as [`TimedReference::validate`].
     pub fn validate(&self) -> Result<()> {
         match self {
             Self::Waypoints(points) => validate_points("waypoints", points),
+            Self::WaypointsWithReach { waypoints, reach_m } => {
+                validate_points("waypoints", waypoints)?;
+                crate::follower::validate_reach(waypoints, reach_m)
+            }
             Self::Timed(reference) => reference.validate(),
         }
     }
@@ -248,7 +261,9 @@ impl Reference {
     /// Where the flight starts (first waypoint or first sample).
     pub fn start(&self) -> Option<Point3<f64>> {
         match self {
-            Self::Waypoints(points) => points.first().copied(),
+            Self::Waypoints(points) | Self::WaypointsWithReach { waypoints: points, .. } => {
+                points.first().copied()
+            }
             Self::Timed(reference) => reference.position.first().copied(),
         }
     }
@@ -256,7 +271,9 @@ impl Reference {
     /// The goal (last waypoint or last sample).
     pub fn goal(&self) -> Option<Point3<f64>> {
         match self {
-            Self::Waypoints(points) => points.last().copied(),
+            Self::Waypoints(points) | Self::WaypointsWithReach { waypoints: points, .. } => {
+                points.last().copied()
+            }
             Self::Timed(reference) => reference.position.last().copied(),
         }
     }

@@ -2,7 +2,8 @@
 //! model, at a fixed step.
 use nalgebra::{Point3, Vector3};
 
-use crate::guidance::{STATE_LEN, Stepper};
+use crate::guidance::{STATE_LEN, Stepper, enu_ned};
+use crate::wind::{Gaussian, NoiseConfig, Wind, WindConfig};
 use crate::state::ned_to_row;
 use crate::{
     AllocationConfig, FollowerCommand, GuidanceConfig, GuidanceModel, PidGains, QuadState,
@@ -40,6 +41,10 @@ pub struct SimConfig {
     /// Initial state; `None`: level hover at the reference's first point (at rest, thrust `m·g`,
     /// yaw as held by [`YawPolicy::Hold`], else 0).
     pub initial_state: Option<QuadState>,
+    /// Steady wind and gusts, a force disturbance on the model ([`crate::WindConfig`]).
+    pub wind: WindConfig,
+    /// Measurement noise on the position and velocity the followers and the PID see.
+    pub noise: NoiseConfig,
 }
 
 impl Default for SimConfig {
@@ -53,6 +58,7 @@ impl Default for SimConfig {
     ///   ([`GuidanceConfig::default`] is MATLAB's, [`TripletConfig::default`] the paper's,
     ///   [`PidGains::default`] ours — [`PidGains::paper`] is the paper's).
     /// - `initial_state = None`.
+    /// - `wind`, `noise`: none ([`WindConfig::default`], [`NoiseConfig::default`]).
     fn default() -> Self {
         Self {
             dt_s: 0.001,
@@ -66,6 +72,8 @@ impl Default for SimConfig {
             pid: PidGains::default(),
             allocation: AllocationConfig::default(),
             initial_state: None,
+            wind: WindConfig::default(),
+            noise: NoiseConfig::default(),
         }
     }
 }
@@ -114,6 +122,8 @@ impl SimConfig {
         self.triplet.validate()?;
         self.trajectory.validate()?;
         self.pid.validate()?;
+        self.wind.validate()?;
+        self.noise.validate()?;
         self.allocation.validate()
     }
 }
@@ -209,6 +219,9 @@ impl<'a> Guide<'a> {
             Reference::Waypoints(points) => {
                 Guide::Triplet(TripletFollower::new(points.clone(), config.triplet)?)
             }
+            Reference::WaypointsWithReach { waypoints, reach_m } => Guide::Triplet(
+                TripletFollower::with_reach(waypoints.clone(), reach_m.clone(), config.triplet)?,
+            ),
             Reference::Timed(timed) => {
                 let mut remaining_m = vec![0.0; timed.len()];
                 for i in (0..timed.len().saturating_sub(1)).rev() {
@@ -314,11 +327,28 @@ pub fn simulate(reference: &Reference, config: &SimConfig) -> Result<Flight> {
     let mut step = 0usize;
     let mut reach_time_s = None;
     let tolerance_sq = config.goal_tolerance_m * config.goal_tolerance_m;
+    // Disturbances only when asked for, so a calm, noiseless flight is the plain model's.
+    let mut wind = if config.wind.is_calm() {
+        None
+    } else {
+        Some(Wind::new(config.wind, dt)?)
+    };
+    let noise = config.noise;
+    let mut sensor = (!noise.is_silent()).then(|| Gaussian::new(noise.seed));
     loop {
         let t = step as f64 * dt;
         let position = Point3::new(state[1], state[0], -state[2]);
         let velocity = Vector3::new(state[4], state[3], -state[5]);
-        let (command, final_stretch) = guide.command(t, position, config.goal_tolerance_m);
+        // What the guidance loop measures.
+        let (measured_position, measured_velocity) = match sensor.as_mut() {
+            Some(g) => (
+                position + g.vector() * noise.position_sigma_m,
+                velocity + g.vector() * noise.velocity_sigma_mps,
+            ),
+            None => (position, velocity),
+        };
+        let (command, final_stretch) =
+            guide.command(t, measured_position, config.goal_tolerance_m);
         if final_stretch
             && (position - goal).norm_squared() <= tolerance_sq
             && velocity.norm() < config.goal_speed_mps
@@ -331,12 +361,21 @@ pub fn simulate(reference: &Reference, config: &SimConfig) -> Result<Flight> {
         }
         let acceleration = pid.update(
             command.velocity_mps,
-            velocity,
+            measured_velocity,
             command.acceleration_mps2,
             dt,
         );
         let control = attitude_command(acceleration, &state, &config.model, &config.allocation);
         stepper.advance(&model, &mut state, &control);
+        if let Some(wind) = wind.as_mut() {
+            // The push is held over the step; the translational equations are linear in it.
+            let push = enu_ned(wind.acceleration_mps2());
+            for axis in 0..3 {
+                state[axis] += 0.5 * push[axis] * dt * dt;
+                state[3 + axis] += push[axis] * dt;
+            }
+            wind.advance();
+        }
         step += 1;
         if !(state[0].is_finite()
             && state[1].is_finite()

@@ -967,7 +967,12 @@ class Flight:
         """``distance_m``, ``reach_time_s``, ``duration_s``, ``max_speed_mps``,
         ``mean_speed_mps`` (time average of the speed), ``distance_mean_speed_mps``,
         ``max_tracking_error_m`` and ``rms_tracking_error_m`` (against the reference),
-        ``min_clearance_m`` (None when no obstacles are known) and ``outcome``."""
+        ``min_clearance_m`` (None when no obstacles are known) and ``outcome``; with obstacles
+        (:func:`fly`), ``uav_radius_m``, ``safety_violations`` (separate stretches of logged
+        states closer than it to an obstacle) and ``time_inside_radius_s`` (None, 0 and 0.0
+        otherwise); ``clearance_lower_bound_m``, a bound of the clearance between logged states
+        too (None without obstacles); ``log_spacing_m``, the largest gap between logged
+        positions."""
 
     def __len__(self) -> int:
         """The number of logged states."""
@@ -1039,6 +1044,16 @@ _SimSettings = TypedDict(
         "yaw_min_speed_mps": float,
         "yaw_gain_per_s": float,
         "max_yaw_rate_rad_s": float,
+        "wind_mps": Sequence[float],
+        "gust_rms_mps": float,
+        "wind_seed": SupportsIndex,
+        "gust_length_m": float,
+        "gust_vertical_length_m": float,
+        "gust_speed_mps": float,
+        "drag_per_s": float,
+        "position_noise_m": float,
+        "velocity_noise_mps": float,
+        "noise_seed": SupportsIndex,
     },
     total=False,
 )
@@ -1048,7 +1063,7 @@ _SimSettings = TypedDict(
 def simulate(
     reference: Union[npt.ArrayLike, NurbsCurve, Trajectory],
     *,
-    follower: Literal["triplet", "trajectory"] = "triplet",
+    follower: Optional[Literal["triplet", "trajectory"]] = None,
     dt: float = 0.001,
     max_time_s: float = 600.0,
     **gains: Unpack[_SimSettings],
@@ -1061,6 +1076,8 @@ def simulate(
     ``"trajectory"``) or a :class:`Trajectory` (its positions as
     waypoints for ``"triplet"``; for ``"trajectory"`` it is followed as given, interpolating
     straight between its samples, since it carries no curve — pass the curve to fly the curve).
+    ``follower=None`` (the default) is ``"trajectory"`` for a curve or a trajectory and
+    ``"triplet"`` for a waypoint array (it has no timing).
     Tracking errors are measured against the reference; ``min_clearance_m`` is None.
 
     ``dt`` is the fixed step of the controller and the model (s, in ``(0, 0.05]``) and
@@ -1097,6 +1114,16 @@ def simulate(
       ``yaw_rad=0.0`` (ENU, from east, counter-clockwise) or ``"face_velocity"`` with
       ``yaw_min_speed_mps=0.5`` (hold the heading below it); ``yaw_gain_per_s=2.0`` (1/s),
       ``max_yaw_rate_rad_s=1.5``.
+    - Wind, a force disturbance ``drag_per_s · w(t)`` on the vehicle (the wind-dependent part
+      of linear drag; the guidance model itself has none): ``wind_mps=(0, 0, 0)`` (steady wind,
+      ENU, m/s, the direction the air moves toward), ``gust_rms_mps=0.0`` (RMS of the gusts on
+      each axis; Dryden's first-order form, an exactly discretised Gauss–Markov process per
+      axis with time scale ``L / gust_speed_mps``), ``wind_seed=0``, ``gust_length_m=36.0``
+      (horizontal ``L``), ``gust_vertical_length_m=5.0``, ``gust_speed_mps=5.0`` and
+      ``drag_per_s=0.3`` (1/s).
+    - Measurement noise on what the follower and the PID see (white Gaussian at every step,
+      per axis; the log keeps the true states): ``position_noise_m=0.0``,
+      ``velocity_noise_mps=0.0``, ``noise_seed=0``.
 
     Raises:
         InvalidInputError: an empty or non-finite reference, a bad shape, an unknown follower,
@@ -1116,15 +1143,19 @@ def fly(
     heuristic: _Heuristic = "density",
     smooth: bool = True,
     uav_radius_m: float = 0.5,
-    follower: Literal["triplet", "trajectory"] = "triplet",
+    follower: Optional[Literal["triplet", "trajectory"]] = None,
     **config: Any,
 ) -> FlyResult:
     """Plans with ``Pipeline(scene_or_grid, heuristic=heuristic, uav_radius_m=uav_radius_m,
     **config)`` and flies the result: the certified curve resampled every ``waypoint_spacing_m``
     (default 1 m; ``"triplet"``) or its time-optimal profile (``"trajectory"``) when ``smooth``;
     every raw path node as a waypoint when not (the paper's "Original A*", typically with
-    ``heuristic="euclidean"``). The flight's ``min_clearance_m`` is measured against the
-    pipeline's obstacles.
+    ``heuristic="euclidean"``). ``follower=None`` (the default) is ``"trajectory"`` when
+    ``smooth`` and ``"triplet"`` when not. The triplet follower's reach radius shrinks near
+    obstacles (``r_reach_i = clamp(slack_i, 0.1, r_reach_m)``, the slack being the clearance
+    beyond ``uav_radius_m`` within ``r_reach_m`` of waypoint ``i``), as in ``dastar fly``. The
+    flight's ``min_clearance_m``, ``safety_violations`` and ``time_inside_radius_s`` are
+    measured against the pipeline's obstacles and ``uav_radius_m``.
 
     The keys of ``config`` that are simulation settings go to the simulation instead of the
     pipeline: ``dt`` and ``max_time_s`` (as in :func:`simulate`) and every setting of

@@ -1,0 +1,87 @@
+"""Benchmark: ``simulate`` from Python, as a user calls it, in multiples of real time.
+
+On the paper scene (``Scene.random_urban(obstacles=10, seed=0)``, its default start and goal),
+``plan_path`` gives the certified DA* curve once, outside the timing. Then each case times
+
+    flight = dastar_rs.simulate(curve, follower=..., dt=0.001, **wind)
+    flight.metrics; flight.states; flight.t
+
+that is the simulation, its metrics, and the state log as numpy arrays: everything a user pays
+for to look at a flight. The speed is the simulated time (the flight's duration) over the wall
+time, the best of ``--repeat`` runs after one warm-up. Cases: the triplet and the trajectory
+follower, without wind and with a 3 m/s steady wind plus 1 m/s RMS gusts, at the default
+100 Hz log (``log_every=10``) and at the full 1 kHz log (``log_every=1``).
+
+The parts are also timed on their own (``--parts``), so where the time goes is visible: the
+call alone (simulation + metrics, returning the Flight), then ``metrics``, ``states`` and ``t``.
+Not part of the test suite.
+
+Run from the repository root after ``make python``::
+
+    .venv/bin/python crates/py/benchmarks/simulate_speed.py [--repeat N] [--parts]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+from typing import Any
+
+import dastar_rs as ds
+
+WIND: dict[str, Any] = {"wind_mps": (3.0, 0.0, 0.0), "gust_rms_mps": 1.0, "wind_seed": 1}
+
+
+def best_of(repeat: int, run: Callable[[], Any]) -> float:
+    """The best wall time of ``repeat`` calls of ``run`` after one warm-up, seconds."""
+    run()
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        run()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--parts", action="store_true", help="also time the parts on their own")
+    args = parser.parse_args()
+
+    scene = ds.Scene.random_urban(obstacles=10, seed=0)
+    curve = ds.plan_path(scene, (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)).curve
+    print(f"paper scene, seed 0: DA* curve of {curve.length():.1f} m\n")
+    print("| follower | wind | log | flight (s) | wall (ms) | × real time |")
+    print("|---|---|---|---:|---:|---:|")
+    for follower in ("triplet", "trajectory"):
+        for wind_name, wind in (("none", {}), ("3 m/s + 1 m/s gusts", WIND)):
+            for log_every in (10, 1):
+                settings = dict(follower=follower, dt=0.001, log_every=log_every, **wind)
+
+                def run() -> ds.Flight:
+                    flight = ds.simulate(curve, **settings)
+                    flight.metrics, flight.states, flight.t
+                    return flight
+
+                flight = run()
+                duration = float(flight.t[-1])
+                wall = best_of(args.repeat, run)
+                print(
+                    f"| {follower} | {wind_name} | {1000 // log_every} Hz | {duration:.2f} "
+                    f"| {wall * 1e3:.1f} | {duration / wall:,.0f} |"
+                )
+                if args.parts:
+                    call = best_of(args.repeat, lambda: ds.simulate(curve, **settings))
+                    metrics = best_of(args.repeat, lambda: flight.metrics)
+                    states = best_of(args.repeat, lambda: flight.states)
+                    times = best_of(args.repeat, lambda: flight.t)
+                    print(
+                        f"|  parts: simulate() {call * 1e3:.1f} ms, .metrics {metrics * 1e3:.3f} ms, "
+                        f".states {states * 1e3:.3f} ms, .t {times * 1e3:.3f} ms | | | | | |"
+                    )
+
+
+if __name__ == "__main__":
+    main()
