@@ -128,12 +128,17 @@ impl TripletReach {
     ) -> Vec<Point3<f64>> {
         match self {
             Self::Fixed => resample_polyline(samples, spacing_m),
-            Self::Clearance { .. } => resample_polyline_within(samples, spacing_m, |p| {
-                let slack = world
-                    .distance_to_nearest(p)
-                    .map_or(f64::INFINITY, |d| (d.0 - uav_radius_m).max(0.0));
-                CHORD_TOLERANCE_M.min(0.5 * slack)
-            }),
+            Self::Clearance { .. } => {
+                let slack = |p: &Point3<f64>| {
+                    world
+                        .distance_to_nearest(p)
+                        .map_or(f64::INFINITY, |d| (d.0 - uav_radius_m).max(0.0))
+                };
+                let coarse = resample_polyline_within(samples, spacing_m, |p| {
+                    CHORD_TOLERANCE_M.min(0.25 * slack(p))
+                });
+                refine_corners(samples, coarse, slack)
+            }
         }
     }
 
@@ -456,6 +461,55 @@ pub fn resample_polyline_within(
     out
 }
 
+/// Eq. 9 aims at the midpoint of the current and next waypoints, and the follower advances
+/// near it, so it flies from chord midpoint to chord midpoint: past waypoint `k` it passes
+/// `d_k / 2` inside it, `d_k` being the distance from `w_k` to the chord `w_(k−1) w_(k+1)`.
+/// Where that exceeds a quarter of the waypoint's slack, the sample points halfway along both
+/// neighbouring chords are added, until none does or the chords hold no more samples.
+fn refine_corners(
+    samples: &[Point3<f64>],
+    waypoints: Vec<Point3<f64>>,
+    slack: impl Fn(&Point3<f64>) -> f64,
+) -> Vec<Point3<f64>> {
+    // Work on sample indices (every waypoint is a sample).
+    let mut index: Vec<usize> = Vec::with_capacity(waypoints.len());
+    let mut next = 0;
+    for w in &waypoints {
+        while next < samples.len() && samples[next] != *w {
+            next += 1;
+        }
+        if next == samples.len() {
+            return waypoints; // not a subset of the samples: leave as is
+        }
+        index.push(next);
+    }
+    for _ in 0..32 {
+        let mut insert = Vec::new();
+        for k in 1..index.len().saturating_sub(1) {
+            let (a, w, b) = (
+                samples[index[k - 1]],
+                samples[index[k]],
+                samples[index[k + 1]],
+            );
+            let cut = 0.5 * point_segment_distance(w, a, b);
+            if cut > 0.1 * slack(&w) {
+                for (lo, hi) in [(index[k - 1], index[k]), (index[k], index[k + 1])] {
+                    if hi > lo + 1 {
+                        insert.push(lo + (hi - lo) / 2);
+                    }
+                }
+            }
+        }
+        if insert.is_empty() {
+            break;
+        }
+        index.extend(insert);
+        index.sort_unstable();
+        index.dedup();
+    }
+    index.into_iter().map(|i| samples[i]).collect()
+}
+
 fn point_segment_distance(p: Point3<f64>, a: Point3<f64>, b: Point3<f64>) -> f64 {
     let ab = b - a;
     let len_sq = ab.norm_squared();
@@ -679,12 +733,11 @@ fn compare(
         )?,
         fly_row(
             Variant::DaStarTriplet,
-            &triplet(config.triplet_reach.waypoints_along(
-                &dastar.samples,
-                spacing,
-                world,
-                radius,
-            )),
+            &triplet(
+                config
+                    .triplet_reach
+                    .waypoints_along(&dastar.samples, spacing, world, radius),
+            ),
             dastar.samples.clone(),
             polyline_length(&dastar.samples),
             world,
@@ -893,7 +946,11 @@ pub fn write_fly(comparison: &Comparison, dir: &Path) -> Result<FlyFiles> {
 ///
 /// # Errors
 /// As [`write_fly`].
-pub fn write_fly_variant(comparison: &Comparison, dir: &Path, variant: Variant) -> Result<FlyFiles> {
+pub fn write_fly_variant(
+    comparison: &Comparison,
+    dir: &Path,
+    variant: Variant,
+) -> Result<FlyFiles> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io {
         path: dir.to_path_buf(),
         source,
@@ -1073,10 +1130,7 @@ impl Table4 {
                         .iter()
                         .filter_map(|r| r.2.min_clearance_m)
                         .reduce(f64::min),
-                    maps_with_violations: rows
-                        .iter()
-                        .filter(|r| r.2.safety_violations > 0)
-                        .count(),
+                    maps_with_violations: rows.iter().filter(|r| r.2.safety_violations > 0).count(),
                     time_inside_radius_s: rows.iter().map(|r| r.2.time_inside_radius_s).sum(),
                 }
             })

@@ -66,6 +66,42 @@ fn every_follower_keeps_the_uav_radius_on_random_scenes() {
     every_follower_keeps_the_radius(12, &dense());
 }
 
+/// The default follower (trajectory, time-optimal profile) in a 3 m/s steady wind with 1 m/s RMS
+/// gusts on three of the Table-4 scenes (all ten: the README's table): within 0.5 m of its
+/// curve and clear of the UAV radius.
+#[test]
+fn the_default_follower_holds_its_curve_in_wind() {
+    let mut config = dense();
+    config.sim.wind.steady_mps = nalgebra::Vector3::new(3.0, 0.0, 0.0);
+    config.sim.wind.gust_rms_mps = 1.0;
+    let scene_config = UrbanSceneConfig::default();
+    for seed in 0..3 {
+        config.sim.wind.seed = seed;
+        let scene = Scene::random_urban(&scene_config, seed).expect("the scene builds");
+        let comparison = fly_comparison(&scene, scene_config.start, scene_config.goal, &config)
+            .expect("the scene flies");
+        let row = comparison
+            .row(Variant::DaStarTrajectory)
+            .expect("the row exists");
+        let m = &row.metrics;
+        assert_eq!(row.outcome, Outcome::Reached, "seed {seed}");
+        assert!(m.max_tracking_error_m < 0.5, "seed {seed}: {m:?}");
+        assert!(
+            m.clearance_lower_bound_m.expect("obstacles") >= 0.5,
+            "seed {seed}: {m:?}"
+        );
+        assert_eq!(m.safety_violations, 0, "seed {seed}");
+        // The wind is felt: the flight differs from the calm one.
+        let calm = fly_comparison(&scene, scene_config.start, scene_config.goal, &dense())
+            .expect("the scene flies");
+        let calm = calm.row(Variant::DaStarTrajectory).expect("the row exists");
+        assert!(
+            m.rms_tracking_error_m > calm.metrics.rms_tracking_error_m,
+            "seed {seed}"
+        );
+    }
+}
+
 /// `make verify-flight`: the 100 scenes.
 #[test]
 #[ignore = "100 scenes: about a minute in release; run with `make verify-flight`"]

@@ -3,7 +3,7 @@
 mod alloc;
 mod benchmarks;
 mod cli;
-mod fly;
 mod flight_safety;
+mod fly;
 mod path_generator;
 mod pipeline;

@@ -3,9 +3,7 @@
 
 use std::path::PathBuf;
 
-use dastar::fly::{
-    FlyConfig, measure_flight, trajectory_reference, trajectory_reference_along,
-};
+use dastar::fly::{FlyConfig, measure_flight, trajectory_reference, trajectory_reference_along};
 use dastar::grid::{Aabb, ObstacleWorld};
 use dastar::nalgebra::{Point3, Vector3};
 use dastar::nurbs::{NurbsCurve, SpeedLimits, time_optimal};
@@ -425,12 +423,7 @@ fn setting_seed(key: &str, value: &Bound<'_, PyAny>) -> PyResult<u64> {
             type_name(value)
         ))
     })?;
-    u64::try_from(seed).map_err(|_| {
-        invalid_input(
-            value.py(),
-            format!("invalid {key}: must be in [0, 2**64), got {}", int_text(value)),
-        )
-    })
+    whole(value.py(), key, seed)
 }
 
 /// Setting `key` as exactly `N` finite numbers.

@@ -241,6 +241,16 @@ EVERY_SETTING = {
     "yaw_min_speed_mps": 0.4,
     "yaw_gain_per_s": 1.5,
     "max_yaw_rate_rad_s": 1.0,
+    "wind_mps": (1.0, -2.0, 0.5),
+    "gust_rms_mps": 0.5,
+    "wind_seed": 3,
+    "gust_length_m": 20.0,
+    "gust_vertical_length_m": 3.0,
+    "gust_speed_mps": 4.0,
+    "drag_per_s": 0.2,
+    "position_noise_m": 0.01,
+    "velocity_noise_mps": 0.02,
+    "noise_seed": 4,
 }
 TRIPLET_ONLY = {"r_reach_m", "advance_near_aim", "waypoint_spacing_m"}
 TRAJECTORY_ONLY = {"acceleration_feedforward"}
@@ -322,7 +332,7 @@ def test_the_advertised_defaults_are_the_defaults(curve: NurbsCurve) -> None:
     }
     np.testing.assert_array_equal(dastar_rs.simulate(SQUARE, **triplet).states, dastar_rs.simulate(SQUARE).states)
     np.testing.assert_array_equal(
-        dastar_rs.simulate(curve, waypoint_spacing_m=1.0).states, dastar_rs.simulate(curve).states
+        dastar_rs.simulate(curve, follower="triplet", waypoint_spacing_m=1.0).states, dastar_rs.simulate(curve, follower="triplet").states
     )
     trajectory = {"v_max_mps": 8.0, "kp_pos": 2.0, "acceleration_feedforward": True}
     np.testing.assert_array_equal(
@@ -415,19 +425,19 @@ def test_settings_of_the_wrong_type_name_the_key(gains: dict, message: str) -> N
 def test_a_wider_waypoint_spacing_flies_the_curve_faster(curve: NurbsCurve) -> None:
     """The triplet follower aims at waypoints ahead of it: farther apart, they let it keep more
     of its speed through the turns (and cut them more)."""
-    default = dastar_rs.simulate(curve)
-    wide = dastar_rs.simulate(curve, waypoint_spacing_m=4.0)
-    dense = dastar_rs.simulate(curve, waypoint_spacing_m=0.25)
+    default = dastar_rs.simulate(curve, follower="triplet")
+    wide = dastar_rs.simulate(curve, follower="triplet", waypoint_spacing_m=4.0)
+    dense = dastar_rs.simulate(curve, follower="triplet", waypoint_spacing_m=0.25)
     assert wide.outcome == default.outcome == dense.outcome == "reached"
     assert wide.reach_time_s < 0.85 * default.reach_time_s
     assert dense.reach_time_s > 1.1 * default.reach_time_s
     assert wide.metrics["max_tracking_error_m"] > default.metrics["max_tracking_error_m"]
-    assert dastar_rs.simulate(curve, waypoint_spacing_m=0.01).outcome == "reached"  # the minimum
+    assert dastar_rs.simulate(curve, follower="triplet", waypoint_spacing_m=0.01).outcome == "reached"  # the minimum
 
 
 def test_fly_spaces_the_waypoints_along_the_certified_curve(scene) -> None:
-    default = dastar_rs.fly(scene, START, GOAL)
-    wide = dastar_rs.fly(scene, START, GOAL, waypoint_spacing_m=3.0)
+    default = dastar_rs.fly(scene, START, GOAL, follower="triplet")
+    wide = dastar_rs.fly(scene, START, GOAL, follower="triplet", waypoint_spacing_m=3.0)
     assert wide.flight.outcome == default.flight.outcome == "reached"
     assert wide.flight.reach_time_s < 0.9 * default.flight.reach_time_s
 
@@ -435,12 +445,12 @@ def test_fly_spaces_the_waypoints_along_the_certified_curve(scene) -> None:
 @pytest.mark.parametrize("spacing", [0.0, 0.005, -1.0, math.nan, math.inf])
 def test_a_bad_waypoint_spacing_names_the_key(curve: NurbsCurve, spacing: float) -> None:
     with pytest.raises(InvalidInputError, match=r"^invalid waypoint_spacing_m: must be a finite number of metres ≥ 0\.01, got "):
-        dastar_rs.simulate(curve, waypoint_spacing_m=spacing)
+        dastar_rs.simulate(curve, follower="triplet", waypoint_spacing_m=spacing)
 
 
 def test_a_waypoint_spacing_of_the_wrong_type_names_the_key(curve: NurbsCurve) -> None:
     with pytest.raises(TypeError, match="^waypoint_spacing_m must be a number, got str$"):
-        dastar_rs.simulate(curve, waypoint_spacing_m="wide")
+        dastar_rs.simulate(curve, follower="triplet", waypoint_spacing_m="wide")
 
 
 def test_a_waypoint_spacing_without_a_curve_is_refused(curve: NurbsCurve, scene) -> None:
@@ -449,7 +459,7 @@ def test_a_waypoint_spacing_without_a_curve_is_refused(curve: NurbsCurve, scene)
     with pytest.raises(InvalidInputError, match=not_along_a_curve + "a waypoint array"):
         dastar_rs.simulate(SQUARE, waypoint_spacing_m=2.0)
     with pytest.raises(InvalidInputError, match=not_along_a_curve + "a Trajectory's samples"):
-        dastar_rs.simulate(dastar_rs.time_optimal(curve), waypoint_spacing_m=2.0)
+        dastar_rs.simulate(dastar_rs.time_optimal(curve), follower="triplet", waypoint_spacing_m=2.0)
     with pytest.raises(InvalidInputError, match=not_along_a_curve + r"the raw path nodes \(smooth=False\)"):
         dastar_rs.fly(scene, START, GOAL, smooth=False, waypoint_spacing_m=2.0)
     other_follower = r"^waypoint_spacing_m is a setting of follower='triplet', but this flight uses follower='trajectory'$"
@@ -486,3 +496,70 @@ def test_reprs_print_python_values() -> None:
     assert "reach_time_s=None" in repr(dastar_rs.simulate(SQUARE, max_time_s=1.0))
     flight = dastar_rs.simulate(SQUARE)
     assert f"reach_time_s={flight.reach_time_s!r}" in repr(flight)
+
+
+# --- issue 10: default follower, safety metrics, wind and noise -------------------------------
+
+
+def test_the_default_follower_is_the_trajectory_one_where_there_is_a_profile(curve: NurbsCurve) -> None:
+    np.testing.assert_array_equal(
+        dastar_rs.simulate(curve).states, dastar_rs.simulate(curve, follower="trajectory").states
+    )
+    # A bare waypoint array has no timing: the triplet follower.
+    np.testing.assert_array_equal(
+        dastar_rs.simulate(SQUARE).states, dastar_rs.simulate(SQUARE, follower="triplet").states
+    )
+
+
+def test_fly_reports_the_safety_metrics(scene) -> None:
+    run = dastar_rs.fly(scene, START, GOAL)
+    m = run.flight.metrics
+    assert m["uav_radius_m"] == 0.5
+    assert m["safety_violations"] == 0 and m["time_inside_radius_s"] == 0.0
+    assert m["min_clearance_m"] >= m["clearance_lower_bound_m"] >= 0.5
+    assert 0.0 < m["log_spacing_m"] < 0.1
+    # The default is the trajectory follower on the time-optimal profile.
+    traj = dastar_rs.fly(scene, START, GOAL, follower="trajectory")
+    np.testing.assert_array_equal(run.flight.states, traj.flight.states)
+    triplet = dastar_rs.fly(scene, START, GOAL, follower="triplet").flight.metrics
+    assert triplet["safety_violations"] == 0 and triplet["min_clearance_m"] >= 0.5
+
+
+def test_simulate_without_obstacles_judges_no_radius(curve: NurbsCurve) -> None:
+    m = dastar_rs.simulate(curve).metrics
+    assert m["uav_radius_m"] is None and m["clearance_lower_bound_m"] is None
+    assert m["safety_violations"] == 0
+
+
+def test_wind_and_noise_are_seeded_and_felt(curve: NurbsCurve) -> None:
+    calm = dastar_rs.simulate(curve)
+    windy = dict(wind_mps=(3.0, 0.0, 0.0), gust_rms_mps=1.0, wind_seed=5)
+    a = dastar_rs.simulate(curve, **windy)
+    np.testing.assert_array_equal(a.states, dastar_rs.simulate(curve, **windy).states)
+    assert not np.array_equal(a.states, calm.states)
+    assert not np.array_equal(a.states, dastar_rs.simulate(curve, **{**windy, "wind_seed": 6}).states)
+    assert a.outcome == "reached" and a.metrics["max_tracking_error_m"] < 0.5
+    noisy = dastar_rs.simulate(curve, position_noise_m=0.02, velocity_noise_mps=0.05, noise_seed=1)
+    assert not np.array_equal(noisy.states, calm.states)
+
+
+@pytest.mark.parametrize(
+    ("settings", "message"),
+    [
+        ({"wind_mps": (1.0, float("nan"), 0.0)}, "wind_mps"),
+        ({"wind_mps": (1.0, 2.0)}, "wind_mps"),
+        ({"gust_rms_mps": -1.0}, "gust_rms_mps"),
+        ({"gust_length_m": 0.0}, "gust_length_m"),
+        ({"wind_seed": -1}, "wind_seed"),
+        ({"position_noise_m": -0.1}, "position_noise_m"),
+        ({"velocity_noise_mps": float("inf")}, "velocity_noise_mps"),
+    ],
+)
+def test_bad_wind_and_noise_settings_are_refused(curve: NurbsCurve, settings, message: str) -> None:
+    with pytest.raises(InvalidInputError, match=message):
+        dastar_rs.simulate(curve, **settings)
+
+
+def test_a_wind_seed_of_the_wrong_type_is_a_type_error(curve: NurbsCurve) -> None:
+    with pytest.raises(TypeError, match="wind_seed"):
+        dastar_rs.simulate(curve, wind_seed=1.5)

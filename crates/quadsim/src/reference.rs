@@ -261,9 +261,10 @@ impl Reference {
     /// Where the flight starts (first waypoint or first sample).
     pub fn start(&self) -> Option<Point3<f64>> {
         match self {
-            Self::Waypoints(points) | Self::WaypointsWithReach { waypoints: points, .. } => {
-                points.first().copied()
-            }
+            Self::Waypoints(points)
+            | Self::WaypointsWithReach {
+                waypoints: points, ..
+            } => points.first().copied(),
             Self::Timed(reference) => reference.position.first().copied(),
         }
     }
@@ -271,9 +272,10 @@ impl Reference {
     /// The goal (last waypoint or last sample).
     pub fn goal(&self) -> Option<Point3<f64>> {
         match self {
-            Self::Waypoints(points) | Self::WaypointsWithReach { waypoints: points, .. } => {
-                points.last().copied()
-            }
+            Self::Waypoints(points)
+            | Self::WaypointsWithReach {
+                waypoints: points, ..
+            } => points.last().copied(),
             Self::Timed(reference) => reference.position.last().copied(),
         }
     }

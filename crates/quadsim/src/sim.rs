@@ -3,8 +3,8 @@
 use nalgebra::{Point3, Vector3};
 
 use crate::guidance::{STATE_LEN, Stepper, enu_ned};
-use crate::wind::{Gaussian, NoiseConfig, Wind, WindConfig};
 use crate::state::ned_to_row;
+use crate::wind::{Gaussian, NoiseConfig, Wind, WindConfig};
 use crate::{
     AllocationConfig, FollowerCommand, GuidanceConfig, GuidanceModel, PidGains, QuadState,
     Reference, Result, SimError, TrajectoryConfig, TrajectoryFollower, TripletConfig,
@@ -347,8 +347,7 @@ pub fn simulate(reference: &Reference, config: &SimConfig) -> Result<Flight> {
             ),
             None => (position, velocity),
         };
-        let (command, final_stretch) =
-            guide.command(t, measured_position, config.goal_tolerance_m);
+        let (command, final_stretch) = guide.command(t, measured_position, config.goal_tolerance_m);
         if final_stretch
             && (position - goal).norm_squared() <= tolerance_sq
             && velocity.norm() < config.goal_speed_mps
@@ -628,6 +627,95 @@ mod tests {
             .map(|i| (a.position(i) - b.position(2 * i)).norm())
             .fold(0.0, f64::max);
         assert!(worst < 1e-3, "worst {worst} m");
+    }
+
+    /// A steady 3 m/s wind with 1 m/s RMS gusts pushes the vehicle off a calm flight's path, but
+    /// the trajectory follower (the PID's integral takes the steady push) stays within 0.2 m;
+    /// the same seed gives the same flight, another seed another.
+    #[test]
+    fn wind_pushes_but_the_trajectory_follower_holds() {
+        let reference = Reference::Timed(circle(15.0, 5.0, 1.0));
+        let samples = circle(15.0, 5.0, 1.0).position;
+        let windy = |seed: u64| SimConfig {
+            wind: WindConfig {
+                steady_mps: Vector3::new(3.0, 0.0, 0.0),
+                gust_rms_mps: 1.0,
+                seed,
+                ..WindConfig::default()
+            },
+            ..SimConfig::default()
+        };
+        let calm = simulate(&reference, &SimConfig::default()).unwrap();
+        let a = simulate(&reference, &windy(1)).unwrap();
+        let b = simulate(&reference, &windy(1)).unwrap();
+        let c = simulate(&reference, &windy(2)).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a.states, c.states);
+        let m_calm = FlightMetrics::compute(&calm, &samples, None).unwrap();
+        let m = FlightMetrics::compute(&a, &samples, None).unwrap();
+        assert_eq!(a.outcome, Outcome::Reached);
+        assert!(m.max_tracking_error_m < 0.2, "{}", m.max_tracking_error_m);
+        assert!(
+            m.rms_tracking_error_m > 2.0 * m_calm.rms_tracking_error_m,
+            "{} vs calm {}",
+            m.rms_tracking_error_m,
+            m_calm.rms_tracking_error_m
+        );
+    }
+
+    /// A constant push on a vehicle left alone (thrust held at hover, level): the position
+    /// moves by exactly a·t²/2, as the step's closed form says.
+    #[test]
+    fn steady_push_integrates_exactly() {
+        // Zero PID gains and no follower pull: one waypoint far away, kp_pos tiny.
+        let config = SimConfig {
+            wind: WindConfig {
+                steady_mps: Vector3::new(0.0, 2.0, 0.0),
+                ..WindConfig::default()
+            },
+            pid: PidGains {
+                kp: 0.0,
+                ki: 0.0,
+                kd: 0.0,
+                ..PidGains::default()
+            },
+            max_time_s: 2.0,
+            log_every: 1,
+            ..SimConfig::default()
+        };
+        let start = Point3::new(0.0, 0.0, 5.0);
+        let flight = simulate(
+            &Reference::Waypoints(vec![start, Point3::new(100.0, 0.0, 5.0)]),
+            &config,
+        )
+        .unwrap();
+        let end = flight.position(flight.len() - 1);
+        // 0.3 /s · 2 m/s = 0.6 m/s² north for 2 s: 1.2 m.
+        assert_relative_eq!(end.y, 0.5 * 0.6 * 4.0, epsilon = 1e-9);
+        assert_relative_eq!(end.x, 0.0, epsilon = 1e-9);
+    }
+
+    /// Measurement noise reaches the loop (the flight changes) but not the log's truth, and is
+    /// reproducible by seed.
+    #[test]
+    fn measurement_noise_is_seeded() {
+        let reference = Reference::Timed(circle(5.0, 2.0, 0.25));
+        let noisy = |seed: u64| SimConfig {
+            noise: NoiseConfig {
+                position_sigma_m: 0.02,
+                velocity_sigma_mps: 0.05,
+                seed,
+            },
+            ..SimConfig::default()
+        };
+        let calm = simulate(&reference, &SimConfig::default()).unwrap();
+        let a = simulate(&reference, &noisy(3)).unwrap();
+        assert_eq!(a, simulate(&reference, &noisy(3)).unwrap());
+        assert_ne!(a.states, calm.states);
+        assert_ne!(a.states, simulate(&reference, &noisy(4)).unwrap().states);
+        let samples = circle(5.0, 2.0, 0.25).position;
+        let m = FlightMetrics::compute(&a, &samples, None).unwrap();
+        assert!(m.max_tracking_error_m < 0.15, "{}", m.max_tracking_error_m);
     }
 
     #[test]

@@ -323,7 +323,10 @@ mod tests {
             let rms = (sq / steps as f64).map(f64::sqrt);
             let correlation = cross.component_div(&sq);
             for axis in 0..3 {
-                assert!((rms[axis] - 1.5).abs() < 0.08, "dt {dt} axis {axis}: rms {rms}");
+                assert!(
+                    (rms[axis] - 1.5).abs() < 0.08,
+                    "dt {dt} axis {axis}: rms {rms}"
+                );
             }
             // e^(−5·0.5/10) = 0.779 horizontally, e^(−5·0.5/2) = 0.287 vertically.
             for (axis, want) in [(0, 0.779), (1, 0.779), (2, 0.287)] {
