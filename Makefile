@@ -8,7 +8,7 @@ PY      := $(VENV)/bin/python
 DATA    ?= ../shared/data/voxel-benchmarks
 CARGO   ?= cargo
 
-.PHONY: help run test test-rust test-python test-stubs test-wheel python wheel lint fmt bench bench-build ci verify-benchmarks fuzz clean
+.PHONY: help run test test-rust test-python test-stubs test-wheel python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight fuzz clean
 
 help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
@@ -78,6 +78,9 @@ fuzz: ## Every fuzz target for FUZZ_SECONDS each (cargo fuzz + libFuzzer; instal
 		RUSTC_BOOTSTRAP=1 $(CARGO) fuzz run --fuzz-dir fuzz $$t -- \
 			-max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -print_final_stats=1; \
 	done
+
+verify-flight: ## Every follower (all four Table-4 variants) keeps the UAV radius on 100 random scenes, release build
+	$(CARGO) test --release --test it -- --ignored --nocapture every_follower_keeps_the_uav_radius_on_100
 
 ci: lint test bench-build ## What CI runs
 

@@ -4,6 +4,7 @@ mod alloc;
 mod benchmarks;
 mod cli;
 mod determinism;
+mod flight_safety;
 mod fly;
 mod maps;
 mod path_generator;
