@@ -1,12 +1,13 @@
-//! `Planner::plan` on fuzzed small grids: never panics, and under every connectivity and corner
-//! rule its cost equals that of a plain Dijkstra written here from the documented move rules.
+//! `Planner::plan` on fuzzed small grids, A* and jump point search: never panics, and under every
+//! connectivity and corner rule its cost equals that of a plain Dijkstra written here from the
+//! documented move rules.
 #![no_main]
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use arbitrary::Arbitrary;
 use dastar_grid::{GridIndex, VoxelGrid};
-use dastar_planner::{Connectivity, Heuristic, PlanError, Planner, PlannerConfig};
+use dastar_planner::{Algorithm, Connectivity, Heuristic, PlanError, Planner, PlannerConfig};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Point3;
 
@@ -19,6 +20,7 @@ struct Case {
     connectivity: u8,
     corner_cutting: bool,
     heuristic: u8,
+    jps: bool,
 }
 
 /// Offsets of the moves under `connectivity` (changing at most `max_axes` axes).
@@ -127,7 +129,12 @@ fuzz_target!(|case: Case| {
     let config = PlannerConfig::default()
         .with_connectivity(connectivity)
         .with_corner_cutting(case.corner_cutting)
-        .with_heuristic(heuristic);
+        .with_heuristic(heuristic)
+        .with_algorithm(if case.jps {
+            Algorithm::Jps
+        } else {
+            Algorithm::AStar
+        });
     let Ok(mut planner) = Planner::new(&grid, config) else {
         return;
     };
