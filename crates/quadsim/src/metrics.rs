@@ -171,47 +171,8 @@ impl FlightMetrics {
         uav_radius_m: Option<f64>,
     ) -> Result<Self> {
         validate_points("reference_curve_samples", reference_curve_samples)?;
+        validate_flight(flight)?;
         let n = flight.states.len();
-        if n == 0 {
-            return Err(SimError::EmptyInput {
-                name: "flight.states",
-            });
-        }
-        if flight.t_s.len() != n {
-            return Err(SimError::LengthMismatch {
-                name: "flight.t_s",
-                expected: n,
-                found: flight.t_s.len(),
-            });
-        }
-        if let Some(index) = flight.t_s.iter().position(|t| !t.is_finite()) {
-            return Err(SimError::NonFinite {
-                name: "flight.t_s",
-                index,
-            });
-        }
-        if let Some(index) = flight
-            .states
-            .iter()
-            .position(|s| !s[..6].iter().all(|x| x.is_finite()))
-        {
-            return Err(SimError::NonFinite {
-                name: "flight.states",
-                index,
-            });
-        }
-        if let Some(i) = flight.t_s.windows(2).position(|w| w[1] < w[0]) {
-            return Err(SimError::InvalidInput {
-                name: "flight.t_s",
-                reason: format!(
-                    "times must not decrease: t_s[{}] = {} after {}",
-                    i + 1,
-                    flight.t_s[i + 1],
-                    flight.t_s[i]
-                ),
-            });
-        }
-
         let polyline = Polyline::new(reference_curve_samples);
         let mut hint = 0;
         let mut errors_sq_integral = 0.0;
@@ -290,6 +251,51 @@ impl FlightMetrics {
             time_inside_radius_s: safety.inside_s,
         })
     }
+}
+
+/// Checks a flight's log: non-empty, as many times as states, finite, times not decreasing.
+fn validate_flight(flight: &Flight) -> Result<()> {
+    let n = flight.states.len();
+    if n == 0 {
+        return Err(SimError::EmptyInput {
+            name: "flight.states",
+        });
+    }
+    if flight.t_s.len() != n {
+        return Err(SimError::LengthMismatch {
+            name: "flight.t_s",
+            expected: n,
+            found: flight.t_s.len(),
+        });
+    }
+    if let Some(index) = flight.t_s.iter().position(|t| !t.is_finite()) {
+        return Err(SimError::NonFinite {
+            name: "flight.t_s",
+            index,
+        });
+    }
+    if let Some(index) = flight
+        .states
+        .iter()
+        .position(|s| !s[..6].iter().all(|x| x.is_finite()))
+    {
+        return Err(SimError::NonFinite {
+            name: "flight.states",
+            index,
+        });
+    }
+    if let Some(i) = flight.t_s.windows(2).position(|w| w[1] < w[0]) {
+        return Err(SimError::InvalidInput {
+            name: "flight.t_s",
+            reason: format!(
+                "times must not decrease: t_s[{}] = {} after {}",
+                i + 1,
+                flight.t_s[i + 1],
+                flight.t_s[i]
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// Running count of the stretches inside the UAV radius and the time spent there.

@@ -267,6 +267,33 @@ impl<'a> Guide<'a> {
     }
 }
 
+/// What the guidance loop measures: the true position and velocity, plus noise if any.
+fn measure(
+    sensor: Option<&mut Gaussian>,
+    noise: &NoiseConfig,
+    position: Point3<f64>,
+    velocity: Vector3<f64>,
+) -> (Point3<f64>, Vector3<f64>) {
+    match sensor {
+        Some(g) => (
+            position + g.vector() * noise.position_sigma_m,
+            velocity + g.vector() * noise.velocity_sigma_mps,
+        ),
+        None => (position, velocity),
+    }
+}
+
+/// Adds the wind's push over one step to the NED `state`, then advances the gusts. The push is
+/// held over the step; the translational equations are linear in it, so this is exact.
+fn push(wind: &mut Wind, state: &mut [f64; STATE_LEN], dt: f64) {
+    let push = enu_ned(wind.acceleration_mps2());
+    for axis in 0..3 {
+        state[axis] += 0.5 * push[axis] * dt * dt;
+        state[3 + axis] += push[axis] * dt;
+    }
+    wind.advance();
+}
+
 /// Flies `reference` from its first point: waypoints with the [`TripletFollower`], a timed
 /// reference with the [`TrajectoryFollower`]; then the [`VelocityPid`], [`attitude_command`]
 /// and the [`GuidanceModel`], all at the fixed step `config.dt_s`, until the goal is reached
@@ -339,14 +366,8 @@ pub fn simulate(reference: &Reference, config: &SimConfig) -> Result<Flight> {
         let t = step as f64 * dt;
         let position = Point3::new(state[1], state[0], -state[2]);
         let velocity = Vector3::new(state[4], state[3], -state[5]);
-        // What the guidance loop measures.
-        let (measured_position, measured_velocity) = match sensor.as_mut() {
-            Some(g) => (
-                position + g.vector() * noise.position_sigma_m,
-                velocity + g.vector() * noise.velocity_sigma_mps,
-            ),
-            None => (position, velocity),
-        };
+        let (measured_position, measured_velocity) =
+            measure(sensor.as_mut(), &noise, position, velocity);
         let (command, final_stretch) = guide.command(t, measured_position, config.goal_tolerance_m);
         if final_stretch
             && (position - goal).norm_squared() <= tolerance_sq
@@ -367,13 +388,7 @@ pub fn simulate(reference: &Reference, config: &SimConfig) -> Result<Flight> {
         let control = attitude_command(acceleration, &state, &config.model, &config.allocation);
         stepper.advance(&model, &mut state, &control);
         if let Some(wind) = wind.as_mut() {
-            // The push is held over the step; the translational equations are linear in it.
-            let push = enu_ned(wind.acceleration_mps2());
-            for axis in 0..3 {
-                state[axis] += 0.5 * push[axis] * dt * dt;
-                state[3 + axis] += push[axis] * dt;
-            }
-            wind.advance();
+            push(wind, &mut state, dt);
         }
         step += 1;
         if !(state[0].is_finite()
