@@ -1,7 +1,8 @@
 //! Inflates (or density-maps) a city-like grid once and prints the time and the peak memory, for
 //! `/usr/bin/time -v` and the README's city-size numbers.
 //!
-//! `cargo run --release --example inflate_city -- [inflate|density] [radius_m] [side_m] [height_m] [resolution_m]`
+//! `cargo run --release --example inflate_city -- [inflate|density] [radius_m] [side_m]
+//! [height_m] [resolution_m]`
 //!
 //! Defaults: `inflate 0.5 2000 200 1`, the 2 km × 2 km × 200 m city at 1 m (800 M cells). The
 //! grid is the benchmark's (`benches/common/city.rs`): 80 m blocks, 20 m streets, random heights.
@@ -21,6 +22,21 @@ fn peak_rss_bytes() -> u64 {
                 .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
         })
         .map_or(0, |kb| kb * 1024)
+}
+
+/// CPU time (user + system, all threads) of this process so far, seconds, from `/proc/self/stat`
+/// (clock ticks of 1/100 s); 0 where `/proc` is missing. On a shared machine this is steadier
+/// than the wall clock.
+fn cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
+            let rest = s.rsplit_once(')')?.1;
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            Some(f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?)
+        })
+        .map_or(0.0, |ticks| ticks / 100.0)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -45,6 +61,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         mib(before)
     );
     let t = Instant::now();
+    let cpu = cpu_seconds();
     let (what, extra_output) = match mode {
         "inflate" => {
             let out = grid.inflate(radius_m)?;
@@ -58,8 +75,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "density" => {
             let map = grid.density_map(dastar::grid::OutsideCells::Free);
             let s = t.elapsed().as_secs_f64();
+            let c = cpu_seconds() - cpu;
             let busy = map.counts().iter().filter(|&&c| c > 0).count();
-            println!("density_map {s:.3} s, {busy} cells with an occupied neighbour");
+            println!(
+                "density_map {s:.3} s wall, {c:.2} s CPU, {busy} cells with an occupied neighbour"
+            );
             ("density", map.counts().len() as u64)
         }
         other => return Err(format!("unknown mode {other:?}: inflate or density").into()),

@@ -2,8 +2,8 @@
 //! blocks of `BLOCK_M` metres between streets `STREET_M` wide, each block one building of a
 //! seeded random height. Built row by row with `fill_flat_range`, never as one `bool` per cell.
 
-use dastar::grid::VoxelGrid;
-use dastar::grid::nalgebra::Point3;
+use dastar_grid::VoxelGrid;
+use dastar_grid::nalgebra::Point3;
 
 /// Edge of a building block, metres.
 pub const BLOCK_M: f64 = 80.0;

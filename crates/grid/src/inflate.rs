@@ -36,8 +36,8 @@ const STRIP_BYTES: usize = 4 << 20;
 /// of millions of cells) the tiled transform runs instead.
 const BIT_MAX_BYTES: usize = 64 << 20;
 
-/// Cells of one tile of the tiled transform, halo included (32 MB of `u16` per band).
-const TILE_CELLS: usize = 1 << 24;
+/// Cells of one tile of the tiled transform, halo included (64 MB of `u16` per band).
+const TILE_CELLS: usize = 1 << 25;
 
 /// How [`VoxelGrid::inflate`] splits its work; tests shrink every size to reach every branch.
 #[derive(Clone, Copy, Debug)]
@@ -62,7 +62,8 @@ impl Plan {
         let bands = if reach <= BIT_MAX_REACH {
             (2 * threads).min(nz / (4 * reach).max(1)).max(1)
         } else {
-            2 * threads
+            // A tile's halo is re-transformed by every band it reaches into: one band per thread.
+            threads
         };
         Self {
             bands,
@@ -85,7 +86,7 @@ impl VoxelGrid {
     ///
     /// No per-cell buffer is made: radii up to 24 cells dilate the bits directly, a z layer at a
     /// time (memory: the output grid plus about 4 MB per thread); larger radii run the exact
-    /// distance transform on tiles of 16 M cells with a halo of one radius (32–128 MB per
+    /// distance transform on tiles of 32 M cells with a halo of one radius (64–256 MB per
     /// thread). Z bands of the grid are inflated in parallel on rayon's thread pool.
     ///
     /// ```
@@ -407,7 +408,7 @@ fn dilate_band(grid: &VoxelGrid, ball: &Ball, strip_rows: usize, band: &mut Band
                         let level = &dilated[w * level_words..];
                         let mut take = |src: Option<usize>| {
                             if let Some(s) =
-                                src.filter(|&s| s >= a && s < b && occupied_rows[s - a])
+                                src.filter(|&s| (a..b).contains(&s) && occupied_rows[s - a])
                             {
                                 let from = &level[(s - a) * row_words..(s - a + 1) * row_words];
                                 for (o, &v) in out_row.iter_mut().zip(from) {
@@ -537,7 +538,7 @@ struct Core {
 }
 
 impl Core {
-    /// ORs the core's cells with a squared distance of at most `limit` into `band`, a row at a time.
+    /// ORs the core's cells with a squared distance of at most `limit` into `band`, row by row.
     fn mark<S: Lane>(&self, squares: &[S], limit: S, band: &mut Band<'_>) {
         let width = self.hi[0] - self.lo[0];
         let mut row = vec![0u64; width.div_ceil(64)];
@@ -821,7 +822,8 @@ mod tests {
             if let Some(limit) = grid.inflation_limit(radius).unwrap() {
                 let reach = reach_cells(limit, grid.dims());
                 for plan in plans(bands) {
-                    prop_assert_eq!(grid.inflate_with(limit, reach, plan), expected.clone(), "{:?}", plan);
+                    let got = grid.inflate_with(limit, reach, plan);
+                    prop_assert_eq!(got, expected.clone(), "{:?}", plan);
                 }
             }
         }
