@@ -173,7 +173,7 @@ fn reach_cells(limit: f64, dims: [u32; 3]) -> usize {
     if limit < 1e12 {
         let limit = limit as u64;
         // G(d) ≤ limit ⇔ 2d − 1 ≤ √limit; start from the float root and settle exactly.
-        let mut d = (((limit as f64).sqrt() + 1.0) / 2.0) as usize;
+        let mut d = f64::midpoint((limit as f64).sqrt(), 1.0) as usize;
         while d > 0 && cube_square(d) > limit {
             d -= 1;
         }
@@ -182,7 +182,7 @@ fn reach_cells(limit: f64, dims: [u32; 3]) -> usize {
         }
         d.min(longest)
     } else {
-        ((((limit.sqrt() + 1.0) / 2.0) as usize).saturating_add(1)).min(longest)
+        ((f64::midpoint(limit.sqrt(), 1.0) as usize).saturating_add(1)).min(longest)
     }
 }
 
@@ -315,7 +315,7 @@ fn range_is_free(words: &[u64], flat: usize, len: usize) -> bool {
 /// `next` = `prev` dilated by one cell along x, row by row (`row_words` words per row, `len`
 /// cells), keeping the bits past `len` zero.
 fn dilate_rows(prev: &[u64], next: &mut [u64], row_words: usize, len: usize) {
-    let tail = if len % 64 == 0 {
+    let tail = if len.is_multiple_of(64) {
         u64::MAX
     } else {
         (1 << (len % 64)) - 1
