@@ -66,8 +66,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "inflate" => {
             let out = grid.inflate(radius_m)?;
             let s = t.elapsed().as_secs_f64();
+            let c = cpu_seconds() - cpu;
             println!(
-                "inflate({radius_m}) {s:.3} s, {} occupied",
+                "inflate({radius_m}) {s:.3} s wall, {c:.2} s CPU, {} occupied",
                 out.occupied_count()
             );
             ("inflate", out.occupancy_bytes() as u64)
@@ -76,7 +77,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let map = grid.density_map(dastar::grid::OutsideCells::Free);
             let s = t.elapsed().as_secs_f64();
             let c = cpu_seconds() - cpu;
-            let busy = map.counts().iter().filter(|&&c| c > 0).count();
+            let busy = map.counts().iter().filter(|&&n| n > 0).count();
             println!(
                 "density_map {s:.3} s wall, {c:.2} s CPU, {busy} cells with an occupied neighbour"
             );
