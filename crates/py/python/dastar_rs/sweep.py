@@ -573,7 +573,9 @@ def run(
             (``workers`` CPUs). Ignored by ``"local"``. A Ray session already initialised in this
             process is used as it is.
         workers: processes of the local pool (default: the usable cores; 1 runs here) or CPUs
-            of a Ray cluster this call starts.
+            of a Ray cluster this call starts. The pool spawns fresh interpreters (forking a
+            process that holds the extension's threads is unsafe), so a script that runs a
+            local study with several workers needs the ``if __name__ == "__main__":`` guard.
         out: a directory of parquet files: each finished chunk is written there as it
             finishes, and rows already there are not run again (resume).
         progress: show a tqdm progress bar on stderr.
