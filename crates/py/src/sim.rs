@@ -943,28 +943,23 @@ impl PyFlyResult {
 /// settings (`dt`, `max_time_s` and those of `simulate`) configure the flight instead.
 ///
 /// Arguments:
-///     scene_or_grid: a `Scene` (voxelized, clearances to its boxes) or a raw `VoxelGrid`.
-///     start, goal: world points `(x, y, z)` in metres.
-///     heuristic: the search's, as for `Planner` (`"density"`: the paper's DA*).
-///     smooth: fly the certified curve (True) or the raw path nodes (False).
-///     uav_radius_m: the safety zone and the certified sphere, metres.
-///     follower: `"triplet"` (the paper's waypoint follower) or `"trajectory"` (the
+///     `scene_or_grid`: a `Scene` (voxelized, clearances to its boxes) or a raw `VoxelGrid`.
+///     `start`, `goal`: world points `(x, y, z)` in metres.
+///     `heuristic`: the search's, as for `Planner` (`"density"`: the paper's DA*).
+///     `smooth`: fly the certified curve (True) or the raw path nodes (False).
+///     `uav_radius_m`: the safety zone and the certified sphere, metres.
+///     `follower`: `"triplet"` (the paper's waypoint follower) or `"trajectory"` (the
 ///         time-optimal profile).
-///     **config: any other `Pipeline` keyword and any `simulate` setting.
+///     `**config`: any other `Pipeline` keyword and any `simulate` setting.
 ///
 /// Returns:
 ///     A `FlyResult`: every stage of the plan and the `Flight`, whose `metrics` hold the reach
 ///     time, speeds, tracking errors and the clearance to the obstacles.
 ///
 /// Raises:
-///     InvalidInputError: a bad point or setting (the message names it).
-///     NoPathError, BudgetExhaustedError, CertificationError: the plan failed.
-///     TypeError: an unknown keyword or a value of the wrong type.
-///
-/// Example:
-///     >>> run = fly(Scene.random_urban(seed=0), (2.5, 2.5, 1.5), (57.5, 47.5, 1.5))
-///     >>> run.flight.outcome
-///     'reached'
+///     `InvalidInputError`: a bad point or setting (the message names it).
+///     `NoPathError`, `BudgetExhaustedError`, `CertificationError`: the plan failed.
+///     `TypeError`: an unknown keyword or a value of the wrong type.
 #[pyfunction]
 #[pyo3(
     signature = (
