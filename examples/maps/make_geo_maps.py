@@ -5,8 +5,9 @@
 One campus, 60 m x 40 m with buildings up to 18 m, in every format the mesh and footprint
 readers take: campus.obj, campus.stl (binary), campus.glb (one node per building, placed by
 its node transform), campus_mesh.ply (binary, with faces), campus.geojson (local metres) and
-campus_lonlat.geojson (WGS84 around lon 8.5417, lat 47.3769). The meshes include a 1 m thick
-ground slab so their bounds start at the ground; plan above it (z >= 1 m).
+campus_lonlat.geojson (WGS84 around lon 8.5417, lat 47.3769). Every file includes a 1 m thick
+ground slab (a 60 m x 40 m footprint of height 1 m in the GeoJSON) so the map covers the whole
+campus; plan above it (z >= 2 m).
 """
 
 import json
@@ -15,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pyproj
 import shapely.affinity
-import shapely.ops
+import shapely
 import trimesh
 from shapely.geometry import Polygon, box, mapping
 
@@ -59,14 +60,16 @@ def main() -> None:
     scene.export(HERE / "campus.glb")
 
     def collection(transform: object) -> dict:
-        features = []
+        # The ground as a 1 m slab, as in the meshes, so the map covers the whole campus.
+        ground = shapely.transform(box(0.0, 0.0, 60.0, 40.0), transform) if transform else box(0.0, 0.0, 60.0, 40.0)
+        features = [{"type": "Feature", "geometry": mapping(ground), "properties": {"name": "ground", "height": 1.0}}]
         for n, (footprint, height) in enumerate(BUILDINGS):
             props = {"name": f"building {n}"}
             if n == 1:
                 props["building:levels"] = 3  # 3 x 3 m = 9 m
             else:
                 props["height"] = height
-            geometry = shapely.ops.transform(transform, footprint) if transform else footprint
+            geometry = shapely.transform(footprint, transform) if transform else footprint
             features.append({"type": "Feature", "geometry": mapping(geometry), "properties": props})
         return {"type": "FeatureCollection", "features": features}
 
@@ -74,9 +77,9 @@ def main() -> None:
     lon0, lat0 = ORIGIN_LONLAT
     proj = pyproj.Proj(f"+proj=tmerc +lat_0={lat0} +lon_0={lon0} +k=1 +x_0=0 +y_0=0 +ellps=WGS84")
 
-    def to_lonlat(x: object, y: object) -> tuple:
-        lon, lat = proj(x, y, inverse=True)
-        return np.round(lon, 9), np.round(lat, 9)
+    def to_lonlat(xy: np.ndarray) -> np.ndarray:
+        lon, lat = proj(xy[:, 0], xy[:, 1], inverse=True)
+        return np.column_stack([lon, lat])
 
     (HERE / "campus_lonlat.geojson").write_text(json.dumps(collection(to_lonlat), indent=1) + "\n")
 

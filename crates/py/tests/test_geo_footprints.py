@@ -10,7 +10,6 @@ import pyproj
 import pytest
 import shapely
 import shapely.affinity
-import shapely.ops
 from shapely.geometry import MultiPolygon, Polygon, box, mapping
 
 import dastar_rs
@@ -115,7 +114,7 @@ def test_lonlat_footprints_match_shapely(tmp_path: Path) -> None:
     proj = tmerc(*origin)
 
     def to_lonlat(g: object) -> object:
-        return shapely.ops.transform(lambda x, y: proj(x, y, inverse=True), g)
+        return shapely.transform(g, lambda xy: np.column_stack(proj(xy[:, 0], xy[:, 1], inverse=True)))
 
     path = write_geojson(tmp_path / "lonlat.geojson", [(to_lonlat(g), p) for g, p in BUILDINGS])
     grid = _read_footprints(path, 0.5, origin_lonlat=origin)

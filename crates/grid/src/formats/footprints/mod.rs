@@ -9,7 +9,8 @@
 //!
 //! Every cell whose open box meets a prism's interior is occupied: a ring edge passing through
 //! the cell's square, or the cell's centre inside the polygon, marks it (see `raster`), and a
-//! hole frees exactly the cells that lie wholly inside it. Certify against the prisms or this
+//! hole frees exactly the cells that lie wholly inside it. As in [`crate::Scene::voxelize`], a
+//! coordinate within 10⁻⁹ cells (relative) of a cell boundary is taken to lie on it. Certify against the prisms or this
 //! grid, never against anything smaller.
 //!
 //! The grid's min corner is the caller's `origin`, else the footprints' min x and y at z = 0;
@@ -238,7 +239,14 @@ fn rasterize_in(
             .iter()
             .map(|r| {
                 r.iter()
-                    .map(|p| [(p[0] - o.x) / resolution_m, (p[1] - o.y) / resolution_m])
+                    // Snapped as box faces are: an edge on a cell boundary, give or take a
+                    // rounding of the projection, marks no cell beyond it.
+                    .map(|p| {
+                        [
+                            snap((p[0] - o.x) / resolution_m),
+                            snap((p[1] - o.y) / resolution_m),
+                        ]
+                    })
                     .collect()
             })
             .collect();
