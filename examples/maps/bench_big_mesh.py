@@ -15,13 +15,18 @@ import tempfile
 from pathlib import Path
 
 CHILD = r"""
-import json, resource, sys, time
+import json, sys, time
 from dastar_rs._dastar_rs import _read_mesh
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+def hwm():
+    # VmHWM starts afresh at exec (ru_maxrss would carry the parent's peak over).
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+before = hwm()
 t = time.perf_counter()
 grid = _read_mesh(sys.argv[1], 1.0)
 elapsed = time.perf_counter() - t
-after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+after = hwm()
 print(json.dumps({"s": elapsed, "rss_before": before, "rss_after": after, "shape": grid.shape,
                   "occupied": grid.occupied_count}))
 """

@@ -49,9 +49,9 @@ def test_formats_agree() -> None:
     # Projected and back, corners on whole metres land within 1e-9 cells of them: snapped.
     assert (local.occupancy == lonlat.occupancy).all()
     assert local.occupancy[:, :, 0].all()
-    # The mesh buildings stand on the 1 m slab, the footprint prisms on z = 0 (the slab is
-    # one of them): the meshes hold about as many building cells one layer up, plus the
-    # layer their slab's top face touches.
-    mesh_buildings = meshes[0].occupancy[:, :, 2:].sum()
-    prism_buildings = local.occupancy[:, :, 1:].sum()
-    assert abs(mesh_buildings - prism_buildings) <= 0.35 * prism_buildings
+    # The mesh buildings stand on the 1 m slab, the footprint prisms on z = 0 (the slab is one
+    # of them): one layer up, every prism cell (open overlap) is a mesh cell (closed overlap).
+    mesh = meshes[0].occupancy
+    prisms = local.occupancy
+    assert not (prisms & ~mesh[:, :, 1:]).any()
+    assert prisms[:, :, 1:].sum() > 0.6 * mesh[:, :, 2:].sum()
