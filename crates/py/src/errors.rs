@@ -188,7 +188,14 @@ impl From<PyDastarError> for PyErr {
 /// The exception for a grid error; see the module docs for the tree.
 fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
     match e {
+        // A mesh or footprint file's content; their other errors are bad arguments (below).
+        GridError::Mesh(ref m) if m.is_format_error() => MapFormatError::new_err(e.to_string()),
+        GridError::Footprint(ref f) if f.is_format_error() => {
+            MapFormatError::new_err(e.to_string())
+        }
         GridError::EmptyGrid { .. }
+        | GridError::Mesh(_)
+        | GridError::Footprint(_)
         | GridError::TooManyCells { .. }
         | GridError::InvalidResolution { .. }
         | GridError::NonFinitePoint { .. }
@@ -203,12 +210,6 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         | GridError::InvalidSweepRadius { .. }
         | GridError::TooManyObstacles { .. } => invalid_input(py, e.to_string()),
         GridError::MapFormat { .. } => MapFormatError::new_err(e.to_string()),
-        GridError::Mesh(ref m) if m.is_format_error() => MapFormatError::new_err(e.to_string()),
-        GridError::Mesh(_) => invalid_input(py, e.to_string()),
-        GridError::Footprint(ref f) if f.is_format_error() => {
-            MapFormatError::new_err(e.to_string())
-        }
-        GridError::Footprint(_) => invalid_input(py, e.to_string()),
         GridError::SceneGenerationFailed { .. } => SceneGenerationError::new_err(e.to_string()),
         GridError::Io { path, source } => os_error(&path, &source),
         other => DastarError::new_err(other.to_string()),

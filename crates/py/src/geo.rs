@@ -104,6 +104,8 @@ pub(crate) fn shape_from(
 /// Reads a mesh file (`.obj`, `.stl`, `.gltf`, `.glb`, `.ply` with faces) into a grid. Private:
 /// `VoxelGrid.load` takes these files.
 #[pyfunction]
+// `Into` takes `MapOptions`' own field types (arrays or points) as they are.
+#[allow(clippy::useless_conversion)]
 #[pyo3(name = "_read_mesh", signature = (path, resolution, *, origin = None, shape = None, fill = "auto"))]
 pub fn read_mesh_py(
     py: Python<'_>,
@@ -123,7 +125,7 @@ pub fn read_mesh_py(
     detach(py, move || read_mesh(&path, &opts)).map(PyVoxelGrid::from)
 }
 
-/// Reads a GeoJSON file of building footprints into a grid. Private: `VoxelGrid.load` takes
+/// Reads a `GeoJSON` file of building footprints into a grid. Private: `VoxelGrid.load` takes
 /// these files.
 #[pyfunction]
 #[pyo3(
@@ -132,6 +134,7 @@ pub fn read_mesh_py(
                  height_key = "height".to_owned(), default_height_m = None)
 )]
 #[allow(clippy::too_many_arguments)] // Python keyword arguments
+#[allow(clippy::useless_conversion)] // as in `read_mesh_py`
 pub fn read_footprints_py(
     py: Python<'_>,
     path: PathBuf,
