@@ -121,6 +121,32 @@ fn plan_errors_are_one_clear_line() {
     );
     assert_clean_failure(&dastar(&["plan", "--w-obs", "-1"]), "w_obs");
     assert_clean_failure(&dastar(&["plan", "--uav-radius", "nan"]), "radius");
+    // The paper's density heuristic is not a uniform-cost search: jump point search refuses it.
+    assert_clean_failure(
+        &dastar(&["plan", "--algorithm", "jps"]),
+        "jump point search needs uniform step costs",
+    );
+}
+
+#[test]
+fn plan_reports_the_algorithm_it_ran() {
+    for (flag, expected) in [("auto", "Jps"), ("astar", "AStar"), ("jps", "Jps")] {
+        let out = dastar(&[
+            "plan",
+            "--heuristic",
+            "octile",
+            "--algorithm",
+            flag,
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["algorithm"], expected, "--algorithm {flag}");
+    }
 }
 
 #[test]
