@@ -90,7 +90,7 @@ pub enum PenaltyPlacement {
 pub enum Algorithm {
     /// A* over every cell: any heuristic and cost model.
     AStar,
-    /// Jump point search (Nobes et al., SoCS 2022, diagonal-first): the same optimal cost as
+    /// Jump point search (Nobes et al., `SoCS` 2022, diagonal-first): the same optimal cost as
     /// A* with far fewer expansions, for uniform step costs under a consistent heuristic only
     /// (see [`PlannerConfig::jps_applies`]); other configurations are refused.
     Jps,

@@ -1,5 +1,5 @@
 //! Jump point search for uniform step costs (Nobes, Harabor, Wybrow & Walsh, *The Jump Point
-//! Search Pathfinding System in 3D*, SoCS 2022), generalised to every connectivity and both
+//! Search Pathfinding System in 3D*, `SoCS` 2022), generalised to every connectivity and both
 //! corner rules, with straight scans that move 64 cells per word.
 //!
 //! - [`rules`]: the canonical (diagonal-first) ordering and its forced successors, derived from

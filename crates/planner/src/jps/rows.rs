@@ -163,7 +163,7 @@ impl AxisRows {
                 let i = if sign > 0 {
                     events.trailing_zeros()
                 } else {
-                    63 - events.leading_zeros()
+                    events.ilog2()
                 };
                 let t = base + i64::from(i);
                 return if blocked & (1 << i) != 0 {

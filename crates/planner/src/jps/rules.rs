@@ -247,7 +247,7 @@ fn witnesses_of(required: &[u32; DIRS], available: u32, d: usize, e: usize) -> V
     let mut minimal: Vec<u32> = Vec::new();
     for w in found {
         let w = w & !CENTRE; // the centre is the cell being expanded: always free
-        if !minimal.iter().any(|&k| k & w == k) {
+        if !minimal.iter().any(|&k| k & !w == 0) {
             minimal.push(w);
         }
     }
@@ -264,6 +264,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop, reason = "d indexes three tables")]
     fn diagonal_first_successor_counts_match_nobes_et_al() {
         for corner_cutting in [false, true] {
             let rules = Rules::get(3, corner_cutting);
@@ -279,8 +280,7 @@ mod tests {
                 while rest != 0 {
                     let e = rest.trailing_zeros() as usize;
                     rest &= rest - 1;
-                    for a in 0..3 {
-                        let (dv, ev) = (DIRECTIONS[d][a], DIRECTIONS[e][a]);
+                    for (&dv, &ev) in DIRECTIONS[d].iter().zip(&DIRECTIONS[e]) {
                         assert!(ev == 0 || ev == dv, "{e} is not a sub-move of {d}");
                     }
                 }
