@@ -401,15 +401,16 @@ fn print_summary(
         raw.occupied_count(),
         searched.occupied_count()
     );
-    let penalty = if config.heuristic == Heuristic::Density {
-        format!(" (penalties {:?})", config.penalty)
-    } else {
+    let extra = if config.heuristic == Heuristic::Density {
+        format!("; penalties {:?}, weight {}", config.penalty, config.weight)
+    } else if config.is_admissible() {
         String::new()
+    } else {
+        format!("; weight {}", config.weight)
     };
     println!(
-        "  search      {:?} heuristic{penalty}, weight {}, {}-connected, corner cutting {}",
+        "  search      {:?} heuristic, {}-connected, corner cutting {}{extra}",
         config.heuristic,
-        config.weight,
         config.connectivity.neighbours(),
         if config.corner_cutting { "on" } else { "off" }
     );

@@ -120,7 +120,9 @@ fn corner_cutting_config() -> PipelineConfig {
             eps: 1.0,
             ..SmoothingConfig::default()
         },
-        ..PipelineConfig::default()
+        // The paper's printed Eq. 5, whose path on this wall scene gives a curve that cuts the
+        // corner (the density-aware default's path keeps further from the wall).
+        ..PipelineConfig::paper()
     }
 }
 

@@ -119,8 +119,11 @@ pub struct PlannerConfig {
     pub weight: f64,
 }
 
-/// The weight of [`PlannerConfig::density_aware`]: the smallest of those measured on the 1 km
-/// and 2 km cities (`benches/scale.rs`) that answers within 3× octile A*'s time corner to corner.
+/// The weight of [`PlannerConfig::density_aware`]. Measured corner to corner at 30 m on the
+/// 1 km and 2 km cities of `Scene::city` (`examples/city_modes.rs`, `benches/scale.rs`): weights
+/// 1.2, 1.3 and 1.5 all answer well within 3× octile A*'s time; 1.5 expands about 40×
+/// fewer nodes than octile A* on both, and its penalised cost came out within 0.1 % (1 km) and 2 % (2 km) of the
+/// exact optimum, far inside the guaranteed 1.5×.
 pub const DENSITY_AWARE_WEIGHT: f64 = 1.5;
 
 impl Default for PlannerConfig {
