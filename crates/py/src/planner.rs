@@ -164,7 +164,7 @@ impl PyPlanner {
             weight = None,
         ),
         text_signature = "(grid, *, heuristic='octile', connectivity=26, corner_cutting=False, \
-            w_alt=1.2, w_obs=3.0, penalty='heuristic', max_expansions=None, \
+            w_alt=1.2, w_obs=3.0, penalty='edge_cost', max_expansions=None, \
             density_outside='free', weight=None)"
     )]
     #[allow(clippy::too_many_arguments)]

@@ -164,13 +164,15 @@ def test_defaults_and_properties() -> None:
     assert planner.corner_cutting is False
     assert planner.w_alt == 1.2
     assert planner.w_obs == 3.0
-    assert planner.penalty == "heuristic"
+    assert planner.penalty == "edge_cost"
+    assert planner.weight == 1.0
     assert planner.max_expansions is None
     assert planner.density_outside == "free"
     assert planner.grid == grid
     assert repr(planner) == (
         "Planner(shape=(4, 4, 4), heuristic='octile', connectivity=26, corner_cutting=False, "
-        "w_alt=1.2, w_obs=3.0, penalty='heuristic', max_expansions=None, density_outside='free')"
+        "w_alt=1.2, w_obs=3.0, penalty='edge_cost', max_expansions=None, density_outside='free', "
+        "weight=1.0)"
     )
     custom = Planner(
         grid,

@@ -248,7 +248,7 @@ class Planner:
         corner_cutting: bool = False,
         w_alt: float = 1.2,
         w_obs: float = 3.0,
-        penalty: _Penalty = "heuristic",
+        penalty: _Penalty = "edge_cost",
         max_expansions: Optional[int] = None,
         density_outside: _Outside = "free",
         weight: Optional[float] = None,
@@ -264,8 +264,9 @@ class Planner:
                 a diagonal step needs every cell of the box it spans free.
             w_alt: altitude-change weight of Density-A* (the paper's Table 1: 1.2).
             w_obs: obstacle-density weight of Density-A* (the paper's Table 1: 3).
-            penalty: where Density-A* charges its penalties: ``"heuristic"`` (the paper) or
-                ``"edge_cost"`` (on the edges, optimal for the penalised cost).
+            penalty: where Density-A* charges its penalties: ``"edge_cost"`` (on the edges,
+                optimal for the penalised cost, or within ``weight`` of it; the default) or
+                ``"heuristic"`` (the paper's Eq. 5 as printed).
             max_expansions: stop with :class:`BudgetExhaustedError` after this many expansions.
             density_outside: whether cells beyond the map count as ``"free"`` or ``"occupied"``
                 in the density.
