@@ -15,6 +15,9 @@
 //!   `PlannerConfig::algorithm` exists, add `("jps", PlannerConfig { algorithm: Algorithm::Jps,
 //!   ..PlannerConfig::default() })` to [`modes`] — marked `JPS:` below.
 //!
+//! - On the 2 km city the exact penalised search (over a minute per corner query) only runs with
+//!   `DASTAR_BENCH_SLOW=1`.
+//!
 //! Every mode's planner is built (and its workspace warmed by one query) before timing; the
 //! cities are generated, voxelised and inflated once. Each sample is one query (corner) or the
 //! 50 queries (random); the expansions are printed on standard error with the first run.
@@ -126,6 +129,13 @@ fn bench_city(c: &mut Criterion, name: &str, size_m: f64, height_m: f64) {
     let random = random_queries(&grid);
     for (mode, config) in modes() {
         if mode == "dastar_printed_eq5" && name != "city1km" {
+            continue;
+        }
+        // The exact penalised search takes over a minute per corner query on the 2 km city.
+        if mode == "dastar_edge_cost"
+            && name == "city2km"
+            && std::env::var_os("DASTAR_BENCH_SLOW").is_none()
+        {
             continue;
         }
         let mut planner = Planner::new(&grid, config).expect("valid config");
