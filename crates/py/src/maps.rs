@@ -106,7 +106,7 @@ pub fn grid_from_array(
         let n = view.nrows();
         let rows = (0..n).map(move |i| [view[[i, 0]], view[[i, 1]], view[[i, 2]]]);
         return detach(py, move || {
-            grid_from_points(rows, resolution, options).map_err(bin)
+            grid_from_points(&rows, resolution, options).map_err(bin)
         })
         .map_err(|e| reclassify(py, e));
     }
@@ -116,7 +116,7 @@ pub fn grid_from_array(
         let n = view.nrows();
         let rows = (0..n).map(move |i| [view[[i, 0]], view[[i, 1]], view[[i, 2]]].map(f64::from));
         return detach(py, move || {
-            grid_from_points(rows, resolution, options).map_err(bin)
+            grid_from_points(&rows, resolution, options).map_err(bin)
         })
         .map_err(|e| reclassify(py, e));
     }

@@ -4,7 +4,7 @@
 //! it holds at least [`MapOptions::min_points`] points (the noise filter; default 1). The bounds
 //! are the caller's ([`MapOptions::origin`] and [`MapOptions::shape`]) or the cloud's own: then
 //! the origin is the cloud's min corner rounded down to a whole number of cells from 0 (so grids
-//! of one place line up, and can be written as OctoMaps) and the grid reaches the max corner.
+//! of one place line up, and can be written as `.bt` trees) and the grid reaches the max corner.
 //!
 //! Points are never silently dropped or wrapped: NaN points (PCL's marker of "no return" in
 //! organised clouds) and points outside the caller's bounds are skipped and counted in the
@@ -192,6 +192,10 @@ impl Scalar {
     }
 }
 
+/// A stream of points: called with a visitor, it calls the visitor once per point, in file
+/// order. It may be called twice (bounds, then cells).
+pub type PointSource<'s> = dyn FnMut(&mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError> + 's;
+
 /// Reads the point cloud at `path` (of `format`, one of the point formats) into a grid; see the
 /// [module docs](self).
 ///
@@ -248,7 +252,7 @@ pub fn read_point_cloud(
 /// finite point), [`PointCloudError::Grid`] for a grid past [`crate::MAX_CELLS`] (refused
 /// before allocating), and whatever `source` returns.
 pub fn bin_points(
-    source: &mut dyn FnMut(&mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError>,
+    source: &mut PointSource<'_>,
     resolution: f64,
     options: &MapOptions,
 ) -> Result<(VoxelGrid, PointCloudReport), PointCloudError> {
@@ -312,7 +316,7 @@ pub fn bin_points(
 /// The cloud's bounds: origin at its min corner rounded down to whole cells, enough cells to
 /// hold its max corner.
 fn cloud_bounds(
-    source: &mut dyn FnMut(&mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError>,
+    source: &mut PointSource<'_>,
     resolution: f64,
 ) -> Result<(Point3<f64>, [u32; 3]), PointCloudError> {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
@@ -350,7 +354,7 @@ fn cloud_bounds(
 /// # Errors
 /// As [`bin_points`].
 pub fn grid_from_points(
-    points: impl IntoIterator<Item = [f64; 3]> + Clone,
+    points: &(impl IntoIterator<Item = [f64; 3]> + Clone),
     resolution: f64,
     options: &MapOptions,
 ) -> Result<(VoxelGrid, PointCloudReport), PointCloudError> {
@@ -374,7 +378,7 @@ mod tests {
             [1.0, 2.0, 3.0],
             [-0.5, 0.0, 0.0],
         ];
-        let (grid, report) = grid_from_points(pts, 1.0, &MapOptions::default()).expect("bins");
+        let (grid, report) = grid_from_points(&pts, 1.0, &MapOptions::default()).expect("bins");
         assert_eq!(grid.origin(), Point3::new(-1.0, 0.0, 0.0));
         assert_eq!(grid.dims(), [3, 3, 4]);
         assert_eq!(report.binned, 4);
@@ -396,20 +400,20 @@ mod tests {
             min_points: 2,
             ..MapOptions::default()
         };
-        let (grid, report) = grid_from_points(pts, 1.0, &options).expect("bins");
+        let (grid, report) = grid_from_points(&pts, 1.0, &options).expect("bins");
         assert_eq!(grid.occupied_flat().collect::<Vec<_>>(), vec![0]);
         assert_eq!((report.binned, report.outside), (3, 1));
     }
 
     #[test]
     fn infinite_and_empty_clouds_are_errors() {
-        let err = grid_from_points(vec![[0.0, f64::INFINITY, 0.0]], 1.0, &MapOptions::default())
+        let err = grid_from_points(&[[0.0, f64::INFINITY, 0.0]], 1.0, &MapOptions::default())
             .unwrap_err();
         assert!(
             matches!(err, PointCloudError::InfiniteCoordinate { index: 0, .. }),
             "{err}"
         );
-        let err = grid_from_points(vec![[f64::NAN; 3]], 1.0, &MapOptions::default()).unwrap_err();
+        let err = grid_from_points(&[[f64::NAN; 3]], 1.0, &MapOptions::default()).unwrap_err();
         assert!(
             matches!(
                 err,
@@ -420,12 +424,8 @@ mod tests {
             ),
             "{err}"
         );
-        let err = grid_from_points(
-            vec![[0.0; 3], [1e12, 0.0, 0.0]],
-            0.001,
-            &MapOptions::default(),
-        )
-        .unwrap_err();
+        let err = grid_from_points(&[[0.0; 3], [1e12, 0.0, 0.0]], 0.001, &MapOptions::default())
+            .unwrap_err();
         assert!(
             matches!(err, PointCloudError::Grid(GridError::TooManyCells { .. })),
             "{err}"

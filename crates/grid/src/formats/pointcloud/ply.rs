@@ -166,7 +166,7 @@ pub fn read_header<R: BufRead>(reader: &mut R) -> Result<PlyHeader, PointCloudEr
                     other => return Err(err(format!("unknown format {other:?}"))),
                 });
             }
-            ["comment", ..] | ["obj_info", ..] | [] => {}
+            ["comment" | "obj_info", ..] | [] => {}
             ["element", name, count] => {
                 let count = count
                     .parse::<u64>()
