@@ -29,7 +29,13 @@ fn assert_one_line_failure(out: &Output, needle: &str) {
 #[test]
 fn fly_on_the_example_map_of_every_format() {
     let out_dir = std::env::temp_dir().join(format!("dastar-maps-{}", std::process::id()));
-    for name in ["block.bt", "block.ply", "block.pcd", "block.las"] {
+    // The OctoMap has its own cell size; the point clouds need one.
+    for (name, own_resolution) in [
+        ("block.bt", true),
+        ("block.ply", false),
+        ("block.pcd", false),
+        ("block.las", false),
+    ] {
         let path = examples().join(name);
         let path = path.to_str().expect("utf-8");
         let mut args = vec![
@@ -41,7 +47,7 @@ fn fly_on_the_example_map_of_every_format() {
             "--goal",
             "18.5,14.5,2.5",
         ];
-        if !name.ends_with(".bt") {
+        if !own_resolution {
             args.extend(["--resolution", "1"]);
         }
         args.extend(["--out", out_dir.to_str().expect("utf-8")]);

@@ -340,7 +340,7 @@ impl PyVoxelGrid {
     /// Writes the grid as an OctoMap `.bt` file (cells free or occupied, outside unknown),
     /// readable by the OctoMap library, with the GIL released.
     fn save_octomap(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        detach(py, || save_octomap(&self.inner, &path))
+        detach(py, move || save_octomap(&self.inner, &path))
     }
 
     /// `(nx, ny, nz)`.
