@@ -24,7 +24,7 @@ test-rust: ## Rust unit, property, integration and doc tests
 $(VENV)/.installed: crates/py/pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5"
+	$(PY) -m pip install --quiet "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5" "scipy>=1.11"
 	touch $@
 
 python: $(VENV)/.installed ## Build dastar_rs into the local virtualenv (.venv)

@@ -93,6 +93,11 @@ pub struct PipelineConfig {
     /// How many control points may be inserted (one per refinement) before giving up; 0 turns
     /// refinement off.
     pub max_refinements: usize,
+    /// Bound the curve's curvature by the clearance at its waypoints
+    /// ([`dastar_nurbs::clearance_curvature_bound`] with each waypoint's distance to the nearest
+    /// obstacle minus `uav_radius_m`; the tighter of that and `smoothing.max_curvature_per_m`).
+    /// `false` keeps Eq. 8's weights (and only `smoothing.max_curvature_per_m`, if set).
+    pub bound_curvature: bool,
 }
 
 impl Default for PipelineConfig {
@@ -112,6 +117,8 @@ impl Default for PipelineConfig {
     ///   α = 1, the top of Eq. 8's range ("α can be increased", §2.2.2).
     /// - `max_refinements = 8`: ours; each inserts one control point, and on the paper's maps a
     ///   collision that survives α = 1 is fixed by one or two.
+    /// - `bound_curvature = true`: a reference a vehicle can turn (issue 10); Eq. 8 alone leaves
+    ///   near-corners with curvature up to about 115 m⁻¹ on the paper's maps.
     fn default() -> Self {
         Self {
             uav_radius_m: 0.5,
@@ -124,6 +131,7 @@ impl Default for PipelineConfig {
             alpha_step: 0.1,
             max_alpha: 1.0,
             max_refinements: 8,
+            bound_curvature: true,
         }
     }
 }
@@ -248,7 +256,8 @@ pub struct CertifiedPath {
     /// The curve points that were certified, evenly spaced in arc length, both ends included.
     pub samples: Vec<Point3<f64>>,
     /// The certification of `samples` (always [`Certificate::Clear`]; its clearance is the raw
-    /// distance from the samples to the nearest obstacle).
+    /// distance from the polyline through the samples to the nearest obstacle, exact along
+    /// every segment, with where it occurs).
     pub certificate: Certificate,
     /// The sphere radius the samples were certified with, metres: `uav_radius_m` plus the chord
     /// margin `max ½·√(Δs² − |b − a|²)` over consecutive samples `a`, `b` (Δs the arc length
@@ -532,10 +541,19 @@ impl Pipeline {
         timings: &mut StageTimings,
     ) -> Result<Attempt> {
         let clock = Instant::now();
-        let smoothing = SmoothingConfig {
+        let mut smoothing = SmoothingConfig {
             alpha,
             ..self.config.smoothing
         };
+        if self.config.bound_curvature
+            && let Some(bound) = self.clearance_bound(&waypoints.points)?
+        {
+            smoothing.max_curvature_per_m = Some(
+                smoothing
+                    .max_curvature_per_m
+                    .map_or(bound, |given| given.min(bound)),
+            );
+        }
         let curve = NurbsCurve::from_waypoints(&waypoints.points, &waypoints.d_obs, &smoothing)?;
         let length = curve.arc_length();
         let wanted = (length / self.config.certify_spacing_m).ceil();
@@ -567,6 +585,23 @@ impl Pipeline {
             samples,
             radius_m: self.config.uav_radius_m + margin,
         })
+    }
+}
+
+impl Pipeline {
+    /// The curvature bound of [`dastar_nurbs::clearance_curvature_bound`] for `points`, each
+    /// waypoint's clearance being its distance to the nearest obstacle minus the UAV radius
+    /// (infinite in an empty world).
+    fn clearance_bound(&self, points: &[Point3<f64>]) -> Result<Option<f64>> {
+        let clearance: Vec<f64> = points
+            .iter()
+            .map(|p| {
+                self.world
+                    .distance_to_nearest(p)
+                    .map_or(f64::INFINITY, |(d, _)| d - self.config.uav_radius_m)
+            })
+            .collect();
+        Ok(dastar_nurbs::clearance_curvature_bound(points, &clearance)?)
     }
 }
 

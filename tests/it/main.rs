@@ -6,3 +6,4 @@ mod cli;
 mod fly;
 mod path_generator;
 mod pipeline;
+mod profile_limits;

@@ -120,6 +120,9 @@ fn corner_cutting_config() -> PipelineConfig {
             eps: 1.0,
             ..SmoothingConfig::default()
         },
+        // Eq. 8's weights as printed: the clearance-derived curvature bound flattens the weight
+        // contrast that raising α adds, and this test is about the α ladder itself.
+        bound_curvature: false,
         ..PipelineConfig::default()
     }
 }

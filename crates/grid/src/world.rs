@@ -70,14 +70,21 @@ pub enum Certificate {
     /// The sphere swept along the whole polyline stays more than
     /// `radius_m` + [`TOUCH_TOLERANCE_M`] away from every box.
     Clear {
-        /// The smallest distance from a sample point to the nearest box, metres: the raw
-        /// point–box distance (the sphere radius is not subtracted; the safety margin is
-        /// `min_clearance_m − radius_m`). Infinite when the world holds no boxes. Between samples
-        /// the polyline may pass closer than this, but never within the radius.
+        /// The smallest distance from any point of the polyline (every point of every segment,
+        /// not only the samples) to the nearest box, metres: the raw distance, exact to rounding
+        /// (the sphere radius is not subtracted; the safety margin is `min_clearance_m −
+        /// radius_m`). Infinite when the world holds no boxes.
         min_clearance_m: f64,
-        /// The sample where that minimum occurs (the first one on ties).
+        /// The segment (from sample `at_index` to `at_index + 1`) where that minimum occurs:
+        /// the first point along the polyline on ties; for a single sample, 0. A minimum at a
+        /// sample is reported at the start of the segment that leaves it (the last segment keeps
+        /// `parameter = 1` for the last sample).
         at_index: usize,
-        /// The box nearest to that sample; `None` when the world holds no boxes.
+        /// Where along that segment, in `[0, 1]`.
+        parameter: f64,
+        /// The point of the polyline where the minimum occurs, metres.
+        point: Point3<f64>,
+        /// The box nearest to that point; `None` when the world holds no boxes.
         nearest_obstacle: Option<usize>,
     },
     /// The swept sphere touches or penetrates a box.
@@ -100,8 +107,8 @@ impl Certificate {
         matches!(self, Self::Clear { .. })
     }
 
-    /// The minimum raw clearance over the samples of a clear certificate, metres; `None` for a
-    /// collision.
+    /// The minimum raw clearance along the whole polyline of a clear certificate, metres;
+    /// `None` for a collision.
     pub fn min_clearance_m(&self) -> Option<f64> {
         match self {
             Self::Clear {
@@ -281,6 +288,8 @@ impl ObstacleWorld {
             return Ok(Certificate::Clear {
                 min_clearance_m: f64::INFINITY,
                 at_index: 0,
+                parameter: 0.0,
+                point: samples[0],
                 nearest_obstacle: None,
             });
         }
@@ -303,29 +312,36 @@ impl ObstacleWorld {
             }
         }
 
-        // Clear: report the raw clearance at the samples.
-        let mut best = (f64::INFINITY, 0, 0);
-        for (i, p) in samples.iter().enumerate() {
-            if let Some((d2, obstacle)) = self.nearest_sq(p)
+        // Clear: the exact minimum distance along every segment.
+        let mut best = (f64::INFINITY, 0, 0.0, 0);
+        for (segment, pair) in samples.windows(2).enumerate() {
+            if let Some((d2, t, obstacle)) = self.nearest_to_segment_sq(&pair[0], &pair[1])
                 && d2 < best.0
             {
-                best = (d2, i, obstacle);
+                best = (d2, segment, t, obstacle);
             }
         }
-        let (d2, at_index, obstacle) = best;
+        let (d2, mut at_index, mut parameter, obstacle) = best;
+        let point = samples[at_index] + (samples[at_index + 1] - samples[at_index]) * parameter;
+        // A minimum at a sample belongs to the segment that leaves it.
+        if parameter >= 1.0 && at_index + 2 < samples.len() {
+            at_index += 1;
+            parameter = 0.0;
+        }
         if d2 <= reach_sq {
-            // The sweep and the point query round differently; side with the collision.
-            let segment_index = at_index.min(samples.len() - 2);
+            // The sweep and the distance query round differently; side with the collision.
             return Ok(Certificate::Collision {
-                segment_index,
-                parameter: if at_index > segment_index { 1.0 } else { 0.0 },
-                point: samples[at_index],
+                segment_index: at_index,
+                parameter,
+                point,
                 obstacle,
             });
         }
         Ok(Certificate::Clear {
             min_clearance_m: d2.sqrt(),
             at_index,
+            parameter,
+            point,
             nearest_obstacle: Some(obstacle),
         })
     }
@@ -341,11 +357,15 @@ impl ObstacleWorld {
             Some((d2, obstacle)) => Certificate::Clear {
                 min_clearance_m: d2.sqrt(),
                 at_index: 0,
+                parameter: 0.0,
+                point: *p,
                 nearest_obstacle: Some(obstacle),
             },
             None => Certificate::Clear {
                 min_clearance_m: f64::INFINITY,
                 at_index: 0,
+                parameter: 0.0,
+                point: *p,
                 nearest_obstacle: None,
             },
         }
@@ -369,6 +389,33 @@ impl ObstacleWorld {
                 },
             )
             .map(|(leaf, d2)| (d2, leaf as usize))
+    }
+
+    /// The squared distance from the segment `a`–`b` to the nearest box, the first segment
+    /// parameter where it is attained, and the box's index (best-first search; a node's cost is
+    /// the exact segment distance to its bounding box, a lower bound for its leaves).
+    fn nearest_to_segment_sq(&self, a: &Point3<f64>, b: &Point3<f64>) -> Option<(f64, f64, usize)> {
+        let start = [a.x, a.y, a.z];
+        let delta = [b.x - a.x, b.y - a.y, b.z - a.z];
+        let (leaf, d2) = self.bvh.find_best(
+            f64::MAX,
+            |node: &BvhNode, _| {
+                segment_box_distance_sq(
+                    &start,
+                    &delta,
+                    &node.mins().to_array(),
+                    &node.maxs().to_array(),
+                )
+                .0
+            },
+            |leaf, _| {
+                let bx = &self.boxes[leaf as usize];
+                Some(segment_box_distance_sq(&start, &delta, &bx.min.into(), &bx.max.into()).0)
+            },
+        )?;
+        let bx = &self.boxes[leaf as usize];
+        let (_, t) = segment_box_distance_sq(&start, &delta, &bx.min.into(), &bx.max.into());
+        Some((d2, t, leaf as usize))
     }
 
     /// The first contact of the sphere swept from `a` to `b`: `(parameter, box index)`.
@@ -463,42 +510,10 @@ fn first_contact(
     hi: &[f64; 3],
     reach_sq: f64,
 ) -> Option<f64> {
-    let mut ts = [0.0_f64; 8];
-    let mut n = 1; // ts[0] = 0
-    for k in 0..3 {
-        if d[k] != 0.0 {
-            for plane in [lo[k], hi[k]] {
-                let t = (plane - a[k]) / d[k];
-                if t > 0.0 && t < 1.0 {
-                    ts[n] = t;
-                    n += 1;
-                }
-            }
-        }
-    }
-    ts[n] = 1.0;
-    n += 1;
-    ts[..n].sort_unstable_by(f64::total_cmp);
-
+    let (ts, n) = face_crossings(a, d, lo, hi);
     for w in 0..n - 1 {
         let (t0, t1) = (ts[w], ts[w + 1]);
-        let tm = 0.5 * (t0 + t1);
-        let (mut qa, mut qb, mut qc) = (0.0, 0.0, 0.0);
-        for k in 0..3 {
-            let pm = a[k] + tm * d[k];
-            let p0 = a[k] + t0 * d[k];
-            let (e0, de) = if pm < lo[k] {
-                (lo[k] - p0, -d[k])
-            } else if pm > hi[k] {
-                (p0 - hi[k], d[k])
-            } else {
-                continue;
-            };
-            let e0 = e0.max(0.0);
-            qa += de * de;
-            qb += 2.0 * e0 * de;
-            qc += e0 * e0;
-        }
+        let (qa, qb, qc) = piece_quadratic(a, d, lo, hi, t0, t1);
         let c = qc - reach_sq;
         if c <= 0.0 {
             return Some(t0);
@@ -518,6 +533,98 @@ fn first_contact(
     }
     let end = [a[0] + d[0], a[1] + d[1], a[2] + d[2]];
     (box_distance_sq(&end, lo, hi) <= reach_sq).then_some(1.0)
+}
+
+/// The breakpoints of the point–box distance along the segment `a + t·d`, `t ∈ [0, 1]`: 0, the
+/// parameters where the point crosses a face plane, and 1, sorted; returns them and their count.
+fn face_crossings(a: &[f64; 3], d: &[f64; 3], lo: &[f64; 3], hi: &[f64; 3]) -> ([f64; 8], usize) {
+    let mut ts = [0.0_f64; 8];
+    let mut n = 1; // ts[0] = 0
+    for k in 0..3 {
+        if d[k] != 0.0 {
+            for plane in [lo[k], hi[k]] {
+                let t = (plane - a[k]) / d[k];
+                if t > 0.0 && t < 1.0 {
+                    ts[n] = t;
+                    n += 1;
+                }
+            }
+        }
+    }
+    ts[n] = 1.0;
+    n += 1;
+    ts[..n].sort_unstable_by(f64::total_cmp);
+    (ts, n)
+}
+
+/// The squared distance on the piece `[t0, t1]` of the segment `a + t·d` (no face plane crossed
+/// inside it) as `f(t0 + s) = A s² + B s + C`: the axes outside the box's slab at the piece's
+/// middle contribute, the others are 0.
+fn piece_quadratic(
+    a: &[f64; 3],
+    d: &[f64; 3],
+    lo: &[f64; 3],
+    hi: &[f64; 3],
+    t0: f64,
+    t1: f64,
+) -> (f64, f64, f64) {
+    let tm = 0.5 * (t0 + t1);
+    let (mut qa, mut qb, mut qc) = (0.0, 0.0, 0.0);
+    for k in 0..3 {
+        let pm = a[k] + tm * d[k];
+        let p0 = a[k] + t0 * d[k];
+        let (e0, de) = if pm < lo[k] {
+            (lo[k] - p0, -d[k])
+        } else if pm > hi[k] {
+            (p0 - hi[k], d[k])
+        } else {
+            continue;
+        };
+        let e0 = e0.max(0.0);
+        qa += de * de;
+        qb += 2.0 * e0 * de;
+        qc += e0 * e0;
+    }
+    (qa, qb, qc)
+}
+
+/// The minimum squared distance from the segment `a + t·d`, `t ∈ [0, 1]`, to the closed box
+/// `[lo, hi]`, and the first `t` where it is attained, exactly (to rounding).
+///
+/// The squared distance is convex and piecewise quadratic in `t` (see [`first_contact`]); on
+/// each piece its minimum is at the vertex of the parabola clamped into the piece, and the
+/// smallest of those is the global minimum. The distance is evaluated at the minimiser's point
+/// itself, so it agrees with the point–box distance there.
+fn segment_box_distance_sq(a: &[f64; 3], d: &[f64; 3], lo: &[f64; 3], hi: &[f64; 3]) -> (f64, f64) {
+    let (ts, n) = face_crossings(a, d, lo, hi);
+    // The ends as candidates too, so a minimum at a sample is exactly the sample's distance.
+    let mut best = (box_distance_sq(a, lo, hi), 0.0);
+    let end = [a[0] + d[0], a[1] + d[1], a[2] + d[2]];
+    let end_d2 = box_distance_sq(&end, lo, hi);
+    for w in 0..n - 1 {
+        let (t0, t1) = (ts[w], ts[w + 1]);
+        let (qa, qb, _) = piece_quadratic(a, d, lo, hi, t0, t1);
+        let s = if qa > 0.0 {
+            (-qb / (2.0 * qa)).clamp(0.0, t1 - t0)
+        } else if qb < 0.0 {
+            t1 - t0
+        } else {
+            0.0
+        };
+        let t = (t0 + s).min(1.0);
+        let p = [a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]];
+        let d2 = box_distance_sq(&p, lo, hi);
+        if d2 < best.0 {
+            best = (d2, t);
+        }
+        if d2 == 0.0 {
+            break;
+        }
+    }
+    if end_d2 < best.0 {
+        best = (end_d2, 1.0);
+    }
+    best
 }
 
 /// Greedy merge of a grid's occupied cells into disjoint boxes (x runs, then y, then z).
@@ -603,6 +710,23 @@ mod tests {
         out
     }
 
+    /// The minimum distance from the segment `a`–`b` to the box, by golden-section search on the
+    /// (convex) distance along the segment: an oracle independent of the piecewise closed form.
+    fn golden_segment_distance(bx: &Aabb, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+        let f = |t: f64| bx.distance_to(&(a + (b - a) * t));
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..200 {
+            let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+            if f(x1) <= f(x2) {
+                hi = x2;
+            } else {
+                lo = x1;
+            }
+        }
+        f(0.5 * (lo + hi)).min(f(0.0)).min(f(1.0))
+    }
+
     fn brute_distance(boxes: &[Aabb], q: &Point3<f64>) -> f64 {
         boxes
             .iter()
@@ -660,11 +784,40 @@ mod tests {
             Certificate::Clear {
                 min_clearance_m: 1.0,
                 at_index: 4,
+                parameter: 0.0,
+                point: p(4.0, 0.0, 0.0),
                 nearest_obstacle: Some(0),
             }
         );
         assert!(c.is_clear());
         assert_relative_eq!(c.min_clearance_m().unwrap(), 1.0);
+    }
+
+    #[test]
+    fn clearance_between_samples_is_the_exact_minimum() {
+        // Samples 2 m from a vertical edge at (0, 0), the segment between them passes it at
+        // 0.8/√2 ≈ 0.566 m, at the midpoint.
+        let world = ObstacleWorld::from_boxes(&[bx([-1.0, -1.0, -5.0, 0.0, 0.0, 5.0])]).unwrap();
+        let samples = [p(-1.0, 1.8, 0.0), p(1.8, -1.0, 0.0), p(6.0, -1.0, 0.0)];
+        let c = world.certify(&samples, 0.5).unwrap();
+        let Certificate::Clear {
+            min_clearance_m,
+            at_index,
+            parameter,
+            point,
+            nearest_obstacle,
+        } = c
+        else {
+            panic!("expected clear, got {c:?}");
+        };
+        assert_relative_eq!(min_clearance_m, 0.8 / 2f64.sqrt(), epsilon = 1e-12);
+        assert_eq!((at_index, nearest_obstacle), (0, Some(0)));
+        assert_relative_eq!(parameter, 0.5, epsilon = 1e-12);
+        assert_relative_eq!(point, p(0.4, 0.4, 0.0), epsilon = 1e-12);
+        // The samples themselves are much farther.
+        for s in &samples {
+            assert!(world.distance_to_nearest(s).unwrap().0 > 1.0);
+        }
     }
 
     #[test]
@@ -756,6 +909,8 @@ mod tests {
             Certificate::Clear {
                 min_clearance_m: 3.0,
                 at_index: 0,
+                parameter: 0.0,
+                point: p(5.0, 1.0, 1.0),
                 nearest_obstacle: Some(0),
             }
         );
@@ -800,6 +955,8 @@ mod tests {
             Certificate::Clear {
                 min_clearance_m: f64::INFINITY,
                 at_index: 0,
+                parameter: 0.0,
+                point: p(0.0, 0.0, 0.0),
                 nearest_obstacle: None,
             }
         );
@@ -982,21 +1139,43 @@ mod tests {
             let certificate = world.certify(&samples, radius).unwrap();
             let dense = densify(&samples, 400);
             match certificate {
-                Certificate::Clear { min_clearance_m, at_index, .. } => {
+                Certificate::Clear { min_clearance_m, at_index, parameter, point, nearest_obstacle } => {
+                    let mut dense_min = f64::INFINITY;
                     for (s, t, q) in &dense {
                         let d = brute_distance(&boxes, q);
                         prop_assert!(d >= radius, "segment {s} t {t}: {d} < {radius}");
+                        dense_min = dense_min.min(d);
                     }
                     let sample_min = samples
                         .iter()
                         .map(|q| brute_distance(&boxes, q))
                         .fold(f64::INFINITY, f64::min);
-                    prop_assert!(approx::relative_eq!(min_clearance_m, sample_min, epsilon = 1e-12));
-                    prop_assert!(approx::relative_eq!(
-                        brute_distance(&boxes, &samples[at_index]),
-                        sample_min,
-                        epsilon = 1e-12
-                    ));
+                    // The true minimum along the polyline, by an independent search.
+                    let oracle = if samples.len() == 1 {
+                        sample_min
+                    } else {
+                        samples
+                            .windows(2)
+                            .flat_map(|w| boxes.iter().map(|b| golden_segment_distance(b, &w[0], &w[1])))
+                            .fold(f64::INFINITY, f64::min)
+                    };
+                    prop_assert!(
+                        min_clearance_m == oracle || (min_clearance_m - oracle).abs() <= 1e-9,
+                        "{min_clearance_m} vs oracle {oracle}"
+                    );
+                    prop_assert!(min_clearance_m <= sample_min + 1e-12);
+                    prop_assert!(min_clearance_m <= dense_min + 1e-12);
+                    if boxes.is_empty() {
+                        prop_assert!(nearest_obstacle.is_none());
+                    } else {
+                        // The location is on the polyline, at that distance from its box.
+                        prop_assert!((0.0..=1.0).contains(&parameter));
+                        let a = samples[at_index];
+                        let b = samples[(at_index + 1).min(samples.len() - 1)];
+                        prop_assert!((point - (a + (b - a) * parameter)).norm() <= 1e-9);
+                        let d = boxes[nearest_obstacle.unwrap()].distance_to(&point);
+                        prop_assert!((d - min_clearance_m).abs() <= 1e-12, "{d} vs {min_clearance_m}");
+                    }
                 }
                 Certificate::Collision { segment_index, parameter, point, obstacle } => {
                     prop_assert!((0.0..=1.0).contains(&parameter));
@@ -1015,6 +1194,24 @@ mod tests {
             // Completeness against the dense brute force.
             if dense.iter().any(|(_, _, q)| brute_distance(&boxes, q) < radius - 1e-6) {
                 prop_assert!(!certificate.is_clear());
+            }
+        }
+
+        #[test]
+        fn segment_box_distance_matches_golden_section_and_dense_sampling(
+            b in arb_box(),
+            a in arb_point(),
+            e in arb_point(),
+        ) {
+            let (d2, t) = segment_box_distance_sq(&a.into(), &(e - a).into(), &b.min.into(), &b.max.into());
+            let oracle = golden_segment_distance(&b, &a, &e);
+            prop_assert!((d2.sqrt() - oracle).abs() <= 1e-9, "closed form {} vs golden {oracle}", d2.sqrt());
+            prop_assert!((0.0..=1.0).contains(&t));
+            prop_assert!((b.distance_to(&(a + (e - a) * t)) - d2.sqrt()).abs() <= 1e-12);
+            // No point of 2000 along the segment is closer.
+            for q in 0..=2000 {
+                let x = a + (e - a) * (f64::from(q) / 2000.0);
+                prop_assert!(b.distance_to(&x) >= d2.sqrt() - 1e-12);
             }
         }
 

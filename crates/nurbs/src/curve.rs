@@ -461,6 +461,147 @@ impl NurbsCurve {
         Ok(())
     }
 
+    /// The largest curvature on the parameter interval `[u0, u1]` (in either order), found on
+    /// the curve, and the parameter where it occurs: `(κ_max, u)`.
+    ///
+    /// The interval is cut at the knots, and each piece is evaluated as its own polynomial
+    /// span, ends included (so a jump of curvature at a knot, possible below degree 3, counts
+    /// with its larger side). Each piece is sampled at [`CURVATURE_SAMPLES`] evenly spaced
+    /// parameters; around every sampled local maximum, a golden-section search between the two neighbouring samples finds the peak to about
+    /// `1e-7` of the sample spacing in `u` (about `1e-13` relative in κ at a smooth peak). A
+    /// corner is wide in `u` even where it is millimetres wide in space (a heavy control point
+    /// slows the parameterisation there), so a few samples per piece bracket it. Infinite where
+    /// the curve stops (`C' = 0`).
+    ///
+    /// # Errors
+    /// [`NurbsError::ParameterOutsideDomain`] for either end outside the domain.
+    ///
+    /// # Example
+    /// ```
+    /// use approx::assert_relative_eq;
+    /// use dastar_nurbs::NurbsCurve;
+    /// use nalgebra::Point3;
+    ///
+    /// // A parabola y = x² for x in [−1, 1] (a quadratic Bézier): κ peaks at 2 at the vertex.
+    /// let parabola = NurbsCurve::new(
+    ///     2,
+    ///     vec![Point3::new(-1.0, 1.0, 0.0), Point3::new(0.0, -1.0, 0.0), Point3::new(1.0, 1.0, 0.0)],
+    ///     vec![1.0; 3],
+    ///     vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
+    /// )?;
+    /// let (kappa, u) = parabola.max_curvature_between(0.0, 1.0)?;
+    /// assert_relative_eq!(kappa, 2.0, max_relative = 1e-9);
+    /// assert_relative_eq!(u, 0.5, epsilon = 1e-6);
+    /// # Ok::<(), dastar_nurbs::NurbsError>(())
+    /// ```
+    pub fn max_curvature_between(&self, u0: f64, u1: f64) -> Result<(f64, f64)> {
+        self.check_parameter(u0)?;
+        self.check_parameter(u1)?;
+        let (lo, hi) = if u0 <= u1 { (u0, u1) } else { (u1, u0) };
+        let mut span = find_span(&self.knots, self.degree, self.control_points.len(), lo);
+        let last = self.control_points.len() - 1;
+        let mut best = (self.curvature_in_span(span, lo), lo);
+        let mut a = lo;
+        loop {
+            let b = self.knots[span + 1].min(hi);
+            if b > a {
+                let piece = self.max_curvature_in_span(span, a, b);
+                if piece.0 > best.0 || piece.0.is_nan() {
+                    best = piece;
+                }
+            }
+            if b >= hi || span >= last {
+                break;
+            }
+            a = b;
+            span += 1;
+        }
+        Ok(best)
+    }
+
+    /// The largest curvature over the whole curve, and where (see
+    /// [`max_curvature_between`](Self::max_curvature_between)).
+    pub fn max_curvature(&self) -> (f64, f64) {
+        let (min, max) = self.domain();
+        self.max_curvature_between(min, max)
+            .unwrap_or((f64::NAN, min))
+    }
+
+    /// κ at `u` evaluated as the polynomial of span `span` (its one-sided value at a knot).
+    #[inline]
+    fn curvature_in_span(&self, span: usize, u: f64) -> f64 {
+        curvature_of(&self.derivatives_in_span(span, u, 2))
+    }
+
+    /// [`max_curvature_between`](Self::max_curvature_between) on `[a, b]` inside one span.
+    fn max_curvature_in_span(&self, span: usize, a: f64, b: f64) -> (f64, f64) {
+        const GOLDEN: f64 = 0.618_033_988_749_894_8;
+        let n = CURVATURE_SAMPLES;
+        let h = (b - a) / n as f64;
+        let at = |j: usize| if j == n { b } else { a + h * j as f64 };
+        let mut kappa = [0.0; CURVATURE_SAMPLES + 1];
+        for (j, k) in kappa.iter_mut().enumerate() {
+            *k = self.curvature_in_span(span, at(j));
+        }
+        let (mut best_k, mut best_u) = (f64::NEG_INFINITY, a);
+        for (j, &k) in kappa.iter().enumerate() {
+            if k > best_k || k.is_nan() {
+                (best_k, best_u) = (k, at(j));
+            }
+            if k.is_nan() {
+                return (k, at(j));
+            }
+        }
+        if best_k.is_infinite() {
+            return (best_k, best_u);
+        }
+        for j in 0..=n {
+            let left = if j == 0 {
+                f64::NEG_INFINITY
+            } else {
+                kappa[j - 1]
+            };
+            let right = if j == n {
+                f64::NEG_INFINITY
+            } else {
+                kappa[j + 1]
+            };
+            // A local maximum of the samples, strict on one side (a plateau needs no search).
+            let peak =
+                kappa[j] >= left && kappa[j] >= right && (kappa[j] > left || kappa[j] > right);
+            if !peak {
+                continue;
+            }
+            // Golden-section search for the peak between the neighbouring samples.
+            let (mut lo, mut hi) = (at(j.saturating_sub(1)), at((j + 1).min(n)));
+            let mut x1 = hi - GOLDEN * (hi - lo);
+            let mut x2 = lo + GOLDEN * (hi - lo);
+            let (mut f1, mut f2) = (
+                self.curvature_in_span(span, x1),
+                self.curvature_in_span(span, x2),
+            );
+            for _ in 0..GOLDEN_STEPS {
+                if f1 >= f2 {
+                    hi = x2;
+                    (x2, f2) = (x1, f1);
+                    x1 = hi - GOLDEN * (hi - lo);
+                    f1 = self.curvature_in_span(span, x1);
+                } else {
+                    lo = x1;
+                    (x1, f1) = (x2, f2);
+                    x2 = lo + GOLDEN * (hi - lo);
+                    f2 = self.curvature_in_span(span, x2);
+                }
+            }
+            for (k, u) in [(f1, x1), (f2, x2)] {
+                if k > best_k || k.is_nan() {
+                    (best_k, best_u) = (k, u);
+                }
+            }
+        }
+        (best_k, best_u)
+    }
+
     /// Speed `|C'(u)|` in a known span: the arc-length integrand.
     #[inline]
     fn speed_in_span(&self, span: usize, u: f64) -> f64 {
@@ -743,6 +884,13 @@ fn checked_length(s: f64, total: f64) -> Result<f64> {
         Err(NurbsError::ArcLengthOutOfRange { s, length: total })
     }
 }
+
+/// Samples per knot span (or part of one) in [`NurbsCurve::max_curvature_between`].
+pub const CURVATURE_SAMPLES: usize = 8;
+
+/// Golden-section steps per refined peak: the bracket of two sample spacings shrinks by
+/// `0.618³⁴ ≈ 8e-8`.
+const GOLDEN_STEPS: usize = 34;
 
 /// `|C' × C''| / |C'|³`, infinite where `C' = 0`.
 #[inline]
@@ -1415,6 +1563,87 @@ mod tests {
         assert!(matches!(
             line().sample_by_arc_length(1),
             Err(NurbsError::TooFewSamples { count: 1 })
+        ));
+    }
+}
+
+#[cfg(test)]
+mod max_curvature_tests {
+    use super::*;
+    use crate::SmoothingConfig;
+
+    /// Eq. 8 curves with heavy free-space corners, and a plain one.
+    fn curves() -> Vec<NurbsCurve> {
+        let points: Vec<Point3<f64>> = [
+            (0.0, 0.0, 1.0),
+            (3.0, 0.5, 1.0),
+            (5.0, 4.0, 2.0),
+            (9.0, 4.5, 2.0),
+            (10.0, 9.0, 1.0),
+            (14.0, 10.0, 3.0),
+        ]
+        .iter()
+        .map(|&(x, y, z)| Point3::new(x, y, z))
+        .collect();
+        [
+            [0.0, 0.1, 0.0, 0.2, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.3, 0.0, 0.5, 0.0, 0.04, 0.0],
+        ]
+        .iter()
+        .map(|d| NurbsCurve::from_waypoints(&points, d, &SmoothingConfig::default()).unwrap())
+        .collect()
+    }
+
+    #[test]
+    fn max_curvature_matches_dense_sampling_and_is_never_below_it() {
+        for curve in curves() {
+            let (kappa, at) = curve.max_curvature();
+            assert!((curve.curvature(at).unwrap() - kappa).abs() <= 1e-9 * kappa);
+            let n = 200_000;
+            let dense = (0..=n)
+                .map(|j| curve.curvature(f64::from(j) / f64::from(n)).unwrap())
+                .fold(0.0, f64::max);
+            assert!(
+                kappa >= dense * (1.0 - 1e-12),
+                "{kappa} below dense {dense}"
+            );
+            assert!(kappa <= dense * (1.0 + 1e-4), "{kappa} above dense {dense}");
+            // On sub-intervals too, in either order.
+            for (a, b) in [(0.1, 0.35), (0.5, 0.52), (0.9, 0.2)] {
+                let (k, u) = curve.max_curvature_between(a, b).unwrap();
+                assert!((a.min(b)..=a.max(b)).contains(&u));
+                let dense = (0..=20_000)
+                    .map(|j| {
+                        let u = a + (b - a) * f64::from(j) / 20_000.0;
+                        curve.curvature(u).unwrap()
+                    })
+                    .fold(0.0, f64::max);
+                assert!(
+                    k >= dense * (1.0 - 1e-12) && k <= dense * (1.0 + 1e-4),
+                    "{k} vs {dense}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn eq8_leaves_corners_far_sharper_than_their_legs() {
+        // The issue's observation: heavy free-space corners next to light ones.
+        let (kappa, _) = curves()[0].max_curvature();
+        assert!(kappa > 10.0, "{kappa}");
+    }
+
+    #[test]
+    fn max_curvature_rejects_parameters_outside_the_domain() {
+        let c = &curves()[1];
+        assert!(matches!(
+            c.max_curvature_between(-0.1, 0.5),
+            Err(NurbsError::ParameterOutsideDomain { .. })
+        ));
+        assert!(matches!(
+            c.max_curvature_between(0.5, f64::NAN),
+            Err(NurbsError::ParameterOutsideDomain { .. })
         ));
     }
 }

@@ -9,17 +9,18 @@
 //!
 //! The world-frame velocity and acceleration of the vehicle are `q'(s) √b` and
 //! `q''(s) b + q'(s) a`. The limits `|v| ≤ v_max` and `|a| ≤ a_max` are enforced at both ends of
-//! every interval (with that interval's `a`), so every grid sample a [`Trajectory`] reports
-//! satisfies them, in the Euclidean norm or per axis (see [`LimitNorm`]).
+//! every interval (with that interval's `a`), in the Euclidean norm or per axis (see
+//! [`LimitNorm`]).
 //!
-//! At each grid point `q''` is the point curvature vector, lengthened to the path's mean turning
-//! rate over the two neighbouring intervals, `|q'_{k+1} − q'_{k−1}| / (s_{k+1} − s_{k−1})`, where
-//! that is larger. A corner sharper than the grid therefore still costs the speed of a turn of
-//! the same angle spread over two intervals, instead of slipping between two grid points at full
-//! speed. On a circle the point curvature is the larger and nothing changes; where the curvature
-//! varies the profile can only become more conservative. The curvature *inside* a near-corner
-//! narrower than the grid is not bounded by this (a vehicle flying the profile cuts such a corner
-//! by a little); to fly a profile, resample it along the path ([`Trajectory::resample_along`]).
+//! At each grid point `q''` is the point curvature vector, lengthened to the largest curvature
+//! found on the path over the two neighbouring intervals
+//! ([`ArcLengthPath::max_curvature_over`]) where that is larger. Because `b` is linear between
+//! grid points, `b(s) ≤ max(b_k, b_{k+1})`, and the Euclidean acceleration inside interval k,
+//! `√(κ(s)² b(s)² + a_k²)`, is then at most its bound at one of the two ends: in the Euclidean
+//! norm (the default) the limits hold along the **whole** curve, not only at grid points, and a
+//! corner narrower than the grid can no longer slip between two grid points at full speed.
+//! (Per axis they hold at the grid points; between them the Euclidean norm of the same bound
+//! applies.) To fly a profile, resample it along the path ([`Trajectory::resample_along`]).
 //!
 //! - [`time_optimal`] solves the convex second-order-cone program of Verscheure et al. (2009,
 //!   "Time-optimal path tracking for robots: a convex optimization approach") in the form of
@@ -47,6 +48,60 @@ pub trait ArcLengthPath {
     /// Position `p(s)`, unit tangent `dp/ds`, and `d²p/ds²` (the curvature vector, normal to the
     /// tangent, of norm κ) at arc length `s`, in metres and metres⁻¹.
     fn frame_at(&self, s: f64) -> (Point3<f64>, Vector3<f64>, Vector3<f64>);
+
+    /// The largest curvature `κ = ‖d²p/ds²‖` on `[s0, s1]` (`0 ≤ s0 < s1 ≤ length`), 1/m: the
+    /// profiles enforce the acceleration limit with it over the whole interval, so it must not
+    /// be smaller than any curvature inside.
+    ///
+    /// The provided method searches `frame_at`: [`INTERVAL_SAMPLES`] evenly spaced points, ends
+    /// included, then a golden-section search around the best one. That finds the maximum of a
+    /// curvature that varies slowly against the spacing; a path that knows more (a
+    /// [`NurbsCurve`](crate::NurbsCurve) searches its parameter, knot span by knot span) should
+    /// say so here.
+    fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
+        let kappa = |s: f64| self.frame_at(s).2.norm();
+        let n = INTERVAL_SAMPLES;
+        let h = (s1 - s0) / n as f64;
+        let at = |j: usize| if j == n { s1 } else { s0 + h * j as f64 };
+        let (mut best, mut best_j) = (f64::NEG_INFINITY, 0);
+        for j in 0..=n {
+            let k = kappa(at(j));
+            if k.is_nan() {
+                return k;
+            }
+            if k > best {
+                (best, best_j) = (k, j);
+            }
+        }
+        let (lo, hi) = (at(best_j.saturating_sub(1)), at((best_j + 1).min(n)));
+        best.max(golden_max(kappa, lo, hi))
+    }
+}
+
+/// Samples per interval in the provided [`ArcLengthPath::max_curvature_over`].
+pub const INTERVAL_SAMPLES: usize = 8;
+
+/// The largest value golden-section search finds for `f` on `[lo, hi]` (a local maximum, to
+/// about `1e-7` of the bracket).
+fn golden_max(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    const GOLDEN: f64 = 0.618_033_988_749_894_8;
+    let mut x1 = hi - GOLDEN * (hi - lo);
+    let mut x2 = lo + GOLDEN * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..34 {
+        if f1 >= f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - GOLDEN * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + GOLDEN * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    f1.max(f2)
 }
 
 impl<P: ArcLengthPath + ?Sized> ArcLengthPath for &P {
@@ -56,6 +111,10 @@ impl<P: ArcLengthPath + ?Sized> ArcLengthPath for &P {
 
     fn frame_at(&self, s: f64) -> (Point3<f64>, Vector3<f64>, Vector3<f64>) {
         (**self).frame_at(s)
+    }
+
+    fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
+        (**self).max_curvature_over(s0, s1)
     }
 }
 
@@ -100,13 +159,11 @@ impl Default for SpeedLimits {
     /// - `a_max_mps2 = 2.0`: ours; the paper gives no acceleration limit. About 0.2 g, gentle for a
     ///   small multirotor.
     /// - `samples = 80`: ours, the fewest grid points on any path. On helices (radius 1–10 m,
-    ///   13–96 m long) 50 samples already give durations within 0.7–1.3 % of 400 samples. The
-    ///   smoothed paths of the paper's scenes (75–95 m) are harder: their density weights leave
-    ///   near-corners millimetres wide (curvature up to about 115 m⁻¹) that the grid sees as its
-    ///   mean turning rate over two intervals (see the module docs). With exactly 80 samples
-    ///   (about 1.1 m apart) their durations are 0.4–10.8 % shorter than with 400 (50 samples:
-    ///   2.5–13.5 %). [`time_optimal`] takes about 1 ms at 50 samples, 2.2 ms at the ~110 the
-    ///   defaults give those paths, and 7 ms at 200.
+    ///   13–96 m long) 50 samples already give durations within 0.7–1.3 % of 400 samples.
+    ///   (Measured before the interval curvature of the module docs, on Eq. 8 curves with
+    ///   near-corners millimetres wide: with exactly 80 samples their durations were 0.4–10.8 %
+    ///   shorter than with 400.) [`time_optimal`] took about 1 ms at 50 samples, 2.2 ms at the
+    ///   ~110 the defaults give the paper's paths, and 7 ms at 200.
     /// - `max_spacing_m = Some(0.75)`: ours. How closely the simulated quadrotor's trajectory
     ///   follower keeps to the curve on the ten Table-4 scenes depends on the grid: its largest
     ///   error is 0.48 m with 50 fixed samples, 0.32 m with 80, 0.46 m at 1 m spacing, 0.26 m at
@@ -205,9 +262,9 @@ pub struct Trajectory {
     /// Acceleration `q''(s) ṡ² + q'(s) s̈`; at an interior grid point `s̈` is the mean of the two
     /// adjacent intervals' constant values (both of which satisfy the limit, so the mean does).
     /// At the profiles' grid points `q''` is the curvature vector the limits were enforced with,
-    /// raised to the path's mean turning rate where that is larger (see the module docs); samples
-    /// added by [`Trajectory::resample_along`] use the path's point curvature, which inside a
-    /// near-corner narrower than the grid can far exceed the limit.
+    /// raised to the largest curvature of the two neighbouring intervals where that is larger
+    /// (see the module docs); samples added by [`Trajectory::resample_along`] use the path's
+    /// point curvature, which never exceeds it.
     pub acceleration: Vec<Vector3<f64>>,
 }
 
@@ -336,53 +393,65 @@ impl Grid {
             grid.d1.push(d1);
             grid.d2.push(d2);
         }
-        grid.include_turning_rate();
+        grid.include_interval_curvature(path)?;
         Ok(grid)
     }
 
-    /// Raises each grid point's curvature vector to the path's mean turning rate over its two
-    /// neighbouring intervals, `|T_{k+1} − T_{k−1}| / (s_{k+1} − s_{k−1})`, where that is larger.
-    /// The raised vector keeps the point curvature's direction (so it bounds the point value in
-    /// every norm, per axis too); only where the point curvature vanishes (a straight stretch
-    /// next to a corner) does it point along the turn's part perpendicular to the tangent.
+    /// Raises each grid point's curvature vector to the largest curvature found on the curve
+    /// over its two neighbouring intervals ([`ArcLengthPath::max_curvature_over`]), where
+    /// that is larger, keeping its direction (so it bounds the point value in every norm);
+    /// where the point curvature vanishes it points perpendicular to the tangent, along the
+    /// turn over the window (or any perpendicular).
     ///
-    /// The point curvature alone lets a corner sharper than the grid slip between two grid
-    /// points: the smoothed paths have near-corners a few millimetres wide (curvature up to
-    /// 115 m⁻¹) that a grid a metre or more apart steps over, so the profile would time a 90°
-    /// turn at full speed. The turning rate is the mean centripetal acceleration per `ṡ²` over
-    /// the window, so a corner costs the speed of a turn of the same angle spread over two
-    /// intervals. On a circle it never exceeds the point curvature (`sin(Δs/r)/Δs ≤ 1/r`); where
-    /// the curvature varies (an inflection, a straight-to-arc joint) it can, but never beyond the
-    /// window's largest curvature, so the profile only becomes more conservative there.
-    fn include_turning_rate(&mut self) {
+    /// Why: between grid points `b` is linear in `s`, so `b(s) ≤ max(b_k, b_{k+1})` and the
+    /// Euclidean acceleration `√(κ(s)² b(s)² + s̈²)` inside interval k is at most
+    /// `max_j √(κ̄_k² b_j² + s̈_k²)` over its ends j, with `κ̄_k` the interval's largest
+    /// curvature. Enforcing the limit at both ends with a curvature of at least `κ̄_k` therefore
+    /// enforces it on the whole interval, not only at the grid points; the speed `√b(s)` is
+    /// bounded by its ends anyway. Point curvatures alone let a corner narrower than the grid
+    /// (the density weights leave some millimetres wide) slip between two grid points at full
+    /// speed.
+    ///
+    /// # Errors
+    /// [`NurbsError::InvalidInput`] naming `path` when an interval's curvature is NaN.
+    fn include_interval_curvature<P: ArcLengthPath>(&mut self, path: &P) -> Result<()> {
         let n = self.s.len();
+        let mut interval = Vec::with_capacity(n - 1);
+        for k in 0..n - 1 {
+            let kappa = path.max_curvature_over(self.s[k], self.s[k + 1]);
+            if kappa.is_nan() {
+                return Err(NurbsError::InvalidInput {
+                    name: "path",
+                    reason: format!(
+                        "its curvature between s = {} and {} m is not a number",
+                        self.s[k],
+                        self.s[k + 1]
+                    ),
+                });
+            }
+            interval.push(kappa);
+        }
         let raised: Vec<Vector3<f64>> = (0..n)
             .map(|k| {
-                let (before, after) = (k.saturating_sub(1), (k + 1).min(n - 1));
-                let span = self.s[after] - self.s[before];
+                let before = if k > 0 { interval[k - 1] } else { 0.0 };
+                let after = interval.get(k).copied().unwrap_or(0.0);
+                let rate = before.max(after);
                 let tangent = self.d1[k];
                 let speed2 = tangent.norm_squared();
-                if !(span > 0.0 && speed2 > 0.0) {
-                    return self.d2[k];
-                }
-                let turn = (self.d1[after] - self.d1[before]) / span;
-                let rate = turn.norm();
-                if rate <= self.d2[k].norm() {
-                    return self.d2[k];
-                }
-                // Along the point curvature where there is one; otherwise perpendicular to the
-                // tangent (so it does not bias the tangential acceleration) with the full turning
-                // rate as its norm: away from the corner's apex the turn is not perpendicular to
-                // the local tangent, and only its size matters.
                 let point = self.d2[k].norm();
+                if !(speed2 > 0.0) || rate <= point {
+                    return self.d2[k];
+                }
                 if point > 1e-9 * rate {
                     return self.d2[k] * (rate / point);
                 }
+                let (lo, hi) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                let turn = self.d1[hi] - self.d1[lo];
                 let normal = turn - tangent * (turn.dot(&tangent) / speed2);
-                let direction = if normal.norm() > 1e-9 * rate {
+                let direction = if normal.norm() > 1e-12 {
                     normal.normalize()
                 } else {
-                    // A reversal: the turn lies along the tangent; any perpendicular will do.
+                    // Straight through the grid points: any perpendicular will do.
                     tangent
                         .cross(&Vector3::z())
                         .try_normalize(1e-12)
@@ -392,6 +461,7 @@ impl Grid {
             })
             .collect();
         self.d2 = raised;
+        Ok(())
     }
 
     /// Number of intervals N.
@@ -1212,47 +1282,90 @@ mod tests {
                 (Point3::new(leg + r, y, 0.0), Vector3::y(), Vector3::zeros())
             }
         }
+        /// Exact: 1/R where the interval meets the arc (sampling could step over it).
+        fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
+            let meets = s1 >= Self::LEG && s0 <= Self::LEG + Self::arc();
+            if meets { 1.0 / Self::R } else { 0.0 }
+        }
     }
 
     #[test]
-    fn a_corner_narrower_than_the_grid_still_costs_speed() {
+    fn a_corner_narrower_than_the_grid_keeps_the_limits_inside_it() {
         // 22 samples, 0.95 m apart: no grid point falls on the 1.6 cm arc (the nearest are
-        // 0.47 m before and after it), where the curvature is 100 m⁻¹. The mean turning rate over
-        // two intervals is |y − x| / 2Δs = √2 / 2Δs.
+        // 0.47 m before and after it), where the curvature is 100 m⁻¹.
         let limits = SpeedLimits {
             samples: 22,
             ..SpeedLimits::default()
         };
         let traj = time_optimal(&Corner, &limits).unwrap();
-        let ds = Corner.length() / 21.0;
         assert!(
             traj.s_m
                 .iter()
                 .all(|&s| !(Corner::LEG..=Corner::LEG + Corner::arc()).contains(&s))
         );
-        let corner = (0..traj.len())
-            .min_by(|&a, &b| {
-                (traj.s_m[a] - Corner::LEG)
-                    .abs()
-                    .total_cmp(&(traj.s_m[b] - Corner::LEG).abs())
-            })
-            .unwrap();
-        let turning = std::f64::consts::SQRT_2 / (2.0 * ds);
-        let allowed = (limits.a_max_mps2 / turning).sqrt();
-        assert!(
-            traj.velocity[corner].norm() <= allowed * (1.0 + 1e-6),
-            "{} m/s at the corner, allowed {allowed}",
-            traj.velocity[corner].norm()
-        );
-        // Far slower than the 5 m/s a point-curvature grid would allow there, and the whole
-        // profile is slower than a straight 20 m at the same limits.
-        assert!(allowed < 2.0);
+        // Sampled densely with the exact timing's speeds (b linear in s), the acceleration on
+        // the arc itself stays within the limit.
+        let mut on_arc = 0;
+        for k in 0..traj.len() - 1 {
+            let ds = traj.s_m[k + 1] - traj.s_m[k];
+            let (b0, b1) = (
+                traj.velocity[k].norm_squared(),
+                traj.velocity[k + 1].norm_squared(),
+            );
+            for j in 0..=400 {
+                let sigma = ds * f64::from(j) / 400.0;
+                let b = b0 + (b1 - b0) * sigma / ds;
+                let (_, t, n) = Corner.frame_at(traj.s_m[k] + sigma);
+                let a = n * b + t * ((b1 - b0) / (2.0 * ds));
+                on_arc += usize::from(n.norm() > 0.0);
+                assert!(
+                    a.norm() <= limits.a_max_mps2 * (1.0 + 1e-6),
+                    "|a| = {} at s = {}",
+                    a.norm(),
+                    traj.s_m[k] + sigma
+                );
+                assert!(b.sqrt() <= limits.v_max_mps * (1.0 + 1e-9));
+            }
+        }
+        assert!(on_arc > 0, "the dense samples reach the arc");
+        // The profile crawls through the corner, far slower than a straight 20 m.
         let line = Line {
             length: Corner.length(),
             dir: Vector3::x(),
         };
         let straight = time_optimal(&line, &limits).unwrap();
         assert!(traj.duration_s() > straight.duration_s() + 1.0);
+    }
+
+    #[test]
+    fn default_interval_curvature_finds_an_interior_peak() {
+        // On an arc of radius 2 followed by a straight, the interval's maximum is 1/2 and lies
+        // at its start; on the helix it is constant.
+        let arc = Arc { r: 2.0, angle: 1.0 };
+        assert_relative_eq!(arc.max_curvature_over(0.5, 1.5), 0.5, max_relative = 1e-12);
+        let helix = Helix {
+            r: 3.0,
+            h: 0.5,
+            turns: 1.0,
+        };
+        let expected = 3.0 / (9.0 + 0.25);
+        assert_relative_eq!(
+            helix.max_curvature_over(1.0, 2.0),
+            expected,
+            max_relative = 1e-12
+        );
+        // A bump of curvature inside the interval, between samples: κ(s) = 1/(1 + 100 (s − c)²).
+        struct Bump;
+        impl ArcLengthPath for Bump {
+            fn length(&self) -> f64 {
+                1.0
+            }
+            fn frame_at(&self, s: f64) -> (Point3<f64>, Vector3<f64>, Vector3<f64>) {
+                let k = 1.0 / (1.0 + 100.0 * (s - 0.537).powi(2));
+                (Point3::new(s, 0.0, 0.0), Vector3::x(), Vector3::y() * k)
+            }
+        }
+        assert_relative_eq!(Bump.max_curvature_over(0.0, 1.0), 1.0, max_relative = 1e-9);
     }
 
     #[test]
@@ -1669,6 +1782,19 @@ impl ArcLengthPath for crate::NurbsCurve {
         let tangent = d1 / speed;
         let normal_part = d2 - tangent * d2.dot(&tangent);
         (Point3::from(c), tangent, normal_part / (speed * speed))
+    }
+
+    /// Searches the parameter between the two arc lengths, knot span by knot span
+    /// ([`NurbsCurve::max_curvature_between`](crate::NurbsCurve::max_curvature_between)).
+    fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
+        let total = self.arc_length();
+        let (Ok(u0), Ok(u1)) = (
+            self.parameter_at_length(s0.clamp(0.0, total)),
+            self.parameter_at_length(s1.clamp(0.0, total)),
+        ) else {
+            return f64::NAN;
+        };
+        crate::NurbsCurve::max_curvature_between(self, u0, u1).map_or(f64::NAN, |(kappa, _)| kappa)
     }
 }
 

@@ -34,6 +34,13 @@ pub struct SmoothingConfig {
     pub eps: f64,
     /// Knot placement.
     pub knots: KnotKind,
+    /// The largest curvature the curve may have, 1/m (a minimum turning radius of its
+    /// inverse), or `None` for Eq. 8 exactly as printed. When Eq. 8's weights give a sharper
+    /// curve, their contrast is reduced (see [`NurbsCurve::from_waypoints`]) until the bound
+    /// holds, or as far as it goes (equal weights) when the control polygon itself is too
+    /// tight for it. The pipeline derives it from the clearance at the waypoints
+    /// ([`clearance_curvature_bound`]).
+    pub max_curvature_per_m: Option<f64>,
 }
 
 impl Default for SmoothingConfig {
@@ -44,6 +51,8 @@ impl Default for SmoothingConfig {
     /// - `eps`: 1e-3 (the paper's ε is "a small arbitrary value"; ours is small against the
     ///   smallest non-zero density on a 26-neighbourhood, 1/26 ≈ 0.038).
     /// - `knots`: [`KnotKind::ChordLength`] (spans follow the waypoint spacing).
+    /// - `max_curvature_per_m`: `None` (Eq. 8 as printed: a curve alone knows no clearance;
+    ///   the pipeline sets it).
     fn default() -> Self {
         Self {
             degree: 3,
@@ -52,6 +61,7 @@ impl Default for SmoothingConfig {
             w_high: 10.0,
             eps: 1e-3,
             knots: KnotKind::ChordLength,
+            max_curvature_per_m: None,
         }
     }
 }
@@ -71,8 +81,94 @@ impl SmoothingConfig {
         }
         check_alpha(self.alpha)?;
         check_numerators(self.w_low, self.w_high)?;
-        check_eps(self.eps)
+        check_eps(self.eps)?;
+        if let Some(kappa) = self.max_curvature_per_m
+            && !(kappa > 0.0 && !kappa.is_nan())
+        {
+            return Err(NurbsError::InvalidInput {
+                name: "max_curvature_per_m",
+                reason: format!("must be positive (infinite: no bound), got {kappa}"),
+            });
+        }
+        Ok(())
     }
+}
+
+/// Most fits [`NurbsCurve::from_waypoints`] tries while reducing the weight contrast.
+const CONTRAST_FITS: usize = 8;
+
+/// The curvature bound that lets every corner of the waypoint polyline be rounded inside the
+/// free ball around it: `max_i (sec(θ_i/2) − 1) / c_i` over interior waypoints i, with `θ_i`
+/// the turning angle there and `c_i` the clearance (metres) a curve may use around waypoint i
+/// without leaving free space (the pipeline uses the distance to the nearest obstacle minus the
+/// UAV radius).
+///
+/// A circular arc of radius R tangent to both legs of a corner of turning angle θ passes
+/// `R·(sec(θ/2) − 1)` from the corner, so `R_i = c_i / (sec(θ_i/2) − 1)` is the largest turning
+/// radius whose fillet stays within `c_i` of waypoint i. The bound is the curvature `1/R_i` of
+/// the corner that needs the tightest turn: a curve held to it may turn every corner at least as
+/// tightly as that corner's free ball allows, and the near-corners millimetres wide that Eq. 8's
+/// weights otherwise leave (curvature up to about 115 m⁻¹ on the paper's maps) are gone.
+///
+/// `None` when no interior waypoint turns (nothing to round), and `Some(∞)` when a turning
+/// waypoint has no clearance (`c_i ≤ 0`).
+///
+/// # Errors
+/// [`NurbsError::LengthMismatch`] unless there is one clearance per point;
+/// [`NurbsError::NonFinite`] for a NaN or infinite coordinate or a NaN clearance;
+/// [`NurbsError::DuplicatePoints`] where consecutive points coincide.
+///
+/// # Example
+/// ```
+/// use approx::assert_relative_eq;
+/// use nalgebra::Point3;
+///
+/// // A right angle with 0.5 m of room: R = 0.5 / (√2 − 1) ≈ 1.21 m.
+/// let points = [
+///     Point3::new(0.0, 0.0, 0.0),
+///     Point3::new(5.0, 0.0, 0.0),
+///     Point3::new(5.0, 5.0, 0.0),
+/// ];
+/// let kappa = dastar_nurbs::clearance_curvature_bound(&points, &[1.0, 0.5, 1.0])?.unwrap();
+/// assert_relative_eq!(kappa, (2f64.sqrt() - 1.0) / 0.5, epsilon = 1e-12);
+/// # Ok::<(), dastar_nurbs::NurbsError>(())
+/// ```
+pub fn clearance_curvature_bound(
+    points: &[Point3<f64>],
+    clearance_m: &[f64],
+) -> Result<Option<f64>> {
+    if clearance_m.len() != points.len() {
+        return Err(NurbsError::LengthMismatch {
+            what: "clearance_m (one per waypoint)",
+            expected: points.len(),
+            actual: clearance_m.len(),
+        });
+    }
+    check_finite_points(points, "waypoint")?;
+    if let Some(index) = clearance_m.iter().position(|c| c.is_nan()) {
+        return Err(NurbsError::NonFinite {
+            what: "clearance_m",
+            index,
+        });
+    }
+    let total: f64 = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    check_distinct(points, total)?;
+    let mut bound: Option<f64> = None;
+    for (i, w) in points.windows(3).enumerate() {
+        let (incoming, outgoing) = (w[1] - w[0], w[2] - w[1]);
+        let cos_theta =
+            (incoming.dot(&outgoing) / (incoming.norm() * outgoing.norm())).clamp(-1.0, 1.0);
+        // sec(θ/2) − 1 from cos θ: cos(θ/2) = √((1 + cos θ)/2).
+        let half_cos = (0.5 * (1.0 + cos_theta)).sqrt();
+        let need = 1.0 / half_cos - 1.0; // ∞ for a reversal
+        if need <= 1e-12 {
+            continue; // straight on, to rounding
+        }
+        let c = clearance_m[i + 1];
+        let kappa = if c > 0.0 { need / c } else { f64::INFINITY };
+        bound = Some(bound.map_or(kappa, |b| b.max(kappa)));
+    }
+    Ok(bound)
 }
 
 fn check_alpha(alpha: f64) -> Result<()> {
@@ -304,8 +400,88 @@ impl NurbsCurve {
             KnotKind::ChordLength => chord_length_knots(points, degree)?,
             KnotKind::ClampedUniform => clamped_uniform_knots(points.len(), degree)?,
         };
-        Self::new(degree, points.to_vec(), weights, knots)
+        let eq8 = Self::new(degree, points.to_vec(), weights.clone(), knots.clone())?;
+        match config.max_curvature_per_m {
+            Some(bound) if bound.is_finite() => {
+                bound_curvature(eq8, points, &weights, &knots, degree, bound)
+            }
+            _ => Ok(eq8),
+        }
     }
+}
+
+/// Reduces the contrast of `weights` until the curve's largest curvature is at most `bound`:
+/// the weights become `(w_i / w_max)^λ`, λ from 1 (Eq. 8) down to 0 (all equal, a plain
+/// B-spline). The order of the weights, and with it α's pull toward sharp corners, is kept for
+/// every λ > 0. λ is found by regula falsi (Illinois) on `ln κ_max(λ) − ln bound`, which is
+/// close to linear in λ (a heavy control point's pull grows like its weight ratio), in at most
+/// [`CONTRAST_FITS`] fits; the largest λ found to meet the bound is kept. When even λ = 0 is too
+/// sharp (the polygon's own corners are), the equal-weight curve is returned.
+fn bound_curvature(
+    eq8: NurbsCurve,
+    points: &[Point3<f64>],
+    weights: &[f64],
+    knots: &[f64],
+    degree: usize,
+    bound: f64,
+) -> Result<NurbsCurve> {
+    let sharpest = |curve: &NurbsCurve| curve.max_curvature().0;
+    let k1 = sharpest(&eq8);
+    if k1 <= bound {
+        return Ok(eq8);
+    }
+    let w_max = weights.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
+    let fit = |lambda: f64| {
+        let w = weights.iter().map(|&w| (w / w_max).powf(lambda)).collect();
+        NurbsCurve::new(degree, points.to_vec(), w, knots.to_vec())
+    };
+    let flat = fit(0.0)?;
+    let k0 = sharpest(&flat);
+    if !(k0 < bound) {
+        return Ok(flat);
+    }
+    // g(λ) = ln κ(λ) − ln bound: g(lo) < 0 (keeps the bound), g(hi) > 0.
+    let g = |k: f64| {
+        if k.is_nan() {
+            f64::INFINITY
+        } else {
+            (k / bound).ln()
+        }
+    };
+    let (mut lo, mut g_lo, mut best) = (0.0, g(k0), flat);
+    let (mut hi, mut g_hi) = (1.0, g(k1));
+    let mut side = 0_i8;
+    for _ in 0..CONTRAST_FITS {
+        let lambda = if g_hi.is_finite() {
+            (lo - g_lo * (hi - lo) / (g_hi - g_lo))
+                .clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo))
+        } else {
+            0.5 * (lo + hi)
+        };
+        let curve = fit(lambda)?;
+        let gk = g(sharpest(&curve));
+        if gk <= 0.0 {
+            (lo, g_lo, best) = (lambda, gk, curve);
+            if side == -1 {
+                g_hi *= 0.5;
+            }
+            side = -1;
+            // Within 2 % below the bound: close enough.
+            if gk > -0.02 {
+                break;
+            }
+        } else {
+            (hi, g_hi) = (lambda, gk);
+            if side == 1 {
+                g_lo *= 0.5;
+            }
+            side = 1;
+        }
+        if hi - lo < 1e-3 {
+            break;
+        }
+    }
+    Ok(best)
 }
 
 #[cfg(test)]
@@ -360,6 +536,7 @@ mod tests {
         let c = SmoothingConfig::default();
         c.validate().unwrap();
         assert_eq!((c.degree, c.w_low, c.w_high, c.eps), (3, 0.5, 10.0, 1e-3));
+        assert_eq!(c.max_curvature_per_m, None);
         assert_eq!(c.knots, KnotKind::ChordLength);
     }
 
@@ -488,6 +665,167 @@ mod tests {
             );
         }
         assert!(distances[0] - distances[4] > 0.1, "{distances:?}");
+    }
+
+    /// A zig-zag whose corners sit in free space (d_obs = 0, weight 500 and more) between
+    /// waypoints near obstacles (weight about 5): Eq. 8 pins the curve to the free corners.
+    fn pinned_zig_zag() -> (Vec<Point3<f64>>, [f64; 7]) {
+        (zig_zag(), [0.0, 0.1, 0.0, 0.1, 0.0, 0.1, 0.0])
+    }
+
+    /// The largest curvature by dense sampling (an oracle for `max_curvature`).
+    fn dense_max_curvature(curve: &NurbsCurve) -> f64 {
+        (0..=20_000)
+            .map(|j| curve.curvature(f64::from(j) / 20_000.0).unwrap())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_curvature_bound_is_met_by_reducing_the_weight_contrast() {
+        let (points, d_obs) = pinned_zig_zag();
+        let eq8 = NurbsCurve::from_waypoints(&points, &d_obs, &config(0.5)).unwrap();
+        let sharp = dense_max_curvature(&eq8);
+        for bound in [0.5 * sharp, 5.0, 2.0] {
+            assert!(
+                sharp > bound,
+                "Eq. 8's curve is sharper ({sharp} 1/m) than {bound}"
+            );
+            let cfg = SmoothingConfig {
+                max_curvature_per_m: Some(bound),
+                ..config(0.5)
+            };
+            let bounded = NurbsCurve::from_waypoints(&points, &d_obs, &cfg).unwrap();
+            let kappa = dense_max_curvature(&bounded);
+            assert!(kappa <= bound * (1.0 + 1e-9), "{kappa} > {bound}");
+            // Not flattened further than needed: within 10 % of the bound.
+            assert!(kappa > 0.9 * bound, "{kappa} far below {bound}");
+            // Same control points, ends and weight order; only the contrast shrank.
+            assert_eq!(bounded.control_points(), &points[..]);
+            let (w, w8) = (bounded.weights(), eq8.weights());
+            for i in 0..w.len() {
+                for j in 0..w.len() {
+                    assert_eq!(w[i] < w[j], w8[i] < w8[j], "order of weights {i}, {j}");
+                }
+            }
+        }
+        // A bound the curve already meets leaves Eq. 8 alone.
+        let loose = SmoothingConfig {
+            max_curvature_per_m: Some(2.0 * sharp),
+            ..config(0.5)
+        };
+        let same = NurbsCurve::from_waypoints(&points, &d_obs, &loose).unwrap();
+        assert_eq!(same.weights(), eq8.weights());
+    }
+
+    #[test]
+    fn a_bound_tighter_than_the_polygon_gives_equal_weights() {
+        let (points, d_obs) = pinned_zig_zag();
+        let cfg = SmoothingConfig {
+            max_curvature_per_m: Some(1e-3),
+            ..config(0.5)
+        };
+        let curve = NurbsCurve::from_waypoints(&points, &d_obs, &cfg).unwrap();
+        let w0 = curve.weights()[0];
+        assert!(
+            curve
+                .weights()
+                .iter()
+                .all(|&w| (w - w0).abs() <= 1e-12 * w0)
+        );
+    }
+
+    #[test]
+    fn alpha_still_changes_a_bounded_curve() {
+        let (points, d_obs) = pinned_zig_zag();
+        let bounded = |alpha| {
+            let cfg = SmoothingConfig {
+                max_curvature_per_m: Some(3.0),
+                ..config(alpha)
+            };
+            NurbsCurve::from_waypoints(&points, &d_obs, &cfg).unwrap()
+        };
+        let (low, high) = (bounded(0.1), bounded(0.9));
+        let params: Vec<f64> = (0..=200).map(|j| f64::from(j) / 200.0).collect();
+        let (a, b) = (
+            low.evaluate(&params).unwrap(),
+            high.evaluate(&params).unwrap(),
+        );
+        let max_gap = a
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p - q).norm())
+            .fold(0.0, f64::max);
+        assert!(
+            max_gap > 0.05,
+            "α = 0.1 and α = 0.9 bounded curves {max_gap} m apart"
+        );
+        assert!(dense_max_curvature(&low) <= 3.0 * (1.0 + 1e-9));
+        assert!(dense_max_curvature(&high) <= 3.0 * (1.0 + 1e-9));
+    }
+
+    #[test]
+    fn clearance_bound_is_the_tightest_fillet() {
+        let points = [
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(4.0, 0.0, 0.0),
+            Point3::new(4.0, 4.0, 0.0),
+            Point3::new(8.0, 8.0, 0.0),
+            Point3::new(12.0, 12.0, 0.0),
+        ];
+        // A right angle with 0.5 m of room, a 45° turn with 0.1 m, a straight with none.
+        let clearance = [1.0, 0.5, 0.1, 0.0, 1.0];
+        let right = (2f64.sqrt() - 1.0) / 0.5;
+        let half45 = (std::f64::consts::PI / 8.0).cos();
+        let oblique = (1.0 / half45 - 1.0) / 0.1;
+        let bound = clearance_curvature_bound(&points, &clearance)
+            .unwrap()
+            .unwrap();
+        assert_relative_eq!(bound, right.max(oblique), max_relative = 1e-12);
+        // A fillet of radius 1/bound at the right angle passes R (√2 − 1) from its corner.
+        let straight = [points[0], points[1], Point3::new(9.0, 0.0, 0.0)];
+        assert_eq!(
+            clearance_curvature_bound(&straight, &[1.0; 3]).unwrap(),
+            None
+        );
+        let none_left = clearance_curvature_bound(&points[..3], &[1.0, 0.0, 1.0]).unwrap();
+        assert_eq!(none_left, Some(f64::INFINITY));
+        assert!(matches!(
+            clearance_curvature_bound(&points, &[1.0; 4]),
+            Err(NurbsError::LengthMismatch {
+                expected: 5,
+                actual: 4,
+                ..
+            })
+        ));
+        assert!(matches!(
+            clearance_curvature_bound(&points, &[1.0, f64::NAN, 1.0, 1.0, 1.0]),
+            Err(NurbsError::NonFinite {
+                what: "clearance_m",
+                index: 1
+            })
+        ));
+    }
+
+    #[test]
+    fn rejects_bad_max_curvature() {
+        for kappa in [0.0, -1.0, f64::NAN] {
+            let cfg = SmoothingConfig {
+                max_curvature_per_m: Some(kappa),
+                ..SmoothingConfig::default()
+            };
+            assert!(matches!(
+                cfg.validate(),
+                Err(NurbsError::InvalidInput {
+                    name: "max_curvature_per_m",
+                    ..
+                })
+            ));
+        }
+        let unbounded = SmoothingConfig {
+            max_curvature_per_m: Some(f64::INFINITY),
+            ..SmoothingConfig::default()
+        };
+        unbounded.validate().unwrap();
     }
 
     #[test]

@@ -148,6 +148,7 @@ impl PyNurbsCurve {
             w_high,
             eps,
             knots: lookup_knots(knots).map_err(crate::errors::PyDastarError::from)?,
+            max_curvature_per_m: None,
         };
         detach(py, || NurbsCurve::from_waypoints(&points, &d_obs, &config)).map(Self::from)
     }

@@ -164,12 +164,14 @@ impl PyPipeline {
                 w_high,
                 eps,
                 knots: lookup_knots(knots).map_err(PyDastarError::from)?,
+                max_curvature_per_m: None,
             },
             speed: speed_limits(py, v_max, a_max, samples, max_spacing_m, norm)?,
             certify_spacing_m,
             alpha_step,
             max_alpha,
             max_refinements: whole(py, "max_refinements", max_refinements)?,
+            bound_curvature: true,
         };
         let pipeline = if let Ok(scene) = scene_or_grid.cast::<PyScene>() {
             let scene = &scene.get().inner;

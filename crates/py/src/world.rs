@@ -118,18 +118,39 @@ impl PyCertificate {
         self.inner.is_clear()
     }
 
-    /// The smallest sample-to-box distance, metres (`inf` for an empty world); `None` on a
-    /// collision.
+    /// The smallest distance from any point of the polyline to a box, metres, exact along
+    /// every segment (`inf` for an empty world); `None` on a collision.
     #[getter]
     fn min_clearance_m(&self) -> Option<f64> {
         self.inner.min_clearance_m()
     }
 
-    /// The sample where the minimum clearance occurs; `None` on a collision.
+    /// The segment (from sample `i` to `i + 1`) where the minimum clearance occurs; `None` on a
+    /// collision.
     #[getter]
     fn at_index(&self) -> Option<usize> {
         match self.inner {
             Certificate::Clear { at_index, .. } => Some(at_index),
+            Certificate::Collision { .. } => None,
+        }
+    }
+
+    /// Where along that segment the minimum clearance occurs, in `[0, 1]`; `None` on a
+    /// collision.
+    #[getter]
+    fn at_parameter(&self) -> Option<f64> {
+        match self.inner {
+            Certificate::Clear { parameter, .. } => Some(parameter),
+            Certificate::Collision { .. } => None,
+        }
+    }
+
+    /// The point of the polyline where the minimum clearance occurs, metres; `None` on a
+    /// collision.
+    #[getter]
+    fn at_point(&self) -> Option<(f64, f64, f64)> {
+        match self.inner {
+            Certificate::Clear { point, .. } => Some(tuple3(point)),
             Certificate::Collision { .. } => None,
         }
     }
@@ -162,7 +183,7 @@ impl PyCertificate {
         }
     }
 
-    /// The box touched on a collision, or the box nearest the minimum-clearance sample when
+    /// The box touched on a collision, or the box nearest the minimum-clearance point when
     /// clear (`None` for an empty world).
     #[getter]
     fn obstacle(&self) -> Option<usize> {
@@ -183,12 +204,14 @@ impl PyCertificate {
             Certificate::Clear {
                 min_clearance_m,
                 at_index,
+                parameter,
                 nearest_obstacle,
+                ..
             } => {
                 let nearest = nearest_obstacle.map_or_else(|| "None".to_owned(), |i| i.to_string());
                 format!(
                     "Certificate(ok=True, min_clearance_m={min_clearance_m:?}, \
-                     at_index={at_index}, obstacle={nearest})"
+                     at_index={at_index}, at_parameter={parameter:?}, obstacle={nearest})"
                 )
             }
             Certificate::Collision {

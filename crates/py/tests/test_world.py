@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.optimize import minimize_scalar
 
 from dastar_rs import Certificate, InvalidInputError, NurbsCurve, ObstacleWorld, Planner, Scene, VoxelGrid
 
@@ -29,6 +30,33 @@ def densify(points: np.ndarray, per_segment: int = 50) -> np.ndarray:
     return np.vstack([inner, points[-1:]])
 
 
+def segment_box_distance(a: np.ndarray, b: np.ndarray, box: np.ndarray) -> float:
+    """Minimum distance from segment `a`-`b` to a solid box by scipy's bounded scalar minimiser
+    on the convex distance along the segment, polished from its ends: an oracle independent of
+    the library's closed form."""
+    f = lambda t: float(box_distances((a + t * (b - a))[None], box[None])[0, 0])  # noqa: E731
+    res = minimize_scalar(f, bounds=(0.0, 1.0), method="bounded", options={"xatol": 1e-12})
+    return min(res.fun, f(0.0), f(1.0))
+
+
+def min_segment_distance(points: np.ndarray, boxes: np.ndarray) -> float:
+    return min(segment_box_distance(points[i], points[i + 1], box) for i in range(len(points) - 1) for box in boxes)
+
+
+def test_the_clearance_is_the_exact_minimum_between_samples() -> None:
+    """Two samples 2.1 m from a vertical edge; the segment between them passes 0.566 m from it,
+    at its midpoint."""
+    world = ObstacleWorld.from_boxes([[-1, -1, -5, 0, 0, 5]])
+    points = np.array([[-1.0, 1.8, 0.0], [1.8, -1.0, 0.0], [6.0, -1.0, 0.0]])
+    cert = world.certify(points, 0.5)
+    assert cert.ok
+    assert cert.min_clearance_m == pytest.approx(0.8 / math.sqrt(2), abs=1e-12)
+    assert cert.at_index == 0 and cert.at_parameter == pytest.approx(0.5, abs=1e-12)
+    assert cert.at_point == pytest.approx((0.4, 0.4, 0.0), abs=1e-12)
+    assert box_distances(points, world.boxes).min() > 1.0
+    assert "at_parameter=" in repr(cert)
+
+
 def test_a_line_through_a_building_collides_at_first_contact() -> None:
     world = ObstacleWorld.from_boxes([BUILDING])
     cert = world.certify([[0, 0, 5], [10, 0, 5]], 0.5)
@@ -39,6 +67,7 @@ def test_a_line_through_a_building_collides_at_first_contact() -> None:
     assert cert.collision_point == pytest.approx((3.5, 0.0, 5.0), abs=1e-8)
     assert cert.obstacle == 0
     assert cert.min_clearance_m is None and cert.at_index is None
+    assert cert.at_parameter is None and cert.at_point is None
     assert "ok=False" in repr(cert)
 
 
@@ -138,6 +167,18 @@ boxes_st = st.lists(
 polyline_st = st.lists(st.tuples(*[st.floats(-2, 12)] * 3), min_size=2, max_size=6)
 
 
+@given(boxes_st, polyline_st)
+def test_clearance_matches_scipy_on_random_segments(boxes: list, polyline: list) -> None:
+    boxes, points = np.array(boxes), np.array(polyline)
+    world = ObstacleWorld.from_boxes(boxes)
+    cert = world.certify(points, 0.0)
+    oracle = min_segment_distance(points, boxes)
+    if cert.ok:
+        assert cert.min_clearance_m == pytest.approx(oracle, abs=1e-7)
+    else:
+        assert oracle <= 1e-6
+
+
 @given(boxes_st, polyline_st, st.floats(0.0, 1.5))
 def test_certificates_are_sound(boxes: list, polyline: list, radius: float) -> None:
     """A clear certificate means every point of the polyline (vertices and points between them)
@@ -149,10 +190,16 @@ def test_certificates_are_sound(boxes: list, polyline: list, radius: float) -> N
     cert = world.certify(points, radius)
     at_samples = box_distances(points, boxes).min(axis=1)
     if cert.ok:
-        assert box_distances(densify(points), boxes).min() >= radius
-        assert cert.min_clearance_m == pytest.approx(at_samples.min(), abs=1e-9)
-        assert cert.at_index == int(np.argmin(at_samples))
-        assert box_distances(points[cert.at_index][None], boxes)[0, cert.obstacle] == pytest.approx(at_samples.min(), abs=1e-9)
+        dense = box_distances(densify(points), boxes).min()
+        assert dense >= radius
+        # The exact minimum along the segments: never above the samples' or the dense sampling's.
+        assert cert.min_clearance_m <= at_samples.min() + 1e-12
+        assert cert.min_clearance_m <= dense + 1e-12
+        if len(points) >= 2:
+            assert cert.min_clearance_m == pytest.approx(min_segment_distance(points, boxes), abs=1e-7)
+        a, b = points[cert.at_index], points[min(cert.at_index + 1, len(points) - 1)]
+        np.testing.assert_allclose(cert.at_point, a + cert.at_parameter * (b - a), atol=1e-9)
+        assert box_distances(np.array(cert.at_point)[None], boxes)[0, cert.obstacle] == pytest.approx(cert.min_clearance_m, abs=1e-9)
     else:
         hit = np.array(cert.collision_point)
         assert box_distances(hit[None], boxes[cert.obstacle][None])[0, 0] <= radius + 1e-6

@@ -614,13 +614,25 @@ class Certificate:
 
     @property
     def min_clearance_m(self) -> Optional[float]:
-        """The smallest distance from a sample to the nearest box, metres (the raw distance: the
-        safety margin is ``min_clearance_m - radius_m``; ``inf`` for an empty world). ``None``
-        on a collision."""
+        """The smallest distance from any point of the polyline (every point of every segment,
+        not only the samples) to the nearest box, metres, exact to rounding (the raw distance:
+        the safety margin is ``min_clearance_m - radius_m``; ``inf`` for an empty world).
+        ``None`` on a collision."""
 
     @property
     def at_index(self) -> Optional[int]:
-        """The sample where the minimum clearance occurs (the first on ties); ``None`` on a
+        """The segment, from sample ``i`` to ``i + 1``, where the minimum clearance occurs (the
+        first point along the polyline on ties; a minimum at a sample is reported at the start
+        of the segment leaving it; 0 for a single sample); ``None`` on a collision."""
+
+    @property
+    def at_parameter(self) -> Optional[float]:
+        """Where along segment ``at_index`` the minimum clearance occurs, in ``[0, 1]``;
+        ``None`` on a collision."""
+
+    @property
+    def at_point(self) -> Optional[tuple[float, float, float]]:
+        """The point of the polyline where the minimum clearance occurs, metres; ``None`` on a
         collision."""
 
     @property
@@ -639,7 +651,7 @@ class Certificate:
 
     @property
     def obstacle(self) -> Optional[int]:
-        """The box touched on a collision, or the box nearest the minimum-clearance sample when
+        """The box touched on a collision, or the box nearest the minimum-clearance point when
         clear (``None`` for an empty world)."""
 
     def __bool__(self) -> bool:
