@@ -80,7 +80,8 @@ def test_certified_samples_keep_the_radius_from_every_box(scene: Scene, result: 
     assert samples.shape[1] == 3 and len(samples) > 100
     distances = box_distances(samples, scene.boxes)
     assert distances.min() >= 0.5
-    assert result.certificate.min_clearance_m == pytest.approx(distances.min(axis=1).min(), abs=1e-9)
+    # The exact minimum along the polyline through the samples: never above the samples' own.
+    assert 0.5 <= result.certificate.min_clearance_m <= distances.min(axis=1).min() + 1e-12
     assert result.certified_radius_m >= 0.5
     # The whole curve, densely resampled, keeps the radius too.
     dense = result.curve.sample_by_arc_length(20_000)
