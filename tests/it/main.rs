@@ -9,3 +9,4 @@ mod fly;
 mod maps;
 mod path_generator;
 mod pipeline;
+mod profile_limits;

@@ -121,7 +121,10 @@ fn corner_cutting_config() -> PipelineConfig {
             ..SmoothingConfig::default()
         },
         // The paper's printed Eq. 5, whose path on this wall scene gives a curve that cuts the
-        // corner (the density-aware default's path keeps further from the wall).
+        // corner (the density-aware default's path keeps further from the wall), with Eq. 8's
+        // weights as printed: the clearance-derived curvature bound flattens the weight contrast
+        // that raising α adds, and this test is about the α ladder itself.
+        bound_curvature: false,
         ..PipelineConfig::paper()
     }
 }
