@@ -1160,7 +1160,7 @@ mod tests {
                             .fold(f64::INFINITY, f64::min)
                     };
                     prop_assert!(
-                        min_clearance_m == oracle || (min_clearance_m - oracle).abs() <= 1e-9,
+                        (min_clearance_m.is_infinite() && oracle.is_infinite()) || (min_clearance_m - oracle).abs() <= 1e-9,
                         "{min_clearance_m} vs oracle {oracle}"
                     );
                     prop_assert!(min_clearance_m <= sample_min + 1e-12);

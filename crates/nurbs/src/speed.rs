@@ -439,7 +439,7 @@ impl Grid {
                 let tangent = self.d1[k];
                 let speed2 = tangent.norm_squared();
                 let point = self.d2[k].norm();
-                if !(speed2 > 0.0) || rate <= point {
+                if speed2.is_nan() || speed2 <= 0.0 || rate <= point {
                     return self.d2[k];
                 }
                 if point > 1e-9 * rate {
@@ -1339,6 +1339,17 @@ mod tests {
 
     #[test]
     fn default_interval_curvature_finds_an_interior_peak() {
+        // A bump of curvature inside the interval, between samples: κ(s) = 1/(1 + 100 (s − c)²).
+        struct Bump;
+        impl ArcLengthPath for Bump {
+            fn length(&self) -> f64 {
+                1.0
+            }
+            fn frame_at(&self, s: f64) -> (Point3<f64>, Vector3<f64>, Vector3<f64>) {
+                let k = 1.0 / (1.0 + 100.0 * (s - 0.537).powi(2));
+                (Point3::new(s, 0.0, 0.0), Vector3::x(), Vector3::y() * k)
+            }
+        }
         // On an arc of radius 2 followed by a straight, the interval's maximum is 1/2 and lies
         // at its start; on the helix it is constant.
         let arc = Arc { r: 2.0, angle: 1.0 };
@@ -1354,17 +1365,6 @@ mod tests {
             expected,
             max_relative = 1e-12
         );
-        // A bump of curvature inside the interval, between samples: κ(s) = 1/(1 + 100 (s − c)²).
-        struct Bump;
-        impl ArcLengthPath for Bump {
-            fn length(&self) -> f64 {
-                1.0
-            }
-            fn frame_at(&self, s: f64) -> (Point3<f64>, Vector3<f64>, Vector3<f64>) {
-                let k = 1.0 / (1.0 + 100.0 * (s - 0.537).powi(2));
-                (Point3::new(s, 0.0, 0.0), Vector3::x(), Vector3::y() * k)
-            }
-        }
         assert_relative_eq!(Bump.max_curvature_over(0.0, 1.0), 1.0, max_relative = 1e-9);
     }
 

@@ -83,7 +83,7 @@ impl SmoothingConfig {
         check_numerators(self.w_low, self.w_high)?;
         check_eps(self.eps)?;
         if let Some(kappa) = self.max_curvature_per_m
-            && !(kappa > 0.0 && !kappa.is_nan())
+            && (kappa <= 0.0 || kappa.is_nan())
         {
             return Err(NurbsError::InvalidInput {
                 name: "max_curvature_per_m",
@@ -437,7 +437,7 @@ fn bound_curvature(
     };
     let flat = fit(0.0)?;
     let k0 = sharpest(&flat);
-    if !(k0 < bound) {
+    if k0.is_nan() || k0 >= bound {
         return Ok(flat);
     }
     // g(λ) = ln κ(λ) − ln bound: g(lo) < 0 (keeps the bound), g(hi) > 0.
@@ -667,7 +667,7 @@ mod tests {
         assert!(distances[0] - distances[4] > 0.1, "{distances:?}");
     }
 
-    /// A zig-zag whose corners sit in free space (d_obs = 0, weight 500 and more) between
+    /// A zig-zag whose corners sit in free space (`d_obs = 0`, weight 500 and more) between
     /// waypoints near obstacles (weight about 5): Eq. 8 pins the curve to the free corners.
     fn pinned_zig_zag() -> (Vec<Point3<f64>>, [f64; 7]) {
         (zig_zag(), [0.0, 0.1, 0.0, 0.1, 0.0, 0.1, 0.0])
