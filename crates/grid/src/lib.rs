@@ -17,8 +17,8 @@
 //! ```
 #![warn(missing_docs)]
 
-mod city;
 mod atomic;
+mod city;
 mod density;
 mod distance;
 mod error;
@@ -32,8 +32,8 @@ mod urban;
 mod voxel;
 mod world;
 
-pub use city::{CityConfig, MAX_CITY_BUILDINGS};
 pub use atomic::{PendingFile, write_atomically};
+pub use city::{CityConfig, MAX_CITY_BUILDINGS};
 pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};

@@ -126,9 +126,11 @@ impl Planner {
             + self
                 .helpers
                 .iter()
-                .map(|h| h.workspace.bytes()
-                    + h.moves.capacity() * size_of::<Move>()
-                    + h.jps.as_ref().map_or(0, Jps::thread_bytes))
+                .map(|h| {
+                    h.workspace.bytes()
+                        + h.moves.capacity() * size_of::<Move>()
+                        + h.jps.as_ref().map_or(0, Jps::thread_bytes)
+                })
                 .sum::<usize>()
     }
 

@@ -85,7 +85,7 @@ pub fn grid_from_array(
 ) -> PyResult<(VoxelGrid, PointCloudReport)> {
     let bin = |e: PointCloudError| MapError::PointCloud {
         path: "<points>".into(),
-        source: e,
+        source: Box::new(e),
     };
     options
         .validate()

@@ -340,9 +340,9 @@ pub enum MapError {
     Octomap {
         /// The file.
         path: PathBuf,
-        /// What was wrong.
+        /// What was wrong (boxed: it is the largest variant, and errors travel by value).
         #[source]
-        source: octomap::OctomapError,
+        source: Box<octomap::OctomapError>,
     },
     /// A malformed point-cloud file.
     #[cfg(feature = "pointcloud")]
@@ -350,9 +350,9 @@ pub enum MapError {
     PointCloud {
         /// The file.
         path: PathBuf,
-        /// What was wrong.
+        /// What was wrong (boxed, as for `Octomap`).
         #[source]
-        source: pointcloud::PointCloudError,
+        source: Box<pointcloud::PointCloudError>,
     },
     /// The grid the file describes cannot be built (too many cells, bad bounds), or a `.3dmap`
     /// or scene file is malformed.

@@ -175,7 +175,7 @@ struct Leaf {
 pub fn read_octomap(path: &Path, options: &MapOptions) -> Result<VoxelGrid, MapError> {
     let wrap = |source| MapError::Octomap {
         path: path.to_path_buf(),
-        source,
+        source: Box::new(source),
     };
     let io = |source| MapError::Io {
         path: path.to_path_buf(),
@@ -574,7 +574,7 @@ pub fn save_octomap(grid: &VoxelGrid, path: impl AsRef<Path>) -> Result<(), MapE
         },
         source => MapError::Octomap {
             path: path.to_path_buf(),
-            source,
+            source: Box::new(source),
         },
     })
 }

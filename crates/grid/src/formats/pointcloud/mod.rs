@@ -225,7 +225,7 @@ pub fn read_point_cloud(
     };
     bin_points(&mut source, resolution, options).map_err(|source| MapError::PointCloud {
         path: path.to_path_buf(),
-        source,
+        source: Box::new(source),
     })
 }
 

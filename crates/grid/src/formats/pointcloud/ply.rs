@@ -117,7 +117,7 @@ pub fn read_header_of(path: &Path) -> Result<PlyHeader, MapError> {
     })?;
     read_header(&mut BufReader::new(file)).map_err(|source| MapError::PointCloud {
         path: path.to_path_buf(),
-        source,
+        source: Box::new(source),
     })
 }
 
