@@ -298,7 +298,11 @@ mod tests {
     #[test]
     fn helper_workspaces_grow_only_with_their_searches() {
         let grid = VoxelGrid::new([64, 64, 16], 1.0, Point3::origin()).unwrap();
-        let mut planner = Planner::new(&grid, PlannerConfig::default()).unwrap();
+        // A*: its only per-thread state is the workspace. (Jump point search also keeps
+        // per-node and forced-neighbour state, bounded too, whose size depends on which thread
+        // happened to take which query.)
+        let config = PlannerConfig::default().with_algorithm(crate::Algorithm::AStar);
+        let mut planner = Planner::new(&grid, config).unwrap();
         let short: Vec<_> = (0..8)
             .map(|i| (GridIndex::new(i, 0, 0), GridIndex::new(i + 2, 2, 1)))
             .collect();
