@@ -95,6 +95,7 @@ impl PyPipeline {
             alpha_step = PipelineConfig::default().alpha_step,
             max_alpha = PipelineConfig::default().max_alpha,
             max_refinements = Int::from(PipelineConfig::default().max_refinements as i128),
+            bound_curvature = PipelineConfig::default().bound_curvature,
         ),
         text_signature = "(scene_or_grid, *, uav_radius_m=0.5, resolution_m=1.0, \
             heuristic='density', connectivity=26, corner_cutting=False, w_alt=1.2, w_obs=3.0, \
@@ -103,7 +104,7 @@ impl PyPipeline {
             alpha=0.5, w_low=0.5, w_high=10.0, eps=0.001, knots='chord_length', v_max=5.0, \
             a_max=2.0, samples=80, max_spacing_m=0.75, norm='euclidean', certify_spacing_m=0.1, \
             alpha_step=0.1, \
-            max_alpha=1.0, max_refinements=8)"
+            max_alpha=1.0, max_refinements=8, bound_curvature=True)"
     )]
     #[allow(clippy::too_many_arguments)]
     #[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
@@ -139,6 +140,7 @@ impl PyPipeline {
         alpha_step: f64,
         max_alpha: f64,
         max_refinements: Int,
+        bound_curvature: bool,
     ) -> PyResult<Self> {
         let config = PipelineConfig {
             uav_radius_m,
@@ -174,7 +176,7 @@ impl PyPipeline {
             alpha_step,
             max_alpha,
             max_refinements: whole(py, "max_refinements", max_refinements)?,
-            bound_curvature: true,
+            bound_curvature,
         };
         let pipeline = if let Ok(scene) = scene_or_grid.cast::<PyScene>() {
             let scene = &scene.get().inner;

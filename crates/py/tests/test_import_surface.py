@@ -211,9 +211,9 @@ def test_advertised_defaults_are_the_rust_defaults() -> None:
     assert dastar_rs.plan_path(scene, start, goal).curve == implicit.curve
 
     planner_defaults = advertised_defaults(dastar_rs.Planner)
-    assert {k: pipeline[k] for k in planner_defaults if k != "heuristic"} == {
-        k: v for k, v in planner_defaults.items() if k != "heuristic"
-    }
+    # `algorithm` is the Planner's own (the pipeline picks A* or jump point search by itself).
+    shared = [k for k in planner_defaults if k not in ("heuristic", "algorithm")]
+    assert {k: pipeline[k] for k in shared} == {k: planner_defaults[k] for k in shared}
     implicit_path = dastar_rs.Planner(planner.grid).plan(start, goal)
     explicit_path = dastar_rs.Planner(planner.grid, **planner_defaults).plan(start, goal)
     np.testing.assert_array_equal(implicit_path.cells, explicit_path.cells)

@@ -131,8 +131,11 @@ def test_config_is_forwarded(scene: Scene) -> None:
 
 
 def test_the_curve_changes_with_alpha(scene: Scene) -> None:
-    low = plan_path(scene, START, GOAL, alpha=0.0, max_alpha=0.0)
-    high = plan_path(scene, START, GOAL, alpha=1.0)
+    # Eq. 8's weights as printed: on this scene the clearance-derived curvature bound evens the
+    # weights out entirely, and with it on alpha no longer moves the curve (an open point of
+    # issue 10); this test is about alpha itself.
+    low = plan_path(scene, START, GOAL, alpha=0.0, max_alpha=0.0, bound_curvature=False)
+    high = plan_path(scene, START, GOAL, alpha=1.0, bound_curvature=False)
     assert low.alpha_used == 0.0 and high.alpha_used == 1.0
     u = np.linspace(0, 1, 200)
     assert np.abs(low.curve.evaluate(u) - high.curve.evaluate(u)).max() > 0.05
@@ -141,7 +144,13 @@ def test_the_curve_changes_with_alpha(scene: Scene) -> None:
 
 def test_collisions_raise_alpha_or_insert_control_points(u_turn_grid: VoxelGrid) -> None:
     """Around the wall's end a quintic at alpha = 0 cuts the corner; the pipeline fixes it."""
-    fixed = plan_path(u_turn_grid, (5.5, 2.5, 1.5), (15.5, 2.5, 1.5), alpha=0.0, degree=5)
+    # The paper's printed Eq. 5, whose path hugs the wall's end (the density-aware default's
+    # path keeps further from it), and Eq. 8's weights as printed (with the default curvature
+    # bound the curve clears the corner at alpha = 0).
+    fixed = plan_path(
+        u_turn_grid, (5.5, 2.5, 1.5), (15.5, 2.5, 1.5),
+        alpha=0.0, degree=5, penalty="heuristic", bound_curvature=False,
+    )
     assert fixed.certificate.ok
     assert fixed.alpha_used > 0.0 or fixed.refinements > 0
     boxes = dastar_rs.ObstacleWorld.from_grid(u_turn_grid).boxes
@@ -150,7 +159,11 @@ def test_collisions_raise_alpha_or_insert_control_points(u_turn_grid: VoxelGrid)
 
 def test_an_uncertifiable_curve_raises_certification_error(u_turn_grid: VoxelGrid) -> None:
     with pytest.raises(CertificationError, match="no collision-free smooth curve") as info:
-        plan_path(u_turn_grid, (5.5, 2.5, 1.5), (15.5, 2.5, 1.5), alpha=0.0, max_alpha=0.0, degree=5, max_refinements=0)
+        plan_path(
+            u_turn_grid, (5.5, 2.5, 1.5), (15.5, 2.5, 1.5),
+            alpha=0.0, max_alpha=0.0, degree=5, max_refinements=0, penalty="heuristic",
+            bound_curvature=False,
+        )
     assert isinstance(info.value, DastarError)
     assert not isinstance(info.value, ValueError)
 

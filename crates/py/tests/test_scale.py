@@ -77,7 +77,7 @@ def test_city_is_seeded_and_has_free_streets() -> None:
     a = Scene.city(size_m=(250.0, 250.0, 40.0), max_height_m=40.0, seed=2)
     assert a == Scene.city(size_m=(250.0, 250.0, 40.0), max_height_m=40.0, seed=2)
     assert a != Scene.city(size_m=(250.0, 250.0, 40.0), max_height_m=40.0, seed=3)
-    occ = a.voxelize(1.0).occupancy()
+    occ = a.voxelize(1.0).occupancy
     assert occ.shape == (250, 250, 40)
     assert occ.any()
     # Border half-street and the street between the first two blocks are free at every height.

@@ -984,6 +984,7 @@ class Pipeline:
         alpha_step: float = 0.1,
         max_alpha: float = 1.0,
         max_refinements: int = 8,
+        bound_curvature: bool = True,
     ) -> Pipeline:
         """A pipeline on a :class:`Scene` (voxelized at ``resolution_m``, curves certified
         against its boxes) or a raw :class:`VoxelGrid` without safety zone (curves certified
@@ -1010,6 +1011,9 @@ class Pipeline:
             alpha_step: how much ``alpha`` grows per re-fit after a collision.
             max_alpha: the highest ``alpha`` tried, in ``[alpha, 1]``.
             max_refinements: control points that may be inserted before giving up.
+            bound_curvature: bound the smoothed curve's curvature by the clearance at its
+                waypoints (a corner may turn no tighter than its free ball allows); ``False``
+                keeps Eq. 8's weights as printed.
 
         Raises:
             TypeError: ``scene_or_grid`` is neither a Scene nor a VoxelGrid.
