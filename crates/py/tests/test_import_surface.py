@@ -35,7 +35,12 @@ def stub_names() -> set[str]:
 
 
 STUB_CLASSES = {node.name: node for node in STUB.body if isinstance(node, ast.ClassDef)}
-STUB_FUNCTIONS = {node.name: node for node in STUB.body if isinstance(node, ast.FunctionDef)}
+# Public functions only: the private test helpers of the native module are not re-exported.
+STUB_FUNCTIONS = {
+    node.name: node
+    for node in STUB.body
+    if isinstance(node, ast.FunctionDef) and not node.name.startswith("_")
+}
 
 
 def stub_members(cls: ast.ClassDef) -> dict[str, ast.FunctionDef]:
