@@ -544,6 +544,29 @@ fn read_footprints_file(path: &Path, _options: &MapOptions) -> Result<VoxelGrid,
     Err(missing(path, MapFormat::Footprints, "footprints"))
 }
 
+/// The grid a mesh or footprint read fills: the caller's `origin` and `shape` when both are
+/// given; otherwise from `origin` (default: the data's min corner `lo`) to the data's max corner
+/// `hi`, or `shape` cells from there.
+pub(crate) fn grid_over_data(
+    origin: Option<[f64; 3]>,
+    shape: Option<[u32; 3]>,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    resolution_m: f64,
+) -> crate::Result<VoxelGrid> {
+    if let (Some(o), Some(dims)) = (origin, shape) {
+        return VoxelGrid::new(dims, resolution_m, Point3::from(o));
+    }
+    let min = Point3::from(origin.unwrap_or(lo));
+    crate::voxel::check_finite("grid origin", &min)?;
+    let max = Point3::from([0, 1, 2].map(|a| hi[a].max(min[a])));
+    let dims = match shape {
+        Some(d) => d,
+        None => crate::scene::grid_dims(&crate::Aabb { min, max }, resolution_m)?,
+    };
+    VoxelGrid::new(dims, resolution_m, min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

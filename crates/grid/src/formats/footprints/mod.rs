@@ -36,13 +36,10 @@ mod tmerc;
 use std::io::BufReader;
 use std::path::Path;
 
-use nalgebra::Point3;
-
 pub use tmerc::TransverseMercator;
 
 use crate::formats::MapOptions;
-use crate::scene::grid_dims;
-use crate::{Aabb, GridError, Result, VoxelGrid};
+use crate::{GridError, Result, VoxelGrid};
 
 /// Height of one storey, metres, for `building:levels`.
 pub const METRES_PER_LEVEL: f64 = 3.0;
@@ -205,25 +202,14 @@ fn rasterize_in(
         }
         hi[2] = hi[2].max(f.height_m);
     }
-    let mut grid = match (origin, shape) {
-        (Some(o), Some(dims)) => VoxelGrid::new(dims, resolution_m, Point3::from(o))?,
-        _ if footprints.is_empty() => {
-            return Err(FootprintError::NoFootprints {
-                path: path.to_owned(),
-            }
-            .into());
+    // Without caller bounds the data give them, so there must be some.
+    if footprints.is_empty() && (origin.is_none() || shape.is_none()) {
+        return Err(FootprintError::NoFootprints {
+            path: path.to_owned(),
         }
-        (o, dims) => {
-            let min = Point3::from(o.unwrap_or(lo));
-            crate::voxel::check_finite("grid origin", &min)?;
-            let max = Point3::from([0, 1, 2].map(|a| hi[a].max(min[a])));
-            let dims = match dims {
-                Some(d) => d,
-                None => grid_dims(&Aabb { min, max }, resolution_m)?,
-            };
-            VoxelGrid::new(dims, resolution_m, min)?
-        }
-    };
+        .into());
+    }
+    let mut grid = crate::formats::grid_over_data(origin, shape, lo, hi, resolution_m)?;
     let o = grid.origin();
     let [nx, ny, nz] = grid.dims();
     for f in footprints {

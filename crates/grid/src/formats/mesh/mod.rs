@@ -34,13 +34,10 @@ mod voxelize;
 
 use std::path::Path;
 
-use nalgebra::Point3;
-
 pub use voxelize::triangle_box_overlap;
 
 use crate::formats::{MapOptions, MeshFill};
-use crate::scene::grid_dims;
-use crate::{Aabb, GridError, Result, VoxelGrid};
+use crate::{GridError, Result, VoxelGrid};
 
 /// The most faces or vertices a mesh file may declare (PLY headers, glTF accessors) before
 /// anything is allocated for them: 2³² − 1, what a `u32` index addresses.
@@ -214,25 +211,14 @@ fn voxelize_checked(
             hi[a] = hi[a].max(p[a]);
         }
     }
-    let mut grid = match (origin, shape) {
-        (Some(o), Some(dims)) => VoxelGrid::new(dims, resolution_m, Point3::from(o))?,
-        _ if faces.is_empty() => {
-            return Err(MeshError::NoTriangles {
-                path: path.to_owned(),
-            }
-            .into());
+    // Without caller bounds the data give them, so there must be some.
+    if faces.is_empty() && (origin.is_none() || shape.is_none()) {
+        return Err(MeshError::NoTriangles {
+            path: path.to_owned(),
         }
-        (o, dims) => {
-            let min = Point3::from(o.unwrap_or(lo));
-            crate::voxel::check_finite("grid origin", &min)?;
-            let max = Point3::from([0, 1, 2].map(|a| hi[a].max(min[a])));
-            let dims = match dims {
-                Some(d) => d,
-                None => grid_dims(&Aabb { min, max }, resolution_m)?,
-            };
-            VoxelGrid::new(dims, resolution_m, min)?
-        }
-    };
+        .into());
+    }
+    let mut grid = crate::formats::grid_over_data(origin, shape, lo, hi, resolution_m)?;
     let o = grid.origin();
     let to_cells = |p: [f64; 3]| {
         [
@@ -376,6 +362,7 @@ fn malformed(path: &Path, message: impl Into<String>) -> GridError {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use nalgebra::Point3;
 
     fn tetra() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         (
