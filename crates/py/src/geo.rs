@@ -17,19 +17,6 @@ use crate::detach;
 use crate::errors::invalid_input;
 use crate::grid::PyVoxelGrid;
 
-/// `fill="auto" | "surface" | "solid"`.
-pub(crate) fn mesh_fill(py: Python<'_>, name: &str) -> PyResult<MeshFill> {
-    match name {
-        "auto" => Ok(MeshFill::Auto),
-        "surface" => Ok(MeshFill::Surface),
-        "solid" => Ok(MeshFill::Solid),
-        other => Err(invalid_input(
-            py,
-            format!("fill must be \"auto\", \"surface\" or \"solid\", got {other:?}"),
-        )),
-    }
-}
-
 /// The rows of an `(M, 3)` integer array-like of vertex indices; an empty sequence is no faces.
 ///
 /// # Errors
@@ -119,7 +106,7 @@ pub fn read_mesh_py(
         resolution: Some(resolution),
         origin: origin_from(origin)?.map(Into::into),
         shape: shape_from(py, shape)?.map(Into::into),
-        fill: mesh_fill(py, fill)?,
+        fill: crate::maps::mesh_fill(py, fill)?,
         ..MapOptions::default()
     };
     detach(py, move || read_mesh(&path, &opts)).map(PyVoxelGrid::from)

@@ -360,7 +360,7 @@ impl PyVoxelGrid {
         shape: Option<(i128, i128, i128)>,
         fill: &str,
     ) -> PyResult<Self> {
-        let fill = crate::geo::mesh_fill(py, fill)?;
+        let fill = maps::mesh_fill(py, fill)?;
         let vertices = float_rows::<3>(vertices, "vertices", "(N, 3) (x, y, z)")?;
         let faces = crate::geo::faces_from(faces)?;
         let origin = crate::geo::origin_from(origin)?;
