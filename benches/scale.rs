@@ -4,16 +4,15 @@
 //! `Planner::plan_many` on 1 and 2 threads.
 //!
 //! Modes:
-//! - `octile_astar`: [`PlannerConfig::default`], the exact length-optimal search.
+//! - `octile_astar`: [`PlannerConfig::default`] with [`Algorithm::AStar`], the exact
+//!   length-optimal search.
 //! - `dastar_density_aware`: [`PlannerConfig::density_aware`], the path generator's default
 //!   (penalties on edges, weighted A* of weight 1.5).
 //! - `dastar_edge_cost`: [`PlannerConfig::density_cost`], exact for the penalised cost.
 //! - `dastar_printed_eq5`: [`PlannerConfig::paper_density`], the paper's Eq. 5 as printed. It
 //!   takes about 100 s and 0.8 GB per corner-to-corner query on the 1 km city, so it only runs
 //!   with `DASTAR_BENCH_PRINTED=1` (and then only corner to corner on the 1 km city).
-//! - JPS: the jump point search of issue 8 part 1 lands in another branch; once
-//!   `PlannerConfig::algorithm` exists, add `("jps", PlannerConfig { algorithm: Algorithm::Jps,
-//!   ..PlannerConfig::default() })` to [`modes`] — marked `JPS:` below.
+//! - `octile_jps`: jump point search on the same octile configuration (same optimal cost).
 //!
 //! - On the 2 km city the exact penalised search (over a minute per corner query) only runs with
 //!   `DASTAR_BENCH_SLOW=1`.
@@ -31,7 +30,7 @@ use std::time::Duration;
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use dastar::grid::nalgebra::Point3;
 use dastar::grid::{CityConfig, GridIndex, Scene, VoxelGrid};
-use dastar::planner::{Planner, PlannerConfig};
+use dastar::planner::{Algorithm, Planner, PlannerConfig};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -96,8 +95,14 @@ fn random_queries(grid: &VoxelGrid) -> Vec<(GridIndex, GridIndex)> {
 /// The planner configurations compared.
 fn modes() -> Vec<(&'static str, PlannerConfig)> {
     let mut out = vec![
-        ("octile_astar", PlannerConfig::default()),
-        // JPS: ("jps", PlannerConfig { algorithm: Algorithm::Jps, ..PlannerConfig::default() }),
+        (
+            "octile_astar",
+            PlannerConfig::default().with_algorithm(Algorithm::AStar),
+        ),
+        (
+            "octile_jps",
+            PlannerConfig::default().with_algorithm(Algorithm::Jps),
+        ),
         ("dastar_density_aware", PlannerConfig::density_aware()),
         ("dastar_edge_cost", PlannerConfig::density_cost()),
     ];

@@ -39,7 +39,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         t_inflate.as_secs_f64()
     );
     let mut modes = vec![
-        ("octile A*".to_owned(), PlannerConfig::default()),
+        (
+            "octile A*".to_owned(),
+            PlannerConfig::default().with_algorithm(Algorithm::AStar),
+        ),
+        (
+            "octile JPS".to_owned(),
+            PlannerConfig::default().with_algorithm(Algorithm::Jps),
+        ),
         (
             "DA* edge costs (exact)".to_owned(),
             PlannerConfig::density_cost(),

@@ -50,8 +50,8 @@ pub mod prelude {
         CertifiedPath, Pipeline, PipelineConfig, PipelineResult, StageTimings,
     };
     pub use crate::planner::{
-        Connectivity, Heuristic, PenaltyPlacement, PlanError, PlannedPath, Planner, PlannerConfig,
-        SimplifyConfig, Waypoints,
+        Algorithm, Connectivity, Heuristic, PenaltyPlacement, PlanError, PlannedPath, Planner,
+        PlannerConfig, SimplifyConfig, Waypoints,
     };
     pub use crate::quadsim::{FlightMetrics, Outcome, PidGains, SimConfig};
     pub use nalgebra::Point3;
