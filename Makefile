@@ -26,7 +26,7 @@ $(VENV)/.installed: crates/py/pyproject.toml Makefile
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5" \
 		"pandas>=2" "pyarrow>=14" "tqdm>=4.60" "ray>=2.40" "matplotlib>=3.8" "mypy>=1.10" "scipy>=1.13" \
-		"pyoctomap==1.2.2" "plyfile>=1.1" "pypcd4>=1.5" "laspy>=2.7" "trimesh>=4,<6" "rtree>=1" "mapbox-earcut>=1" "shapely>=2,<3" "pyproj>=3"
+		"pyoctomap==1.2.2" "plyfile>=1.1" "pypcd4>=1.5" "laspy>=2.7" "lazrs>=0.6" "trimesh>=4,<6" "rtree>=1" "mapbox-earcut>=1" "shapely>=2,<3" "pyproj>=3"
 	touch $@
 
 python: $(VENV)/.installed ## Build dastar_rs into the local virtualenv (.venv)

@@ -1,5 +1,5 @@
 """Writes the tiny example maps of examples/maps/, one per format, each with independent
-writers: the OctoMap library (pyoctomap), plyfile, pypcd4 and laspy.
+writers: the OctoMap library (pyoctomap), plyfile, pypcd4 and laspy (with lazrs for .laz).
 
 Every file is the same little world: a 20 x 16 x 8 m block with two buildings, the ground at
 z = 0, from (1, 1, 1) to (19, 15, 1) clear. Run from the repository:
@@ -59,6 +59,7 @@ def main() -> None:
     las = laspy.LasData(header)
     las.x, las.y, las.z = pts.T
     las.write(HERE / "block.las")
+    las.write(HERE / "block.laz", laz_backend=laspy.LazBackend.Lazrs)  # LASzip-compressed, by lazrs
     for p in sorted(HERE.glob("block.*")):
         print(f"{p.name}: {p.stat().st_size} bytes")
 

@@ -35,6 +35,7 @@ fn fly_on_the_example_map_of_every_format() {
         ("block.ply", false),
         ("block.pcd", false),
         ("block.las", false),
+        ("block.laz", false),
     ] {
         let path = examples().join(name);
         let path = path.to_str().expect("utf-8");

@@ -205,6 +205,41 @@ def test_las_points_bin_like_numpy(tmp_path: Path, version: str, point_format: i
     assert_binned(grid, scaled, 0.5)
 
 
+def write_laz(path: Path, pts: np.ndarray, point_format: int, version: str) -> None:
+    """A LAZ file compressed by laspy's lazrs backend (LASzip's format, another implementation)."""
+    header = laspy.LasHeader(point_format=point_format, version=version)
+    header.scales = np.array([0.001, 0.001, 0.001])
+    header.offsets = np.array([500000.0, 5400000.0, 100.0])
+    las = laspy.LasData(header)
+    las.x, las.y, las.z = pts.T
+    las.write(path, laz_backend=laspy.LazBackend.LazrsParallel)
+
+
+@pytest.mark.parametrize(("version", "point_format"), [("1.2", 1), ("1.4", 6)])
+def test_laz_points_bin_like_numpy(tmp_path: Path, version: str, point_format: int) -> None:
+    # More points than one LAZ chunk (50,000) and than one of our decode batches (65,536).
+    pts = cloud(70_000, seed=5, scale=40.0) + np.array([500010.0, 5400020.0, 100.0])
+    path = tmp_path / "cloud.laz"
+    write_laz(path, pts, point_format, version)
+    back = laspy.read(path)
+    assert back.header.point_format.id == point_format and back.header.are_points_compressed
+    scaled = np.column_stack([np.asarray(c, dtype=np.float64) for c in (back.x, back.y, back.z)])
+    grid, report = VoxelGrid.load(path, resolution=0.5, return_report=True)
+    assert report["points"] == report["binned"] == 70_000
+    assert_binned(grid, scaled, 0.5)
+
+
+def test_truncated_laz_is_an_error(tmp_path: Path) -> None:
+    path = tmp_path / "cloud.laz"
+    write_laz(path, cloud(70_000, seed=6, scale=10.0) + np.array([500010.0, 5400020.0, 100.0]), 1, "1.2")
+    data = path.read_bytes()
+    for cut in (len(data) // 2, len(data) - 10):
+        short = tmp_path / f"short{cut}.laz"
+        short.write_bytes(data[:cut])
+        with pytest.raises(MapFormatError):
+            VoxelGrid.load(short, resolution=1.0)
+
+
 def test_min_points_and_caller_bounds(tmp_path: Path) -> None:
     rng = np.random.default_rng(9)
     pts = np.repeat(rng.random((300, 3)) * 4, rng.integers(1, 5, 300), axis=0)
@@ -288,8 +323,9 @@ def test_bad_arguments() -> None:
 
 def test_examples_load() -> None:
     examples = Path(__file__).resolve().parents[3] / "examples" / "maps"
-    files = sorted(p for p in examples.iterdir() if p.suffix in {".bt", ".ply", ".pcd", ".las"})
-    assert {p.suffix for p in files} == {".bt", ".ply", ".pcd", ".las"}
+    suffixes = {".bt", ".ply", ".pcd", ".las", ".laz"}
+    files = sorted(p for p in examples.iterdir() if p.suffix in suffixes)
+    assert {p.suffix for p in files} == suffixes
     for path in files:
         grid = VoxelGrid.load(path, resolution=None if path.suffix == ".bt" else 1.0)
         assert grid.occupied_count > 0, path

@@ -1,6 +1,6 @@
-//! LAS point clouds (1.2–1.4; LAZ when the `las` crate is built with its `laz` feature),
-//! read with the `las` crate, which applies each file's scale and offset to the integer
-//! coordinates.
+//! LAS point clouds (1.2–1.4) and their LAZ-compressed form, read with the `las` crate (built
+//! with its `laz` feature, which decompresses with the `laz` crate), which applies each file's
+//! scale and offset to the integer coordinates.
 
 use std::path::Path;
 
@@ -23,10 +23,9 @@ pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<()
         .map_err(|e| PointCloudError::Las(e.to_string()))?;
     let header = reader.header();
     let count = header.number_of_points();
-    // Refuse a point count the file cannot hold before reading (LAZ compresses, so only LAS).
-    let compressed = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("laz"));
+    // Refuse a point count the file cannot hold before reading. A LAZ file's size says nothing
+    // about its count; its points decode in batches, so a false count ends in an error.
+    let compressed = header.point_format().is_compressed;
     let record = u64::from(header.point_format().len());
     let expected = u128::from(count) * u128::from(record);
     if !compressed && expected > u128::from(file_len) {
