@@ -4,7 +4,7 @@ use dastar_grid::VoxelGrid;
 
 use super::rows::{Layouts, Stop};
 use super::rules::{ForcedCache, Rules};
-use crate::moves::{DIRECTIONS, Neighbourhood};
+use crate::moves::{CENTRE, DIRECTIONS, Neighbourhood};
 
 /// What a jump needs to know: the grid, its layouts, the rules and the goal.
 pub(crate) struct Jumper<'a> {
@@ -111,18 +111,23 @@ impl Jumper<'_> {
         let mut at = from;
         loop {
             match rows.scan([at[axis], at[b], at[c]], sign, limit, &mut self.scans) {
-                Stop::Blocked => return None,
                 Stop::Limit => {
                     debug_assert!(on_line, "a scan without the goal ends blocked");
                     return Some((goal, goal[axis].abs_diff(from[axis])));
                 }
-                Stop::Candidate(t) => {
-                    at[axis] = t;
-                    let steps = t.abs_diff(from[axis]);
+                Stop::Event(t) => {
+                    if t < 0 || t >= len {
+                        return None; // the map's edge
+                    }
+                    at[axis] = t as u32;
+                    let occ = self.occupied(at);
+                    if occ & CENTRE != 0 {
+                        return None;
+                    }
+                    let steps = at[axis].abs_diff(from[axis]);
                     if at == goal {
                         return Some((at, steps));
                     }
-                    let occ = self.occupied(at);
                     if self.cache.forced(self.rules, dir, occ) != 0 {
                         return Some((at, steps));
                     }

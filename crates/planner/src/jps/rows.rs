@@ -1,73 +1,145 @@
-//! The occupancy in x-, y- and z-major bit order, so a straight scan along any axis reads 64
-//! cells per word.
+//! Where straight scans stop, precomputed in x-, y- and z-major bit order, so a scan along any
+//! axis reads 64 cells per word.
 //!
-//! Each layout stores one bit row per line of cells along its axis, for every line of the map
-//! and a one-line border around it. Consecutive rows are separated by two occupied bits, so the
-//! two cells past either end of a row read as occupied (outside the map), and guard words at both
-//! ends keep every unaligned read in bounds. That is about one bit per cell per layout.
+//! A straight jump only needs the exact rules where something changes: at a cell that is
+//! occupied, or whose 3×3 cross-section differs from the one before or after it. Those *events*
+//! depend only on the line the scan runs along, so each layout stores, per line of cells along
+//! its axis, one bit per cell: set where a scan along that line must stop. A scan is then one
+//! word read per 64 cells. Consecutive lines are separated by two set bits, so the cells past
+//! either end of a line read as events (the map's edge), and guard words at both ends keep
+//! every unaligned read in bounds. That is about one bit per cell per layout.
 
 use dastar_grid::VoxelGrid;
 
-/// Guard bits before the first row: a backward scan reads up to 65 bits before a row.
-const GUARD: usize = 128;
-/// Occupied bits between consecutive rows.
+/// Guard words before the first row: a backward scan reads up to 65 bits before a row.
+const GUARD_WORDS: usize = 2;
+/// Set bits at least between consecutive rows (each row starts on a word).
 const GAP: usize = 2;
 
-/// The bits of one axis-major layout.
+/// The event bits of one axis-major layout.
 #[derive(Debug)]
 pub(crate) struct AxisRows {
     /// Cells along the axis.
     len: u32,
     /// Lines along the two other axes, border included.
     lines: [u32; 2],
+    /// Words per row: the row's cells and at least [`GAP`] set bits after them.
+    stride: usize,
     bits: Vec<u64>,
 }
 
 impl AxisRows {
+    /// Words per row of a layout whose rows hold `len` cells.
+    fn stride_for(len: u32) -> usize {
+        (len as usize + GAP).div_ceil(64)
+    }
+
     /// Bytes a layout of `dims` along `axis` takes.
     pub fn bytes_for(dims: [u32; 3], axis: usize) -> u128 {
         let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
         let rows = (u128::from(dims[b]) + 2) * (u128::from(dims[c]) + 2);
-        (GUARD as u128 + GAP as u128 + rows * (u128::from(dims[axis]) + GAP as u128) + 256)
-            .div_ceil(64)
-            * 8
+        // Guards before and after: an unaligned 128-bit read spans three words.
+        (2 * GUARD_WORDS as u128 + 1 + rows * Self::stride_for(dims[axis]) as u128) * 8
+    }
+
+    /// A layout of `grid`'s shape along `axis` with every bit set.
+    fn all_set(grid: &VoxelGrid, axis: usize) -> Self {
+        let dims = grid.dims();
+        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+        Self {
+            len: dims[axis],
+            lines: [dims[b] + 2, dims[c] + 2],
+            stride: Self::stride_for(dims[axis]),
+            bits: vec![u64::MAX; (Self::bytes_for(dims, axis) / 8) as usize],
+        }
     }
 
     /// The layout of `grid` along `axis` (0 = x, 1 = y, 2 = z).
     pub fn new(grid: &VoxelGrid, axis: usize) -> Self {
-        let dims = grid.dims();
+        use rayon::prelude::*;
+        let occupancy = Self::occupancy(grid, axis);
+        let mut out = Self::all_set(grid, axis);
+        let (len, stride, lines) = (i64::from(out.len), out.stride, out.lines);
+        let plane_words = stride * lines[0] as usize;
+        // One plane of rows (a value of the third axis) per task; the border planes stay set.
+        out.bits[GUARD_WORDS..GUARD_WORDS + plane_words * lines[1] as usize]
+            .par_chunks_mut(plane_words)
+            .enumerate()
+            .filter(|&(lc, _)| lc >= 1 && lc + 1 < lines[1] as usize)
+            .for_each(|(lc, plane)| {
+                for lb in 1..lines[0] - 1 {
+                    let rows: [usize; 9] = std::array::from_fn(|r| {
+                        occupancy.row(lb - 1 + (r % 3) as u32, lc as u32 - 1 + (r / 3) as u32)
+                    });
+                    let row = &mut plane[lb as usize * stride..(lb as usize + 1) * stride];
+                    let mut base = 0i64;
+                    for word in row.iter_mut() {
+                        if base >= len {
+                            break; // the gap after the row stays set
+                        }
+                        let mut events = occupancy.read128(rows[4], base) as u64;
+                        for &r in &rows {
+                            // Bit i of `x` is cell base − 1 + i.
+                            let x = occupancy.read128(r, base - 1);
+                            let at = (x >> 1) as u64;
+                            events |= (at ^ x as u64) | (at ^ (x >> 2) as u64);
+                        }
+                        let n = len - base;
+                        if n < 64 {
+                            events |= u64::MAX << n;
+                        }
+                        *word = events;
+                        base += 64;
+                    }
+                }
+            });
+        out
+    }
+
+    /// The occupancy of `grid` in this layout's order, cells outside the map occupied.
+    fn occupancy(grid: &VoxelGrid, axis: usize) -> Self {
+        let [nx, ny, nz] = grid.dims();
         let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
-        let len = dims[axis];
-        let lines = [dims[b] + 2, dims[c] + 2];
-        let words = (Self::bytes_for(dims, axis) / 8) as usize;
-        let mut out = Self {
-            len,
-            lines,
-            bits: vec![u64::MAX; words],
-        };
-        // Clear the cells of every inner row, then set the occupied ones.
-        for lc in 1..=dims[c] {
-            for lb in 1..=dims[b] {
+        let mut out = Self::all_set(grid, axis);
+        for lc in 1..out.lines[1] - 1 {
+            for lb in 1..out.lines[0] - 1 {
                 let row = out.row(lb, lc);
-                out.clear(row, row + len as usize);
+                out.clear(row, row + out.len as usize);
             }
         }
-        let [nx, ny, _] = dims;
-        for (w, &word) in grid.words().iter().enumerate() {
-            let mut rest = word;
-            while rest != 0 {
-                let flat = w * 64 + rest.trailing_zeros() as usize;
-                rest &= rest - 1;
-                let cell = [
-                    (flat % nx as usize) as u32,
-                    ((flat / nx as usize) % ny as usize) as u32,
-                    (flat / (nx as usize * ny as usize)) as u32,
-                ];
-                let p = out.row(cell[b] + 1, cell[c] + 1) + cell[axis] as usize;
-                out.bits[p >> 6] |= 1 << (p & 63);
+        // Each x-line of the grid, 64 cells at a time, without divisions.
+        let words = grid.words();
+        for z in 0..nz {
+            for y in 0..ny {
+                let line = nx as usize * (y as usize + ny as usize * z as usize);
+                let mut x0 = 0;
+                while x0 < nx {
+                    let n = (nx - x0).min(64);
+                    let mut bits = read_bits(words, line + x0 as usize, n);
+                    if axis == 0 {
+                        out.or_bits(out.row(y + 1, z + 1) + x0 as usize, bits);
+                    } else {
+                        while bits != 0 {
+                            let cell = [x0 + bits.trailing_zeros(), y, z];
+                            bits &= bits - 1;
+                            let p = out.row(cell[b] + 1, cell[c] + 1) + cell[axis] as usize;
+                            out.bits[p >> 6] |= 1 << (p & 63);
+                        }
+                    }
+                    x0 += n;
+                }
             }
         }
         out
+    }
+
+    /// Sets the bits of `value` at bits `[p, p + 64)`.
+    fn or_bits(&mut self, p: usize, value: u64) {
+        let (w, s) = (p >> 6, p & 63);
+        self.bits[w] |= value << s;
+        if s != 0 {
+            self.bits[w + 1] |= value >> (64 - s);
+        }
     }
 
     /// Clears bits `[from, to)`.
@@ -94,9 +166,7 @@ impl AxisRows {
     /// The bit of cell 0 of the row at border-shifted line coordinates `(lb, lc)`.
     #[inline]
     fn row(&self, lb: u32, lc: u32) -> usize {
-        GUARD
-            + GAP
-            + (lb as usize + self.lines[0] as usize * lc as usize) * (self.len as usize + GAP)
+        (GUARD_WORDS + (lb as usize + self.lines[0] as usize * lc as usize) * self.stride) * 64
     }
 
     /// 128 bits of a row from cell coordinate `t` on (`t ≥ −128`); bits more than two cells
@@ -114,14 +184,13 @@ impl AxisRows {
     }
 
     /// Scans from cell `at` (its coordinate `t0` along the axis and `b0`, `c0` along the others)
-    /// in direction `sign` for the first cell after it that is either occupied (returned as
-    /// `Stop::Blocked(t)`) or a *candidate*: a free cell whose three cross-sections (the cells
-    /// before, at and after it, 3×3 each) are not all equal, `Stop::Candidate(t)`. `t` never
-    /// passes `limit` (the goal's coordinate, or the map's end): `Stop::Limit` when it is
-    /// reached first.
+    /// in direction `sign` for the first cell after it that is an event: occupied, outside the
+    /// map, or a free cell whose three cross-sections (the cells before, at and after it, 3×3
+    /// each) are not all equal; `Stop::Event(t)`, `t` from −1 (before the map) to the axis
+    /// length (after it). `t` never passes `limit` (the goal's coordinate, or the map's end):
+    /// `Stop::Limit` when it is reached first.
     pub fn scan(&self, [t0, b0, c0]: [u32; 3], sign: i32, limit: i64, words: &mut u64) -> Stop {
-        let rows: [usize; 9] =
-            std::array::from_fn(|r| self.row(b0 + (r % 3) as u32, c0 + (r / 3) as u32));
+        let row = self.row(b0 + 1, c0 + 1);
         let t0 = i64::from(t0);
         debug_assert!((-1..=i64::from(self.len)).contains(&limit), "limit {limit}");
         // Chunks of 64 cells: forward [s, s + 64), backward (s − 64, s].
@@ -129,19 +198,11 @@ impl AxisRows {
         loop {
             *words += 1;
             let base = if sign > 0 { s } else { s - 63 };
-            let mut changed = 0u64;
-            for &row in &rows {
-                // Bit i of `x` is cell base − 1 + i.
-                let x = self.read128(row, base - 1);
-                let at = (x >> 1) as u64;
-                changed |= (at ^ x as u64) | (at ^ (x >> 2) as u64);
-            }
-            let blocked = self.read128(rows[4], base) as u64;
+            let events = self.read128(row, base) as u64;
             // Keep only cells strictly past t0 and not past the limit.
             let mut valid = u64::MAX;
-            let lo = t0 + 1 - base; // first valid bit going forward
-            let hi = t0 - 1 - base; // last valid bit going backward
             if sign > 0 {
+                let lo = t0 + 1 - base; // first valid bit going forward
                 if lo > 0 {
                     valid &= u64::MAX << lo.min(63);
                 }
@@ -150,6 +211,7 @@ impl AxisRows {
                     valid &= if top < 0 { 0 } else { u64::MAX >> (63 - top) };
                 }
             } else {
+                let hi = t0 - 1 - base; // last valid bit going backward
                 if hi < 63 {
                     valid &= if hi < 0 { 0 } else { u64::MAX >> (63 - hi) };
                 }
@@ -158,19 +220,14 @@ impl AxisRows {
                     valid &= if bottom > 63 { 0 } else { u64::MAX << bottom };
                 }
             }
-            let events = (changed | blocked) & valid;
+            let events = events & valid;
             if events != 0 {
                 let i = if sign > 0 {
                     events.trailing_zeros()
                 } else {
                     events.ilog2()
                 };
-                let t = base + i64::from(i);
-                return if blocked & (1 << i) != 0 {
-                    Stop::Blocked
-                } else {
-                    Stop::Candidate(t as u32)
-                };
+                return Stop::Event(base + i64::from(i));
             }
             let end = if sign > 0 { base + 63 } else { base };
             if (sign > 0 && end >= limit) || (sign < 0 && end <= limit) {
@@ -181,13 +238,30 @@ impl AxisRows {
     }
 }
 
+/// `n` (≤ 64) consecutive bits of `words` from bit `flat` on; bits past the end read as zero.
+#[inline]
+fn read_bits(words: &[u64], flat: usize, n: u32) -> u64 {
+    let (w, s) = (flat >> 6, flat & 63);
+    let lo = words.get(w).copied().unwrap_or(0) >> s;
+    let hi = if s == 0 {
+        0
+    } else {
+        words.get(w + 1).copied().unwrap_or(0) << (64 - s)
+    };
+    let bits = lo | hi;
+    if n == 64 {
+        bits
+    } else {
+        bits & ((1u64 << n) - 1)
+    }
+}
+
 /// Where a straight scan stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Stop {
-    /// The next cell is occupied or outside the map: the jump ends without a jump point.
-    Blocked,
-    /// A cell whose surroundings change: the exact rules decide there.
-    Candidate(u32),
+    /// A cell that is occupied, outside the map (−1 or the axis length), or whose surroundings
+    /// change: the exact rules decide there.
+    Event(i64),
     /// The limit (the goal, or the map's last cell) is reached with nothing on the way.
     Limit,
 }
@@ -242,13 +316,13 @@ mod tests {
                 occ(x)
             };
             if cell(t, 0, 0) {
-                return Stop::Blocked;
+                return Stop::Event(t);
             }
             for db in -1..=1 {
                 for dc in -1..=1 {
                     let v = cell(t, db, dc);
                     if cell(t - 1, db, dc) != v || cell(t + 1, db, dc) != v {
-                        return Stop::Candidate(t as u32);
+                        return Stop::Event(t);
                     }
                 }
             }
