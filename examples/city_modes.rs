@@ -1,10 +1,15 @@
-//! Plans corner to corner across a procedural city with octile A* and each Density-A* mode and
-//! prints time, expansions and cost: a quick look before `cargo bench --bench scale`.
+//! Plans corner to corner across a procedural city with octile A*, jump point search and each
+//! Density-A* mode and prints time, expansions and cost: a quick look before
+//! `cargo bench --bench scale`. Times are the first query on a fresh planner (its workspace
+//! pages still to be touched) and the median of the next [`REPEATS`].
 //!
 //! `cargo run --release --example city_modes -- [size_m] [height_m] [seed] [weight...]`
 //! (defaults 1000 150 0; extra arguments are weights of the density-aware mode to try).
 
 use std::time::Instant;
+
+/// Queries timed after the first, per mode.
+const REPEATS: usize = 5;
 
 use dastar::grid::CityConfig;
 use dastar::prelude::*;
@@ -73,19 +78,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut exact_cost = None;
     for (name, planner_config) in modes {
+        let clock = Instant::now();
         let mut planner = Planner::new(&grid, planner_config)?;
+        let t_new = clock.elapsed();
         let path = planner.plan_world(start, goal)?;
+        let mut again: Vec<f64> = (0..REPEATS)
+            .map(|_| {
+                planner
+                    .plan_world(start, goal)
+                    .map(|p| p.stats.elapsed.as_secs_f64() * 1e3)
+            })
+            .collect::<Result<_, _>>()?;
+        again.sort_by(f64::total_cmp);
         if name.starts_with("DA* edge costs (exact)") {
             exact_cost = Some(path.cost);
         }
         let ratio = exact_cost.map_or(String::new(), |c| format!("{:.4}", path.cost / c));
         println!(
-            "{name:<30} {:>9.1} ms {:>9} expanded  cost {:>9.2} ({ratio:>6} of exact DA*)  length {:>8.2} m  mean d_obs {:.4}",
+            "{name:<24} first {:>8.1} ms, then {:>8.1} ms {:>9} expanded  cost {:>8.2} ({ratio:>6} of exact DA*)  length {:>8.2} m  mean d_obs {:.4}  (planner built in {:.0} ms)",
             path.stats.elapsed.as_secs_f64() * 1e3,
+            again[REPEATS / 2],
             path.stats.expanded,
             path.cost,
             path.length_m,
-            path.d_obs.iter().sum::<f64>() / path.d_obs.len() as f64
+            path.d_obs.iter().sum::<f64>() / path.d_obs.len() as f64,
+            t_new.as_secs_f64() * 1e3
         );
     }
     Ok(())
