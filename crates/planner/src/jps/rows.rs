@@ -190,50 +190,51 @@ impl AxisRows {
     /// length (after it). `t` never passes `limit` (the goal's coordinate, or the map's end):
     /// `Stop::Limit` when it is reached first.
     pub fn scan(&self, [t0, b0, c0]: [u32; 3], sign: i32, limit: i64, words: &mut u64) -> Stop {
-        let row = self.row(b0 + 1, c0 + 1);
-        let t0 = i64::from(t0);
         debug_assert!((-1..=i64::from(self.len)).contains(&limit), "limit {limit}");
-        // Chunks of 64 cells: forward [s, s + 64), backward (s − 64, s].
-        let mut s = t0 + i64::from(sign);
-        loop {
-            *words += 1;
-            let base = if sign > 0 { s } else { s - 63 };
-            let events = self.read128(row, base) as u64;
-            // Keep only cells strictly past t0 and not past the limit.
-            let mut valid = u64::MAX;
-            if sign > 0 {
-                let lo = t0 + 1 - base; // first valid bit going forward
-                if lo > 0 {
-                    valid &= u64::MAX << lo.min(63);
+        // Rows start on a word, and the cells just past both ends are events (the next row's
+        // gap, or the previous row's padding), so every scan ends inside the bits.
+        let row = (self.row(b0 + 1, c0 + 1) / 64) as i64;
+        let word = |t: i64| self.bits[(row + t.div_euclid(64)) as usize];
+        if sign > 0 {
+            let mut t = i64::from(t0) + 1;
+            loop {
+                *words += 1;
+                let shift = t.rem_euclid(64);
+                // Bit i is cell t + i.
+                let events = word(t) >> shift;
+                if events != 0 {
+                    let at = t + i64::from(events.trailing_zeros());
+                    return if at > limit {
+                        Stop::Limit
+                    } else {
+                        Stop::Event(at)
+                    };
                 }
-                let top = limit - base;
-                if top < 63 {
-                    valid &= if top < 0 { 0 } else { u64::MAX >> (63 - top) };
-                }
-            } else {
-                let hi = t0 - 1 - base; // last valid bit going backward
-                if hi < 63 {
-                    valid &= if hi < 0 { 0 } else { u64::MAX >> (63 - hi) };
-                }
-                let bottom = limit - base;
-                if bottom > 0 {
-                    valid &= if bottom > 63 { 0 } else { u64::MAX << bottom };
+                t += 64 - shift;
+                if t > limit {
+                    return Stop::Limit;
                 }
             }
-            let events = events & valid;
-            if events != 0 {
-                let i = if sign > 0 {
-                    events.trailing_zeros()
-                } else {
-                    events.ilog2()
-                };
-                return Stop::Event(base + i64::from(i));
+        } else {
+            let mut t = i64::from(t0) - 1;
+            loop {
+                *words += 1;
+                let shift = t.rem_euclid(64);
+                // Bit 63 − i is cell t − i.
+                let events = word(t) << (63 - shift);
+                if events != 0 {
+                    let at = t - i64::from(events.leading_zeros());
+                    return if at < limit {
+                        Stop::Limit
+                    } else {
+                        Stop::Event(at)
+                    };
+                }
+                t -= shift + 1;
+                if t < limit {
+                    return Stop::Limit;
+                }
             }
-            let end = if sign > 0 { base + 63 } else { base };
-            if (sign > 0 && end >= limit) || (sign < 0 && end <= limit) {
-                return Stop::Limit;
-            }
-            s += 64 * i64::from(sign);
         }
     }
 }
