@@ -1,0 +1,69 @@
+"""Loads a 10^8-point binary PLY cloud (1.2 GB of float32 x y z, uniform in a 1000 x 1000 x 100 m
+box) at 1 m cells in a fresh process and prints the file size, the load time and the
+process's peak resident memory before and after the load, in MB.
+
+    .venv/bin/python examples/maps/bench_big_cloud.py [--points N] [--dir DIR]
+
+Not a test: a measurement for the README. The reader streams the file twice (bounds, then
+binning), so the peak should be the grid's bits and the interpreter, not the points.
+The file is written in 10^7-point slices, so writing it does not hold the cloud either.
+"""
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+CHILD = r"""
+import json, sys, time
+from dastar_rs import VoxelGrid
+def hwm():
+    # VmHWM starts afresh at exec (ru_maxrss would carry the parent's peak over).
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+before = hwm()
+t = time.perf_counter()
+grid, report = VoxelGrid.load(sys.argv[1], resolution=1.0, return_report=True)
+elapsed = time.perf_counter() - t
+after = hwm()
+print(json.dumps({"s": elapsed, "rss_before": before, "rss_after": after, "shape": grid.shape,
+                  "occupied": grid.occupied_count, "points": report["points"]}))
+"""
+
+
+def write_cloud(path: Path, points: int) -> None:
+    header = f"ply\nformat binary_little_endian 1.0\nelement vertex {points}\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+    rng = np.random.default_rng(0)
+    scale = np.array([1000.0, 1000.0, 100.0], dtype=np.float32)
+    with path.open("wb") as f:
+        f.write(header.encode())
+        done = 0
+        while done < points:
+            n = min(10_000_000, points - done)
+            (rng.random((n, 3), dtype=np.float32) * scale).astype("<f4").tofile(f)
+            done += n
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--points", type=int, default=100_000_000)
+    parser.add_argument("--dir", default=None, help="where to write the temporary file")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(dir=args.dir) as tmp:
+        path = Path(tmp) / "big.ply"
+        write_cloud(path, args.points)
+        out = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, check=True)
+        r = json.loads(out.stdout)
+        print(
+            f"{path.name}: {r['points']} points, file {path.stat().st_size / 1e6:.0f} MB, load {r['s']:.2f} s, "
+            f"peak RSS {r['rss_before']:.0f} -> {r['rss_after']:.0f} MB, grid {tuple(r['shape'])}, {r['occupied']} occupied"
+        )
+
+
+if __name__ == "__main__":
+    main()
