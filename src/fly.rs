@@ -85,13 +85,78 @@ pub enum TripletReach {
     Fixed,
     /// `r_reach_i = clamp(gain · slack_i, min_m, r_reach)`, where `slack_i` is the smallest
     /// clearance beyond the UAV radius (distance to the nearest raw obstacle minus the radius)
-    /// of the path points within `r_reach` of waypoint `i` along the path.
+    /// of the path points within `r_reach` of waypoint `i` along the path; with `speed`, also a
+    /// speed limit per waypoint from the same slack ([`SlackSpeed`]).
     Clearance {
         /// Reach radius per metre of slack.
         gain: f64,
         /// The smallest reach radius, m.
         min_m: f64,
+        /// The slack supervisor: slower where the slack is small (`None`: the follower's
+        /// `v_max` everywhere).
+        speed: Option<SlackSpeed>,
     },
+}
+
+/// The slack supervisor of [`TripletReach::Clearance`] (ours): a speed limit per waypoint, so
+/// that the vehicle's overshoot fits in the room it has there.
+///
+/// Eq. 9–10 steer at a point ahead and the velocity loop lags the command, so the flown path
+/// swings off the waypoints' polyline by an amount that grows with the speed. Where the curve
+/// itself runs within centimetres of the UAV radius, that swing alone takes the vehicle inside
+/// it. The supervisor leaves Eq. 9–10 as they are and lowers only the final clamp (`v_final`'s
+/// `v_max`) while waypoint `i` is current to
+///
+/// ```text
+/// v_i = min(v_max, min_mps + gain_per_s · slack_i),  then  v_i ≤ √(v_(i+1)² + 2·decel_mps2·d_i)
+/// ```
+///
+/// (`slack_i` as for the reach radius, `d_i` the distance to the next waypoint): the second,
+/// backward, pass makes the limits fall no faster than the vehicle can brake.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlackSpeed {
+    /// Speed allowed per metre of slack, 1/s.
+    pub gain_per_s: f64,
+    /// Speed allowed where there is no slack at all, m/s.
+    pub min_mps: f64,
+    /// The deceleration the limits leave the vehicle to slow down between waypoints, m/s².
+    pub decel_mps2: f64,
+}
+
+impl SlackSpeed {
+    /// Checks the fields.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] (`triplet_reach`) when a field is not finite and positive.
+    pub fn validate(&self) -> Result<()> {
+        for (name, value) in [
+            ("gain_per_s", self.gain_per_s),
+            ("min_mps", self.min_mps),
+            ("decel_mps2", self.decel_mps2),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::InvalidConfig {
+                    field: "triplet_reach",
+                    reason: format!("speed {name} must be finite and positive, got {value}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The speed limit per waypoint for `slack_m` (one per waypoint, m, infinite where no
+    /// obstacle is near) along `waypoints`, before the follower's own `v_max` caps it.
+    pub fn limits(&self, waypoints: &[Point3<f64>], slack_m: &[f64]) -> Vec<f64> {
+        let mut v: Vec<f64> = slack_m
+            .iter()
+            .map(|s| self.min_mps + self.gain_per_s * s)
+            .collect();
+        for i in (0..v.len().saturating_sub(1)).rev() {
+            let d = (waypoints[i + 1] - waypoints[i]).norm();
+            v[i] = v[i].min((v[i + 1] * v[i + 1] + 2.0 * self.decel_mps2 * d).sqrt());
+        }
+        v
+    }
 }
 
 impl TripletReach {
@@ -101,15 +166,21 @@ impl TripletReach {
     /// [`Error::InvalidConfig`] (`triplet_reach`) when `gain` or `min_m` is not finite and
     /// positive.
     pub fn validate(&self) -> Result<()> {
-        if let Self::Clearance { gain, min_m } = *self
-            && !(gain.is_finite() && gain > 0.0 && min_m.is_finite() && min_m > 0.0)
+        if let Self::Clearance {
+            gain, min_m, speed, ..
+        } = *self
         {
-            return Err(Error::InvalidConfig {
-                field: "triplet_reach",
-                reason: format!(
-                    "gain and min_m must be finite and positive, got gain {gain}, min_m {min_m}"
-                ),
-            });
+            if !(gain.is_finite() && gain > 0.0 && min_m.is_finite() && min_m > 0.0) {
+                return Err(Error::InvalidConfig {
+                    field: "triplet_reach",
+                    reason: format!(
+                        "gain and min_m must be finite and positive, got gain {gain}, min_m {min_m}"
+                    ),
+                });
+            }
+            if let Some(speed) = speed {
+                speed.validate()?;
+            }
         }
         Ok(())
     }
@@ -143,7 +214,8 @@ impl TripletReach {
     }
 
     /// The triplet follower's reference for `waypoints` among `world`'s obstacles, for a UAV
-    /// of `uav_radius_m` and a follower whose largest reach radius is `r_reach_m`.
+    /// of `uav_radius_m` and a follower whose largest reach radius is `r_reach_m`. The
+    /// [`SlackSpeed`] limits are not capped here: the follower caps them at its own `v_max`.
     pub fn reference(
         self,
         waypoints: Vec<Point3<f64>>,
@@ -153,12 +225,20 @@ impl TripletReach {
     ) -> Reference {
         match self {
             Self::Fixed => Reference::Waypoints(waypoints),
-            Self::Clearance { gain, min_m } => {
-                let reach_m = clearance_reach(&waypoints, world, uav_radius_m, r_reach_m)
-                    .into_iter()
+            Self::Clearance {
+                gain, min_m, speed, ..
+            } => {
+                let slack = clearance_reach(&waypoints, world, uav_radius_m, r_reach_m);
+                let reach_m = slack
+                    .iter()
                     .map(|slack| (gain * slack).clamp(min_m.min(r_reach_m), r_reach_m))
                     .collect();
-                Reference::WaypointsWithReach { waypoints, reach_m }
+                let speed_mps = speed.map(|s| s.limits(&waypoints, &slack));
+                Reference::WaypointsWithReach {
+                    waypoints,
+                    reach_m,
+                    speed_mps,
+                }
             }
         }
     }
@@ -220,9 +300,11 @@ impl Default for FlyConfig {
     ///   whose raw nodes are one cell (1–1.73 m) apart, 1.1 m on average on the paper's scenes.
     ///   The triplet follower's speed grows with the spacing (see the README's Table 4): at the
     ///   raw path's own 1.1–1.2 m, DA\* and Original A\* take the same time to within 3 %.
-    /// - `triplet_reach = TripletReach::Clearance { gain: 3.0, min_m: 0.1 }`: ours; keeps the
-    ///   triplet rows clear of the UAV radius on 100 random scenes at 1–2 % more reach time
-    ///   than the paper's fixed 2 m (gain 2: 1–7 %, gain 1: 25–35 %; see the README's Table 4).
+    /// - `triplet_reach = TripletReach::Clearance { gain: 3.0, min_m: 0.1, speed }` with
+    ///   `speed = Some(DEFAULT_SLACK_SPEED)` ([`FlyConfig::DEFAULT_TRIPLET_REACH`]): ours; keeps
+    ///   the triplet rows clear of the UAV radius on 100 random scenes (`make verify-flight`)
+    ///   at 1–2 % more reach time than the paper's fixed 2 m (gain 2: 1–7 %, gain 1: 25–35 %;
+    ///   see the README's Table 4). The slack supervisor ([`SlackSpeed`]) adds under 0.2 %.
     fn default() -> Self {
         Self {
             pipeline: PipelineConfig::default(),
@@ -246,6 +328,14 @@ impl FlyConfig {
     pub const DEFAULT_TRIPLET_REACH: TripletReach = TripletReach::Clearance {
         gain: 3.0,
         min_m: 0.1,
+        speed: Some(Self::DEFAULT_SLACK_SPEED),
+    };
+
+    /// The default slack supervisor of [`DEFAULT_TRIPLET_REACH`](Self::DEFAULT_TRIPLET_REACH).
+    pub const DEFAULT_SLACK_SPEED: SlackSpeed = SlackSpeed {
+        gain_per_s: 5.0,
+        min_mps: 0.3,
+        decel_mps2: 1.0,
     };
 
     /// Checks every field and the nested configurations.
@@ -474,8 +564,10 @@ pub fn resample_polyline_within(
 /// Eq. 9 aims at the midpoint of the current and next waypoints, and the follower advances
 /// near it, so it flies from chord midpoint to chord midpoint: past waypoint `k` it passes
 /// `d_k / 2` inside it, `d_k` being the distance from `w_k` to the chord `w_(k−1) w_(k+1)`.
-/// Where that exceeds a quarter of the waypoint's slack, the sample points halfway along both
-/// neighbouring chords are added, until none does or the chords hold no more samples.
+/// Where that exceeds a tenth of the least slack of the samples from `w_(k−1)` to `w_(k+1)`
+/// (the stretch the cut crosses: at a building's corner the waypoint itself can have three
+/// times the room of the curve between it and its neighbour), the sample points halfway along
+/// both neighbouring chords are added, until none does or the chords hold no more samples.
 fn refine_corners(
     samples: &[Point3<f64>],
     waypoints: Vec<Point3<f64>>,
@@ -502,7 +594,13 @@ fn refine_corners(
                 samples[index[k + 1]],
             );
             let cut = 0.5 * point_segment_distance(w, a, b);
-            if cut > 0.1 * slack(&w) {
+            // The cut crosses the stretch between the neighbours, not the waypoint alone: judge
+            // it by the least slack of that stretch's samples.
+            let room = samples[index[k - 1]..=index[k + 1]]
+                .iter()
+                .map(&slack)
+                .fold(f64::INFINITY, f64::min);
+            if cut > 0.1 * room {
                 for (lo, hi) in [(index[k - 1], index[k]), (index[k], index[k + 1])] {
                     if hi > lo + 1 {
                         insert.push(lo + (hi - lo) / 2);

@@ -117,6 +117,14 @@ struct FlyArgs {
     /// With `--triplet-reach clearance`: the smallest reach radius, m.
     #[arg(long, default_value_t = REACH_MIN)]
     reach_min: f64,
+    /// With `--triplet-reach clearance`: the slack supervisor's speed limit per metre of slack
+    /// beyond the UAV radius, 1/s (0 turns the supervisor off).
+    #[arg(long, default_value_t = SLACK_SPEED.gain_per_s)]
+    slack_speed_gain: f64,
+    /// With `--triplet-reach clearance`: the slack supervisor's speed limit where there is no
+    /// slack, m/s.
+    #[arg(long, default_value_t = SLACK_SPEED.min_mps)]
+    slack_speed_min: f64,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -163,7 +171,17 @@ struct Table4Args {
     /// With `--triplet-reach clearance`: the smallest reach radius, m.
     #[arg(long, default_value_t = REACH_MIN)]
     reach_min: f64,
+    /// With `--triplet-reach clearance`: the slack supervisor's speed per metre of slack, 1/s
+    /// (0: off; as `dastar fly`).
+    #[arg(long, default_value_t = SLACK_SPEED.gain_per_s)]
+    slack_speed_gain: f64,
+    /// With `--triplet-reach clearance`: the slack supervisor's speed with no slack, m/s.
+    #[arg(long, default_value_t = SLACK_SPEED.min_mps)]
+    slack_speed_min: f64,
 }
+
+/// The default slack supervisor: `FlyConfig::default()`'s.
+const SLACK_SPEED: dastar::fly::SlackSpeed = dastar::fly::FlyConfig::DEFAULT_SLACK_SPEED;
 
 /// The default of `--reach-gain`: `FlyConfig::default()`'s.
 const REACH_GAIN: f64 = match dastar::fly::FlyConfig::DEFAULT_TRIPLET_REACH {
@@ -177,11 +195,25 @@ const REACH_MIN: f64 = match dastar::fly::FlyConfig::DEFAULT_TRIPLET_REACH {
     dastar::fly::TripletReach::Fixed => 0.1,
 };
 
-/// The triplet reach of the flags.
-fn triplet_reach(reach: ReachArg, gain: f64, min_m: f64) -> dastar::fly::TripletReach {
+/// The triplet reach of the flags: `(gain, min_m)` of the reach radius, `(gain, min)` of the
+/// slack supervisor (a gain of 0 turns it off).
+fn triplet_reach(
+    reach: ReachArg,
+    (gain, min_m): (f64, f64),
+    (speed_gain, speed_min): (f64, f64),
+) -> dastar::fly::TripletReach {
     match reach {
         ReachArg::Fixed => dastar::fly::TripletReach::Fixed,
-        ReachArg::Clearance => dastar::fly::TripletReach::Clearance { gain, min_m },
+        ReachArg::Clearance => dastar::fly::TripletReach::Clearance {
+            gain,
+            min_m,
+            // Exactly 0 is the documented "off"; anything else is validated.
+            speed: (speed_gain.to_bits() != 0.0f64.to_bits()).then_some(dastar::fly::SlackSpeed {
+                gain_per_s: speed_gain,
+                min_mps: speed_min,
+                ..SLACK_SPEED
+            }),
+        },
     }
 }
 
@@ -863,7 +895,11 @@ fn fly(args: &FlyArgs) -> CliResult {
     config.sim.noise.position_sigma_m = args.position_noise;
     config.sim.noise.velocity_sigma_mps = args.velocity_noise;
     config.sim.noise.seed = args.noise_seed;
-    config.triplet_reach = triplet_reach(args.triplet_reach, args.reach_gain, args.reach_min);
+    config.triplet_reach = triplet_reach(
+        args.triplet_reach,
+        (args.reach_gain, args.reach_min),
+        (args.slack_speed_gain, args.slack_speed_min),
+    );
     config.validate()?;
     let (comparison, title) = match map {
         FlyMap::Paper {
@@ -944,7 +980,11 @@ fn reproduce_table4(args: &Table4Args) -> CliResult {
     wind.steady_mps = args.wind.map_or_else(nalgebra::Vector3::zeros, Into::into);
     wind.gust_rms_mps = args.gust_rms;
     wind.seed = args.wind_seed;
-    config.fly.triplet_reach = triplet_reach(args.triplet_reach, args.reach_gain, args.reach_min);
+    config.fly.triplet_reach = triplet_reach(
+        args.triplet_reach,
+        (args.reach_gain, args.reach_min),
+        (args.slack_speed_gain, args.slack_speed_min),
+    );
     config.validate()?;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(config.maps as u64)

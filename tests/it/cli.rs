@@ -359,6 +359,14 @@ fn fly_flag_mistakes_are_one_line_errors() {
         &with_ends(&["--scene", "/nonexistent/city.txt"]),
         "error: cannot access /nonexistent/city.txt",
     );
+    assert_one_line_failure(
+        &with_ends(&["--map", map, "--slack-speed-gain", "-1"]),
+        "speed gain_per_s must be finite and positive, got -1",
+    );
+    assert_one_line_failure(
+        &dastar(&["reproduce", "table4", "--slack-speed-min", "0"]),
+        "speed min_mps must be finite and positive, got 0",
+    );
 }
 
 #[test]

@@ -4,8 +4,9 @@
 //!
 //! CI flies 12 scenes; `make verify-flight` flies 100 (release build).
 
-use dastar::fly::{FlyConfig, Variant, fly_comparison};
+use dastar::fly::{FlyConfig, TripletReach, Variant, fly_comparison, measure_flight};
 use dastar::prelude::*;
+use dastar::quadsim::Reference;
 
 /// The comparison settings of these checks: every step logged.
 fn dense() -> FlyConfig {
@@ -100,6 +101,64 @@ fn the_default_follower_holds_its_curve_in_wind() {
             "seed {seed}"
         );
     }
+}
+
+/// Scene 68 of the sequence (seed 1068, 15 buildings): the DA\* curve runs 6.8 cm outside the
+/// UAV radius past a building's corner, and the triplet follower used to cut that corner by
+/// 11 cm (clearance ≥ 0.4606 m, 0.44 s inside the 0.5 m radius), because the waypoints were
+/// refined by the slack at the corner's waypoint, not along the stretch the cut crosses. Only
+/// the DA\* triplet row is flown (CI-fast), with and without the slack supervisor.
+#[test]
+fn the_triplet_follower_keeps_the_radius_past_a_tight_corner() {
+    let (scene, scene_config) = scene(68);
+    assert_eq!(scene_config.obstacles, 15);
+    let config = dense();
+    let mut pipeline = Pipeline::from_scene(&scene, config.pipeline).expect("the scene builds");
+    let result = pipeline
+        .run(scene_config.start, scene_config.goal)
+        .expect("the scene plans");
+    let world = pipeline.world();
+    let radius = config.pipeline.uav_radius_m;
+    let fly = |reach: TripletReach| {
+        let waypoints =
+            reach.waypoints_along(&result.samples, config.waypoint_spacing_m, world, radius);
+        let reference = reach.reference(waypoints, world, radius, config.sim.triplet.r_reach_m);
+        let flight = dastar::quadsim::simulate(&reference, &config.sim).expect("it flies");
+        let metrics = measure_flight(&flight, &result.samples, world, radius).expect("metrics");
+        (reference, flight.outcome, metrics)
+    };
+    let curve_slack = result
+        .samples
+        .iter()
+        .map(|p| world.distance_to_nearest(p).expect("obstacles").0 - radius)
+        .fold(f64::INFINITY, f64::min);
+    assert!(curve_slack < 0.1, "the curve runs close: {curve_slack}");
+    let (reference, outcome, supervised) = fly(FlyConfig::DEFAULT_TRIPLET_REACH);
+    let Reference::WaypointsWithReach { speed_mps, .. } = reference else {
+        panic!("the clearance reach gives reach radii")
+    };
+    assert!(speed_mps.is_some(), "the supervisor is on by default");
+    assert_eq!(outcome, Outcome::Reached);
+    let guaranteed = supervised.clearance_lower_bound_m.expect("obstacles");
+    assert!(guaranteed >= radius, "clearance ≥ {guaranteed} m");
+    assert_eq!(supervised.safety_violations, 0);
+    // The refined waypoints alone keep the radius; the supervisor adds margin and costs time.
+    let TripletReach::Clearance { gain, min_m, .. } = FlyConfig::DEFAULT_TRIPLET_REACH else {
+        panic!("the default is the clearance reach")
+    };
+    let (_, outcome, unsupervised) = fly(TripletReach::Clearance {
+        gain,
+        min_m,
+        speed: None,
+    });
+    assert_eq!(outcome, Outcome::Reached);
+    let unguaranteed = unsupervised.clearance_lower_bound_m.expect("obstacles");
+    assert!(unguaranteed >= radius, "clearance ≥ {unguaranteed} m");
+    assert!(guaranteed > unguaranteed, "{guaranteed} vs {unguaranteed}");
+    assert!(supervised.reach_time_s > unsupervised.reach_time_s);
+    // The paper's fixed reach: plain waypoints, no supervisor.
+    let (reference, ..) = fly(TripletReach::Fixed);
+    assert!(matches!(reference, Reference::Waypoints(_)));
 }
 
 /// `make verify-flight`: the 100 scenes.

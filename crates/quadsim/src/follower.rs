@@ -142,6 +142,8 @@ pub struct TripletFollower {
     waypoints: Vec<Point3<f64>>,
     /// Per-waypoint reach radii, each at most `config.r_reach_m` (`None`: `r_reach_m` for all).
     reach_m: Option<Vec<f64>>,
+    /// Per-waypoint speed limits, each at most `config.v_max_mps` (`None`: `v_max_mps` for all).
+    speed_mps: Option<Vec<f64>>,
     current: usize,
     config: TripletConfig,
 }
@@ -158,6 +160,7 @@ impl TripletFollower {
         Ok(Self {
             waypoints,
             reach_m: None,
+            speed_mps: None,
             current: 0,
             config,
         })
@@ -183,6 +186,31 @@ impl TripletFollower {
         let mut follower = Self::new(waypoints, config)?;
         follower.reach_m = Some(reach_m.into_iter().map(|r| r.min(cap)).collect());
         Ok(follower)
+    }
+
+    /// The follower with a speed limit per waypoint: while waypoint `i` is current, `v_final`
+    /// is shortened to `min(v_max, speed_mps[i])` instead of `v_max` (Eq. 9–10 unchanged, only
+    /// the limit of the last clamp varies). Ours, not the paper's: a caller that knows how
+    /// much room the vehicle has around each waypoint slows it where its overshoot would not
+    /// fit (the `dastar` facade's slack supervisor).
+    ///
+    /// # Errors
+    /// [`SimError::LengthMismatch`] when `speed_mps` and the waypoints differ in length;
+    /// [`SimError::InvalidInput`] (`speed_mps`) for a limit that is not positive (infinity:
+    /// no limit but `v_max`).
+    pub fn with_speed_limits(mut self, speed_mps: Vec<f64>) -> Result<Self> {
+        validate_per_waypoint("speed_mps", &self.waypoints, &speed_mps, true)?;
+        let cap = self.config.v_max_mps;
+        self.speed_mps = Some(speed_mps.into_iter().map(|v| v.min(cap)).collect());
+        Ok(self)
+    }
+
+    /// The speed limit while waypoint `i` is current, m/s.
+    pub fn speed_limit(&self, i: usize) -> f64 {
+        self.speed_mps
+            .as_ref()
+            .and_then(|v| v.get(i).copied())
+            .unwrap_or(self.config.v_max_mps)
     }
 
     /// The reach radius while waypoint `i` is current, m.
@@ -248,8 +276,12 @@ impl TripletFollower {
                 break;
             }
         }
+        let v_max = self
+            .speed_mps
+            .as_deref()
+            .map_or(c.v_max_mps, |v| v[self.current]);
         // Eq. 10: w_cur·Kp·(cur − p) + w_next·Kp·(next − p) = Kp·(aim − p).
-        clamp_norm((aim(self.current) - position) * c.kp_pos, c.v_max_mps)
+        clamp_norm((aim(self.current) - position) * c.kp_pos, v_max)
     }
 
     /// [`velocity_command`](Self::velocity_command) as a [`FollowerCommand`] (no acceleration
@@ -264,17 +296,34 @@ impl TripletFollower {
 
 /// Checks per-waypoint reach radii against their waypoints.
 pub(crate) fn validate_reach(waypoints: &[Point3<f64>], reach_m: &[f64]) -> Result<()> {
-    if reach_m.len() != waypoints.len() {
+    validate_per_waypoint("reach_m", waypoints, reach_m, false)
+}
+
+/// Checks per-waypoint values `name`: one per waypoint, positive, and finite unless
+/// `infinity_allowed` (for a limit, infinity means none).
+pub(crate) fn validate_per_waypoint(
+    name: &'static str,
+    waypoints: &[Point3<f64>],
+    values: &[f64],
+    infinity_allowed: bool,
+) -> Result<()> {
+    if values.len() != waypoints.len() {
         return Err(SimError::LengthMismatch {
-            name: "reach_m",
+            name,
             expected: waypoints.len(),
-            found: reach_m.len(),
+            found: values.len(),
         });
     }
-    if let Some(i) = reach_m.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
+    let valid = |r: f64| r > 0.0 && (r.is_finite() || (infinity_allowed && r.is_infinite()));
+    if let Some(i) = values.iter().position(|r| !valid(*r)) {
+        let what = if infinity_allowed {
+            "positive (or infinite)"
+        } else {
+            "finite and positive"
+        };
         return Err(SimError::InvalidInput {
-            name: "reach_m",
-            reason: format!("must be finite and positive, got {} at {i}", reach_m[i]),
+            name,
+            reason: format!("must be {what}, got {} at {i}", values[i]),
         });
     }
     Ok(())
@@ -610,6 +659,58 @@ mod tests {
             sample.acceleration.norm() > 1.0,
             "the reference accelerates"
         );
+    }
+
+    #[test]
+    fn speed_limits_lower_only_the_final_clamp() {
+        let waypoints = vec![
+            Point3::origin(),
+            Point3::new(10.0, 0.0, 0.0),
+            Point3::new(20.0, 0.0, 0.0),
+        ];
+        let config = TripletConfig::default();
+        let mut plain = TripletFollower::new(waypoints.clone(), config).unwrap();
+        let mut slow = TripletFollower::new(waypoints.clone(), config)
+            .unwrap()
+            .with_speed_limits(vec![f64::INFINITY, 1.5, 9.0])
+            .unwrap();
+        assert_relative_eq!(slow.speed_limit(0), 5.0); // infinity: v_max
+        assert_relative_eq!(slow.speed_limit(2), 5.0); // capped at v_max
+        // Far from waypoint 1 (its limit 1.5 m/s): the same direction, 1.5 m/s instead of 5.
+        let p = Point3::new(1.0, 0.5, 0.0);
+        let (a, b) = (plain.velocity_command(p), slow.velocity_command(p));
+        assert_eq!((plain.current_index(), slow.current_index()), (1, 1));
+        assert_relative_eq!(a.norm(), 5.0, epsilon = 1e-12);
+        assert_relative_eq!(b, a * 0.3, epsilon = 1e-12);
+        // Past waypoint 1, on the last one (its limit capped at v_max): identical commands.
+        let p = Point3::new(11.0, 0.1, 0.0);
+        let (a, b) = (plain.velocity_command(p), slow.velocity_command(p));
+        assert_eq!(slow.current_index(), 2);
+        assert_eq!(a, b);
+        assert_relative_eq!(b.norm(), 5.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn rejects_bad_speed_limits() {
+        let w = vec![Point3::origin(), Point3::new(1.0, 0.0, 0.0)];
+        let f = TripletFollower::new(w, TripletConfig::default()).unwrap();
+        assert!(matches!(
+            f.clone().with_speed_limits(vec![1.0]),
+            Err(SimError::LengthMismatch {
+                name: "speed_mps",
+                expected: 2,
+                found: 1
+            })
+        ));
+        for bad in [0.0, -1.0, f64::NAN, f64::NEG_INFINITY] {
+            assert!(matches!(
+                f.clone().with_speed_limits(vec![1.0, bad]),
+                Err(SimError::InvalidInput {
+                    name: "speed_mps",
+                    ..
+                })
+            ));
+        }
     }
 
     #[test]

@@ -234,6 +234,10 @@ pub enum Reference {
         waypoints: Vec<Point3<f64>>,
         /// The reach radius while each is current, m (capped at the follower's `r_reach_m`).
         reach_m: Vec<f64>,
+        /// The speed limit while each is current, m/s (capped at the follower's `v_max_mps`;
+        /// `None`: `v_max_mps` throughout), as
+        /// [`TripletFollower::with_speed_limits`](crate::TripletFollower::with_speed_limits).
+        speed_mps: Option<Vec<f64>>,
     },
     /// A timed reference, flown with the [`TrajectoryFollower`](crate::TrajectoryFollower)
     /// (position and velocity feed-forward).
@@ -246,13 +250,22 @@ impl Reference {
     /// # Errors
     /// [`SimError::EmptyInput`] for no waypoints, [`SimError::NonFinite`] for a NaN or
     /// infinite waypoint; as [`TripletFollower::with_reach`](crate::TripletFollower::with_reach)
-    /// for bad reach radii; for [`Reference::Timed`], as [`TimedReference::validate`].
+    /// for bad reach radii and
+    /// [`TripletFollower::with_speed_limits`](crate::TripletFollower::with_speed_limits) for bad
+    /// speed limits; for [`Reference::Timed`], as [`TimedReference::validate`].
     pub fn validate(&self) -> Result<()> {
         match self {
             Self::Waypoints(points) => validate_points("waypoints", points),
-            Self::WaypointsWithReach { waypoints, reach_m } => {
+            Self::WaypointsWithReach {
+                waypoints,
+                reach_m,
+                speed_mps,
+            } => {
                 validate_points("waypoints", waypoints)?;
-                crate::follower::validate_reach(waypoints, reach_m)
+                crate::follower::validate_reach(waypoints, reach_m)?;
+                speed_mps.as_ref().map_or(Ok(()), |v| {
+                    crate::follower::validate_per_waypoint("speed_mps", waypoints, v, true)
+                })
             }
             Self::Timed(reference) => reference.validate(),
         }

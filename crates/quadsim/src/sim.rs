@@ -219,9 +219,21 @@ impl<'a> Guide<'a> {
             Reference::Waypoints(points) => {
                 Guide::Triplet(TripletFollower::new(points.clone(), config.triplet)?)
             }
-            Reference::WaypointsWithReach { waypoints, reach_m } => Guide::Triplet(
-                TripletFollower::with_reach(waypoints.clone(), reach_m.clone(), config.triplet)?,
-            ),
+            Reference::WaypointsWithReach {
+                waypoints,
+                reach_m,
+                speed_mps,
+            } => {
+                let follower = TripletFollower::with_reach(
+                    waypoints.clone(),
+                    reach_m.clone(),
+                    config.triplet,
+                )?;
+                Guide::Triplet(match speed_mps {
+                    Some(v) => follower.with_speed_limits(v.clone())?,
+                    None => follower,
+                })
+            }
             Reference::Timed(timed) => {
                 let mut remaining_m = vec![0.0; timed.len()];
                 for i in (0..timed.len().saturating_sub(1)).rev() {
@@ -503,6 +515,51 @@ mod tests {
         assert_eq!(flight.outcome, Outcome::TimedOut);
         assert_eq!(flight.reach_time_s, None);
         assert_relative_eq!(flight.end_time_s(), reach / 2.0, epsilon = 1e-3);
+    }
+
+    #[test]
+    fn speed_limits_slow_the_triplet_flight_where_they_apply() {
+        // A 40 m straight line of 1 m waypoints, limited to 0.5 m/s between x = 15 and 25.
+        let waypoints: Vec<Point3<f64>> = (0..=40)
+            .map(|i| Point3::new(f64::from(i), 0.0, 2.0))
+            .collect();
+        let slow = |p: &Point3<f64>| (15.0..=25.0).contains(&p.x);
+        let speed_mps = waypoints
+            .iter()
+            .map(|p| if slow(p) { 0.5 } else { f64::INFINITY })
+            .collect();
+        let reach_m = vec![2.0; waypoints.len()];
+        let plain = simulate(
+            &Reference::WaypointsWithReach {
+                waypoints: waypoints.clone(),
+                reach_m: reach_m.clone(),
+                speed_mps: None,
+            },
+            &SimConfig::default(),
+        )
+        .unwrap();
+        let limited = simulate(
+            &Reference::WaypointsWithReach {
+                waypoints,
+                reach_m,
+                speed_mps: Some(speed_mps),
+            },
+            &SimConfig::default(),
+        )
+        .unwrap();
+        assert_eq!(limited.outcome, Outcome::Reached);
+        // Inside the slow stretch (well past its start, where it brakes) it keeps the limit…
+        let speed_in = |f: &Flight, lo: f64, hi: f64| {
+            (0..f.len())
+                .filter(|&i| (lo..hi).contains(&f.position(i).x))
+                .map(|i| f.velocity(i).norm())
+                .fold(0.0, f64::max)
+        };
+        assert!(speed_in(&limited, 17.0, 22.0) < 0.55);
+        assert!(speed_in(&plain, 17.0, 22.0) > 1.0);
+        // …and outside it flies as fast as without limits.
+        assert!(speed_in(&limited, 30.0, 35.0) > 0.9 * speed_in(&plain, 30.0, 35.0));
+        assert!(limited.reach_time_s.unwrap() > plain.reach_time_s.unwrap() + 10.0);
     }
 
     #[test]
