@@ -99,20 +99,23 @@ pub enum TripletReach {
 }
 
 /// The slack supervisor of [`TripletReach::Clearance`] (ours): a speed limit per waypoint, so
-/// that the vehicle's overshoot fits in the room it has there.
+/// that the vehicle's swing off its path fits in the room it has there.
 ///
-/// Eq. 9–10 steer at a point ahead and the velocity loop lags the command, so the flown path
-/// swings off the waypoints' polyline by an amount that grows with the speed. Where the curve
-/// itself runs within centimetres of the UAV radius, that swing alone takes the vehicle inside
-/// it. The supervisor leaves Eq. 9–10 as they are and lowers only the final clamp (`v_final`'s
-/// `v_max`) while waypoint `i` is current to
+/// Eq. 9–10 steer at a point ahead with the paper's weak position gain (`Kp_pos = 0.7 /s`),
+/// and the velocity loop lags the command, so the flown path swings off the waypoints'
+/// polyline at bends, and a wind carries it off further (0.8 m on a Table-4 scene in a 3 m/s
+/// wind with 1 m/s gusts). The supervisor leaves Eq. 9–10 as they are and limits the
+/// command's progress along the path while waypoint `i` is current to
 ///
 /// ```text
-/// v_i = min(v_max, min_mps + gain_per_s · slack_i),  then  v_i ≤ √(v_(i+1)² + 2·decel_mps2·d_i)
+/// v_i = min_mps + gain_per_s · slack_i,  then  v_i ≤ √(v_(i+1)² + 2·decel_mps2·d_i)
 /// ```
 ///
-/// (`slack_i` as for the reach radius, `d_i` the distance to the next waypoint): the second,
-/// backward, pass makes the limits fall no faster than the vehicle can brake.
+/// (`slack_i` as for the reach radius, `d_i` the distance to the next waypoint; the second,
+/// backward, pass makes the limits fall no faster than the vehicle can brake), keeping the
+/// command's pull back towards the path
+/// ([`TripletFollower::with_speed_limits`](dastar_quadsim::TripletFollower::with_speed_limits)).
+/// Slower progress gives the pull time to act before the vehicle reaches the next bend.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlackSpeed {
     /// Speed allowed per metre of slack, 1/s.
@@ -303,8 +306,11 @@ impl Default for FlyConfig {
     /// - `triplet_reach = TripletReach::Clearance { gain: 3.0, min_m: 0.1, speed }` with
     ///   `speed = Some(DEFAULT_SLACK_SPEED)` ([`FlyConfig::DEFAULT_TRIPLET_REACH`]): ours; keeps
     ///   the triplet rows clear of the UAV radius on 100 random scenes (`make verify-flight`)
-    ///   at 1–2 % more reach time than the paper's fixed 2 m (gain 2: 1–7 %, gain 1: 25–35 %;
-    ///   see the README's Table 4). The slack supervisor ([`SlackSpeed`]) adds under 0.2 %.
+    ///   and on the ten Table-4 scenes in a 3 m/s wind with 1 m/s gusts. The reach radius costs
+    ///   1–2 % reach time against the paper's fixed 2 m (gain 2: 1–7 %, gain 1: 25–35 %); the
+    ///   slack supervisor ([`SlackSpeed`], 1 /s, 0.3 m/s) adds 18–31 % on the 100 scenes (see
+    ///   the README's Table 4). Without it (`speed: None`) the calm scenes stay clear and the
+    ///   windy ones do not.
     fn default() -> Self {
         Self {
             pipeline: PipelineConfig::default(),
@@ -333,7 +339,7 @@ impl FlyConfig {
 
     /// The default slack supervisor of [`DEFAULT_TRIPLET_REACH`](Self::DEFAULT_TRIPLET_REACH).
     pub const DEFAULT_SLACK_SPEED: SlackSpeed = SlackSpeed {
-        gain_per_s: 5.0,
+        gain_per_s: 1.0,
         min_mps: 0.3,
         decel_mps2: 1.0,
     };

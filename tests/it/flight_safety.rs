@@ -103,6 +103,45 @@ fn the_default_follower_holds_its_curve_in_wind() {
     }
 }
 
+/// The DA\* curve on `scene` flown by the triplet follower alone with `reach`: the reference,
+/// the outcome and the metrics, and the curve's least slack beyond the UAV radius.
+fn fly_dastar_triplet(
+    scene: &Scene,
+    scene_config: &UrbanSceneConfig,
+    config: &FlyConfig,
+    reach: TripletReach,
+) -> (Reference, Outcome, FlightMetrics, f64) {
+    let mut pipeline = Pipeline::from_scene(scene, config.pipeline).expect("the scene builds");
+    let result = pipeline
+        .run(scene_config.start, scene_config.goal)
+        .expect("the scene plans");
+    let world = pipeline.world();
+    let radius = config.pipeline.uav_radius_m;
+    let waypoints =
+        reach.waypoints_along(&result.samples, config.waypoint_spacing_m, world, radius);
+    let reference = reach.reference(waypoints, world, radius, config.sim.triplet.r_reach_m);
+    let flight = dastar::quadsim::simulate(&reference, &config.sim).expect("it flies");
+    let metrics = measure_flight(&flight, &result.samples, world, radius).expect("metrics");
+    let curve_slack = result
+        .samples
+        .iter()
+        .map(|p| world.distance_to_nearest(p).expect("obstacles").0 - radius)
+        .fold(f64::INFINITY, f64::min);
+    (reference, flight.outcome, metrics, curve_slack)
+}
+
+/// The default reach without the slack supervisor.
+fn unsupervised() -> TripletReach {
+    let TripletReach::Clearance { gain, min_m, .. } = FlyConfig::DEFAULT_TRIPLET_REACH else {
+        panic!("the default is the clearance reach")
+    };
+    TripletReach::Clearance {
+        gain,
+        min_m,
+        speed: None,
+    }
+}
+
 /// Scene 68 of the sequence (seed 1068, 15 buildings): the DA\* curve runs 6.8 cm outside the
 /// UAV radius past a building's corner, and the triplet follower used to cut that corner by
 /// 11 cm (clearance ≥ 0.4606 m, 0.44 s inside the 0.5 m radius), because the waypoints were
@@ -113,27 +152,14 @@ fn the_triplet_follower_keeps_the_radius_past_a_tight_corner() {
     let (scene, scene_config) = scene(68);
     assert_eq!(scene_config.obstacles, 15);
     let config = dense();
-    let mut pipeline = Pipeline::from_scene(&scene, config.pipeline).expect("the scene builds");
-    let result = pipeline
-        .run(scene_config.start, scene_config.goal)
-        .expect("the scene plans");
-    let world = pipeline.world();
     let radius = config.pipeline.uav_radius_m;
-    let fly = |reach: TripletReach| {
-        let waypoints =
-            reach.waypoints_along(&result.samples, config.waypoint_spacing_m, world, radius);
-        let reference = reach.reference(waypoints, world, radius, config.sim.triplet.r_reach_m);
-        let flight = dastar::quadsim::simulate(&reference, &config.sim).expect("it flies");
-        let metrics = measure_flight(&flight, &result.samples, world, radius).expect("metrics");
-        (reference, flight.outcome, metrics)
-    };
-    let curve_slack = result
-        .samples
-        .iter()
-        .map(|p| world.distance_to_nearest(p).expect("obstacles").0 - radius)
-        .fold(f64::INFINITY, f64::min);
+    let (reference, outcome, supervised, curve_slack) = fly_dastar_triplet(
+        &scene,
+        &scene_config,
+        &config,
+        FlyConfig::DEFAULT_TRIPLET_REACH,
+    );
     assert!(curve_slack < 0.1, "the curve runs close: {curve_slack}");
-    let (reference, outcome, supervised) = fly(FlyConfig::DEFAULT_TRIPLET_REACH);
     let Reference::WaypointsWithReach { speed_mps, .. } = reference else {
         panic!("the clearance reach gives reach radii")
     };
@@ -143,22 +169,46 @@ fn the_triplet_follower_keeps_the_radius_past_a_tight_corner() {
     assert!(guaranteed >= radius, "clearance ≥ {guaranteed} m");
     assert_eq!(supervised.safety_violations, 0);
     // The refined waypoints alone keep the radius; the supervisor adds margin and costs time.
-    let TripletReach::Clearance { gain, min_m, .. } = FlyConfig::DEFAULT_TRIPLET_REACH else {
-        panic!("the default is the clearance reach")
-    };
-    let (_, outcome, unsupervised) = fly(TripletReach::Clearance {
-        gain,
-        min_m,
-        speed: None,
-    });
+    let (_, outcome, plain, _) = fly_dastar_triplet(&scene, &scene_config, &config, unsupervised());
     assert_eq!(outcome, Outcome::Reached);
-    let unguaranteed = unsupervised.clearance_lower_bound_m.expect("obstacles");
-    assert!(unguaranteed >= radius, "clearance ≥ {unguaranteed} m");
-    assert!(guaranteed > unguaranteed, "{guaranteed} vs {unguaranteed}");
-    assert!(supervised.reach_time_s > unsupervised.reach_time_s);
+    let plain_clearance = plain.clearance_lower_bound_m.expect("obstacles");
+    assert!(plain_clearance >= radius, "clearance ≥ {plain_clearance} m");
+    assert!(
+        guaranteed > plain_clearance,
+        "{guaranteed} vs {plain_clearance}"
+    );
+    assert!(supervised.reach_time_s > plain.reach_time_s);
     // The paper's fixed reach: plain waypoints, no supervisor.
-    let (reference, ..) = fly(TripletReach::Fixed);
+    let (reference, ..) = fly_dastar_triplet(&scene, &scene_config, &config, TripletReach::Fixed);
     assert!(matches!(reference, Reference::Waypoints(_)));
+}
+
+/// Table-4 scene 8 (the paper's Eq. 5) in a 3 m/s steady wind with 1 m/s RMS gusts (the
+/// gusts `dastar reproduce table4` gives it): without the slack supervisor the wind carries the
+/// DA\* triplet flight 0.8 m off its curve and 0.25 m inside the UAV radius; with it the flight
+/// keeps the radius.
+#[test]
+fn the_slack_supervisor_keeps_the_triplet_follower_clear_in_wind() {
+    let mut config = dense();
+    config.pipeline = dastar::pipeline::PipelineConfig::paper();
+    config.sim.wind.steady_mps = nalgebra::Vector3::new(3.0, 0.0, 0.0);
+    config.sim.wind.gust_rms_mps = 1.0;
+    config.sim.wind.seed = 8;
+    let scene_config = UrbanSceneConfig::default();
+    let scene = Scene::random_urban(&scene_config, 8).expect("the scene builds");
+    let radius = config.pipeline.uav_radius_m;
+    let (_, outcome, supervised, _) = fly_dastar_triplet(
+        &scene,
+        &scene_config,
+        &config,
+        FlyConfig::DEFAULT_TRIPLET_REACH,
+    );
+    assert_eq!(outcome, Outcome::Reached);
+    let guaranteed = supervised.clearance_lower_bound_m.expect("obstacles");
+    assert!(guaranteed >= radius, "clearance ≥ {guaranteed} m");
+    assert_eq!(supervised.safety_violations, 0);
+    let (_, _, plain, _) = fly_dastar_triplet(&scene, &scene_config, &config, unsupervised());
+    assert!(plain.safety_violations > 0, "{plain:?}");
 }
 
 /// `make verify-flight`: the 100 scenes.

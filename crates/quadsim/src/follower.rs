@@ -188,11 +188,15 @@ impl TripletFollower {
         Ok(follower)
     }
 
-    /// The follower with a speed limit per waypoint: while waypoint `i` is current, `v_final`
-    /// is shortened to `min(v_max, speed_mps[i])` instead of `v_max` (Eq. 9–10 unchanged, only
-    /// the limit of the last clamp varies). Ours, not the paper's: a caller that knows how
-    /// much room the vehicle has around each waypoint slows it where its overshoot would not
-    /// fit (the `dastar` facade's slack supervisor).
+    /// The follower with a speed limit per waypoint (ours, not the paper's: the `dastar`
+    /// facade's slack supervisor slows the vehicle where its swing off the path would not fit
+    /// in the room it has). While waypoint `i` is current, the Eq. 10 command's component
+    /// *along the path* (towards the next waypoint) is shortened to `speed_mps[i]`; its
+    /// component across the path, the pull back towards it, is kept; then `v_final` is clamped
+    /// at `v_max` as before. Eq. 9–10 are unchanged. Limiting the whole command by norm instead
+    /// would shorten that pull as well and let the vehicle drift further off the path the
+    /// slower it is asked to go (measured: a strong norm limit flew 17 cm closer to a
+    /// building on a paper scene). A limit of `v_max` or more changes nothing.
     ///
     /// # Errors
     /// [`SimError::LengthMismatch`] when `speed_mps` and the waypoints differ in length;
@@ -276,12 +280,24 @@ impl TripletFollower {
                 break;
             }
         }
-        let v_max = self
-            .speed_mps
-            .as_deref()
-            .map_or(c.v_max_mps, |v| v[self.current]);
         // Eq. 10: w_cur·Kp·(cur − p) + w_next·Kp·(next − p) = Kp·(aim − p).
-        clamp_norm((aim(self.current) - position) * c.kp_pos, v_max)
+        let v = (aim(self.current) - position) * c.kp_pos;
+        // A limit at `v_max` (none, capped) leaves the paper's clamp alone.
+        let v = match self.speed_mps.as_deref() {
+            Some(limits) if limits[self.current] < c.v_max_mps => {
+                limit_along(v, self.path_direction(), limits[self.current])
+            }
+            _ => v,
+        };
+        clamp_norm(v, c.v_max_mps)
+    }
+
+    /// The path's direction at the current waypoint: towards the next one (from the previous
+    /// one on the last waypoint); zero where the waypoints coincide.
+    fn path_direction(&self) -> Vector3<f64> {
+        let [prev, cur, next] = self.triplet();
+        let d = if next == cur { cur - prev } else { next - cur };
+        d.try_normalize(0.0).unwrap_or_else(Vector3::zeros)
     }
 
     /// [`velocity_command`](Self::velocity_command) as a [`FollowerCommand`] (no acceleration
@@ -291,6 +307,21 @@ impl TripletFollower {
             velocity_mps: self.velocity_command(position),
             acceleration_mps2: Vector3::zeros(),
         }
+    }
+}
+
+/// `v` with its component along the unit `direction` shortened to `limit` if longer; the rest
+/// of `v` (the pull back towards the path) is kept. With a zero `direction`, `v` shortened to
+/// `limit` by norm.
+fn limit_along(v: Vector3<f64>, direction: Vector3<f64>, limit: f64) -> Vector3<f64> {
+    if direction == Vector3::zeros() {
+        return clamp_norm(v, limit);
+    }
+    let along = v.dot(&direction);
+    if along > limit {
+        v - direction * (along - limit)
+    } else {
+        v
     }
 }
 
@@ -676,12 +707,24 @@ mod tests {
             .unwrap();
         assert_relative_eq!(slow.speed_limit(0), 5.0); // infinity: v_max
         assert_relative_eq!(slow.speed_limit(2), 5.0); // capped at v_max
-        // Far from waypoint 1 (its limit 1.5 m/s): the same direction, 1.5 m/s instead of 5.
+        // Far from waypoint 1 (its limit 1.5 m/s): Eq. 10 asks for 0.7·((15, 0) − (1, 0.5)) =
+        // (9.8, −0.35) m/s. Plain: that clamped to 5 m/s by norm. Limited: 1.5 m/s along the
+        // path (+x), the pull back towards it (−0.35 m/s) kept.
         let p = Point3::new(1.0, 0.5, 0.0);
         let (a, b) = (plain.velocity_command(p), slow.velocity_command(p));
         assert_eq!((plain.current_index(), slow.current_index()), (1, 1));
-        assert_relative_eq!(a.norm(), 5.0, epsilon = 1e-12);
-        assert_relative_eq!(b, a * 0.3, epsilon = 1e-12);
+        assert_relative_eq!(
+            a,
+            Vector3::new(9.8, -0.35, 0.0).normalize() * 5.0,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(b, Vector3::new(1.5, -0.35, 0.0), epsilon = 1e-12);
+        // Further off the path: the whole pull back, 0.7 · 1.5 m/s, where the norm clamp of
+        // the plain follower shortens it.
+        let p = Point3::new(1.0, 1.5, 0.0);
+        let (a, b) = (plain.velocity_command(p), slow.velocity_command(p));
+        assert_relative_eq!(b, Vector3::new(1.5, -1.05, 0.0), epsilon = 1e-12);
+        assert!(a.y.abs() < 0.6);
         // Past waypoint 1, on the last one (its limit capped at v_max): identical commands.
         let p = Point3::new(11.0, 0.1, 0.0);
         let (a, b) = (plain.velocity_command(p), slow.velocity_command(p));
