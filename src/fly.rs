@@ -67,7 +67,8 @@ pub struct FlyConfig {
     pub sim: SimConfig,
     /// Spacing of the triplet follower's waypoints along a smoothed curve (rows 2–3), m.
     pub waypoint_spacing_m: f64,
-    /// How the triplet follower's reach radius shrinks near obstacles (rows 1–3).
+    /// How the triplet follower's reach radius shrinks, and its slack supervisor slows it, near
+    /// obstacles (rows 1–3).
     pub triplet_reach: TripletReach,
 }
 

@@ -693,7 +693,7 @@ mod tests {
     }
 
     #[test]
-    fn speed_limits_lower_only_the_final_clamp() {
+    fn speed_limits_slow_only_the_progress_along_the_path() {
         let waypoints = vec![
             Point3::origin(),
             Point3::new(10.0, 0.0, 0.0),
