@@ -142,6 +142,8 @@ pub struct TripletFollower {
     waypoints: Vec<Point3<f64>>,
     /// Per-waypoint reach radii, each at most `config.r_reach_m` (`None`: `r_reach_m` for all).
     reach_m: Option<Vec<f64>>,
+    /// Per-waypoint speed limits, each at most `config.v_max_mps` (`None`: `v_max_mps` for all).
+    speed_mps: Option<Vec<f64>>,
     current: usize,
     config: TripletConfig,
 }
@@ -158,6 +160,7 @@ impl TripletFollower {
         Ok(Self {
             waypoints,
             reach_m: None,
+            speed_mps: None,
             current: 0,
             config,
         })
@@ -183,6 +186,35 @@ impl TripletFollower {
         let mut follower = Self::new(waypoints, config)?;
         follower.reach_m = Some(reach_m.into_iter().map(|r| r.min(cap)).collect());
         Ok(follower)
+    }
+
+    /// The follower with a speed limit per waypoint (ours, not the paper's: the `dastar`
+    /// facade's slack supervisor slows the vehicle where its swing off the path would not fit
+    /// in the room it has). While waypoint `i` is current, the Eq. 10 command's component
+    /// *along the path* (towards the next waypoint) is shortened to `speed_mps[i]`; its
+    /// component across the path, the pull back towards it, is kept; then `v_final` is clamped
+    /// at `v_max` as before. Eq. 9–10 are unchanged. Limiting the whole command by norm instead
+    /// would shorten that pull as well and let the vehicle drift further off the path the
+    /// slower it is asked to go (measured: a strong norm limit flew 17 cm closer to a
+    /// building on a paper scene). A limit of `v_max` or more changes nothing.
+    ///
+    /// # Errors
+    /// [`SimError::LengthMismatch`] when `speed_mps` and the waypoints differ in length;
+    /// [`SimError::InvalidInput`] (`speed_mps`) for a limit that is not positive (infinity:
+    /// no limit but `v_max`).
+    pub fn with_speed_limits(mut self, speed_mps: Vec<f64>) -> Result<Self> {
+        validate_per_waypoint("speed_mps", &self.waypoints, &speed_mps, true)?;
+        let cap = self.config.v_max_mps;
+        self.speed_mps = Some(speed_mps.into_iter().map(|v| v.min(cap)).collect());
+        Ok(self)
+    }
+
+    /// The speed limit while waypoint `i` is current, m/s.
+    pub fn speed_limit(&self, i: usize) -> f64 {
+        self.speed_mps
+            .as_ref()
+            .and_then(|v| v.get(i).copied())
+            .unwrap_or(self.config.v_max_mps)
     }
 
     /// The reach radius while waypoint `i` is current, m.
@@ -249,7 +281,23 @@ impl TripletFollower {
             }
         }
         // Eq. 10: w_cur·Kp·(cur − p) + w_next·Kp·(next − p) = Kp·(aim − p).
-        clamp_norm((aim(self.current) - position) * c.kp_pos, c.v_max_mps)
+        let v = (aim(self.current) - position) * c.kp_pos;
+        // A limit at `v_max` (none, capped) leaves the paper's clamp alone.
+        let v = match self.speed_mps.as_deref() {
+            Some(limits) if limits[self.current] < c.v_max_mps => {
+                limit_along(v, self.path_direction(), limits[self.current])
+            }
+            _ => v,
+        };
+        clamp_norm(v, c.v_max_mps)
+    }
+
+    /// The path's direction at the current waypoint: towards the next one (from the previous
+    /// one on the last waypoint); zero where the waypoints coincide.
+    fn path_direction(&self) -> Vector3<f64> {
+        let [prev, cur, next] = self.triplet();
+        let d = if next == cur { cur - prev } else { next - cur };
+        d.try_normalize(0.0).unwrap_or_else(Vector3::zeros)
     }
 
     /// [`velocity_command`](Self::velocity_command) as a [`FollowerCommand`] (no acceleration
@@ -262,19 +310,51 @@ impl TripletFollower {
     }
 }
 
+/// `v` with its component along the unit `direction` shortened to `limit` if longer; the rest
+/// of `v` (the pull back towards the path) is kept. With a zero `direction`, `v` shortened to
+/// `limit` by norm.
+fn limit_along(v: Vector3<f64>, direction: Vector3<f64>, limit: f64) -> Vector3<f64> {
+    if direction == Vector3::zeros() {
+        return clamp_norm(v, limit);
+    }
+    let along = v.dot(&direction);
+    if along > limit {
+        v - direction * (along - limit)
+    } else {
+        v
+    }
+}
+
 /// Checks per-waypoint reach radii against their waypoints.
 pub(crate) fn validate_reach(waypoints: &[Point3<f64>], reach_m: &[f64]) -> Result<()> {
-    if reach_m.len() != waypoints.len() {
+    validate_per_waypoint("reach_m", waypoints, reach_m, false)
+}
+
+/// Checks per-waypoint values `name`: one per waypoint, positive, and finite unless
+/// `infinity_allowed` (for a limit, infinity means none).
+pub(crate) fn validate_per_waypoint(
+    name: &'static str,
+    waypoints: &[Point3<f64>],
+    values: &[f64],
+    infinity_allowed: bool,
+) -> Result<()> {
+    if values.len() != waypoints.len() {
         return Err(SimError::LengthMismatch {
-            name: "reach_m",
+            name,
             expected: waypoints.len(),
-            found: reach_m.len(),
+            found: values.len(),
         });
     }
-    if let Some(i) = reach_m.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
+    let valid = |r: f64| r > 0.0 && (r.is_finite() || (infinity_allowed && r.is_infinite()));
+    if let Some(i) = values.iter().position(|r| !valid(*r)) {
+        let what = if infinity_allowed {
+            "positive (or infinite)"
+        } else {
+            "finite and positive"
+        };
         return Err(SimError::InvalidInput {
-            name: "reach_m",
-            reason: format!("must be finite and positive, got {} at {i}", reach_m[i]),
+            name,
+            reason: format!("must be {what}, got {} at {i}", values[i]),
         });
     }
     Ok(())
@@ -610,6 +690,70 @@ mod tests {
             sample.acceleration.norm() > 1.0,
             "the reference accelerates"
         );
+    }
+
+    #[test]
+    fn speed_limits_slow_only_the_progress_along_the_path() {
+        let waypoints = vec![
+            Point3::origin(),
+            Point3::new(10.0, 0.0, 0.0),
+            Point3::new(20.0, 0.0, 0.0),
+        ];
+        let config = TripletConfig::default();
+        let mut plain = TripletFollower::new(waypoints.clone(), config).unwrap();
+        let mut slow = TripletFollower::new(waypoints.clone(), config)
+            .unwrap()
+            .with_speed_limits(vec![f64::INFINITY, 1.5, 9.0])
+            .unwrap();
+        assert_relative_eq!(slow.speed_limit(0), 5.0); // infinity: v_max
+        assert_relative_eq!(slow.speed_limit(2), 5.0); // capped at v_max
+        // Far from waypoint 1 (its limit 1.5 m/s): Eq. 10 asks for 0.7·((15, 0) − (1, 0.5)) =
+        // (9.8, −0.35) m/s. Plain: that clamped to 5 m/s by norm. Limited: 1.5 m/s along the
+        // path (+x), the pull back towards it (−0.35 m/s) kept.
+        let p = Point3::new(1.0, 0.5, 0.0);
+        let (a, b) = (plain.velocity_command(p), slow.velocity_command(p));
+        assert_eq!((plain.current_index(), slow.current_index()), (1, 1));
+        assert_relative_eq!(
+            a,
+            Vector3::new(9.8, -0.35, 0.0).normalize() * 5.0,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(b, Vector3::new(1.5, -0.35, 0.0), epsilon = 1e-12);
+        // Further off the path: the whole pull back, 0.7 · 1.5 m/s, where the norm clamp of
+        // the plain follower shortens it.
+        let p = Point3::new(1.0, 1.5, 0.0);
+        let (a, b) = (plain.velocity_command(p), slow.velocity_command(p));
+        assert_relative_eq!(b, Vector3::new(1.5, -1.05, 0.0), epsilon = 1e-12);
+        assert!(a.y.abs() < 0.6);
+        // Past waypoint 1, on the last one (its limit capped at v_max): identical commands.
+        let p = Point3::new(11.0, 0.1, 0.0);
+        let (a, b) = (plain.velocity_command(p), slow.velocity_command(p));
+        assert_eq!(slow.current_index(), 2);
+        assert_eq!(a, b);
+        assert_relative_eq!(b.norm(), 5.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn rejects_bad_speed_limits() {
+        let w = vec![Point3::origin(), Point3::new(1.0, 0.0, 0.0)];
+        let f = TripletFollower::new(w, TripletConfig::default()).unwrap();
+        assert!(matches!(
+            f.clone().with_speed_limits(vec![1.0]),
+            Err(SimError::LengthMismatch {
+                name: "speed_mps",
+                expected: 2,
+                found: 1
+            })
+        ));
+        for bad in [0.0, -1.0, f64::NAN, f64::NEG_INFINITY] {
+            assert!(matches!(
+                f.clone().with_speed_limits(vec![1.0, bad]),
+                Err(SimError::InvalidInput {
+                    name: "speed_mps",
+                    ..
+                })
+            ));
+        }
     }
 
     #[test]
