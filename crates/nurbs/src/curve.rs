@@ -21,6 +21,11 @@ pub const MAX_DERIVATIVE_ORDER: usize = 2;
 /// and because the integrand `|C'(u)|` is non-negative the total obeys the same bound.
 pub const ARC_LENGTH_TOLERANCE: f64 = 1e-9;
 
+/// Most samples [`NurbsCurve::parameters_by_arc_length`] and
+/// [`NurbsCurve::sample_by_arc_length`] return (2^26, 1.5 GiB of points): a guard against absurd
+/// counts, which would otherwise abort the process on allocation.
+pub const MAX_ARC_LENGTH_SAMPLES: usize = 1 << 26;
+
 /// Recursion limit of the adaptive quadrature: 2⁻⁴⁰ of a knot span is far below `f64` resolution
 /// of any parameter that matters, and it bounds the work at a cusp.
 const MAX_QUADRATURE_DEPTH: u32 = 40;
@@ -777,10 +782,17 @@ impl NurbsCurve {
     /// `s(u_k) = k · length / (n − 1)`; the first and last are the ends of the domain exactly.
     ///
     /// # Errors
-    /// [`NurbsError::TooFewSamples`] for `n < 2`.
+    /// [`NurbsError::TooFewSamples`] for `n < 2`, [`NurbsError::TooManySamples`] above
+    /// [`MAX_ARC_LENGTH_SAMPLES`] (refused before allocating).
     pub fn parameters_by_arc_length(&self, n: usize) -> Result<Vec<f64>> {
         if n < 2 {
             return Err(NurbsError::TooFewSamples { count: n });
+        }
+        if n > MAX_ARC_LENGTH_SAMPLES {
+            return Err(NurbsError::TooManySamples {
+                count: n,
+                max: MAX_ARC_LENGTH_SAMPLES,
+            });
         }
         let total = self.arc_length();
         let (min, max) = self.domain();
@@ -797,7 +809,7 @@ impl NurbsCurve {
     /// curve's ends (see [`parameters_by_arc_length`](Self::parameters_by_arc_length)).
     ///
     /// # Errors
-    /// [`NurbsError::TooFewSamples`] for `n < 2`.
+    /// As [`parameters_by_arc_length`](Self::parameters_by_arc_length).
     pub fn sample_by_arc_length(&self, n: usize) -> Result<Vec<Point3<f64>>> {
         let params = self.parameters_by_arc_length(n)?;
         self.evaluate(&params)
@@ -1176,6 +1188,22 @@ mod tests {
         let step = c.arc_length() / 39.0;
         for w in params.windows(2) {
             assert!((c.arc_length_between(w[0], w[1]).unwrap() - step).abs() < 1e-6 * step);
+        }
+    }
+
+    #[test]
+    fn absurd_sample_counts_are_refused_before_allocating() {
+        // The Python fuzz test's `sample_by_arc_length(2**40)` aborted on an 8 TiB allocation.
+        let c = quarter_circle(1.0);
+        for n in [MAX_ARC_LENGTH_SAMPLES + 1, 1 << 40, usize::MAX] {
+            assert!(matches!(
+                c.parameters_by_arc_length(n),
+                Err(NurbsError::TooManySamples { count, max: MAX_ARC_LENGTH_SAMPLES }) if count == n
+            ));
+            assert!(matches!(
+                c.sample_by_arc_length(n),
+                Err(NurbsError::TooManySamples { .. })
+            ));
         }
     }
 

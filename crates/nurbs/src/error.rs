@@ -164,6 +164,15 @@ pub enum NurbsError {
         /// Samples asked for.
         count: usize,
     },
+    /// More samples were asked for than [`crate::MAX_ARC_LENGTH_SAMPLES`]: refused before
+    /// allocating them.
+    #[error("at most {max} samples can be asked for, got {count}")]
+    TooManySamples {
+        /// Samples asked for.
+        count: usize,
+        /// The limit, [`crate::MAX_ARC_LENGTH_SAMPLES`].
+        max: usize,
+    },
     /// The speed-profile solver (clarabel) did not reach an optimal solution.
     #[error("speed-profile solver failed: {status}")]
     SolverFailed {

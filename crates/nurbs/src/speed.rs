@@ -187,7 +187,8 @@ impl SpeedLimits {
     ///
     /// # Errors
     /// [`NurbsError::InvalidInput`] naming the field when `v_max_mps`, `a_max_mps2` or a given
-    /// `max_spacing_m` is not finite and positive, or `samples < 3`.
+    /// `max_spacing_m` is not finite and positive, or `samples` is below 3 or above
+    /// [`MAX_GRID_POINTS`] (refused before allocating the grid).
     pub fn validate(&self) -> Result<()> {
         let positive = |name: &'static str, value: f64| {
             if value.is_finite() && value > 0.0 {
@@ -209,6 +210,15 @@ impl SpeedLimits {
                 name: "samples",
                 reason: format!(
                     "must be at least 3 (two ends at rest and one point to move through), got {}",
+                    self.samples
+                ),
+            });
+        }
+        if self.samples > MAX_GRID_POINTS {
+            return Err(NurbsError::InvalidInput {
+                name: "samples",
+                reason: format!(
+                    "must be at most {MAX_GRID_POINTS} grid points, got {}",
                     self.samples
                 ),
             });
@@ -1146,6 +1156,43 @@ mod tests {
         assert!(traj.velocity[traj.len() - 1].norm() < 1e-9);
         assert_relative_eq!(traj.t_s[0], 0.0);
         assert!(traj.t_s.windows(2).all(|w| w[1] > w[0]), "time increases");
+    }
+
+    #[test]
+    fn absurd_sample_counts_are_refused_before_allocating() {
+        // The Python fuzz test's `time_optimal(curve, samples=2**40)` aborted on an 8 TiB
+        // allocation; with or without a spacing the count is now checked first.
+        let line = Line {
+            length: 5.0,
+            dir: Vector3::x(),
+        };
+        for max_spacing_m in [None, Some(0.75)] {
+            for samples in [MAX_GRID_POINTS + 1, 1 << 40, usize::MAX] {
+                let limits = SpeedLimits {
+                    samples,
+                    max_spacing_m,
+                    ..SpeedLimits::default()
+                };
+                for result in [time_optimal(&line, &limits), trapezoidal(&line, &limits)] {
+                    assert!(
+                        matches!(
+                            result,
+                            Err(NurbsError::InvalidInput {
+                                name: "samples",
+                                ..
+                            })
+                        ),
+                        "{samples}: {result:?}"
+                    );
+                }
+            }
+        }
+        let at_limit = SpeedLimits {
+            samples: 3,
+            max_spacing_m: None,
+            ..SpeedLimits::default()
+        };
+        assert!(time_optimal(&line, &at_limit).is_ok());
     }
 
     #[test]

@@ -10,6 +10,7 @@ use numpy::{
 };
 use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::{PyComplex, PyFloat, PyInt};
 
 use crate::errors::{DastarError, invalid_input};
 
@@ -35,6 +36,13 @@ where
     let mut count = 0usize;
     for item in iter {
         let item = item?;
+        if is_complex(&item) {
+            return Err(PyTypeError::new_err(format!(
+                "{what} value {count} must be a real number, got a complex {}",
+                item.repr()
+                    .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+            )));
+        }
         if count < N {
             out.push(item.extract::<T>().map_err(|e| {
                 if e.is_instance_of::<PyOverflowError>(py) {
@@ -60,6 +68,20 @@ where
             format!("{what} must have {N} values, got {count}"),
         )),
     }
+}
+
+/// Whether `obj` is a complex number: Python's `complex` (and numpy's `complex128`, a subclass)
+/// or another numpy complex scalar. Their `__float__` drops the imaginary part with only a
+/// warning, so a complex value would silently pass for a real one.
+fn is_complex(obj: &Bound<'_, PyAny>) -> bool {
+    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>() {
+        return false;
+    }
+    obj.is_instance_of::<PyComplex>()
+        || obj
+            .getattr("dtype")
+            .and_then(|d| d.getattr("kind"))
+            .is_ok_and(|k| k.eq("c").unwrap_or(false))
 }
 
 /// The decimal text of a Python integer for an error message, or its size in bits when Python

@@ -272,7 +272,8 @@ fn nurbs_error(py: Python<'_>, e: NurbsError) -> PyErr {
         | NurbsError::DuplicatePoints { .. }
         | NurbsError::DensityOutOfRange { .. }
         | NurbsError::ArcLengthOutOfRange { .. }
-        | NurbsError::TooFewSamples { .. } => invalid_input(py, e.to_string()),
+        | NurbsError::TooFewSamples { .. }
+        | NurbsError::TooManySamples { .. } => invalid_input(py, e.to_string()),
         // `SolverFailed` (clarabel did not converge) and any later variant.
         other => DastarError::new_err(other.to_string()),
     }

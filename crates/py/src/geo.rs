@@ -13,6 +13,7 @@ use numpy::{PyUntypedArrayMethods, dtype};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
+use crate::convert::Int;
 use crate::detach;
 use crate::errors::invalid_input;
 use crate::grid::PyVoxelGrid;
@@ -76,7 +77,7 @@ pub(crate) fn origin_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<[f6
 /// An `(nx, ny, nz)` shape or `None`.
 pub(crate) fn shape_from(
     py: Python<'_>,
-    obj: Option<(i128, i128, i128)>,
+    obj: Option<(Int, Int, Int)>,
 ) -> PyResult<Option<[u32; 3]>> {
     obj.map(|(a, b, c)| -> PyResult<[u32; 3]> {
         Ok([
@@ -99,7 +100,7 @@ pub fn read_mesh_py(
     path: PathBuf,
     resolution: f64,
     origin: Option<&Bound<'_, PyAny>>,
-    shape: Option<(i128, i128, i128)>,
+    shape: Option<(Int, Int, Int)>,
     fill: &str,
 ) -> PyResult<PyVoxelGrid> {
     let opts = MapOptions {
@@ -127,7 +128,7 @@ pub fn read_footprints_py(
     path: PathBuf,
     resolution: f64,
     origin: Option<&Bound<'_, PyAny>>,
-    shape: Option<(i128, i128, i128)>,
+    shape: Option<(Int, Int, Int)>,
     origin_lonlat: Option<(f64, f64)>,
     height_key: String,
     default_height_m: Option<f64>,

@@ -265,7 +265,7 @@ impl PyVoxelGrid {
     #[staticmethod]
     #[pyo3(signature = (
         path, *, resolution = None, origin = None, shape = None, unknown = "occupied",
-        min_points = 1, fill = "auto", origin_lonlat = None, height_key = "height".to_owned(),
+        min_points = Int::Fits(1), fill = "auto", origin_lonlat = None, height_key = "height".to_owned(),
         default_height_m = None, return_report = false
     ), text_signature = "(path, *, resolution=None, origin=None, shape=None, unknown='occupied', \
         min_points=1, fill='auto', origin_lonlat=None, height_key='height', default_height_m=None, \
@@ -276,9 +276,9 @@ impl PyVoxelGrid {
         path: PathBuf,
         resolution: Option<f64>,
         origin: Option<Xyz>,
-        shape: Option<(i64, i64, i64)>,
+        shape: Option<(Int, Int, Int)>,
         unknown: &str,
-        min_points: i64,
+        min_points: Int,
         fill: &str,
         origin_lonlat: Option<(f64, f64)>,
         height_key: String,
@@ -313,14 +313,19 @@ impl PyVoxelGrid {
     /// occupied. Bounds are `origin` and `shape`, or the points' own. The array is read in place
     /// with the GIL released.
     #[staticmethod]
-    #[pyo3(signature = (points, resolution, *, origin = None, shape = None, min_points = 1, return_report = false))]
+    #[pyo3(
+        signature = (points, resolution, *, origin = None, shape = None, min_points = Int::Fits(1),
+                     return_report = false),
+        text_signature = "(points, resolution, *, origin=None, shape=None, min_points=1, \
+                          return_report=False)"
+    )]
     fn from_points(
         py: Python<'_>,
         points: &Bound<'_, PyAny>,
         resolution: f64,
         origin: Option<Xyz>,
-        shape: Option<(i64, i64, i64)>,
-        min_points: i64,
+        shape: Option<(Int, Int, Int)>,
+        min_points: Int,
         return_report: bool,
     ) -> PyResult<Py<PyAny>> {
         let options = maps::point_options(
@@ -357,7 +362,7 @@ impl PyVoxelGrid {
         faces: &Bound<'_, PyAny>,
         resolution: f64,
         origin: Option<&Bound<'_, PyAny>>,
-        shape: Option<(i128, i128, i128)>,
+        shape: Option<(Int, Int, Int)>,
         fill: &str,
     ) -> PyResult<Self> {
         let fill = maps::mesh_fill(py, fill)?;

@@ -9,6 +9,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::Int;
 use crate::detach;
 use crate::errors::invalid_input;
 
@@ -37,14 +38,15 @@ pub fn mesh_fill(py: Python<'_>, name: &str) -> PyResult<MeshFill> {
     }
 }
 
-/// `shape=(nx, ny, nz)` of positive cell counts.
-pub fn shape3(py: Python<'_>, shape: Option<(i64, i64, i64)>) -> PyResult<Option<[u32; 3]>> {
+/// `shape=(nx, ny, nz)` of positive cell counts. Integers of any size, so a count past `i64`
+/// is an `InvalidInputError` naming `shape` rather than Python's bare `OverflowError`.
+pub fn shape3(py: Python<'_>, shape: Option<(Int, Int, Int)>) -> PyResult<Option<[u32; 3]>> {
     let Some((x, y, z)) = shape else {
         return Ok(None);
     };
     let mut out = [0u32; 3];
-    for (slot, v) in out.iter_mut().zip([x, y, z]) {
-        *slot = u32::try_from(v).ok().filter(|&c| c > 0).ok_or_else(|| {
+    for (slot, v) in out.iter_mut().zip([&x, &y, &z]) {
+        *slot = v.to::<u32>().filter(|&c| c > 0).ok_or_else(|| {
             invalid_input(
                 py,
                 format!(
@@ -57,10 +59,12 @@ pub fn shape3(py: Python<'_>, shape: Option<(i64, i64, i64)>) -> PyResult<Option
     Ok(Some(out))
 }
 
-/// `min_points` as the options' `u32` (range-checked by [`MapOptions::validate`]).
-pub fn min_points(py: Python<'_>, value: i64) -> PyResult<u32> {
-    u32::try_from(value)
-        .map_err(|_| invalid_input(py, format!("min_points must be in 1..=255, got {value}")))
+/// `min_points` as the options' `u32` (range-checked by [`MapOptions::validate`]); any size of
+/// integer, as [`shape3`].
+pub fn min_points(py: Python<'_>, value: Int) -> PyResult<u32> {
+    value.to::<u32>().ok_or_else(move || {
+        invalid_input(py, format!("min_points must be in 1..=255, got {value}"))
+    })
 }
 
 /// The report of a point-cloud load as a dict.
