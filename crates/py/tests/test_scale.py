@@ -106,3 +106,19 @@ def test_density_default_is_the_bounded_density_aware_mode() -> None:
         assert best.cost - 1e-9 <= got.cost <= 1.5 * best.cost + 1e-9
     with pytest.raises(InvalidInputError, match="weight"):
         Planner(grid, weight=0.5)
+
+
+def test_plan_many_is_bit_identical_on_one_two_and_three_threads(simple_map: dastar_rs.VoxelGrid, simple_scenarios: list) -> None:
+    """Determinism across thread counts (issue 10): on a benchmark map, every batch gives the
+    one-by-one paths bit for bit: nodes (x, y, z, d_obs), cost, length and search counters."""
+    rows = simple_scenarios[::40][:25]
+    starts = np.array([simple_map.cell_center(s) for s, _, _ in rows])
+    goals = np.array([simple_map.cell_center(g) for _, g, _ in rows])
+    for heuristic in ("octile", "density"):
+        one_by_one = [Planner(simple_map, heuristic=heuristic).plan(s, g) for s, g in zip(starts, goals)]
+        for threads in (1, 2, 3):
+            batch = Planner(simple_map, heuristic=heuristic).plan_many(starts, goals, threads=threads)
+            for a, b in zip(one_by_one, batch):
+                assert isinstance(b, dastar_rs.Path)
+                assert a.nodes.tobytes() == b.nodes.tobytes(), (heuristic, threads)
+                assert (a.cost, a.length_m, a.expanded, a.generated) == (b.cost, b.length_m, b.expanded, b.generated)
