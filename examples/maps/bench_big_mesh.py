@@ -16,7 +16,7 @@ from pathlib import Path
 
 CHILD = r"""
 import json, sys, time
-from dastar_rs._dastar_rs import _read_mesh
+from dastar_rs import VoxelGrid
 def hwm():
     # VmHWM starts afresh at exec (ru_maxrss would carry the parent's peak over).
     for line in open("/proc/self/status"):
@@ -24,7 +24,7 @@ def hwm():
             return int(line.split()[1]) / 1024
 before = hwm()
 t = time.perf_counter()
-grid = _read_mesh(sys.argv[1], 1.0)
+grid = VoxelGrid.load(sys.argv[1], resolution=1.0)
 elapsed = time.perf_counter() - t
 after = hwm()
 print(json.dumps({"s": elapsed, "rss_before": before, "rss_after": after, "shape": grid.shape,

@@ -1,12 +1,9 @@
-//! Meshes and building footprints: argument conversion for `VoxelGrid.from_mesh`, and the
-//! private file readers `_read_mesh` / `_read_footprints` / `_project_lonlat` that the tests use
-//! until `VoxelGrid.load` takes these formats.
+//! Meshes and building footprints: argument conversion for `VoxelGrid.from_mesh` (files of both
+//! come in through `VoxelGrid.load`), and the private `_project_lonlat` that the tests compare
+//! with pyproj.
 
-use std::path::PathBuf;
-
-use dastar::grid::formats::footprints::{TransverseMercator, read_footprints};
-use dastar::grid::formats::mesh::read_mesh;
-use dastar::grid::formats::{MapOptions, MeshFill};
+use dastar::grid::formats::MeshFill;
+use dastar::grid::formats::footprints::TransverseMercator;
 use dastar::grid::{GridError, VoxelGrid};
 use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray};
 use numpy::{PyUntypedArrayMethods, dtype};
@@ -16,7 +13,6 @@ use pyo3::prelude::*;
 use crate::convert::Int;
 use crate::detach;
 use crate::errors::invalid_input;
-use crate::grid::PyVoxelGrid;
 
 /// The rows of an `(M, 3)` integer array-like of vertex indices; an empty sequence is no faces.
 ///
@@ -87,62 +83,6 @@ pub(crate) fn shape_from(
         ])
     })
     .transpose()
-}
-
-/// Reads a mesh file (`.obj`, `.stl`, `.gltf`, `.glb`, `.ply` with faces) into a grid. Private:
-/// `VoxelGrid.load` takes these files.
-#[pyfunction]
-// `Into` takes `MapOptions`' own field types (arrays or points) as they are.
-#[allow(clippy::useless_conversion)]
-#[pyo3(name = "_read_mesh", signature = (path, resolution, *, origin = None, shape = None, fill = "auto"))]
-pub fn read_mesh_py(
-    py: Python<'_>,
-    path: PathBuf,
-    resolution: f64,
-    origin: Option<&Bound<'_, PyAny>>,
-    shape: Option<(Int, Int, Int)>,
-    fill: &str,
-) -> PyResult<PyVoxelGrid> {
-    let opts = MapOptions {
-        resolution: Some(resolution),
-        origin: origin_from(origin)?.map(Into::into),
-        shape: shape_from(py, shape)?.map(Into::into),
-        fill: crate::maps::mesh_fill(py, fill)?,
-        ..MapOptions::default()
-    };
-    detach(py, move || read_mesh(&path, &opts)).map(PyVoxelGrid::from)
-}
-
-/// Reads a `GeoJSON` file of building footprints into a grid. Private: `VoxelGrid.load` takes
-/// these files.
-#[pyfunction]
-#[pyo3(
-    name = "_read_footprints",
-    signature = (path, resolution, *, origin = None, shape = None, origin_lonlat = None,
-                 height_key = "height".to_owned(), default_height_m = None)
-)]
-#[allow(clippy::too_many_arguments)] // Python keyword arguments
-#[allow(clippy::useless_conversion)] // as in `read_mesh_py`
-pub fn read_footprints_py(
-    py: Python<'_>,
-    path: PathBuf,
-    resolution: f64,
-    origin: Option<&Bound<'_, PyAny>>,
-    shape: Option<(Int, Int, Int)>,
-    origin_lonlat: Option<(f64, f64)>,
-    height_key: String,
-    default_height_m: Option<f64>,
-) -> PyResult<PyVoxelGrid> {
-    let opts = MapOptions {
-        resolution: Some(resolution),
-        origin: origin_from(origin)?.map(Into::into),
-        shape: shape_from(py, shape)?.map(Into::into),
-        origin_lonlat,
-        height_key,
-        default_height_m,
-        ..MapOptions::default()
-    };
-    detach(py, move || read_footprints(&path, &opts)).map(PyVoxelGrid::from)
 }
 
 /// Local `(east, north)` metres of WGS84 `(lon, lat)` degrees under the transverse Mercator

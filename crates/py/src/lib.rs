@@ -72,8 +72,6 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::py_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::fly, m)?)?;
     m.add_function(wrap_pyfunction!(sim::write_mcap, m)?)?;
-    m.add_function(wrap_pyfunction!(geo::read_mesh_py, m)?)?;
-    m.add_function(wrap_pyfunction!(geo::read_footprints_py, m)?)?;
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;
     m.add("DastarError", py.get_type::<errors::DastarError>())?;
     let invalid_input: &Bound<'_, PyType> = errors::invalid_input_type(py)?;

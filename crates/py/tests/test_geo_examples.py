@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 import dastar_rs
-from dastar_rs._dastar_rs import _read_footprints, _read_mesh
 
 MAPS = Path(__file__).resolve().parents[3] / "examples" / "maps"
 START, GOAL = (2.5, 2.5, 3.5), (57.5, 37.5, 3.5)
@@ -17,8 +16,8 @@ def load(name: str) -> dastar_rs.VoxelGrid:
     path = MAPS / name
     if name.endswith(".geojson"):
         lonlat = (8.5417, 47.3769) if "lonlat" in name else None
-        return _read_footprints(path, 1.0, origin_lonlat=lonlat)
-    return _read_mesh(path, 1.0)
+        return dastar_rs.VoxelGrid.load(path, resolution=1.0, origin_lonlat=lonlat)
+    return dastar_rs.VoxelGrid.load(path, resolution=1.0)
 
 
 MESHES = ["campus.obj", "campus.stl", "campus.glb", "campus_mesh.ply"]

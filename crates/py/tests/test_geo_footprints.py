@@ -13,7 +13,7 @@ import shapely.affinity
 from shapely.geometry import MultiPolygon, Polygon, box, mapping
 
 import dastar_rs
-from dastar_rs._dastar_rs import _project_lonlat, _read_footprints
+from dastar_rs._dastar_rs import _project_lonlat
 
 # Three buildings: a slanted L with a courtyard, a rotated square, and a two-part MultiPolygon.
 L_SHAPE = Polygon(
@@ -67,7 +67,7 @@ def check_against_shapely(grid: dastar_rs.VoxelGrid, buildings: list[object], he
 @pytest.mark.parametrize("resolution", [1.0, 0.35])
 def test_local_metres_match_shapely(tmp_path: Path, resolution: float) -> None:
     path = write_geojson(tmp_path / "city.geojson", BUILDINGS)
-    grid = _read_footprints(path, resolution)
+    grid = dastar_rs.VoxelGrid.load(path, resolution=resolution)
     geoms = [g for g, _ in BUILDINGS]
     minx = min(g.bounds[0] for g in geoms)
     miny = min(g.bounds[1] for g in geoms)
@@ -82,8 +82,8 @@ def test_local_metres_match_shapely(tmp_path: Path, resolution: float) -> None:
 def test_default_height_and_caller_bounds(tmp_path: Path) -> None:
     path = write_geojson(tmp_path / "plain.geojson", [(ROTATED, {"name": "no height"})])
     with pytest.raises(dastar_rs.MapFormatError, match="no default height"):
-        _read_footprints(path, 1.0)
-    grid = _read_footprints(path, 0.5, default_height_m=4.0, origin=(20.0, 0.0, 0.0), shape=(30, 30, 10))
+        dastar_rs.VoxelGrid.load(path, resolution=1.0)
+    grid = dastar_rs.VoxelGrid.load(path, resolution=0.5, default_height_m=4.0, origin=(20.0, 0.0, 0.0), shape=(30, 30, 10))
     assert grid.shape == (30, 30, 10)
     assert not grid.occupancy[:, :, 8:].any() and grid.occupancy[:, :, 7].any()
     check_against_shapely(grid, [ROTATED], [4.0])
@@ -117,9 +117,9 @@ def test_lonlat_footprints_match_shapely(tmp_path: Path) -> None:
         return shapely.transform(g, lambda xy: np.column_stack(proj(xy[:, 0], xy[:, 1], inverse=True)))
 
     path = write_geojson(tmp_path / "lonlat.geojson", [(to_lonlat(g), p) for g, p in BUILDINGS])
-    grid = _read_footprints(path, 0.5, origin_lonlat=origin)
+    grid = dastar_rs.VoxelGrid.load(path, resolution=0.5, origin_lonlat=origin)
     check_against_shapely(grid, [g for g, _ in BUILDINGS], HEIGHTS)
-    local = _read_footprints(write_geojson(tmp_path / "local.geojson", BUILDINGS), 0.5)
+    local = dastar_rs.VoxelGrid.load(write_geojson(tmp_path / "local.geojson", BUILDINGS), resolution=0.5)
     assert np.allclose(grid.origin, local.origin, atol=1e-6)
     assert grid.shape == local.shape
 
@@ -145,19 +145,19 @@ def test_bad_footprints(tmp_path: Path) -> None:
             )
         )
         with pytest.raises(dastar_rs.MapFormatError, match=message):
-            _read_footprints(path, 1.0)
+            dastar_rs.VoxelGrid.load(path, resolution=1.0)
     path = write_geojson(tmp_path / "ok.geojson", [(square, {"height": 3})])
-    with pytest.raises(dastar_rs.InvalidInputError, match="outside the valid range"):
-        _read_footprints(path, 1.0, origin_lonlat=(190.0, 0.0))
-    with pytest.raises(dastar_rs.InvalidInputError, match="outside the valid range"):
-        _read_footprints(path, 1.0, origin_lonlat=(0.0, -91.0))
+    with pytest.raises(dastar_rs.InvalidInputError, match=r"origin_lonlat.*\(190, 0\)"):
+        dastar_rs.VoxelGrid.load(path, resolution=1.0, origin_lonlat=(190.0, 0.0))
+    with pytest.raises(dastar_rs.InvalidInputError, match=r"origin_lonlat.*\(0, -91\)"):
+        dastar_rs.VoxelGrid.load(path, resolution=1.0, origin_lonlat=(0.0, -91.0))
     far = write_geojson(tmp_path / "far.geojson", [(box(0, 0, 1, 95), {"height": 3})])
     with pytest.raises(dastar_rs.MapFormatError, match="outside the valid range"):
-        _read_footprints(far, 1.0, origin_lonlat=(0.0, 0.0))
+        dastar_rs.VoxelGrid.load(far, resolution=1.0, origin_lonlat=(0.0, 0.0))
     with pytest.raises(dastar_rs.InvalidInputError, match="default_height_m"):
-        _read_footprints(path, 1.0, default_height_m=float("nan"))
+        dastar_rs.VoxelGrid.load(path, resolution=1.0, default_height_m=float("nan"))
     (tmp_path / "broken.geojson").write_text('{"type": "FeatureCollection", "features": [{')
     with pytest.raises(dastar_rs.MapFormatError, match="invalid GeoJSON"):
-        _read_footprints(tmp_path / "broken.geojson", 1.0)
+        dastar_rs.VoxelGrid.load(tmp_path / "broken.geojson", resolution=1.0)
     with pytest.raises(FileNotFoundError):
-        _read_footprints(tmp_path / "missing.geojson", 1.0)
+        dastar_rs.VoxelGrid.load(tmp_path / "missing.geojson", resolution=1.0)

@@ -15,7 +15,6 @@ import trimesh
 
 import dastar_rs
 from dastar_rs import VoxelGrid
-from dastar_rs._dastar_rs import _read_mesh
 
 
 def rotated_box() -> trimesh.Trimesh:
@@ -150,7 +149,7 @@ def test_files_written_by_trimesh(tmp_path: Path, kind: str, name: str) -> None:
     mesh = PRIMITIVES[name]()
     path = tmp_path / FILES[kind]
     export(mesh, path, kind)
-    grid = _read_mesh(path, 0.25)
+    grid = dastar_rs.VoxelGrid.load(path, resolution=0.25)
     check_against_trimesh(grid, mesh, solid=True)
     # The file's mesh is the array's mesh. The big-endian PLY holds float64; STL, GLB and
     # trimesh's binary PLY store float32 and OBJ 8 decimals, which may move a boundary a little.
@@ -159,7 +158,7 @@ def test_files_written_by_trimesh(tmp_path: Path, kind: str, name: str) -> None:
         assert grid == direct
     else:
         assert abs(grid.occupied_count - direct.occupied_count) <= direct.occupied_count // 50
-    surface = _read_mesh(path, 0.25, fill="surface")
+    surface = dastar_rs.VoxelGrid.load(path, resolution=0.25, fill="surface")
     assert surface.occupied_count < grid.occupied_count
 
 
@@ -174,13 +173,13 @@ def test_glb_scene_with_node_transforms_and_two_primitives(tmp_path: Path) -> No
     scene.add_geometry(ball, transform=t_ball)
     path = tmp_path / "scene.glb"
     scene.export(path)
-    grid = _read_mesh(path, 0.1, fill="surface")
+    grid = dastar_rs.VoxelGrid.load(path, resolution=0.1, fill="surface")
     placed = [box.copy().apply_transform(t_box), ball.copy().apply_transform(t_ball)]
     both = trimesh.util.concatenate(placed)
     assert np.allclose(grid.origin, both.bounds[0], atol=1e-6)
     check_against_trimesh(grid, both, solid=False)
     # Two closed parts: auto fills both.
-    solid = _read_mesh(path, 0.1)
+    solid = dastar_rs.VoxelGrid.load(path, resolution=0.1)
     for part in placed:
         centre = part.centroid
         assert solid.occupancy[tuple(cells_of(solid, centre[None])[0])]
@@ -235,8 +234,6 @@ def test_bad_files_raise_map_format_error(tmp_path: Path) -> None:
         "huge.ply": b"ply\nformat binary_little_endian 1.0\nelement vertex 99999999999\n"
         b"property float x\nproperty float y\nproperty float z\nelement face 1\n"
         b"property list uchar int vertex_indices\nend_header\n",
-        "cloud.ply": b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-        b"property float z\nend_header\n0 0 0\n",
         "index.obj": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
         "garbage.glb": b"glTF\x02\x00\x00\x00garbage",
         "text.obj": b"v 0 0 zero\nf 1 2 3\n",
@@ -245,16 +242,23 @@ def test_bad_files_raise_map_format_error(tmp_path: Path) -> None:
         "index.ply": "refers to vertex 7",
         "nan.ply": "vertex 1 must be finite",
         "huge.ply": "exceeds the limit",
-        "cloud.ply": "point cloud",
         "long.ply": "after the last element",
     }
     for name, body in cases.items():
         path = tmp_path / name
         path.write_bytes(body)
         with pytest.raises(dastar_rs.MapFormatError, match=expected.get(name)) as info:
-            _read_mesh(path, 0.5)
+            dastar_rs.VoxelGrid.load(path, resolution=0.5)
         assert name in str(info.value)
     with pytest.raises(FileNotFoundError):
-        _read_mesh(tmp_path / "missing.obj", 0.5)
-    with pytest.raises(dastar_rs.MapFormatError, match="not a mesh file"):
-        _read_mesh(tmp_path / "good.xyz", 0.5)
+        dastar_rs.VoxelGrid.load(tmp_path / "missing.obj", resolution=0.5)
+    (tmp_path / "good.xyz").write_bytes(b"0 0 0\n")
+    with pytest.raises(dastar_rs.MapFormatError, match="good.xyz"):
+        dastar_rs.VoxelGrid.load(tmp_path / "good.xyz", resolution=0.5)
+    # A PLY without faces is not a bad mesh but a point cloud: `load` reads it as one.
+    (tmp_path / "cloud.ply").write_bytes(
+        b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+        b"property float z\nend_header\n0 0 0\n"
+    )
+    grid, report = dastar_rs.VoxelGrid.load(tmp_path / "cloud.ply", resolution=0.5, return_report=True)
+    assert grid.shape == (1, 1, 1) and grid.occupied_count == 1 and report["points"] == 1

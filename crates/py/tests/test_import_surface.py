@@ -222,3 +222,12 @@ def test_advertised_defaults_are_the_rust_defaults() -> None:
     implicit_path = dastar_rs.Planner(planner.grid).plan(start, goal)
     explicit_path = dastar_rs.Planner(planner.grid, **planner_defaults).plan(start, goal)
     np.testing.assert_array_equal(implicit_path.cells, explicit_path.cells)
+
+
+def test_private_functions_of_the_native_module_are_the_stubs() -> None:
+    """The native module's private functions (test helpers) are exactly those the stub declares:
+    the mesh and footprint readers went once ``VoxelGrid.load`` read their files."""
+    runtime = {n for n in dir(_dastar_rs) if n.startswith("_") and not n.startswith("__") and callable(getattr(_dastar_rs, n))}
+    declared = {node.name for node in STUB.body if isinstance(node, ast.FunctionDef) and node.name.startswith("_")}
+    assert runtime == declared
+    assert "_read_mesh" not in runtime and "_read_footprints" not in runtime

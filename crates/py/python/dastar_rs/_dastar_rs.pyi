@@ -44,8 +44,6 @@ __all__ = [
     "trapezoidal",
     "write_mcap",
     "_project_lonlat",
-    "_read_footprints",
-    "_read_mesh",
 ]
 
 _Point = Sequence[SupportsFloat]
@@ -1439,29 +1437,7 @@ class CertificationError(DastarError):
     uncertified curve is never returned."""
 
 
-# Private readers for the mesh and footprint formats, used by their tests; `VoxelGrid.load`
-# is the public way in.
-def _read_mesh(
-    path: Union[str, os.PathLike[str]],
-    resolution: float,
-    *,
-    origin: Optional[_Point] = None,
-    shape: Optional[tuple[int, int, int]] = None,
-    fill: _Fill = "auto",
-) -> VoxelGrid:
-    """Reads ``.obj``, ``.stl``, ``.gltf``/``.glb`` or ``.ply`` (with faces) as ``from_mesh``."""
-
-def _read_footprints(
-    path: Union[str, os.PathLike[str]],
-    resolution: float,
-    *,
-    origin: Optional[_Point] = None,
-    shape: Optional[tuple[int, int, int]] = None,
-    origin_lonlat: Optional[tuple[float, float]] = None,
-    height_key: str = ...,  # "height"
-    default_height_m: Optional[float] = None,
-) -> VoxelGrid:
-    """Reads GeoJSON building footprints (Polygon/MultiPolygon features) as extruded prisms."""
-
+# Private, for the tests against pyproj: the projection `VoxelGrid.load` applies to lon/lat
+# footprints.
 def _project_lonlat(lon: float, lat: float, origin_lonlat: tuple[float, float]) -> tuple[float, float]:
     """Local ``(east, north)`` metres of WGS84 degrees, transverse Mercator on the origin."""
