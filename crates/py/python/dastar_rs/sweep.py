@@ -23,7 +23,9 @@ and chunking gives the same rows.
 Backends: ``"local"`` (a process pool; ``workers=1`` runs in this process) and ``"ray"`` (one Ray
 task per parameter combination and chunk of seeds). ``out=`` names a directory of parquet files,
 one per finished chunk, which a rerun reads to skip the rows already there. The same from the
-shell: ``python -m dastar_rs.sweep --task plan --param obstacles=5,10 --seeds 0:100``.
+shell: ``python -m dastar_rs.sweep --task plan --param obstacles=5,10 --seeds 0:100``; the values of
+a vector parameter such as ``wind_mps`` are separated by ``;`` there, since its components are
+separated by ``,`` (``--param 'wind_mps=3,0,0;0,0,0'``).
 
 Requires pandas (and pyarrow for ``out=``, tqdm for progress bars, ray for ``backend="ray"``):
 ``pip install 'dastar-rs[ray]'``.
@@ -96,6 +98,10 @@ class Param:
     """What it is."""
     scene: bool = False
     """Whether it shapes the scene rather than the planner, path generator or flight."""
+    vector: bool = False
+    """Whether a value is 3 numbers (``(x, y, z)`` or ``"x,y,z"``), kept in its column as the text
+    ``"x,y,z"`` and passed to the call as a tuple; on the command line such values are separated
+    by ``;`` instead of ``,``."""
 
 
 def _every(*targets: str) -> dict[str, tuple[str, ...]]:
@@ -120,6 +126,8 @@ PARAMS: tuple[Param, ...] = (
     Param("w_alt", float, _every("w_alt"), "Density-A* altitude weight"),
     Param("w_obs", float, _every("w_obs"), "Density-A* obstacle-density weight"),
     Param("penalty", str, _every("penalty"), "'heuristic' or 'edge_cost'"),
+    Param("algorithm", str, {"plan": ("algorithm",)}, "the search: 'astar', 'jps' or 'auto' (plan only: the path generator picks by itself)"),
+    Param("weight", float, _every("weight"), "weighted A*: the cost found is at most weight x the optimum (>= 1)"),
     # The path generator (the safety zone also inflates the bare search's grid).
     Param("uav_radius_m", float, {"plan": (), **_smoothed("uav_radius_m")}, "UAV radius: safety zone and certified sphere, m"),
     Param("alpha", float, _smoothed("alpha"), "first mobility setting of the NURBS fit"),
@@ -130,6 +138,9 @@ PARAMS: tuple[Param, ...] = (
     Param("v_max_mps", float, {"plan_path": ("v_max",), "fly": ("v_max", "v_max_mps")}, "speed limit, m/s"),
     Param("follower", str, _flown("follower"), "'triplet' or 'trajectory'"),
     Param("smooth", bool, _flown("smooth"), "fly the certified curve (True) or the raw nodes"),
+    Param("wind_mps", str, _flown("wind_mps"), "steady wind 'wx,wy,wz' (ENU, m/s, where the air moves to)", vector=True),
+    Param("gust_rms_mps", float, _flown("gust_rms_mps"), "Dryden gusts' RMS per axis, m/s"),
+    Param("wind_seed", int, _flown("wind_seed"), "seed of the gusts"),
 )
 """Every parameter :func:`run` sweeps, in column order."""
 
@@ -170,6 +181,8 @@ def _convert(param: Param, value: Any) -> Any:
     """``value`` as ``param.kind``, or a ValueError naming the parameter."""
     if param.name == "size_m":
         return _size_text(value)
+    if param.vector:
+        return _vector_text(param.name, value)
     if param.kind is bool:
         if isinstance(value, str):
             lowered = value.strip().lower()
@@ -205,6 +218,20 @@ def _size_text(value: Any) -> str:
     return "x".join(f"{n:g}" for n in numbers)
 
 
+def _vector_text(name: str, value: Any) -> str:
+    """3 finite numbers as the column text ``'x,y,z'``, from text (``'3,0,0'`` or ``'3 0 0'``) or
+    a sequence."""
+    parts = value.replace(",", " ").split() if isinstance(value, str) else value
+    try:
+        numbers = [float(p) for p in parts]
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{name}: expected 'x,y,z' or 3 numbers, got {value!r}") from err
+    if len(numbers) != 3 or not all(math.isfinite(n) for n in numbers):
+        raise ValueError(f"{name}: expected 3 finite numbers, got {value!r}")
+    # `+ 0.0` turns -0.0 into 0.0, so '0,0,0' and '-0,0,0' are one value.
+    return ",".join(f"{n + 0.0:g}" for n in numbers)
+
+
 def _combinations(task: str, params: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
     """The Cartesian product of ``params`` as settings dicts, variants expanded, in product order
     (the first name varies slowest)."""
@@ -222,7 +249,7 @@ def _combinations(task: str, params: Mapping[str, Sequence[Any]]) -> list[dict[s
     values: list[list[Any]] = []
     for name in names:
         raw = params[name]
-        if isinstance(raw, (str, bytes)) or not isinstance(raw, Iterable):
+        if isinstance(raw, (str, bytes)) or not isinstance(raw, Iterable) or _one_vector(name, raw):
             raw = [raw]
         raw = list(raw)
         if not raw:
@@ -239,6 +266,14 @@ def _combinations(task: str, params: Mapping[str, Sequence[Any]]) -> list[dict[s
         else:
             values.append([_convert(_BY_NAME[name], v) for v in raw])
     return [dict(zip(names, combo)) for combo in itertools.product(*values)]
+
+
+def _one_vector(name: str, raw: Any) -> bool:
+    """Whether ``raw`` is one value of a vector parameter (3 numbers) rather than a list of them."""
+    if name not in _BY_NAME or not _BY_NAME[name].vector or isinstance(raw, Mapping):
+        return False
+    items = list(raw)
+    return len(items) == 3 and all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in items)
 
 
 def _seed_list(seeds: Union[int, Iterable[int]]) -> list[int]:
@@ -267,6 +302,8 @@ def _kwargs(task: str, settings: Mapping[str, Any], scene: bool) -> dict[str, An
     for name, value in settings.items():
         param = _BY_NAME[name]
         if param.scene == scene:
+            if param.vector:
+                value = tuple(float(v) for v in value.split(","))
             for target in param.targets[task]:
                 out[target] = value
     return out
@@ -954,7 +991,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         + "; ".join(f"{t}: {', '.join(v)}" for t, v in VARIANTS.items()),
     )
     parser.add_argument("--task", choices=TASKS, default="plan_path")
-    parser.add_argument("--param", action="append", default=[], metavar="NAME=V1,V2", help="a swept parameter (repeatable)")
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=V1,V2",
+        help="a swept parameter (repeatable); values of a vector parameter are separated by ';' "
+        "(--param 'wind_mps=3,0,0;0,0,0')",
+    )
     parser.add_argument("--seeds", default="0:10", help="'0:1000', '7' or '1,5,9' (default 0:10)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local")
     parser.add_argument("--address", default=None, help="Ray cluster address (default: start a local one)")
@@ -968,8 +1012,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             name, sep, values = item.partition("=")
             if not sep or not values:
                 raise ValueError(f"--param: expected NAME=V1,V2, got {item!r}")
-            # Sizes are 'XxYxZ', so commas always separate values.
-            params[name.strip()] = [v.strip() for v in values.split(",")]
+            # Sizes are 'XxYxZ', so commas separate values; a vector's own commas separate its
+            # components, and ';' its values ('wind_mps=3,0,0;0,0,0').
+            param = _BY_NAME.get(name.strip())
+            separator = ";" if param is not None and param.vector else ","
+            params[name.strip()] = [v.strip() for v in values.split(separator)]
         df = run(
             args.task,
             params=params,
