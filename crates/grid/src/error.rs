@@ -168,6 +168,18 @@ pub enum GridError {
         /// The rejected value.
         value: f64,
     },
+    /// A box, sample or sweep radius of an obstacle world lies beyond
+    /// [`crate::MAX_COORDINATE_M`] (where the swept-sphere query's squared distances would
+    /// overflow).
+    #[error("{what}: {value} m lies beyond the ±{max} m an obstacle world holds")]
+    CoordinateOutOfRange {
+        /// What: "obstacle 3", "sample 7" or "sweep radius".
+        what: String,
+        /// The first value out of range.
+        value: f64,
+        /// The limit, [`crate::MAX_COORDINATE_M`].
+        max: f64,
+    },
     /// An obstacle world would hold more boxes than its hierarchy can index.
     #[error("an obstacle world holds at most {max} boxes, got {count}")]
     TooManyObstacles {

@@ -21,6 +21,26 @@ pub const TOUCH_TOLERANCE_M: f64 = 1e-9;
 /// The most boxes an [`ObstacleWorld`] holds: parry's hierarchy indexes its leaves with `u32`.
 pub const MAX_OBSTACLES: usize = u32::MAX as usize;
 
+/// The largest magnitude, in metres, of a box coordinate, a certified sample's coordinate and a
+/// sweep radius (10⁹ km). The swept-sphere query squares distances, which overflow past about
+/// 1e154 m; parry's GJK then panicked (a radius of 1e155 m did, found by the Python fuzz test).
+pub const MAX_COORDINATE_M: f64 = 1e12;
+
+/// `Err(CoordinateOutOfRange)` naming `what` for the first value beyond [`MAX_COORDINATE_M`].
+fn within_range<'a>(
+    what: impl Fn() -> String,
+    values: impl IntoIterator<Item = &'a f64>,
+) -> Result<()> {
+    match values.into_iter().find(|v| v.abs() > MAX_COORDINATE_M) {
+        Some(&value) => Err(GridError::CoordinateOutOfRange {
+            what: what(),
+            value,
+            max: MAX_COORDINATE_M,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Axis-aligned box obstacles in a bounding-volume hierarchy, for certifying that a sampled curve
 /// swept by a sphere (the UAV and its safety radius) touches none of them.
 ///
@@ -127,7 +147,8 @@ impl ObstacleWorld {
     ///
     /// # Errors
     /// [`GridError::InvalidBox`] (naming "obstacle i") when a box is not finite or has
-    /// `min > max` on some axis; [`GridError::TooManyObstacles`] past [`MAX_OBSTACLES`].
+    /// `min > max` on some axis; [`GridError::CoordinateOutOfRange`] for a coordinate beyond
+    /// [`MAX_COORDINATE_M`]; [`GridError::TooManyObstacles`] past [`MAX_OBSTACLES`].
     pub fn from_boxes(boxes: &[Aabb]) -> Result<Self> {
         if boxes.len() > MAX_OBSTACLES {
             return Err(GridError::TooManyObstacles {
@@ -144,6 +165,7 @@ impl ObstacleWorld {
                     max: b.max.coords.into(),
                 });
             }
+            within_range(|| format!("obstacle {i}"), b.min.iter().chain(b.max.iter()))?;
         }
         Ok(Self::from_valid_boxes(boxes.to_vec()))
     }
@@ -152,8 +174,9 @@ impl ObstacleWorld {
     /// whole, including any part outside the scene's bounds.
     ///
     /// # Errors
-    /// [`GridError::TooManyObstacles`] past [`MAX_OBSTACLES`] (a scene's boxes are already
-    /// valid).
+    /// [`GridError::TooManyObstacles`] past [`MAX_OBSTACLES`], and
+    /// [`GridError::CoordinateOutOfRange`] for a box beyond [`MAX_COORDINATE_M`] (a scene's boxes
+    /// are otherwise valid).
     pub fn from_scene(scene: &Scene) -> Result<Self> {
         Self::from_boxes(scene.obstacles())
     }
@@ -186,7 +209,9 @@ impl ObstacleWorld {
     /// ```
     ///
     /// # Errors
-    /// [`GridError::TooManyObstacles`] past [`MAX_OBSTACLES`] boxes.
+    /// [`GridError::TooManyObstacles`] past [`MAX_OBSTACLES`] boxes;
+    /// [`GridError::CoordinateOutOfRange`] for a box beyond [`MAX_COORDINATE_M`] (a grid with a
+    /// huge resolution or origin).
     pub fn from_grid(grid: &VoxelGrid) -> Result<Self> {
         let boxes = merge_cells(grid);
         if boxes.len() > MAX_OBSTACLES {
@@ -194,6 +219,9 @@ impl ObstacleWorld {
                 count: boxes.len(),
                 max: MAX_OBSTACLES,
             });
+        }
+        for (i, b) in boxes.iter().enumerate() {
+            within_range(|| format!("obstacle {i}"), b.min.iter().chain(b.max.iter()))?;
         }
         Ok(Self::from_valid_boxes(boxes))
     }
@@ -264,7 +292,8 @@ impl ObstacleWorld {
     /// # Errors
     /// [`GridError::NoSamples`] for an empty slice; [`GridError::InvalidSweepRadius`] unless
     /// `radius_m` is finite and ≥ 0; [`GridError::NonFiniteSample`] naming the first sample with
-    /// a NaN or infinite coordinate. Inputs are checked before any work.
+    /// a NaN or infinite coordinate; [`GridError::CoordinateOutOfRange`] for a radius or sample
+    /// coordinate beyond [`MAX_COORDINATE_M`]. Inputs are checked before any work.
     pub fn certify(&self, samples: &[Point3<f64>], radius_m: f64) -> Result<Certificate> {
         if samples.is_empty() {
             return Err(GridError::NoSamples);
@@ -272,6 +301,7 @@ impl ObstacleWorld {
         if !(radius_m.is_finite() && radius_m >= 0.0) {
             return Err(GridError::InvalidSweepRadius { value: radius_m });
         }
+        within_range(|| "sweep radius".to_owned(), [&radius_m])?;
         if let Some((index, p)) = samples
             .iter()
             .enumerate()
@@ -283,6 +313,9 @@ impl ObstacleWorld {
                 y: p.y,
                 z: p.z,
             });
+        }
+        for (index, p) in samples.iter().enumerate() {
+            within_range(|| format!("sample {index}"), p.iter())?;
         }
         if self.is_empty() {
             return Ok(Certificate::Clear {
@@ -1055,6 +1088,36 @@ mod tests {
         let world = ObstacleWorld::from_boxes(&[]).unwrap();
         let e = world.certify(&[p(0.0, 0.0, 0.0)], f64::NAN).unwrap_err();
         assert!(matches!(e, GridError::InvalidSweepRadius { value } if value.is_nan()));
+    }
+
+    #[test]
+    fn coordinates_and_radii_past_the_limit_are_errors_not_panics() {
+        // The Python fuzz test's `certify(points, 1e300)` panicked inside parry's GJK (from
+        // about 1e155 m the squared distances overflow); boxes that large did too.
+        let world = ObstacleWorld::from_boxes(&[bx([3.0, 3.0, 0.0, 5.0, 5.0, 3.0])]).unwrap();
+        let line = [p(-2.0, -2.0, -2.0), p(-2.0, -2.0, 0.0)];
+        for radius in [1e300, 1e155, MAX_COORDINATE_M * 1.5] {
+            let e = world.certify(&line, radius).unwrap_err();
+            assert!(
+                matches!(&e, GridError::CoordinateOutOfRange { what, value, .. } if what == "sweep radius" && value.to_bits() == radius.to_bits()),
+                "{e}"
+            );
+        }
+        // At the limit the sphere swallows the box: a collision, no panic.
+        assert!(!world.certify(&line, MAX_COORDINATE_M).unwrap().is_clear());
+        let far = [p(0.0, 0.0, 0.0), p(2e12, 0.0, 0.0)];
+        let e = world.certify(&far, 0.5).unwrap_err();
+        assert!(matches!(&e, GridError::CoordinateOutOfRange { what, .. } if what == "sample 1"));
+        for c in [1e300, 1e155, 2e12] {
+            let e = ObstacleWorld::from_boxes(&[bx([-c, -1.0, -1.0, 1.0, 1.0, 1.0])]).unwrap_err();
+            assert!(
+                matches!(&e, GridError::CoordinateOutOfRange { what, .. } if what == "obstacle 0")
+            );
+        }
+        let mut grid = VoxelGrid::new([1, 1, 1], 1e300, Point3::origin()).unwrap();
+        grid.set(crate::GridIndex::new(0, 0, 0), true).unwrap();
+        let e = ObstacleWorld::from_grid(&grid).unwrap_err();
+        assert!(matches!(e, GridError::CoordinateOutOfRange { .. }));
     }
 
     #[test]

@@ -217,6 +217,7 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         | GridError::NoSamples
         | GridError::NonFiniteSample { .. }
         | GridError::InvalidSweepRadius { .. }
+        | GridError::CoordinateOutOfRange { .. }
         | GridError::TooManyObstacles { .. } => invalid_input(py, e.to_string()),
         GridError::MapFormat { .. } => MapFormatError::new_err(e.to_string()),
         GridError::SceneGenerationFailed { .. } => SceneGenerationError::new_err(e.to_string()),

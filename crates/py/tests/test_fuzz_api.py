@@ -147,44 +147,72 @@ def junk() -> st.SearchStrategy[Any]:
     )
 
 
-def num(lo: float, hi: float) -> st.SearchStrategy[float]:
+# Each example is drawn in one of three modes (set by `calls` before it draws the arguments):
+# "clean" draws every argument from its valid values only, so calls get past argument checking
+# and run; "edge" mixes in the edge values of each argument's type (NaN, infinities, negative and
+# huge numbers, bad names, wrong shapes) and now and then junk of any type; "junk" draws every
+# argument clean except one, which is junk or left out.
+MODE = ["edge"]
+
+
+def split(valid: st.SearchStrategy[Any], edge: st.SearchStrategy[Any]) -> st.SearchStrategy[Any]:
+    """``valid`` in clean mode; otherwise mostly ``valid``, sometimes ``edge``."""
+
+    @st.composite
+    def draw_it(draw: st.DrawFn) -> Any:
+        if MODE[0] == "clean":
+            return draw(valid)
+        return draw(st.one_of(valid, valid, edge))
+
+    return draw_it()
+
+
+def num(lo: float, hi: float) -> st.SearchStrategy[Any]:
     """A float in ``[lo, hi]`` or an edge value (NaN, infinities, negatives, huge, tiny)."""
-    return st.one_of(st.floats(lo, hi), st.sampled_from(EDGE_FLOATS))
+    return split(st.floats(lo, hi), st.sampled_from(EDGE_FLOATS))
 
 
 def count(lo: int, hi: int) -> st.SearchStrategy[Any]:
     """A count whose large valid values would be slow: in ``[lo, hi]``, or invalid (negative,
     past every integer type, not an integer). Sizes far past any limit (2^200) must be refused."""
-    return st.one_of(
+    return split(
         st.integers(lo, hi),
         st.sampled_from([-1, -(2**63), 2**33, 2**40, 2**64, 2**200, 1.5, NAN, "3", None, True, np.int64(-2)]),
     )
 
 
 def either(good: st.SearchStrategy[Any]) -> st.SearchStrategy[Any]:
-    """Mostly ``good``, sometimes junk."""
-    return st.one_of(good, good, good, junk())
+    """``good``, and in edge mode sometimes junk."""
+    return split(good, junk())
 
 
 def point(lo: float = -1.0, hi: float = 9.0) -> st.SearchStrategy[Any]:
-    coords = st.one_of(st.floats(lo, hi), st.sampled_from([NAN, INF, -INF, 1e300, -0.0]))
-    return st.one_of(
-        st.tuples(coords, coords, coords),
-        st.lists(coords, min_size=0, max_size=5),
-        st.sampled_from([START, GOAL, (4.0, 4.0, 1.0), (0.5, 0.5, 3.5)]),
-        st.tuples(coords, coords, coords).map(np.array),
+    coords = st.floats(lo, hi)
+    bad = st.one_of(st.floats(lo, hi), st.sampled_from([NAN, INF, -INF, 1e300, -0.0]))
+    fixed = st.sampled_from([START, GOAL, (4.0, 4.0, 1.0), (0.5, 0.5, 3.5), (7.5, 0.5, 0.5)])
+    return split(
+        st.one_of(
+            fixed,
+            fixed,
+            st.tuples(coords, coords, coords),
+            st.tuples(coords, coords, coords).map(np.array),
+        ),
+        st.one_of(st.tuples(bad, bad, bad), st.lists(bad, min_size=0, max_size=5), st.tuples(bad, bad, bad).map(np.array)),
     )
 
 
 def cell() -> st.SearchStrategy[Any]:
-    c = st.one_of(st.integers(-2, 10), st.sampled_from([2**32, 2**64, -(2**63), 2**200]))
-    return st.one_of(st.tuples(c, c, c), st.lists(c, max_size=4), st.tuples(c, c, c).map(np.array))
+    c = st.integers(-1, 9)
+    bad = st.one_of(st.integers(-2, 10), st.sampled_from([2**32, 2**64, -(2**63), 2**200]))
+    return split(
+        st.one_of(st.tuples(c, c, c), st.tuples(c, c, c).map(np.array)),
+        st.one_of(st.tuples(bad, bad, bad), st.lists(bad, max_size=4)),
+    )
 
 
 def float_array(max_rows: int = 6, cols: st.SearchStrategy[int] = st.just(3), lo: float = -2.0, hi: float = 10.0) -> st.SearchStrategy[Any]:
-    """Small 2-D (usually ``(N, cols)``) arrays and lists of numbers, some non-finite, some of
-    other dtypes or shapes."""
-    values = st.one_of(st.floats(lo, hi), st.sampled_from([NAN, INF, -INF, 1e300]))
+    """Small 2-D (usually ``(N, cols)``) arrays and lists of numbers; at the edges non-finite
+    values and other dtypes."""
 
     def build(rows: int, c: int, dtype: str, as_list: bool, data: list[float]) -> Any:
         arr = np.array(data[: rows * c] + [0.0] * max(0, rows * c - len(data)), dtype=np.float64).reshape(rows, c)
@@ -193,34 +221,40 @@ def float_array(max_rows: int = 6, cols: st.SearchStrategy[int] = st.just(3), lo
                 arr = arr.astype(dtype)
         return arr.tolist() if as_list else arr
 
-    return st.builds(
-        build,
-        st.integers(0, max_rows),
-        cols,
-        st.sampled_from(["float64", "float64", "float32", "int64", "uint8", "bool", "complex128"]),
-        st.booleans(),
-        st.lists(values, max_size=max_rows * 4),
+    def arrays(values: st.SearchStrategy[float], dtypes: list[str]) -> st.SearchStrategy[Any]:
+        return st.builds(build, st.integers(0, max_rows), cols, st.sampled_from(dtypes), st.booleans(), st.lists(values, max_size=max_rows * 4))
+
+    return split(
+        arrays(st.floats(lo, hi), ["float64", "float64", "float32", "int64"]),
+        arrays(st.one_of(st.floats(lo, hi), st.sampled_from([NAN, INF, -INF, 1e300])), ["float64", "uint8", "bool", "complex128"]),
     )
 
 
 def vector(max_len: int = 8, lo: float = -1.0, hi: float = 2.0) -> st.SearchStrategy[Any]:
-    values = st.one_of(st.floats(lo, hi), st.sampled_from([NAN, INF, -1.0, 0.0]))
-    return st.one_of(
-        st.lists(values, max_size=max_len),
-        st.lists(values, max_size=max_len).map(np.array),
-        st.lists(values, max_size=max_len).map(lambda v: np.array(v, dtype=np.float32)),
-    )
+    def vectors(values: st.SearchStrategy[float]) -> st.SearchStrategy[Any]:
+        return st.one_of(
+            st.lists(values, max_size=max_len),
+            st.lists(values, max_size=max_len).map(np.array),
+            st.lists(values, max_size=max_len).map(lambda v: np.array(v, dtype=np.float32)),
+        )
+
+    return split(vectors(st.floats(lo, hi)), vectors(st.one_of(st.floats(lo, hi), st.sampled_from([NAN, INF, -1.0, 0.0]))))
 
 
 def params_u() -> st.SearchStrategy[Any]:
-    """Curve parameters of any shape: in the domain, outside, NaN."""
-    u = st.one_of(st.floats(-0.2, 1.2), st.sampled_from([0.0, 1.0, NAN, INF]))
-    return st.one_of(
-        u,
-        st.lists(u, max_size=6),
-        st.lists(u, max_size=6).map(np.array),
-        st.lists(st.lists(u, min_size=2, max_size=2), max_size=3).map(np.array),
-        st.lists(st.integers(-1, 2), max_size=4).map(lambda v: np.array(v, dtype=np.int32)),
+    """Curve parameters of any shape: in the domain; at the edges outside it, NaN."""
+
+    def shapes(u: st.SearchStrategy[float]) -> st.SearchStrategy[Any]:
+        return st.one_of(
+            u,
+            st.lists(u, max_size=6),
+            st.lists(u, max_size=6).map(np.array),
+            st.lists(st.lists(u, min_size=2, max_size=2), max_size=3).map(np.array),
+        )
+
+    return split(
+        st.one_of(shapes(st.floats(0.0, 1.0)), st.lists(st.integers(0, 1), max_size=4).map(lambda v: np.array(v, dtype=np.int32))),
+        shapes(st.one_of(st.floats(-0.2, 1.2), st.sampled_from([0.0, 1.0, NAN, INF]))),
     )
 
 
@@ -233,23 +267,20 @@ def occupancy() -> st.SearchStrategy[Any]:
             return np.zeros((shape[0] * 2, shape[1], shape[2]), dtype=bool)[::2]
         return arr if dtype == "bool" else arr.astype(dtype)
 
-    dims = st.integers(0, 6)
-    return st.builds(
-        build,
-        st.tuples(dims, dims, dims),
-        st.sampled_from("CF"),
-        st.sampled_from(["bool", "bool", "bool", "uint8", "float64", "strided"]),
-        st.integers(0, 2**32 - 1),
-    )
+    def grids(dims: st.SearchStrategy[int], dtypes: list[str]) -> st.SearchStrategy[Any]:
+        return st.builds(build, st.tuples(dims, dims, dims), st.sampled_from("CF"), st.sampled_from(dtypes), st.integers(0, 2**32 - 1))
+
+    return split(grids(st.integers(1, 6), ["bool", "strided"]), grids(st.integers(0, 6), ["bool", "uint8", "float64"]))
 
 
 def names(*valid: str) -> st.SearchStrategy[Any]:
-    return st.one_of(st.sampled_from(valid), st.sampled_from(["", "Density", "astar ", "none", "\x00"]), junk())
+    return split(st.sampled_from(valid), st.one_of(st.sampled_from(["", "Density", "astar ", "none", "\x00"]), junk()))
 
 
 def resolution(lo: float = 0.25) -> st.SearchStrategy[Any]:
-    """Cell sizes: in ``[lo, 2]`` or invalid or absurd (1e-300 must be refused, not allocated)."""
-    return st.one_of(st.floats(lo, 2.0), st.sampled_from([0.0, -1.0, NAN, INF, 5e-324, 1e-12, 1e300]), junk())
+    """Cell sizes: in ``[lo, 2]``; at the edges invalid or absurd (1e-300 must be refused, not
+    allocated)."""
+    return split(st.floats(lo, 2.0), st.one_of(st.sampled_from([0.0, -1.0, NAN, INF, 5e-324, 1e-12, 1e300]), junk()))
 
 
 # --- files -----------------------------------------------------------------------------------
@@ -263,7 +294,8 @@ def map_path(draw: st.DrawFn) -> Any:
     """A path to a nonexistent file, a directory, an empty or junk file, a real example map, or
     a real example cut short or with a byte flipped, under one of the map extensions."""
     scratch: Path = objects()["scratch"]
-    kind = draw(st.sampled_from(["missing", "dir", "junk", "example", "truncated", "flipped", "other"]))
+    kinds = ["missing", "dir", "junk", "example", "truncated", "flipped", "other"]
+    kind = draw(st.sampled_from(["example", "example", "truncated", "flipped"] if MODE[0] == "clean" else kinds))
     if kind == "missing":
         return scratch / "no-such-dir" / f"map{draw(st.sampled_from(MAP_EXTENSIONS))}"
     if kind == "dir":
@@ -290,9 +322,9 @@ def map_path(draw: st.DrawFn) -> Any:
 
 def out_path() -> st.SearchStrategy[Any]:
     scratch: Path = objects()["scratch"]
-    return st.one_of(
-        st.sampled_from([scratch / "out.bin", scratch / "no-such-dir" / "out.bin", scratch, str(scratch / "s.mcap")]),
-        junk(),
+    return split(
+        st.sampled_from([scratch / "out.bin", str(scratch / "s.mcap"), "relative.out"]),
+        st.one_of(st.sampled_from([scratch / "no-such-dir" / "out.bin", scratch, ""]), junk()),
     )
 
 
@@ -315,10 +347,12 @@ SIM_SETTINGS = _stub_sim_settings()
 # Settings whose large valid values make a flight long: bounded.
 SIM_BOUNDED: dict[str, st.SearchStrategy[Any]] = {
     "log_every": count(1, 50),
-    "initial_state": st.one_of(vector(14, -2.0, 2.0), st.just(np.zeros(13)), junk()),
-    "pd_roll": st.one_of(st.tuples(num(0, 5000), num(0, 200)), junk()),
-    "pd_pitch": st.one_of(st.tuples(num(0, 5000), num(0, 200)), junk()),
-    "wind_mps": st.one_of(st.tuples(num(-5, 5), num(-5, 5), num(-5, 5)), junk()),
+    "initial_state": either(st.one_of(vector(14, -2.0, 2.0), st.just(np.zeros(13)))),
+    "pd_roll": either(st.tuples(num(0, 5000), num(0, 200))),
+    "pd_pitch": either(st.tuples(num(0, 5000), num(0, 200))),
+    "wind_mps": either(st.tuples(num(-5, 5), num(-5, 5), num(-5, 5))),
+    "wind_seed": count(0, 2**64 - 1),
+    "noise_seed": count(0, 2**64 - 1),
     "pid": names("default", "paper"),
     "yaw": names("hold", "face_velocity"),
 }
@@ -326,8 +360,8 @@ SIM_BOUNDED: dict[str, st.SearchStrategy[Any]] = {
 
 def sim_kwargs() -> st.SearchStrategy[dict[str, Any]]:
     """A few simulation settings, each in range, at an edge value or junk, plus unknown keys."""
-    value_for = {k: SIM_BOUNDED.get(k, either(num(-1.0, 10.0))) for k in SIM_SETTINGS}
-    keys = st.sampled_from([*SIM_SETTINGS, "bogus", "v_max"])
+    value_for = {k: SIM_BOUNDED.get(k, either(split(st.floats(0.1, 1.5), num(-1.0, 10.0)))) for k in SIM_SETTINGS}
+    keys = split(st.sampled_from(SIM_SETTINGS), st.sampled_from(["bogus", "v_max"]))
     return st.lists(keys, max_size=4, unique=True).flatmap(
         lambda ks: st.fixed_dictionaries({k: value_for.get(k, junk()) for k in ks})
     )
@@ -336,7 +370,7 @@ def sim_kwargs() -> st.SearchStrategy[dict[str, Any]]:
 def pipeline_kwargs(exclude: tuple[str, ...] = ()) -> st.SearchStrategy[dict[str, Any]]:
     """A few Pipeline settings for ``**config``."""
     strategies = {k: v for k, v in PIPELINE_PARAMS.items() if k not in exclude and k != "scene_or_grid"}
-    keys = st.sampled_from([*strategies, "bogus"])
+    keys = split(st.sampled_from(list(strategies)), st.just("bogus"))
     return st.lists(keys, max_size=4, unique=True).flatmap(
         lambda ks: st.fixed_dictionaries({k: strategies.get(k, junk()) for k in ks})
     )
@@ -365,61 +399,69 @@ class Spec:
 
 HEURISTICS = ("euclidean", "manhattan", "chebyshev", "octile", "density")
 PLANNER_PARAMS: dict[str, st.SearchStrategy[Any]] = {
-    "grid": st.one_of(instances("VoxelGrid"), junk()),
+    "grid": either(instances("VoxelGrid")),
     "heuristic": names(*HEURISTICS),
-    "connectivity": st.one_of(st.sampled_from([6, 18, 26]), st.sampled_from(EDGE_INTS), junk()),
+    "connectivity": either(st.one_of(st.sampled_from([6, 18, 26]), st.sampled_from(EDGE_INTS))),
     "corner_cutting": either(st.booleans()),
     "w_alt": either(num(0.0, 5.0)),
     "w_obs": either(num(0.0, 5.0)),
     "penalty": names("heuristic", "edge_cost"),
-    "max_expansions": st.one_of(st.none(), st.integers(0, 10_000), st.sampled_from(EDGE_INTS), junk()),
+    "max_expansions": either(st.one_of(st.none(), st.integers(0, 10_000), st.sampled_from(EDGE_INTS))),
     "density_outside": names("free", "occupied"),
-    "weight": st.one_of(st.none(), num(1.0, 3.0), junk()),
+    "weight": either(st.one_of(st.none(), num(1.0, 3.0))),
     "algorithm": names("astar", "jps", "auto"),
 }
 PIPELINE_PARAMS: dict[str, st.SearchStrategy[Any]] = {
-    "scene_or_grid": st.one_of(instances("Scene"), instances("VoxelGrid"), junk()),
+    "scene_or_grid": either(st.one_of(instances("Scene"), instances("VoxelGrid"))),
     **{k: v for k, v in PLANNER_PARAMS.items() if k not in ("grid", "algorithm")},
     "uav_radius_m": either(num(0.0, 1.0)),
     "resolution_m": resolution(0.5),
     "density_threshold": either(num(0.0, 1.0)),
     "angle_threshold_deg": either(num(0.0, 180.0)),
     "check_line_of_sight": either(st.booleans()),
-    "degree": st.one_of(st.integers(0, 11), st.sampled_from(EDGE_INTS), junk()),
+    "degree": either(st.one_of(st.integers(0, 11), st.sampled_from(EDGE_INTS))),
     "alpha": either(num(0.0, 1.0)),
     "w_low": either(num(0.0, 20.0)),
     "w_high": either(num(0.0, 20.0)),
     "eps": either(num(0.0, 1.0)),
     "knots": names("chord_length", "clamped_uniform"),
-    "v_max": either(num(0.0, 10.0)),
-    "a_max": either(num(0.0, 10.0)),
+    "v_max": either(num(0.5, 10.0)),
+    "a_max": either(num(0.5, 10.0)),
     "samples": count(0, 200),
-    "max_spacing_m": st.one_of(st.none(), st.floats(0.05, 5.0), st.sampled_from([0.0, -1.0, NAN, INF, 5e-324, 1e-12]), junk()),
+    "max_spacing_m": either(st.one_of(st.none(), st.floats(0.05, 5.0), st.sampled_from([0.0, -1.0, NAN, INF, 5e-324, 1e-12]))),
     "norm": names("euclidean", "per_axis"),
     # Spacings below a few centimetres are valid but slow (the sample count is capped at 10^6).
-    "certify_spacing_m": st.one_of(st.floats(0.02, 1.0), st.sampled_from([0.0, -1.0, NAN, INF, 1e300]), junk()),
+    "certify_spacing_m": either(st.one_of(st.floats(0.02, 1.0), st.sampled_from([0.0, -1.0, NAN, INF, 1e300]))),
     "alpha_step": either(num(0.0, 1.0)),
     "max_alpha": either(num(0.0, 1.0)),
     "max_refinements": count(0, 20),
     "bound_curvature": either(st.booleans()),
 }
 PROFILE_PARAMS: dict[str, st.SearchStrategy[Any]] = {
-    "curve": st.one_of(instances("NurbsCurve"), junk()),
-    "v_max": either(num(0.0, 10.0)),
-    "a_max": either(num(0.0, 10.0)),
+    "curve": either(instances("NurbsCurve")),
+    "v_max": either(num(0.5, 10.0)),
+    "a_max": either(num(0.5, 10.0)),
     "samples": count(0, 200),
     "max_spacing_m": PIPELINE_PARAMS["max_spacing_m"],
     "norm": names("euclidean", "per_axis"),
 }
 # Flights end at `max_time_s`: at most a few simulated seconds at a step of at least 1 ms.
 SIM_TIME = {
-    "dt": st.one_of(st.floats(0.001, 0.05), st.sampled_from([0.0, -0.01, 0.06, NAN, INF, 5e-324]), junk().filter(lambda v: not (isinstance(v, float) and 0 < v < 0.001))),
-    "max_time_s": st.one_of(st.floats(0.0, 3.0), st.sampled_from([0.0, -1.0, NAN, INF, 1e300]), st.sampled_from(WRONG_TYPES)),
+    "dt": split(
+        st.floats(0.001, 0.05),
+        st.one_of(
+            st.sampled_from([0.0, -0.01, 0.06, NAN, INF, 5e-324]),
+            junk().filter(lambda v: not (isinstance(v, float) and 0 < v < 0.001)),
+        ),
+    ),
+    # Not inf or 1e300: a flight that never reaches its goal would run (nearly) for ever.
+    "max_time_s": split(st.floats(0.05, 3.0), st.sampled_from([0.0, -1.0, NAN, -INF, *WRONG_TYPES])),
 }
+
 URBAN = {
-    "size_m": st.one_of(st.tuples(num(5, 60), num(5, 60), num(2, 25)), junk()),
+    "size_m": either(st.tuples(num(5, 60), num(5, 60), num(2, 25))),
     "obstacles": count(0, 12),
-    "seed": st.one_of(st.integers(0, 2**64 - 1), st.sampled_from(EDGE_INTS), junk()),
+    "seed": either(st.one_of(st.integers(0, 2**64 - 1), st.sampled_from(EDGE_INTS))),
     "start": point(0, 60),
     "goal": point(0, 60),
     "min_footprint_m": either(num(0, 20)),
@@ -432,7 +474,7 @@ URBAN = {
     "max_attempts": count(1, 10),
 }
 CITY = {
-    "size_m": st.one_of(st.tuples(num(10, 400), num(10, 400), num(5, 150)), junk()),
+    "size_m": either(st.tuples(num(10, 400), num(10, 400), num(5, 150))),
     "seed": URBAN["seed"],
     "block_m": either(num(0, 100)),
     "street_m": either(num(0, 40)),
@@ -446,7 +488,7 @@ CITY = {
 MAP_OPTIONS = {
     "resolution": st.one_of(st.none(), resolution(0.5)),
     "origin": st.one_of(st.none(), point(-5, 5)),
-    "shape": st.one_of(st.none(), st.tuples(st.integers(-1, 40), st.integers(-1, 40), st.integers(-1, 20)), cell(), junk()),
+    "shape": either(st.one_of(st.none(), st.tuples(st.integers(-1, 40), st.integers(-1, 40), st.integers(-1, 20)), cell())),
 }
 
 FUZZ: dict[str, Spec] = {
@@ -476,14 +518,14 @@ FUZZ: dict[str, Spec] = {
             "heuristic": names(*HEURISTICS),
             "uav_radius_m": either(num(0.0, 1.0)),
             "alpha": either(num(0.0, 1.0)),
-            "v_max": either(num(0.0, 10.0)),
-            "a_max": either(num(0.0, 10.0)),
+            "v_max": either(num(0.5, 10.0)),
+            "a_max": either(num(0.5, 10.0)),
         },
         kwargs=pipeline_kwargs(exclude=("heuristic", "uav_radius_m", "alpha", "v_max", "a_max")),
     ),
     "simulate": Spec(
         {
-            "reference": st.one_of(instances("NurbsCurve"), instances("Trajectory"), float_array(5), junk()),
+            "reference": either(st.one_of(instances("NurbsCurve"), instances("Trajectory"), float_array(5))),
             "follower": st.one_of(st.none(), names("triplet", "trajectory")),
             **SIM_TIME,
         },
@@ -492,10 +534,10 @@ FUZZ: dict[str, Spec] = {
     ),
     "time_optimal": Spec(PROFILE_PARAMS),
     "trapezoidal": Spec(PROFILE_PARAMS),
-    "write_mcap": Spec({"path": out_path(), "result": st.one_of(instances("FlyResult"), instances("Flight"), junk())}, paths=True),
+    "write_mcap": Spec({"path": out_path(), "result": either(st.one_of(instances("FlyResult"), instances("Flight")))}, paths=True),
     # --- VoxelGrid
     "VoxelGrid.__new__": Spec(
-        {"occupancy": st.one_of(occupancy(), junk()), "resolution": resolution(), "origin": point(-1e3, 1e3)}
+        {"occupancy": either(occupancy()), "resolution": resolution(), "origin": point(-1e3, 1e3)}
     ),
     "VoxelGrid.load_3dmap": Spec({"path": map_path()}, paths=True),
     "VoxelGrid.load": Spec(
@@ -505,16 +547,16 @@ FUZZ: dict[str, Spec] = {
             "unknown": names("free", "occupied"),
             "min_points": count(0, 300),
             "fill": names("auto", "surface", "solid"),
-            "origin_lonlat": st.one_of(st.none(), st.tuples(num(-200, 200), num(-100, 100)), junk()),
-            "height_key": st.one_of(st.sampled_from(["height", "levels", "building:levels", ""]), junk()),
-            "default_height_m": st.one_of(st.none(), num(0, 30), junk()),
+            "origin_lonlat": either(st.one_of(st.none(), st.tuples(num(-200, 200), num(-100, 100)))),
+            "height_key": either(st.sampled_from(["height", "levels", "building:levels", ""])),
+            "default_height_m": either(st.one_of(st.none(), num(0, 30))),
             "return_report": either(st.booleans()),
         },
         paths=True,
     ),
     "VoxelGrid.from_points": Spec(
         {
-            "points": st.one_of(float_array(8, lo=-3.0, hi=30.0), junk()),
+            "points": either(float_array(8, lo=-3.0, hi=30.0)),
             "resolution": resolution(),
             **{k: v for k, v in MAP_OPTIONS.items() if k != "resolution"},
             "min_points": count(0, 300),
@@ -523,13 +565,8 @@ FUZZ: dict[str, Spec] = {
     ),
     "VoxelGrid.from_mesh": Spec(
         {
-            "vertices": st.one_of(float_array(6, lo=-3.0, hi=20.0), junk()),
-            "faces": st.one_of(
-                st.lists(st.tuples(st.integers(-1, 7), st.integers(-1, 7), st.integers(-1, 7)), max_size=5),
-                st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5), st.integers(0, 5)), max_size=5).map(np.array),
-                st.sampled_from([[[0, 1, 2]], np.array([[0, 1, 2]], dtype=np.uint64), [[2**40, 0, 1]], [[0, 1]], [[0.0, 1.0, 2.0]]]),
-                junk(),
-            ),
+            "vertices": either(float_array(6, lo=-3.0, hi=20.0)),
+            "faces": either(st.one_of(st.lists(st.tuples(st.integers(-1, 7), st.integers(-1, 7), st.integers(-1, 7)), max_size=5), st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5), st.integers(0, 5)), max_size=5).map(np.array), st.sampled_from([[[0, 1, 2]], np.array([[0, 1, 2]], dtype=np.uint64), [[2**40, 0, 1]], [[0, 1]], [[0.0, 1.0, 2.0]]]))),
             "resolution": resolution(),
             **{k: v for k, v in MAP_OPTIONS.items() if k != "resolution"},
             "fill": names("auto", "surface", "solid"),
@@ -544,8 +581,8 @@ FUZZ: dict[str, Spec] = {
     # --- Scene
     "Scene.__new__": Spec(
         {
-            "bounds": st.one_of(st.tuples(*[num(-5, 20)] * 6), st.sampled_from([(0, 0, 0, 8, 8, 4)]), junk()),
-            "boxes": st.one_of(float_array(4, cols=st.sampled_from([6, 6, 6, 5]), lo=-2, hi=10), junk()),
+            "bounds": either(st.one_of(st.tuples(*[num(-5, 20)] * 6), st.sampled_from([(0, 0, 0, 8, 8, 4)]))),
+            "boxes": either(float_array(4, cols=st.sampled_from([6, 6, 6, 5]), lo=-2, hi=10)),
         }
     ),
     "Scene.random_urban": Spec(URBAN, required=("max_attempts", "size_m")),
@@ -557,9 +594,9 @@ FUZZ: dict[str, Spec] = {
     "Planner.plan_cells": Spec({"start_cell": either(cell()), "goal_cell": either(cell())}, receiver="Planner"),
     "Planner.plan_many": Spec(
         {
-            "starts": st.one_of(float_array(4, lo=-1, hi=9), junk()),
-            "goals": st.one_of(float_array(4, lo=-1, hi=9), junk()),
-            "threads": st.one_of(st.none(), st.integers(0, 4), st.sampled_from(EDGE_INTS), junk()),
+            "starts": either(float_array(4, lo=-1, hi=9)),
+            "goals": either(float_array(4, lo=-1, hi=9)),
+            "threads": either(st.one_of(st.none(), st.integers(0, 4), st.sampled_from(EDGE_INTS))),
         },
         receiver="Planner",
     ),
@@ -576,21 +613,17 @@ FUZZ: dict[str, Spec] = {
     # --- NurbsCurve
     "NurbsCurve.__new__": Spec(
         {
-            "control_points": st.one_of(float_array(5), junk()),
-            "weights": st.one_of(vector(6, -0.5, 3.0), junk()),
-            "knots": st.one_of(
-                vector(10, -0.5, 1.5),
-                st.sampled_from([[0, 0, 0, 1, 1, 1], [0, 0, 1, 1], [0, 0, 0, 0.5, 1, 1, 1], [0, 0, 0, 0, 1, 1, 1, 1]]),
-                junk(),
-            ),
-            "degree": st.one_of(st.integers(0, 11), st.sampled_from(EDGE_INTS), junk()),
+            "control_points": either(float_array(5)),
+            "weights": either(vector(6, -0.5, 3.0)),
+            "knots": either(st.one_of(vector(10, -0.5, 1.5), st.sampled_from([[0, 0, 0, 1, 1, 1], [0, 0, 1, 1], [0, 0, 0, 0.5, 1, 1, 1], [0, 0, 0, 0, 1, 1, 1, 1]]))),
+            "degree": either(st.one_of(st.integers(0, 11), st.sampled_from(EDGE_INTS))),
         }
     ),
     "NurbsCurve.from_waypoints": Spec(
         {
-            "points": st.one_of(float_array(6), instances("Waypoints").map(lambda w: w.points), junk()),
-            "d_obs": st.one_of(vector(6, -0.2, 1.2), instances("Waypoints").map(lambda w: w.d_obs), junk()),
-            "degree": st.one_of(st.integers(0, 11), st.sampled_from(EDGE_INTS), junk()),
+            "points": either(st.one_of(float_array(6), instances("Waypoints").map(lambda w: w.points))),
+            "d_obs": either(st.one_of(vector(6, -0.2, 1.2), instances("Waypoints").map(lambda w: w.d_obs))),
+            "degree": either(st.one_of(st.integers(0, 11), st.sampled_from(EDGE_INTS))),
             "alpha": either(num(0.0, 1.0)),
             "w_low": either(num(0.0, 20.0)),
             "w_high": either(num(0.0, 20.0)),
@@ -600,7 +633,7 @@ FUZZ: dict[str, Spec] = {
     ),
     "NurbsCurve.evaluate": Spec({"u": either(params_u())}, receiver="NurbsCurve"),
     "NurbsCurve.derivative": Spec(
-        {"u": either(params_u()), "order": st.one_of(st.integers(-1, 4), st.sampled_from(EDGE_INTS), junk())},
+        {"u": either(params_u()), "order": either(st.one_of(st.integers(-1, 4), st.sampled_from(EDGE_INTS)))},
         receiver="NurbsCurve",
     ),
     "NurbsCurve.curvature": Spec({"u": either(params_u())}, receiver="NurbsCurve"),
@@ -611,12 +644,12 @@ FUZZ: dict[str, Spec] = {
     "NurbsCurve.sample_by_arc_length": Spec({"n": count(0, 500)}, receiver="NurbsCurve"),
     # --- ObstacleWorld
     "ObstacleWorld.from_boxes": Spec(
-        {"boxes": st.one_of(float_array(4, cols=st.sampled_from([6, 6, 6, 3]), lo=-2, hi=10), junk())}
+        {"boxes": either(float_array(4, cols=st.sampled_from([6, 6, 6, 3]), lo=-2, hi=10))}
     ),
-    "ObstacleWorld.from_scene": Spec({"scene": st.one_of(instances("Scene"), junk())}),
-    "ObstacleWorld.from_grid": Spec({"grid": st.one_of(instances("VoxelGrid"), junk())}),
+    "ObstacleWorld.from_scene": Spec({"scene": either(instances("Scene"))}),
+    "ObstacleWorld.from_grid": Spec({"grid": either(instances("VoxelGrid"))}),
     "ObstacleWorld.certify": Spec(
-        {"points": st.one_of(float_array(8), junk()), "radius_m": either(num(0.0, 3.0))},
+        {"points": either(float_array(8)), "radius_m": either(num(0.0, 3.0))},
         receiver="ObstacleWorld",
     ),
     "ObstacleWorld.distance_to_nearest": Spec({"point": point()}, receiver="ObstacleWorld"),
@@ -627,19 +660,19 @@ FUZZ: dict[str, Spec] = {
     "GuidanceModel.__new__": Spec(
         {
             "mass_kg": either(num(0.0, 5.0)),
-            "pd_roll": st.one_of(st.tuples(num(0, 5000), num(0, 200)), junk()),
-            "pd_pitch": st.one_of(st.tuples(num(0, 5000), num(0, 200)), junk()),
+            "pd_roll": either(st.tuples(num(0, 5000), num(0, 200))),
+            "pd_pitch": either(st.tuples(num(0, 5000), num(0, 200))),
             "p_yaw_rate": either(num(0, 5000)),
             "p_thrust": either(num(0, 5000)),
             "gravity": either(num(0, 20)),
         }
     ),
     "GuidanceModel.derivative": Spec(
-        {"state": st.one_of(vector(14, -3, 3), junk()), "control": st.one_of(vector(5, -3, 3), junk())},
+        {"state": either(vector(14, -3, 3)), "control": either(vector(5, -3, 3))},
         receiver="GuidanceModel",
     ),
     "GuidanceModel.step": Spec(
-        {"state": st.one_of(vector(14, -3, 3), junk()), "control": st.one_of(vector(5, -3, 3), junk()), "dt": either(num(0.0, 10.0))},
+        {"state": either(vector(14, -3, 3)), "control": either(vector(5, -3, 3)), "dt": either(num(0.0, 10.0))},
         receiver="GuidanceModel",
     ),
 }
@@ -722,36 +755,47 @@ def signature_of(name: str) -> inspect.Signature | None:
 
 @st.composite
 def calls(draw: st.DrawFn, name: str) -> tuple[Any, list[Any], dict[str, Any]]:
-    """``(receiver, args, kwargs)`` for one call of ``name``."""
+    """``(receiver, args, kwargs)`` for one call of ``name``, in a mode drawn first (see
+    :data:`MODE`)."""
     spec = FUZZ[name]
-    receiver = draw(instances(spec.receiver)) if spec.receiver else None
     sig = signature_of(name)
-    if sig is None:
-        return receiver, draw(st.lists(junk(), max_size=spec.positional)), {}
-    args: list[Any] = []
-    kwargs: dict[str, Any] = {}
-    positional_ok = True
-    for p in sig.parameters.values():
-        if p.name == "self":
-            continue
-        if p.kind is p.VAR_KEYWORD:
-            if spec.kwargs is not None:
-                extra = draw(spec.kwargs)
-                kwargs.update({k: v for k, v in extra.items() if k not in kwargs})
-            continue
-        strategy = spec.params.get(p.name, junk())
-        omittable = p.name not in spec.required
-        value = draw(st.one_of(st.just(OMIT), strategy, strategy, strategy) if omittable else strategy)
-        if value is OMIT:
-            positional_ok = False
-            continue
-        # Positional where allowed (sometimes), keyword otherwise.
-        if p.kind is p.POSITIONAL_OR_KEYWORD and positional_ok and draw(st.booleans()):
-            args.append(value)
-        else:
-            positional_ok = False
-            kwargs[p.name] = value
-    return receiver, args, kwargs
+    mode = draw(st.sampled_from(["clean", "clean", "edge", "edge", "junk"]))
+    MODE[0] = "clean" if mode == "junk" else mode
+    try:
+        receiver = draw(instances(spec.receiver)) if spec.receiver else None
+        if sig is None:
+            return receiver, draw(st.lists(junk(), max_size=spec.positional)), {}
+        named = [p for p in sig.parameters.values() if p.name != "self"]
+        spoiled = draw(st.sampled_from([p.name for p in named])) if mode == "junk" and named else None
+        args: list[Any] = []
+        kwargs: dict[str, Any] = {}
+        positional_ok = True
+        for p in named:
+            if p.kind is p.VAR_KEYWORD:
+                if spec.kwargs is not None:
+                    extra = draw(spec.kwargs if p.name != spoiled else st.dictionaries(st.text(max_size=4), junk(), max_size=2))
+                    kwargs.update({k: v for k, v in extra.items() if k not in kwargs})
+                continue
+            if p.name == spoiled:
+                value = draw(st.one_of(junk(), st.just(OMIT)))
+            elif p.default is p.empty or p.name in spec.required:
+                value = draw(spec.params.get(p.name, junk()))
+            else:
+                # Optional arguments are left out a third of the time (their defaults apply).
+                strategy = spec.params.get(p.name, junk())
+                value = draw(st.one_of(st.just(OMIT), strategy, strategy))
+            if value is OMIT:
+                positional_ok = False
+                continue
+            # Positional where allowed (sometimes), keyword otherwise.
+            if p.kind is p.POSITIONAL_OR_KEYWORD and positional_ok and draw(st.booleans()):
+                args.append(value)
+            else:
+                positional_ok = False
+                kwargs[p.name] = value
+        return receiver, args, kwargs
+    finally:
+        MODE[0] = "edge"
 
 
 def check_call(name: str, call: Callable[[], Any], paths: bool) -> None:
@@ -876,3 +920,116 @@ def test_complex_numbers_are_not_taken_for_points() -> None:
         objects()["VoxelGrid"][0].world_to_cell(np.array([1, 1, 1], dtype=np.complex64))
     # Real numpy scalars are still numbers.
     assert objects()["VoxelGrid"][0].world_to_cell(np.array([1.5, 1.5, 1.5], dtype=np.float32)) == (1, 1, 1)
+
+
+# --------------------------------------------------------------------------------------------
+# dastar_rs.sweep: its two entry points, `run` and the command line (the rest is statistics over
+# finished tables). Studies stay tiny: at most 2 seeds, one worker, small scenes, no Ray.
+
+
+@functools.cache
+def _sweep() -> Any:
+    from dastar_rs import sweep
+
+    return sweep
+
+
+def sweep_values(name: str) -> st.SearchStrategy[Any]:
+    """A list of values of sweep parameter ``name``: valid ones, and junk."""
+    valid: dict[str, st.SearchStrategy[Any]] = {
+        "obstacles": st.integers(-1, 8),
+        "size_m": st.sampled_from(["30x25x15", "20x20x10", (25, 20, 12), "0x1x1", "axbxc", "1e9x1e9x10"]),
+        "map": st.sampled_from([str(p) for p in EXAMPLE_FILES] + ["missing.3dmap", ""]),
+        "variant": st.sampled_from(["astar", "dastar", "octile", "original_astar", "dastar_triplet", "nope"]),
+        "wind_mps": st.one_of(st.tuples(num(-4, 4), num(-4, 4), num(-4, 4)), st.sampled_from(["3,0,0", "1,2", "x,y,z"])),
+        "wind_seed": st.one_of(st.integers(-1, 5), st.sampled_from([2**64, 2**200])),
+        "v_max_mps": st.one_of(st.floats(0.5, 8.0), st.sampled_from([0.0, -1.0, NAN, 1e-300])),
+    }
+    one = valid.get(name, st.one_of(st.sampled_from(WRONG_TYPES), st.floats(-1, 5), st.sampled_from(["auto", "density", "jps", "triplet", "true", "1.5"])))
+    return st.one_of(st.lists(one, min_size=0, max_size=2), one, junk())
+
+
+@st.composite
+def sweep_params(draw: st.DrawFn) -> Any:
+    names_ = [p.name for p in _sweep().PARAMS] + ["variant", "bogus"]
+    chosen = draw(st.lists(st.sampled_from(names_), max_size=3, unique=True))
+    if draw(st.integers(0, 9)) == 0:
+        return draw(junk())
+    return {n: draw(sweep_values(n)) for n in chosen}
+
+
+SWEEP_RUN = {
+    "task": names("plan", "plan_path", "fly"),
+    "params": sweep_params(),
+    "seeds": st.one_of(st.integers(-1, 2), st.lists(st.integers(-1, 3), max_size=2), st.sampled_from([[0, 0], ["a"], [1.5], None, "0:2"])),
+    "backend": st.one_of(st.just("local"), st.sampled_from(["", "Ray ", "dask", None, 3])),
+    "address": st.one_of(st.none(), st.sampled_from(["127.0.0.1:1", 5])),
+    "workers": st.one_of(st.just(1), st.sampled_from([0, -1, 1.5, "2"])),
+    "out": st.one_of(st.none(), st.sampled_from(["study", "study/part", "no-such-dir/x"]), map_path()),
+    "progress": st.one_of(st.just(False), junk()),
+    "chunk_size": st.one_of(st.none(), st.integers(-1, 3), st.sampled_from([1.5, "2"])),
+}
+
+
+def test_fuzz_sweep_run() -> None:
+    sweep = _sweep()
+    sig = inspect.signature(sweep.run)
+    assert set(sig.parameters) == set(SWEEP_RUN), "a new sweep.run argument needs a strategy"
+
+    @FUZZ_SETTINGS
+    @given(kwargs=st.fixed_dictionaries({}, optional=SWEEP_RUN))
+    def run(kwargs: dict[str, Any]) -> None:
+        check_call("sweep.run", lambda: sweep.run(**kwargs), paths=True)
+
+    run()
+
+
+def test_fuzz_sweep_command_line() -> None:
+    """``python -m dastar_rs.sweep`` (its ``main``): argparse's usage errors exit with status 2
+    (``SystemExit``); every other bad argument is one ``error:`` line and status 2."""
+    sweep = _sweep()
+    arg = st.one_of(
+        st.sampled_from(["--task", "plan", "fly", "--param", "--seeds", "0:2", "0", "--workers", "1", "--backend", "local", "--out", "study", "--no-progress", "--address"]),
+        st.sampled_from(["obstacles=3,5", "size_m=20x20x10", "wind_mps=1,0,0;0,1,0", "wind_mps=1,0", "weight=1.5,0.5", "algorithm=jps", "nope=1", "=", "obstacles", "-1:", "a:b", "0:0"]),
+        st.text(max_size=8),
+    )
+
+    @FUZZ_SETTINGS
+    @given(argv=st.lists(arg, max_size=8))
+    def run(argv: list[str]) -> None:
+        # Bounded work: one worker, at most a few seeds.
+        argv = [*argv, "--workers", "1", "--no-progress", "--seeds", "0:2"]
+        try:
+            status = sweep.main(argv)
+        except SystemExit as err:
+            assert err.code == 2, err
+            return
+        except BaseException as err:
+            raise AssertionError(f"sweep.main({argv}) raised {type(err).__qualname__}: {err}") from err
+        assert status in (0, 2)
+
+    import contextlib
+    import io
+
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        run()
+
+
+def test_huge_radii_and_boxes_are_invalid_input_not_a_panic() -> None:
+    """``ObstacleWorld.certify(points, 1e300)`` raised a PanicException from inside parry (its
+    squared distances overflow from about 1e155 m); boxes and grids that large did too."""
+    world = objects()["ObstacleWorld"][0]
+    line = [(-2.0, -2.0, -2.0), (-2.0, -2.0, 0.0)]
+    for radius in (1e300, 1e155, 2e12):
+        with pytest.raises(ds.InvalidInputError, match="sweep radius"):
+            world.certify(line, radius)
+    assert not world.certify(line, 1e12).ok
+    with pytest.raises(ds.InvalidInputError, match="sample 1"):
+        world.certify([(0.0, 0.0, 0.0), (1e300, 0.0, 0.0)], 0.5)
+    with pytest.raises(ds.InvalidInputError, match="obstacle 0"):
+        ds.ObstacleWorld.from_boxes([(-1e300, 0, 0, 1, 1, 1)])
+    huge = ds.VoxelGrid(np.ones((1, 1, 1), dtype=bool), resolution=1e300)
+    with pytest.raises(ds.InvalidInputError, match="obstacle 0"):
+        ds.ObstacleWorld.from_grid(huge)
+    with pytest.raises(ds.InvalidInputError, match="obstacle 0"):
+        ds.Pipeline(huge)
