@@ -18,9 +18,11 @@ large valid ones: each example takes milliseconds.
 from __future__ import annotations
 
 import ast
+import atexit
 import functools
 import inspect
 import os
+import shutil
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -91,6 +93,7 @@ def objects() -> dict[str, Any]:
     flown = ds.fly(scene, START, GOAL, max_time_s=30.0)
     raw_flown = ds.fly(scene, START, GOAL, smooth=False, max_time_s=0.5)
     scratch = Path(tempfile.mkdtemp(prefix="dastar-fuzz-"))
+    atexit.register(shutil.rmtree, scratch, ignore_errors=True)
     return {
         "VoxelGrid": [grid, inflated, tiny, full],
         "Scene": [scene, empty_scene],
