@@ -217,6 +217,7 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         | GridError::NoSamples
         | GridError::NonFiniteSample { .. }
         | GridError::InvalidSweepRadius { .. }
+        | GridError::CoordinateOutOfRange { .. }
         | GridError::TooManyObstacles { .. } => invalid_input(py, e.to_string()),
         GridError::MapFormat { .. } => MapFormatError::new_err(e.to_string()),
         GridError::SceneGenerationFailed { .. } => SceneGenerationError::new_err(e.to_string()),
@@ -272,7 +273,8 @@ fn nurbs_error(py: Python<'_>, e: NurbsError) -> PyErr {
         | NurbsError::DuplicatePoints { .. }
         | NurbsError::DensityOutOfRange { .. }
         | NurbsError::ArcLengthOutOfRange { .. }
-        | NurbsError::TooFewSamples { .. } => invalid_input(py, e.to_string()),
+        | NurbsError::TooFewSamples { .. }
+        | NurbsError::TooManySamples { .. } => invalid_input(py, e.to_string()),
         // `SolverFailed` (clarabel did not converge) and any later variant.
         other => DastarError::new_err(other.to_string()),
     }
