@@ -14,6 +14,14 @@ use crate::{
 /// Largest control/integration step [`simulate`] accepts, s.
 pub const MAX_SIM_DT_S: f64 = 0.05;
 
+/// The most steps a simulation may take (`max_time_s / dt_s`): 10⁸, half a minute of computing
+/// or so. A smaller `dt_s` or a longer `max_time_s` would run for hours, so it is refused.
+pub const MAX_SIM_STEPS: f64 = 1e8;
+
+/// The most states a simulation may log (`max_time_s / dt_s / log_every`): 10⁷ rows of 13
+/// numbers, about 1 GB.
+pub const MAX_LOGGED_STATES: f64 = 1e7;
+
 /// Everything [`simulate`] needs besides the reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
@@ -84,7 +92,9 @@ impl SimConfig {
     /// # Errors
     /// [`SimError::InvalidInput`] naming the field when `dt_s` is not in `(0, MAX_SIM_DT_S]`
     /// ([`MAX_SIM_DT_S`]), `max_time_s`, `goal_tolerance_m` or `goal_speed_mps` is not finite
-    /// and positive, or `log_every` is 0; [`SimError::NonFinite`] for a non-finite initial state;
+    /// and positive, `log_every` is 0, or `max_time_s / dt_s` exceeds [`MAX_SIM_STEPS`] (field
+    /// `dt_s`) or the logged states [`MAX_LOGGED_STATES`] (field `log_every`);
+    /// [`SimError::NonFinite`] for a non-finite initial state;
     /// otherwise as the nested configurations' `validate`.
     pub fn validate(&self) -> Result<()> {
         let invalid =
@@ -109,6 +119,28 @@ impl SimConfig {
         }
         if self.log_every == 0 {
             return invalid("log_every", "must be at least 1, got 0".to_owned());
+        }
+        let steps = self.max_time_s / self.dt_s;
+        if steps > MAX_SIM_STEPS {
+            return invalid(
+                "dt_s",
+                format!(
+                    "max_time_s / dt_s = {steps:.3e} steps, more than the {MAX_SIM_STEPS:.0e} a \
+                     simulation may take (dt_s {}, max_time_s {})",
+                    self.dt_s, self.max_time_s
+                ),
+            );
+        }
+        if steps / self.log_every as f64 > MAX_LOGGED_STATES {
+            return invalid(
+                "log_every",
+                format!(
+                    "{:.3e} logged states ({steps:.3e} steps, every {}th logged), more than \
+                     {MAX_LOGGED_STATES:.0e}",
+                    steps / self.log_every as f64,
+                    self.log_every
+                ),
+            );
         }
         if let Some(initial) = &self.initial_state
             && let Some(index) = initial.to_row().iter().position(|x| !x.is_finite())
@@ -826,6 +858,37 @@ mod tests {
                 Err(SimError::InvalidInput { name: "dt_s", .. })
             ));
         }
+    }
+
+    #[test]
+    fn refuses_simulations_too_long_to_run_or_log() {
+        let long = SimConfig {
+            dt_s: 1e-300,
+            ..SimConfig::default()
+        };
+        assert!(matches!(
+            long.validate(),
+            Err(SimError::InvalidInput { name: "dt_s", .. })
+        ));
+        let logged = SimConfig {
+            dt_s: 1e-5,
+            log_every: 1,
+            ..SimConfig::default()
+        };
+        assert!(matches!(
+            logged.validate(),
+            Err(SimError::InvalidInput {
+                name: "log_every",
+                ..
+            })
+        ));
+        // The paper's flights at 1 kHz, every state logged, are fine.
+        let paper = SimConfig {
+            dt_s: 1e-3,
+            log_every: 1,
+            ..SimConfig::default()
+        };
+        assert!(paper.validate().is_ok());
     }
 
     #[test]
