@@ -159,6 +159,12 @@ def test_the_command_line_prints_the_same_table(tmp_path: Path) -> None:
     assert "4 rows (0 failed)" in parquet.stderr
     bad = subprocess.run([sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "obstacles"], capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1].startswith("error: --param")
+    # An --out that cannot be a directory is one error line too (found by test_fuzz_api).
+    (tmp_path / "a-file").write_text("not a directory")
+    for target in ("", str(tmp_path / "a-file" / "study")):
+        unwritable = subprocess.run([*args, "--out", target], capture_output=True, text=True)
+        assert unwritable.returncode == 2, unwritable.stderr
+        assert unwritable.stderr.strip().splitlines()[-1].startswith("error: ")
 
 
 def test_t_quantile_and_confidence_interval_match_scipy() -> None:

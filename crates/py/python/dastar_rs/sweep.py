@@ -1027,7 +1027,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             out=args.out,
             progress=not args.no_progress,
         )
-    except (ValueError, ds.DastarError) as err:
+    except (ValueError, ds.DastarError, OSError) as err:
+        # OSError: the --out directory cannot be made or written (its message names the path).
         print(f"error: {err}", file=sys.stderr)
         return 2
     if args.out is None:
