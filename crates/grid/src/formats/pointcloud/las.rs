@@ -18,7 +18,7 @@ const BATCH: u64 = 1 << 16;
 pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError> {
     let mut file = std::fs::File::open(path)?;
     let file_len = file.metadata()?.len();
-    check_extended_vlrs(&mut file, file_len)?;
+    check_header_sizes(&mut file, file_len)?;
     let mut reader = las::Reader::new(std::io::BufReader::new(file))
         .map_err(|e| PointCloudError::Las(e.to_string()))?;
     let header = reader.header();
@@ -53,34 +53,54 @@ pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<()
     Ok(())
 }
 
-/// Refuses LAS 1.4 extended VLRs whose declared lengths run past the end of the file before the
-/// `las` crate sees them: it allocates each record's declared length (a `u64`) up front, so a
-/// corrupt length would ask for gigabytes (found by the `load_las` fuzz target).
-fn check_extended_vlrs(
+/// Refuses, before the `las` crate sees them, header sizes it would trust: LAS 1.4 extended VLRs
+/// whose declared lengths run past the end of the file (it allocates each record's declared
+/// length, a `u64`, up front, so a corrupt length asked for gigabytes: found by the `load_las`
+/// fuzz target), and a point count whose records would end past 2⁶⁴ bytes (it multiplies count by
+/// record length unchecked: an overflow panic in builds with overflow checks, also found by the
+/// fuzz target).
+fn check_header_sizes(
     file: &mut (impl std::io::Read + std::io::Seek),
     file_len: u64,
 ) -> Result<(), PointCloudError> {
     use std::io::SeekFrom;
-    // Version minor at byte 25; the 1.4 header's first-EVLR offset (u64) at 235 and count (u32)
-    // at 243; an EVLR header is 60 bytes with its length (u64) at byte 20.
-    let mut head = [0u8; 247];
-    if file_len < head.len() as u64 {
-        return Ok(());
+    // Offset to the point data (u32) at byte 96, record length (u16) at 105, legacy point count
+    // (u32) at 107, version minor at 25; LAS 1.4: first-EVLR offset (u64) at 235, EVLR count
+    // (u32) at 243, point count (u64) at 247. An EVLR header is 60 bytes, its length (u64) at 20.
+    let mut head = [0u8; 255];
+    let have = usize::try_from(file_len.min(255)).unwrap_or(255);
+    if have < 111 {
+        return Ok(()); // too short for a header: the `las` crate says so
     }
     file.seek(SeekFrom::Start(0))?;
-    file.read_exact(&mut head)?;
+    file.read_exact(&mut head[..have])?;
     file.seek(SeekFrom::Start(0))?;
-    if &head[..4] != b"LASF" || head[25] < 4 {
+    if &head[..4] != b"LASF" {
         return Ok(());
     }
-    let le_u64 = |b: &[u8]| {
+    let le = |b: &[u8]| {
         b.iter()
             .rev()
             .fold(0u64, |acc, &x| (acc << 8) | u64::from(x))
     };
-    let mut at = le_u64(&head[235..243]);
-    let count = le_u64(&head[243..247]);
-    for _ in 0..count {
+    let v14 = head[25] >= 4;
+    let mut count = le(&head[107..111]);
+    if v14 && have >= 255 {
+        count = count.max(le(&head[247..255]));
+    }
+    let end = u128::from(le(&head[96..100])) + u128::from(count) * u128::from(le(&head[105..107]));
+    if end > u128::from(u64::MAX) {
+        return Err(PointCloudError::Truncated {
+            expected: end,
+            actual: file_len,
+        });
+    }
+    if !v14 || have < 247 {
+        return Ok(());
+    }
+    let mut at = le(&head[235..243]);
+    let evlrs = le(&head[243..247]);
+    for _ in 0..evlrs {
         let mut evlr = [0u8; 60];
         if at.saturating_add(60) > file_len {
             return Err(PointCloudError::Truncated {
@@ -90,7 +110,7 @@ fn check_extended_vlrs(
         }
         file.seek(SeekFrom::Start(at))?;
         file.read_exact(&mut evlr)?;
-        let end = u128::from(at) + 60 + u128::from(le_u64(&evlr[20..28]));
+        let end = u128::from(at) + 60 + u128::from(le(&evlr[20..28]));
         if end > u128::from(file_len) {
             return Err(PointCloudError::Truncated {
                 expected: end,
@@ -119,10 +139,37 @@ mod tests {
         data[243..247].copy_from_slice(&1u32.to_le_bytes());
         data[320..328].copy_from_slice(&0x0009_0909_0909u64.to_le_bytes());
         let len = data.len() as u64;
-        let err = check_extended_vlrs(&mut std::io::Cursor::new(data), len).unwrap_err();
+        let err = check_header_sizes(&mut std::io::Cursor::new(data), len).unwrap_err();
         assert!(
             matches!(err, PointCloudError::Truncated { actual: 508, .. }),
             "{err:?}"
         );
+    }
+
+    /// The `load_las` fuzz target's overflow: a LAS 1.4 header whose point count times record
+    /// length passes 2⁶⁴ (the `las` crate multiplied them unchecked and panicked).
+    #[test]
+    fn a_point_count_whose_records_overflow_is_refused() {
+        let mut data = vec![0u8; 400];
+        data[..4].copy_from_slice(b"LASF");
+        data[24] = 1;
+        data[25] = 4;
+        data[94..96].copy_from_slice(&375u16.to_le_bytes());
+        data[96..100].copy_from_slice(&375u32.to_le_bytes());
+        data[105..107].copy_from_slice(&30u16.to_le_bytes());
+        data[247..255].copy_from_slice(&(u64::MAX / 7).to_le_bytes());
+        let len = data.len() as u64;
+        let err = check_header_sizes(&mut std::io::Cursor::new(data.clone()), len).unwrap_err();
+        assert!(
+            matches!(err, PointCloudError::Truncated { actual: 400, .. }),
+            "{err:?}"
+        );
+        // Through the reader too: a typed error, not a panic.
+        let path =
+            std::env::temp_dir().join(format!("dastar-las-overflow-{}.las", std::process::id()));
+        std::fs::write(&path, &data).unwrap();
+        let result = for_each_point(&path, &mut |_| {});
+        std::fs::remove_file(&path).ok();
+        assert!(result.is_err());
     }
 }
