@@ -10,31 +10,11 @@ The file is written in 10^7-point slices, so writing it does not hold the cloud 
 """
 
 import argparse
-import json
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
-
-CHILD = r"""
-import json, sys, time
-from dastar_rs import VoxelGrid
-def hwm():
-    # VmHWM starts afresh at exec (ru_maxrss would carry the parent's peak over).
-    for line in open("/proc/self/status"):
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-before = hwm()
-t = time.perf_counter()
-grid, report = VoxelGrid.load(sys.argv[1], resolution=1.0, return_report=True)
-elapsed = time.perf_counter() - t
-after = hwm()
-print(json.dumps({"s": elapsed, "rss_before": before, "rss_after": after, "shape": grid.shape,
-                  "occupied": grid.occupied_count, "points": report["points"]}))
-"""
-
+from load_probe import load_in_fresh_process
 
 def write_cloud(path: Path, points: int) -> None:
     header = f"ply\nformat binary_little_endian 1.0\nelement vertex {points}\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
@@ -57,8 +37,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(dir=args.dir) as tmp:
         path = Path(tmp) / "big.ply"
         write_cloud(path, args.points)
-        out = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, check=True)
-        r = json.loads(out.stdout)
+        r = load_in_fresh_process(path)
         print(
             f"{path.name}: {r['points']} points, file {path.stat().st_size / 1e6:.0f} MB, load {r['s']:.2f} s, "
             f"peak RSS {r['rss_before']:.0f} -> {r['rss_after']:.0f} MB, grid {tuple(r['shape'])}, {r['occupied']} occupied"

@@ -8,28 +8,10 @@ Not a test: a measurement for the README (the readers keep the vertices and face
 file).
 """
 
-import json
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
-CHILD = r"""
-import json, sys, time
-from dastar_rs import VoxelGrid
-def hwm():
-    # VmHWM starts afresh at exec (ru_maxrss would carry the parent's peak over).
-    for line in open("/proc/self/status"):
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-before = hwm()
-t = time.perf_counter()
-grid = VoxelGrid.load(sys.argv[1], resolution=1.0)
-elapsed = time.perf_counter() - t
-after = hwm()
-print(json.dumps({"s": elapsed, "rss_before": before, "rss_after": after, "shape": grid.shape,
-                  "occupied": grid.occupied_count}))
-"""
+from load_probe import load_in_fresh_process
 
 
 def main() -> None:
@@ -41,8 +23,7 @@ def main() -> None:
         for name in ["big.stl", "big.ply", "big.obj"]:
             path = Path(tmp) / name
             sphere.export(path)
-            out = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, check=True)
-            r = json.loads(out.stdout)
+            r = load_in_fresh_process(path)
             size = path.stat().st_size / 1e6
             print(
                 f"{name}: file {size:.1f} MB, load {r['s']:.2f} s, peak RSS {r['rss_before']:.0f} -> "
