@@ -626,12 +626,8 @@ FUZZ: dict[str, Spec] = {
         {
             "points": either(st.one_of(float_array(6), instances("Waypoints").map(lambda w: w.points))),
             "d_obs": either(st.one_of(vector(6, -0.2, 1.2), instances("Waypoints").map(lambda w: w.d_obs))),
-            "degree": either(st.one_of(st.integers(0, 11), st.sampled_from(EDGE_INTS))),
-            "alpha": either(num(0.0, 1.0)),
-            "w_low": either(num(0.0, 20.0)),
-            "w_high": either(num(0.0, 20.0)),
-            "eps": either(num(0.0, 1.0)),
-            "knots": names("chord_length", "clamped_uniform"),
+            # The smoothing settings, drawn as for Pipeline.
+            **{k: PIPELINE_PARAMS[k] for k in ("degree", "alpha", "w_low", "w_high", "eps", "knots")},
         }
     ),
     "NurbsCurve.evaluate": Spec({"u": either(params_u())}, receiver="NurbsCurve"),
