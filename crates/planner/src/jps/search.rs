@@ -61,7 +61,7 @@ impl Jps {
         if bytes > MAX_LAYOUT_BYTES {
             return Err(PlanError::MapTooLarge {
                 dims,
-                what: "the axis-major occupancy copies of jump point search",
+                what: "the axis-major event layouts of jump point search",
                 bytes,
             });
         }
