@@ -207,12 +207,15 @@ fn triplet_reach(
         ReachArg::Clearance => dastar::fly::TripletReach::Clearance {
             gain,
             min_m,
-            // Exactly 0 is the documented "off"; anything else is validated.
-            speed: (speed_gain.to_bits() != 0.0f64.to_bits()).then_some(dastar::fly::SlackSpeed {
-                gain_per_s: speed_gain,
-                min_mps: speed_min,
-                ..SLACK_SPEED
-            }),
+            // Exactly 0 (either sign) is the documented "off"; anything else, NaN included, is
+            // validated.
+            speed: (speed_gain.abs().to_bits() != 0.0f64.to_bits()).then_some(
+                dastar::fly::SlackSpeed {
+                    gain_per_s: speed_gain,
+                    min_mps: speed_min,
+                    ..SLACK_SPEED
+                },
+            ),
         },
     }
 }

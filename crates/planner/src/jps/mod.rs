@@ -4,7 +4,8 @@
 //!
 //! - [`rules`]: the canonical (diagonal-first) ordering and its forced successors, derived from
 //!   the move set, with the optimality argument.
-//! - [`rows`]: the occupancy in x-, y- and z-major bit order, and the word scans.
+//! - [`rows`]: where straight scans stop (events), in x-, y- and z-major bit order, and the word
+//!   scans.
 //! - [`jump`]: straight and diagonal jumps.
 //! - [`search`]: A* over jump points; the path comes back cell by cell.
 

@@ -5,13 +5,16 @@
 //! occupied, or whose 3×3 cross-section differs from the one before or after it. Those *events*
 //! depend only on the line the scan runs along, so each layout stores, per line of cells along
 //! its axis, one bit per cell: set where a scan along that line must stop. A scan is then one
-//! word read per 64 cells. Consecutive lines are separated by two set bits, so the cells past
-//! either end of a line read as events (the map's edge), and guard words at both ends keep
-//! every unaligned read in bounds. That is about one bit per cell per layout.
+//! word read per 64 cells. Each line starts on a word and is padded with at least two set bits,
+//! so the cells past either end of a line read as events (the map's edge), and guard words at
+//! both ends keep every read in bounds. A layout takes `64·⌈(len + 2)/64⌉ / len` bits per cell
+//! for lines of `len` cells: about one for long axes (1.02 for 1,000 cells), more for short ones
+//! (3.2 for 20).
 
 use dastar_grid::VoxelGrid;
 
-/// Guard words before the first row: a backward scan reads up to 65 bits before a row.
+/// Guard words before the first row (and after the last): the event bits of the border rows'
+/// neighbours and the last row's 128-bit reads while the layout is built stay in bounds.
 const GUARD_WORDS: usize = 2;
 /// Set bits at least between consecutive rows (each row starts on a word).
 const GAP: usize = 2;

@@ -17,8 +17,9 @@ use crate::planner::{Estimator, TIE_TOLERANCE};
 use crate::workspace::{CLOSED, NOT_OPEN, ON_STACK, OpenEntry, Workspace};
 use crate::{PlanError, PlannedPath, Result};
 
-/// The most bytes the three layouts may take (they are about 3 bits per cell, so this only
-/// refuses maps the grid itself could barely hold).
+/// The most bytes the layouts may take while they are built (three layouts and the occupancy
+/// copy the last one is built from; about 4 bits per cell on long axes), so this only refuses
+/// maps the grid itself could barely hold.
 const MAX_LAYOUT_BYTES: u128 = 1 << 34;
 
 /// Most steps of a diagonal jump, by the number of axes it changes: diagonal moves step one
@@ -57,7 +58,9 @@ pub(crate) struct Jps {
 impl Jps {
     /// Refuses grids whose layouts would be absurd.
     pub fn check_dims(dims: [u32; 3]) -> Result<()> {
-        let bytes: u128 = (0..3).map(|a| AxisRows::bytes_for(dims, a)).sum();
+        let each: [u128; 3] = std::array::from_fn(|a| AxisRows::bytes_for(dims, a));
+        // While a layout is built, an occupancy copy of its size sits beside it.
+        let bytes = each.iter().sum::<u128>() + each.iter().copied().max().unwrap_or(0);
         if bytes > MAX_LAYOUT_BYTES {
             return Err(PlanError::MapTooLarge {
                 dims,
