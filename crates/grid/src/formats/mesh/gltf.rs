@@ -12,9 +12,47 @@ use nalgebra::{Matrix4, Point3};
 use super::{MAX_MESH_ELEMENTS, MeshError, TriangleMesh, malformed};
 use crate::{GridError, Result};
 
+/// Refuses a binary glTF whose header length is shorter than the header or longer than the
+/// file, before the `gltf` crate sees it: it allocates `length − 12` bytes unchecked (a
+/// subtraction overflow for a length under 12, found by the `load_glb` fuzz target; up to 4 GB
+/// for a 20-byte file otherwise). Text glTF passes unchanged.
+fn check_glb_length(path: &Path, file: &mut std::fs::File) -> Result<()> {
+    use std::io::{Read, Seek, SeekFrom};
+    let io = |source| GridError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file_len = file.metadata().map_err(io)?.len();
+    let mut header = Vec::with_capacity(12);
+    let have = file.take(12).read_to_end(&mut header).map_err(io)?;
+    file.seek(SeekFrom::Start(0)).map_err(io)?;
+    if have < 4 || &header[..4] != b"glTF" {
+        return Ok(());
+    }
+    if have < 12 {
+        return Err(malformed(
+            path,
+            format!("a {file_len}-byte file cannot hold the 12-byte GLB header"),
+        ));
+    }
+    let length = u64::from(u32::from_le_bytes([
+        header[8], header[9], header[10], header[11],
+    ]));
+    if !(12..=file_len).contains(&length) {
+        return Err(malformed(
+            path,
+            format!(
+                "the GLB header declares {length} bytes, the file has {file_len} (and the header alone 12)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The vertices and triangles of the glTF or GLB file `path`, in the world frame of its scene.
 pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
-    let file = super::open(path)?;
+    let mut file = super::open(path)?;
+    check_glb_length(path, &mut file)?;
     let mut gltf = gltf::Gltf::from_reader(std::io::BufReader::new(file))
         .map_err(|e| malformed(path, format!("invalid glTF: {e}")))?;
     let blob = gltf.blob.take();
@@ -218,7 +256,7 @@ fn decode_base64(text: &str) -> Option<Vec<u8>> {
 // Tests may unwrap: a panic is the failure report (house rules).
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use super::decode_base64;
+    use super::{decode_base64, read};
 
     #[test]
     fn base64_round_trips() {
@@ -227,5 +265,25 @@ mod tests {
         assert_eq!(decode_base64("").unwrap(), Vec::<u8>::new());
         assert!(decode_base64("a!b=").is_none());
         assert!(decode_base64("A").is_none());
+    }
+
+    /// The `load_glb` fuzz target's input: a GLB header declaring fewer bytes than the header
+    /// itself (the `gltf` crate subtracted 12 unchecked); and one declaring 4 GB in 20 bytes.
+    #[test]
+    fn glb_lengths_outside_the_file_are_refused_before_the_gltf_crate() {
+        for length in [0u32, 11, 4_000_000_000] {
+            let mut data = b"glTF".to_vec();
+            data.extend(2u32.to_le_bytes());
+            data.extend(length.to_le_bytes());
+            data.extend([0u8; 8]);
+            let path = std::env::temp_dir().join(format!(
+                "dastar-glb-length-{length}-{}.glb",
+                std::process::id()
+            ));
+            std::fs::write(&path, &data).unwrap();
+            let err = read(&path).unwrap_err();
+            std::fs::remove_file(&path).ok();
+            assert!(err.to_string().contains("GLB header declares"), "{err}");
+        }
     }
 }
