@@ -1,4 +1,5 @@
-//! `dastar plan|fly --map` on the example map of every format in `examples/maps/`, and the
+//! `dastar plan|fly --map` on the example maps of every format in `examples/maps/` (the block
+//! in OctoMap and every point-cloud format, the campus in every mesh and footprint format), and the
 //! one-line errors of bad map files and options.
 
 use std::path::PathBuf;
@@ -60,6 +61,50 @@ fn fly_on_the_example_map_of_every_format() {
             String::from_utf8_lossy(&out.stderr)
         );
         assert!(text.contains(&format!("Flights on map {path}")), "{text}");
+        assert!(
+            text.contains("DA* (trajectory, time-optimal) | reached"),
+            "{name}: {text}"
+        );
+    }
+    std::fs::remove_dir_all(&out_dir).ok();
+}
+
+#[test]
+fn fly_on_the_campus_in_every_mesh_and_footprint_format() {
+    let out_dir = std::env::temp_dir().join(format!("dastar-campus-{}", std::process::id()));
+    for (name, lonlat) in [
+        ("campus.obj", false),
+        ("campus.stl", false),
+        ("campus.glb", false),
+        ("campus_mesh.ply", false),
+        ("campus.geojson", false),
+        ("campus_lonlat.geojson", true),
+    ] {
+        let path = examples().join(name);
+        let path = path.to_str().expect("utf-8");
+        let mut args = vec![
+            "fly",
+            "--map",
+            path,
+            "--resolution",
+            "0.5",
+            "--start",
+            "2,2,3",
+            "--goal",
+            "58,38,3",
+            "--out",
+            out_dir.to_str().expect("utf-8"),
+        ];
+        if lonlat {
+            args.extend(["--origin-lonlat", "8.5417,47.3769"]);
+        }
+        let out = dastar(&args);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         assert!(
             text.contains("DA* (trajectory, time-optimal) | reached"),
             "{name}: {text}"
