@@ -532,6 +532,48 @@ impl NurbsCurve {
             .unwrap_or((f64::NAN, min))
     }
 
+    /// A cusp between the samples `at(0..=n)` of span `span`: where the tangent reverses between
+    /// two samples and the parametric speed `|C'|` falls to (numerically) zero between them, the
+    /// curve turns back in no length. The curvature formula misses that where the curve runs
+    /// back along the same line (`C' × C''` vanishes there too), so it is found here; a sharp
+    /// but smooth turn keeps `|C'|` away from zero and is left to the curvature search.
+    fn cusp_in_span(&self, span: usize, at: &dyn Fn(usize) -> f64, n: usize) -> Option<f64> {
+        const GOLDEN: f64 = 0.618_033_988_749_894_8;
+        let tangent = |u: f64| self.derivatives_in_span(span, u, 1)[1];
+        let mut previous = tangent(at(0));
+        for j in 1..=n {
+            let next = tangent(at(j));
+            if previous.dot(&next) < 0.0 {
+                // Golden-section search for the slowest point between the two samples.
+                let scale = previous.norm().max(next.norm());
+                let speed = |u: f64| tangent(u).norm();
+                let (mut lo, mut hi) = (at(j - 1), at(j));
+                let mut x1 = hi - GOLDEN * (hi - lo);
+                let mut x2 = lo + GOLDEN * (hi - lo);
+                let (mut f1, mut f2) = (speed(x1), speed(x2));
+                for _ in 0..GOLDEN_STEPS {
+                    if f1 <= f2 {
+                        hi = x2;
+                        (x2, f2) = (x1, f1);
+                        x1 = hi - GOLDEN * (hi - lo);
+                        f1 = speed(x1);
+                    } else {
+                        lo = x1;
+                        (x1, f1) = (x2, f2);
+                        x2 = lo + GOLDEN * (hi - lo);
+                        f2 = speed(x2);
+                    }
+                }
+                let (u, slowest) = if f1 <= f2 { (x1, f1) } else { (x2, f2) };
+                if slowest <= 1e-6 * scale {
+                    return Some(u);
+                }
+            }
+            previous = next;
+        }
+        None
+    }
+
     /// κ at `u` evaluated as the polynomial of span `span` (its one-sided value at a knot).
     #[inline]
     fn curvature_in_span(&self, span: usize, u: f64) -> f64 {
@@ -559,6 +601,9 @@ impl NurbsCurve {
         }
         if best_k.is_infinite() {
             return (best_k, best_u);
+        }
+        if let Some(u) = self.cusp_in_span(span, &at, n) {
+            return (f64::INFINITY, u);
         }
         for j in 0..=n {
             let left = if j == 0 {
@@ -924,6 +969,45 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
     use std::f64::consts::{FRAC_1_SQRT_2, PI};
+
+    /// The `nurbs_speed` fuzz target's curve: out to a waypoint and straight back along the same
+    /// line. Its curvature formula is 0 everywhere, but it turns back at the far end: an
+    /// infinite curvature there, so no speed profile may pass it at speed.
+    #[test]
+    fn a_curve_that_runs_back_along_itself_has_an_infinite_curvature() {
+        let p = [
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(3.5, 10.0, 15.25),
+            Point3::new(0.0, 0.0, 0.0),
+        ];
+        let curve =
+            NurbsCurve::from_waypoints(&p, &[0.0; 3], &crate::SmoothingConfig::default()).unwrap();
+        let (kappa, u) = curve.max_curvature();
+        assert!(kappa.is_infinite(), "{kappa} at {u}");
+        // Where it turns back: the farthest point from the start.
+        let reach = |u: f64| (curve.point(u).unwrap() - p[0]).norm();
+        let farthest = (0..=1000)
+            .map(|i| reach(f64::from(i) / 1000.0))
+            .fold(0.0, f64::max);
+        assert!(
+            (reach(u) - farthest).abs() < 1e-3 * farthest,
+            "{} vs {farthest}",
+            reach(u)
+        );
+        // A speed profile stops there or refuses; it never passes the turn at speed (the fuzz
+        // target's dense check saw 1.5e13 m/s² before).
+        let limits = crate::SpeedLimits::default();
+        if let Ok(profile) = crate::time_optimal(&curve, &limits) {
+            let dense = profile.resample_along(&curve, 0.02).unwrap();
+            for a in &dense.acceleration {
+                assert!(
+                    a.norm() <= limits.a_max_mps2 * (1.0 + 1e-3),
+                    "|a| = {}",
+                    a.norm()
+                );
+            }
+        }
+    }
 
     fn quarter_circle(r: f64) -> NurbsCurve {
         NurbsCurve::new(
