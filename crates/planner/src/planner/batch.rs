@@ -306,12 +306,22 @@ mod tests {
         let short: Vec<_> = (0..8)
             .map(|i| (GridIndex::new(i, 0, 0), GridIndex::new(i + 2, 2, 1)))
             .collect();
-        planner.plan_many(&short, 2);
-        let after_short = planner.memory_bytes();
-        // A second batch of the same queries allocates nothing more.
-        planner.plan_many(&short, 2);
-        assert_eq!(planner.memory_bytes(), after_short);
-        // Far below a workspace that covers the map (16 bytes per cell).
-        assert!(after_short < 64 * 64 * 16 * 16 / 4, "{after_short} bytes");
+        // One thread running every query: what any one workspace can need for them.
+        let mut one = Planner::new(&grid, config).unwrap();
+        one.plan_many(&short, 1);
+        let single = one.memory_bytes();
+        // Which thread takes which query varies from batch to batch, so a workspace may still
+        // grow in a later batch, but never past what the queries touch: two workspaces hold at
+        // most twice the single one, however many batches run.
+        for _ in 0..4 {
+            planner.plan_many(&short, 2);
+            let now = planner.memory_bytes();
+            assert!(
+                now <= 2 * single,
+                "{now} bytes against {single} for one thread"
+            );
+            // Far below a workspace that covers the map (16 bytes per cell).
+            assert!(now < 64 * 64 * 16 * 16 / 4, "{now} bytes");
+        }
     }
 }
