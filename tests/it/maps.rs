@@ -27,89 +27,61 @@ fn assert_one_line_failure(out: &Output, needle: &str) {
     );
 }
 
-#[test]
-fn fly_on_the_example_map_of_every_format() {
-    let out_dir = std::env::temp_dir().join(format!("dastar-maps-{}", std::process::id()));
-    // The OctoMap has its own cell size; the point clouds need one.
-    for (name, own_resolution) in [
-        ("block.bt", true),
-        ("block.ply", false),
-        ("block.pcd", false),
-        ("block.las", false),
-        ("block.laz", false),
-    ] {
-        let path = examples().join(name);
-        let path = path.to_str().expect("utf-8");
-        let mut args = vec![
-            "fly",
-            "--map",
-            path,
-            "--start",
-            "1.5,1.5,2.5",
-            "--goal",
-            "18.5,14.5,2.5",
-        ];
-        if !own_resolution {
-            args.extend(["--resolution", "1"]);
-        }
-        args.extend(["--out", out_dir.to_str().expect("utf-8")]);
-        let out = dastar(&args);
-        let text = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(text.contains(&format!("Flights on map {path}")), "{text}");
-        assert!(
-            text.contains("DA* (trajectory, time-optimal) | reached"),
-            "{name}: {text}"
-        );
-    }
-    std::fs::remove_dir_all(&out_dir).ok();
+/// `dastar fly --map examples/maps/NAME` with `extra` options: it succeeds, names the map and
+/// the default DA* trajectory flight reaches its goal.
+fn fly_on_example(name: &str, extra: &[&str], out_dir: &std::path::Path) {
+    let path = examples().join(name);
+    let path = path.to_str().expect("utf-8");
+    let mut args = vec!["fly", "--map", path];
+    args.extend(extra);
+    args.extend(["--out", out_dir.to_str().expect("utf-8")]);
+    let out = dastar(&args);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains(&format!("Flights on map {path}")), "{text}");
+    assert!(
+        text.contains("DA* (trajectory, time-optimal) | reached"),
+        "{name}: {text}"
+    );
 }
 
 #[test]
-fn fly_on_the_campus_in_every_mesh_and_footprint_format() {
-    let out_dir = std::env::temp_dir().join(format!("dastar-campus-{}", std::process::id()));
-    for (name, lonlat) in [
-        ("campus.obj", false),
-        ("campus.stl", false),
-        ("campus.glb", false),
-        ("campus_mesh.ply", false),
-        ("campus.geojson", false),
-        ("campus_lonlat.geojson", true),
-    ] {
-        let path = examples().join(name);
-        let path = path.to_str().expect("utf-8");
-        let mut args = vec![
-            "fly",
-            "--map",
-            path,
-            "--resolution",
-            "0.5",
-            "--start",
-            "2,2,3",
-            "--goal",
-            "58,38,3",
-            "--out",
-            out_dir.to_str().expect("utf-8"),
-        ];
-        if lonlat {
-            args.extend(["--origin-lonlat", "8.5417,47.3769"]);
-        }
-        let out = dastar(&args);
-        let text = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(
-            text.contains("DA* (trajectory, time-optimal) | reached"),
-            "{name}: {text}"
+fn fly_on_the_example_map_of_every_format() {
+    let out_dir = std::env::temp_dir().join(format!("dastar-maps-{}", std::process::id()));
+    let block = ["--start", "1.5,1.5,2.5", "--goal", "18.5,14.5,2.5"];
+    // The OctoMap has its own cell size; the point clouds need one.
+    fly_on_example("block.bt", &block, &out_dir);
+    for name in ["block.ply", "block.pcd", "block.las", "block.laz"] {
+        fly_on_example(
+            name,
+            &[&block[..], &["--resolution", "1"]].concat(),
+            &out_dir,
         );
     }
+    // The campus in every mesh and footprint format.
+    let campus = [
+        "--resolution",
+        "0.5",
+        "--start",
+        "2,2,3",
+        "--goal",
+        "58,38,3",
+    ];
+    for name in [
+        "campus.obj",
+        "campus.stl",
+        "campus.glb",
+        "campus_mesh.ply",
+        "campus.geojson",
+    ] {
+        fly_on_example(name, &campus, &out_dir);
+    }
+    let lonlat = [&campus[..], &["--origin-lonlat", "8.5417,47.3769"]].concat();
+    fly_on_example("campus_lonlat.geojson", &lonlat, &out_dir);
     std::fs::remove_dir_all(&out_dir).ok();
 }
 
