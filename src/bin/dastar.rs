@@ -107,6 +107,14 @@ struct FlyArgs {
     /// profile (the default) or the paper's triplet follower.
     #[arg(long, value_enum, default_value_t = FollowerArg::Trajectory)]
     follower: FollowerArg,
+    /// The triplet follower's reach and speed supervisor.
+    #[command(flatten)]
+    triplet: TripletArgs,
+}
+
+/// The triplet follower's settings, shared by `dastar fly` and `dastar reproduce table4`.
+#[derive(Args)]
+struct TripletArgs {
     /// The triplet follower's reach radius: shrunk near obstacles (ours, keeps the UAV radius)
     /// or the paper's fixed 2 m.
     #[arg(long, value_enum, default_value_t = ReachArg::Clearance)]
@@ -162,22 +170,9 @@ struct Table4Args {
     /// Seed of the gusts (map `i` uses seed + i).
     #[arg(long, default_value_t = 0)]
     wind_seed: u64,
-    /// The triplet follower's reach radius (as `dastar fly --triplet-reach`).
-    #[arg(long, value_enum, default_value_t = ReachArg::Clearance)]
-    triplet_reach: ReachArg,
-    /// With `--triplet-reach clearance`: reach radius per metre of slack (as `dastar fly`).
-    #[arg(long, default_value_t = REACH_GAIN)]
-    reach_gain: f64,
-    /// With `--triplet-reach clearance`: the smallest reach radius, m.
-    #[arg(long, default_value_t = REACH_MIN)]
-    reach_min: f64,
-    /// With `--triplet-reach clearance`: the slack supervisor's speed per metre of slack, 1/s
-    /// (0: off; as `dastar fly`).
-    #[arg(long, default_value_t = SLACK_SPEED.gain_per_s)]
-    slack_speed_gain: f64,
-    /// With `--triplet-reach clearance`: the slack supervisor's speed with no slack, m/s.
-    #[arg(long, default_value_t = SLACK_SPEED.min_mps)]
-    slack_speed_min: f64,
+    /// The triplet follower's reach and speed supervisor (as `dastar fly`).
+    #[command(flatten)]
+    triplet: TripletArgs,
 }
 
 /// The default slack supervisor: `FlyConfig::default()`'s.
@@ -195,28 +190,25 @@ const REACH_MIN: f64 = match dastar::fly::FlyConfig::DEFAULT_TRIPLET_REACH {
     dastar::fly::TripletReach::Fixed => 0.1,
 };
 
-/// The triplet reach of the flags: `(gain, min_m)` of the reach radius, `(gain, min)` of the
-/// slack supervisor (a gain of 0 turns it off).
-fn triplet_reach(
-    reach: ReachArg,
-    (gain, min_m): (f64, f64),
-    (speed_gain, speed_min): (f64, f64),
-) -> dastar::fly::TripletReach {
-    match reach {
-        ReachArg::Fixed => dastar::fly::TripletReach::Fixed,
-        ReachArg::Clearance => dastar::fly::TripletReach::Clearance {
-            gain,
-            min_m,
-            // Exactly 0 (either sign) is the documented "off"; anything else, NaN included, is
-            // validated.
-            speed: (speed_gain.abs().to_bits() != 0.0f64.to_bits()).then_some(
-                dastar::fly::SlackSpeed {
-                    gain_per_s: speed_gain,
-                    min_mps: speed_min,
-                    ..SLACK_SPEED
-                },
-            ),
-        },
+impl TripletArgs {
+    /// The triplet reach these flags ask for (a supervisor gain of 0 turns it off).
+    fn reach(&self) -> dastar::fly::TripletReach {
+        match self.triplet_reach {
+            ReachArg::Fixed => dastar::fly::TripletReach::Fixed,
+            ReachArg::Clearance => dastar::fly::TripletReach::Clearance {
+                gain: self.reach_gain,
+                min_m: self.reach_min,
+                // Exactly 0 (either sign) is the documented "off"; anything else, NaN included,
+                // is validated.
+                speed: (self.slack_speed_gain.abs().to_bits() != 0.0f64.to_bits()).then_some(
+                    dastar::fly::SlackSpeed {
+                        gain_per_s: self.slack_speed_gain,
+                        min_mps: self.slack_speed_min,
+                        ..SLACK_SPEED
+                    },
+                ),
+            },
+        }
     }
 }
 
@@ -898,11 +890,7 @@ fn fly(args: &FlyArgs) -> CliResult {
     config.sim.noise.position_sigma_m = args.position_noise;
     config.sim.noise.velocity_sigma_mps = args.velocity_noise;
     config.sim.noise.seed = args.noise_seed;
-    config.triplet_reach = triplet_reach(
-        args.triplet_reach,
-        (args.reach_gain, args.reach_min),
-        (args.slack_speed_gain, args.slack_speed_min),
-    );
+    config.triplet_reach = args.triplet.reach();
     config.validate()?;
     let (comparison, title) = match map {
         FlyMap::Paper {
@@ -983,11 +971,7 @@ fn reproduce_table4(args: &Table4Args) -> CliResult {
     wind.steady_mps = args.wind.map_or_else(nalgebra::Vector3::zeros, Into::into);
     wind.gust_rms_mps = args.gust_rms;
     wind.seed = args.wind_seed;
-    config.fly.triplet_reach = triplet_reach(
-        args.triplet_reach,
-        (args.reach_gain, args.reach_min),
-        (args.slack_speed_gain, args.slack_speed_min),
-    );
+    config.fly.triplet_reach = args.triplet.reach();
     config.validate()?;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(config.maps as u64)
