@@ -27,7 +27,8 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, SamplingMode, criterion_group, criterion_main};
 use dastar::grid::nalgebra::Point3;
 use dastar::grid::{CityConfig, GridIndex, Scene, VoxelGrid};
 use dastar::planner::{Algorithm, Planner, PlannerConfig};
@@ -125,6 +126,17 @@ fn wanted(name: &str) -> bool {
             .any(|f| f.contains(name) || name.contains(f.as_str()))
 }
 
+/// A group for queries of milliseconds to seconds: ten flat samples in about a second.
+fn slow_group(c: &mut Criterion, name: String) -> BenchmarkGroup<'_, WallTime> {
+    let mut group = c.benchmark_group(name);
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(100))
+        .measurement_time(Duration::from_secs(1));
+    group
+}
+
 fn bench_city(c: &mut Criterion, name: &str, size_m: f64, height_m: f64) {
     if !wanted(name) {
         return;
@@ -152,12 +164,7 @@ fn bench_city(c: &mut Criterion, name: &str, size_m: f64, height_m: f64) {
             first.length_m,
             first.stats.elapsed.as_secs_f64() * 1e3
         );
-        let mut group = c.benchmark_group(format!("{name}/corner"));
-        group
-            .sample_size(10)
-            .sampling_mode(SamplingMode::Flat)
-            .warm_up_time(Duration::from_millis(100))
-            .measurement_time(Duration::from_secs(1));
+        let mut group = slow_group(c, format!("{name}/corner"));
         group.bench_function(mode, |b| {
             b.iter(|| black_box(planner.plan(corner.0, corner.1).expect("corners connect")));
         });
@@ -170,12 +177,7 @@ fn bench_city(c: &mut Criterion, name: &str, size_m: f64, height_m: f64) {
             .map(|&(s, g)| planner.plan(s, g).map_or(0, |p| p.stats.expanded))
             .sum();
         eprintln!("{name} random {mode}: {expanded} expanded over {RANDOM_QUERIES} queries");
-        let mut group = c.benchmark_group(format!("{name}/random{RANDOM_QUERIES}"));
-        group
-            .sample_size(10)
-            .sampling_mode(SamplingMode::Flat)
-            .warm_up_time(Duration::from_millis(100))
-            .measurement_time(Duration::from_secs(1));
+        let mut group = slow_group(c, format!("{name}/random{RANDOM_QUERIES}"));
         group.bench_function(mode, |b| {
             b.iter(|| {
                 for &(s, g) in &random {
@@ -200,12 +202,7 @@ fn bench_city(c: &mut Criterion, name: &str, size_m: f64, height_m: f64) {
         );
         assert_eq!(a.cost.to_bits(), b.cost.to_bits());
     }
-    let mut group = c.benchmark_group(format!("{name}/plan_many{RANDOM_QUERIES}"));
-    group
-        .sample_size(10)
-        .sampling_mode(SamplingMode::Flat)
-        .warm_up_time(Duration::from_millis(100))
-        .measurement_time(Duration::from_secs(1));
+    let mut group = slow_group(c, format!("{name}/plan_many{RANDOM_QUERIES}"));
     for threads in [1, 2] {
         group.bench_function(format!("density_aware_threads{threads}"), |b| {
             b.iter(|| black_box(planner.plan_many(&random, threads)));
