@@ -447,3 +447,51 @@ fn pipelines_and_results_can_move_between_threads() {
     assert_send_sync::<dastar::pipeline::CertifiedPath>();
     assert_send_sync::<Error>();
 }
+
+/// Hausdorff distance between two curves, from dense arc-length samples.
+fn curve_gap(a: &NurbsCurve, b: &NurbsCurve) -> f64 {
+    let (sa, sb) = (
+        a.sample_by_arc_length(2000)
+            .expect("a curve samples by arc length"),
+        b.sample_by_arc_length(2000)
+            .expect("a curve samples by arc length"),
+    );
+    let one_way = |from: &[Point3<f64>], to: &[Point3<f64>]| {
+        from.iter()
+            .map(|p| {
+                to.iter()
+                    .map(|q| (p - q).norm())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max)
+    };
+    one_way(&sa, &sb).max(one_way(&sb, &sa))
+}
+
+/// Issue 10 asks the curvature bound to keep α's effect. With one contrast for the whole curve,
+/// every Table-4 scene gave the same curve at α = 0 and α = 1 (a corner too tight even for equal
+/// weights flattened everything); per span, α still moves the curve where the corners have room.
+#[test]
+fn alpha_still_moves_the_bounded_curve_on_table4_scenes() {
+    let scenes = UrbanSceneConfig {
+        obstacles: 10,
+        ..UrbanSceneConfig::default()
+    };
+    let mut moved = Vec::new();
+    for seed in 0..10 {
+        let scene = Scene::random_urban(&scenes, seed).unwrap();
+        let curve = |alpha| {
+            let mut config = PipelineConfig::paper();
+            config.smoothing.alpha = alpha;
+            let mut pipeline = Pipeline::from_scene(&scene, config).unwrap();
+            let r = pipeline.run(scenes.start, scenes.goal).unwrap();
+            assert!(r.certificate.is_clear(), "seed {seed}, α = {alpha}");
+            r.curve
+        };
+        let gap = curve_gap(&curve(0.0), &curve(1.0));
+        if gap > 0.05 {
+            moved.push((seed, gap));
+        }
+    }
+    assert!(moved.len() >= 2, "α moved the curve on {moved:?} only");
+}

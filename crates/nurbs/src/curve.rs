@@ -532,6 +532,24 @@ impl NurbsCurve {
             .unwrap_or((f64::NAN, min))
     }
 
+    /// The largest curvature of every knot span, in order: entry `s` is span `degree + s`,
+    /// the interval `[knots[degree + s], knots[degree + s + 1]]` that control points
+    /// `s ..= s + degree` shape (`NaN` never occurs: a cusp is `∞`; an empty span, from a
+    /// repeated knot, reports 0).
+    pub(crate) fn span_max_curvatures(&self) -> Vec<f64> {
+        (self.degree..self.control_points.len())
+            .map(|span| {
+                let (a, b) = (self.knots[span], self.knots[span + 1]);
+                if b > a {
+                    let k = self.max_curvature_in_span(span, a, b).0;
+                    if k.is_nan() { f64::INFINITY } else { k }
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
     /// A cusp between the samples `at(0..=n)` of span `span`: where the tangent reverses between
     /// two samples and the parametric speed `|C'|` falls to (numerically) zero between them, the
     /// curve turns back in no length. The curvature formula misses that where the curve runs

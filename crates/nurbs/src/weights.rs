@@ -36,9 +36,11 @@ pub struct SmoothingConfig {
     pub knots: KnotKind,
     /// The largest curvature the curve may have, 1/m (a minimum turning radius of its
     /// inverse), or `None` for Eq. 8 exactly as printed. When Eq. 8's weights give a sharper
-    /// curve, their contrast is reduced (see [`NurbsCurve::from_waypoints`]) until the bound
-    /// holds, or as far as it goes (equal weights) when the control polygon itself is too
-    /// tight for it. The pipeline derives it from the clearance at the waypoints
+    /// curve, the contrast between consecutive weights is reduced (see
+    /// [`NurbsCurve::from_waypoints`]) until the bound holds; where the control polygon itself
+    /// turns too tightly for it, that stretch of the curve takes equal weights (the plain
+    /// B-spline's shape) and the rest keeps what contrast the bound allows, so α still acts
+    /// there. The pipeline derives it from the clearance at the waypoints
     /// ([`clearance_curvature_bound`]).
     pub max_curvature_per_m: Option<f64>,
 }
@@ -343,7 +345,9 @@ impl NurbsCurve {
     /// ([`density_weights`]), knots are clamped (so the curve starts at the first waypoint and
     /// ends at the last) and placed by `config.knots`. The degree is `config.degree`, lowered to
     /// `points.len() − 1` when there are fewer waypoints than `degree + 1` (two waypoints give a
-    /// straight degree-1 segment).
+    /// straight degree-1 segment). With `config.max_curvature_per_m` set, the contrast between
+    /// consecutive weights is then reduced span by span until every stretch of the curve that
+    /// can meet the bound does (see [`SmoothingConfig::max_curvature_per_m`]).
     ///
     /// # Errors
     /// The errors of [`SmoothingConfig::validate`]; [`NurbsError::TooFewWaypoints`] for fewer
@@ -410,13 +414,27 @@ impl NurbsCurve {
     }
 }
 
-/// Reduces the contrast of `weights` until the curve's largest curvature is at most `bound`:
-/// the weights become `(w_i / w_max)^λ`, λ from 1 (Eq. 8) down to 0 (all equal, a plain
-/// B-spline). The order of the weights, and with it α's pull toward sharp corners, is kept for
-/// every λ > 0. λ is found by regula falsi (Illinois) on `ln κ_max(λ) − ln bound`, which is
-/// close to linear in λ (a heavy control point's pull grows like its weight ratio), in at most
-/// [`CONTRAST_FITS`] fits; the largest λ found to meet the bound is kept. When even λ = 0 is too
-/// sharp (the polygon's own corners are), the equal-weight curve is returned.
+/// Reduces the contrast of `weights` until every part of the curve that can meet `bound` does.
+///
+/// Contrast is measured between consecutive weights: the curve is refitted with
+/// `w'_{i+1} / w'_i = (w_{i+1} / w_i)^{λ_i}`, where `λ_i = 1` keeps Eq. 8's ratio and `λ_i = 0`
+/// makes the two weights equal. A knot span is shaped by its `degree + 1` control points alone,
+/// so a span whose `degree` ratios are all at `λ = 0` is exactly that span of the plain
+/// B-spline (the equal-weight curve), whatever the other ratios are.
+///
+/// 1. A span sharper than `bound` even with equal weights (the control polygon itself turns too
+///    tightly there) is *tight*: its ratios are set to `λ = 0` and it keeps the equal-weight
+///    shape, as the whole curve would without this per-span treatment.
+/// 2. Every other ratio shares one `λ`, from 1 (Eq. 8) down to 0: the largest `λ` that keeps
+///    every span that is not tight within the bound, found by regula falsi (Illinois) on
+///    `ln κ_max(λ) − ln bound`, which is close to linear in `λ` (a heavy control point's pull
+///    grows like its weight ratio), in at most [`CONTRAST_FITS`] fits. At `λ = 0` every such
+///    span meets the bound by definition, so the search always has a feasible end.
+///
+/// Where a span is not tight the order of consecutive weights, and with it α's pull toward the
+/// sharper corners, is kept for every `λ > 0`; one tight corner no longer flattens the rest of
+/// the curve. The largest curvature of the result is the bound, or the sharpest tight span's
+/// equal-weight curvature when there is one.
 fn bound_curvature(
     eq8: NurbsCurve,
     points: &[Point3<f64>],
@@ -425,30 +443,65 @@ fn bound_curvature(
     degree: usize,
     bound: f64,
 ) -> Result<NurbsCurve> {
-    let sharpest = |curve: &NurbsCurve| curve.max_curvature().0;
-    let k1 = sharpest(&eq8);
-    if k1 <= bound {
+    if eq8.max_curvature().0 <= bound {
         return Ok(eq8);
     }
-    let w_max = weights.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
-    let fit = |lambda: f64| {
-        let w = weights.iter().map(|&w| (w / w_max).powf(lambda)).collect();
+    let log_ratios: Vec<f64> = weights.windows(2).map(|w| (w[1] / w[0]).ln()).collect();
+    let fit = |lambda: &dyn Fn(usize) -> f64| {
+        let mut log_w = Vec::with_capacity(points.len());
+        log_w.push(0.0);
+        let mut sum = 0.0;
+        for (j, r) in log_ratios.iter().enumerate() {
+            sum += lambda(j) * r;
+            log_w.push(sum);
+        }
+        let top = log_w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let w = log_w.iter().map(|l| (l - top).exp()).collect();
         NurbsCurve::new(degree, points.to_vec(), w, knots.to_vec())
     };
-    let flat = fit(0.0)?;
-    let k0 = sharpest(&flat);
-    if k0.is_nan() || k0 >= bound {
+    let flat = fit(&|_| 0.0)?;
+    // Span offset s is shaped by control points s ..= s + degree, so by ratios s .. s + degree.
+    let tight: Vec<bool> = flat
+        .span_max_curvatures()
+        .iter()
+        .map(|&k| k >= bound)
+        .collect();
+    if tight.iter().all(|&t| t) {
         return Ok(flat);
+    }
+    let mut tight_ratio = vec![false; log_ratios.len()];
+    for s in tight
+        .iter()
+        .enumerate()
+        .filter_map(|(s, &t)| t.then_some(s))
+    {
+        tight_ratio[s..s + degree].fill(true);
+    }
+    let fit_at = |lambda: f64| fit(&|j| if tight_ratio[j] { 0.0 } else { lambda });
+    // The sharpest span that is not tight (tight spans keep their flat shape for every λ).
+    let sharpest = |curve: &NurbsCurve| {
+        curve
+            .span_max_curvatures()
+            .iter()
+            .zip(&tight)
+            .filter(|&(_, &t)| !t)
+            .fold(0.0, |m: f64, (&k, _)| m.max(k))
+    };
+    let full = fit_at(1.0)?;
+    let k1 = sharpest(&full);
+    if k1 <= bound {
+        return Ok(full);
     }
     // g(λ) = ln κ(λ) − ln bound: g(lo) < 0 (keeps the bound), g(hi) > 0.
     let g = |k: f64| {
-        if k.is_nan() {
-            f64::INFINITY
+        if k.is_finite() {
+            (k.max(f64::MIN_POSITIVE) / bound).ln()
         } else {
-            (k / bound).ln()
+            f64::INFINITY
         }
     };
-    let (mut lo, mut g_lo, mut best) = (0.0, g(k0), flat);
+    let (mut lo, mut g_lo) = (0.0, g(sharpest(&flat)));
+    let mut best = flat;
     let (mut hi, mut g_hi) = (1.0, g(k1));
     let mut side = 0_i8;
     for _ in 0..CONTRAST_FITS {
@@ -458,7 +511,7 @@ fn bound_curvature(
         } else {
             0.5 * (lo + hi)
         };
-        let curve = fit(lambda)?;
+        let curve = fit_at(lambda)?;
         let gk = g(sharpest(&curve));
         if gk <= 0.0 {
             (lo, g_lo, best) = (lambda, gk, curve);
@@ -761,6 +814,75 @@ mod tests {
         );
         assert!(dense_max_curvature(&low) <= 3.0 * (1.0 + 1e-9));
         assert!(dense_max_curvature(&high) <= 3.0 * (1.0 + 1e-9));
+    }
+
+    /// Hausdorff distance between two curves, from dense arc-length samples.
+    fn curve_gap(a: &NurbsCurve, b: &NurbsCurve) -> f64 {
+        let (sa, sb) = (
+            a.sample_by_arc_length(2000).unwrap(),
+            b.sample_by_arc_length(2000).unwrap(),
+        );
+        let one_way = |from: &[Point3<f64>], to: &[Point3<f64>]| {
+            from.iter()
+                .map(|p| {
+                    to.iter()
+                        .map(|q| (p - q).norm())
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max)
+        };
+        one_way(&sa, &sb).max(one_way(&sb, &sa))
+    }
+
+    #[test]
+    fn one_tight_corner_leaves_alpha_its_effect_elsewhere() {
+        // The pinned zig-zag after a hairpin that even equal weights turn sharper than 3 /m.
+        let (zig, d_zig) = pinned_zig_zag();
+        let points: Vec<_> = [Point3::new(-0.3, 0.6, 1.0)]
+            .into_iter()
+            .chain(zig)
+            .collect();
+        let d_obs: Vec<f64> = [0.1].into_iter().chain(d_zig).collect();
+        let bound = 3.0;
+        let bounded = |alpha| {
+            let cfg = SmoothingConfig {
+                max_curvature_per_m: Some(bound),
+                ..config(alpha)
+            };
+            NurbsCurve::from_waypoints(&points, &d_obs, &cfg).unwrap()
+        };
+        let flat = {
+            let (degree, knots) = (3, chord_length_knots(&points, 3).unwrap());
+            NurbsCurve::new(degree, points.clone(), vec![1.0; points.len()], knots).unwrap()
+        };
+        let spans = flat.span_max_curvatures();
+        assert!(spans[0] > bound, "the hairpin span is tight: {spans:?}");
+        assert!(spans.iter().any(|&k| k < bound), "{spans:?}");
+        let (low, high) = (bounded(0.1), bounded(0.9));
+        // One global contrast would have flattened the whole curve; per span, α still moves it.
+        let gap = curve_gap(&low, &high);
+        assert!(
+            gap > 0.05,
+            "α = 0.1 and α = 0.9 bounded curves {gap} m apart"
+        );
+        for (alpha, curve) in [(0.1, &low), (0.9, &high)] {
+            let k = curve.span_max_curvatures();
+            // The tight span keeps the equal-weight shape; every other span keeps the bound.
+            assert_relative_eq!(k[0], spans[0], max_relative = 1e-9);
+            for (s, (&k, &k_flat)) in k.iter().zip(&spans).enumerate() {
+                if k_flat < bound {
+                    assert!(k <= bound * (1.0 + 1e-9), "span {s}: {k} > {bound}");
+                }
+            }
+            // Consecutive weights keep Eq. 8's order wherever their ratio was not flattened.
+            let alphas = curvature_indices(&points, alpha).unwrap();
+            let w8 = density_weights(&d_obs, &alphas, 0.5, 10.0, 1e-3).unwrap();
+            for (j, (w, e)) in curve.weights().windows(2).zip(w8.windows(2)).enumerate() {
+                if w[0] != w[1] {
+                    assert_eq!(w[1] > w[0], e[1] > e[0], "ratio {j}");
+                }
+            }
+        }
     }
 
     #[test]
