@@ -249,11 +249,20 @@ impl GuidanceModel {
     /// Pure arithmetic, no checks: non-finite inputs give non-finite outputs, and the Euler
     /// kinematics are singular at pitch = ±90° (as MATLAB's are).
     pub fn derivative(&self, state: &[f64; STATE_LEN], control: &[f64; CONTROL_LEN]) -> [f64; 13] {
+        self.derivative_with(state, control, &EulerTrig::of(state))
+    }
+
+    /// [`derivative`](Self::derivative) with the sines and cosines of `state`'s Euler angles
+    /// given (the RK4 stages derive them from the step's start, see [`EulerTrig::shifted`]).
+    fn derivative_with(
+        &self,
+        state: &[f64; STATE_LEN],
+        control: &[f64; CONTROL_LEN],
+        trig: &EulerTrig,
+    ) -> [f64; 13] {
         let c = &self.config;
-        let [_, _, _, vx, vy, vz, yaw, pitch, roll, p, q, r, thrust] = *state;
-        let (sr, cr) = roll.sin_cos();
-        let (sp, cp) = pitch.sin_cos();
-        let (sy, cy) = yaw.sin_cos();
+        let [_, _, _, vx, vy, vz, _, pitch, roll, p, q, r, thrust] = *state;
+        let ([sy, sp, sr], [cy, cp, cr]) = (trig.sin, trig.cos);
         // R·e3 with R = Rz(yaw)·Ry(pitch)·Rx(roll): the body z axis (down) in the world.
         let body_z = [cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr];
         let specific_thrust = thrust / c.mass_kg;
@@ -375,25 +384,80 @@ impl Stepper {
             stage[STATE_R] = r_c + (r0 - r_c) * self.yaw_decay[1];
             stage[STATE_THRUST] = f_c + (f0 - f_c) * self.thrust_decay[1];
 
-            let k1 = model.derivative(&stage, control);
+            let trig = EulerTrig::of(state);
+            let k1 = model.derivative_with(&stage, control, &trig);
             for i in 0..N {
                 stage[i] = state[i] + 0.5 * h * k1[i];
             }
-            let k2 = model.derivative(&stage, control);
+            let k2 = model.derivative_with(&stage, control, &trig.shifted(&k1, 0.5 * h));
             for i in 0..N {
                 stage[i] = state[i] + 0.5 * h * k2[i];
             }
-            let k3 = model.derivative(&stage, control);
+            let k3 = model.derivative_with(&stage, control, &trig.shifted(&k2, 0.5 * h));
             for i in 0..N {
                 stage[i] = state[i] + h * k3[i];
             }
-            let k4 = model.derivative(&stage, control);
+            let k4 = model.derivative_with(&stage, control, &trig.shifted(&k3, h));
             for i in 0..N {
                 state[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
             }
             state[STATE_R] = r_full;
             state[STATE_THRUST] = f_full;
         }
+    }
+}
+
+/// Largest angle step (rad) that [`EulerTrig::shifted`] takes by the angle-addition formulas;
+/// their series, cut after the δ⁵ and δ⁶ terms, are then exact to below 1e-17.
+const SMALL_ANGLE_RAD: f64 = 1e-2;
+
+/// The sines and cosines of the Euler angles (yaw, pitch, roll).
+#[derive(Debug, Clone, Copy)]
+struct EulerTrig {
+    angles: [f64; 3],
+    sin: [f64; 3],
+    cos: [f64; 3],
+}
+
+impl EulerTrig {
+    /// Of `state`'s angles, by the library's `sin_cos`.
+    fn of(state: &[f64; STATE_LEN]) -> Self {
+        let angles = [state[STATE_YAW], state[STATE_PITCH], state[STATE_ROLL]];
+        let (mut sin, mut cos) = ([0.0; 3], [0.0; 3]);
+        for j in 0..3 {
+            (sin[j], cos[j]) = angles[j].sin_cos();
+        }
+        Self { angles, sin, cos }
+    }
+
+    /// Of the angles moved by `h·rate` (an RK4 stage, `rate` the stage's derivative). The steps
+    /// are small (a 1 ms step turns a fraction of a milliradian), so `sin(a + δ)` and
+    /// `cos(a + δ)` come from the start's values and short series for `sin δ`, `cos δ`: a quarter
+    /// of the `sin_cos` calls, the step's largest cost. A larger step falls back to `sin_cos`.
+    #[inline]
+    fn shifted(&self, rate: &[f64; STATE_LEN], h: f64) -> Self {
+        let delta = [
+            h * rate[STATE_YAW],
+            h * rate[STATE_PITCH],
+            h * rate[STATE_ROLL],
+        ];
+        let mut out = *self;
+        for j in 0..3 {
+            let d = delta[j];
+            out.angles[j] = self.angles[j] + d;
+            if d.abs() <= SMALL_ANGLE_RAD {
+                let d2 = d * d;
+                // Taylor series in Horner form (multiplications only: divisions cost more).
+                let sin_d =
+                    d * (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0))));
+                let cos_d = 1.0 + d2 * (-0.5 + d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
+                out.sin[j] = self.sin[j] * cos_d + self.cos[j] * sin_d;
+                out.cos[j] = self.cos[j] * cos_d - self.sin[j] * sin_d;
+            } else {
+                (out.sin[j], out.cos[j]) = out.angles[j].sin_cos();
+            }
+        }
+        out
     }
 }
 
@@ -416,6 +480,38 @@ mod tests {
             stepper.advance(model, &mut state, control);
         }
         state
+    }
+
+    #[test]
+    fn shifted_trig_matches_sin_cos() {
+        // Angles across several turns, steps up to the series' limit and beyond (fallback).
+        let mut worst = 0.0_f64;
+        for i in 0..2000 {
+            let a = -20.0 + 0.0203 * f64::from(i);
+            let mut state = [0.0; STATE_LEN];
+            state[STATE_YAW] = a;
+            state[STATE_PITCH] = -0.7 * a;
+            state[STATE_ROLL] = 0.3 * a + 1.0;
+            let base = EulerTrig::of(&state);
+            for rate in [1e-9, 3e-4, -2e-3, 9.9e-3, -1e-2, 0.05, 2.0] {
+                let mut k = [0.0; STATE_LEN];
+                (k[STATE_YAW], k[STATE_PITCH], k[STATE_ROLL]) = (rate, -rate, 0.5 * rate);
+                let shifted = base.shifted(&k, 1.0);
+                let mut moved = state;
+                for j in [STATE_YAW, STATE_PITCH, STATE_ROLL] {
+                    moved[j] += k[j];
+                }
+                let exact = EulerTrig::of(&moved);
+                for j in 0..3 {
+                    // In units of the rounding of the moved angle itself (what sin_cos sees).
+                    let ulp = f64::EPSILON * exact.angles[j].abs().max(1.0);
+                    worst = worst
+                        .max((shifted.sin[j] - exact.sin[j]).abs() / ulp)
+                        .max((shifted.cos[j] - exact.cos[j]).abs() / ulp);
+                }
+            }
+        }
+        assert!(worst <= 2.0, "largest error {worst} ulp");
     }
 
     /// Plain RK4 on `derivative`, no exact lags: the independent reference.

@@ -54,6 +54,7 @@ mod follower;
 mod guidance;
 mod log;
 mod metrics;
+mod nearest;
 mod reference;
 mod sim;
 mod state;

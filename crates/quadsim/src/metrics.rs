@@ -2,6 +2,7 @@
 //! ours (tracking error against the reference curve, clearance to obstacles).
 use nalgebra::Point3;
 
+use crate::nearest::Tracker;
 use crate::reference::validate_points;
 use crate::{Flight, Result, SimError};
 
@@ -173,8 +174,7 @@ impl FlightMetrics {
         validate_points("reference_curve_samples", reference_curve_samples)?;
         validate_flight(flight)?;
         let n = flight.states.len();
-        let polyline = Polyline::new(reference_curve_samples);
-        let mut hint = 0;
+        let mut tracker = Tracker::new(reference_curve_samples);
         let mut errors_sq_integral = 0.0;
         let mut speed_integral = 0.0;
         let mut speed_sq_integral = 0.0;
@@ -191,7 +191,7 @@ impl FlightMetrics {
             let t = flight.t_s[i];
             let p = flight.position(i);
             let speed = flight.velocity(i).norm();
-            let error = polyline.distance(p, &mut hint);
+            let error = tracker.distance(p);
             max_speed_mps = max_speed_mps.max(speed);
             max_tracking_error_m = max_tracking_error_m.max(error);
             if let Some(f) = clearance {
@@ -226,7 +226,7 @@ impl FlightMetrics {
             )
         } else {
             // A single instant: its own values.
-            let error = polyline.distance(flight.position(0), &mut hint);
+            let error = tracker.distance(flight.position(0));
             (flight.velocity(0).norm(), error)
         };
         let distance_mean_speed_mps = if speed_integral > 0.0 {
@@ -328,170 +328,11 @@ impl Safety {
     }
 }
 
-/// Segments per leaf of the bounding-sphere tree.
-const LEAF: usize = 8;
-/// Segments either side of the previous nearest one searched first.
-const WINDOW: usize = 8;
-
-/// A bounding sphere.
-#[derive(Debug, Clone, Copy)]
-struct Sphere {
-    centre: Point3<f64>,
-    radius: f64,
-}
-
-impl Sphere {
-    /// The smallest sphere containing both.
-    fn merge(a: Sphere, b: Sphere) -> Sphere {
-        let d = (b.centre - a.centre).norm();
-        if d + b.radius <= a.radius {
-            a
-        } else if d + a.radius <= b.radius {
-            b
-        } else {
-            let radius = 0.5 * (d + a.radius + b.radius);
-            Sphere {
-                centre: a.centre + (b.centre - a.centre) * ((radius - a.radius) / d),
-                radius,
-            }
-        }
-    }
-
-    /// A lower bound of the distance from `p` to anything inside.
-    fn lower_bound(&self, p: Point3<f64>) -> f64 {
-        (p - self.centre).norm() - self.radius
-    }
-}
-
-/// A polyline with a binary tree of bounding spheres over runs of consecutive segments (which
-/// are spatially coherent, so index ranges make a good hierarchy), for exact nearest-point
-/// distances in about O(log M) per query.
-struct Polyline<'a> {
-    points: &'a [Point3<f64>],
-    /// `levels[0]`: one sphere per leaf of [`LEAF`] segments; `levels[k + 1][i]` encloses
-    /// `levels[k][2i]` and `levels[k][2i + 1]`; the last level has one sphere.
-    levels: Vec<Vec<Sphere>>,
-}
-
-impl<'a> Polyline<'a> {
-    fn new(points: &'a [Point3<f64>]) -> Self {
-        let segments = points.len().saturating_sub(1);
-        let leaves: Vec<Sphere> = (0..segments)
-            .step_by(LEAF)
-            .map(|first| {
-                // The leaf's segments lie in the convex hull of its points.
-                let hull = &points[first..(first + LEAF + 1).min(points.len())];
-                let (mut lo, mut hi) = (hull[0], hull[0]);
-                for p in hull {
-                    lo = lo.inf(p);
-                    hi = hi.sup(p);
-                }
-                let centre = nalgebra::center(&lo, &hi);
-                let radius = hull.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
-                Sphere { centre, radius }
-            })
-            .collect();
-        let mut levels = vec![leaves];
-        while levels.last().is_some_and(|l| l.len() > 1) {
-            let below = levels.last().map_or(&[][..], Vec::as_slice);
-            let above = below
-                .chunks(2)
-                .map(|pair| match *pair {
-                    [a, b] => Sphere::merge(a, b),
-                    [a] => a,
-                    _ => unreachable!("chunks(2) yields one or two"),
-                })
-                .collect();
-            levels.push(above);
-        }
-        Self { points, levels }
-    }
-
-    fn segments(&self) -> usize {
-        self.points.len().saturating_sub(1)
-    }
-
-    fn segment_distance(&self, p: Point3<f64>, i: usize) -> f64 {
-        let a = self.points[i];
-        let ab = self.points[i + 1] - a;
-        let len_sq = ab.norm_squared();
-        let t = if len_sq > 0.0 {
-            ((p - a).dot(&ab) / len_sq).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (a + ab * t - p).norm()
-    }
-
-    /// Exact distance from `p` to the polyline; `hint` is the nearest segment of the previous
-    /// query on input and of this one on output.
-    fn distance(&self, p: Point3<f64>, hint: &mut usize) -> f64 {
-        let segments = self.segments();
-        if segments == 0 {
-            return (self.points[0] - p).norm();
-        }
-        // A window around the previous answer gives a tight bound to prune with.
-        let centre = (*hint).min(segments - 1);
-        let mut best = f64::INFINITY;
-        for i in centre.saturating_sub(WINDOW)..(centre + WINDOW + 1).min(segments) {
-            let d = self.segment_distance(p, i);
-            if d < best {
-                best = d;
-                *hint = i;
-            }
-        }
-        // Depth-first through the tree, nearer child first; a fixed stack (no allocation): each
-        // level holds at most one pending sibling.
-        let mut stack = [(0usize, 0usize, 0.0f64); 130];
-        let top = self.levels.len() - 1;
-        stack[0] = (top, 0, self.levels[top][0].lower_bound(p));
-        let mut len = 1;
-        while len > 0 {
-            len -= 1;
-            let (level, index, bound) = stack[len];
-            if bound >= best {
-                continue;
-            }
-            if level == 0 {
-                let first = index * LEAF;
-                for i in first..(first + LEAF).min(segments) {
-                    let d = self.segment_distance(p, i);
-                    if d < best {
-                        best = d;
-                        *hint = i;
-                    }
-                }
-                continue;
-            }
-            let below = &self.levels[level - 1];
-            let mut children = [(2 * index, f64::INFINITY), (2 * index + 1, f64::INFINITY)];
-            for child in &mut children {
-                if let Some(sphere) = below.get(child.0) {
-                    child.1 = sphere.lower_bound(p);
-                }
-            }
-            if children[1].1 > children[0].1 {
-                children.swap(0, 1);
-            }
-            // Farther first onto the stack, so the nearer is explored first.
-            for (child, bound) in children {
-                if bound < best {
-                    debug_assert!(len < stack.len(), "tree deeper than the stack");
-                    stack[len] = (level - 1, child, bound);
-                    len += 1;
-                }
-            }
-        }
-        best
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::Outcome;
     use approx::assert_relative_eq;
-    use proptest::prelude::*;
 
     fn flight(samples: &[(f64, [f64; 3], [f64; 3])]) -> Flight {
         Flight {
@@ -571,29 +412,6 @@ mod tests {
         assert_relative_eq!(m.rms_tracking_error_m, 5.0);
         assert_relative_eq!(m.mean_speed_mps, 0.5);
         assert_relative_eq!(m.distance_m, 0.0);
-    }
-
-    proptest! {
-        /// The pruned search is exact: it agrees with brute force on random polylines.
-        #[test]
-        fn nearest_distance_matches_brute_force(
-            points in proptest::collection::vec((-20.0..20.0f64, -20.0..20.0f64, -5.0..5.0f64), 1..150),
-            queries in proptest::collection::vec((-25.0..25.0f64, -25.0..25.0f64, -6.0..6.0f64), 1..40),
-        ) {
-            let points: Vec<Point3<f64>> = points.into_iter().map(|(x, y, z)| Point3::new(x, y, z)).collect();
-            let polyline = Polyline::new(&points);
-            let mut hint = 0;
-            for (x, y, z) in queries {
-                let q = Point3::new(x, y, z);
-                let fast = polyline.distance(q, &mut hint);
-                let brute = if points.len() == 1 {
-                    (points[0] - q).norm()
-                } else {
-                    (0..points.len() - 1).map(|i| polyline.segment_distance(q, i)).fold(f64::INFINITY, f64::min)
-                };
-                prop_assert!((fast - brute).abs() < 1e-12, "{fast} vs {brute}");
-            }
-        }
     }
 
     #[test]
