@@ -442,8 +442,7 @@ impl EulerTrig {
             h * rate[STATE_ROLL],
         ];
         let mut out = *self;
-        for j in 0..3 {
-            let d = delta[j];
+        for (j, &d) in delta.iter().enumerate() {
             out.angles[j] = self.angles[j] + d;
             if d.abs() <= SMALL_ANGLE_RAD {
                 let d2 = d * d;
