@@ -142,14 +142,17 @@ fn unsupervised() -> TripletReach {
     }
 }
 
-/// Scene 68 of the sequence (seed 1068, 15 buildings): the DA\* curve runs 6.8 cm outside the
-/// UAV radius past a building's corner, and the triplet follower used to cut that corner by
-/// 11 cm (clearance ≥ 0.4606 m, 0.44 s inside the 0.5 m radius), because the waypoints were
-/// refined by the slack at the corner's waypoint, not along the stretch the cut crosses. Only
-/// the DA\* triplet row is flown (CI-fast), with and without the slack supervisor.
+/// Scene 41 of the sequence (seed 1041, 15 buildings): the DA\* curve runs 4.8 cm outside the
+/// UAV radius past a building's corner (of the 100 scenes only scene 85 runs closer, 6 mm, where
+/// the supervisor's margin is nil, 0.5052 against 0.5058 m). The triplet follower used to
+/// cut such a corner (scene 68, whose curve then ran 6.8 cm outside the radius, by 11 cm:
+/// clearance ≥ 0.4606 m, 0.44 s inside the 0.5 m radius), because the waypoints were refined by
+/// the slack at the corner's waypoint, not along the stretch the cut crosses; since the
+/// curvature bound counts the legs' room, scene 68's curve keeps 0.31 m. Only the DA\* triplet
+/// row is flown (CI-fast), with and without the slack supervisor.
 #[test]
 fn the_triplet_follower_keeps_the_radius_past_a_tight_corner() {
-    let (scene, scene_config) = scene(68);
+    let (scene, scene_config) = scene(41);
     assert_eq!(scene_config.obstacles, 15);
     let config = dense();
     let radius = config.pipeline.uav_radius_m;

@@ -470,7 +470,8 @@ fn curve_gap(a: &NurbsCurve, b: &NurbsCurve) -> f64 {
 
 /// Issue 10 asks the curvature bound to keep α's effect. With one contrast for the whole curve,
 /// every Table-4 scene gave the same curve at α = 0 and α = 1 (a corner too tight even for equal
-/// weights flattened everything); per span, α still moves the curve where the corners have room.
+/// weights flattened everything); per span, and with the legs' room counted in the bound, α
+/// still moves the curve where the corners have room.
 #[test]
 fn alpha_still_moves_the_bounded_curve_on_table4_scenes() {
     let scenes = UrbanSceneConfig {
@@ -493,5 +494,6 @@ fn alpha_still_moves_the_bounded_curve_on_table4_scenes() {
             moved.push((seed, gap));
         }
     }
-    assert!(moved.len() >= 2, "α moved the curve on {moved:?} only");
+    // Measured: on 6 of the 10 by more than 0.05 m (0.12–0.95 m), on 3 more by 2–5 cm.
+    assert!(moved.len() >= 5, "α moved the curve on {moved:?} only");
 }

@@ -100,17 +100,20 @@ impl SmoothingConfig {
 const CONTRAST_FITS: usize = 8;
 
 /// The curvature bound that lets every corner of the waypoint polyline be rounded inside the
-/// free ball around it: `max_i (sec(θ_i/2) − 1) / c_i` over interior waypoints i, with `θ_i`
-/// the turning angle there and `c_i` the clearance (metres) a curve may use around waypoint i
-/// without leaving free space (the pipeline uses the distance to the nearest obstacle minus the
-/// UAV radius).
+/// free ball around it and on its own legs: `max_i max((sec(θ_i/2) − 1) / c_i, tan(θ_i/2) /
+/// (ℓ_i/2))` over interior waypoints i, with `θ_i` the turning angle there, `c_i` the clearance
+/// (metres) a curve may use around waypoint i without leaving free space (the pipeline uses the
+/// distance to the nearest obstacle minus the UAV radius), and `ℓ_i` the shorter of its two legs.
 ///
 /// A circular arc of radius R tangent to both legs of a corner of turning angle θ passes
-/// `R·(sec(θ/2) − 1)` from the corner, so `R_i = c_i / (sec(θ_i/2) − 1)` is the largest turning
-/// radius whose fillet stays within `c_i` of waypoint i. The bound is the curvature `1/R_i` of
-/// the corner that needs the tightest turn: a curve held to it may turn every corner at least as
-/// tightly as that corner's free ball allows, and the near-corners millimetres wide that Eq. 8's
-/// weights otherwise leave (curvature up to about 115 m⁻¹ on the paper's maps) are gone.
+/// `R·(sec(θ/2) − 1)` from the corner and touches each leg `R·tan(θ/2)` from it. So
+/// `R_i = min(c_i / (sec(θ_i/2) − 1), (ℓ_i/2) / tan(θ_i/2))` is the largest turning radius whose
+/// fillet stays within `c_i` of waypoint i and leaves each leg half to the neighbouring corner's
+/// fillet. The bound is the curvature `1/R_i` of the corner that needs the tightest turn: a curve
+/// held to it may turn every corner at least as tightly as that corner's room allows, and the
+/// near-corners millimetres wide that Eq. 8's weights otherwise leave (curvature up to about
+/// 115 m⁻¹ on the paper's maps) are gone. (Without the legs' limit the bound asks for turns wider
+/// than short legs can hold, and even equal weights break it at most corners.)
 ///
 /// `None` when no interior waypoint turns (nothing to round), and `Some(∞)` when a turning
 /// waypoint has no clearance (`c_i ≤ 0`).
@@ -167,7 +170,11 @@ pub fn clearance_curvature_bound(
             continue; // straight on, to rounding
         }
         let c = clearance_m[i + 1];
-        let kappa = if c > 0.0 { need / c } else { f64::INFINITY };
+        let in_ball = if c > 0.0 { need / c } else { f64::INFINITY };
+        // The fillet's tangent points lie R·tan(θ/2) along each leg; two fillets share a leg.
+        let half_tan = (0.5 * (1.0 - cos_theta)).max(0.0).sqrt() / half_cos;
+        let on_legs = half_tan / (0.5 * incoming.norm().min(outgoing.norm()));
+        let kappa = in_ball.max(on_legs);
         bound = Some(bound.map_or(kappa, |b| b.max(kappa)));
     }
     Ok(bound)
@@ -903,7 +910,17 @@ mod tests {
             .unwrap()
             .unwrap();
         assert_relative_eq!(bound, right.max(oblique), max_relative = 1e-12);
-        // A fillet of radius 1/bound at the right angle passes R (√2 − 1) from its corner.
+        // With room to spare the legs limit the fillet: a right angle on 1 m legs with 10 m of
+        // clearance turns at R = 0.5 m at most (tangent points half-way along each leg).
+        let short = [
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(1.0, 3.0, 0.0),
+        ];
+        let legs = clearance_curvature_bound(&short, &[10.0; 3])
+            .unwrap()
+            .unwrap();
+        assert_relative_eq!(legs, 1.0 / 0.5, max_relative = 1e-12);
         let straight = [points[0], points[1], Point3::new(9.0, 0.0, 0.0)];
         assert_eq!(
             clearance_curvature_bound(&straight, &[1.0; 3]).unwrap(),
