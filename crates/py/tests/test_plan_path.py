@@ -130,10 +130,25 @@ def test_config_is_forwarded(scene: Scene) -> None:
     assert octile.raw.expanded != density.raw.expanded
 
 
+def hausdorff(a: np.ndarray, b: np.ndarray) -> float:
+    """Hausdorff distance between two `(n, 3)` point samples."""
+    d = np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1))
+    return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
+
+
+def test_alpha_moves_the_curve_under_the_default_curvature_bound(scene: Scene) -> None:
+    # The bound reduces Eq. 8's contrast per span, so alpha keeps its pull wherever a corner
+    # has room (on this scene 0.23 m between alpha = 0 and 1, by dense samples).
+    low = plan_path(scene, START, GOAL, alpha=0.0, max_alpha=0.0)
+    high = plan_path(scene, START, GOAL, alpha=1.0)
+    gap = hausdorff(low.curve.sample_by_arc_length(1500), high.curve.sample_by_arc_length(1500))
+    assert gap > 0.15, gap
+    for r in (low, high):
+        assert r.certificate.ok
+
+
 def test_the_curve_changes_with_alpha(scene: Scene) -> None:
-    # Eq. 8's weights as printed: on this scene the clearance-derived curvature bound evens the
-    # weights out entirely, and with it on alpha no longer moves the curve (an open point of
-    # issue 10); this test is about alpha itself.
+    # Eq. 8's weights as printed (no curvature bound): alpha's whole effect.
     low = plan_path(scene, START, GOAL, alpha=0.0, max_alpha=0.0, bound_curvature=False)
     high = plan_path(scene, START, GOAL, alpha=1.0, bound_curvature=False)
     assert low.alpha_used == 0.0 and high.alpha_used == 1.0
