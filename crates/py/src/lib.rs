@@ -25,6 +25,7 @@ pub mod maps;
 pub mod nurbs;
 pub mod pipeline;
 pub mod planner;
+mod reach;
 pub mod sim;
 pub mod world;
 

@@ -27,6 +27,7 @@ use crate::errors::{PyDastarError, invalid_input};
 use crate::nurbs::{PyNurbsCurve, PyTrajectory};
 use crate::pipeline::{PyPipeline, PyPipelineResult};
 use crate::planner::{PyPath, PyWaypoints};
+use crate::reach::ReachKeywords;
 use crate::world::PyCertificate;
 
 /// Arc-length spacing of the reference samples tracking errors are measured against, metres.
@@ -1000,6 +1001,28 @@ impl PyFlyResult {
     }
 }
 
+/// `fly`'s `**config` split: the simulation settings ([`SIM_KEYS`]) go to the simulation,
+/// everything else to the `Pipeline` (which refuses unknown keywords with a `TypeError`).
+fn split_fly_config<'py>(
+    py: Python<'py>,
+    config: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    let pipeline_kwargs = PyDict::new(py);
+    let sim_settings = PyDict::new(py);
+    if let Some(config) = config {
+        for (key, value) in config.iter() {
+            let is_sim = SIM_KEYS.contains(&key.extract::<String>()?.as_str());
+            let target = if is_sim {
+                &sim_settings
+            } else {
+                &pipeline_kwargs
+            };
+            target.set_item(key, value)?;
+        }
+    }
+    Ok((pipeline_kwargs, sim_settings))
+}
+
 /// Plans with the pipeline (`Pipeline(scene_or_grid, heuristic=…, uav_radius_m=…, **config)`),
 /// then flies it: the certified curve (`smooth=True`) or every raw path node as a waypoint
 /// (`smooth=False`, the paper's "Original A*"). The keys of `config` that are simulation
@@ -1013,6 +1036,9 @@ impl PyFlyResult {
 ///     `uav_radius_m`: the safety zone and the certified sphere, metres.
 ///     `follower`: `"triplet"` (the paper's waypoint follower) or `"trajectory"` (the
 ///         time-optimal profile).
+///     `triplet_reach`, `reach_gain`, `reach_min_m`, `slack_speed_gain`,
+///         `slack_speed_min_mps`: the triplet follower's reach radius and slack supervisor, as
+///         `dastar fly`'s `--triplet-reach` and the flags after it (`None`: their defaults).
 ///     `**config`: any other `Pipeline` keyword and any `simulate` setting.
 ///
 /// Returns:
@@ -1034,10 +1060,16 @@ impl PyFlyResult {
         smooth = true,
         uav_radius_m = FlyConfig::default().pipeline.uav_radius_m,
         follower = None,
+        triplet_reach = "clearance",
+        reach_gain = None,
+        reach_min_m = None,
+        slack_speed_gain = None,
+        slack_speed_min_mps = None,
         **config,
     ),
     text_signature = "(scene_or_grid, start, goal, *, heuristic='density', smooth=True, \
-        uav_radius_m=0.5, follower=None, **config)"
+        uav_radius_m=0.5, follower=None, triplet_reach='clearance', reach_gain=None, \
+        reach_min_m=None, slack_speed_gain=None, slack_speed_min_mps=None, **config)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn fly(
@@ -1049,6 +1081,11 @@ pub fn fly(
     smooth: bool,
     uav_radius_m: f64,
     follower: Option<&str>,
+    triplet_reach: &str,
+    reach_gain: Option<f64>,
+    reach_min_m: Option<f64>,
+    slack_speed_gain: Option<f64>,
+    slack_speed_min_mps: Option<f64>,
     config: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFlyResult> {
     // The trajectory follower on the time-optimal profile when there is one.
@@ -1065,21 +1102,15 @@ pub fn fly(
             "follower='trajectory' needs smooth=True (the raw path has no speed profile)",
         ));
     }
-    // Simulation settings go to the simulation, everything else to the `Pipeline` (which
-    // refuses unknown keywords with a TypeError); the simulation's are checked before planning.
-    let pipeline_kwargs = PyDict::new(py);
-    let sim_settings = PyDict::new(py);
-    if let Some(config) = config {
-        for (key, value) in config.iter() {
-            let is_sim = SIM_KEYS.contains(&key.extract::<String>()?.as_str());
-            let target = if is_sim {
-                &sim_settings
-            } else {
-                &pipeline_kwargs
-            };
-            target.set_item(key, value)?;
-        }
+    let triplet_reach = ReachKeywords {
+        kind: triplet_reach,
+        gain: reach_gain,
+        min_m: reach_min_m,
+        speed_gain: slack_speed_gain,
+        speed_min_mps: slack_speed_min_mps,
     }
+    .reach(py, !trajectory)?;
+    let (pipeline_kwargs, sim_settings) = split_fly_config(py, config)?;
     let waypoints = if smooth {
         Waypoints::AlongCurve
     } else {
@@ -1093,8 +1124,6 @@ pub fn fly(
         Some(&sim_settings),
     )?;
     let (sim, spacing) = (settings.sim, settings.waypoint_spacing_m);
-    // The triplet follower's reach shrinks near obstacles, as in `dastar fly`.
-    let triplet_reach = FlyConfig::default().triplet_reach;
     pipeline_kwargs.set_item("heuristic", heuristic)?;
     pipeline_kwargs.set_item("uav_radius_m", uav_radius_m)?;
     let pipeline = py

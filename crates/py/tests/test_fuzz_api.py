@@ -505,6 +505,11 @@ FUZZ: dict[str, Spec] = {
             "smooth": either(st.booleans()),
             "uav_radius_m": either(num(0.0, 1.0)),
             "follower": st.one_of(st.none(), names("triplet", "trajectory")),
+            "triplet_reach": names("clearance", "fixed"),
+            "reach_gain": st.one_of(st.none(), either(num(0.5, 5.0))),
+            "reach_min_m": st.one_of(st.none(), either(num(0.05, 1.0))),
+            "slack_speed_gain": st.one_of(st.none(), either(num(0.0, 3.0))),
+            "slack_speed_min_mps": st.one_of(st.none(), either(num(0.1, 1.0))),
         },
         kwargs=st.builds(
             lambda a, b, c: {**a, **b, **c},

@@ -469,6 +469,38 @@ def test_a_waypoint_spacing_without_a_curve_is_refused(curve: NurbsCurve, scene)
         dastar_rs.fly(scene, START, GOAL, follower="trajectory", waypoint_spacing_m=2.0)
 
 
+def test_fly_takes_the_triplet_reach_and_supervisor_settings(scene) -> None:
+    def flown(**reach: object) -> dict:
+        return dastar_rs.fly(scene, START, GOAL, follower="triplet", **reach).flight.metrics
+
+    default = flown()
+    # The documented defaults, spelled out, give the same flight bit for bit.
+    assert flown(triplet_reach="clearance", reach_gain=3.0, reach_min_m=0.1,
+                 slack_speed_gain=1.0, slack_speed_min_mps=0.3) == default
+    # Without the supervisor the flight is faster; a stricter one is slower.
+    unsupervised = flown(slack_speed_gain=0.0)
+    assert unsupervised["reach_time_s"] < default["reach_time_s"]
+    assert flown(slack_speed_gain=0.5)["reach_time_s"] > default["reach_time_s"]
+    # The paper's fixed reach is another flight again.
+    fixed = flown(triplet_reach="fixed")
+    assert fixed != default and fixed != unsupervised
+    for bad, needle in [
+        (dict(triplet_reach="nope"), "triplet_reach must be one of"),
+        (dict(triplet_reach="fixed", reach_gain=2.0), "reach_gain applies to triplet_reach='clearance'"),
+        (dict(slack_speed_gain=0.0, slack_speed_min_mps=0.2), "slack_speed_min_mps applies only"),
+        (dict(reach_gain=-1.0), "triplet_reach"),
+        (dict(slack_speed_min_mps=float("nan")), "triplet_reach"),
+    ]:
+        with pytest.raises(InvalidInputError, match=needle):
+            flown(**bad)
+    with pytest.raises(InvalidInputError, match="reach_min_m applies to follower='triplet' only"):
+        dastar_rs.fly(scene, START, GOAL, follower="trajectory", reach_min_m=0.2)
+    with pytest.raises(InvalidInputError, match="triplet_reach applies to follower='triplet' only"):
+        dastar_rs.fly(scene, START, GOAL, triplet_reach="fixed")
+    with pytest.raises(TypeError):
+        flown(reach_gain="3")
+
+
 def test_fly_passes_simulation_settings_through(scene) -> None:
     run = dastar_rs.fly(scene, START, GOAL, max_time_s=1.0)
     assert run.flight.outcome == "timed_out"

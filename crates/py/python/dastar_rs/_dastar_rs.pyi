@@ -1369,6 +1369,11 @@ def fly(
     smooth: bool = True,
     uav_radius_m: float = 0.5,
     follower: Optional[Literal["triplet", "trajectory"]] = None,
+    triplet_reach: Literal["clearance", "fixed"] = "clearance",
+    reach_gain: Optional[float] = None,
+    reach_min_m: Optional[float] = None,
+    slack_speed_gain: Optional[float] = None,
+    slack_speed_min_mps: Optional[float] = None,
     **config: Any,
 ) -> FlyResult:
     """Plans with ``Pipeline(scene_or_grid, heuristic=heuristic, uav_radius_m=uav_radius_m,
@@ -1376,11 +1381,18 @@ def fly(
     (default 1 m; ``"triplet"``) or its time-optimal profile (``"trajectory"``) when ``smooth``;
     every raw path node as a waypoint when not (the paper's "Original A*", typically with
     ``heuristic="euclidean"``). ``follower=None`` (the default) is ``"trajectory"`` when
-    ``smooth`` and ``"triplet"`` when not. The triplet follower's reach radius shrinks near
-    obstacles (``r_reach_i = clamp(slack_i, 0.1, r_reach_m)``, the slack being the clearance
-    beyond ``uav_radius_m`` within ``r_reach_m`` of waypoint ``i``), as in ``dastar fly``. The
-    flight's ``min_clearance_m``, ``safety_violations`` and ``time_inside_radius_s`` are
-    measured against the pipeline's obstacles and ``uav_radius_m``.
+    ``smooth`` and ``"triplet"`` when not. The flight's ``min_clearance_m``,
+    ``safety_violations`` and ``time_inside_radius_s`` are measured against the pipeline's
+    obstacles and ``uav_radius_m``.
+
+    The triplet follower, as in ``dastar fly``: with ``triplet_reach="clearance"`` (ours, the
+    default) its reach radius shrinks near obstacles, ``r_reach_i = clamp(reach_gain · slack_i,
+    reach_min_m, r_reach_m)`` (default gain 3, minimum 0.1 m; the slack is the clearance beyond
+    ``uav_radius_m`` within ``r_reach_m`` of waypoint ``i``), waypoints are added at bends, and
+    a slack supervisor limits the command's progress along the path to ``slack_speed_min_mps +
+    slack_speed_gain · slack_i`` (defaults 0.3 m/s and 1 /s; ``slack_speed_gain=0`` turns it
+    off). ``triplet_reach="fixed"`` is the paper's fixed reach with neither. ``None`` keeps a
+    default; these keywords apply to ``follower="triplet"`` only.
 
     The keys of ``config`` that are simulation settings go to the simulation instead of the
     pipeline: ``dt`` and ``max_time_s`` (as in :func:`simulate`) and every setting of
@@ -1389,8 +1401,11 @@ def fly(
 
     Raises:
         InvalidInputError: as :func:`plan_path` and :func:`simulate`,
-            ``follower="trajectory"`` with ``smooth=False``, or ``waypoint_spacing_m`` with
-            ``smooth=False`` (the raw nodes are flown as they are).
+            ``follower="trajectory"`` with ``smooth=False``, ``waypoint_spacing_m`` with
+            ``smooth=False`` (the raw nodes are flown as they are), an unknown
+            ``triplet_reach``, a reach keyword that does not apply (with the trajectory
+            follower, the numeric ones with ``"fixed"``, ``slack_speed_min_mps`` with the
+            supervisor off) or a gain, minimum or speed that is not finite and positive.
         NoPathError, BudgetExhaustedError, CertificationError, DastarError: as
             :func:`plan_path`.
         TypeError: as :func:`plan_path` (including a key that is neither a pipeline nor a
