@@ -309,7 +309,7 @@ impl Default for FlyConfig {
     ///   the triplet rows clear of the UAV radius on 100 random scenes (`make verify-flight`)
     ///   and on the ten Table-4 scenes in a 3 m/s wind with 1 m/s gusts. The reach radius costs
     ///   1–2 % reach time against the paper's fixed 2 m (gain 2: 1–7 %, gain 1: 25–35 %); the
-    ///   slack supervisor ([`SlackSpeed`], 1 /s, 0.3 m/s) adds 20–35 % on the ten Table-4 scenes,
+    ///   slack supervisor ([`SlackSpeed`], 1 /s, 0.3 m/s) adds 19–36 % on the ten Table-4 scenes,
     ///   calm or windy (see the README's Table 4). Without it (`speed: None`) the calm scenes stay clear and the
     ///   windy ones do not.
     fn default() -> Self {

@@ -148,8 +148,9 @@ fn unsupervised() -> TripletReach {
 /// cut such a corner (scene 68, whose curve then ran 6.8 cm outside the radius, by 11 cm:
 /// clearance ≥ 0.4606 m, 0.44 s inside the 0.5 m radius), because the waypoints were refined by
 /// the slack at the corner's waypoint, not along the stretch the cut crosses; since the
-/// curvature bound counts the legs' room, scene 68's curve keeps 0.31 m. Only the DA\* triplet
-/// row is flown (CI-fast), with and without the slack supervisor.
+/// curvature bound counts the legs' room, scene 68's curve keeps 0.31 m. Here the paper's fixed
+/// 2 m reach comes to 0.383 m. Only the DA\* triplet row is flown (CI-fast): with and without
+/// the slack supervisor, and with the fixed reach.
 #[test]
 fn the_triplet_follower_keeps_the_radius_past_a_tight_corner() {
     let (scene, scene_config) = scene(41);
@@ -182,8 +183,12 @@ fn the_triplet_follower_keeps_the_radius_past_a_tight_corner() {
     );
     assert!(supervised.reach_time_s > plain.reach_time_s);
     // The paper's fixed reach: plain waypoints, no supervisor.
-    let (reference, ..) = fly_dastar_triplet(&scene, &scene_config, &config, TripletReach::Fixed);
+    let (reference, _, fixed, _) =
+        fly_dastar_triplet(&scene, &scene_config, &config, TripletReach::Fixed);
     assert!(matches!(reference, Reference::Waypoints(_)));
+    // … which cuts this corner 12 cm into the radius: the scene needs what the default adds.
+    let cut = fixed.clearance_lower_bound_m.expect("obstacles");
+    assert!(cut < radius - 0.1, "the fixed reach keeps {cut} m");
 }
 
 /// Table-4 scene 8 (the paper's Eq. 5) in a 3 m/s steady wind with 1 m/s RMS gusts (the

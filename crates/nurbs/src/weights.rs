@@ -171,7 +171,8 @@ pub fn clearance_curvature_bound(
         }
         let c = clearance_m[i + 1];
         let in_ball = if c > 0.0 { need / c } else { f64::INFINITY };
-        // The fillet's tangent points lie R·tan(θ/2) along each leg; two fillets share a leg.
+        // The fillet's tangent points lie R·tan(θ/2) along each leg, and two fillets share an
+        // interior leg. The first and last legs get half too (conservative: nothing shares them).
         let half_tan = (0.5 * (1.0 - cos_theta)).max(0.0).sqrt() / half_cos;
         let on_legs = half_tan / (0.5 * incoming.norm().min(outgoing.norm()));
         let kappa = in_ball.max(on_legs);
@@ -421,7 +422,8 @@ impl NurbsCurve {
     }
 }
 
-/// Reduces the contrast of `weights` until every part of the curve that can meet `bound` does.
+/// Reduces the contrast of `weights` until every span that equal weights bring within `bound`
+/// meets it.
 ///
 /// Contrast is measured between consecutive weights: the curve is refitted with
 /// `w'_{i+1} / w'_i = (w_{i+1} / w_i)^{λ_i}`, where `λ_i = 1` keeps Eq. 8's ratio and `λ_i = 0`

@@ -79,6 +79,23 @@ impl ReachKeywords<'_> {
             }
             return Ok(TripletReach::Fixed);
         }
+        // Checked here to name the Python keywords; `validate` below stays the backstop.
+        for (name, value, zero_ok) in [
+            ("reach_gain", self.gain, false),
+            ("reach_min_m", self.min_m, false),
+            ("slack_speed_gain", self.speed_gain, true),
+            ("slack_speed_min_mps", self.speed_min_mps, false),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0)))
+            {
+                let wanted = if zero_ok { "non-negative" } else { "positive" };
+                return Err(invalid_input(
+                    py,
+                    format!("{name} must be finite and {wanted}, got {v}"),
+                ));
+            }
+        }
         let TripletReach::Clearance { gain, min_m, .. } = FlyConfig::DEFAULT_TRIPLET_REACH else {
             unreachable!("the default reach is the clearance reach")
         };

@@ -276,6 +276,11 @@ def occupancy() -> st.SearchStrategy[Any]:
     return split(grids(st.integers(1, 6), ["bool", "strided"]), grids(st.integers(0, 6), ["bool", "uint8", "float64"]))
 
 
+def rarely(strategy: st.SearchStrategy[Any]) -> st.SearchStrategy[Any]:
+    """``strategy`` a quarter of the time; otherwise the argument is left out."""
+    return st.one_of(st.just(OMIT), st.just(OMIT), st.just(OMIT), strategy)
+
+
 def names(*valid: str) -> st.SearchStrategy[Any]:
     return split(st.sampled_from(valid), st.one_of(st.sampled_from(["", "Density", "astar ", "none", "\x00"]), junk()))
 
@@ -505,11 +510,13 @@ FUZZ: dict[str, Spec] = {
             "smooth": either(st.booleans()),
             "uav_radius_m": either(num(0.0, 1.0)),
             "follower": st.one_of(st.none(), names("triplet", "trajectory")),
-            "triplet_reach": names("clearance", "fixed"),
-            "reach_gain": st.one_of(st.none(), either(num(0.5, 5.0))),
-            "reach_min_m": st.one_of(st.none(), either(num(0.05, 1.0))),
-            "slack_speed_gain": st.one_of(st.none(), either(num(0.0, 3.0))),
-            "slack_speed_min_mps": st.one_of(st.none(), either(num(0.1, 1.0))),
+            # Mostly left out: each applies to the triplet follower only (else a refusal before
+            # planning), so most examples still plan and fly.
+            "triplet_reach": rarely(names("clearance", "fixed")),
+            "reach_gain": rarely(either(num(0.5, 5.0))),
+            "reach_min_m": rarely(either(num(0.05, 1.0))),
+            "slack_speed_gain": rarely(either(num(0.0, 3.0))),
+            "slack_speed_min_mps": rarely(either(num(0.1, 1.0))),
         },
         kwargs=st.builds(
             lambda a, b, c: {**a, **b, **c},

@@ -477,10 +477,14 @@ def test_fly_takes_the_triplet_reach_and_supervisor_settings(scene) -> None:
     # The documented defaults, spelled out, give the same flight bit for bit.
     assert flown(triplet_reach="clearance", reach_gain=3.0, reach_min_m=0.1,
                  slack_speed_gain=1.0, slack_speed_min_mps=0.3) == default
-    # Without the supervisor the flight is faster; a stricter one is slower.
+    # Without the supervisor the flight is faster; a stricter one is slower, a looser one faster.
     unsupervised = flown(slack_speed_gain=0.0)
     assert unsupervised["reach_time_s"] < default["reach_time_s"]
     assert flown(slack_speed_gain=0.5)["reach_time_s"] > default["reach_time_s"]
+    assert flown(slack_speed_min_mps=0.6)["reach_time_s"] < default["reach_time_s"]
+    # The reach radius: a smaller gain or a larger minimum flies differently.
+    assert flown(reach_gain=1.0) != default
+    assert flown(reach_min_m=0.5) != default
     # The paper's fixed reach is another flight again.
     fixed = flown(triplet_reach="fixed")
     assert fixed != default and fixed != unsupervised
@@ -488,8 +492,10 @@ def test_fly_takes_the_triplet_reach_and_supervisor_settings(scene) -> None:
         (dict(triplet_reach="nope"), "triplet_reach must be one of"),
         (dict(triplet_reach="fixed", reach_gain=2.0), "reach_gain applies to triplet_reach='clearance'"),
         (dict(slack_speed_gain=0.0, slack_speed_min_mps=0.2), "slack_speed_min_mps applies only"),
-        (dict(reach_gain=-1.0), "triplet_reach"),
-        (dict(slack_speed_min_mps=float("nan")), "triplet_reach"),
+        (dict(reach_gain=-1.0), "reach_gain must be finite and positive, got -1"),
+        (dict(reach_min_m=0.0), "reach_min_m must be finite and positive"),
+        (dict(slack_speed_gain=float("inf")), "slack_speed_gain must be finite and non-negative"),
+        (dict(slack_speed_min_mps=float("nan")), "slack_speed_min_mps must be finite and positive"),
     ]:
         with pytest.raises(InvalidInputError, match=needle):
             flown(**bad)

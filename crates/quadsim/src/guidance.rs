@@ -408,7 +408,7 @@ impl Stepper {
 }
 
 /// Largest angle step (rad) that [`EulerTrig::shifted`] takes by the angle-addition formulas;
-/// their series, cut after the δ⁵ and δ⁶ terms, are then exact to below 1e-17.
+/// their series, cut after the δ⁷ (sine) and δ⁶ (cosine) terms, are then exact to below 1e-20.
 const SMALL_ANGLE_RAD: f64 = 1e-2;
 
 /// The sines and cosines of the Euler angles (yaw, pitch, roll).

@@ -206,6 +206,7 @@ pub(crate) struct Tracker<'a> {
 }
 
 impl<'a> Tracker<'a> {
+    /// A tracker for the polyline through `points` (at least one), before its first query.
     pub(crate) fn new(points: &'a [Point3<f64>]) -> Self {
         Self {
             polyline: Polyline::new(points),
