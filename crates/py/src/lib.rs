@@ -19,6 +19,7 @@
 
 mod convert;
 pub mod errors;
+pub mod fly;
 pub mod geo;
 pub mod grid;
 pub mod maps;
@@ -69,10 +70,10 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pipeline::plan_path, m)?)?;
     m.add_class::<sim::PyGuidanceModel>()?;
     m.add_class::<sim::PyFlight>()?;
-    m.add_class::<sim::PyFlyResult>()?;
+    m.add_class::<fly::PyFlyResult>()?;
     m.add_function(wrap_pyfunction!(sim::py_simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::fly, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::write_mcap, m)?)?;
+    m.add_function(wrap_pyfunction!(fly::fly, m)?)?;
+    m.add_function(wrap_pyfunction!(fly::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;
     m.add("DastarError", py.get_type::<errors::DastarError>())?;
     let invalid_input: &Bound<'_, PyType> = errors::invalid_input_type(py)?;
