@@ -442,8 +442,8 @@ impl NurbsCurve {
 ///
 /// Where a span is not tight the order of consecutive weights, and with it α's pull toward the
 /// sharper corners, is kept for every `λ > 0`; one tight corner no longer flattens the rest of
-/// the curve. The largest curvature of the result is the bound, or the sharpest tight span's
-/// equal-weight curvature when there is one.
+/// the curve. The largest curvature of the result is at most the bound, or the sharpest tight
+/// span's equal-weight curvature when there is one.
 fn bound_curvature(
     eq8: NurbsCurve,
     points: &[Point3<f64>],
