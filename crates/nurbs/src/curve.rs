@@ -592,6 +592,66 @@ impl NurbsCurve {
         None
     }
 
+    /// The curvature where the parametric speed dips between the samples `at(0..=n)` of span
+    /// `span` (`speed` holds `|C'|` at them), when that beats every sample: a near-cusp. There
+    /// `|C'|` falls almost to zero without the tangent reversing (or reversing too gently for
+    /// [`cusp_in_span`](Self::cusp_in_span)), and the curvature spikes over a stretch far
+    /// narrower than the samples (on a fuzzed curve, 1.8e8 m⁻¹ between samples of 0.1 m⁻¹).
+    /// Each sampled speed at most half its larger neighbour's (a V, not a smooth trough) is
+    /// searched by golden section for the slowest point between its neighbours, and the
+    /// curvature is taken there.
+    fn near_cusp_in_span(
+        &self,
+        span: usize,
+        at: &dyn Fn(usize) -> f64,
+        speed: &[f64],
+    ) -> Option<(f64, f64)> {
+        const GOLDEN: f64 = 0.618_033_988_749_894_8;
+        let n = speed.len() - 1;
+        let mut best: Option<(f64, f64)> = None;
+        for j in 0..=n {
+            let left = if j == 0 {
+                f64::NEG_INFINITY
+            } else {
+                speed[j - 1]
+            };
+            let right = if j == n {
+                f64::NEG_INFINITY
+            } else {
+                speed[j + 1]
+            };
+            let v_shaped = speed[j] <= 0.5 * left.max(right);
+            if !v_shaped {
+                continue;
+            }
+            let slow = |u: f64| self.derivatives_in_span(span, u, 1)[1].norm();
+            let (mut lo, mut hi) = (at(j.saturating_sub(1)), at((j + 1).min(n)));
+            let mut x1 = hi - GOLDEN * (hi - lo);
+            let mut x2 = lo + GOLDEN * (hi - lo);
+            let (mut f1, mut f2) = (slow(x1), slow(x2));
+            for _ in 0..GOLDEN_STEPS {
+                if f1 <= f2 {
+                    hi = x2;
+                    (x2, f2) = (x1, f1);
+                    x1 = hi - GOLDEN * (hi - lo);
+                    f1 = slow(x1);
+                } else {
+                    lo = x1;
+                    (x1, f1) = (x2, f2);
+                    x2 = lo + GOLDEN * (hi - lo);
+                    f2 = slow(x2);
+                }
+            }
+            for u in [x1, x2] {
+                let k = self.curvature_in_span(span, u);
+                if best.is_none_or(|(b, _)| k > b || k.is_nan()) {
+                    best = Some((k, u));
+                }
+            }
+        }
+        best
+    }
+
     /// κ at `u` evaluated as the polynomial of span `span` (its one-sided value at a knot).
     #[inline]
     fn curvature_in_span(&self, span: usize, u: f64) -> f64 {
@@ -605,8 +665,10 @@ impl NurbsCurve {
         let h = (b - a) / n as f64;
         let at = |j: usize| if j == n { b } else { a + h * j as f64 };
         let mut kappa = [0.0; CURVATURE_SAMPLES + 1];
-        for (j, k) in kappa.iter_mut().enumerate() {
-            *k = self.curvature_in_span(span, at(j));
+        let mut speed = [0.0; CURVATURE_SAMPLES + 1];
+        for (j, (k, v)) in kappa.iter_mut().zip(&mut speed).enumerate() {
+            let d = self.derivatives_in_span(span, at(j), 2);
+            (*k, *v) = (curvature_of(&d), d[1].norm());
         }
         let (mut best_k, mut best_u) = (f64::NEG_INFINITY, a);
         for (j, &k) in kappa.iter().enumerate() {
@@ -622,6 +684,14 @@ impl NurbsCurve {
         }
         if let Some(u) = self.cusp_in_span(span, &at, n) {
             return (f64::INFINITY, u);
+        }
+        if let Some((k, u)) = self.near_cusp_in_span(span, &at, &speed)
+            && (k > best_k || k.is_nan())
+        {
+            (best_k, best_u) = (k, u);
+            if k.is_nan() || k.is_infinite() {
+                return (best_k, best_u);
+            }
         }
         for j in 0..=n {
             let left = if j == 0 {

@@ -1851,6 +1851,60 @@ mod nurbs_path_tests {
     use crate::{NurbsCurve, SmoothingConfig};
     use approx::assert_relative_eq;
 
+    /// The `nurbs_speed` fuzz target's find (stop 14): out-and-back waypoints at α = 1 give a
+    /// curve whose parametric speed dips almost to zero between two curvature samples, with a
+    /// spike of 1.8e8 m⁻¹ there. The span search saw 0.11 m⁻¹, and the profile flew through at
+    /// `v_max` with 10.7 m/s² against a limit of 4.25. The near-cusp search finds the spike, and
+    /// the profile keeps `a_max` everywhere, dense sampling included.
+    #[test]
+    fn a_near_cusp_between_curvature_samples_is_found_and_slowed_for() {
+        let points: Vec<Point3<f64>> = [
+            [30.75, -30.25, -30.25],
+            [11.75, 31.5, 27.5],
+            [-7.0, -0.25, -0.25],
+            [-13.25, -30.25, -30.25],
+            [-7.0, -0.25, -0.25],
+            [-13.25, -30.25, -30.25],
+            [-30.25, -30.25, -13.25],
+            [15.75, -13.75, -8.75],
+            [12.75, 12.75, 24.25],
+            [-0.25, -0.25, -0.25],
+        ]
+        .iter()
+        .map(|p| Point3::new(p[0], p[1], p[2]))
+        .collect();
+        let config = SmoothingConfig {
+            alpha: 1.0,
+            ..SmoothingConfig::default()
+        };
+        let curve = NurbsCurve::from_waypoints(&points, &[0.0; 10], &config).unwrap();
+        // Around the spike: the search reports at least half the densely sampled maximum.
+        let (u0, u1) = (0.5266, 0.5460);
+        let dense = (0..=20_000)
+            .map(|j| {
+                curve
+                    .curvature(u0 + (u1 - u0) * f64::from(j) / 20_000.0)
+                    .unwrap()
+            })
+            .fold(0.0, f64::max);
+        assert!(dense > 1e6, "the fixture has its near-cusp: {dense}");
+        let (found, _) = curve.max_curvature_between(u0, u1).unwrap();
+        assert!(found >= 0.5 * dense, "found {found} against {dense}");
+        let limits = SpeedLimits {
+            v_max_mps: 4.25,
+            a_max_mps2: 4.25,
+            ..SpeedLimits::default()
+        };
+        let profile = time_optimal(&curve, &limits).unwrap();
+        let resampled = profile.resample_along(&curve, 0.02).unwrap();
+        let worst = resampled
+            .acceleration
+            .iter()
+            .map(Vector3::norm)
+            .fold(0.0, f64::max);
+        assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
+    }
+
     /// A quarter circle of radius 10 m as an exact rational quadratic: its arc-length frame has
     /// unit tangent and curvature 1/r, and the optimal profile respects the limits.
     #[test]
