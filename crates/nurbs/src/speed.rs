@@ -1905,6 +1905,46 @@ mod nurbs_path_tests {
         assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
     }
 
+    /// Open (issue 10): the `nurbs_speed` fuzz target's second find (stop 14, after the near-cusp
+    /// fix). Near-reversing waypoints give a curvature that oscillates over a few centimetres
+    /// of arc. In the profile's grid interval around s = 1.7 m the span search finds a peak of
+    /// 23.9 m⁻¹ where dense sampling finds 29.5, so the profile's 0.141 m/s there needs
+    /// 0.58 m/s² against `a_max` = 0.5. It fails until the curvature search bounds each span
+    /// instead of sampling it. `cargo test -p dastar-nurbs -- --ignored` runs it.
+    #[test]
+    #[ignore = "open (issue 10): a curvature peak between the span search's samples"]
+    fn a_curvature_peak_between_samples_is_slowed_for() {
+        let points: Vec<Point3<f64>> = [
+            [12.75, -30.25, 8.75],
+            [14.75, 20.5, -0.25],
+            [13.0, -30.25, 8.75],
+            [14.75, 20.5, 5.5],
+            [-25.5, 14.75, 11.25],
+        ]
+        .iter()
+        .map(|p| Point3::new(p[0], p[1], p[2]))
+        .collect();
+        let d_obs = [6.0 / 13.0, 12.0 / 13.0, 0.0, 0.0, 0.0];
+        let config = SmoothingConfig {
+            alpha: 0.0,
+            ..SmoothingConfig::default()
+        };
+        let curve = NurbsCurve::from_waypoints(&points, &d_obs, &config).unwrap();
+        let limits = SpeedLimits {
+            v_max_mps: 0.5,
+            a_max_mps2: 0.5,
+            ..SpeedLimits::default()
+        };
+        let profile = time_optimal(&curve, &limits).unwrap();
+        let resampled = profile.resample_along(&curve, 0.02).unwrap();
+        let worst = resampled
+            .acceleration
+            .iter()
+            .map(Vector3::norm)
+            .fold(0.0, f64::max);
+        assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
+    }
+
     /// A quarter circle of radius 10 m as an exact rational quadratic: its arc-length frame has
     /// unit tangent and curvature 1/r, and the optimal profile respects the limits.
     #[test]
