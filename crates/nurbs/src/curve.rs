@@ -556,7 +556,6 @@ impl NurbsCurve {
     /// back along the same line (`C' × C''` vanishes there too), so it is found here; a sharp
     /// but smooth turn keeps `|C'|` away from zero and is left to the curvature search.
     fn cusp_in_span(&self, span: usize, at: &dyn Fn(usize) -> f64, n: usize) -> Option<f64> {
-        const GOLDEN: f64 = 0.618_033_988_749_894_8;
         let tangent = |u: f64| self.derivatives_in_span(span, u, 1)[1];
         let mut previous = tangent(at(0));
         for j in 1..=n {
@@ -564,25 +563,9 @@ impl NurbsCurve {
             if previous.dot(&next) < 0.0 {
                 // Golden-section search for the slowest point between the two samples.
                 let scale = previous.norm().max(next.norm());
-                let speed = |u: f64| tangent(u).norm();
-                let (mut lo, mut hi) = (at(j - 1), at(j));
-                let mut x1 = hi - GOLDEN * (hi - lo);
-                let mut x2 = lo + GOLDEN * (hi - lo);
-                let (mut f1, mut f2) = (speed(x1), speed(x2));
-                for _ in 0..GOLDEN_STEPS {
-                    if f1 <= f2 {
-                        hi = x2;
-                        (x2, f2) = (x1, f1);
-                        x1 = hi - GOLDEN * (hi - lo);
-                        f1 = speed(x1);
-                    } else {
-                        lo = x1;
-                        (x1, f1) = (x2, f2);
-                        x2 = lo + GOLDEN * (hi - lo);
-                        f2 = speed(x2);
-                    }
-                }
-                let (u, slowest) = if f1 <= f2 { (x1, f1) } else { (x2, f2) };
+                let ((x1, f1), (x2, f2)) =
+                    golden_section_max(|u| -tangent(u).norm(), at(j - 1), at(j));
+                let (u, slowest) = if f1 >= f2 { (x1, -f1) } else { (x2, -f2) };
                 if slowest <= 1e-6 * scale {
                     return Some(u);
                 }
@@ -606,7 +589,6 @@ impl NurbsCurve {
         at: &dyn Fn(usize) -> f64,
         speed: &[f64],
     ) -> Option<(f64, f64)> {
-        const GOLDEN: f64 = 0.618_033_988_749_894_8;
         let n = speed.len() - 1;
         let mut best: Option<(f64, f64)> = None;
         for j in 0..=n {
@@ -624,24 +606,9 @@ impl NurbsCurve {
             if !v_shaped {
                 continue;
             }
-            let slow = |u: f64| self.derivatives_in_span(span, u, 1)[1].norm();
-            let (mut lo, mut hi) = (at(j.saturating_sub(1)), at((j + 1).min(n)));
-            let mut x1 = hi - GOLDEN * (hi - lo);
-            let mut x2 = lo + GOLDEN * (hi - lo);
-            let (mut f1, mut f2) = (slow(x1), slow(x2));
-            for _ in 0..GOLDEN_STEPS {
-                if f1 <= f2 {
-                    hi = x2;
-                    (x2, f2) = (x1, f1);
-                    x1 = hi - GOLDEN * (hi - lo);
-                    f1 = slow(x1);
-                } else {
-                    lo = x1;
-                    (x1, f1) = (x2, f2);
-                    x2 = lo + GOLDEN * (hi - lo);
-                    f2 = slow(x2);
-                }
-            }
+            let slow = |u: f64| -self.derivatives_in_span(span, u, 1)[1].norm();
+            let ((x1, _), (x2, _)) =
+                golden_section_max(slow, at(j.saturating_sub(1)), at((j + 1).min(n)));
             for u in [x1, x2] {
                 let k = self.curvature_in_span(span, u);
                 if best.is_none_or(|(b, _)| k > b || k.is_nan()) {
@@ -660,7 +627,6 @@ impl NurbsCurve {
 
     /// [`max_curvature_between`](Self::max_curvature_between) on `[a, b]` inside one span.
     fn max_curvature_in_span(&self, span: usize, a: f64, b: f64) -> (f64, f64) {
-        const GOLDEN: f64 = 0.618_033_988_749_894_8;
         let n = CURVATURE_SAMPLES;
         let h = (b - a) / n as f64;
         let at = |j: usize| if j == n { b } else { a + h * j as f64 };
@@ -711,26 +677,11 @@ impl NurbsCurve {
                 continue;
             }
             // Golden-section search for the peak between the neighbouring samples.
-            let (mut lo, mut hi) = (at(j.saturating_sub(1)), at((j + 1).min(n)));
-            let mut x1 = hi - GOLDEN * (hi - lo);
-            let mut x2 = lo + GOLDEN * (hi - lo);
-            let (mut f1, mut f2) = (
-                self.curvature_in_span(span, x1),
-                self.curvature_in_span(span, x2),
+            let ((x1, f1), (x2, f2)) = golden_section_max(
+                |u| self.curvature_in_span(span, u),
+                at(j.saturating_sub(1)),
+                at((j + 1).min(n)),
             );
-            for _ in 0..GOLDEN_STEPS {
-                if f1 >= f2 {
-                    hi = x2;
-                    (x2, f2) = (x1, f1);
-                    x1 = hi - GOLDEN * (hi - lo);
-                    f1 = self.curvature_in_span(span, x1);
-                } else {
-                    lo = x1;
-                    (x1, f1) = (x2, f2);
-                    x2 = lo + GOLDEN * (hi - lo);
-                    f2 = self.curvature_in_span(span, x2);
-                }
-            }
             for (k, u) in [(f1, x1), (f2, x2)] {
                 if k > best_k || k.is_nan() {
                     (best_k, best_u) = (k, u);
@@ -1036,6 +987,34 @@ pub const CURVATURE_SAMPLES: usize = 8;
 /// Golden-section steps per refined peak: the bracket of two sample spacings shrinks by
 /// `0.618³⁴ ≈ 8e-8`.
 const GOLDEN_STEPS: usize = 34;
+
+/// Golden-section search for a local maximum of `f` on `[lo, hi]` in [`GOLDEN_STEPS`] steps
+/// (a bracket shrunk to about `1e-7` of its width); the two last points and their values. A
+/// minimum is the maximum of `-f`. NaN values steer it like a loss, as comparisons with NaN fail.
+pub(crate) fn golden_section_max(
+    f: impl Fn(f64) -> f64,
+    mut lo: f64,
+    mut hi: f64,
+) -> ((f64, f64), (f64, f64)) {
+    const GOLDEN: f64 = 0.618_033_988_749_894_8;
+    let mut x1 = hi - GOLDEN * (hi - lo);
+    let mut x2 = lo + GOLDEN * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..GOLDEN_STEPS {
+        if f1 >= f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - GOLDEN * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + GOLDEN * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    ((x1, f1), (x2, f2))
+}
 
 /// `|C' × C''| / |C'|³`, infinite where `C' = 0`.
 #[inline]

@@ -83,24 +83,8 @@ pub const INTERVAL_SAMPLES: usize = 8;
 
 /// The largest value golden-section search finds for `f` on `[lo, hi]` (a local maximum, to
 /// about `1e-7` of the bracket).
-fn golden_max(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    const GOLDEN: f64 = 0.618_033_988_749_894_8;
-    let mut x1 = hi - GOLDEN * (hi - lo);
-    let mut x2 = lo + GOLDEN * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..34 {
-        if f1 >= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - GOLDEN * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + GOLDEN * (hi - lo);
-            f2 = f(x2);
-        }
-    }
+fn golden_max(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    let ((_, f1), (_, f2)) = crate::curve::golden_section_max(f, lo, hi);
     f1.max(f2)
 }
 
@@ -1851,6 +1835,18 @@ mod nurbs_path_tests {
     use crate::{NurbsCurve, SmoothingConfig};
     use approx::assert_relative_eq;
 
+    /// The largest |a| of `curve`'s time-optimal profile under `limits`, resampled every 2 cm
+    /// with the exact timing (the `nurbs_speed` fuzz target's check).
+    fn densest_acceleration(curve: &NurbsCurve, limits: &SpeedLimits) -> f64 {
+        let profile = time_optimal(curve, limits).unwrap();
+        let resampled = profile.resample_along(curve, 0.02).unwrap();
+        resampled
+            .acceleration
+            .iter()
+            .map(Vector3::norm)
+            .fold(0.0, f64::max)
+    }
+
     /// The `nurbs_speed` fuzz target's find (stop 14): out-and-back waypoints at α = 1 give a
     /// curve whose parametric speed dips almost to zero between two curvature samples, with a
     /// spike of 1.8e8 m⁻¹ there. The span search saw 0.11 m⁻¹, and the profile flew through at
@@ -1895,13 +1891,7 @@ mod nurbs_path_tests {
             a_max_mps2: 4.25,
             ..SpeedLimits::default()
         };
-        let profile = time_optimal(&curve, &limits).unwrap();
-        let resampled = profile.resample_along(&curve, 0.02).unwrap();
-        let worst = resampled
-            .acceleration
-            .iter()
-            .map(Vector3::norm)
-            .fold(0.0, f64::max);
+        let worst = densest_acceleration(&curve, &limits);
         assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
     }
 
@@ -1935,13 +1925,7 @@ mod nurbs_path_tests {
             a_max_mps2: 0.5,
             ..SpeedLimits::default()
         };
-        let profile = time_optimal(&curve, &limits).unwrap();
-        let resampled = profile.resample_along(&curve, 0.02).unwrap();
-        let worst = resampled
-            .acceleration
-            .iter()
-            .map(Vector3::norm)
-            .fold(0.0, f64::max);
+        let worst = densest_acceleration(&curve, &limits);
         assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
     }
 
