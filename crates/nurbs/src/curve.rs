@@ -5,6 +5,7 @@ use nalgebra::{Point3, Vector3};
 
 use std::sync::OnceLock;
 
+use crate::curvature_bound;
 use crate::knots::{basis_and_derivatives, basis_funs, check_finite_points, find_span};
 use crate::{NurbsError, Result};
 
@@ -469,14 +470,16 @@ impl NurbsCurve {
     /// The largest curvature on the parameter interval `[u0, u1]` (in either order), found on
     /// the curve, and the parameter where it occurs: `(κ_max, u)`.
     ///
-    /// The interval is cut at the knots, and each piece is evaluated as its own polynomial
-    /// span, ends included (so a jump of curvature at a knot, possible below degree 3, counts
-    /// with its larger side). Each piece is sampled at [`CURVATURE_SAMPLES`] evenly spaced
-    /// parameters; around every sampled local maximum, a golden-section search between the two neighbouring samples finds the peak to about
-    /// `1e-7` of the sample spacing in `u` (about `1e-13` relative in κ at a smooth peak). A
-    /// corner is wide in `u` even where it is millimetres wide in space (a heavy control point
-    /// slows the parameterisation there), so a few samples per piece bracket it. Infinite where
-    /// the curve stops (`C' = 0`).
+    /// The interval is cut at the knots, and each piece is bounded as its own polynomial span,
+    /// ends included (so a jump of curvature at a knot, possible below degree 3, counts with
+    /// its larger side). The value is a **bound**, not a sample: the piece's curvature is a
+    /// quotient of polynomials whose Bernstein coefficients bound it over the whole piece, and
+    /// branch and bound halves the piece until that bound is within
+    /// [`CURVATURE_TOLERANCE`](crate::CURVATURE_TOLERANCE)
+    /// (relative, plus 10⁻⁹ m⁻¹) of a curvature actually on the curve; `u` is where. No
+    /// curvature in `[u0, u1]` exceeds `κ_max`, however narrow its peak (a near-cusp, or a
+    /// curvature that swings within millimetres, which sampling misses). Infinite where the
+    /// curve stops (`C' = 0`).
     ///
     /// # Errors
     /// [`NurbsError::ParameterOutsideDomain`] for either end outside the domain.
@@ -484,7 +487,7 @@ impl NurbsCurve {
     /// # Example
     /// ```
     /// use approx::assert_relative_eq;
-    /// use dastar_nurbs::NurbsCurve;
+    /// use dastar_nurbs::{CURVATURE_TOLERANCE, NurbsCurve};
     /// use nalgebra::Point3;
     ///
     /// // A parabola y = x² for x in [−1, 1] (a quadratic Bézier): κ peaks at 2 at the vertex.
@@ -495,8 +498,9 @@ impl NurbsCurve {
     ///     vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
     /// )?;
     /// let (kappa, u) = parabola.max_curvature_between(0.0, 1.0)?;
-    /// assert_relative_eq!(kappa, 2.0, max_relative = 1e-9);
-    /// assert_relative_eq!(u, 0.5, epsilon = 1e-6);
+    /// // A bound: never below the peak, and at most the tolerance above it.
+    /// assert!(kappa >= 2.0 && kappa <= 2.0 * (1.0 + CURVATURE_TOLERANCE) + 1e-9);
+    /// assert_relative_eq!(u, 0.5, epsilon = 1e-3);
     /// # Ok::<(), dastar_nurbs::NurbsError>(())
     /// ```
     pub fn max_curvature_between(&self, u0: f64, u1: f64) -> Result<(f64, f64)> {
@@ -550,145 +554,41 @@ impl NurbsCurve {
             .collect()
     }
 
-    /// A cusp between the samples `at(0..=n)` of span `span`: where the tangent reverses between
-    /// two samples and the parametric speed `|C'|` falls to (numerically) zero between them, the
-    /// curve turns back in no length. The curvature formula misses that where the curve runs
-    /// back along the same line (`C' × C''` vanishes there too), so it is found here; a sharp
-    /// but smooth turn keeps `|C'|` away from zero and is left to the curvature search.
-    fn cusp_in_span(&self, span: usize, at: &dyn Fn(usize) -> f64, n: usize) -> Option<f64> {
-        let tangent = |u: f64| self.derivatives_in_span(span, u, 1)[1];
-        let mut previous = tangent(at(0));
-        for j in 1..=n {
-            let next = tangent(at(j));
-            if previous.dot(&next) < 0.0 {
-                // Golden-section search for the slowest point between the two samples.
-                let scale = previous.norm().max(next.norm());
-                let ((x1, f1), (x2, f2)) =
-                    golden_section_max(|u| -tangent(u).norm(), at(j - 1), at(j));
-                let (u, slowest) = if f1 >= f2 { (x1, -f1) } else { (x2, -f2) };
-                if slowest <= 1e-6 * scale {
-                    return Some(u);
-                }
-            }
-            previous = next;
-        }
-        None
-    }
-
-    /// The curvature where the parametric speed dips between the samples `at(0..=n)` of span
-    /// `span` (`speed` holds `|C'|` at them), when that beats every sample: a near-cusp. There
-    /// `|C'|` falls almost to zero without the tangent reversing (or reversing too gently for
-    /// [`cusp_in_span`](Self::cusp_in_span)), and the curvature spikes over a stretch far
-    /// narrower than the samples (on a fuzzed curve, 1.8e8 m⁻¹ between samples of 0.1 m⁻¹).
-    /// Each sampled speed at most half its larger neighbour's (a V, not a smooth trough) is
-    /// searched by golden section for the slowest point between its neighbours, and the
-    /// curvature is taken there.
-    fn near_cusp_in_span(
-        &self,
-        span: usize,
-        at: &dyn Fn(usize) -> f64,
-        speed: &[f64],
-    ) -> Option<(f64, f64)> {
-        let n = speed.len() - 1;
-        let mut best: Option<(f64, f64)> = None;
-        for j in 0..=n {
-            let left = if j == 0 {
-                f64::NEG_INFINITY
-            } else {
-                speed[j - 1]
-            };
-            let right = if j == n {
-                f64::NEG_INFINITY
-            } else {
-                speed[j + 1]
-            };
-            let v_shaped = speed[j] <= 0.5 * left.max(right);
-            if !v_shaped {
-                continue;
-            }
-            let slow = |u: f64| -self.derivatives_in_span(span, u, 1)[1].norm();
-            let ((x1, _), (x2, _)) =
-                golden_section_max(slow, at(j.saturating_sub(1)), at((j + 1).min(n)));
-            for u in [x1, x2] {
-                let k = self.curvature_in_span(span, u);
-                if best.is_none_or(|(b, _)| k > b || k.is_nan()) {
-                    best = Some((k, u));
-                }
-            }
-        }
-        best
-    }
-
     /// κ at `u` evaluated as the polynomial of span `span` (its one-sided value at a knot).
     #[inline]
     fn curvature_in_span(&self, span: usize, u: f64) -> f64 {
         curvature_of(&self.derivatives_in_span(span, u, 2))
     }
 
-    /// [`max_curvature_between`](Self::max_curvature_between) on `[a, b]` inside one span.
+    /// [`max_curvature_between`](Self::max_curvature_between) on `[a, b]` inside one span: the
+    /// piece as a rational Bézier curve, bounded by [`curvature_bound::max_curvature`].
     fn max_curvature_in_span(&self, span: usize, a: f64, b: f64) -> (f64, f64) {
-        let n = CURVATURE_SAMPLES;
-        let h = (b - a) / n as f64;
-        let at = |j: usize| if j == n { b } else { a + h * j as f64 };
-        let mut kappa = [0.0; CURVATURE_SAMPLES + 1];
-        let mut speed = [0.0; CURVATURE_SAMPLES + 1];
-        for (j, (k, v)) in kappa.iter_mut().zip(&mut speed).enumerate() {
-            let d = self.derivatives_in_span(span, at(j), 2);
-            (*k, *v) = (curvature_of(&d), d[1].norm());
-        }
-        let (mut best_k, mut best_u) = (f64::NEG_INFINITY, a);
-        for (j, &k) in kappa.iter().enumerate() {
-            if k > best_k || k.is_nan() {
-                (best_k, best_u) = (k, at(j));
-            }
-            if k.is_nan() {
-                return (k, at(j));
-            }
-        }
-        if best_k.is_infinite() {
-            return (best_k, best_u);
-        }
-        if let Some(u) = self.cusp_in_span(span, &at, n) {
-            return (f64::INFINITY, u);
-        }
-        if let Some((k, u)) = self.near_cusp_in_span(span, &at, &speed)
-            && (k > best_k || k.is_nan())
-        {
-            (best_k, best_u) = (k, u);
-            if k.is_nan() || k.is_infinite() {
-                return (best_k, best_u);
-            }
-        }
-        for j in 0..=n {
-            let left = if j == 0 {
-                f64::NEG_INFINITY
-            } else {
-                kappa[j - 1]
-            };
-            let right = if j == n {
-                f64::NEG_INFINITY
-            } else {
-                kappa[j + 1]
-            };
-            // A local maximum of the samples, strict on one side (a plateau needs no search).
-            let peak =
-                kappa[j] >= left && kappa[j] >= right && (kappa[j] > left || kappa[j] > right);
-            if !peak {
-                continue;
-            }
-            // Golden-section search for the peak between the neighbouring samples.
-            let ((x1, f1), (x2, f2)) = golden_section_max(
-                |u| self.curvature_in_span(span, u),
-                at(j.saturating_sub(1)),
-                at((j + 1).min(n)),
-            );
-            for (k, u) in [(f1, x1), (f2, x2)] {
-                if k > best_k || k.is_nan() {
-                    (best_k, best_u) = (k, u);
+        let piece = self.bezier_piece(span, a, b);
+        let (kappa, t) = curvature_bound::max_curvature(&piece, self.degree);
+        (kappa, a + (b - a) * t)
+    }
+
+    /// The homogeneous Bézier control points of span `span` restricted to `[a, b]`: the blossom
+    /// values `Q_k = H(a, …, a, b, …, b)` with `k` arguments `b` (de Boor's algorithm with one
+    /// argument per level), so that `H(a + (b − a) t) = Σ_k B_k(t) Q_k`.
+    fn bezier_piece(&self, span: usize, a: f64, b: f64) -> curvature_bound::Piece {
+        let p = self.degree;
+        let first = span - p;
+        let mut piece = [[0.0; 4]; MAX_DEGREE + 1];
+        for (k, q) in piece[..=p].iter_mut().enumerate() {
+            let mut d = [[0.0; 4]; MAX_DEGREE + 1];
+            d[..=p].copy_from_slice(&self.homogeneous[first..=span]);
+            for r in 1..=p {
+                let x = if r <= p - k { a } else { b };
+                for j in (r..=p).rev() {
+                    let (lo, hi) = (self.knots[first + j], self.knots[first + j + p + 1 - r]);
+                    let alpha = (x - lo) / (hi - lo);
+                    d[j] = curvature_bound::lerp(d[j - 1], d[j], alpha);
                 }
             }
+            *q = d[p];
         }
-        (best_k, best_u)
+        piece
     }
 
     /// Speed `|C'(u)|` in a known span: the arc-length integrand.
@@ -981,41 +881,6 @@ fn checked_length(s: f64, total: f64) -> Result<f64> {
     }
 }
 
-/// Samples per knot span (or part of one) in [`NurbsCurve::max_curvature_between`].
-pub const CURVATURE_SAMPLES: usize = 8;
-
-/// Golden-section steps per refined peak: the bracket of two sample spacings shrinks by
-/// `0.618³⁴ ≈ 8e-8`.
-const GOLDEN_STEPS: usize = 34;
-
-/// Golden-section search for a local maximum of `f` on `[lo, hi]` in [`GOLDEN_STEPS`] steps
-/// (a bracket shrunk to about `1e-7` of its width); the two last points and their values. A
-/// minimum is the maximum of `-f`. NaN values steer it like a loss, as comparisons with NaN fail.
-pub(crate) fn golden_section_max(
-    f: impl Fn(f64) -> f64,
-    mut lo: f64,
-    mut hi: f64,
-) -> ((f64, f64), (f64, f64)) {
-    const GOLDEN: f64 = 0.618_033_988_749_894_8;
-    let mut x1 = hi - GOLDEN * (hi - lo);
-    let mut x2 = lo + GOLDEN * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..GOLDEN_STEPS {
-        if f1 >= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - GOLDEN * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + GOLDEN * (hi - lo);
-            f2 = f(x2);
-        }
-    }
-    ((x1, f1), (x2, f2))
-}
-
 /// `|C' × C''| / |C'|³`, infinite where `C' = 0`.
 #[inline]
 fn curvature_of(d: &[Vector3<f64>; 3]) -> f64 {
@@ -1061,17 +926,21 @@ mod tests {
             "{} vs {farthest}",
             reach(u)
         );
-        // A speed profile stops there or refuses; it never passes the turn at speed (the fuzz
-        // target's dense check saw 1.5e13 m/s² before).
+        // No speed profile passes the turn (the fuzz target's dense check saw 1.5e13 m/s²
+        // before): both refuse the curve, naming the cusp.
         let limits = crate::SpeedLimits::default();
-        if let Ok(profile) = crate::time_optimal(&curve, &limits) {
-            let dense = profile.resample_along(&curve, 0.02).unwrap();
-            for a in &dense.acceleration {
-                assert!(
-                    a.norm() <= limits.a_max_mps2 * (1.0 + 1e-3),
-                    "|a| = {}",
-                    a.norm()
-                );
+        for profile in [
+            crate::time_optimal(&curve, &limits),
+            crate::trapezoidal(&curve, &limits),
+        ] {
+            match profile {
+                Err(NurbsError::InvalidInput {
+                    name: "path",
+                    reason,
+                }) => {
+                    assert!(reason.contains("cusp"), "{reason}");
+                }
+                other => panic!("expected the cusp refused, got {other:?}"),
             }
         }
     }
@@ -1778,7 +1647,12 @@ mod max_curvature_tests {
     fn max_curvature_matches_dense_sampling_and_is_never_below_it() {
         for curve in curves() {
             let (kappa, at) = curve.max_curvature();
-            assert!((curve.curvature(at).unwrap() - kappa).abs() <= 1e-9 * kappa);
+            // A bound, met by the curvature where it reports it to within the tolerance.
+            let found = curve.curvature(at).unwrap();
+            assert!(
+                found <= kappa && found >= kappa * (1.0 - crate::CURVATURE_TOLERANCE) - 1e-9,
+                "{found} at {at} against the bound {kappa}"
+            );
             let n = 200_000;
             let dense = (0..=n)
                 .map(|j| curve.curvature(f64::from(j) / f64::from(n)).unwrap())

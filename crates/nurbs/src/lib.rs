@@ -48,6 +48,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod curvature_bound;
 mod curve;
 mod error;
 mod knots;
@@ -55,6 +56,7 @@ mod resample;
 mod speed;
 mod weights;
 
+pub use curvature_bound::CURVATURE_TOLERANCE;
 pub use curve::*;
 pub use error::*;
 pub use knots::*;

@@ -84,8 +84,40 @@ pub const INTERVAL_SAMPLES: usize = 8;
 /// The largest value golden-section search finds for `f` on `[lo, hi]` (a local maximum, to
 /// about `1e-7` of the bracket).
 fn golden_max(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
-    let ((_, f1), (_, f2)) = crate::curve::golden_section_max(f, lo, hi);
+    let ((_, f1), (_, f2)) = golden_section_max(f, lo, hi);
     f1.max(f2)
+}
+
+/// Golden-section steps per refined peak: the bracket of two sample spacings shrinks by
+/// `0.618³⁴ ≈ 8e-8`.
+const GOLDEN_STEPS: usize = 34;
+
+/// Golden-section search for a local maximum of `f` on `[lo, hi]` in [`GOLDEN_STEPS`] steps
+/// (a bracket shrunk to about `1e-7` of its width); the two last points and their values. A
+/// minimum is the maximum of `-f`. NaN values steer it like a loss, as comparisons with NaN fail.
+fn golden_section_max(
+    f: impl Fn(f64) -> f64,
+    mut lo: f64,
+    mut hi: f64,
+) -> ((f64, f64), (f64, f64)) {
+    const GOLDEN: f64 = 0.618_033_988_749_894_8;
+    let mut x1 = hi - GOLDEN * (hi - lo);
+    let mut x2 = lo + GOLDEN * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..GOLDEN_STEPS {
+        if f1 >= f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - GOLDEN * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + GOLDEN * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    ((x1, f1), (x2, f2))
 }
 
 impl<P: ArcLengthPath + ?Sized> ArcLengthPath for &P {
@@ -407,7 +439,8 @@ impl Grid {
     /// speed.
     ///
     /// # Errors
-    /// [`NurbsError::InvalidInput`] naming `path` when an interval's curvature is NaN.
+    /// [`NurbsError::InvalidInput`] naming `path` when an interval's curvature is NaN or
+    /// infinite (a cusp).
     fn include_interval_curvature<P: ArcLengthPath>(&mut self, path: &P) -> Result<()> {
         let n = self.s.len();
         let mut interval = Vec::with_capacity(n - 1);
@@ -418,6 +451,17 @@ impl Grid {
                     name: "path",
                     reason: format!(
                         "its curvature between s = {} and {} m is not a number",
+                        self.s[k],
+                        self.s[k + 1]
+                    ),
+                });
+            }
+            if kappa.is_infinite() {
+                return Err(NurbsError::InvalidInput {
+                    name: "path",
+                    reason: format!(
+                        "it stops and turns back between s = {} and {} m (a cusp: unbounded \
+                         curvature), which no speed profile can pass",
                         self.s[k],
                         self.s[k + 1]
                     ),
@@ -1895,14 +1939,13 @@ mod nurbs_path_tests {
         assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
     }
 
-    /// Open (issue 10): the `nurbs_speed` fuzz target's second find (stop 14, after the near-cusp
-    /// fix). Near-reversing waypoints give a curvature that oscillates over a few centimetres
-    /// of arc. In the profile's grid interval around s = 1.7 m the span search finds a peak of
-    /// 23.9 m⁻¹ where dense sampling finds 29.5, so the profile's 0.141 m/s there needs
-    /// 0.58 m/s² against `a_max` = 0.5. It fails until the curvature search bounds each span
-    /// instead of sampling it. `cargo test -p dastar-nurbs -- --ignored` runs it.
+    /// The `nurbs_speed` fuzz target's second find (stop 14, after the near-cusp fix).
+    /// Near-reversing waypoints give a curvature that oscillates over a few centimetres of
+    /// arc. In the profile's grid interval around s = 1.7 m the sampled span search found a
+    /// peak of 23.9 m⁻¹ where dense sampling finds 29.5, so the profile's 0.141 m/s there
+    /// needed 0.58 m/s² against `a_max` = 0.5. The certified bound
+    /// ([`NurbsCurve::max_curvature_between`]) cannot miss it.
     #[test]
-    #[ignore = "open (issue 10): a curvature peak between the span search's samples"]
     fn a_curvature_peak_between_samples_is_slowed_for() {
         let points: Vec<Point3<f64>> = [
             [12.75, -30.25, 8.75],

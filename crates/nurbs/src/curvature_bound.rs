@@ -1,0 +1,522 @@
+//! Certified curvature bounds on one polynomial piece of a rational curve.
+//!
+//! On a knot span the homogeneous curve `H(t) = (A(t), w(t))` is a polynomial of the curve's
+//! degree `p`, written here in Bernstein form on `t ∈ [0, 1]`. With `N = A′w − Aw′` the
+//! rational curve `C = A / w` has `C′ = N / w²` and `C′ × C″ = (N × N′) / w⁴`, so
+//!
+//! `κ² = |C′ × C″|² / |C′|⁶ = P / Q`, with `P = |N × N′|² w⁴` and `Q = |N|⁶`,
+//!
+//! two polynomials of degree `12p − 6`. Where every Bernstein coefficient `Q_k` of `Q` is
+//! positive, `P = Σ P_k B_k ≤ max_k (P_k / Q_k) · Σ Q_k B_k`, so `κ² ≤ max_k P_k / Q_k` over the
+//! whole piece: a bound from the coefficients alone, with no sampling and no peak too narrow to
+//! see. It converges to the true maximum like the square of the piece's width.
+//!
+//! Branch and bound tightens it: the sub-piece with the largest bound is halved until that
+//! bound is within [`CURVATURE_TOLERANCE`] of the largest curvature evaluated on the curve.
+//! Each sub-piece's polynomials are formed afresh from its own control points (blossoms of the
+//! piece's), translated to its first point and scaled to unit weight, so their coefficients
+//! keep the sub-piece's own scale: subdividing `Q` of the whole piece instead would leave a
+//! light-weight stretch (where `Q` is 10⁻³⁰ of a heavy corner's) below rounding. The bound adds
+//! a rounding margin that grows as the sub-piece narrows (its derivatives are differences of
+//! nearby control points), and the curvatures that steer the search are evaluated directly
+//! from the piece's derivatives.
+//!
+//! Where `N` may vanish the curve may stop (a cusp; along a straight line `N × N′ = 0` there
+//! and the quotient says nothing), so a sub-piece is only bounded once its `N` is provably
+//! non-zero: `d · N` above [`STOP_FRACTION`] of its scale for the direction `d` of `N` at its
+//! middle. A cusp is never bounded, and its bound is infinite.
+
+use std::collections::BinaryHeap;
+
+use crate::curve::MAX_DEGREE;
+
+/// [`NurbsCurve::max_curvature_between`](crate::NurbsCurve::max_curvature_between) returns a
+/// curvature bound at most this much (relative) above a curvature it evaluated on the curve.
+pub const CURVATURE_TOLERANCE: f64 = 1e-6;
+
+/// Absolute slack in 1/m added to [`CURVATURE_TOLERANCE`], so a straight piece (κ = 0 up to
+/// rounding) is done at once: a radius of 10⁹ m.
+const ABSOLUTE_TOLERANCE: f64 = 1e-9;
+
+/// Halvings per search before the largest remaining bound is returned as it is (still an
+/// upper bound; only a cusp, where κ is unbounded, runs this far).
+const MAX_SPLITS: usize = 1_000;
+
+/// A sub-piece narrower than this (of the piece's parameter) is not halved further: its bound
+/// stands.
+const MIN_WIDTH: f64 = 1e-12;
+
+/// `N` counts as vanishing on a sub-piece where its smallest coefficient along its middle
+/// direction is below this fraction of its largest: a parametric speed that small is a stop up
+/// to rounding, whatever sign the rounding gives it.
+const STOP_FRACTION: f64 = 1e-12;
+
+/// Relative rounding margin of a sub-piece's coefficients.
+const ROUNDING: f64 = 1e-12;
+
+/// Coefficients of `P` and `Q` (degree `12p − 6`) at the largest degree.
+const PQ_MAX: usize = 12 * MAX_DEGREE - 5;
+
+/// Homogeneous Bézier control points `(w x, w y, w z, w)` of one piece, degree ≤ [`MAX_DEGREE`].
+pub(crate) type Piece = [[f64; 4]; MAX_DEGREE + 1];
+
+/// An upper bound on the curvature of the rational Bézier piece `q[..=degree]` over `t ∈ [0, 1]`
+/// (at most [`CURVATURE_TOLERANCE`] above its true maximum, plus 10⁻⁹ m⁻¹, unless the piece has
+/// a cusp), and a parameter `t` where the curvature comes within that of the bound: `(κ̄, t)`.
+///
+/// Infinite where the curve stops (`C′ = 0`) inside the piece; NaN only for non-finite input.
+pub(crate) fn max_curvature(q: &Piece, degree: usize) -> (f64, f64) {
+    let piece = Polynomials::new(q, degree);
+    let mut best = (f64::NEG_INFINITY, 0.5);
+    for t in [0.5, 0.0, 1.0] {
+        let k = piece.curvature_at(t);
+        if k.is_nan() {
+            return (f64::NAN, t);
+        }
+        if k > best.0 {
+            best = (k, t);
+        }
+    }
+    let target = |best: f64| best * (1.0 + CURVATURE_TOLERANCE) + ABSOLUTE_TOLERANCE;
+    let mut open = BinaryHeap::with_capacity(16);
+    open.push(Node::new(&piece, 0.0, 1.0));
+    let mut unresolved = f64::NEG_INFINITY;
+    let mut splits = 0;
+    while let Some(top) = open.peek() {
+        if top.bound.is_nan() {
+            return (f64::NAN, best.1);
+        }
+        if top.bound <= target(best.0) {
+            break;
+        }
+        let Some(node) = open.pop() else { break };
+        if splits == MAX_SPLITS || node.t1 - node.t0 < MIN_WIDTH {
+            unresolved = unresolved.max(node.bound);
+            continue;
+        }
+        splits += 1;
+        let mid = 0.5 * (node.t0 + node.t1);
+        for (t0, t1) in [(node.t0, mid), (mid, node.t1)] {
+            let child = Node::new(&piece, t0, t1);
+            let t = 0.5 * (t0 + t1);
+            let k = piece.curvature_at(t);
+            if k > best.0 {
+                best = (k, t);
+            }
+            open.push(child);
+        }
+    }
+    (target(best.0).max(unresolved), best.1)
+}
+
+/// A sub-piece `[t0, t1]` and the curvature bound over it.
+struct Node {
+    t0: f64,
+    t1: f64,
+    bound: f64,
+}
+
+impl Node {
+    fn new(piece: &Polynomials, t0: f64, t1: f64) -> Self {
+        let bound = piece.bound(t0, t1);
+        // One NaN for all (x86 makes negative ones), sorting above every bound.
+        let bound = if bound.is_nan() { f64::NAN } else { bound };
+        Self { t0, t1, bound }
+    }
+}
+
+impl PartialEq for Node {
+    fn eq(&self, other: &Self) -> bool {
+        self.bound.total_cmp(&other.bound).is_eq()
+    }
+}
+
+impl Eq for Node {}
+
+impl PartialOrd for Node {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// By bound, for the search's max-heap.
+impl Ord for Node {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.bound.total_cmp(&other.bound)
+    }
+}
+
+/// The piece's homogeneous polynomial `H` and its first two derivatives, in Bernstein form on
+/// the whole piece (derivatives with respect to its `t`), translated to its first point and
+/// scaled to a largest weight of 1 (curvature changes under neither).
+struct Polynomials {
+    degree: usize,
+    h: Piece,
+    h1: Piece,
+    h2: Piece,
+}
+
+impl Polynomials {
+    fn new(q: &Piece, degree: usize) -> Self {
+        let p = degree;
+        let mut h = *q;
+        let origin = [0, 1, 2].map(|c| h[0][c] / h[0][3]);
+        let w_max = h[..=p].iter().map(|c| c[3]).fold(0.0, f64::max);
+        for c in &mut h[..=p] {
+            for k in 0..3 {
+                c[k] = (c[k] - origin[k] * c[3]) / w_max;
+            }
+            c[3] /= w_max;
+        }
+        let mut h1 = [[0.0; 4]; MAX_DEGREE + 1];
+        let mut h2 = [[0.0; 4]; MAX_DEGREE + 1];
+        for k in 0..p {
+            for c in 0..4 {
+                h1[k][c] = p as f64 * (h[k + 1][c] - h[k][c]);
+            }
+        }
+        for k in 0..p.saturating_sub(1) {
+            for c in 0..4 {
+                h2[k][c] = (p - 1) as f64 * (h1[k + 1][c] - h1[k][c]);
+            }
+        }
+        Self { degree, h, h1, h2 }
+    }
+
+    /// The coefficient bound `√(max_k P_k / Q_k)` over `[t0, t1]`, each `P_k` raised and `Q_k`
+    /// lowered by the rounding margin; infinite where `N` may vanish or a lowered `Q_k` is not
+    /// positive.
+    ///
+    /// `H`, `H′` and `H″` are re-expressed on `[t0, t1]` (blossoms: convex combinations, so no
+    /// precision is lost however narrow the interval), translated to `C(t0)`, and `N = A′w − Aw′`
+    /// and `N′ = A″w − Aw″` formed from them: nothing is differenced at the sub-piece's scale.
+    fn bound(&self, t0: f64, t1: f64) -> f64 {
+        let p = self.degree;
+        if p == 1 {
+            // A straight segment, unless it stops.
+            return if self.h1[0][..3].iter().any(|&v| v != 0.0) {
+                0.0
+            } else {
+                f64::INFINITY
+            };
+        }
+        let h = blossom(&self.h, p, t0, t1);
+        let h1 = blossom(&self.h1, p - 1, t0, t1);
+        let h2 = blossom(&self.h2, p - 2, t0, t1);
+        let origin = [0, 1, 2].map(|c| h[0][c] / h[0][3]);
+        let w_max = h[..=p].iter().map(|c| c[3]).fold(0.0, f64::max);
+        let weight =
+            |q: &Piece, len: usize| -> Vec<f64> { q[..len].iter().map(|c| c[3] / w_max).collect() };
+        let (w, w1, w2) = (weight(&h, p + 1), weight(&h1, p), weight(&h2, p - 1));
+        let n_len = 2 * p;
+        let mut n = [[0.0; 2 * MAX_DEGREE]; 3];
+        let mut n_prime = [[0.0; 2 * MAX_DEGREE]; 3];
+        let mut scratch = [0.0; 2 * MAX_DEGREE];
+        for c in 0..3 {
+            let coord = |q: &Piece, len: usize| -> Vec<f64> {
+                q[..len]
+                    .iter()
+                    .map(|v| (v[c] - origin[c] * v[3]) / w_max)
+                    .collect()
+            };
+            let (a, a1, a2) = (coord(&h, p + 1), coord(&h1, p), coord(&h2, p - 1));
+            product(&a1, &w, &mut n[c][..n_len]);
+            product(&a, &w1, &mut scratch[..n_len]);
+            for (x, s) in n[c][..n_len].iter_mut().zip(&scratch) {
+                *x -= s;
+            }
+            product(&a2, &w, &mut n_prime[c][..n_len - 1]);
+            product(&a, &w2, &mut scratch[..n_len - 1]);
+            for (x, s) in n_prime[c][..n_len - 1].iter_mut().zip(&scratch) {
+                *x -= s;
+            }
+        }
+        if !moving(&n, n_len) {
+            return f64::INFINITY;
+        }
+        // X = N × N′ (degree 4p − 3), then P = |X|² w⁴ and Q = (N · N)³.
+        let x_len = 4 * p - 2;
+        let mut x = [[0.0; 4 * MAX_DEGREE]; 3];
+        let mut term = [0.0; 4 * MAX_DEGREE];
+        for (c, xc) in x.iter_mut().enumerate() {
+            let (i, j) = ((c + 1) % 3, (c + 2) % 3);
+            product(&n[i][..n_len], &n_prime[j][..n_len - 1], &mut xc[..x_len]);
+            product(&n[j][..n_len], &n_prime[i][..n_len - 1], &mut term[..x_len]);
+            for (v, t) in xc[..x_len].iter_mut().zip(&term) {
+                *v -= t;
+            }
+        }
+        let xx = sum_of_squares(&x.map(|c| c[..x_len].to_vec()));
+        let nn = sum_of_squares(&n.map(|c| c[..n_len].to_vec()));
+        let npnp = sum_of_squares(&n_prime.map(|c| c[..n_len - 1].to_vec()));
+        let w2 = multiply(&w, &w);
+        let big_p = multiply(&xx, &multiply(&w2, &w2));
+        let big_q = multiply(&multiply(&nn, &nn), &nn);
+        if big_p.iter().chain(&big_q).any(|v| v.is_nan()) {
+            return f64::NAN;
+        }
+        // Rounding: X = N × N′ cancels where N and N′ line up, so its error δ scales with
+        // |N| |N′|, not with X; P = |X|² w⁴ (w ≤ 1 here) then errs by up to 2 δ |X| + δ².
+        let largest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        let delta = ROUNDING * (largest(&nn) * largest(&npnp)).sqrt();
+        let p_pad = 2.0 * delta * largest(&xx).sqrt() + delta * delta;
+        let q_pad = ROUNDING * largest(&big_q);
+        let mut worst = 0.0_f64;
+        for (&pk, &qk) in big_p.iter().zip(&big_q) {
+            let den = qk - q_pad;
+            if den.is_nan() || den <= 0.0 {
+                return f64::INFINITY;
+            }
+            worst = worst.max((pk.max(0.0) + p_pad) / den);
+        }
+        worst.sqrt()
+    }
+}
+
+/// The Bernstein coefficients on `[t0, t1]` of the degree-`degree` polynomial with coefficients
+/// `q` on `[0, 1]`: blossom values `b(t0, …, t0, t1, …, t1)`.
+fn blossom(q: &Piece, degree: usize, t0: f64, t1: f64) -> Piece {
+    let p = degree;
+    let mut out = [[0.0; 4]; MAX_DEGREE + 1];
+    for (k, o) in out[..=p].iter_mut().enumerate() {
+        let mut d = *q;
+        for r in 1..=p {
+            let t = if r <= p - k { t0 } else { t1 };
+            for j in 0..=p - r {
+                d[j] = lerp(d[j], d[j + 1], t);
+            }
+        }
+        *o = d[0];
+    }
+    out
+}
+
+impl Polynomials {
+    /// `κ` at `t`, from `H(t)`, `H′(t)` and `H″(t)` and the quotient rule (as
+    /// [`NurbsCurve::curvature`](crate::NurbsCurve::curvature) does from basis functions).
+    fn curvature_at(&self, t: f64) -> f64 {
+        let p = self.degree;
+        let h = evaluate(&self.h, p, t);
+        let h1 = evaluate(&self.h1, p - 1, t);
+        let h2 = if p >= 2 {
+            evaluate(&self.h2, p - 2, t)
+        } else {
+            [0.0; 4]
+        };
+        let w = h[3];
+        let c0 = [0, 1, 2].map(|c| h[c] / w);
+        let c1 = [0, 1, 2].map(|c| (h1[c] - h1[3] * c0[c]) / w);
+        let c2 = [0, 1, 2].map(|c| (h2[c] - 2.0 * h1[3] * c1[c] - h2[3] * c0[c]) / w);
+        let cross = [
+            c1[1] * c2[2] - c1[2] * c2[1],
+            c1[2] * c2[0] - c1[0] * c2[2],
+            c1[0] * c2[1] - c1[1] * c2[0],
+        ];
+        let speed = (c1[0] * c1[0] + c1[1] * c1[1] + c1[2] * c1[2]).sqrt();
+        if speed == 0.0 {
+            return f64::INFINITY;
+        }
+        (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt() / speed.powi(3)
+    }
+}
+
+/// `(1 − t) a + t b`, per component.
+pub(crate) fn lerp(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
+    [0, 1, 2, 3].map(|c| (1.0 - t) * a[c] + t * b[c])
+}
+
+/// The degree-`degree` polynomial with Bernstein coefficients `q` at `t` (de Casteljau).
+fn evaluate(q: &Piece, degree: usize, t: f64) -> [f64; 4] {
+    let mut d = *q;
+    for r in 1..=degree {
+        for j in 0..=degree - r {
+            d[j] = lerp(d[j], d[j + 1], t);
+        }
+    }
+    d[0]
+}
+
+/// Whether `N` is provably non-zero: every coefficient along the direction of `N(½)` exceeds
+/// [`STOP_FRACTION`] of the largest coefficient.
+fn moving(n: &[[f64; 2 * MAX_DEGREE]; 3], n_len: usize) -> bool {
+    let mid = [0, 1, 2].map(|c| at_half(&n[c][..n_len]));
+    let norm = mid.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let scale = (0..n_len)
+        .map(|k| (0..3).map(|c| n[c][k] * n[c][k]).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    norm > 0.0
+        && (0..n_len)
+            .all(|k| (0..3).map(|c| mid[c] * n[c][k]).sum::<f64>() / norm > STOP_FRACTION * scale)
+}
+
+/// `Σ_c a_c²` of vector components in Bernstein form.
+fn sum_of_squares(components: &[Vec<f64>; 3]) -> Vec<f64> {
+    let mut sum = multiply(&components[0], &components[0]);
+    for c in &components[1..] {
+        for (s, t) in sum.iter_mut().zip(multiply(c, c)) {
+            *s += t;
+        }
+    }
+    sum
+}
+
+/// The product of two polynomials in Bernstein form (degrees add).
+fn multiply(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; a.len() + b.len() - 1];
+    product(a, b, &mut out);
+    out
+}
+
+/// [`multiply`] into `out` (of length `a.len() + b.len() − 1`, overwritten):
+/// `c_k = Σ_{i+j=k} C(m,i) C(n,j) / C(m+n,k) a_i b_j`.
+fn product(a: &[f64], b: &[f64], out: &mut [f64]) {
+    let (m, n) = (a.len() - 1, b.len() - 1);
+    out.fill(0.0);
+    let (ca, cb, cc) = (binomials(m), binomials(n), binomials(m + n));
+    // The binomials factor out of the inner loop: scale b once, divide each sum once.
+    let mut scaled_b = [0.0; PQ_MAX];
+    for (s, (&bj, &c)) in scaled_b.iter_mut().zip(b.iter().zip(&cb)) {
+        *s = bj * c;
+    }
+    for (i, &ai) in a.iter().enumerate() {
+        let ai = ai * ca[i];
+        for (o, &bj) in out[i..=i + n].iter_mut().zip(&scaled_b[..=n]) {
+            *o += ai * bj;
+        }
+    }
+    for (o, &c) in out.iter_mut().zip(&cc) {
+        *o /= c;
+    }
+}
+
+/// `C(n, 0..=n)` as floats (`n` up to `12 · MAX_DEGREE − 6`).
+fn binomials(n: usize) -> [f64; PQ_MAX] {
+    let mut row = [0.0; PQ_MAX];
+    row[0] = 1.0;
+    for k in 1..=n {
+        row[k] = row[k - 1] * (n + 1 - k) as f64 / k as f64;
+    }
+    row
+}
+
+/// The polynomial with Bernstein coefficients `c` at `t = ½`.
+fn at_half(c: &[f64]) -> f64 {
+    let mut work = [0.0; PQ_MAX];
+    let len = c.len();
+    work[..len].copy_from_slice(c);
+    for r in 1..len {
+        for j in 0..len - r {
+            work[j] = 0.5 * (work[j] + work[j + 1]);
+        }
+    }
+    work[0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::NurbsCurve;
+    use nalgebra::Point3;
+    use proptest::prelude::*;
+
+    /// The piece as a one-span NURBS curve, whose curvature comes from basis-function
+    /// derivatives and the quotient rule: an evaluation independent of the Bernstein algebra.
+    fn as_curve(points: &[[f64; 3]], weights: &[f64]) -> (NurbsCurve, Piece) {
+        let p = points.len() - 1;
+        let mut knots = vec![0.0; p + 1];
+        knots.extend(vec![1.0; p + 1]);
+        let control = points
+            .iter()
+            .map(|c| Point3::new(c[0], c[1], c[2]))
+            .collect();
+        let curve = NurbsCurve::new(p, control, weights.to_vec(), knots).unwrap();
+        let mut piece = [[0.0; 4]; MAX_DEGREE + 1];
+        for (q, (c, &w)) in piece.iter_mut().zip(points.iter().zip(weights)) {
+            *q = [c[0] * w, c[1] * w, c[2] * w, w];
+        }
+        (curve, piece)
+    }
+
+    /// The bound is never below the curvature anywhere on a dense grid, and the curve reaches
+    /// it (to the tolerance) where the search says.
+    fn check_bound(points: &[[f64; 3]], weights: &[f64]) {
+        let (curve, piece) = as_curve(points, weights);
+        let (bound, at) = max_curvature(&piece, points.len() - 1);
+        let dense = (0..=20_000)
+            .map(|j| curve.curvature(f64::from(j) / 20_000.0).unwrap())
+            .fold(0.0, f64::max);
+        assert!(
+            bound >= dense * (1.0 - 1e-9),
+            "bound {bound} below dense {dense}"
+        );
+        let there = curve.curvature(at).unwrap();
+        assert!(
+            there * (1.0 + 1e-5) + 2.0 * ABSOLUTE_TOLERANCE >= bound,
+            "curvature {there} at {at} against the bound {bound}"
+        );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn bounds_random_rational_cubics(
+            points in proptest::collection::vec(proptest::array::uniform3(-10.0f64..10.0), 4),
+            log_w in proptest::collection::vec(-3.0f64..3.0, 4),
+        ) {
+            let weights: Vec<f64> = log_w.iter().map(|l| 10f64.powf(*l)).collect();
+            check_bound(&points, &weights);
+        }
+
+        #[test]
+        fn bounds_random_pieces_of_every_degree(
+            degree in 1usize..=MAX_DEGREE,
+            seed in proptest::collection::vec(proptest::array::uniform3(-5.0f64..5.0), MAX_DEGREE + 1),
+            log_w in proptest::collection::vec(-1.0f64..1.0, MAX_DEGREE + 1),
+        ) {
+            let weights: Vec<f64> = log_w[..=degree].iter().map(|l| 10f64.powf(*l)).collect();
+            check_bound(&seed[..=degree], &weights);
+        }
+    }
+
+    /// A corner a heavy middle weight makes millimetres wide: its curvature spike is far
+    /// narrower than any fixed sampling of the parameter, and the bound still holds it.
+    #[test]
+    fn bounds_a_needle_sharp_corner() {
+        let points = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [2.0, 1.0, 0.5],
+        ];
+        let weights = [1.0, 1e5, 1e5, 1.0];
+        check_bound(&points, &weights);
+        let (curve, piece) = as_curve(&points, &weights);
+        let (bound, _) = max_curvature(&piece, 3);
+        let coarse = (0..=64)
+            .map(|j| curve.curvature(f64::from(j) / 64.0).unwrap())
+            .fold(0.0, f64::max);
+        assert!(
+            bound > 100.0 * coarse,
+            "{bound} against 65 samples' {coarse}"
+        );
+    }
+
+    /// Out along a line and straight back: the curvature formula is 0 everywhere, but the
+    /// curve stops and turns at the far end, so the bound is infinite.
+    #[test]
+    fn a_turn_back_along_a_line_is_unbounded() {
+        let (_, piece) = as_curve(&[[0.0; 3], [3.0, 1.0, 2.0], [0.0; 3]], &[1.0; 3]);
+        assert!(max_curvature(&piece, 2).0.is_infinite());
+    }
+
+    /// A straight piece is certified at once, with a bound of (almost) zero.
+    #[test]
+    fn a_straight_piece_has_a_zero_bound() {
+        let (_, piece) = as_curve(
+            &[[0.0; 3], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0]],
+            &[1.0, 2.0, 1.0],
+        );
+        let (bound, _) = max_curvature(&piece, 2);
+        assert!(bound <= 2.0 * ABSOLUTE_TOLERANCE, "{bound}");
+    }
+}
