@@ -27,6 +27,7 @@
 //! middle. A cusp is never bounded, and its bound is infinite.
 
 use std::collections::BinaryHeap;
+use std::sync::OnceLock;
 
 use crate::curve::MAX_DEGREE;
 
@@ -205,28 +206,24 @@ impl Polynomials {
         let h2 = blossom(&self.h2, p - 2, t0, t1);
         let origin = [0, 1, 2].map(|c| h[0][c] / h[0][3]);
         let w_max = h[..=p].iter().map(|c| c[3]).fold(0.0, f64::max);
-        let weight =
-            |q: &Piece, len: usize| -> Vec<f64> { q[..len].iter().map(|c| c[3] / w_max).collect() };
-        let (w, w1, w2) = (weight(&h, p + 1), weight(&h1, p), weight(&h2, p - 1));
+        let weight = |q: &Piece| q.map(|c| c[3] / w_max);
+        let (w, w1, w2) = (weight(&h), weight(&h1), weight(&h2));
+        let (w, w1, w2) = (&w[..=p], &w1[..p], &w2[..p - 1]);
         let n_len = 2 * p;
         let mut n = [[0.0; 2 * MAX_DEGREE]; 3];
         let mut n_prime = [[0.0; 2 * MAX_DEGREE]; 3];
         let mut scratch = [0.0; 2 * MAX_DEGREE];
         for c in 0..3 {
-            let coord = |q: &Piece, len: usize| -> Vec<f64> {
-                q[..len]
-                    .iter()
-                    .map(|v| (v[c] - origin[c] * v[3]) / w_max)
-                    .collect()
-            };
-            let (a, a1, a2) = (coord(&h, p + 1), coord(&h1, p), coord(&h2, p - 1));
-            product(&a1, &w, &mut n[c][..n_len]);
-            product(&a, &w1, &mut scratch[..n_len]);
+            let coord = |q: &Piece| q.map(|v| (v[c] - origin[c] * v[3]) / w_max);
+            let (a, a1, a2) = (coord(&h), coord(&h1), coord(&h2));
+            let (a, a1, a2) = (&a[..=p], &a1[..p], &a2[..p - 1]);
+            product(a1, w, &mut n[c][..n_len]);
+            product(a, w1, &mut scratch[..n_len]);
             for (x, s) in n[c][..n_len].iter_mut().zip(&scratch) {
                 *x -= s;
             }
-            product(&a2, &w, &mut n_prime[c][..n_len - 1]);
-            product(&a, &w2, &mut scratch[..n_len - 1]);
+            product(a2, w, &mut n_prime[c][..n_len - 1]);
+            product(a, w2, &mut scratch[..n_len - 1]);
             for (x, s) in n_prime[c][..n_len - 1].iter_mut().zip(&scratch) {
                 *x -= s;
             }
@@ -246,23 +243,25 @@ impl Polynomials {
                 *v -= t;
             }
         }
-        let xx = sum_of_squares(&x.map(|c| c[..x_len].to_vec()));
-        let nn = sum_of_squares(&n.map(|c| c[..n_len].to_vec()));
-        let npnp = sum_of_squares(&n_prime.map(|c| c[..n_len - 1].to_vec()));
-        let w2 = multiply(&w, &w);
-        let big_p = multiply(&xx, &multiply(&w2, &w2));
-        let big_q = multiply(&multiply(&nn, &nn), &nn);
-        if big_p.iter().chain(&big_q).any(|v| v.is_nan()) {
+        let xx = sum_of_squares(x.each_ref().map(|c| &c[..x_len]));
+        let nn = sum_of_squares(n.each_ref().map(|c| &c[..n_len]));
+        let npnp = sum_of_squares(n_prime.each_ref().map(|c| &c[..n_len - 1]));
+        let w_2 = Poly::from(w).times(&Poly::from(w));
+        let big_p = xx.times(&w_2.times(&w_2));
+        let big_q = nn.times(&nn).times(&nn);
+        let (xx, nn, npnp) = (xx.coefficients(), nn.coefficients(), npnp.coefficients());
+        let (big_p, big_q) = (big_p.coefficients(), big_q.coefficients());
+        if big_p.iter().chain(big_q).any(|v| v.is_nan()) {
             return f64::NAN;
         }
         // Rounding: X = N × N′ cancels where N and N′ line up, so its error δ scales with
         // |N| |N′|, not with X; P = |X|² w⁴ (w ≤ 1 here) then errs by up to 2 δ |X| + δ².
         let largest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-        let delta = ROUNDING * (largest(&nn) * largest(&npnp)).sqrt();
-        let p_pad = 2.0 * delta * largest(&xx).sqrt() + delta * delta;
-        let q_pad = ROUNDING * largest(&big_q);
+        let delta = ROUNDING * (largest(nn) * largest(npnp)).sqrt();
+        let p_pad = 2.0 * delta * largest(xx).sqrt() + delta * delta;
+        let q_pad = ROUNDING * largest(big_q);
         let mut worst = 0.0_f64;
-        for (&pk, &qk) in big_p.iter().zip(&big_q) {
+        for (&pk, &qk) in big_p.iter().zip(big_q) {
             let den = qk - q_pad;
             if den.is_nan() || den <= 0.0 {
                 return f64::INFINITY;
@@ -350,24 +349,48 @@ fn moving(n: &[[f64; 2 * MAX_DEGREE]; 3], n_len: usize) -> bool {
 }
 
 /// `Σ_c a_c²` of vector components in Bernstein form.
-fn sum_of_squares(components: &[Vec<f64>; 3]) -> Vec<f64> {
-    let mut sum = multiply(&components[0], &components[0]);
+fn sum_of_squares(components: [&[f64]; 3]) -> Poly {
+    let mut sum = Poly::from(components[0]).times(&Poly::from(components[0]));
     for c in &components[1..] {
-        for (s, t) in sum.iter_mut().zip(multiply(c, c)) {
+        let square = Poly::from(c).times(&Poly::from(c));
+        for (s, t) in sum.c.iter_mut().zip(square.coefficients()) {
             *s += t;
         }
     }
     sum
 }
 
-/// The product of two polynomials in Bernstein form (degrees add).
-fn multiply(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let mut out = vec![0.0; a.len() + b.len() - 1];
-    product(a, b, &mut out);
-    out
+/// A polynomial in Bernstein form on the stack: its first `len` coefficients.
+struct Poly {
+    c: [f64; PQ_MAX],
+    len: usize,
 }
 
-/// [`multiply`] into `out` (of length `a.len() + b.len() − 1`, overwritten):
+impl Poly {
+    fn from(c: &[f64]) -> Self {
+        let mut out = [0.0; PQ_MAX];
+        out[..c.len()].copy_from_slice(c);
+        Self {
+            c: out,
+            len: c.len(),
+        }
+    }
+
+    fn coefficients(&self) -> &[f64] {
+        &self.c[..self.len]
+    }
+
+    /// The product (degrees add).
+    fn times(&self, other: &Self) -> Self {
+        let len = self.len + other.len - 1;
+        let mut out = [0.0; PQ_MAX];
+        product(self.coefficients(), other.coefficients(), &mut out[..len]);
+        Self { c: out, len }
+    }
+}
+
+/// The product of two polynomials in Bernstein form into `out` (of length
+/// `a.len() + b.len() − 1`, overwritten):
 /// `c_k = Σ_{i+j=k} C(m,i) C(n,j) / C(m+n,k) a_i b_j`.
 fn product(a: &[f64], b: &[f64], out: &mut [f64]) {
     let (m, n) = (a.len() - 1, b.len() - 1);
@@ -375,7 +398,7 @@ fn product(a: &[f64], b: &[f64], out: &mut [f64]) {
     let (ca, cb, cc) = (binomials(m), binomials(n), binomials(m + n));
     // The binomials factor out of the inner loop: scale b once, divide each sum once.
     let mut scaled_b = [0.0; PQ_MAX];
-    for (s, (&bj, &c)) in scaled_b.iter_mut().zip(b.iter().zip(&cb)) {
+    for (s, (&bj, &c)) in scaled_b.iter_mut().zip(b.iter().zip(cb)) {
         *s = bj * c;
     }
     for (i, &ai) in a.iter().enumerate() {
@@ -384,19 +407,26 @@ fn product(a: &[f64], b: &[f64], out: &mut [f64]) {
             *o += ai * bj;
         }
     }
-    for (o, &c) in out.iter_mut().zip(&cc) {
+    for (o, &c) in out.iter_mut().zip(cc) {
         *o /= c;
     }
 }
 
-/// `C(n, 0..=n)` as floats (`n` up to `12 · MAX_DEGREE − 6`).
-fn binomials(n: usize) -> [f64; PQ_MAX] {
-    let mut row = [0.0; PQ_MAX];
-    row[0] = 1.0;
-    for k in 1..=n {
-        row[k] = row[k - 1] * (n + 1 - k) as f64 / k as f64;
-    }
-    row
+/// Row `n` of Pascal's triangle as floats (`n` up to `12 · MAX_DEGREE − 6`), built once.
+fn binomials(n: usize) -> &'static [f64; PQ_MAX] {
+    static TABLE: OnceLock<Vec<[f64; PQ_MAX]>> = OnceLock::new();
+    &TABLE.get_or_init(|| {
+        (0..PQ_MAX)
+            .map(|n| {
+                let mut row = [0.0; PQ_MAX];
+                row[0] = 1.0;
+                for k in 1..=n {
+                    row[k] = row[k - 1] * (n + 1 - k) as f64 / k as f64;
+                }
+                row
+            })
+            .collect()
+    })[n]
 }
 
 /// The polynomial with Bernstein coefficients `c` at `t = ½`.
