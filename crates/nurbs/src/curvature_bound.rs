@@ -13,13 +13,14 @@
 //!
 //! Branch and bound tightens it: the sub-piece with the largest bound is halved until that
 //! bound is within [`CURVATURE_TOLERANCE`] of the largest curvature evaluated on the curve.
-//! Each sub-piece's polynomials are formed afresh from its own control points (blossoms of the
-//! piece's), translated to its first point and scaled to unit weight, so their coefficients
-//! keep the sub-piece's own scale: subdividing `Q` of the whole piece instead would leave a
-//! light-weight stretch (where `Q` is 10⁻³⁰ of a heavy corner's) below rounding. The bound adds
-//! a rounding margin that grows as the sub-piece narrows (its derivatives are differences of
-//! nearby control points), and the curvatures that steer the search are evaluated directly
-//! from the piece's derivatives.
+//! Each sub-piece's polynomials are formed afresh: `H`, `H′` and `H″` of the whole piece are
+//! re-expressed on the sub-piece (blossoms, convex combinations), translated to its first
+//! point and scaled to unit weight, and `N`, `N′`, `P` and `Q` are multiplied out from those.
+//! So the coefficients keep the sub-piece's own scale (subdividing `Q` of the whole piece would
+//! leave a light-weight stretch, where `Q` is 10⁻³⁰ of a heavy corner's, below rounding), and
+//! nothing is differenced at the sub-piece's scale (differencing its control points loses
+//! precision like the square of its width). The bound pads `P` and `Q` by a rounding margin,
+//! and the curvatures that steer the search are evaluated directly from `H`, `H′` and `H″`.
 //!
 //! Where `N` may vanish the curve may stop (a cusp; along a straight line `N × N′ = 0` there
 //! and the quotient says nothing), so a sub-piece is only bounded once its `N` is provably

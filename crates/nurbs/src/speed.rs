@@ -56,7 +56,7 @@ pub trait ArcLengthPath {
     /// The provided method searches `frame_at`: [`INTERVAL_SAMPLES`] evenly spaced points, ends
     /// included, then a golden-section search around the best one. That finds the maximum of a
     /// curvature that varies slowly against the spacing; a path that knows more (a
-    /// [`NurbsCurve`](crate::NurbsCurve) searches its parameter, knot span by knot span) should
+    /// [`NurbsCurve`](crate::NurbsCurve) bounds its curvature, knot span by knot span) should
     /// say so here.
     fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
         let kappa = |s: f64| self.frame_at(s).2.norm();
@@ -1859,7 +1859,7 @@ impl ArcLengthPath for crate::NurbsCurve {
         (Point3::from(c), tangent, normal_part / (speed * speed))
     }
 
-    /// Searches the parameter between the two arc lengths, knot span by knot span
+    /// A certified bound on the parameter between the two arc lengths, knot span by knot span
     /// ([`NurbsCurve::max_curvature_between`](crate::NurbsCurve::max_curvature_between)).
     fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
         let total = self.arc_length();
@@ -1894,7 +1894,7 @@ mod nurbs_path_tests {
     /// The `nurbs_speed` fuzz target's find (stop 14): out-and-back waypoints at α = 1 give a
     /// curve whose parametric speed dips almost to zero between two curvature samples, with a
     /// spike of 1.8e8 m⁻¹ there. The span search saw 0.11 m⁻¹, and the profile flew through at
-    /// `v_max` with 10.7 m/s² against a limit of 4.25. The near-cusp search finds the spike, and
+    /// `v_max` with 10.7 m/s² against a limit of 4.25. The certified bound holds the spike, and
     /// the profile keeps `a_max` everywhere, dense sampling included.
     #[test]
     fn a_near_cusp_between_curvature_samples_is_found_and_slowed_for() {
