@@ -63,11 +63,11 @@ const PQ_MAX: usize = 12 * MAX_DEGREE - 5;
 pub(crate) type Piece = [[f64; 4]; MAX_DEGREE + 1];
 
 /// An upper bound on the curvature of the rational Bézier piece `q[..=degree]` over `t ∈ [0, 1]`
-/// (at most [`CURVATURE_TOLERANCE`] above its true maximum, plus 10⁻⁹ m⁻¹, unless the piece has
-/// a cusp), and a parameter `t` where the curvature comes within that of the bound: `(κ̄, t)`.
+/// (at most `tolerance` relative above its true maximum, plus 10⁻⁹ m⁻¹, unless the piece has a
+/// cusp), and a parameter `t` where the curvature comes within that of the bound: `(κ̄, t)`.
 ///
 /// Infinite where the curve stops (`C′ = 0`) inside the piece; NaN only for non-finite input.
-pub(crate) fn max_curvature(q: &Piece, degree: usize) -> (f64, f64) {
+pub(crate) fn max_curvature(q: &Piece, degree: usize, tolerance: f64) -> (f64, f64) {
     let piece = Polynomials::new(q, degree);
     let mut best = (f64::NEG_INFINITY, 0.5);
     for t in [0.5, 0.0, 1.0] {
@@ -79,9 +79,9 @@ pub(crate) fn max_curvature(q: &Piece, degree: usize) -> (f64, f64) {
             best = (k, t);
         }
     }
-    let target = |best: f64| best * (1.0 + CURVATURE_TOLERANCE) + ABSOLUTE_TOLERANCE;
+    let target = |best: f64| best * (1.0 + tolerance) + ABSOLUTE_TOLERANCE;
     let mut open = BinaryHeap::with_capacity(16);
-    open.push(Node::new(&piece, 0.0, 1.0));
+    open.push(Node::new(&piece, 0.0, 1.0, target(best.0)));
     let mut unresolved = f64::NEG_INFINITY;
     let mut splits = 0;
     while let Some(top) = open.peek() {
@@ -99,13 +99,12 @@ pub(crate) fn max_curvature(q: &Piece, degree: usize) -> (f64, f64) {
         splits += 1;
         let mid = 0.5 * (node.t0 + node.t1);
         for (t0, t1) in [(node.t0, mid), (mid, node.t1)] {
-            let child = Node::new(&piece, t0, t1);
             let t = 0.5 * (t0 + t1);
             let k = piece.curvature_at(t);
             if k > best.0 {
                 best = (k, t);
             }
-            open.push(child);
+            open.push(Node::new(&piece, t0, t1, target(best.0)));
         }
     }
     (target(best.0).max(unresolved), best.1)
@@ -119,8 +118,10 @@ struct Node {
 }
 
 impl Node {
-    fn new(piece: &Polynomials, t0: f64, t1: f64) -> Self {
-        let bound = piece.bound(t0, t1);
+    /// The sub-piece with its bound, which may stop short of the tightest once it is at most
+    /// `enough`.
+    fn new(piece: &Polynomials, t0: f64, t1: f64, enough: f64) -> Self {
+        let bound = piece.bound(t0, t1, enough);
         // One NaN for all (x86 makes negative ones), sorting above every bound.
         let bound = if bound.is_nan() { f64::NAN } else { bound };
         Self { t0, t1, bound }
@@ -187,12 +188,12 @@ impl Polynomials {
 
     /// The coefficient bound `√(max_k P_k / Q_k)` over `[t0, t1]`, each `P_k` raised and `Q_k`
     /// lowered by the rounding margin; infinite where `N` may vanish or a lowered `Q_k` is not
-    /// positive.
+    /// positive. A quicker, looser bound is returned instead when it is at most `enough`.
     ///
     /// `H`, `H′` and `H″` are re-expressed on `[t0, t1]` (blossoms: convex combinations, so no
     /// precision is lost however narrow the interval), translated to `C(t0)`, and `N = A′w − Aw′`
     /// and `N′ = A″w − Aw″` formed from them: nothing is differenced at the sub-piece's scale.
-    fn bound(&self, t0: f64, t1: f64) -> f64 {
+    fn bound(&self, t0: f64, t1: f64, enough: f64) -> f64 {
         let p = self.degree;
         if p == 1 {
             // A straight segment, unless it stops.
@@ -229,9 +230,10 @@ impl Polynomials {
                 *x -= s;
             }
         }
-        if !moving(&n, n_len) {
+        let (n_min, n_scale) = smallest_speed(&n, n_len);
+        let Some(n_min) = n_min else {
             return f64::INFINITY;
-        }
+        };
         // X = N × N′ (degree 4p − 3), then P = |X|² w⁴ and Q = (N · N)³.
         let x_len = 4 * p - 2;
         let mut x = [[0.0; 4 * MAX_DEGREE]; 3];
@@ -244,13 +246,31 @@ impl Polynomials {
                 *v -= t;
             }
         }
+        // First the quick bound |X|_max w_max² / |N|_min³ (w ≤ 1 here), each factor from the
+        // convex hull of its coefficients: of first order in the width, but enough wherever the
+        // curvature stays well below what the search has already found.
+        let np_scale = (0..n_len - 1)
+            .map(|k| (0..3).map(|c| n_prime[c][k].powi(2)).sum::<f64>().sqrt())
+            .fold(0.0, f64::max);
+        let delta = ROUNDING * n_scale * np_scale;
+        let x_max = (0..x_len)
+            .map(|k| (0..3).map(|c| x[c][k].powi(2)).sum::<f64>().sqrt())
+            .fold(0.0, f64::max);
+        let n_low = n_min - ROUNDING * n_scale;
+        let quick = if n_low > 0.0 {
+            (x_max + delta) / n_low.powi(3)
+        } else {
+            f64::INFINITY
+        };
+        if quick <= enough {
+            return quick;
+        }
         let xx = sum_of_squares(x.each_ref().map(|c| &c[..x_len]));
         let nn = sum_of_squares(n.each_ref().map(|c| &c[..n_len]));
-        let npnp = sum_of_squares(n_prime.each_ref().map(|c| &c[..n_len - 1]));
         let w_2 = Poly::from(w).times(&Poly::from(w));
         let big_p = xx.times(&w_2.times(&w_2));
         let big_q = nn.times(&nn).times(&nn);
-        let (xx, nn, npnp) = (xx.coefficients(), nn.coefficients(), npnp.coefficients());
+        let xx = xx.coefficients();
         let (big_p, big_q) = (big_p.coefficients(), big_q.coefficients());
         if big_p.iter().chain(big_q).any(|v| v.is_nan()) {
             return f64::NAN;
@@ -258,18 +278,17 @@ impl Polynomials {
         // Rounding: X = N × N′ cancels where N and N′ line up, so its error δ scales with
         // |N| |N′|, not with X; P = |X|² w⁴ (w ≤ 1 here) then errs by up to 2 δ |X| + δ².
         let largest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-        let delta = ROUNDING * (largest(nn) * largest(npnp)).sqrt();
         let p_pad = 2.0 * delta * largest(xx).sqrt() + delta * delta;
         let q_pad = ROUNDING * largest(big_q);
         let mut worst = 0.0_f64;
         for (&pk, &qk) in big_p.iter().zip(big_q) {
             let den = qk - q_pad;
             if den.is_nan() || den <= 0.0 {
-                return f64::INFINITY;
+                return quick;
             }
             worst = worst.max((pk.max(0.0) + p_pad) / den);
         }
-        worst.sqrt()
+        worst.sqrt().min(quick)
     }
 }
 
@@ -336,17 +355,23 @@ fn evaluate(q: &Piece, degree: usize, t: f64) -> [f64; 4] {
     d[0]
 }
 
-/// Whether `N` is provably non-zero: every coefficient along the direction of `N(½)` exceeds
-/// [`STOP_FRACTION`] of the largest coefficient.
-fn moving(n: &[[f64; 2 * MAX_DEGREE]; 3], n_len: usize) -> bool {
+/// A lower bound on `|N|` over the sub-piece, `None` where `N` may vanish: `d · N` for the
+/// direction `d` of `N(½)` is at least its smallest coefficient, which must exceed
+/// [`STOP_FRACTION`] of the largest coefficient's norm. Also that norm (`N`'s scale).
+fn smallest_speed(n: &[[f64; 2 * MAX_DEGREE]; 3], n_len: usize) -> (Option<f64>, f64) {
     let mid = [0, 1, 2].map(|c| at_half(&n[c][..n_len]));
     let norm = mid.iter().map(|v| v * v).sum::<f64>().sqrt();
     let scale = (0..n_len)
         .map(|k| (0..3).map(|c| n[c][k] * n[c][k]).sum::<f64>().sqrt())
         .fold(0.0, f64::max);
-    norm > 0.0
-        && (0..n_len)
-            .all(|k| (0..3).map(|c| mid[c] * n[c][k]).sum::<f64>() / norm > STOP_FRACTION * scale)
+    if norm == 0.0 || norm.is_nan() {
+        return (None, scale);
+    }
+    let smallest = (0..n_len)
+        .map(|k| (0..3).map(|c| mid[c] * n[c][k]).sum::<f64>() / norm)
+        .fold(f64::INFINITY, f64::min);
+    let stopped = smallest.is_nan() || smallest <= STOP_FRACTION * scale;
+    (if stopped { None } else { Some(smallest) }, scale)
 }
 
 /// `Σ_c a_c²` of vector components in Bernstein form.
@@ -472,7 +497,7 @@ mod tests {
     /// it (to the tolerance) where the search says.
     fn check_bound(points: &[[f64; 3]], weights: &[f64]) {
         let (curve, piece) = as_curve(points, weights);
-        let (bound, at) = max_curvature(&piece, points.len() - 1);
+        let (bound, at) = max_curvature(&piece, points.len() - 1, CURVATURE_TOLERANCE);
         let dense = (0..=20_000)
             .map(|j| curve.curvature(f64::from(j) / 20_000.0).unwrap())
             .fold(0.0, f64::max);
@@ -522,7 +547,7 @@ mod tests {
         let weights = [1.0, 1e5, 1e5, 1.0];
         check_bound(&points, &weights);
         let (curve, piece) = as_curve(&points, &weights);
-        let (bound, _) = max_curvature(&piece, 3);
+        let (bound, _) = max_curvature(&piece, 3, CURVATURE_TOLERANCE);
         let coarse = (0..=64)
             .map(|j| curve.curvature(f64::from(j) / 64.0).unwrap())
             .fold(0.0, f64::max);
@@ -537,7 +562,11 @@ mod tests {
     #[test]
     fn a_turn_back_along_a_line_is_unbounded() {
         let (_, piece) = as_curve(&[[0.0; 3], [3.0, 1.0, 2.0], [0.0; 3]], &[1.0; 3]);
-        assert!(max_curvature(&piece, 2).0.is_infinite());
+        assert!(
+            max_curvature(&piece, 2, CURVATURE_TOLERANCE)
+                .0
+                .is_infinite()
+        );
     }
 
     /// A straight piece is certified at once, with a bound of (almost) zero.
@@ -547,7 +576,7 @@ mod tests {
             &[[0.0; 3], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0]],
             &[1.0, 2.0, 1.0],
         );
-        let (bound, _) = max_curvature(&piece, 2);
+        let (bound, _) = max_curvature(&piece, 2, CURVATURE_TOLERANCE);
         assert!(bound <= 2.0 * ABSOLUTE_TOLERANCE, "{bound}");
     }
 }

@@ -514,7 +514,7 @@ impl NurbsCurve {
         loop {
             let b = self.knots[span + 1].min(hi);
             if b > a {
-                let piece = self.max_curvature_in_span(span, a, b);
+                let piece = self.max_curvature_in_span(span, a, b, crate::CURVATURE_TOLERANCE);
                 if piece.0 > best.0 || piece.0.is_nan() {
                     best = piece;
                 }
@@ -536,16 +536,16 @@ impl NurbsCurve {
             .unwrap_or((f64::NAN, min))
     }
 
-    /// The largest curvature of every knot span, in order: entry `s` is span `degree + s`,
-    /// the interval `[knots[degree + s], knots[degree + s + 1]]` that control points
-    /// `s ..= s + degree` shape (`NaN` never occurs: a cusp is `∞`; an empty span, from a
-    /// repeated knot, reports 0).
+    /// A bound on the largest curvature of every knot span, in order, to [`SPAN_TOLERANCE`]:
+    /// entry `s` is span `degree + s`, the interval `[knots[degree + s], knots[degree + s + 1]]`
+    /// that control points `s ..= s + degree` shape (`NaN` never occurs: a cusp is `∞`; an empty
+    /// span, from a repeated knot, reports 0).
     pub(crate) fn span_max_curvatures(&self) -> Vec<f64> {
         (self.degree..self.control_points.len())
             .map(|span| {
                 let (a, b) = (self.knots[span], self.knots[span + 1]);
                 if b > a {
-                    let k = self.max_curvature_in_span(span, a, b).0;
+                    let k = self.max_curvature_in_span(span, a, b, SPAN_TOLERANCE).0;
                     if k.is_nan() { f64::INFINITY } else { k }
                 } else {
                     0.0
@@ -560,11 +560,12 @@ impl NurbsCurve {
         curvature_of(&self.derivatives_in_span(span, u, 2))
     }
 
-    /// [`max_curvature_between`](Self::max_curvature_between) on `[a, b]` inside one span: the
-    /// piece as a rational Bézier curve, bounded by [`curvature_bound::max_curvature`].
-    fn max_curvature_in_span(&self, span: usize, a: f64, b: f64) -> (f64, f64) {
+    /// [`max_curvature_between`](Self::max_curvature_between) on `[a, b]` inside one span, to
+    /// `tolerance`: the piece as a rational Bézier curve, bounded by
+    /// [`curvature_bound::max_curvature`].
+    fn max_curvature_in_span(&self, span: usize, a: f64, b: f64, tolerance: f64) -> (f64, f64) {
         let piece = self.bezier_piece(span, a, b);
-        let (kappa, t) = curvature_bound::max_curvature(&piece, self.degree);
+        let (kappa, t) = curvature_bound::max_curvature(&piece, self.degree, tolerance);
         (kappa, a + (b - a) * t)
     }
 
@@ -880,6 +881,11 @@ fn checked_length(s: f64, total: f64) -> Result<f64> {
         Err(NurbsError::ArcLengthOutOfRange { s, length: total })
     }
 }
+
+/// Relative tolerance of the span bounds the weights' contrast search compares with the
+/// clearance bound: it stops within 2 % of that bound anyway, and every value is still an upper
+/// bound, so the fitted curve keeps the bound whatever the tolerance.
+pub(crate) const SPAN_TOLERANCE: f64 = 1e-3;
 
 /// `|C' × C''| / |C'|³`, infinite where `C' = 0`.
 #[inline]
