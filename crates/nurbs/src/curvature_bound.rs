@@ -41,7 +41,7 @@ pub const CURVATURE_TOLERANCE: f64 = 1e-6;
 const ABSOLUTE_TOLERANCE: f64 = 1e-9;
 
 /// Halvings per search before the largest remaining bound is returned as it is (still an
-/// upper bound; only a cusp, where κ is unbounded, runs this far).
+/// upper bound, but not within the tolerance).
 const MAX_SPLITS: usize = 1_000;
 
 /// A sub-piece narrower than this (of the piece's parameter) is not halved further: its bound
@@ -53,7 +53,9 @@ const MIN_WIDTH: f64 = 1e-12;
 /// to rounding, whatever sign the rounding gives it.
 const STOP_FRACTION: f64 = 1e-12;
 
-/// Relative rounding margin of a sub-piece's coefficients.
+/// Relative rounding margin of a sub-piece's coefficients, against their largest: about 10⁴
+/// times the unit roundoff, for the sums and products that form them. A fixed margin, not
+/// interval arithmetic: the bound is certified up to rounding of that size.
 const ROUNDING: f64 = 1e-12;
 
 /// Coefficients of `P` and `Q` (degree `12p − 6`) at the largest degree.
@@ -62,15 +64,24 @@ const PQ_MAX: usize = 12 * MAX_DEGREE - 5;
 /// Homogeneous Bézier control points `(w x, w y, w z, w)` of one piece, degree ≤ [`MAX_DEGREE`].
 pub(crate) type Piece = [[f64; 4]; MAX_DEGREE + 1];
 
-/// An upper bound on the curvature of the rational Bézier piece `q[..=degree]` over `t ∈ [0, 1]`
-/// (at most `tolerance` relative above its true maximum, plus 10⁻⁹ m⁻¹, unless the piece has a
-/// cusp), and a parameter `t` where the curvature comes within that of the bound: `(κ̄, t)`.
+/// An upper bound on the curvature of the rational Bézier piece `q[..=degree]` (on `[0, 1]`)
+/// over `[t0, t1]`, and a parameter `t` where the curvature comes within `tolerance` (relative,
+/// plus 10⁻⁹ m⁻¹) of the bound: `(κ̄, t)`. The bound is that close to the true maximum unless
+/// the search runs out of halvings ([`MAX_SPLITS`], [`MIN_WIDTH`]), which only a stop or a
+/// near-stop of the curve makes it do; it is then the largest bound left, possibly infinite.
 ///
-/// Infinite where the curve stops (`C′ = 0`) inside the piece; NaN only for non-finite input.
-pub(crate) fn max_curvature(q: &Piece, degree: usize, tolerance: f64) -> (f64, f64) {
+/// The piece is the whole knot span, however short `[t0, t1]`: its derivatives are formed once
+/// at the span's scale, so a sliver beside a knot loses no precision. Infinite where the curve
+/// stops (`C′ = 0`); NaN only for non-finite input.
+pub(crate) fn max_curvature(
+    q: &Piece,
+    degree: usize,
+    (t0, t1): (f64, f64),
+    tolerance: f64,
+) -> (f64, f64) {
     let piece = Polynomials::new(q, degree);
-    let mut best = (f64::NEG_INFINITY, 0.5);
-    for t in [0.5, 0.0, 1.0] {
+    let mut best = (f64::NEG_INFINITY, t0);
+    for t in [0.5 * (t0 + t1), t0, t1] {
         let k = piece.curvature_at(t);
         if k.is_nan() {
             return (f64::NAN, t);
@@ -81,19 +92,23 @@ pub(crate) fn max_curvature(q: &Piece, degree: usize, tolerance: f64) -> (f64, f
     }
     let target = |best: f64| best * (1.0 + tolerance) + ABSOLUTE_TOLERANCE;
     let mut open = BinaryHeap::with_capacity(16);
-    open.push(Node::new(&piece, 0.0, 1.0, target(best.0)));
+    open.push(Node::new(&piece, t0, t1, target(best.0)));
     let mut unresolved = f64::NEG_INFINITY;
     let mut splits = 0;
-    while let Some(top) = open.peek() {
-        if top.bound.is_nan() {
+    while let Some(node) = open.pop() {
+        if node.bound.is_nan() {
             return (f64::NAN, best.1);
         }
-        if top.bound <= target(best.0) {
+        if node.bound <= target(best.0) {
+            // The largest bound left is close enough: done (it stays for the result).
+            open.push(node);
             break;
         }
-        let Some(node) = open.pop() else { break };
         if splits == MAX_SPLITS || node.t1 - node.t0 < MIN_WIDTH {
             unresolved = unresolved.max(node.bound);
+            if unresolved == f64::INFINITY {
+                break;
+            }
             continue;
         }
         splits += 1;
@@ -107,7 +122,9 @@ pub(crate) fn max_curvature(q: &Piece, degree: usize, tolerance: f64) -> (f64, f
             open.push(Node::new(&piece, t0, t1, target(best.0)));
         }
     }
-    (target(best.0).max(unresolved), best.1)
+    // Every sub-piece left is bounded by the heap's top (or was set aside in `unresolved`).
+    let left = open.peek().map_or(f64::NEG_INFINITY, |top| top.bound);
+    (left.max(unresolved).max(best.0), best.1)
 }
 
 /// A sub-piece `[t0, t1]` and the curvature bound over it.
@@ -187,8 +204,9 @@ impl Polynomials {
     }
 
     /// The coefficient bound `√(max_k P_k / Q_k)` over `[t0, t1]`, each `P_k` raised and `Q_k`
-    /// lowered by the rounding margin; infinite where `N` may vanish or a lowered `Q_k` is not
-    /// positive. A quicker, looser bound is returned instead when it is at most `enough`.
+    /// lowered by the rounding margin, or the quick convex-hull bound where that is smaller, at
+    /// most `enough` (then the coefficient bound is not formed) or a lowered `Q_k` is not
+    /// positive; infinite where `N` may vanish, NaN where a coefficient is.
     ///
     /// `H`, `H′` and `H″` are re-expressed on `[t0, t1]` (blossoms: convex combinations, so no
     /// precision is lost however narrow the interval), translated to `C(t0)`, and `N = A′w − Aw′`
@@ -230,6 +248,9 @@ impl Polynomials {
                 *x -= s;
             }
         }
+        if n.iter().flatten().any(|v| v.is_nan()) {
+            return f64::NAN;
+        }
         let (n_min, n_scale) = smallest_speed(&n, n_len);
         let Some(n_min) = n_min else {
             return f64::INFINITY;
@@ -256,12 +277,13 @@ impl Polynomials {
         let x_max = (0..x_len)
             .map(|k| (0..3).map(|c| x[c][k].powi(2)).sum::<f64>().sqrt())
             .fold(0.0, f64::max);
+        let nan = |rows: &[&[f64]]| rows.iter().any(|r| r.iter().any(|v| v.is_nan()));
+        if nan(&n_prime.each_ref().map(|r| &r[..])) || nan(&x.each_ref().map(|r| &r[..])) {
+            return f64::NAN;
+        }
+        // Positive: `smallest_speed` keeps N above rounding plus the stop fraction.
         let n_low = n_min - ROUNDING * n_scale;
-        let quick = if n_low > 0.0 {
-            (x_max + delta) / n_low.powi(3)
-        } else {
-            f64::INFINITY
-        };
+        let quick = (x_max + delta) / n_low.powi(3);
         if quick <= enough {
             return quick;
         }
@@ -270,7 +292,6 @@ impl Polynomials {
         let w_2 = Poly::from(w).times(&Poly::from(w));
         let big_p = xx.times(&w_2.times(&w_2));
         let big_q = nn.times(&nn).times(&nn);
-        let xx = xx.coefficients();
         let (big_p, big_q) = (big_p.coefficients(), big_q.coefficients());
         if big_p.iter().chain(big_q).any(|v| v.is_nan()) {
             return f64::NAN;
@@ -278,7 +299,7 @@ impl Polynomials {
         // Rounding: X = N × N′ cancels where N and N′ line up, so its error δ scales with
         // |N| |N′|, not with X; P = |X|² w⁴ (w ≤ 1 here) then errs by up to 2 δ |X| + δ².
         let largest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-        let p_pad = 2.0 * delta * largest(xx).sqrt() + delta * delta;
+        let p_pad = 2.0 * delta * x_max + delta * delta;
         let q_pad = ROUNDING * largest(big_q);
         let mut worst = 0.0_f64;
         for (&pk, &qk) in big_p.iter().zip(big_q) {
@@ -357,7 +378,8 @@ fn evaluate(q: &Piece, degree: usize, t: f64) -> [f64; 4] {
 
 /// A lower bound on `|N|` over the sub-piece, `None` where `N` may vanish: `d · N` for the
 /// direction `d` of `N(½)` is at least its smallest coefficient, which must exceed
-/// [`STOP_FRACTION`] of the largest coefficient's norm. Also that norm (`N`'s scale).
+/// [`STOP_FRACTION`] plus [`ROUNDING`] of the largest coefficient's norm. Also that norm (`N`'s
+/// scale).
 fn smallest_speed(n: &[[f64; 2 * MAX_DEGREE]; 3], n_len: usize) -> (Option<f64>, f64) {
     let mid = [0, 1, 2].map(|c| at_half(&n[c][..n_len]));
     let norm = mid.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -370,7 +392,7 @@ fn smallest_speed(n: &[[f64; 2 * MAX_DEGREE]; 3], n_len: usize) -> (Option<f64>,
     let smallest = (0..n_len)
         .map(|k| (0..3).map(|c| mid[c] * n[c][k]).sum::<f64>() / norm)
         .fold(f64::INFINITY, f64::min);
-    let stopped = smallest.is_nan() || smallest <= STOP_FRACTION * scale;
+    let stopped = smallest.is_nan() || smallest <= (STOP_FRACTION + ROUNDING) * scale;
     (if stopped { None } else { Some(smallest) }, scale)
 }
 
@@ -497,12 +519,13 @@ mod tests {
     /// it (to the tolerance) where the search says.
     fn check_bound(points: &[[f64; 3]], weights: &[f64]) {
         let (curve, piece) = as_curve(points, weights);
-        let (bound, at) = max_curvature(&piece, points.len() - 1, CURVATURE_TOLERANCE);
+        let (bound, at) = max_curvature(&piece, points.len() - 1, (0.0, 1.0), CURVATURE_TOLERANCE);
         let dense = (0..=20_000)
             .map(|j| curve.curvature(f64::from(j) / 20_000.0).unwrap())
             .fold(0.0, f64::max);
+        // (The absolute 1e-12 m⁻¹ is the reference's rounding on straight pieces, κ = 0.)
         assert!(
-            bound >= dense * (1.0 - 1e-9),
+            bound >= dense * (1.0 - 1e-9) - 1e-12,
             "bound {bound} below dense {dense}"
         );
         let there = curve.curvature(at).unwrap();
@@ -547,7 +570,7 @@ mod tests {
         let weights = [1.0, 1e5, 1e5, 1.0];
         check_bound(&points, &weights);
         let (curve, piece) = as_curve(&points, &weights);
-        let (bound, _) = max_curvature(&piece, 3, CURVATURE_TOLERANCE);
+        let (bound, _) = max_curvature(&piece, 3, (0.0, 1.0), CURVATURE_TOLERANCE);
         let coarse = (0..=64)
             .map(|j| curve.curvature(f64::from(j) / 64.0).unwrap())
             .fold(0.0, f64::max);
@@ -563,10 +586,29 @@ mod tests {
     fn a_turn_back_along_a_line_is_unbounded() {
         let (_, piece) = as_curve(&[[0.0; 3], [3.0, 1.0, 2.0], [0.0; 3]], &[1.0; 3]);
         assert!(
-            max_curvature(&piece, 2, CURVATURE_TOLERANCE)
+            max_curvature(&piece, 2, (0.0, 1.0), CURVATURE_TOLERANCE)
                 .0
                 .is_infinite()
         );
+    }
+
+    /// The same turn back with unequal end weights: the stop is at no dyadic parameter, so no
+    /// midpoint sample lands on it, and only the test that `N` stays away from zero (which
+    /// no sub-piece around the stop passes) makes the bound infinite.
+    #[test]
+    fn a_turn_back_off_the_sample_points_is_unbounded() {
+        let (curve, piece) = as_curve(&[[0.0; 3], [3.0, 1.0, 2.0], [0.0; 3]], &[1.0, 1.0, 3.0]);
+        // Where it stops: C′ = 0 at t = 1 / (1 + √3) for these weights (≈ 0.366).
+        let stop = 1.0 / (1.0 + 3.0_f64.sqrt());
+        assert!(curve.derivatives(stop, 1).unwrap()[1].norm() < 1e-9);
+        assert!(
+            max_curvature(&piece, 2, (0.0, 1.0), CURVATURE_TOLERANCE)
+                .0
+                .is_infinite()
+        );
+        // A part of the piece away from the stop is bounded (straight: about zero).
+        let (away, _) = max_curvature(&piece, 2, (0.6, 0.9), CURVATURE_TOLERANCE);
+        assert!(away < 1e-6, "{away}");
     }
 
     /// A straight piece is certified at once, with a bound of (almost) zero.
@@ -576,7 +618,7 @@ mod tests {
             &[[0.0; 3], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0]],
             &[1.0, 2.0, 1.0],
         );
-        let (bound, _) = max_curvature(&piece, 2, CURVATURE_TOLERANCE);
+        let (bound, _) = max_curvature(&piece, 2, (0.0, 1.0), CURVATURE_TOLERANCE);
         assert!(bound <= 2.0 * ABSOLUTE_TOLERANCE, "{bound}");
     }
 }

@@ -467,8 +467,9 @@ impl NurbsCurve {
         Ok(())
     }
 
-    /// The largest curvature on the parameter interval `[u0, u1]` (in either order), found on
-    /// the curve, and the parameter where it occurs: `(κ_max, u)`.
+    /// An upper bound on the curvature over the parameter interval `[u0, u1]` (in either
+    /// order), and a parameter where the curvature comes within the tolerance of it:
+    /// `(κ_max, u)`.
     ///
     /// The interval is cut at the knots, and each piece is bounded as its own polynomial span,
     /// ends included (so a jump of curvature at a knot, possible below degree 3, counts with
@@ -479,7 +480,9 @@ impl NurbsCurve {
     /// (relative, plus 10⁻⁹ m⁻¹) of a curvature actually on the curve; `u` is where. No
     /// curvature in `[u0, u1]` exceeds `κ_max`, however narrow its peak (a near-cusp, or a
     /// curvature that swings within millimetres, which sampling misses). Infinite where the
-    /// curve stops (`C' = 0`).
+    /// curve stops (`C' = 0`) or comes too close to stopping for the bound to tell. Rounding
+    /// is covered by a fixed relative margin (10⁻¹² of the coefficients), not by interval
+    /// arithmetic.
     ///
     /// # Errors
     /// [`NurbsError::ParameterOutsideDomain`] for either end outside the domain.
@@ -528,7 +531,7 @@ impl NurbsCurve {
         Ok(best)
     }
 
-    /// The largest curvature over the whole curve, and where (see
+    /// An upper bound on the curvature over the whole curve, and about where it is reached (see
     /// [`max_curvature_between`](Self::max_curvature_between)).
     pub fn max_curvature(&self) -> (f64, f64) {
         let (min, max) = self.domain();
@@ -564,9 +567,14 @@ impl NurbsCurve {
     /// `tolerance`: the piece as a rational Bézier curve, bounded by
     /// [`curvature_bound::max_curvature`].
     fn max_curvature_in_span(&self, span: usize, a: f64, b: f64, tolerance: f64) -> (f64, f64) {
-        let piece = self.bezier_piece(span, a, b);
-        let (kappa, t) = curvature_bound::max_curvature(&piece, self.degree, tolerance);
-        (kappa, a + (b - a) * t)
+        // The whole span's piece, searched on [a, b]: formed at the span's scale, a sliver
+        // beside a knot keeps its precision.
+        let (lo, hi) = (self.knots[span], self.knots[span + 1]);
+        let piece = self.bezier_piece(span, lo, hi);
+        let to_t = |u: f64| ((u - lo) / (hi - lo)).clamp(0.0, 1.0);
+        let (kappa, t) =
+            curvature_bound::max_curvature(&piece, self.degree, (to_t(a), to_t(b)), tolerance);
+        (kappa, (lo + (hi - lo) * t).clamp(a, b))
     }
 
     /// The homogeneous Bézier control points of span `span` restricted to `[a, b]`: the blossom

@@ -460,8 +460,9 @@ impl Grid {
                 return Err(NurbsError::InvalidInput {
                     name: "path",
                     reason: format!(
-                        "it stops and turns back between s = {} and {} m (a cusp: unbounded \
-                         curvature), which no speed profile can pass",
+                        "its curvature between s = {} and {} m has no bound (the curve stops \
+                         there, or comes too close to stopping to tell: a cusp), so no profile \
+                         can keep the acceleration limit through it at any speed",
                         self.s[k],
                         self.s[k + 1]
                     ),
@@ -610,7 +611,8 @@ impl Grid {
 ///
 /// # Errors
 /// - [`NurbsError::InvalidInput`] for invalid `limits` (see [`SpeedLimits::validate`]), a path
-///   length that is not finite and positive, or a non-finite frame.
+///   length that is not finite and positive, a non-finite frame, or an interval whose largest
+///   curvature is NaN or unbounded (a cusp; the error names the arc lengths).
 /// - [`NurbsError::SolverFailed`] when clarabel reaches neither `Solved` nor `AlmostSolved`
 ///   with either settings.
 ///
@@ -968,7 +970,8 @@ const NORMAL_SHARE: f64 = std::f64::consts::FRAC_1_SQRT_2;
 ///
 /// # Errors
 /// [`NurbsError::InvalidInput`] for invalid `limits`, a path length that is not finite and
-/// positive, or a non-finite frame.
+/// positive, a non-finite frame, or an interval whose largest curvature is NaN or unbounded
+/// (as [`time_optimal`]).
 pub fn trapezoidal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<Trajectory> {
     let grid = Grid::new(path, limits)?;
     let b = trapezoid_speeds(&grid, limits);
@@ -1859,8 +1862,8 @@ impl ArcLengthPath for crate::NurbsCurve {
         (Point3::from(c), tangent, normal_part / (speed * speed))
     }
 
-    /// A certified bound on the parameter between the two arc lengths, knot span by knot span
-    /// ([`NurbsCurve::max_curvature_between`](crate::NurbsCurve::max_curvature_between)).
+    /// An upper bound on the curvature between the two arc lengths, certified knot span by knot
+    /// span ([`NurbsCurve::max_curvature_between`](crate::NurbsCurve::max_curvature_between)).
     fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
         let total = self.arc_length();
         let (Ok(u0), Ok(u1)) = (
@@ -1918,7 +1921,7 @@ mod nurbs_path_tests {
             ..SmoothingConfig::default()
         };
         let curve = NurbsCurve::from_waypoints(&points, &[0.0; 10], &config).unwrap();
-        // Around the spike: the search reports at least half the densely sampled maximum.
+        // Around the spike: the bound is at least the densely sampled maximum.
         let (u0, u1) = (0.5266, 0.5460);
         let dense = (0..=20_000)
             .map(|j| {
@@ -1929,7 +1932,7 @@ mod nurbs_path_tests {
             .fold(0.0, f64::max);
         assert!(dense > 1e6, "the fixture has its near-cusp: {dense}");
         let (found, _) = curve.max_curvature_between(u0, u1).unwrap();
-        assert!(found >= 0.5 * dense, "found {found} against {dense}");
+        assert!(found >= dense, "found {found} against {dense}");
         let limits = SpeedLimits {
             v_max_mps: 4.25,
             a_max_mps2: 4.25,
