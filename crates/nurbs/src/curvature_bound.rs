@@ -248,7 +248,7 @@ impl Polynomials {
                 *x -= s;
             }
         }
-        if n.iter().flatten().any(|v| v.is_nan()) {
+        if n.iter().chain(&n_prime).flatten().any(|v| v.is_nan()) {
             return f64::NAN;
         }
         let (n_min, n_scale) = smallest_speed(&n, n_len);
@@ -267,6 +267,9 @@ impl Polynomials {
                 *v -= t;
             }
         }
+        if x.iter().flatten().any(|v| v.is_nan()) {
+            return f64::NAN;
+        }
         // First the quick bound |X|_max w_max² / |N|_min³ (w ≤ 1 here), each factor from the
         // convex hull of its coefficients: of first order in the width, but enough wherever the
         // curvature stays well below what the search has already found.
@@ -277,10 +280,6 @@ impl Polynomials {
         let x_max = (0..x_len)
             .map(|k| (0..3).map(|c| x[c][k].powi(2)).sum::<f64>().sqrt())
             .fold(0.0, f64::max);
-        let nan = |rows: &[&[f64]]| rows.iter().any(|r| r.iter().any(|v| v.is_nan()));
-        if nan(&n_prime.each_ref().map(|r| &r[..])) || nan(&x.each_ref().map(|r| &r[..])) {
-            return f64::NAN;
-        }
         // Positive: `smallest_speed` keeps N above rounding plus the stop fraction.
         let n_low = n_min - ROUNDING * n_scale;
         let quick = (x_max + delta) / n_low.powi(3);

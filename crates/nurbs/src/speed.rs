@@ -1894,6 +1894,28 @@ mod nurbs_path_tests {
             .fold(0.0, f64::max)
     }
 
+    /// The curve a `nurbs_speed` fuzz case fits: `points` with densities `d_obs` at `alpha`.
+    fn fuzzed_curve(points: &[[f64; 3]], d_obs: &[f64], alpha: f64) -> NurbsCurve {
+        let points: Vec<Point3<f64>> = points.iter().map(|p| Point3::from(*p)).collect();
+        let config = SmoothingConfig {
+            alpha,
+            ..SmoothingConfig::default()
+        };
+        NurbsCurve::from_waypoints(&points, d_obs, &config).unwrap()
+    }
+
+    /// The fuzz target's check: with `v_max = a_max = limit`, the densely resampled profile
+    /// keeps `a_max` (to 1e-3).
+    fn assert_keeps_a_max(curve: &NurbsCurve, limit: f64) {
+        let limits = SpeedLimits {
+            v_max_mps: limit,
+            a_max_mps2: limit,
+            ..SpeedLimits::default()
+        };
+        let worst = densest_acceleration(curve, &limits);
+        assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
+    }
+
     /// The `nurbs_speed` fuzz target's find (stop 14): out-and-back waypoints at α = 1 give a
     /// curve whose parametric speed dips almost to zero between two curvature samples, with a
     /// spike of 1.8e8 m⁻¹ there. The span search saw 0.11 m⁻¹, and the profile flew through at
@@ -1901,7 +1923,7 @@ mod nurbs_path_tests {
     /// the profile keeps `a_max` everywhere, dense sampling included.
     #[test]
     fn a_near_cusp_between_curvature_samples_is_found_and_slowed_for() {
-        let points: Vec<Point3<f64>> = [
+        let points = [
             [30.75, -30.25, -30.25],
             [11.75, 31.5, 27.5],
             [-7.0, -0.25, -0.25],
@@ -1912,15 +1934,8 @@ mod nurbs_path_tests {
             [15.75, -13.75, -8.75],
             [12.75, 12.75, 24.25],
             [-0.25, -0.25, -0.25],
-        ]
-        .iter()
-        .map(|p| Point3::new(p[0], p[1], p[2]))
-        .collect();
-        let config = SmoothingConfig {
-            alpha: 1.0,
-            ..SmoothingConfig::default()
-        };
-        let curve = NurbsCurve::from_waypoints(&points, &[0.0; 10], &config).unwrap();
+        ];
+        let curve = fuzzed_curve(&points, &[0.0; 10], 1.0);
         // Around the spike: the bound is at least the densely sampled maximum.
         let (u0, u1) = (0.5266, 0.5460);
         let dense = (0..=20_000)
@@ -1933,13 +1948,7 @@ mod nurbs_path_tests {
         assert!(dense > 1e6, "the fixture has its near-cusp: {dense}");
         let (found, _) = curve.max_curvature_between(u0, u1).unwrap();
         assert!(found >= dense, "found {found} against {dense}");
-        let limits = SpeedLimits {
-            v_max_mps: 4.25,
-            a_max_mps2: 4.25,
-            ..SpeedLimits::default()
-        };
-        let worst = densest_acceleration(&curve, &limits);
-        assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
+        assert_keeps_a_max(&curve, 4.25);
     }
 
     /// The `nurbs_speed` fuzz target's second find (stop 14, after the near-cusp fix).
@@ -1950,29 +1959,15 @@ mod nurbs_path_tests {
     /// ([`NurbsCurve::max_curvature_between`]) cannot miss it.
     #[test]
     fn a_curvature_peak_between_samples_is_slowed_for() {
-        let points: Vec<Point3<f64>> = [
+        let points = [
             [12.75, -30.25, 8.75],
             [14.75, 20.5, -0.25],
             [13.0, -30.25, 8.75],
             [14.75, 20.5, 5.5],
             [-25.5, 14.75, 11.25],
-        ]
-        .iter()
-        .map(|p| Point3::new(p[0], p[1], p[2]))
-        .collect();
+        ];
         let d_obs = [6.0 / 13.0, 12.0 / 13.0, 0.0, 0.0, 0.0];
-        let config = SmoothingConfig {
-            alpha: 0.0,
-            ..SmoothingConfig::default()
-        };
-        let curve = NurbsCurve::from_waypoints(&points, &d_obs, &config).unwrap();
-        let limits = SpeedLimits {
-            v_max_mps: 0.5,
-            a_max_mps2: 0.5,
-            ..SpeedLimits::default()
-        };
-        let worst = densest_acceleration(&curve, &limits);
-        assert!(worst <= limits.a_max_mps2 * (1.0 + 1e-3), "|a| = {worst}");
+        assert_keeps_a_max(&fuzzed_curve(&points, &d_obs, 0.0), 0.5);
     }
 
     /// A quarter circle of radius 10 m as an exact rational quadratic: its arc-length frame has
