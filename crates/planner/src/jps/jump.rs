@@ -1,10 +1,10 @@
 //! Jumps: from a cell along one direction to the first cell worth expanding.
 
-use dastar_grid::VoxelGrid;
+use dastar_grid::{GridIndex, VoxelGrid};
 
-use super::rows::{Layouts, Stop};
+use super::rows::{Layouts, Stop, cross_axes};
 use super::rules::{ForcedCache, Rules};
-use crate::moves::{CENTRE, DIRECTIONS, Neighbourhood};
+use crate::moves::{DIRECTIONS, Neighbourhood};
 
 /// What a jump needs to know: the grid, its layouts, the rules and the goal.
 pub(crate) struct Jumper<'a> {
@@ -96,7 +96,7 @@ impl Jumper<'_> {
         axis: usize,
         sign: i32,
     ) -> Option<([u32; 3], u32)> {
-        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+        let (b, c) = cross_axes(axis);
         let rows = &self.layouts.axes[axis];
         let len = i64::from(self.grid.dims()[axis]);
         let goal = self.goal;
@@ -110,7 +110,13 @@ impl Jumper<'_> {
         };
         let mut at = from;
         loop {
-            match rows.scan([at[axis], at[b], at[c]], sign, limit, &mut self.scans) {
+            match rows.scan(
+                [at[axis], at[b], at[c]],
+                sign,
+                self.rules.stops,
+                limit,
+                &mut self.scans,
+            ) {
                 Stop::Limit => {
                     debug_assert!(on_line, "a scan without the goal ends blocked");
                     return Some((goal, goal[axis].abs_diff(from[axis])));
@@ -120,10 +126,11 @@ impl Jumper<'_> {
                         return None; // the map's edge
                     }
                     at[axis] = t as u32;
-                    let occ = self.occupied(at);
-                    if occ & CENTRE != 0 {
+                    // Blocked: the cell before was passed, so nothing is forced there.
+                    if self.grid.is_occupied(GridIndex::from(at)) {
                         return None;
                     }
+                    let occ = self.occupied(at);
                     let steps = at[axis].abs_diff(from[axis]);
                     if at == goal {
                         return Some((at, steps));

@@ -1,23 +1,45 @@
 //! Where straight scans stop, precomputed in x-, y- and z-major bit order, so a scan along any
 //! axis reads 64 cells per word.
 //!
-//! A straight jump only needs the exact rules where something changes: at a cell that is
-//! occupied, or whose 3×3 cross-section differs from the one before or after it. Those *events*
-//! depend only on the line the scan runs along, so each layout stores, per line of cells along
-//! its axis, one bit per cell: set where a scan along that line must stop. A scan is then one
-//! word read per 64 cells. Each line starts on a word and is padded with at least two set bits,
-//! so the cells past either end of a line read as events (the map's edge), and guard words at
-//! both ends keep every read in bounds. A layout takes `64·⌈(len + 2)/64⌉ / len` bits per cell
-//! for lines of `len` cells: about one for long axes (1.02 for 1,000 cells), more for short ones
-//! (3.2 for 20).
+//! A straight jump only needs the exact rules where something changes: at a cell whose 3×3
+//! cross-section differs from the one behind it (the cell before it along the jump), or under
+//! some corner-cutting rules also from the one ahead ([`Stops`]). There the cell is the first
+//! occupied one, or it may have forced successors; anywhere else nothing is forced and the next
+//! step is free ([`super::rules`] checks this for every move set), so the jump passes on. Along
+//! a line both directions see the same differences, one cell apart, so each layout stores, per
+//! line of cells along its axis, one bit per cell: set where the cell differs from the one
+//! before it. A scan is then one word read per 64 cells. The map's edges differ from every
+//! cell: each line starts on a word, its first bit is set, and it is padded with at least two
+//! set bits, so the cells past either end of a line read as stops; guard words at both ends
+//! keep every read in bounds. A layout takes `64·⌈(len + 2)/64⌉ / len` bits per cell for lines
+//! of `len` cells: about one for long axes (1.02 for 1,000 cells), more for short ones (3.2 for
+//! 20).
+//!
+//! The other two axes of a layout are ordered x before y before z ([`cross_axes`]), so the
+//! rows a horizontal diagonal step moves between lie next to each other in both horizontal
+//! layouts.
 
 use dastar_grid::VoxelGrid;
+
+use super::rules::Stops;
 
 /// Guard words before the first row (and after the last): the event bits of the border rows'
 /// neighbours and the last row's 128-bit reads while the layout is built stay in bounds.
 const GUARD_WORDS: usize = 2;
 /// Set bits at least between consecutive rows (each row starts on a word).
 const GAP: usize = 2;
+
+/// The two other axes of a layout along `axis`, the faster-varying first: x before y before z.
+/// A horizontal diagonal step then moves one row in both horizontal layouts (a scan along y
+/// from the next cell starts one row further on, not a whole column of rows).
+#[inline]
+pub(crate) fn cross_axes(axis: usize) -> (usize, usize) {
+    match axis {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    }
+}
 
 /// The event bits of one axis-major layout.
 #[derive(Debug)]
@@ -39,7 +61,7 @@ impl AxisRows {
 
     /// Bytes a layout of `dims` along `axis` takes.
     pub fn bytes_for(dims: [u32; 3], axis: usize) -> u128 {
-        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+        let (b, c) = cross_axes(axis);
         let rows = (u128::from(dims[b]) + 2) * (u128::from(dims[c]) + 2);
         // Guards before and after: an unaligned 128-bit read spans three words.
         (2 * GUARD_WORDS as u128 + 1 + rows * Self::stride_for(dims[axis]) as u128) * 8
@@ -48,7 +70,7 @@ impl AxisRows {
     /// A layout of `grid`'s shape along `axis` with every bit set.
     fn all_set(grid: &VoxelGrid, axis: usize) -> Self {
         let dims = grid.dims();
-        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+        let (b, c) = cross_axes(axis);
         Self {
             len: dims[axis],
             lines: [dims[b] + 2, dims[c] + 2],
@@ -80,12 +102,16 @@ impl AxisRows {
                         if base >= len {
                             break; // the gap after the row stays set
                         }
-                        let mut events = occupancy.read128(rows[4], base) as u64;
+                        let mut events = 0;
                         for &r in &rows {
                             // Bit i of `x` is cell base − 1 + i.
                             let x = occupancy.read128(r, base - 1);
-                            let at = (x >> 1) as u64;
-                            events |= (at ^ x as u64) | (at ^ (x >> 2) as u64);
+                            events |= (x >> 1) as u64 ^ x as u64;
+                        }
+                        // The map's edges differ from every cell: bit 0 and bits from the
+                        // length on.
+                        if base == 0 {
+                            events |= 1;
                         }
                         let n = len - base;
                         if n < 64 {
@@ -102,7 +128,7 @@ impl AxisRows {
     /// The occupancy of `grid` in this layout's order, cells outside the map occupied.
     fn occupancy(grid: &VoxelGrid, axis: usize) -> Self {
         let [nx, ny, nz] = grid.dims();
-        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+        let (b, c) = cross_axes(axis);
         let mut out = Self::all_set(grid, axis);
         for lc in 1..out.lines[1] - 1 {
             for lb in 1..out.lines[0] - 1 {
@@ -187,26 +213,40 @@ impl AxisRows {
     }
 
     /// Scans from cell `at` (its coordinate `t0` along the axis and `b0`, `c0` along the others)
-    /// in direction `sign` for the first cell after it that is an event: occupied, outside the
-    /// map, or a free cell whose three cross-sections (the cells before, at and after it, 3×3
-    /// each) are not all equal; `Stop::Event(t)`, `t` from −1 (before the map) to the axis
-    /// length (after it). `t` never passes `limit` (the goal's coordinate, or the map's end):
-    /// `Stop::Limit` when it is reached first.
-    pub fn scan(&self, [t0, b0, c0]: [u32; 3], sign: i32, limit: i64, words: &mut u64) -> Stop {
+    /// in direction `sign` for the first cell after it that is a *stop*: one whose 3×3
+    /// cross-section differs from the one behind it (the cell before it along the scan), or
+    /// with [`Stops::BehindOrAhead`] also from the one ahead. A stop is the first occupied
+    /// cell, or one where something may be forced; past any other cell the scan moves on.
+    /// `Stop::Event(t)`, `t` from −1 (before the map) to the axis length (after it); `t` never
+    /// passes `limit` (the goal's coordinate, or the map's end): `Stop::Limit` when it is
+    /// reached first.
+    pub fn scan(
+        &self,
+        [t0, b0, c0]: [u32; 3],
+        sign: i32,
+        stops: Stops,
+        limit: i64,
+        words: &mut u64,
+    ) -> Stop {
         debug_assert!((-1..=i64::from(self.len)).contains(&limit), "limit {limit}");
         // Rows start on a word, and the cells just past both ends are events (the next row's
         // gap, or the previous row's padding), so every scan ends inside the bits.
         let row = (self.row(b0 + 1, c0 + 1) / 64) as i64;
         let word = |t: i64| self.bits[(row + t.div_euclid(64)) as usize];
+        let t0 = i64::from(t0);
+        // Bit t is set where cell t differs from cell t − 1: a stop at t going up, at t − 1
+        // going down, and with `BehindOrAhead` also the other one (when it is past t0).
+        let ahead = i64::from(stops == Stops::BehindOrAhead);
         if sign > 0 {
-            let mut t = i64::from(t0) + 1;
+            let mut t = t0 + 1;
             loop {
                 *words += 1;
                 let shift = t.rem_euclid(64);
                 // Bit i is cell t + i.
                 let events = word(t) >> shift;
                 if events != 0 {
-                    let at = t + i64::from(events.trailing_zeros());
+                    let bit = t + i64::from(events.trailing_zeros());
+                    let at = if bit - ahead > t0 { bit - ahead } else { bit };
                     return if at > limit {
                         Stop::Limit
                     } else {
@@ -214,19 +254,21 @@ impl AxisRows {
                     };
                 }
                 t += 64 - shift;
-                if t > limit {
+                // Later bits stop at t − `ahead` or after.
+                if t - ahead > limit {
                     return Stop::Limit;
                 }
             }
         } else {
-            let mut t = i64::from(t0) - 1;
+            let mut t = t0;
             loop {
                 *words += 1;
                 let shift = t.rem_euclid(64);
                 // Bit 63 − i is cell t − i.
                 let events = word(t) << (63 - shift);
                 if events != 0 {
-                    let at = t - i64::from(events.leading_zeros());
+                    let bit = t - i64::from(events.leading_zeros());
+                    let at = if ahead == 1 && bit < t0 { bit } else { bit - 1 };
                     return if at < limit {
                         Stop::Limit
                     } else {
@@ -234,7 +276,8 @@ impl AxisRows {
                     };
                 }
                 t -= shift + 1;
-                if t < limit {
+                // Later bits stop at t − 1 + `ahead` or before.
+                if t - 1 + ahead < limit {
                     return Stop::Limit;
                 }
             }
@@ -299,36 +342,48 @@ mod tests {
     use proptest::prelude::*;
 
     /// The scan's answer from cell lookups one by one.
-    fn slow_scan(grid: &VoxelGrid, at: [u32; 3], axis: usize, sign: i32, limit: i64) -> Stop {
+    fn slow_scan(
+        grid: &VoxelGrid,
+        at: [u32; 3],
+        axis: usize,
+        sign: i32,
+        stops: Stops,
+        limit: i64,
+    ) -> Stop {
         let occ = |c: [i64; 3]| {
             c.iter().any(|&v| v < 0)
                 || !grid.contains(GridIndex::new(c[0] as u32, c[1] as u32, c[2] as u32))
                 || grid.is_occupied(GridIndex::new(c[0] as u32, c[1] as u32, c[2] as u32))
         };
-        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+        let (b, c) = cross_axes(axis);
+        let len = i64::from(grid.dims()[axis]);
+        // Cross-sections differ where one cell is outside the map (its edge), or in some cell.
+        let differ = |t1: i64, t2: i64| {
+            let outside = |t: i64| t < 0 || t >= len;
+            outside(t1)
+                || outside(t2)
+                || (-1..=1).any(|db| {
+                    (-1..=1).any(|dc| {
+                        let cell = |t: i64| {
+                            let mut x = [0i64; 3];
+                            x[axis] = t;
+                            x[b] = i64::from(at[b]) + db;
+                            x[c] = i64::from(at[c]) + dc;
+                            occ(x)
+                        };
+                        cell(t1) != cell(t2)
+                    })
+                })
+        };
         let mut t = i64::from(at[axis]);
         loop {
             t += i64::from(sign);
             if (sign > 0 && t > limit) || (sign < 0 && t < limit) {
                 return Stop::Limit;
             }
-            let cell = |tt: i64, db: i64, dc: i64| {
-                let mut x = [0i64; 3];
-                x[axis] = tt;
-                x[b] = i64::from(at[b]) + db;
-                x[c] = i64::from(at[c]) + dc;
-                occ(x)
-            };
-            if cell(t, 0, 0) {
+            let (behind, ahead) = (t - i64::from(sign), t + i64::from(sign));
+            if differ(t, behind) || (stops == Stops::BehindOrAhead && differ(t, ahead)) {
                 return Stop::Event(t);
-            }
-            for db in -1..=1 {
-                for dc in -1..=1 {
-                    let v = cell(t, db, dc);
-                    if cell(t - 1, db, dc) != v || cell(t + 1, db, dc) != v {
-                        return Stop::Event(t);
-                    }
-                }
             }
         }
     }
@@ -338,7 +393,8 @@ mod tests {
         fn scans_match_cell_lookups(nx in 1u32..150, ny in 1u32..5, nz in 1u32..5,
                                     seed in any::<u64>(), density in 0.0f64..0.2,
                                     pick in any::<u32>(), axis in 0usize..3,
-                                    sign in prop_oneof![Just(-1i32), Just(1)], cut in any::<u32>()) {
+                                    sign in prop_oneof![Just(-1i32), Just(1)], cut in any::<u32>(),
+                                    stops in prop_oneof![Just(Stops::Behind), Just(Stops::BehindOrAhead)]) {
             use rand::SeedableRng;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             let dims = [[nx, ny, nz], [ny, nx, nz], [nz, ny, nx]][axis];
@@ -354,9 +410,9 @@ mod tests {
                 i64::from(cell[axis]) - i64::from(cut % (dims[axis] + 1))
             }
             .clamp(-1, len);
-            let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
-            let got = rows.scan([cell[axis], cell[b], cell[c]], sign, limit, &mut 0);
-            prop_assert_eq!(got, slow_scan(&grid, cell, axis, sign, limit));
+            let (b, c) = cross_axes(axis);
+            let got = rows.scan([cell[axis], cell[b], cell[c]], sign, stops, limit, &mut 0);
+            prop_assert_eq!(got, slow_scan(&grid, cell, axis, sign, stops, limit));
         }
     }
 }

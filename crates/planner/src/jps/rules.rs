@@ -37,11 +37,26 @@ pub(crate) struct Rules {
     /// Per incoming direction, the natural successors other than the direction itself: the
     /// sub-jumps a jump along it makes at every cell.
     pub sub: [u32; DIRS],
+    /// Where a straight jump can have forced successors.
+    pub stops: Stops,
     /// Per incoming direction, the successors that are forced where all their witnesses are
     /// blocked: `(direction, range into witnesses)`.
     candidates: [Vec<(u8, u32, u32)>; DIRS],
     /// Witness masks: the cells a witness path needs free.
     witnesses: Vec<u32>,
+}
+
+/// The cells of a straight jump where something can be forced: those whose 3×3 cross-section
+/// differs from a neighbour's along the jump. Elsewhere the jump passes on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Stops {
+    /// Cells that differ from the cell behind them. The strict rule, and any rule without
+    /// diagonal moves: a move is forced past an obstacle the jump has just passed, as in
+    /// Nobes et al.
+    Behind,
+    /// Cells that differ from the cell behind or the cell ahead. With corner cutting a move
+    /// is also forced by an obstacle beside the cell next to one beyond, as in 2D JPS.
+    BehindOrAhead,
 }
 
 /// log2 of the number of [`ForcedCache`] slots.
@@ -174,11 +189,18 @@ impl Rules {
             }
         }
         let sub = std::array::from_fn(|d| natural[d] & !(1 << d));
+        // The tests check both cases against the forced rules on every neighbourhood.
+        let stops = if corner_cutting && max_axes > 1 {
+            Stops::BehindOrAhead
+        } else {
+            Stops::Behind
+        };
         Self {
             required,
             available,
             natural,
             sub,
+            stops,
             candidates,
             witnesses,
         }
@@ -257,7 +279,6 @@ fn witnesses_of(required: &[u32; DIRS], available: u32, d: usize, e: usize) -> V
 #[cfg(test)]
 mod tests {
     use super::*;
-    use proptest::prelude::*;
 
     fn axes(dir: usize) -> usize {
         DIRECTIONS[dir].iter().filter(|&&v| v != 0).count()
@@ -305,32 +326,58 @@ mod tests {
         }
     }
 
-    proptest! {
-        /// Where the three cross-sections around a straight step agree (a prism along the axis),
-        /// nothing is forced: the condition the word scans rely on.
-        #[test]
-        fn prisms_force_nothing(layer in 0u32..512, max_axes in 1u32..=3, corner_cutting in any::<bool>(), axis in 0usize..3, sign in prop_oneof![Just(-1i32), Just(1)]) {
-            let rules = Rules::get(max_axes, corner_cutting);
-            let mut delta = [0; 3];
-            delta[axis] = sign;
-            let dir = DIRECTIONS.iter().position(|&d| d == delta).unwrap();
-            let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
-            let mut occupied = 0;
-            for t in -1..=1 {
-                for db in -1..=1i32 {
-                    for dc in -1..=1i32 {
-                        let li = (db + 1) + 3 * (dc + 1);
-                        if layer & (1 << li) != 0 && (db, dc) != (0, 0) {
-                            let mut o = [0; 3];
-                            o[axis] = t;
-                            o[b] = db;
-                            o[c] = dc;
-                            occupied |= bit(o[0], o[1], o[2]);
+    /// A straight jump passes cells where [`Rules::stops`] sees no difference: nothing is
+    /// forced there, and the step on needs only the cell ahead. Every neighbourhood whose
+    /// cross-section behind equals its own is tried with every cross-section ahead (2¹⁷ per
+    /// direction): none forces anything exactly under the rules that use [`Stops::Behind`].
+    /// Prisms (three equal cross-sections) force nothing under every rule.
+    #[test]
+    fn straight_jumps_stop_where_something_can_be_forced() {
+        for max_axes in 1..=3 {
+            for corner_cutting in [false, true] {
+                let rules = Rules::get(max_axes, corner_cutting);
+                let mut behind_enough = true;
+                for axis in 0..3 {
+                    for sign in [-1, 1] {
+                        let mut delta = [0; 3];
+                        delta[axis] = sign;
+                        let dir = DIRECTIONS.iter().position(|&d| d == delta).unwrap();
+                        assert_eq!(rules.required[dir], bit(delta[0], delta[1], delta[2]));
+                        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+                        // The cells of `layer` (bit 3·(db + 1) + dc + 1) in the cross-section at
+                        // offset `t` along the axis.
+                        let section = |t: i32, layer: u32| {
+                            let mut mask = 0;
+                            for db in -1..=1i32 {
+                                for dc in -1..=1i32 {
+                                    if layer & (1 << (3 * (db + 1) + dc + 1)) != 0 {
+                                        let mut o = [0; 3];
+                                        o[axis] = t;
+                                        o[b] = db;
+                                        o[c] = dc;
+                                        mask |= bit(o[0], o[1], o[2]);
+                                    }
+                                }
+                            }
+                            mask
+                        };
+                        // Bit 4 is the line itself: free here and behind.
+                        for here in (0..512u32).filter(|l| l & (1 << 4) == 0) {
+                            let around = section(-sign, here) | section(0, here);
+                            assert_eq!(rules.forced(dir, around | section(sign, here)), 0);
+                            for ahead in 0..512 {
+                                let forced = rules.forced(dir, around | section(sign, ahead));
+                                behind_enough &= forced == 0;
+                            }
                         }
                     }
                 }
+                assert_eq!(
+                    behind_enough,
+                    rules.stops == Stops::Behind,
+                    "{max_axes} axes, corner cutting {corner_cutting}"
+                );
             }
-            prop_assert_eq!(rules.forced(dir, occupied), 0);
         }
     }
 }
