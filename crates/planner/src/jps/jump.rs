@@ -3,7 +3,7 @@
 use dastar_grid::{GridIndex, VoxelGrid};
 
 use super::rows::{Layouts, Stop, cross_axes};
-use super::rules::{ForcedCache, Rules};
+use super::rules::{DIRS, ForcedCache, Rules};
 use crate::moves::{DIRECTIONS, Neighbourhood};
 
 /// What a jump needs to know: the grid, its layouts, the rules and the goal.
@@ -15,9 +15,9 @@ pub(crate) struct Jumper<'a> {
     pub goal: [u32; 3],
     /// Word scans run (one per 64-cell chunk and per restart after a candidate).
     pub scans: u64,
-    /// Most steps of a diagonal jump by its number of axes (index 2 and 3): the cell reached
-    /// then is returned as a jump point, which is always safe.
-    pub diagonal_limit: [u32; 4],
+    /// Most steps of a diagonal jump by its direction: the cell reached then is returned as a
+    /// jump point, which is always safe.
+    pub diagonal_limit: &'a [u32; DIRS],
 }
 
 /// The single axis a straight direction moves along, with its sign.
@@ -61,7 +61,7 @@ impl Jumper<'_> {
             return self.scan(from, dir, axis, sign);
         }
         let delta = DIRECTIONS[dir];
-        let limit = self.diagonal_limit[delta.iter().filter(|&&v| v != 0).count()];
+        let limit = self.diagonal_limit[dir];
         let mut cell = from;
         let mut steps = 0;
         loop {

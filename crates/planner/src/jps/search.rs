@@ -22,10 +22,18 @@ use crate::{PlanError, PlannedPath, Result};
 /// maps the grid itself could barely hold.
 const MAX_LAYOUT_BYTES: u128 = 1 << 34;
 
-/// Most steps of a diagonal jump, by the number of axes it changes: diagonal moves step one
-/// cell (a jump point each), straight moves jump. Measured on the Warframe maps, Nobes et al.'s
-/// recursive diagonal jumps (unbounded here) cost 2-3x more scans than the expansions they save.
-const DIAGONAL_LIMIT: [u32; 4] = [u32::MAX, u32::MAX, 1, 1];
+/// Most steps of a diagonal jump along `dir`: horizontal 2D diagonals jump, every other diagonal
+/// move steps one cell (a jump point each). In a city horizontal diagonals run long (along
+/// streets, over roofs): on the 2 km city's corner query jumping them cuts the expansions from
+/// 687 k to 121 k and the time by a third. Vertical-plane and 3D diagonals meet floors and roofs
+/// within a few cells, and on the Warframe maps jumping them (Nobes et al.'s recursive diagonal
+/// jumps) cost more scans than the expansions they saved.
+fn diagonal_limit(dir: usize) -> u32 {
+    match DIRECTIONS[dir] {
+        [x, y, 0] if x != 0 && y != 0 => u32::MAX,
+        _ => 1,
+    }
+}
 
 /// `dirs` flag of the start: every legal move is a successor.
 const START: u32 = 1 << DIRS;
@@ -53,6 +61,8 @@ pub(crate) struct Jps {
     step_m: [f64; DIRS],
     extra: Vec<Extra>,
     cache: ForcedCache,
+    /// [`diagonal_limit`] of each direction.
+    diagonal_limit: [u32; DIRS],
 }
 
 impl Jps {
@@ -82,6 +92,7 @@ impl Jps {
             }),
             extra: Vec::new(),
             cache: ForcedCache::new(),
+            diagonal_limit: std::array::from_fn(diagonal_limit),
         }
     }
 
@@ -103,6 +114,7 @@ impl Jps {
             step_m: self.step_m,
             extra: Vec::new(),
             cache: ForcedCache::new(),
+            diagonal_limit: self.diagonal_limit,
         }
     }
 
@@ -129,7 +141,7 @@ impl Jps {
             cache: &mut self.cache,
             goal: goal.to_array(),
             scans: 0,
-            diagonal_limit: DIAGONAL_LIMIT,
+            diagonal_limit: &self.diagonal_limit,
         };
         ws.reset();
         let start_node = ws.node(start.to_array());
