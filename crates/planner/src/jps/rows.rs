@@ -28,6 +28,10 @@ use super::rules::Stops;
 const GUARD_WORDS: usize = 2;
 /// Set bits at least between consecutive rows (each row starts on a word).
 const GAP: usize = 2;
+/// Lines interleaved word by word in a searched layout: word k of eight neighbouring lines
+/// lies in one 64-byte run, so the sub-jumps of eight steps of a horizontal diagonal read the
+/// same cache line in both horizontal layouts.
+const TILE: usize = 8;
 
 /// The two other axes of a layout along `axis`, the faster-varying first: x before y before z.
 /// A horizontal diagonal step then moves one row in both horizontal layouts (a scan along y
@@ -50,6 +54,11 @@ pub(crate) struct AxisRows {
     lines: [u32; 2],
     /// Words per row: the row's cells and at least [`GAP`] set bits after them.
     stride: usize,
+    /// Lines interleaved per word ([`TILE`], or 1 for the occupancy copy a layout is built
+    /// from): word k of a line lies `tile·k` words after its word 0.
+    tile: usize,
+    /// Words per plane of lines (a value of the third axis), groups of `tile` lines each.
+    plane_words: usize,
     bits: Vec<u64>,
 }
 
@@ -59,33 +68,59 @@ impl AxisRows {
         (len as usize + GAP).div_ceil(64)
     }
 
-    /// Bytes a layout of `dims` along `axis` takes.
-    pub fn bytes_for(dims: [u32; 3], axis: usize) -> u128 {
+    /// Bytes a layout of `dims` along `axis` takes with `tile` lines interleaved.
+    fn bytes_tiled(dims: [u32; 3], axis: usize, tile: usize) -> u128 {
         let (b, c) = cross_axes(axis);
-        let rows = (u128::from(dims[b]) + 2) * (u128::from(dims[c]) + 2);
+        let rows = (u128::from(dims[b]) + 2).div_ceil(tile as u128)
+            * tile as u128
+            * (u128::from(dims[c]) + 2);
         // Guards before and after: an unaligned 128-bit read spans three words.
         (2 * GUARD_WORDS as u128 + 1 + rows * Self::stride_for(dims[axis]) as u128) * 8
     }
 
+    /// Bytes a layout of `dims` along `axis` takes.
+    pub fn bytes_for(dims: [u32; 3], axis: usize) -> u128 {
+        Self::bytes_tiled(dims, axis, TILE)
+    }
+
     /// A layout of `grid`'s shape along `axis` with every bit set.
-    fn all_set(grid: &VoxelGrid, axis: usize) -> Self {
+    fn all_set(grid: &VoxelGrid, axis: usize, tile: usize) -> Self {
         let dims = grid.dims();
         let (b, c) = cross_axes(axis);
         Self {
             len: dims[axis],
             lines: [dims[b] + 2, dims[c] + 2],
             stride: Self::stride_for(dims[axis]),
-            bits: vec![u64::MAX; (Self::bytes_for(dims, axis) / 8) as usize],
+            tile,
+            plane_words: (dims[b] as usize + 2).div_ceil(tile)
+                * tile
+                * Self::stride_for(dims[axis]),
+            bits: vec![u64::MAX; (Self::bytes_tiled(dims, axis, tile) / 8) as usize],
         }
+    }
+
+    /// Words of a plane (a value of the third axis): groups of [`Self::tile`] lines.
+    #[inline]
+    fn plane_words(&self) -> usize {
+        self.plane_words
+    }
+
+    /// The index of word 0 of the line at border-shifted coordinates `(lb, lc)`.
+    #[inline]
+    fn line_start(&self, lb: u32, lc: u32) -> usize {
+        // `tile` is a power of two: no division on the scans' path.
+        let shift = self.tile.trailing_zeros();
+        let (group, lane) = ((lb as usize) >> shift, lb as usize & (self.tile - 1));
+        GUARD_WORDS + lc as usize * self.plane_words + group * self.stride * self.tile + lane
     }
 
     /// The layout of `grid` along `axis` (0 = x, 1 = y, 2 = z).
     pub fn new(grid: &VoxelGrid, axis: usize) -> Self {
         use rayon::prelude::*;
         let occupancy = Self::occupancy(grid, axis);
-        let mut out = Self::all_set(grid, axis);
+        let mut out = Self::all_set(grid, axis, TILE);
         let (len, stride, lines) = (i64::from(out.len), out.stride, out.lines);
-        let plane_words = stride * lines[0] as usize;
+        let plane_words = out.plane_words();
         // One plane of rows (a value of the third axis) per task; the border planes stay set.
         out.bits[GUARD_WORDS..GUARD_WORDS + plane_words * lines[1] as usize]
             .par_chunks_mut(plane_words)
@@ -96,9 +131,10 @@ impl AxisRows {
                     let rows: [usize; 9] = std::array::from_fn(|r| {
                         occupancy.row(lb - 1 + (r % 3) as u32, lc as u32 - 1 + (r / 3) as u32)
                     });
-                    let row = &mut plane[lb as usize * stride..(lb as usize + 1) * stride];
+                    let (group, lane) = (lb as usize / TILE, lb as usize % TILE);
+                    let start = group * stride * TILE + lane;
                     let mut base = 0i64;
-                    for word in row.iter_mut() {
+                    for k in 0..stride {
                         if base >= len {
                             break; // the gap after the row stays set
                         }
@@ -117,7 +153,7 @@ impl AxisRows {
                         if n < 64 {
                             events |= u64::MAX << n;
                         }
-                        *word = events;
+                        plane[start + k * TILE] = events;
                         base += 64;
                     }
                 }
@@ -129,7 +165,7 @@ impl AxisRows {
     fn occupancy(grid: &VoxelGrid, axis: usize) -> Self {
         let [nx, ny, nz] = grid.dims();
         let (b, c) = cross_axes(axis);
-        let mut out = Self::all_set(grid, axis);
+        let mut out = Self::all_set(grid, axis, 1);
         for lc in 1..out.lines[1] - 1 {
             for lb in 1..out.lines[0] - 1 {
                 let row = out.row(lb, lc);
@@ -192,10 +228,29 @@ impl AxisRows {
         self.bits.capacity() * 8
     }
 
-    /// The bit of cell 0 of the row at border-shifted line coordinates `(lb, lc)`.
+    /// Whether cells `t..t + 3` (`t ≥ −1`) of the line at `b0`, `c0` (each −1 to its axis
+    /// length, the border lines) all have the cross-section of the cell before them.
+    #[inline]
+    pub fn unchanged3(&self, b0: u32, c0: u32, t: i64) -> bool {
+        let start = self.line_start(b0.wrapping_add(1), c0.wrapping_add(1)) as i64;
+        let w = (start + t.div_euclid(64) * self.tile as i64) as usize;
+        let s = t.rem_euclid(64);
+        let mut bits = self.bits[w] >> s;
+        if s > 61 {
+            bits |= self.bits[w + self.tile] << (64 - s);
+        }
+        bits.trailing_zeros() >= 3
+    }
+
+    /// The bit of cell 0 of the row at border-shifted line coordinates `(lb, lc)`, in a layout
+    /// whose lines are not interleaved (the occupancy copy).
     #[inline]
     fn row(&self, lb: u32, lc: u32) -> usize {
-        (GUARD_WORDS + (lb as usize + self.lines[0] as usize * lc as usize) * self.stride) * 64
+        debug_assert_eq!(
+            self.tile, 1,
+            "bit positions of interleaved lines are not linear"
+        );
+        self.line_start(lb, lc) * 64
     }
 
     /// 128 bits of a row from cell coordinate `t` on (`t ≥ −128`); bits more than two cells
@@ -231,8 +286,9 @@ impl AxisRows {
         debug_assert!((-1..=i64::from(self.len)).contains(&limit), "limit {limit}");
         // Rows start on a word, and the cells just past both ends are events (the next row's
         // gap, or the previous row's padding), so every scan ends inside the bits.
-        let row = (self.row(b0 + 1, c0 + 1) / 64) as i64;
-        let word = |t: i64| self.bits[(row + t.div_euclid(64)) as usize];
+        let start = self.line_start(b0 + 1, c0 + 1) as i64;
+        let tile = self.tile as i64;
+        let word = |t: i64| self.bits[(start + t.div_euclid(64) * tile) as usize];
         let t0 = i64::from(t0);
         // Bit t is set where cell t differs from cell t − 1: a stop at t going up, at t − 1
         // going down, and with `BehindOrAhead` also the other one (when it is past t0).

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use dastar_grid::{GridIndex, VoxelGrid};
 
-use super::jump::Jumper;
+use super::jump::{Bound, Jumper, Turn};
 use super::rows::{AxisRows, Layouts};
 use super::rules::{DIRS, ForcedCache, Rules};
 use crate::moves::DIRECTIONS;
@@ -22,12 +22,14 @@ use crate::{PlanError, PlannedPath, Result};
 /// maps the grid itself could barely hold.
 const MAX_LAYOUT_BYTES: u128 = 1 << 34;
 
-/// Most steps of a diagonal jump along `dir`: horizontal 2D diagonals jump, every other diagonal
-/// move steps one cell (a jump point each). In a city horizontal diagonals run long (along
-/// streets, over roofs): on the 2 km city's corner query jumping them cuts the expansions from
-/// 687 k to 121 k and the time by a third. Vertical-plane and 3D diagonals meet floors and roofs
-/// within a few cells, and on the Warframe maps jumping them (Nobes et al.'s recursive diagonal
-/// jumps) cost more scans than the expansions they saved.
+/// Most steps of a diagonal jump along `dir`: horizontal 2D diagonals jump (within the
+/// expansion's `f` level, turning into the straight jumps they find, see [`Jumper::jump`]),
+/// every other diagonal move steps one cell (a jump point each). In a city horizontal diagonals
+/// run long, along streets and over roofs: on the 2 km city's corner query stepping them made
+/// 687 k of its 687 k expansions, and jumping them takes 13.6 k and a third of the time.
+/// Vertical-plane and 3D diagonals meet floors and roofs within a few cells, and on the
+/// Warframe maps jumping them (Nobes et al.'s recursive diagonal jumps) cost more scans than
+/// the expansions they saved.
 fn diagonal_limit(dir: usize) -> u32 {
     match DIRECTIONS[dir] {
         [x, y, 0] if x != 0 && y != 0 => u32::MAX,
@@ -63,6 +65,8 @@ pub(crate) struct Jps {
     cache: ForcedCache,
     /// [`diagonal_limit`] of each direction.
     diagonal_limit: [u32; DIRS],
+    /// The jumps' turn buffer, kept between searches.
+    found: Vec<Turn>,
 }
 
 impl Jps {
@@ -93,6 +97,7 @@ impl Jps {
             extra: Vec::new(),
             cache: ForcedCache::new(),
             diagonal_limit: std::array::from_fn(diagonal_limit),
+            found: Vec::new(),
         }
     }
 
@@ -115,6 +120,7 @@ impl Jps {
             extra: Vec::new(),
             cache: ForcedCache::new(),
             diagonal_limit: self.diagonal_limit,
+            found: Vec::new(),
         }
     }
 
@@ -123,6 +129,10 @@ impl Jps {
     #[allow(
         clippy::too_many_arguments,
         reason = "the planner's parts, borrowed separately"
+    )]
+    #[allow(
+        clippy::too_many_lines,
+        reason = "one best-first loop; relaxing, passing and tracing are functions already"
     )]
     pub fn search(
         &mut self,
@@ -142,6 +152,7 @@ impl Jps {
             goal: goal.to_array(),
             scans: 0,
             diagonal_limit: &self.diagonal_limit,
+            found: std::mem::take(&mut self.found),
         };
         ws.reset();
         let start_node = ws.node(start.to_array());
@@ -203,41 +214,62 @@ impl Jps {
             while successors != 0 {
                 let e = successors.trailing_zeros() as usize;
                 successors &= successors - 1;
-                let Some((next, steps)) = jumper.jump(cell, e, occupied) else {
-                    continue;
+                let extra = &mut self.extra;
+                let mut pass = |at: [u32; 3], cost: f64| pass(extra, ws, node, at, e, cost);
+                let bound = Bound {
+                    g,
+                    step_m: self.step_m[e],
+                    estimate,
+                    f_limit: tie_limit,
+                    pass: &mut pass,
                 };
-                let ng = g + f64::from(steps) * self.step_m[e];
-                let m = ws.node(next);
-                grow(&mut self.extra, ws.state.len());
-                let (mu, bit) = (m as usize, 1u32 << e);
-                let old = ws.state[mu].g;
-                if ng < old * (1.0 - TIE_TOLERANCE) {
-                    let state = &mut ws.state[mu];
-                    state.g = ng;
-                    state.meta = e as u8;
-                    self.extra[mu] = Extra {
-                        dirs: bit,
-                        done: 0,
-                        parent: node,
-                    };
-                    path.stats.generated += 1;
-                    enqueue(ws, m, ng, estimate.get(next, 0.0), tie_limit);
-                } else if ng <= old * (1.0 + TIE_TOLERANCE) && self.extra[mu].dirs & bit == 0 {
-                    // An equally good arrival from another side: its successors count too.
-                    self.extra[mu].dirs |= bit;
-                    if ws.state[mu].position == NOT_OPEN {
-                        path.stats.generated += 1;
-                        enqueue(ws, m, old, estimate.get(next, 0.0), tie_limit);
-                    }
+                let reached = jumper.jump(cell, e, occupied, Some(bound));
+                if let Some((next, steps)) = reached {
+                    let ng = g + f64::from(steps) * self.step_m[e];
+                    relax(
+                        &mut self.extra,
+                        ws,
+                        estimate,
+                        &mut path.stats,
+                        node,
+                        next,
+                        e,
+                        ng,
+                        tie_limit,
+                    );
                 }
+                for i in 0..jumper.found.len() {
+                    let turn = jumper.found[i];
+                    let ng = g
+                        + f64::from(turn.diagonal) * self.step_m[e]
+                        + f64::from(turn.straight) * self.step_m[turn.dir as usize];
+                    let dir = turn.dir as usize;
+                    relax(
+                        &mut self.extra,
+                        ws,
+                        estimate,
+                        &mut path.stats,
+                        node,
+                        turn.cell,
+                        dir,
+                        ng,
+                        tie_limit,
+                    );
+                }
+                jumper.found.clear();
             }
         };
         path.stats.scans = jumper.scans;
+        self.found = jumper.found;
         outcome
     }
 
     /// The cells from the start to `goal_node`, every step a single legal move: the cells
     /// between jump points are filled in. Appended to `cells`.
+    ///
+    /// Between two jump points the search moved diagonally and then, after a turn, straight
+    /// along one of the diagonal's axes: diagonal first, so every coordinate moves one cell a
+    /// step towards the later point until it is reached.
     pub fn trace(&self, ws: &Workspace, goal_node: u32, cells: &mut Vec<GridIndex>) {
         let mut node = goal_node;
         loop {
@@ -247,17 +279,18 @@ impl Jps {
             if parent == NO_PARENT {
                 break;
             }
-            let back = DIRECTIONS[(ws.state[node as usize].meta & !CLOSED) as usize];
             let from = ws.cell(parent);
             let steps = (0..3).map(|a| cell[a].abs_diff(from[a])).max().unwrap_or(0);
-            let mut c = cell;
-            for _ in 1..steps {
-                c = [
-                    c[0].wrapping_add_signed(-back[0]),
-                    c[1].wrapping_add_signed(-back[1]),
-                    c[2].wrapping_add_signed(-back[2]),
-                ];
-                cells.push(GridIndex::from(c));
+            // Cell `i` after `from` on the way to `cell`, from the last one back.
+            for i in (1..steps).rev() {
+                cells.push(GridIndex::from(std::array::from_fn::<u32, 3, _>(|a| {
+                    let moved = i.min(cell[a].abs_diff(from[a]));
+                    if cell[a] >= from[a] {
+                        from[a] + moved
+                    } else {
+                        from[a] - moved
+                    }
+                })));
             }
             node = parent;
         }
@@ -296,5 +329,84 @@ fn grow(extra: &mut Vec<Extra>, len: usize) {
                 parent: NO_PARENT,
             },
         );
+    }
+}
+
+/// Offers `next`, reached from `node` at cost `ng` by a last move along `dir`: a better cost
+/// replaces its state, an equal one from a new direction adds that direction.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the search's parts, borrowed separately"
+)]
+#[inline]
+fn relax(
+    extra: &mut Vec<Extra>,
+    ws: &mut Workspace,
+    estimate: &Estimator,
+    stats: &mut crate::SearchStats,
+    node: u32,
+    next: [u32; 3],
+    dir: usize,
+    ng: f64,
+    tie_limit: f64,
+) {
+    let m = ws.node(next);
+    grow(extra, ws.state.len());
+    let (mu, bit) = (m as usize, 1u32 << dir);
+    let old = ws.state[mu].g;
+    if ng < old * (1.0 - TIE_TOLERANCE) {
+        let state = &mut ws.state[mu];
+        state.g = ng;
+        state.meta = dir as u8;
+        extra[mu] = Extra {
+            dirs: bit,
+            done: 0,
+            parent: node,
+        };
+        stats.generated += 1;
+        enqueue(ws, m, ng, estimate.get(next, 0.0), tie_limit);
+    } else if ng <= old * (1.0 + TIE_TOLERANCE) && extra[mu].dirs & bit == 0 {
+        // An equally good arrival from another side: its successors count too.
+        extra[mu].dirs |= bit;
+        if ws.state[mu].position == NOT_OPEN {
+            stats.generated += 1;
+            enqueue(ws, m, old, estimate.get(next, 0.0), tie_limit);
+        }
+    }
+}
+
+/// Records that a diagonal jump from `node` along `dir` passed `cell` at cost `g` and turned
+/// there (see [`Bound::pass`]): as a node expanded along `dir`, so that a later arrival by the
+/// same direction, no better, stops there. False when an arrival as good by `dir`, or a better
+/// one, is already known.
+fn pass(
+    extra: &mut [Extra],
+    ws: &mut Workspace,
+    node: u32,
+    cell: [u32; 3],
+    dir: usize,
+    g: f64,
+) -> bool {
+    let Some(m) = ws.existing_node(cell) else {
+        return true;
+    };
+    let (mu, bit) = (m as usize, 1u32 << dir);
+    let old = ws.state[mu].g;
+    if g < old * (1.0 - TIE_TOLERANCE) {
+        let state = &mut ws.state[mu];
+        state.g = g;
+        state.meta = dir as u8;
+        extra[mu] = Extra {
+            dirs: bit,
+            done: bit,
+            parent: node,
+        };
+        true
+    } else if g <= old * (1.0 + TIE_TOLERANCE) && extra[mu].dirs & bit == 0 {
+        extra[mu].dirs |= bit;
+        extra[mu].done |= bit;
+        true
+    } else {
+        false
     }
 }
