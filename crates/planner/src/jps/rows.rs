@@ -15,9 +15,9 @@
 //! of `len` cells: about one for long axes (1.02 for 1,000 cells), more for short ones (3.2 for
 //! 20).
 //!
-//! The other two axes of a layout are ordered x before y before z ([`cross_axes`]), so the
-//! rows a horizontal diagonal step moves between lie next to each other in both horizontal
-//! layouts.
+//! The other two axes of a layout are ordered x before y before z ([`cross_axes`]), and the k-th
+//! words of eight neighbouring lines lie together ([`TILE`]), so the lines a horizontal diagonal
+//! step moves between share cache lines in both horizontal layouts.
 
 use dastar_grid::VoxelGrid;
 
@@ -284,8 +284,9 @@ impl AxisRows {
         words: &mut u64,
     ) -> Stop {
         debug_assert!((-1..=i64::from(self.len)).contains(&limit), "limit {limit}");
-        // Rows start on a word, and the cells just past both ends are events (the next row's
-        // gap, or the previous row's padding), so every scan ends inside the bits.
+        // Lines start on a word, and the cells just past both ends are stops (the line's first
+        // bit and its gap, or before word 0 the gap of the line `tile` lines back), so every
+        // scan ends inside the bits.
         let start = self.line_start(b0 + 1, c0 + 1) as i64;
         let tile = self.tile as i64;
         let word = |t: i64| self.bits[(start + t.div_euclid(64) * tile) as usize];
