@@ -56,7 +56,9 @@ def test_plan_many_matches_one_by_one_plans_in_order(heuristic: str) -> None:
 def test_plan_many_returns_budget_and_no_path_errors() -> None:
     occ = np.zeros((10, 10, 3), dtype=bool)
     occ[5, :, :] = True  # a wall splits the map
-    planner = Planner(VoxelGrid(occ), max_expansions=3)
+    # One expansion: jump point search turns its way to the second goal in three, but no jump
+    # from the start climbs two cells and moves sideways.
+    planner = Planner(VoxelGrid(occ), max_expansions=1)
     got = planner.plan_many([(0.5, 0.5, 0.5), (0.5, 0.5, 0.5)], [(9.5, 9.5, 2.5), (4.5, 9.5, 2.5)])
     assert isinstance(got[0], NoPathError)
     assert isinstance(got[1], BudgetExhaustedError)

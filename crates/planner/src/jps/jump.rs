@@ -86,12 +86,13 @@ impl Jumper<'_> {
     /// the goal, has a forced successor, or (along a diagonal) starts a sub-jump that finds one;
     /// with the number of steps. `None` when the jump runs into an obstacle first.
     ///
-    /// With a `bound`, a diagonal without a step limit (see [`Self::can_turn`]) keeps to the
-    /// expansion's `f` level. It stops at the first cell above it, a jump point expanded in its
-    /// turn, as a one-cell step would be. Cells at the level would be expanded next anyway, so
-    /// there the jump does not stop where a straight sub-jump finds a jump point: it records that
-    /// point in [`Self::found`] and goes on (Harabor and Grastien's intermediate pruning, ICAPS
-    /// 2014), unless the search has passed there as cheaply before ([`Bound::pass`]).
+    /// With a `bound`, a diagonal without a step limit keeps to the expansion's `f` level. It
+    /// stops at the first cell above it, a jump point expanded in its turn, as a one-cell step
+    /// would be. Cells at the level would be expanded next anyway, so there, where it may turn
+    /// ([`Self::can_turn`]), the jump does not stop where a straight sub-jump finds a jump point:
+    /// it records that point in [`Self::found`] and goes on (Harabor and Grastien's
+    /// intermediate pruning, ICAPS 2014), unless the search has passed there as cheaply before
+    /// ([`Bound::pass`]).
     pub fn jump(
         &mut self,
         from: [u32; 3],
@@ -110,7 +111,8 @@ impl Jumper<'_> {
         let delta = DIRECTIONS[dir];
         let limit = self.diagonal_limit[dir];
         let horizontal = delta[2] == 0;
-        let mut bound = bound.filter(|_| limit == u32::MAX && self.can_turn(dir));
+        let mut bound = bound.filter(|_| limit == u32::MAX);
+        let turns = bound.is_some() && self.can_turn(dir);
         let mut cell = from;
         let mut steps = 0;
         let mut occ = 0;
@@ -139,7 +141,7 @@ impl Jumper<'_> {
                 let e = subs.trailing_zeros() as usize;
                 subs &= subs - 1;
                 if let Some((point, straight)) = self.jump(cell, e, occ, None) {
-                    let Some(b) = bound.as_mut() else {
+                    let Some(b) = bound.as_mut().filter(|_| turns) else {
                         return Some((cell, steps));
                     };
                     if !passed {
@@ -164,8 +166,8 @@ impl Jumper<'_> {
 
     /// Whether a jump along `dir` may turn into its sub-jumps: when every one is straight along
     /// one of its axes, so that a path that turned stays diagonal first (see `Jps::trace`), and
-    /// the turn cell needs no other successor. So with 26 neighbours under the strict rule, not
-    /// with 18, where a horizontal diagonal may also go on up or down.
+    /// the turn cell needs no other successor. So with 26 neighbours (either corner rule), not
+    /// with 18, where a horizontal diagonal may also go on up.
     fn can_turn(&self, dir: usize) -> bool {
         let delta = DIRECTIONS[dir];
         let mut subs = self.rules.sub[dir];

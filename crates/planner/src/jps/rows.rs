@@ -13,7 +13,7 @@
 //! set bits, so the cells past either end of a line read as stops; guard words at both ends
 //! keep every read in bounds. A layout takes `64·⌈(len + 2)/64⌉ / len` bits per cell for lines
 //! of `len` cells: about one for long axes (1.02 for 1,000 cells), more for short ones (3.2 for
-//! 20).
+//! 20), plus a border line on each side and the padding of the lines to a multiple of eight.
 //!
 //! The other two axes of a layout are ordered x before y before z ([`cross_axes`]), and the k-th
 //! words of eight neighbouring lines lie together ([`TILE`]), so the lines a horizontal diagonal
@@ -228,10 +228,12 @@ impl AxisRows {
         self.bits.capacity() * 8
     }
 
-    /// Whether cells `t..t + 3` (`t ≥ −1`) of the line at `b0`, `c0` (each −1 to its axis
-    /// length, the border lines) all have the cross-section of the cell before them.
+    /// Whether cells `t..t + 3` (`0 ≤ t ≤` the axis length − 1) of the line at `b0` (−1 to its
+    /// axis length, the border lines included) and `c0` (inside the map) all have the
+    /// cross-section of the cell before them.
     #[inline]
     pub fn unchanged3(&self, b0: u32, c0: u32, t: i64) -> bool {
+        debug_assert!((0..i64::from(self.len)).contains(&t), "t {t}");
         let start = self.line_start(b0.wrapping_add(1), c0.wrapping_add(1)) as i64;
         let w = (start + t.div_euclid(64) * self.tile as i64) as usize;
         let s = t.rem_euclid(64);
@@ -284,9 +286,8 @@ impl AxisRows {
         words: &mut u64,
     ) -> Stop {
         debug_assert!((-1..=i64::from(self.len)).contains(&limit), "limit {limit}");
-        // Lines start on a word, and the cells just past both ends are stops (the line's first
-        // bit and its gap, or before word 0 the gap of the line `tile` lines back), so every
-        // scan ends inside the bits.
+        // Lines start on a word, and the cells at and past both ends are stops (the line's
+        // first bit and its gap), so every scan ends inside its line.
         let start = self.line_start(b0 + 1, c0 + 1) as i64;
         let tile = self.tile as i64;
         let word = |t: i64| self.bits[(start + t.div_euclid(64) * tile) as usize];
@@ -303,7 +304,7 @@ impl AxisRows {
                 let events = word(t) >> shift;
                 if events != 0 {
                     let bit = t + i64::from(events.trailing_zeros());
-                    let at = if bit - ahead > t0 { bit - ahead } else { bit };
+                    let at = (bit - ahead).max(t0 + 1);
                     return if at > limit {
                         Stop::Limit
                     } else {
@@ -325,7 +326,7 @@ impl AxisRows {
                 let events = word(t) << (63 - shift);
                 if events != 0 {
                     let bit = t - i64::from(events.leading_zeros());
-                    let at = if ahead == 1 && bit < t0 { bit } else { bit - 1 };
+                    let at = (bit - 1 + ahead).min(t0 - 1);
                     return if at < limit {
                         Stop::Limit
                     } else {
@@ -366,7 +367,8 @@ pub(crate) enum Stop {
     /// A cell that is occupied, outside the map (−1 or the axis length), or whose surroundings
     /// change: the exact rules decide there.
     Event(i64),
-    /// The limit (the goal, or the map's last cell) is reached with nothing on the way.
+    /// The limit is reached with nothing on the way (only a limit inside the map: the map's
+    /// edge is a stop).
     Limit,
 }
 
@@ -447,7 +449,7 @@ mod tests {
 
     proptest! {
         #[test]
-        fn scans_match_cell_lookups(nx in 1u32..150, ny in 1u32..5, nz in 1u32..5,
+        fn scans_match_cell_lookups(nx in 1u32..150, ny in 1u32..20, nz in 1u32..12,
                                     seed in any::<u64>(), density in 0.0f64..0.2,
                                     pick in any::<u32>(), axis in 0usize..3,
                                     sign in prop_oneof![Just(-1i32), Just(1)], cut in any::<u32>(),

@@ -23,10 +23,11 @@ use crate::{PlanError, PlannedPath, Result};
 const MAX_LAYOUT_BYTES: u128 = 1 << 34;
 
 /// Most steps of a diagonal jump along `dir`: horizontal 2D diagonals jump (within the
-/// expansion's `f` level, turning into the straight jumps they find, see [`Jumper::jump`]),
+/// expansion's `f` level, and with 26 neighbours turning into the straight jumps they find,
+/// see [`Jumper::jump`]),
 /// every other diagonal move steps one cell (a jump point each). In a city horizontal diagonals
 /// run long, along streets and over roofs: on the 2 km city's corner query stepping them made
-/// 687 k of its 687 k expansions, and jumping them takes 13.6 k and a third of the time.
+/// 687 k of its 687 k expansions, and jumping them takes 13.4 k and a third of the time.
 /// Vertical-plane and 3D diagonals meet floors and roofs within a few cells, and on the
 /// Warframe maps jumping them (Nobes et al.'s recursive diagonal jumps) cost more scans than
 /// the expansions they saved.
@@ -179,6 +180,14 @@ impl Jps {
                 node
             } else if let Some(top) = ws.open_pop() {
                 tie_limit = top.f + top.f.abs() * TIE_TOLERANCE;
+                debug_assert!(
+                    {
+                        let at = ws.cell(top.node);
+                        let f = ws.state[top.node as usize].g + estimate.get(at, 0.0);
+                        (top.f - f).abs() <= 1e-9 * f.max(1.0)
+                    },
+                    "a queued node's key follows its cost"
+                );
                 top.node
             } else {
                 debug_assert!(false, "open list exhausted between connected cells");
@@ -215,7 +224,8 @@ impl Jps {
                 let e = successors.trailing_zeros() as usize;
                 successors &= successors - 1;
                 let extra = &mut self.extra;
-                let mut pass = |at: [u32; 3], cost: f64| pass(extra, ws, node, at, e, cost);
+                let mut pass =
+                    |at: [u32; 3], cost: f64| pass(extra, ws, estimate, node, at, e, cost);
                 let bound = Bound {
                     g,
                     step_m: self.step_m[e],
@@ -238,12 +248,11 @@ impl Jps {
                         tie_limit,
                     );
                 }
-                for i in 0..jumper.found.len() {
-                    let turn = jumper.found[i];
+                for turn in jumper.found.drain(..) {
+                    let dir = turn.dir as usize;
                     let ng = g
                         + f64::from(turn.diagonal) * self.step_m[e]
-                        + f64::from(turn.straight) * self.step_m[turn.dir as usize];
-                    let dir = turn.dir as usize;
+                        + f64::from(turn.straight) * self.step_m[dir];
                     relax(
                         &mut self.extra,
                         ws,
@@ -256,7 +265,6 @@ impl Jps {
                         tie_limit,
                     );
                 }
-                jumper.found.clear();
             }
         };
         path.stats.scans = jumper.scans;
@@ -382,6 +390,7 @@ fn relax(
 fn pass(
     extra: &mut [Extra],
     ws: &mut Workspace,
+    estimate: &Estimator,
     node: u32,
     cell: [u32; 3],
     dir: usize,
@@ -401,6 +410,17 @@ fn pass(
             done: bit,
             parent: node,
         };
+        let position = state.position;
+        if position != NOT_OPEN && position != ON_STACK {
+            // Queued at its old cost: the key falls with it, so that a direction an equal
+            // arrival adds later is expanded at this level, not the old one.
+            let h = estimate.get(cell, 0.0);
+            ws.open_push(OpenEntry {
+                f: g + h,
+                h: h as f32,
+                node: m,
+            });
+        }
         true
     } else if g <= old * (1.0 + TIE_TOLERANCE) && extra[mu].dirs & bit == 0 {
         extra[mu].dirs |= bit;

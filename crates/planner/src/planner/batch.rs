@@ -124,7 +124,7 @@ impl Planner {
             self.helpers.push(helper);
         }
         let Ok(pool) = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
+            .num_threads(threads - 1)
             .thread_name(|i| format!("dastar-plan-{i}"))
             .build()
         else {
@@ -149,7 +149,7 @@ impl Planner {
             jps: own_jps.take(),
         };
         pool.in_place_scope(|scope| {
-            for planner in std::iter::once(&mut first).chain(helpers.iter_mut().take(threads - 1)) {
+            for planner in helpers.iter_mut().take(threads - 1) {
                 let (send, next) = (send.clone(), &next);
                 scope.spawn(move |_| {
                     loop {
@@ -164,26 +164,56 @@ impl Planner {
                 });
             }
             drop(send);
-            // Reorder on the calling thread: hold results that finish early until every earlier
-            // one is in.
-            let mut pending: VecDeque<Option<Result<PlannedPath>>> = VecDeque::new();
-            let mut emitted = 0;
+            // The calling thread searches too (a thread that only waited for results would take
+            // turns with the searching ones on every result), and hands out results in order.
+            let mut order = InOrder::default();
+            loop {
+                let index = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&(start, goal)) = queries.get(index) else {
+                    break;
+                };
+                order.put(index, first.plan(start, goal), &mut each);
+                while let Ok((index, result)) = receive.try_recv() {
+                    order.put(index, result, &mut each);
+                }
+            }
             for (index, result) in receive {
-                let slot = index - emitted;
-                if pending.len() <= slot {
-                    pending.resize_with(slot + 1, || None);
-                }
-                pending[slot] = Some(result);
-                while let Some(Some(_)) = pending.front() {
-                    if let Some(Some(result)) = pending.pop_front() {
-                        each(emitted, result);
-                    }
-                    emitted += 1;
-                }
+                order.put(index, result, &mut each);
             }
         });
         *own = first.workspace;
         *own_jps = first.jps;
+    }
+}
+
+/// Results that finish early, held until every earlier one is in.
+#[derive(Default)]
+struct InOrder {
+    /// Slot `i` is query `emitted + i`.
+    pending: VecDeque<Option<Result<PlannedPath>>>,
+    /// Queries handed out so far.
+    emitted: usize,
+}
+
+impl InOrder {
+    /// Takes query `index`'s result and hands every result now due to `each`.
+    fn put(
+        &mut self,
+        index: usize,
+        result: Result<PlannedPath>,
+        each: &mut impl FnMut(usize, Result<PlannedPath>),
+    ) {
+        let slot = index - self.emitted;
+        if self.pending.len() <= slot {
+            self.pending.resize_with(slot + 1, || None);
+        }
+        self.pending[slot] = Some(result);
+        while let Some(Some(_)) = self.pending.front() {
+            if let Some(Some(result)) = self.pending.pop_front() {
+                each(self.emitted, result);
+            }
+            self.emitted += 1;
+        }
     }
 }
 
