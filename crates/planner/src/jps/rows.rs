@@ -99,12 +99,6 @@ impl AxisRows {
         }
     }
 
-    /// Words of a plane (a value of the third axis): groups of [`Self::tile`] lines.
-    #[inline]
-    fn plane_words(&self) -> usize {
-        self.plane_words
-    }
-
     /// The index of word 0 of the line at border-shifted coordinates `(lb, lc)`.
     #[inline]
     fn line_start(&self, lb: u32, lc: u32) -> usize {
@@ -120,7 +114,7 @@ impl AxisRows {
         let occupancy = Self::occupancy(grid, axis);
         let mut out = Self::all_set(grid, axis, TILE);
         let (len, stride, lines) = (i64::from(out.len), out.stride, out.lines);
-        let plane_words = out.plane_words();
+        let plane_words = out.plane_words;
         // One plane of rows (a value of the third axis) per task; the border planes stay set.
         out.bits[GUARD_WORDS..GUARD_WORDS + plane_words * lines[1] as usize]
             .par_chunks_mut(plane_words)

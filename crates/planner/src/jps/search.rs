@@ -23,11 +23,10 @@ use crate::{PlanError, PlannedPath, Result};
 const MAX_LAYOUT_BYTES: u128 = 1 << 34;
 
 /// Most steps of a diagonal jump along `dir`: horizontal 2D diagonals jump (within the
-/// expansion's `f` level, and with 26 neighbours turning into the straight jumps they find,
-/// see [`Jumper::jump`]),
-/// every other diagonal move steps one cell (a jump point each). In a city horizontal diagonals
-/// run long, along streets and over roofs: on the 2 km city's corner query stepping them made
-/// 687 k of its 687 k expansions, and jumping them takes 13.4 k and a third of the time.
+/// expansion's `f` level, and with 26 neighbours turning into the straight jumps they find, see
+/// [`Jumper::jump`]); every other diagonal move steps one cell, a jump point each. In a city
+/// horizontal diagonals run long, along streets and over roofs: on the 2 km city's corner query
+/// stepping them made nearly all of its 687 k expansions, and jumping them leaves 13.4 k.
 /// Vertical-plane and 3D diagonals meet floors and roofs within a few cells, and on the
 /// Warframe maps jumping them (Nobes et al.'s recursive diagonal jumps) cost more scans than
 /// the expansions they saved.
