@@ -359,26 +359,22 @@ fn relax(
 ) {
     let m = ws.node(next);
     grow(extra, ws.state.len());
-    let (mu, bit) = (m as usize, 1u32 << dir);
-    let old = ws.state[mu].g;
-    if ng < old * (1.0 - TIE_TOLERANCE) {
-        let state = &mut ws.state[mu];
-        state.g = ng;
-        state.meta = dir as u8;
-        extra[mu] = Extra {
-            dirs: bit,
-            done: 0,
-            parent: node,
-        };
-        stats.generated += 1;
-        enqueue(ws, m, ng, estimate.get(next, 0.0), tie_limit);
-    } else if ng <= old * (1.0 + TIE_TOLERANCE) && extra[mu].dirs & bit == 0 {
-        // An equally good arrival from another side: its successors count too.
-        extra[mu].dirs |= bit;
-        if ws.state[mu].position == NOT_OPEN {
+    match arrival(ws, extra, m, dir, ng) {
+        Arrival::Better => {
+            take(ws, extra, m, dir, ng, node, 0);
             stats.generated += 1;
-            enqueue(ws, m, old, estimate.get(next, 0.0), tie_limit);
+            enqueue(ws, m, ng, estimate.get(next, 0.0), tie_limit);
         }
+        Arrival::NewDirection => {
+            // An equally good arrival from another side: its successors count too.
+            extra[m as usize].dirs |= 1 << dir;
+            if ws.state[m as usize].position == NOT_OPEN {
+                stats.generated += 1;
+                let old = ws.state[m as usize].g;
+                enqueue(ws, m, old, estimate.get(next, 0.0), tie_limit);
+            }
+        }
+        Arrival::Covered => {}
     }
 }
 
@@ -398,34 +394,71 @@ fn pass(
     let Some(m) = ws.existing_node(cell) else {
         return true;
     };
-    let (mu, bit) = (m as usize, 1u32 << dir);
-    let old = ws.state[mu].g;
-    if g < old * (1.0 - TIE_TOLERANCE) {
-        let state = &mut ws.state[mu];
-        state.g = g;
-        state.meta = dir as u8;
-        extra[mu] = Extra {
-            dirs: bit,
-            done: bit,
-            parent: node,
-        };
-        let position = state.position;
-        if position != NOT_OPEN && position != ON_STACK {
-            // Queued at its old cost: the key falls with it, so that a direction an equal
-            // arrival adds later is expanded at this level, not the old one.
-            let h = estimate.get(cell, 0.0);
-            ws.open_push(OpenEntry {
-                f: g + h,
-                h: h as f32,
-                node: m,
-            });
+    match arrival(ws, extra, m, dir, g) {
+        Arrival::Better => {
+            take(ws, extra, m, dir, g, node, 1 << dir);
+            let position = ws.state[m as usize].position;
+            if position != NOT_OPEN && position != ON_STACK {
+                // Queued at its old cost: the key falls with it, so that a direction an equal
+                // arrival adds later is expanded at this level, not the old one.
+                let h = estimate.get(cell, 0.0);
+                ws.open_push(OpenEntry {
+                    f: g + h,
+                    h: h as f32,
+                    node: m,
+                });
+            }
+            true
         }
-        true
-    } else if g <= old * (1.0 + TIE_TOLERANCE) && extra[mu].dirs & bit == 0 {
-        extra[mu].dirs |= bit;
-        extra[mu].done |= bit;
-        true
-    } else {
-        false
+        Arrival::NewDirection => {
+            let e = &mut extra[m as usize];
+            e.dirs |= 1 << dir;
+            e.done |= 1 << dir;
+            true
+        }
+        Arrival::Covered => false,
     }
+}
+
+/// How an arrival at a node compares with what the search has there.
+enum Arrival {
+    /// Cheaper (beyond rounding): it replaces the node's cost, parent and directions.
+    Better,
+    /// As cheap, by a direction the node was not reached by yet.
+    NewDirection,
+    /// Nothing new.
+    Covered,
+}
+
+/// How reaching node `m` by `dir` at cost `g` compares with its state (fresh pages read as
+/// infinitely costly, so their stale `extra` is never looked at).
+fn arrival(ws: &Workspace, extra: &[Extra], m: u32, dir: usize, g: f64) -> Arrival {
+    let old = ws.state[m as usize].g;
+    if g < old * (1.0 - TIE_TOLERANCE) {
+        Arrival::Better
+    } else if g <= old * (1.0 + TIE_TOLERANCE) && extra[m as usize].dirs & (1 << dir) == 0 {
+        Arrival::NewDirection
+    } else {
+        Arrival::Covered
+    }
+}
+
+/// Gives node `m` cost `g`, reached from `parent` by `dir` only, with `done` of it expanded.
+fn take(
+    ws: &mut Workspace,
+    extra: &mut [Extra],
+    m: u32,
+    dir: usize,
+    g: f64,
+    parent: u32,
+    done: u32,
+) {
+    let state = &mut ws.state[m as usize];
+    state.g = g;
+    state.meta = dir as u8;
+    extra[m as usize] = Extra {
+        dirs: 1 << dir,
+        done,
+        parent,
+    };
 }
