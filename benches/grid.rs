@@ -1,11 +1,11 @@
 //! City-size grid operations: `VoxelGrid::inflate` at radii of 0.5 m and 2 m and
 //! `VoxelGrid::density_map` on the city-like grid of `common/city.rs` (80 m blocks, 20 m streets,
-//! random heights) at 1 m: 500 m × 500 m × 100 m (25 M cells) and the issue's
-//! 2 km × 2 km × 200 m (800 M cells, about 1 s per inflation).
+//! random heights) at 1 m: 500 m × 500 m × 100 m (25 M cells) and a 2 km × 2 km × 200 m city
+//! (800 M cells, about 1 s per inflation).
 //!
 //! Each grid is built only when one of its benchmarks runs, so
 //! `cargo bench --bench grid -- 500m` stays quick. Peak memory is measured separately with
-//! `/usr/bin/time -v target/release/examples/inflate_city` (see the README).
+//! `/usr/bin/time -v target/release/examples/inflate_city` (see docs/performance.md).
 
 use std::hint::black_box;
 use std::time::Duration;

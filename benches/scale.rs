@@ -1,4 +1,4 @@
-//! Search at city scale (issue 8): octile A* against every Density-A* mode on the procedural
+//! Search at city scale: octile A* against every Density-A* mode on the procedural
 //! 1 km × 1 km × 150 m and 2 km × 2 km × 200 m cities at 1 m (`Scene::city`, seed 0, 0.5 m
 //! safety zone), corner to corner at 30 m altitude and on 50 seeded random queries, and
 //! `Planner::plan_many` on 1 and 2 threads.

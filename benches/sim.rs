@@ -1,5 +1,5 @@
-//! Simulation speed (issue 4): a 250 s flight at a 1 kHz step must take under 0.25 s, at least
-//! 1000× faster than real time. The references are built outside the timed part.
+//! Simulation speed: a 250 s flight at a 1 kHz step should take under 0.25 s, at least 1000×
+//! faster than real time. The references are built outside the timed part.
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -1,5 +1,5 @@
 //! Inflates (or density-maps) a city-like grid once and prints the time and the peak memory, for
-//! `/usr/bin/time -v` and the README's city-size numbers.
+//! `/usr/bin/time -v` and the city-size numbers of docs/performance.md.
 //!
 //! `cargo run --release --example inflate_city -- [inflate|density] [radius_m] [side_m]
 //! [height_m] [resolution_m]`

@@ -4,7 +4,7 @@ process's peak resident memory before and after the load, in MB.
 
     .venv/bin/python examples/maps/bench_big_cloud.py [--points N] [--dir DIR]
 
-Not a test: a measurement for the README. The reader streams the file twice (bounds, then
+Not a test: a measurement for docs/performance.md. The reader streams the file twice (bounds, then
 binning), so the peak should be the grid's bits and the interpreter, not the points.
 The file is written in 10^7-point slices, so writing it does not hold the cloud either.
 """

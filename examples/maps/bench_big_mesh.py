@@ -4,8 +4,8 @@ time and the process's peak resident memory (before and after the load) in MB.
 
     .venv/bin/python examples/maps/bench_big_mesh.py
 
-Not a test: a measurement for the README (the readers keep the vertices and faces, not the
-file).
+Not a test: a measurement for docs/performance.md (the readers keep the vertices and faces,
+not the file).
 """
 
 import tempfile

@@ -1,4 +1,4 @@
-//! Speed profiles keep their limits between grid points, not only at them (issue 10, part 1):
+//! Speed profiles keep their limits between grid points, not only at them:
 //! every profile the pipeline returns is sampled densely along its curve with the exact timing
 //! of a profile whose `b = ṡ²` is linear in arc length between grid points, and its velocity
 //! and acceleration are checked at every sample.
@@ -7,7 +7,7 @@ use dastar::nurbs::ArcLengthPath;
 use dastar::pipeline::{Pipeline, PipelineConfig, PipelineResult};
 use dastar::prelude::*;
 
-/// Samples per grid interval (the issue's 40).
+/// Samples checked per grid interval.
 const PER_INTERVAL: usize = 40;
 
 /// The largest `(|v| / v_max, |a| / a_max)` over `PER_INTERVAL` points in every grid interval

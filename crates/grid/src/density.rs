@@ -2,8 +2,8 @@
 //! are occupied.
 //!
 //! The density is meant to be computed on the *inflated* grid, the one the planner searches
-//! (DESIGN.md decision 3): on the raw grid every free cell at least one safety radius from the
-//! obstacles would see density 0.
+//! (docs/design.md, decision 3): on the raw grid every free cell at least one safety radius from
+//! the obstacles would see density 0.
 
 use crate::{GridIndex, Result, VoxelGrid};
 
@@ -25,8 +25,8 @@ const NEIGHBOUR_OFFSETS: [[i64; 3]; 26] = {
 /// How cells outside the map count in a neighbourhood.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum OutsideCells {
-    /// Out-of-map cells count as free (the default, DESIGN.md decision 3): the map edge is not an
-    /// obstacle.
+    /// Out-of-map cells count as free (the default, docs/design.md, decision 3): the map edge is
+    /// not an obstacle.
     #[default]
     Free,
     /// Out-of-map cells count as occupied: the map edge is a wall.
@@ -44,7 +44,8 @@ impl OutsideCells {
 /// (`i + nx·(j + ny·k)`), and the local obstacle density `d_obs = count / 26` they give.
 ///
 /// An occupied cell's own density is still the count of its neighbours; the cell itself is never
-/// counted. Compute it on the inflated grid, the one the planner searches (DESIGN.md decision 3).
+/// counted. Compute it on the inflated grid, the one the planner searches (docs/design.md,
+/// decision 3).
 /// Made by [`VoxelGrid::density_map`].
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DensityMap {

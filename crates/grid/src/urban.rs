@@ -4,8 +4,8 @@
 //! Paper §2: "a 60 × 50 × 20 m 3D map with a grid size of 1 m. Obstacles were modeled as
 //! rectangular prisms, representing urban buildings, and were randomly placed in positions that do
 //! not overlap with the start or destination points. The dimensions of the obstacles were set to
-//! be at least 5 m in the x and y directions and 12 m in the z direction." (DESIGN.md decisions 1
-//! and 2.)
+//! be at least 5 m in the x and y directions and 12 m in the z direction." (docs/design.md,
+//! decisions 1 and 2.)
 
 use nalgebra::Point3;
 use rand::{RngExt, SeedableRng};
@@ -25,7 +25,7 @@ const MAX_MAP_EDGE_M: f64 = 1e9;
 pub struct UrbanSceneConfig {
     /// Map size along x, y and z, metres; the map is `[0, size_m]`.
     /// Default `[60, 50, 20]`: the paper's §2 text (its Table 1 prints `[20, 50, 60]`, a
-    /// transposition — DESIGN.md decision 1).
+    /// transposition — docs/design.md, decision 1).
     pub size_m: [f64; 3],
     /// Number of buildings. Default 10 (the paper's Monte-Carlo study uses 5, 10 and 15).
     pub obstacles: usize,

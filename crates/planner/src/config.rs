@@ -72,7 +72,7 @@ pub enum Heuristic {
     Density,
 }
 
-/// Where Density-A* charges its altitude and density penalties (DESIGN.md, decision 4).
+/// Where Density-A* charges its altitude and density penalties (docs/design.md, decision 4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum PenaltyPlacement {
     /// In the heuristic, as the paper prints Eq. 5. Inadmissible: the path is not optimal for any
@@ -123,7 +123,8 @@ pub struct PlannerConfig {
     /// Stop with [`PlanError::BudgetExhausted`] after this many expansions. Default `None`.
     pub max_expansions: Option<u64>,
     /// How cells outside the map count in the density `d_obs`. Default
-    /// [`OutsideCells::Free`] (DESIGN.md, decision 3). For movement, outside is always blocked.
+    /// [`OutsideCells::Free`] (docs/design.md, decision 3). For movement, outside is always
+    /// blocked.
     pub density_outside: OutsideCells,
     /// The search run. Default [`Algorithm::Auto`]: jump point search where it applies.
     pub algorithm: Algorithm,

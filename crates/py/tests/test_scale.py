@@ -1,4 +1,4 @@
-"""Scale (issue 8): Planner.plan_many against one-by-one plan calls, Scene.city, the
+"""Scale: Planner.plan_many against one-by-one plan calls, Scene.city, the
 density-aware default and its bound."""
 
 import numpy as np
@@ -111,7 +111,7 @@ def test_density_default_is_the_bounded_density_aware_mode() -> None:
 
 
 def test_plan_many_is_bit_identical_on_one_two_and_three_threads(simple_map: dastar_rs.VoxelGrid, simple_scenarios: list) -> None:
-    """Determinism across thread counts (issue 10): on a benchmark map, every batch gives the
+    """Determinism across thread counts: on a benchmark map, every batch gives the
     one-by-one paths bit for bit: nodes (x, y, z, d_obs), cost, length and search counters."""
     rows = simple_scenarios[::40][:25]
     starts = np.array([simple_map.cell_center(s) for s, _, _ in rows])
