@@ -30,7 +30,7 @@
 use std::collections::BinaryHeap;
 use std::sync::OnceLock;
 
-use crate::curve::MAX_DEGREE;
+use crate::knots::MAX_DEGREE;
 
 /// [`NurbsCurve::max_curvature_between`](crate::NurbsCurve::max_curvature_between) returns a
 /// curvature bound at most this much (relative) above a curvature it evaluated on the curve.
@@ -63,6 +63,36 @@ const PQ_MAX: usize = 12 * MAX_DEGREE - 5;
 
 /// Homogeneous Bézier control points `(w x, w y, w z, w)` of one piece, degree ≤ [`MAX_DEGREE`].
 pub(crate) type Piece = [[f64; 4]; MAX_DEGREE + 1];
+
+/// The homogeneous Bézier control points of knot span `span` of the curve with `homogeneous`
+/// control points `(w x, w y, w z, w)`, `knots` and `degree`, restricted to `[a, b]`: the blossom
+/// values `Q_k = H(a, …, a, b, …, b)` with `k` arguments `b` (de Boor's algorithm with one
+/// argument per level), so that `H(a + (b − a) t) = Σ_k B_k(t) Q_k`.
+pub(crate) fn bezier_piece(
+    homogeneous: &[[f64; 4]],
+    knots: &[f64],
+    degree: usize,
+    span: usize,
+    (a, b): (f64, f64),
+) -> Piece {
+    let p = degree;
+    let first = span - p;
+    let mut piece = [[0.0; 4]; MAX_DEGREE + 1];
+    for (k, q) in piece[..=p].iter_mut().enumerate() {
+        let mut d = [[0.0; 4]; MAX_DEGREE + 1];
+        d[..=p].copy_from_slice(&homogeneous[first..=span]);
+        for r in 1..=p {
+            let x = if r <= p - k { a } else { b };
+            for j in (r..=p).rev() {
+                let (lo, hi) = (knots[first + j], knots[first + j + p + 1 - r]);
+                let alpha = (x - lo) / (hi - lo);
+                d[j] = lerp(d[j - 1], d[j], alpha);
+            }
+        }
+        *q = d[p];
+    }
+    piece
+}
 
 /// An upper bound on the curvature of the rational Bézier piece `q[..=degree]` (on `[0, 1]`)
 /// over `[t0, t1]`, and a parameter `t` where the curvature comes within `tolerance` (relative,
@@ -360,7 +390,7 @@ impl Polynomials {
 }
 
 /// `(1 − t) a + t b`, per component.
-pub(crate) fn lerp(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
+fn lerp(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
     [0, 1, 2, 3].map(|c| (1.0 - t) * a[c] + t * b[c])
 }
 

@@ -6,13 +6,11 @@ use nalgebra::{Point3, Vector3};
 use std::sync::OnceLock;
 
 use crate::curvature_bound;
-use crate::knots::{basis_and_derivatives, basis_funs, check_finite_points, find_span};
+use crate::knots::{
+    MAX_DEGREE, basis_and_derivatives, basis_funs, check_degree_and_count, check_finite_points,
+    find_span,
+};
 use crate::{NurbsError, Result};
-
-/// The largest supported degree. Basis functions live in stack buffers of `MAX_DEGREE + 1`
-/// entries, so evaluation never allocates; path smoothing uses degree 3, and CAD rarely goes
-/// past 7.
-pub const MAX_DEGREE: usize = 10;
 
 /// The highest derivative order [`NurbsCurve::derivatives`] computes (curvature needs 2).
 pub const MAX_DERIVATIVE_ORDER: usize = 2;
@@ -104,15 +102,7 @@ impl NurbsCurve {
         knots: Vec<f64>,
     ) -> Result<Self> {
         let count = control_points.len();
-        if degree == 0 || degree > MAX_DEGREE {
-            return Err(NurbsError::InvalidDegree {
-                degree,
-                max: MAX_DEGREE,
-            });
-        }
-        if count < degree + 1 {
-            return Err(NurbsError::TooFewControlPoints { count, degree });
-        }
+        check_degree_and_count(count, degree)?;
         if weights.len() != count {
             return Err(NurbsError::LengthMismatch {
                 what: "weights (one per control point)",
@@ -570,34 +560,17 @@ impl NurbsCurve {
         // The whole span's piece, searched on [a, b]: formed at the span's scale, a sliver
         // beside a knot keeps its precision.
         let (lo, hi) = (self.knots[span], self.knots[span + 1]);
-        let piece = self.bezier_piece(span, lo, hi);
+        let piece = curvature_bound::bezier_piece(
+            &self.homogeneous,
+            &self.knots,
+            self.degree,
+            span,
+            (lo, hi),
+        );
         let to_t = |u: f64| ((u - lo) / (hi - lo)).clamp(0.0, 1.0);
         let (kappa, t) =
             curvature_bound::max_curvature(&piece, self.degree, (to_t(a), to_t(b)), tolerance);
         (kappa, (lo + (hi - lo) * t).clamp(a, b))
-    }
-
-    /// The homogeneous Bézier control points of span `span` restricted to `[a, b]`: the blossom
-    /// values `Q_k = H(a, …, a, b, …, b)` with `k` arguments `b` (de Boor's algorithm with one
-    /// argument per level), so that `H(a + (b − a) t) = Σ_k B_k(t) Q_k`.
-    fn bezier_piece(&self, span: usize, a: f64, b: f64) -> curvature_bound::Piece {
-        let p = self.degree;
-        let first = span - p;
-        let mut piece = [[0.0; 4]; MAX_DEGREE + 1];
-        for (k, q) in piece[..=p].iter_mut().enumerate() {
-            let mut d = [[0.0; 4]; MAX_DEGREE + 1];
-            d[..=p].copy_from_slice(&self.homogeneous[first..=span]);
-            for r in 1..=p {
-                let x = if r <= p - k { a } else { b };
-                for j in (r..=p).rev() {
-                    let (lo, hi) = (self.knots[first + j], self.knots[first + j + p + 1 - r]);
-                    let alpha = (x - lo) / (hi - lo);
-                    d[j] = curvature_bound::lerp(d[j - 1], d[j], alpha);
-                }
-            }
-            *q = d[p];
-        }
-        piece
     }
 
     /// Speed `|C'(u)|` in a known span: the arc-length integrand.

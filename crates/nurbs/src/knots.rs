@@ -3,7 +3,12 @@
 
 use nalgebra::Point3;
 
-use crate::{MAX_DEGREE, NurbsError, Result};
+use crate::{NurbsError, Result};
+
+/// The largest supported degree. Basis functions live in stack buffers of `MAX_DEGREE + 1`
+/// entries, so evaluation never allocates; path smoothing uses degree 3, and CAD rarely goes
+/// past 7.
+pub const MAX_DEGREE: usize = 10;
 
 /// How [`crate::NurbsCurve::from_waypoints`] places the knots.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -18,7 +23,7 @@ pub enum KnotKind {
 }
 
 /// Checks a degree against `1..=MAX_DEGREE` and the number of control points against `degree + 1`.
-fn check_degree_and_count(count: usize, degree: usize) -> Result<()> {
+pub(crate) fn check_degree_and_count(count: usize, degree: usize) -> Result<()> {
     if degree == 0 || degree > MAX_DEGREE {
         return Err(NurbsError::InvalidDegree {
             degree,
