@@ -1,0 +1,311 @@
+//! Arc length of a [`NurbsCurve`]: adaptive Gauss–Legendre quadrature per knot span, a cached
+//! table of panels, its inverse (the parameter at a given length) and sampling evenly in length.
+
+use nalgebra::Point3;
+
+use crate::{NurbsCurve, NurbsError, Result};
+
+/// The relative tolerance of [`NurbsCurve::arc_length`] and friends: each adaptive
+/// Gauss–Legendre panel is accepted when refining it changes it by less than this fraction,
+/// and because the integrand `|C'(u)|` is non-negative the total obeys the same bound.
+pub const ARC_LENGTH_TOLERANCE: f64 = 1e-9;
+
+/// Most samples [`NurbsCurve::parameters_by_arc_length`] and
+/// [`NurbsCurve::sample_by_arc_length`] return (2^26, 1.5 GiB of points): a guard against absurd
+/// counts, which would otherwise abort the process on allocation.
+pub const MAX_ARC_LENGTH_SAMPLES: usize = 1 << 26;
+
+/// Recursion limit of the adaptive quadrature: 2⁻⁴⁰ of a knot span is far below `f64` resolution
+/// of any parameter that matters, and it bounds the work at a cusp.
+const MAX_QUADRATURE_DEPTH: u32 = 40;
+
+impl NurbsCurve {
+    /// Speed `|C'(u)|` in a known span: the arc-length integrand.
+    #[inline]
+    fn speed_in_span(&self, span: usize, u: f64) -> f64 {
+        self.derivatives_in_span(span, u, 1)[1].norm()
+    }
+
+    /// 7-point Gauss–Legendre rule for `∫_a^b |C'|` inside one knot span (exact for polynomials
+    /// of degree 13).
+    fn gauss_legendre(&self, span: usize, a: f64, b: f64) -> f64 {
+        // Nodes and weights on [-1, 1] (Abramowitz & Stegun Table 25.4).
+        const NODES: [f64; 7] = [
+            -0.949_107_912_342_758_5,
+            -0.741_531_185_599_394_4,
+            -0.405_845_151_377_397_2,
+            0.0,
+            0.405_845_151_377_397_2,
+            0.741_531_185_599_394_4,
+            0.949_107_912_342_758_5,
+        ];
+        const WEIGHTS: [f64; 7] = [
+            0.129_484_966_168_869_7,
+            0.279_705_391_489_276_7,
+            0.381_830_050_505_118_9,
+            0.417_959_183_673_469_4,
+            0.381_830_050_505_118_9,
+            0.279_705_391_489_276_7,
+            0.129_484_966_168_869_7,
+        ];
+        let half = 0.5 * (b - a);
+        let centre = 0.5 * (a + b);
+        let sum: f64 = NODES
+            .iter()
+            .zip(WEIGHTS)
+            .map(|(&x, w)| w * self.speed_in_span(span, centre + half * x))
+            .sum();
+        half * sum
+    }
+
+    /// Adaptive bisection of `[a, b]` (one knot span, where `|C'|` is smooth): a panel whose two
+    /// halves agree with it to [`ARC_LENGTH_TOLERANCE`] relative is accepted, and its halves
+    /// are pushed as `(a, b, length)`. Because `|C'| ≥ 0`, local relative errors add up to the
+    /// same relative bound on the total.
+    ///
+    /// `floor_m` is an absolute tolerance (a tiny fraction of the control polygon's length):
+    /// where `|C'|` is only rounding noise, as on a span whose control points coincide, relative
+    /// agreement never comes and the bisection would otherwise run to the depth limit in every
+    /// branch.
+    fn collect_panels(
+        &self,
+        span: usize,
+        (a, b): (f64, f64),
+        whole: f64,
+        depth: u32,
+        floor_m: f64,
+        out: &mut Vec<(f64, f64, f64)>,
+    ) {
+        let mid = 0.5 * (a + b);
+        let left = self.gauss_legendre(span, a, mid);
+        let right = self.gauss_legendre(span, mid, b);
+        let halves = left + right;
+        if (halves - whole).abs() <= ARC_LENGTH_TOLERANCE * halves + floor_m
+            || depth >= MAX_QUADRATURE_DEPTH
+        {
+            out.push((a, mid, left));
+            out.push((mid, b, right));
+        } else {
+            self.collect_panels(span, (a, mid), left, depth + 1, floor_m, out);
+            self.collect_panels(span, (mid, b), right, depth + 1, floor_m, out);
+        }
+    }
+
+    /// The arc-length table, built once on first use (a few µs per knot span).
+    fn table(&self) -> &ArcTable {
+        self.arc.get_or_init(|| {
+            let n = self.control_points.len() - 1;
+            let mut panels = Vec::new();
+            let mut scratch = Vec::new();
+            let mut total = 0.0;
+            let polygon_m: f64 = self
+                .control_points
+                .windows(2)
+                .map(|w| (w[1] - w[0]).norm())
+                .sum();
+            let floor_m = 1e-13 * polygon_m;
+            for span in self.degree..=n {
+                let (a, b) = (self.knots[span], self.knots[span + 1]);
+                if a >= b {
+                    continue;
+                }
+                scratch.clear();
+                let whole = self.gauss_legendre(span, a, b);
+                self.collect_panels(span, (a, b), whole, 0, floor_m, &mut scratch);
+                for &(a, b, length) in &scratch {
+                    panels.push(Panel {
+                        span,
+                        a,
+                        b,
+                        start: total,
+                        length,
+                    });
+                    total += length;
+                }
+            }
+            ArcTable { panels, total }
+        })
+    }
+
+    /// The panel that contains parameter `u` (the last whose start is ≤ `u`).
+    fn panel_of(table: &ArcTable, u: f64) -> Panel {
+        let k = table.panels.partition_point(|p| p.a <= u).saturating_sub(1);
+        table.panels[k]
+    }
+
+    /// Arc length from the start of the curve to `u` (in the domain): the table up to `u`'s
+    /// panel plus one Gauss–Legendre rule inside it.
+    fn cumulative_length(&self, u: f64) -> f64 {
+        let table = self.table();
+        let panel = Self::panel_of(table, u);
+        panel.start + self.gauss_legendre(panel.span, panel.a, u.min(panel.b))
+    }
+
+    /// The curve's length in metres: adaptive 7-point Gauss–Legendre over each knot span, to
+    /// [`ARC_LENGTH_TOLERANCE`] relative. Computed on the first arc-length query and cached
+    /// (with the table that [`parameter_at_length`](Self::parameter_at_length) inverts).
+    pub fn arc_length(&self) -> f64 {
+        self.table().total
+    }
+
+    /// The length of the curve between parameters `u0` and `u1`, as the signed integral
+    /// `∫_{u0}^{u1} |C'(u)| du` (negative when `u1 < u0`).
+    ///
+    /// # Errors
+    /// [`NurbsError::ParameterOutsideDomain`] for either parameter.
+    pub fn arc_length_between(&self, u0: f64, u1: f64) -> Result<f64> {
+        self.check_parameter(u0)?;
+        self.check_parameter(u1)?;
+        Ok(self.cumulative_length(u1) - self.cumulative_length(u0))
+    }
+
+    /// The parameter `u` at which the arc length from the start of the curve equals `s`
+    /// (metres): the inverse of `s(u) = ∫ |C'|`. The cached table finds the quadrature panel
+    /// that holds `s`; inside it, Newton's method on `s(u) − s` with `s'(u) = |C'(u)|`,
+    /// safeguarded by bisection on a bracketing interval (so it converges even where the curve
+    /// stops, `C' = 0`), to about `1e-12` of the length.
+    ///
+    /// # Errors
+    /// [`NurbsError::ArcLengthOutOfRange`] unless `0 ≤ s ≤ length` (a relative excess of
+    /// `1e-12` is accepted as rounding and maps to the end).
+    ///
+    /// # Example
+    /// ```
+    /// use approx::assert_relative_eq;
+    /// use dastar_nurbs::NurbsCurve;
+    /// use nalgebra::Point3;
+    ///
+    /// let curve = NurbsCurve::new(
+    ///     2,
+    ///     vec![Point3::origin(), Point3::new(1.0, 2.0, 0.0), Point3::new(3.0, 0.0, 1.0)],
+    ///     vec![1.0, 2.0, 1.0],
+    ///     vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
+    /// )?;
+    /// let u = curve.parameter_at_length(1.0)?;
+    /// assert_relative_eq!(curve.arc_length_between(0.0, u)?, 1.0, epsilon = 1e-9);
+    /// # Ok::<(), dastar_nurbs::NurbsError>(())
+    /// ```
+    pub fn parameter_at_length(&self, s: f64) -> Result<f64> {
+        let total = self.arc_length();
+        let s = checked_length(s, total)?;
+        Ok(self.invert(s))
+    }
+
+    /// `n ≥ 2` parameters whose points are evenly spaced in arc length: `u_k` with
+    /// `s(u_k) = k · length / (n − 1)`; the first and last are the ends of the domain exactly.
+    ///
+    /// # Errors
+    /// [`NurbsError::TooFewSamples`] for `n < 2`, [`NurbsError::TooManySamples`] above
+    /// [`MAX_ARC_LENGTH_SAMPLES`] (refused before allocating).
+    pub fn parameters_by_arc_length(&self, n: usize) -> Result<Vec<f64>> {
+        if n < 2 {
+            return Err(NurbsError::TooFewSamples { count: n });
+        }
+        if n > MAX_ARC_LENGTH_SAMPLES {
+            return Err(NurbsError::TooManySamples {
+                count: n,
+                max: MAX_ARC_LENGTH_SAMPLES,
+            });
+        }
+        let total = self.arc_length();
+        let (min, max) = self.domain();
+        let mut params = Vec::with_capacity(n);
+        params.push(min);
+        for k in 1..n - 1 {
+            params.push(self.invert(total * k as f64 / (n - 1) as f64));
+        }
+        params.push(max);
+        Ok(params)
+    }
+
+    /// `n ≥ 2` points evenly spaced in arc length along the curve, the first and last being the
+    /// curve's ends (see [`parameters_by_arc_length`](Self::parameters_by_arc_length)).
+    ///
+    /// # Errors
+    /// As [`parameters_by_arc_length`](Self::parameters_by_arc_length).
+    pub fn sample_by_arc_length(&self, n: usize) -> Result<Vec<Point3<f64>>> {
+        let params = self.parameters_by_arc_length(n)?;
+        self.evaluate(&params)
+    }
+
+    /// The parameter at arc length `s ∈ [0, total]`.
+    fn invert(&self, s: f64) -> f64 {
+        let table = self.table();
+        let (min, max) = self.domain();
+        if s <= 0.0 || table.panels.is_empty() {
+            return min;
+        }
+        if s >= table.total {
+            return max;
+        }
+        // The last panel whose cumulative start is ≤ s.
+        let k = table
+            .panels
+            .partition_point(|p| p.start <= s)
+            .saturating_sub(1);
+        let e = table.panels[k];
+        if e.length <= 0.0 {
+            return e.a;
+        }
+        let target = (s - e.start).clamp(0.0, e.length);
+        let tol = 1e-12 * table.total;
+        // f(u) = ∫_a^u |C'| − target on [a, b], kept bracketed by [lo, hi].
+        let (mut lo, mut hi) = (e.a, e.b);
+        let mut u = e.a + (e.b - e.a) * (target / e.length);
+        for _ in 0..100 {
+            let f = self.gauss_legendre(e.span, e.a, u) - target;
+            if f.abs() <= tol {
+                break;
+            }
+            if f < 0.0 {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(lo.abs()).max(1.0) {
+                break;
+            }
+            let speed = self.speed_in_span(e.span, u);
+            let newton = u - f / speed;
+            if speed > 0.0 && newton > lo && newton < hi {
+                u = newton;
+                // In the quadratic regime the step leaves a residual of about
+                // |s''|·(f/s')²/2 ≲ f²/(2·panel length) ≤ 5e-13 of the panel: accept it unchecked.
+                if f.abs() <= 1e-6 * e.length {
+                    break;
+                }
+            } else {
+                u = 0.5 * (lo + hi);
+            }
+        }
+        u
+    }
+}
+
+/// Accepted quadrature panels of the whole curve in order, with cumulative arc length.
+#[derive(Debug, Clone)]
+pub(super) struct ArcTable {
+    panels: Vec<Panel>,
+    total: f64,
+}
+
+/// One quadrature panel `[a, b]` inside knot span `span`: its arc length and the length before it.
+#[derive(Debug, Clone, Copy)]
+struct Panel {
+    span: usize,
+    a: f64,
+    b: f64,
+    start: f64,
+    length: f64,
+}
+
+/// Checks an arc length against `[0, total]`, absorbing a `1e-12` relative excess at the end.
+fn checked_length(s: f64, total: f64) -> Result<f64> {
+    if s >= 0.0 && s <= total {
+        Ok(s)
+    } else if s > total && s <= total * (1.0 + 1e-12) {
+        Ok(total)
+    } else {
+        Err(NurbsError::ArcLengthOutOfRange { s, length: total })
+    }
+}
