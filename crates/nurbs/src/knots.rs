@@ -386,7 +386,7 @@ pub(crate) fn ders_basis_funs(
 }
 
 #[cfg(test)]
-#[allow(
+#[expect(
     clippy::float_cmp,
     reason = "exact equality checks values copied unchanged (error fields, knots, exact zeros)"
 )]

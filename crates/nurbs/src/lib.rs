@@ -57,11 +57,16 @@ mod speed;
 mod weights;
 
 pub use curvature_bound::CURVATURE_TOLERANCE;
-pub use curve::*;
-pub use error::*;
-pub use knots::*;
-pub use speed::*;
-pub use weights::*;
+pub use curve::{ARC_LENGTH_TOLERANCE, MAX_ARC_LENGTH_SAMPLES, MAX_DERIVATIVE_ORDER, NurbsCurve};
+pub use error::{NurbsError, Result};
+pub use knots::{
+    KnotKind, MAX_DEGREE, chord_length_knots, chord_length_parameters, clamped_uniform_knots,
+};
+pub use speed::{
+    ArcLengthPath, INTERVAL_SAMPLES, LimitNorm, MAX_GRID_POINTS, SpeedLimits, Trajectory,
+    time_optimal, trapezoidal,
+};
+pub use weights::{SmoothingConfig, clearance_curvature_bound, curvature_indices, density_weights};
 
 /// The math crate dastar is built on, re-exported so users get the same version.
 pub use nalgebra;

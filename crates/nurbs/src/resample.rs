@@ -227,7 +227,10 @@ mod tests {
     }
 
     #[test]
-    #[allow(clippy::float_cmp)] // the original samples are copied, so they compare exactly
+    #[expect(
+        clippy::float_cmp,
+        reason = "the original samples are copied, so they compare exactly"
+    )]
     fn original_samples_are_kept() {
         let c = curve();
         let coarse = time_optimal(&c, &SpeedLimits::default()).unwrap();
