@@ -4,7 +4,7 @@
 //! - [`TrajectoryFollower`]: ours, for a [`TimedReference`]: position and velocity feed-forward.
 use nalgebra::{Point3, Vector3};
 
-use crate::reference::validate_points;
+use crate::reference::{validate_per_waypoint, validate_points, validate_reach};
 use crate::{ReferenceSample, Result, SimError, TimedReference};
 
 /// What a follower asks of the velocity controller.
@@ -323,41 +323,6 @@ fn limit_along(v: Vector3<f64>, direction: Vector3<f64>, limit: f64) -> Vector3<
     } else {
         v
     }
-}
-
-/// Checks per-waypoint reach radii against their waypoints.
-pub(crate) fn validate_reach(waypoints: &[Point3<f64>], reach_m: &[f64]) -> Result<()> {
-    validate_per_waypoint("reach_m", waypoints, reach_m, false)
-}
-
-/// Checks per-waypoint values `name`: one per waypoint, positive, and finite unless
-/// `infinity_allowed` (for a limit, infinity means none).
-pub(crate) fn validate_per_waypoint(
-    name: &'static str,
-    waypoints: &[Point3<f64>],
-    values: &[f64],
-    infinity_allowed: bool,
-) -> Result<()> {
-    if values.len() != waypoints.len() {
-        return Err(SimError::LengthMismatch {
-            name,
-            expected: waypoints.len(),
-            found: values.len(),
-        });
-    }
-    let valid = |r: f64| r > 0.0 && (r.is_finite() || (infinity_allowed && r.is_infinite()));
-    if let Some(i) = values.iter().position(|r| !valid(*r)) {
-        let what = if infinity_allowed {
-            "positive (or infinite)"
-        } else {
-            "finite and positive"
-        };
-        return Err(SimError::InvalidInput {
-            name,
-            reason: format!("must be {what}, got {} at {i}", values[i]),
-        });
-    }
-    Ok(())
 }
 
 /// The acceleration feed-forward for a velocity command `unclamped` that the speed limit

@@ -262,9 +262,9 @@ impl Reference {
                 speed_mps,
             } => {
                 validate_points("waypoints", waypoints)?;
-                crate::follower::validate_reach(waypoints, reach_m)?;
+                validate_reach(waypoints, reach_m)?;
                 speed_mps.as_ref().map_or(Ok(()), |v| {
-                    crate::follower::validate_per_waypoint("speed_mps", waypoints, v, true)
+                    validate_per_waypoint("speed_mps", waypoints, v, true)
                 })
             }
             Self::Timed(reference) => reference.validate(),
@@ -304,6 +304,41 @@ pub(crate) fn validate_points(name: &'static str, points: &[Point3<f64>]) -> Res
         .position(|p| !p.coords.iter().all(|x| x.is_finite()))
     {
         return Err(SimError::NonFinite { name, index });
+    }
+    Ok(())
+}
+
+/// Checks per-waypoint reach radii against their waypoints.
+pub(crate) fn validate_reach(waypoints: &[Point3<f64>], reach_m: &[f64]) -> Result<()> {
+    validate_per_waypoint("reach_m", waypoints, reach_m, false)
+}
+
+/// Checks per-waypoint values `name`: one per waypoint, positive, and finite unless
+/// `infinity_allowed` (for a limit, infinity means none).
+pub(crate) fn validate_per_waypoint(
+    name: &'static str,
+    waypoints: &[Point3<f64>],
+    values: &[f64],
+    infinity_allowed: bool,
+) -> Result<()> {
+    if values.len() != waypoints.len() {
+        return Err(SimError::LengthMismatch {
+            name,
+            expected: waypoints.len(),
+            found: values.len(),
+        });
+    }
+    let valid = |r: f64| r > 0.0 && (r.is_finite() || (infinity_allowed && r.is_infinite()));
+    if let Some(i) = values.iter().position(|r| !valid(*r)) {
+        let what = if infinity_allowed {
+            "positive (or infinite)"
+        } else {
+            "finite and positive"
+        };
+        return Err(SimError::InvalidInput {
+            name,
+            reason: format!("must be {what}, got {} at {i}", values[i]),
+        });
     }
     Ok(())
 }

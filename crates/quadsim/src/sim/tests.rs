@@ -27,8 +27,7 @@ fn circle(r: f64, speed: f64, laps: f64) -> TimedReference {
         let (s, v) = if t < ramp {
             let x = t / ramp;
             (
-                speed * ramp * (x - (std::f64::consts::PI * x).sin() / std::f64::consts::PI)
-                    / 2.0,
+                speed * ramp * (x - (std::f64::consts::PI * x).sin() / std::f64::consts::PI) / 2.0,
                 speed * (1.0 - (std::f64::consts::PI * x).cos()) / 2.0,
             )
         } else if t < ramp + cruise {
@@ -38,9 +37,7 @@ fn circle(r: f64, speed: f64, laps: f64) -> TimedReference {
             (
                 speed * ramp / 2.0
                     + speed * cruise
-                    + speed
-                        * ramp
-                        * (x + (std::f64::consts::PI * x).sin() / std::f64::consts::PI)
+                    + speed * ramp * (x + (std::f64::consts::PI * x).sin() / std::f64::consts::PI)
                         / 2.0,
                 speed * (1.0 + (std::f64::consts::PI * x).cos()) / 2.0,
             )
