@@ -60,18 +60,27 @@ mod sim;
 mod state;
 mod wind;
 
-pub use control::*;
-pub use error::*;
-pub use follower::*;
+pub use control::{AllocationConfig, PidGains, VelocityPid, YawPolicy, attitude_command};
+pub use error::{Result, SimError};
+pub use follower::{
+    FollowerCommand, TrajectoryConfig, TrajectoryFollower, TripletConfig, TripletFollower,
+    clamp_norm, triplet_weights,
+};
 pub use guidance::{
     CONTROL_LEN, CONTROL_PITCH, CONTROL_ROLL, CONTROL_THRUST, CONTROL_YAW_RATE, GuidanceConfig,
     GuidanceModel, MAX_STEP_S, STATE_LEN, STATE_P, STATE_PITCH, STATE_Q, STATE_R, STATE_ROLL,
     STATE_THRUST, STATE_YAW,
 };
-pub use log::*;
-pub use metrics::*;
-pub use reference::*;
-pub use sim::*;
+pub use log::{
+    Box3, LineStyle, METRICS_SCHEMA_NAME, McapLog, McapLogOptions, PathTopic, Rgba, TOPIC_METRICS,
+    TOPIC_OBSTACLES, TOPIC_PATH_RAW, TOPIC_PATH_SMOOTHED, TOPIC_PATH_WAYPOINTS, TOPIC_UAV_POSE,
+    TOPIC_UAV_TRAJECTORY, UAV_FRAME, WORLD_FRAME,
+};
+pub use metrics::FlightMetrics;
+pub use reference::{Reference, ReferenceSample, TimedReference};
+pub use sim::{
+    Flight, MAX_LOGGED_STATES, MAX_SIM_DT_S, MAX_SIM_STEPS, Outcome, SimConfig, simulate,
+};
 pub use state::{QuadState, wrap_angle};
 pub use wind::{NoiseConfig, Wind, WindConfig};
 
