@@ -17,7 +17,6 @@
 //! ```
 #![warn(missing_docs)]
 
-mod atomic;
 mod city;
 mod density;
 mod distance;
@@ -32,8 +31,8 @@ mod urban;
 mod voxel;
 mod world;
 
-pub use atomic::{PendingFile, write_atomically};
 pub use city::{CityConfig, MAX_CITY_BUILDINGS};
+pub use dastar_atomic::{PendingFile, write_atomically};
 pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};

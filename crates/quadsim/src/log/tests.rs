@@ -1,4 +1,4 @@
-use super::writer::{TEMP_COUNTER, subsample};
+use super::writer::subsample;
 use super::*;
 use crate::SimError;
 use approx::assert_relative_eq;
@@ -7,7 +7,10 @@ use foxglove::messages::{FrameTransform, PosesInFrame, SceneUpdate, line_primiti
 use nalgebra::{Point3, UnitQuaternion};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Tells apart the directories of the tests that run at once.
+static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// A fresh directory under the system temp dir, removed on drop.
 struct TempDir(PathBuf);

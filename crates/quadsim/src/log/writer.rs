@@ -4,8 +4,8 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
+use dastar_atomic::PendingFile;
 use foxglove::Encode;
 use foxglove::messages::{
     CubePrimitive, FrameTransform, LinePrimitive, PosesInFrame, SceneEntity, SceneUpdate,
@@ -86,9 +86,6 @@ impl McapLogOptions {
     }
 }
 
-/// Distinguishes the temporary files of several logs written at once by one process.
-pub(super) static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
 /// A Foxglove-ready MCAP log of a planned and flown run, being written.
 ///
 /// It writes an [MCAP](https://mcap.dev) file whose channels carry
@@ -116,8 +113,9 @@ pub(super) static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 ///   their sample times; metrics at the last time written. Call the writers in the order scene,
 ///   paths, flight, metrics and the log times in the file never decrease.
 /// - Crash safety: the file is written under a unique temporary name in the target's directory and
-///   renamed to the target by [`McapLog::finish`]. Dropping an unfinished log, or an error, removes
-///   the temporary file and leaves the target untouched.
+///   renamed to the target by [`McapLog::finish`], through [`dastar_atomic::PendingFile`] like
+///   every file dastar writes. Dropping an unfinished log, or an error, removes the temporary file
+///   and leaves the target untouched.
 ///
 /// Messages are Foxglove's own protobuf types (`foxglove::messages`) encoded through
 /// [`foxglove::Encode`], which also supplies each schema's name and `FileDescriptorSet`; they are
@@ -157,9 +155,9 @@ pub struct McapLog {
     /// `None` once finished (or after a failure inside `finish`).
     writer: Option<mcap::Writer<BufWriter<File>>>,
     final_path: PathBuf,
-    temp_path: PathBuf,
-    /// Set once the temporary file has been renamed to `final_path`.
-    committed: bool,
+    /// The temporary file the data go to; `None` once renamed to `final_path`. Dropped
+    /// uncommitted, it removes the file.
+    pending: Option<PendingFile>,
     options: McapLogOptions,
     /// MCAP channel id of each entry of [`TOPICS`].
     channel_ids: [u16; TOPICS.len()],
@@ -182,39 +180,36 @@ impl McapLog {
 
     /// Starts a log that will be committed to `path`.
     ///
-    /// The data go to a new file `.<name>.<pid>-<n>.tmp` beside `path`; every channel is
-    /// registered at once, in the fixed order of the table in the [`McapLog`] docs.
+    /// The data go to a new file `.<name>.XXXXXX.tmp.mcap` beside `path`
+    /// ([`dastar_atomic::PendingFile`], the writer behind every file dastar writes); every
+    /// channel is registered at once, in the fixed order of the table in the [`McapLog`] docs.
     ///
     /// # Errors
     /// [`SimError::InvalidInput`] for bad options or a path without a file name;
-    /// [`SimError::Io`] naming the temporary file when it cannot be created (missing directory,
-    /// no permission).
+    /// [`SimError::Io`] naming `path` when the temporary file cannot be created beside it
+    /// (missing directory, no permission).
     pub fn create_with_options(path: impl AsRef<Path>, options: &McapLogOptions) -> Result<Self> {
         options.validate()?;
         let final_path = path.as_ref().to_path_buf();
-        let Some(file_name) = final_path.file_name() else {
+        if final_path.file_name().is_none() {
             return Err(SimError::InvalidInput {
                 name: "path",
                 reason: format!("{} has no file name", final_path.display()),
             });
-        };
-        let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let temp_name = format!(
-            ".{}.{}-{n}.tmp",
-            file_name.to_string_lossy(),
-            std::process::id()
-        );
-        let temp_path = final_path.with_file_name(temp_name);
-        let file = File::create_new(&temp_path).map_err(|source| SimError::Io {
-            path: temp_path.clone(),
+        }
+        let pending = PendingFile::beside(&final_path).map_err(|source| SimError::Io {
+            path: final_path.clone(),
             source,
         })?;
-        // From here on `Drop` removes the temporary file on any early return.
+        let file = pending.open().map_err(|source| SimError::Io {
+            path: pending.path().to_path_buf(),
+            source,
+        })?;
+        // From here on dropping `pending` removes the temporary file on any early return.
         let mut log = Self {
             writer: None,
             final_path,
-            temp_path,
-            committed: false,
+            pending: Some(pending),
             options: options.clone(),
             channel_ids: [0; TOPICS.len()],
             sequences: [0; TOPICS.len()],
@@ -496,20 +491,22 @@ impl McapLog {
         };
         writer.finish().map_err(|e| self.mcap_error(e))?;
         let file = writer.into_inner().into_inner().map_err(|e| SimError::Io {
-            path: self.temp_path.clone(),
+            path: self.temp_path().to_path_buf(),
             source: e.into_error(),
         })?;
         // Durability: the data reach the disk before the rename makes them visible.
         file.sync_all().map_err(|source| SimError::Io {
-            path: self.temp_path.clone(),
+            path: self.temp_path().to_path_buf(),
             source,
         })?;
         drop(file);
-        std::fs::rename(&self.temp_path, &self.final_path).map_err(|source| SimError::Io {
+        let Some(pending) = self.pending.take() else {
+            return Err(self.finished_error());
+        };
+        pending.commit().map_err(|source| SimError::Io {
             path: self.final_path.clone(),
             source,
         })?;
-        self.committed = true;
         Ok(self.final_path.clone())
     }
 
@@ -573,16 +570,18 @@ impl McapLog {
         Ok(())
     }
 
+    /// The temporary file while the log is open, the target once it is committed.
+    fn temp_path(&self) -> &Path {
+        self.pending
+            .as_ref()
+            .map_or(&self.final_path, PendingFile::path)
+    }
+
     fn mcap_error(&self, e: mcap::McapError) -> SimError {
+        let path = self.temp_path().to_path_buf();
         match e {
-            mcap::McapError::Io(source) => SimError::Io {
-                path: self.temp_path.clone(),
-                source,
-            },
-            source => SimError::Mcap {
-                path: self.temp_path.clone(),
-                source,
-            },
+            mcap::McapError::Io(source) => SimError::Io { path, source },
+            source => SimError::Mcap { path, source },
         }
     }
 
@@ -598,7 +597,7 @@ impl std::fmt::Debug for McapLog {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("McapLog")
             .field("final_path", &self.final_path)
-            .field("temp_path", &self.temp_path)
+            .field("temp_path", &self.pending.as_ref().map(PendingFile::path))
             .field("open", &self.writer.is_some())
             .field("options", &self.options)
             .field("sequences", &self.sequences)
@@ -608,15 +607,12 @@ impl std::fmt::Debug for McapLog {
 
 impl Drop for McapLog {
     fn drop(&mut self) {
-        if self.committed {
-            return;
-        }
         if let Some(writer) = self.writer.take() {
             // `into_inner` skips the summary that dropping the writer would write.
             drop(writer.into_inner());
         }
-        // Nothing to report from a destructor; the target was never touched.
-        let _ = std::fs::remove_file(&self.temp_path);
+        // An uncommitted `pending`, dropped after this, removes the temporary file; the target
+        // was never touched.
     }
 }
 

@@ -1,22 +1,31 @@
-//! Files written whole or not at all.
+//! Files written whole or not at all: the one crash-safe writer behind every file dastar writes
+//! (maps, tables, pictures, MCAP logs).
 //!
-//! Every file dastar writes (maps, tables, pictures, logs) first goes to a temporary file beside
-//! its target, in the same directory so the final rename never crosses file systems, and is
-//! renamed into place only once complete. An interrupted run leaves at most a hidden temporary
-//! file (`.<name>.XXXXXX.tmp…`), never a half-written file under the final name; a failed write
-//! removes its temporary file.
+//! Every file first goes to a temporary file beside its target, in the same directory so the
+//! final rename never crosses file systems, and is renamed into place only once complete
+//! (`tempfile`'s `persist`). An interrupted run leaves at most a hidden temporary file
+//! (`.<name>.XXXXXX.tmp…`), never a half-written file under the final name; a failed write, or a
+//! [`PendingFile`] dropped uncommitted, removes its temporary file.
+//!
+//! - [`write_atomically`] for a writer that takes bytes: `dastar_grid`'s map and table writers.
+//! - [`PendingFile`] for a writer that needs a path or a file of its own: an image encoder that
+//!   picks its format from the extension, or `dastar_quadsim::McapLog`, which streams an MCAP
+//!   file and commits it when finished.
 //!
 //! ```
 //! use std::io::Write;
 //! let dir = std::env::temp_dir().join(format!("dastar-atomic-doc-{}", std::process::id()));
 //! std::fs::create_dir_all(&dir)?;
 //! let path = dir.join("table.csv");
-//! dastar_grid::write_atomically(&path, |out| out.write_all(b"a,b\n1,2\n"))?;
+//! dastar_atomic::write_atomically(&path, |out| out.write_all(b"a,b\n1,2\n"))?;
 //! assert_eq!(std::fs::read(&path)?, b"a,b\n1,2\n");
 //! # std::fs::remove_dir_all(&dir)?;
 //! # Ok::<(), std::io::Error>(())
 //! ```
+#![warn(missing_docs)]
+
 use std::ffi::OsString;
+use std::fs::{File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -32,11 +41,7 @@ where
 {
     let pending = PendingFile::beside(path.as_ref())?;
     {
-        let mut out = BufWriter::new(
-            std::fs::OpenOptions::new()
-                .write(true)
-                .open(pending.path())?,
-        );
+        let mut out = BufWriter::new(pending.open()?);
         write(&mut out)?;
         out.into_inner()
             .map_err(io::IntoInnerError::into_error)?
@@ -102,6 +107,15 @@ impl PendingFile {
     /// Where to write the data.
     pub fn path(&self) -> &Path {
         &self.temp
+    }
+
+    /// The temporary file, opened for writing (it starts empty). Sync it before
+    /// [`commit`](Self::commit) for the data to reach the disk before they become visible.
+    ///
+    /// # Errors
+    /// Any error opening the file (it was removed by someone else, say).
+    pub fn open(&self) -> io::Result<File> {
+        OpenOptions::new().write(true).open(&self.temp)
     }
 
     /// The path the file is committed to.
