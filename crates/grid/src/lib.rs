@@ -33,8 +33,8 @@ mod world;
 
 pub use city::{CityConfig, MAX_CITY_BUILDINGS};
 pub use dastar_atomic::{PendingFile, write_atomically};
-pub use density::*;
-pub use distance::*;
+pub use density::{DensityMap, OutsideCells};
+pub use distance::DistanceField;
 pub use error::{GridError, Result};
 pub use formats::{
     LoadedMap, MapError, MapFormat, MapOptions, MeshFill, UnknownSpace, load_map,
@@ -42,11 +42,11 @@ pub use formats::{
 };
 pub use index::GridIndex;
 pub use mapio::*;
-pub use scene::*;
-pub use scenefile::*;
-pub use urban::*;
+pub use scene::{Aabb, Scene};
+pub use scenefile::{format_scene, parse_scene, read_scene};
+pub use urban::{UrbanSceneConfig, paper_scene};
 pub use voxel::{MAX_CELLS, VoxelGrid, checked_cell_count};
-pub use world::*;
+pub use world::{Certificate, MAX_COORDINATE_M, MAX_OBSTACLES, ObstacleWorld, TOUCH_TOLERANCE_M};
 
 /// The math crate dastar is built on, re-exported so users get the same version.
 pub use nalgebra;
