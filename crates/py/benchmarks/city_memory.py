@@ -4,7 +4,7 @@ Builds ``Scene.city(size_m=(S, S, H), seed=0)``, voxelizes it at 1 m, inflates i
 0.5 m UAV radius and plans corner to corner at 30.5 m altitude with the density-aware
 default (``heuristic="density"``), then prints each stage's wall time and the process's peak
 resident set size (``ru_maxrss``, which includes the interpreter and numpy, about 40 MB).
-Issue 8 asks the 2 km × 2 km × 200 m city (800 M cells) to plan in under 1 GB peak RSS.
+The 2 km × 2 km × 200 m city (800 M cells) is meant to plan in under 1 GB peak RSS.
 Not part of the test suite; run one size per process so the peak is that size's alone::
 
     .venv/bin/python crates/py/benchmarks/city_memory.py --size 2000 --height 200

@@ -536,7 +536,7 @@ def test_reprs_print_python_values() -> None:
     assert f"reach_time_s={flight.reach_time_s!r}" in repr(flight)
 
 
-# --- issue 10: default follower, safety metrics, wind and noise -------------------------------
+# --- default follower, safety metrics, wind and noise ----------------------------------------
 
 
 def test_the_default_follower_is_the_trajectory_one_where_there_is_a_profile(curve: NurbsCurve) -> None:

@@ -141,9 +141,57 @@ def test_bad_studies_are_refused(task: str, params: dict, message: str) -> None:
         sweep.run(task, params=params, seeds=1, workers=1, progress=False)
 
 
-def test_a_setting_the_library_refuses_raises() -> None:
-    with pytest.raises(ds.InvalidInputError):
-        sweep.run("plan", params={"heuristic": ["telepathy"]}, seeds=1, workers=1, progress=False)
+REFUSING = {"algorithm": ["jps"], "weight": [1.0, 2.0]}
+
+
+def test_a_refused_cell_becomes_rows_and_the_study_goes_on(tmp_path: Path) -> None:
+    grid = ds.Scene.random_urban(seed=0).voxelize(1.0).inflate(0.5)
+    with pytest.raises(ds.InvalidInputError) as refusal:  # the library's own refusal
+        ds.Planner(grid, algorithm="jps", weight=2.0)
+    out = tmp_path / "study.parquet"
+    df = sweep.run("plan", params=REFUSING, seeds=range(2), workers=1, out=out, progress=False)
+    assert list(zip(df.weight, df.seed)) == [(1.0, 0), (1.0, 1), (2.0, 0), (2.0, 1)]
+    ok, refused = df[df.weight == 1.0], df[df.weight == 2.0]
+    assert ok.error.isna().all() and ok.error_type.isna().all()
+    for row in ok.itertuples():
+        path = ds.Planner(ds.Scene.random_urban(seed=row.seed).voxelize(1.0).inflate(0.5), algorithm="jps").plan(START, GOAL)
+        assert (row.length_m, row.expanded) == (path.length_m, path.expanded)
+    assert (refused.error_type == "InvalidInputError").all()
+    assert (refused.error == f"InvalidInputError: {refusal.value}").all()
+    assert refused[["length_m", "cost", "expanded", "plan_wall_s"]].isna().all().all()
+    assert sweep.refusals(df) == (1, 2, f"InvalidInputError: {refusal.value}")
+    # A resumed study skips the refused rows as it skips the others.
+    parts = sorted(out.iterdir())
+    again = sweep.run("plan", params=REFUSING, seeds=range(2), workers=1, out=out, progress=False)
+    assert sorted(out.iterdir()) == parts
+    pd.testing.assert_frame_equal(again, df)
+    # Two workers give the same rows.
+    two = sweep.run("plan", params=REFUSING, seeds=range(2), workers=2, chunk_size=1, progress=False)
+    pd.testing.assert_frame_equal(without_walls(two), without_walls(df))
+
+
+def test_a_setting_the_library_does_not_know_is_a_refused_cell() -> None:
+    df = sweep.run("plan", params={"heuristic": ["telepathy", "octile"]}, seeds=1, workers=1, progress=False)
+    assert df.error_type[0] == "InvalidInputError" and df.error_type.isna().tolist() == [False, True]
+    assert "telepathy" in df.error[0] and np.isnan(df.length_m[0]) and df.length_m[1] > 0
+    assert sweep.refusals(df)[:2] == (1, 2)
+
+
+def test_the_command_line_reports_refused_cells_and_fails_only_when_strict(tmp_path: Path) -> None:
+    args = [sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "algorithm=jps", "--param", "weight=1,2", "--seeds", "0:2", "--no-progress", "--workers", "1"]
+    done = subprocess.run(args, capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    cli = pd.read_csv(io.StringIO(done.stdout))
+    api = sweep.run("plan", params=REFUSING, seeds=range(2), workers=1, progress=False)
+    assert list(cli.columns) == list(api.columns)
+    assert cli.error_type.fillna("").tolist() == api.error_type.fillna("").tolist()
+    reason = api.error[api.error.notna()].iloc[0]
+    assert done.stderr.strip().splitlines()[-1] == f"1 of 2 cells refused; first: {reason}"
+    strict = subprocess.run([*args, "--strict", "--out", str(tmp_path / "s")], capture_output=True, text=True, cwd=tmp_path)
+    assert strict.returncode == 1
+    assert strict.stderr.strip().splitlines()[-2:] == ["4 rows (0 failed) in " + str(tmp_path / "s"), f"1 of 2 cells refused; first: {reason}"]
+    calm = subprocess.run([*args[:6], "weight=1", *args[7:], "--strict"], capture_output=True, text=True, cwd=tmp_path)
+    assert calm.returncode == 0 and "refused" not in calm.stderr
 
 
 def test_the_command_line_prints_the_same_table(tmp_path: Path) -> None:

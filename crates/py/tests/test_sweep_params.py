@@ -1,4 +1,4 @@
-"""`dastar_rs.sweep`'s flight wind and planner search parameters (issue 9): each is the library's
+"""`dastar_rs.sweep`'s flight wind and planner search parameters: each is the library's
 own argument (rows equal the direct calls), changes the result where it should, leaves it alone
 where it should not, gives the same rows on one and two local workers, and has a command-line
 syntax."""
@@ -106,12 +106,15 @@ def test_bad_values_are_refused(task: str, params: dict, message: str) -> None:
         sweep.run(task, params=params, seeds=1, workers=1, progress=False)
 
 
-def test_the_library_refuses_what_it_cannot_do() -> None:
-    # Jump point search needs weight 1; the planner says so and the study stops.
-    with pytest.raises(ds.InvalidInputError, match="weight"):
-        sweep.run("plan", params={"algorithm": ["jps"], "weight": [2.0]}, seeds=1, workers=1, progress=False)
+def test_what_the_library_refuses_is_a_refused_row() -> None:
+    # Jump point search needs weight 1 and gusts a non-negative RMS; the library says so, in the
+    # rows' error, and the study goes on.
+    jps = sweep.run("plan", params={"algorithm": ["jps"], "weight": [2.0]}, seeds=1, workers=1, progress=False)
+    gusts = sweep.run("fly", params={"gust_rms_mps": [-1.0]}, seeds=1, workers=1, progress=False)
+    for df, name in ((jps, "weight"), (gusts, "gust_rms_mps")):
+        assert df.error_type.tolist() == ["InvalidInputError"] and name in df.error[0]
     with pytest.raises(ds.InvalidInputError, match="gust_rms_mps"):
-        sweep.run("fly", params={"gust_rms_mps": [-1.0]}, seeds=1, workers=1, progress=False)
+        ds.fly(ds.Scene.random_urban(seed=0), START, GOAL, gust_rms_mps=-1.0)
 
 
 def test_the_command_line_separates_vector_values_by_semicolons(tmp_path: object) -> None:

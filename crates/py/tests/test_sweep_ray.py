@@ -83,7 +83,7 @@ DRIVER = textwrap.dedent(
     import ray
     from dastar_rs import sweep
     address = None if sys.argv[1] == "local" else sys.argv[1]
-    df = sweep.run("plan_path", params=json.loads(sys.argv[2]), seeds=range(int(sys.argv[3])),
+    df = sweep.run(sys.argv[5], params=json.loads(sys.argv[2]), seeds=range(int(sys.argv[3])),
                    backend="ray", address=address, workers=2, out=sys.argv[4], progress=False,
                    chunk_size=2)
     nodes = [n for n in ray.nodes() if n["Alive"]]
@@ -93,11 +93,11 @@ DRIVER = textwrap.dedent(
 )
 
 
-def run_driver(ns: str, address: str, out: Path, tmp: Path) -> dict:
+def run_driver(ns: str, address: str, out: Path, tmp: Path, task: str = "plan_path", params: dict = PARAMS) -> dict:
     script = tmp / "driver.py"
     script.write_text(DRIVER)
     done = subprocess.run(
-        in_namespace(ns, sys.executable, str(script), address, json.dumps(PARAMS), str(len(SEEDS)), str(out)),
+        in_namespace(ns, sys.executable, str(script), address, json.dumps(params), str(len(SEEDS)), str(out), task),
         capture_output=True, text=True, env=ENV, timeout=240, cwd=tmp,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
@@ -170,3 +170,18 @@ def test_ray_started_by_the_sweep_gives_the_local_rows(local_rows: pd.DataFrame,
     assert info == {"nodes": 1, "ips": ["127.0.0.1"], "rows": len(local_rows)}
     remote = sweep.run("plan_path", params=PARAMS, seeds=SEEDS, out=tmp_path / "study.parquet", progress=False)
     pd.testing.assert_frame_equal(without_walls(remote), without_walls(local_rows))
+
+
+def test_ray_turns_refused_cells_into_the_local_rows_and_resumes_past_them(tmp_path: Path) -> None:
+    # JPS refuses a weight: the weight-2 cell is refused rows on Ray as it is locally.
+    params = {"algorithm": ["jps"], "weight": [1.0, 2.0]}
+    local = sweep.run("plan", params=params, seeds=SEEDS, workers=1, progress=False)
+    assert (local.error_type == "InvalidInputError").sum() == len(SEEDS)
+    out = tmp_path / "study.parquet"
+    with loopback_namespace() as ns:
+        info = run_driver(ns, "local", out, tmp_path, task="plan", params=params)
+    assert info == {"nodes": 1, "ips": ["127.0.0.1"], "rows": len(local)}
+    parts = sorted(out.iterdir())
+    remote = sweep.run("plan", params=params, seeds=SEEDS, out=out, progress=False)  # read back: nothing left to run
+    assert sorted(out.iterdir()) == parts
+    pd.testing.assert_frame_equal(without_walls(remote), without_walls(local))

@@ -14,8 +14,12 @@ left out keeps the library's default and gets no column.
 
 Every row holds the task, the parameters, the seed, the task's metrics (``length_m``, ``cost``,
 ``expanded``, ``reduction_pct``, ``certified``, ``reach_time_s``, ``max_tracking_error_m``,
-``min_clearance_m``, ...), ``error`` (why the row failed: no path, no certified curve; missing
-otherwise) and wall-clock timings, measured inside the task, in columns ending in ``_wall_s``.
+``min_clearance_m``, ...), ``error_type`` and ``error`` (the exception's name, and its name and
+message: no path, no certified curve, or a combination the library refuses, such as JPS with a
+weight, whose ``error_type`` is ``InvalidInputError``; missing otherwise, and the metrics are NaN
+where they are set) and wall-clock timings, measured inside the task, in columns ending in
+``_wall_s``. A refused or failed row is a result: the study goes on, and a resumed study skips it as
+it skips the rows that succeeded.
 Everything but the ``_wall_s`` columns is a pure function of the task, the parameters and the
 seed: the scenes are generated from the seeds inside the tasks, so every backend, worker count
 and chunking gives the same rows.
@@ -66,6 +70,7 @@ __all__ = [
     "ci95",
     "main",
     "markdown",
+    "refusals",
     "run",
     "summarize",
     "table2",
@@ -449,8 +454,19 @@ _ROWS: dict[str, Callable[[Mapping[str, Any], Any, Any, Any], dict[str, Any]]] =
     "fly": _row_fly,
 }
 
-# Failures that are results (the row records them); anything else is a mistake and raises.
-_ROW_ERRORS = (ds.NoPathError, ds.BudgetExhaustedError, ds.CertificationError, ds.SceneGenerationError)
+# Failures that are results (the row records them); anything else is a mistake and raises. An
+# InvalidInputError is the library refusing the combination (JPS with a weight, a heuristic it
+# does not know, an endpoint inside an obstacle): the row records it as refused.
+_ROW_ERRORS = (
+    ds.NoPathError,
+    ds.BudgetExhaustedError,
+    ds.CertificationError,
+    ds.SceneGenerationError,
+    ds.InvalidInputError,
+)
+
+REFUSED = "InvalidInputError"
+"""The ``error_type`` of a row whose combination the library refused."""
 
 _FLOAT_METRICS = frozenset(
     {
@@ -476,6 +492,7 @@ def _run_chunk(task: str, settings: dict[str, Any], seeds: list[int], map_source
             row.update(_ROWS[task](effective, world, start, goal))
             row["error"] = None
         except _ROW_ERRORS as err:
+            row["error_type"] = type(err).__name__
             row["error"] = f"{type(err).__name__}: {err}"
         row["task_wall_s"] = time.perf_counter() - clock
         rows.append(row)
@@ -503,11 +520,13 @@ def _frame(rows: list[dict[str, Any]], names: Sequence[str]) -> pd.DataFrame:
     for col in keys:
         if col not in df.columns:
             df[col] = pd.Series(dtype=object)
-    metrics = [c for c in df.columns if c not in keys and c != "error" and not c.endswith("_wall_s")]
+    errors = ["error_type", "error"]
+    metrics = [c for c in df.columns if c not in keys and c not in errors and not c.endswith("_wall_s")]
     walls = sorted(c for c in df.columns if c.endswith("_wall_s"))
-    if "error" not in df.columns:
-        df["error"] = None
-    df = df[[*keys, *metrics, "error", *walls]]
+    for col in errors:
+        if col not in df.columns:
+            df[col] = None
+    df = df[[*keys, *metrics, *errors, *walls]]
     for col in df.columns:
         if col in _FLOAT_METRICS or col.endswith("_wall_s"):
             df[col] = df[col].astype("float64")
@@ -517,7 +536,7 @@ def _frame(rows: list[dict[str, Any]], names: Sequence[str]) -> pd.DataFrame:
             df[col] = df[col].astype("boolean")
         elif col in _BY_NAME and _BY_NAME[col].kind is float:
             df[col] = df[col].astype("float64")
-        elif col in ("task", "variant", "error", "outcome") or col in _BY_NAME:
+        elif col in ("task", "variant", "error_type", "error", "outcome") or col in _BY_NAME:
             df[col] = df[col].astype("str")
     return df
 
@@ -621,11 +640,12 @@ def run(
     Returns:
         A DataFrame, one row per (combination, seed) in product order then seed order (rows
         read back from ``out`` included), columns ``task``, the parameters, ``seed``, the
-        metrics, ``error`` and the ``*_wall_s`` timings.
+        metrics, ``error_type``, ``error`` and the ``*_wall_s`` timings. A combination the
+        library refuses (for example an unknown heuristic, or JPS with a weight) gives rows with
+        ``error_type`` ``"InvalidInputError"``, the reason in ``error`` and NaN metrics.
 
     Raises:
         ValueError: an unknown task, parameter, variant or backend, a bad value, no seeds.
-        InvalidInputError: the library refused a setting (for example an unknown heuristic).
     """
     combos = _combinations(task, params)
     seed_list = _seed_list(seeds)
@@ -980,10 +1000,23 @@ def _parse_seeds(text: str) -> list[int]:
     return [int(s) for s in text.split(",") if s.strip()]
 
 
+def refusals(df: pd.DataFrame) -> tuple[int, int, Optional[str]]:
+    """``(refused, cells, first reason)`` of a study's rows: how many of its cells (parameter
+    combinations) the library refused on at least one seed, how many cells there are, and the
+    ``error`` of the first refused row (None if none was refused)."""
+    cell = [c for c in df.columns if c in _BY_NAME or c in ("task", "variant")]
+    refused = df["error_type"] == REFUSED
+    cells = df[cell].drop_duplicates()
+    bad = df.loc[refused, cell].drop_duplicates()
+    first = str(df.loc[refused, "error"].iloc[0]) if refused.any() else None
+    return len(bad), len(cells), first
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """``python -m dastar_rs.sweep``: runs :func:`run` and writes the rows (``--out``: parquet
     directory; otherwise CSV on stdout). Prints one ``error:`` line and returns 2 on bad
-    arguments."""
+    arguments. Cells the library refuses are rows like any other: their count and the first
+    reason go to stderr, and the exit status is 0, or 1 with ``--strict``."""
     parser = argparse.ArgumentParser(
         prog="python -m dastar_rs.sweep",
         description="Run a dastar study over seeds and parameters (one row per combination and seed).",
@@ -1005,6 +1038,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--out", default=None, help="parquet directory (resumes); default: CSV on stdout")
     parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument("--strict", action="store_true", help="exit 1 if the library refused a cell")
     args = parser.parse_args(argv)
     try:
         params: dict[str, list[str]] = {}
@@ -1034,8 +1068,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.out is None:
         df.to_csv(sys.stdout, index=False)
     else:
-        failed = int(df["error"].notna().sum())
+        failed = int((df["error"].notna() & (df["error_type"] != REFUSED)).sum())
         print(f"{len(df)} rows ({failed} failed) in {args.out}", file=sys.stderr)
+    refused, cells, first = refusals(df)
+    if refused:
+        print(f"{refused} of {cells} cells refused; first: {first}", file=sys.stderr)
+        return 1 if args.strict else 0
     return 0
 
 
