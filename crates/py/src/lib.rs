@@ -10,6 +10,7 @@
 //! - [`pipeline`]: `Pipeline`, `plan_path` and the `PipelineResult` of every stage.
 //! - [`sim`]: `GuidanceModel` (MATLAB's, NED), `simulate` and its `Flight`, `fly` and its
 //!   `FlyResult`, `write_mcap`.
+//! - [`reproduce`]: the statistics of the paper's tables, for `dastar_rs.sweep`.
 //! - [`errors`]: the `DastarError` exception tree and the bridge from the Rust error types.
 //!
 //! Every call that may take long (planning, building a planner, inflating, distance fields,
@@ -27,6 +28,7 @@ pub mod nurbs;
 pub mod pipeline;
 pub mod planner;
 mod reach;
+pub mod reproduce;
 pub mod sim;
 pub mod world;
 
@@ -75,6 +77,8 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fly::fly, m)?)?;
     m.add_function(wrap_pyfunction!(fly::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::stats, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::table2_summary, m)?)?;
     m.add("DastarError", py.get_type::<errors::DastarError>())?;
     let invalid_input: &Bound<'_, PyType> = errors::invalid_input_type(py)?;
     m.add("InvalidInputError", invalid_input)?;

@@ -2,17 +2,16 @@
 chunking, resumable from parquet, and the command line gives the same table."""
 
 import io
-import os
 import subprocess
 import sys
 from pathlib import Path
 
+import dastar_rs as ds
 import numpy as np
 import pandas as pd
 import pytest
-
-import dastar_rs as ds
 from dastar_rs import sweep
+from dastar_rs.sweep.tasks import _map_endpoints
 
 START, GOAL = (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)
 
@@ -120,7 +119,7 @@ def test_map_files_pick_endpoints_from_the_seed(tmp_path: Path) -> None:
     assert df.error.isna().all() and len(set(df.length_m)) > 1
     grid = ds.VoxelGrid(occ)
     for row in df.itertuples():
-        start, goal = sweep._map_endpoints(grid, 0.0, row.seed)
+        start, goal = _map_endpoints(grid, 0.0, row.seed)
         assert ds.Planner(grid).plan(start, goal).length_m == row.length_m
 
 
@@ -235,8 +234,29 @@ def test_table2_summarises_its_rows() -> None:
     assert table.reduction_pct_mean[0] == mean and table.reduction_pct_ci95[0] == half
     assert table.astar_ms_mean[0] == pytest.approx(astar[astar.obstacles == 5].plan_wall_s.mean() * 1e3)
     assert table.dastar_ms_max[1] == pytest.approx(dastar[dastar.obstacles == 15].path_wall_s.max() * 1e3)
+    for name, rows_, values in (("astar_ms", astar, astar.plan_wall_s * 1e3), ("dastar_ms", dastar, dastar.path_wall_s * 1e3), ("reduction_pct", dastar, dastar.reduction_pct)):
+        for i, o in enumerate((5, 15)):
+            x = values[rows_.obstacles == o].to_numpy(float)  # numpy's statistics, not ours
+            assert table[f"{name}_mean"][i] == pytest.approx(x.mean(), rel=1e-12)
+            assert table[f"{name}_min"][i] == pytest.approx(x.min(), rel=1e-12)
+            assert table[f"{name}_max"][i] == pytest.approx(x.max(), rel=1e-12)
+    assert list(table.astar_failed) == [0, 0] and list(table.dastar_failed) == [0, 0]
     text = sweep.markdown(table)
     assert "| obstacles | maps | astar_ms |" in text and " ± " in text
+
+
+def test_table2_is_summarised_by_the_rust_reproduction() -> None:
+    from dastar_rs._dastar_rs import _stats, _table2_summary
+
+    (row,) = _table2_summary([5, 5, 5, 5], ["astar", "dastar", "astar", "dastar"], [2.0, 4.0, None, 8.0], [None, 3.0, None, 5.0])
+    assert row == {"obstacles": 5, "astar_ms": (2.0, 2.0, 2.0, 1), "dastar_ms": (4.0, 8.0, 6.0, 2), "reduction_pct": (3.0, 5.0, 4.0, 2), "astar_failures": 1, "dastar_failures": 0}
+    assert _stats([3.0, 1.0, 2.0]) == (1.0, 3.0, 2.0, 3) and _stats([]) is None
+    with pytest.raises(ds.InvalidInputError, match="equally long"):
+        _table2_summary([5], ["astar", "dastar"], [1.0], [None])
+    with pytest.raises(ds.InvalidInputError, match="algorithm"):
+        _table2_summary([5], ["bfs"], [1.0], [None])
+    with pytest.raises(ds.InvalidInputError, match="time_ms"):
+        _table2_summary([5], ["astar"], [float("nan")], [None])
 
 
 def test_table4_summarises_the_four_variants() -> None:

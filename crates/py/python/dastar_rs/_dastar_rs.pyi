@@ -44,6 +44,8 @@ __all__ = [
     "trapezoidal",
     "write_mcap",
     "_project_lonlat",
+    "_stats",
+    "_table2_summary",
 ]
 
 _Point = Sequence[SupportsFloat]
@@ -1456,3 +1458,19 @@ class CertificationError(DastarError):
 # footprints.
 def _project_lonlat(lon: float, lat: float, origin_lonlat: tuple[float, float]) -> tuple[float, float]:
     """Local ``(east, north)`` metres of WGS84 degrees, transverse Mercator on the origin."""
+
+# Private, for `dastar_rs.sweep`: the statistics of the paper's tables as `dastar reproduce`
+# computes them.
+def _stats(values: Sequence[float]) -> Optional[tuple[float, float, float, int]]:
+    """``(min, max, mean, count)`` of ``values``; None when there are none."""
+
+def _table2_summary(
+    obstacles: Sequence[int],
+    algorithm: Sequence[str],
+    time_ms: Sequence[Optional[float]],
+    reduction_pct: Sequence[Optional[float]],
+) -> list[dict[str, Any]]:
+    """Table 2's rows from its runs, one per obstacle count in the order first seen: ``astar_ms``,
+    ``dastar_ms`` and ``reduction_pct`` as ``(min, max, mean, count)`` over the runs that
+    succeeded (None if none did), and ``astar_failures`` and ``dastar_failures``. A run whose
+    ``time_ms`` is None failed."""
