@@ -12,8 +12,12 @@ time, the best of ``--repeat`` runs after one warm-up. Cases: the triplet and th
 follower, without wind and with a 3 m/s steady wind plus 1 m/s RMS gusts, at the default
 100 Hz log (``log_every=10``) and at the full 1 kHz log (``log_every=1``).
 
-The parts are also timed on their own (``--parts``), so where the time goes is visible: the
-call alone (simulation + metrics, returning the Flight), then ``metrics``, ``states`` and ``t``.
+Flying a curve again reuses what depends on the curve alone (its time-optimal profile
+resampled along it, its waypoints and metric samples), so after the warm-up every timed call
+flies a curve already seen, as a study of one plan in several winds does. The parts are also
+timed on their own (``--parts``), so where the time goes is visible: the call alone (simulation
++ metrics, returning the Flight), then ``metrics``, ``states`` and ``t``, and the first flight of
+a curve (this plan's and another's flown in turn, so each call solves and resamples afresh).
 Not part of the test suite.
 
 Run from the repository root after ``make python``::
@@ -52,6 +56,8 @@ def main() -> None:
 
     scene = ds.Scene.random_urban(obstacles=10, seed=0)
     curve = ds.plan_path(scene, (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)).curve
+    # Another plan, so flights can alternate between two curves (a first flight each time).
+    other = ds.plan_path(ds.Scene.random_urban(obstacles=10, seed=1), (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)).curve
     print(f"paper scene, seed 0: DA* curve of {curve.length():.1f} m\n")
     print("| follower | wind | log | flight (s) | wall (ms) | × real time |")
     print("|---|---|---|---:|---:|---:|")
@@ -77,9 +83,11 @@ def main() -> None:
                     metrics = best_of(args.repeat, lambda: flight.metrics)
                     states = best_of(args.repeat, lambda: flight.states)
                     times = best_of(args.repeat, lambda: flight.t)
+                    turns = best_of(args.repeat, lambda: (ds.simulate(curve, **settings), ds.simulate(other, **settings)))
                     print(
                         f"|  parts: simulate() {call * 1e3:.1f} ms, .metrics {metrics * 1e3:.3f} ms, "
-                        f".states {states * 1e3:.3f} ms, .t {times * 1e3:.3f} ms | | | | | |"
+                        f".states {states * 1e3:.3f} ms, .t {times * 1e3:.3f} ms, "
+                        f"two curves in turn {turns * 1e3:.1f} ms for both | | | | | |"
                     )
 
 

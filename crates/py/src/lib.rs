@@ -8,8 +8,9 @@
 //! - [`nurbs`]: `NurbsCurve`, the speed profiles `time_optimal` and `trapezoidal`, `Trajectory`.
 //! - [`world`]: `ObstacleWorld` and the `Certificate` of a swept-sphere check.
 //! - [`pipeline`]: `Pipeline`, `plan_path` and the `PipelineResult` of every stage.
-//! - [`sim`]: `GuidanceModel` (MATLAB's, NED), `simulate` and its `Flight`, `fly` and its
-//!   `FlyResult`, `write_mcap`.
+//! - [`sim`]: `GuidanceModel` (MATLAB's, NED), the `Flight` and the simulation settings.
+//! - [`simulate`]: `simulate`, which flies a waypoint array, a curve or a trajectory.
+//! - [`fly`]: `fly` and its `FlyResult`, `write_mcap`.
 //! - [`reproduce`]: the statistics of the paper's tables, for `dastar_rs.sweep`.
 //! - [`errors`]: the `DastarError` exception tree and the bridge from the Rust error types.
 //!
@@ -30,6 +31,7 @@ pub mod planner;
 mod reach;
 pub mod reproduce;
 pub mod sim;
+pub mod simulate;
 pub mod world;
 
 use pyo3::prelude::*;
@@ -73,7 +75,7 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PyGuidanceModel>()?;
     m.add_class::<sim::PyFlight>()?;
     m.add_class::<fly::PyFlyResult>()?;
-    m.add_function(wrap_pyfunction!(sim::py_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::py_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fly::fly, m)?)?;
     m.add_function(wrap_pyfunction!(fly::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;

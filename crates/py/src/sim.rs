@@ -1,10 +1,10 @@
-//! The quadrotor simulation: `GuidanceModel` (MATLAB's multirotor guidance model, NED), `simulate`
-//! and the `Flight` it returns, and the simulation settings `simulate` and `fly` take.
+//! The quadrotor simulation: `GuidanceModel` (MATLAB's multirotor guidance model, NED), the
+//! `Flight` that `simulate` (in [`crate::simulate`]) and `fly` return, and the simulation settings
+//! they take.
 
-use dastar::fly::{FlyConfig, measure_flight, trajectory_reference, trajectory_reference_along};
+use dastar::fly::{FlyConfig, measure_flight};
 use dastar::grid::ObstacleWorld;
 use dastar::nalgebra::{Point3, Vector3};
-use dastar::nurbs::{NurbsCurve, SpeedLimits, time_optimal};
 use dastar::quadsim::{
     CONTROL_LEN, Flight, FlightMetrics, GuidanceConfig, GuidanceModel, Outcome, PidGains,
     QuadState, Reference, STATE_LEN, SimConfig, SimError, YawPolicy, simulate,
@@ -15,13 +15,12 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::json;
 
-use crate::convert::{Int, float_vector, int_text, points_from, rows_array, shaped_array, whole};
+use crate::convert::{Int, float_vector, int_text, rows_array, shaped_array, whole};
 use crate::detach;
 use crate::errors::{PyDastarError, invalid_input};
-use crate::nurbs::{PyNurbsCurve, PyTrajectory};
 
 /// Arc-length spacing of the reference samples tracking errors are measured against, metres.
-const METRIC_SPACING_M: f64 = 0.1;
+pub(crate) const METRIC_SPACING_M: f64 = 0.1;
 
 /// The follower names `simulate` and `fly` take.
 const FOLLOWERS: [&str; 2] = ["triplet", "trajectory"];
@@ -773,15 +772,6 @@ fn yaw(py: Python<'_>, base: YawPolicy, settings: &YawSettings) -> PyResult<YawP
     }
 }
 
-/// Points every ~`spacing_m` of arc length along `curve` (at least 2).
-fn curve_points(curve: &NurbsCurve, spacing_m: f64) -> Result<Vec<Point3<f64>>, PyDastarError> {
-    let length = curve.arc_length();
-    // Non-negative finite length over a positive spacing: the cast saturates harmlessly.
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let n = ((length / spacing_m).ceil() as usize).max(1) + 1;
-    Ok(curve.sample_by_arc_length(n)?)
-}
-
 /// Flies `reference` with `config` and measures it against `samples` (and the clearance to
 /// `world`'s boxes, judged against the UAV radius).
 pub(crate) fn fly_and_measure(
@@ -796,118 +786,4 @@ pub(crate) fn fly_and_measure(
         None => FlightMetrics::compute(&flight, samples, None)?,
     };
     Ok(PyFlight { flight, metrics })
-}
-
-/// What a reference argument becomes: the simulator's reference and the points tracking errors
-/// are measured against.
-enum RefSource {
-    /// Waypoints from an array.
-    Points(Vec<Point3<f64>>),
-    /// A curve.
-    Curve(NurbsCurve),
-    /// A timed trajectory (positions also serve as waypoints).
-    Trajectory(dastar::nurbs::Trajectory),
-}
-
-impl RefSource {
-    /// Where the triplet follower's waypoints come from when it flies this reference.
-    fn waypoints(&self) -> Waypoints {
-        match self {
-            Self::Points(_) => Waypoints::Given("flies a waypoint array as given"),
-            Self::Curve(_) => Waypoints::AlongCurve,
-            Self::Trajectory(_) => Waypoints::Given("flies a Trajectory's samples as given"),
-        }
-    }
-}
-
-/// Flies `source` with the chosen follower and `settings` (call with the GIL released).
-fn simulate_source(
-    source: &RefSource,
-    follower: Follower,
-    settings: &FlightSettings,
-) -> Result<PyFlight, PyDastarError> {
-    let trajectory = follower == Follower::Trajectory;
-    let (config, spacing) = (&settings.sim, settings.waypoint_spacing_m);
-    let (reference, samples) = match source {
-        RefSource::Points(points) if trajectory => {
-            return Err(SimError::InvalidInput {
-                name: "reference",
-                reason: format!(
-                    "the trajectory follower needs a NurbsCurve or a Trajectory, got {} \
-                     waypoints",
-                    points.len()
-                ),
-            }
-            .into());
-        }
-        RefSource::Points(points) => (Reference::Waypoints(points.clone()), points.clone()),
-        RefSource::Curve(curve) => {
-            let samples = curve_points(curve, METRIC_SPACING_M)?;
-            let reference = if trajectory {
-                let profile = time_optimal(curve, &SpeedLimits::default())?;
-                Reference::Timed(trajectory_reference_along(curve, &profile)?)
-            } else {
-                Reference::Waypoints(curve_points(curve, spacing)?)
-            };
-            (reference, samples)
-        }
-        RefSource::Trajectory(t) => {
-            let reference = if trajectory {
-                Reference::Timed(trajectory_reference(t)?)
-            } else {
-                Reference::Waypoints(t.position.clone())
-            };
-            (reference, t.position.clone())
-        }
-    };
-    if samples.is_empty() {
-        return Err(SimError::EmptyInput { name: "reference" }.into());
-    }
-    fly_and_measure(&reference, &samples, None, config)
-}
-
-/// Simulates the quadrotor flying `reference` (an `(N, 3)` ENU waypoint array, a `NurbsCurve` or
-/// a `Trajectory`) from its first point, with the GIL released. `gains` are the simulation
-/// settings of [`sim_config`] (vehicle, follower, PID, allocation, goal and log).
-#[pyfunction(name = "simulate")]
-#[pyo3(
-    signature = (
-        reference,
-        *,
-        follower = None,
-        dt = SimConfig::default().dt_s,
-        max_time_s = SimConfig::default().max_time_s,
-        **gains,
-    ),
-    text_signature = "(reference, *, follower=None, dt=0.001, max_time_s=600.0, **gains)"
-)]
-pub fn py_simulate(
-    py: Python<'_>,
-    reference: &Bound<'_, PyAny>,
-    follower: Option<&str>,
-    dt: f64,
-    max_time_s: f64,
-    gains: Option<&Bound<'_, PyDict>>,
-) -> PyResult<PyFlight> {
-    let base = SimConfig {
-        dt_s: dt,
-        max_time_s,
-        ..SimConfig::default()
-    };
-    let source = if let Ok(curve) = reference.cast::<PyNurbsCurve>() {
-        RefSource::Curve(curve.get().inner.clone())
-    } else if let Ok(t) = reference.cast::<PyTrajectory>() {
-        RefSource::Trajectory(t.get().inner.clone())
-    } else {
-        RefSource::Points(points_from(reference, "reference")?)
-    };
-    // The trajectory follower on the time-optimal profile, unless the reference is bare
-    // waypoints (which have no timing).
-    let default = match source {
-        RefSource::Points(_) => Follower::Triplet,
-        RefSource::Curve(_) | RefSource::Trajectory(_) => Follower::Trajectory,
-    };
-    let follower = check_follower(py, follower, default)?;
-    let settings = sim_config(py, &base, follower, source.waypoints(), gains)?;
-    detach(py, || simulate_source(&source, follower, &settings))
 }

@@ -601,3 +601,29 @@ def test_bad_wind_and_noise_settings_are_refused(curve: NurbsCurve, settings, me
 def test_a_wind_seed_of_the_wrong_type_is_a_type_error(curve: NurbsCurve) -> None:
     with pytest.raises(TypeError, match="wind_seed"):
         dastar_rs.simulate(curve, wind_seed=1.5)
+
+
+def test_flying_a_curve_again_flies_it_the_same(curve: NurbsCurve) -> None:
+    # A curve no other test flies, so its first flights are computed afresh; flying another curve
+    # in between, or the triplet follower at another spacing, must not leak into its flights.
+    points = np.array([[0.0, 0.0, 2.0], [6.0, 1.0, 2.0], [9.0, 7.0, 2.5], [15.0, 9.0, 2.5]])
+    mine = NurbsCurve.from_waypoints(points, np.zeros(len(points)), alpha=0.4)
+
+    def flights(c: NurbsCurve) -> list[Flight]:
+        return [
+            dastar_rs.simulate(c, follower="trajectory", log_every=1),
+            dastar_rs.simulate(c, follower="triplet", waypoint_spacing_m=1.0),
+            dastar_rs.simulate(c, follower="triplet", waypoint_spacing_m=2.0),
+        ]
+
+    first = flights(mine)
+    other = flights(curve)
+    again = flights(mine)
+    for a, b, c in zip(first, again, other):
+        assert np.array_equal(a.states, b.states) and np.array_equal(a.t, b.t)
+        assert a.metrics == b.metrics
+        assert len(a) != len(c) or not np.array_equal(a.states, c.states)
+    assert not np.array_equal(first[1].states[: len(first[2])], first[2].states[: len(first[1])])
+    # A curve equal in value is the same curve.
+    twin = NurbsCurve.from_waypoints(points.copy(), np.zeros(len(points)), alpha=0.4)
+    assert np.array_equal(dastar_rs.simulate(twin, log_every=1).states, first[0].states)
