@@ -4,8 +4,6 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-use crate::benchmarks::data_dir;
-
 fn dastar(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_dastar"))
         .args(args)
@@ -73,7 +71,7 @@ fn plan_summary_is_readable_and_flags_change_the_search() {
 
 #[test]
 fn plan_on_a_map_file_needs_start_and_goal() {
-    let map = data_dir().join("Simple.3dmap");
+    let map = data_dir_or_skip!().join("Simple.3dmap");
     let map = map.to_str().expect("utf-8 path");
     assert_clean_failure(
         &dastar(&["plan", "--map", map]),
@@ -151,7 +149,7 @@ fn plan_reports_the_algorithm_it_ran() {
 
 #[test]
 fn scen_json_prints_one_object_per_scenario_and_nothing_else() {
-    let dir = data_dir();
+    let dir = data_dir_or_skip!();
     let (map, scen) = (dir.join("Simple.3dmap"), dir.join("Simple.3dmap.3dscen"));
     let out = dastar(&[
         "scen",
@@ -186,7 +184,7 @@ fn scen_json_prints_one_object_per_scenario_and_nothing_else() {
 
 #[test]
 fn scen_text_reports_costs_beside_optima_with_every() {
-    let dir = data_dir();
+    let dir = data_dir_or_skip!();
     let (map, scen) = (dir.join("Simple.3dmap"), dir.join("Simple.3dmap.3dscen"));
     let out = dastar(&[
         "scen",
@@ -212,7 +210,7 @@ fn scen_with_a_malformed_file_names_the_line() {
     std::fs::create_dir_all(&dir).expect("temp dir");
     let bad = dir.join("bad.3dmap");
     std::fs::write(&bad, "voxel 4 4 4\n1 2 3\n1 2\n").expect("write");
-    let scen = data_dir().join("Simple.3dmap.3dscen");
+    let scen = data_dir_or_skip!().join("Simple.3dmap.3dscen");
     let out = dastar(&[
         "scen",
         bad.to_str().expect("utf-8"),
@@ -240,7 +238,7 @@ fn assert_one_line_failure(out: &Output, needle: &str) {
 
 #[test]
 fn fly_on_a_map_file_prints_the_comparison_and_writes_both_files() {
-    let map = data_dir().join("Simple.3dmap");
+    let map = data_dir_or_skip!().join("Simple.3dmap");
     let dir = temp_dir("fly-map");
     let out = dastar(&[
         "fly",
@@ -322,7 +320,7 @@ fn fly_on_a_scene_file_prints_the_comparison() {
 
 #[test]
 fn fly_flag_mistakes_are_one_line_errors() {
-    let map = data_dir().join("Simple.3dmap");
+    let map = data_dir_or_skip!().join("Simple.3dmap");
     let map = map.to_str().expect("utf-8");
     let ends = ["--start", SIMPLE_START, "--goal", SIMPLE_GOAL];
     let with_ends = |extra: &[&str]| {
@@ -371,7 +369,7 @@ fn fly_flag_mistakes_are_one_line_errors() {
 
 #[test]
 fn fly_from_inside_an_obstacle_is_a_clear_error() {
-    let map = data_dir().join("Simple.3dmap");
+    let map = data_dir_or_skip!().join("Simple.3dmap");
     // Voxel (50, 50, 50) is the first one the map lists as blocked.
     let out = dastar(&[
         "fly",

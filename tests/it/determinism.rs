@@ -200,7 +200,7 @@ fn free_pairs(
 #[test]
 fn plan_many_on_any_thread_count_equals_one_by_one_on_a_benchmark_map() {
     use dastar::grid::read_3dmap;
-    let dir = crate::benchmarks::data_dir();
+    let dir = data_dir_or_skip!();
     let grid = read_3dmap(dir.join("Simple.3dmap")).expect("benchmark map loads");
     let scenarios = dastar::grid::read_3dscen(dir.join("Simple.3dmap.3dscen")).expect("scenarios");
     // Every 50th listed scenario: short and long queries alike.

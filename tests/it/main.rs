@@ -1,5 +1,16 @@
 //! Cross-crate integration tests: real benchmark data and the end-to-end path.
 
+/// The benchmark maps' folder ([`benchmarks::data_dir`]), or a return from the test, which
+/// skips it, when the folder is missing.
+macro_rules! data_dir_or_skip {
+    () => {
+        match crate::benchmarks::data_dir() {
+            Some(dir) => dir,
+            None => return,
+        }
+    };
+}
+
 mod alloc;
 mod benchmarks;
 mod cli;

@@ -4,7 +4,7 @@ Measures how long the constructor takes to pack a ``(nx, ny, nz)`` numpy bool ar
 grid's bits, for Fortran-ordered (the grid's own flat order, ``i`` fastest) and C-ordered arrays
 of the MovingAI A1 map's size (896 x 390 x 255, 89 M cells), over a few occupancy patterns:
 
-- ``A1``: the A1 map itself (``shared/data/voxel-benchmarks/A1.3dmap``), if present;
+- ``A1``: the A1 map itself (``$DASTAR_DATA/voxel-benchmarks/A1.3dmap``), if present;
 - ``random 30 %``: each cell occupied with probability 0.3 (seeded);
 - ``alternating``: a 3-D checkerboard, the worst case for run-based packing (every other cell);
 - ``all occupied`` and ``all free``: the dense and empty extremes;
@@ -23,6 +23,7 @@ Run from the repository root after ``make python``::
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -35,7 +36,8 @@ import dastar_rs as ds
 A1_SHAPE = (896, 390, 255)
 # About as many cells, but nx = 1000 is not a multiple of 64: most words start mid-word.
 UNALIGNED_SHAPE = (1000, 1000, 89)
-DEFAULT_MAP = Path(__file__).resolve().parents[3] / "../shared/data/voxel-benchmarks/A1.3dmap"
+# $DASTAR_DATA (default ../shared/data, relative paths from the repository), as the tests read it.
+DEFAULT_MAP = Path(__file__).resolve().parents[3] / os.environ.get("DASTAR_DATA", "../shared/data") / "voxel-benchmarks/A1.3dmap"
 
 
 def best_of(repeat: int, build: Callable[[], ds.VoxelGrid]) -> tuple[float, ds.VoxelGrid]:

@@ -8,9 +8,10 @@ from hypothesis import settings
 
 import dastar_rs
 
-# This file is <repo>/crates/py/tests/conftest.py, so parents[3] is the repository, which sits
-# beside `shared/` on developer machines and in CI alike.
-DATA_DIR = Path(__file__).resolve().parents[4] / "shared" / "data" / "voxel-benchmarks"
+# This file is <repo>/crates/py/tests/conftest.py, so parents[3] is the repository. The data
+# folder is $DASTAR_DATA (default ../shared/data, relative paths from the repository).
+REPOSITORY = Path(__file__).resolve().parents[3]
+DATA_DIR = REPOSITORY / os.environ.get("DASTAR_DATA", "../shared/data") / "voxel-benchmarks"
 
 # No example database (nothing written into the work tree) and no deadline (a first call may
 # build a planner for a large grid). CI replays the same examples on every run.
@@ -20,8 +21,13 @@ settings.load_profile("dastar")
 
 @pytest.fixture(scope="session")
 def data_dir() -> Path:
-    """The MovingAI voxel benchmarks folder."""
-    assert DATA_DIR.is_dir(), f"benchmark data not found at {DATA_DIR}"
+    """The MovingAI voxel benchmarks folder. A test that needs it skips, with the path in its
+    reason, when it is missing, except under ``DASTAR_REQUIRE_DATA=1`` (as in CI), where it fails."""
+    if not DATA_DIR.is_dir():
+        reason = f"benchmark data not found at {DATA_DIR} (set DASTAR_DATA)"
+        if os.environ.get("DASTAR_REQUIRE_DATA") == "1":
+            pytest.fail(f"{reason}; DASTAR_REQUIRE_DATA=1 forbids skipping")
+        pytest.skip(reason)
     return DATA_DIR
 
 
