@@ -5,10 +5,26 @@ SHELL := /bin/bash
 VENV    ?= .venv
 PYTHON  ?= python3
 PY      := $(VENV)/bin/python
-DATA    ?= ../shared/data/voxel-benchmarks
 CARGO   ?= cargo
+# The benchmark data (the MovingAI maps in voxel-benchmarks/); a relative path is from the
+# repository. A test that needs missing data skips with one line naming the path, or fails under
+# DASTAR_REQUIRE_DATA=1 (which .ci/run sets).
+DASTAR_DATA ?= ../shared/data
+export DASTAR_DATA
 
-.PHONY: help run test test-rust test-python test-stubs test-wheel python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight fuzz clean
+# The virtualenv's packages: what dastar_rs, its build, its extras and its lints need...
+PY_CORE = "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5" \
+	"pandas>=2" "pyarrow>=14" "tqdm>=4.60" "ray>=2.40" "matplotlib>=3.8" "mypy>=1.10" "ruff>=0.8"
+# ...and the other implementations the tests check ours against.
+PY_ORACLES = "scipy>=1.13" "pyoctomap==1.2.2" "plyfile>=1.1" "pypcd4>=1.5" "laspy>=2.7" "lazrs>=0.6" "trimesh>=4,<6" \
+	"rtree>=1" "mapbox-earcut>=1" "shapely>=2,<3" "pyproj>=3"
+# What ruff lints and format-checks.
+PY_SOURCES = crates/py/python crates/py/tests crates/py/benchmarks
+# The slow suites, which `make test` runs last: every benchmark map, and the Ray cluster.
+SLOW_RUST = benchmarks::
+SLOW_PYTHON = crates/py/tests/test_sweep_ray.py
+
+.PHONY: help run check test test-rust test-python test-stubs test-wheel test-slow python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight fuzz clean
 
 help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
@@ -16,32 +32,43 @@ help: ## List the targets
 run: ## The main job: plan, smooth, certify and fly A* and DA* on the paper's default scene (writes dastar-out/)
 	$(CARGO) run --release --bin dastar -- fly --out dastar-out
 
-test: test-rust test-python test-stubs test-wheel ## Every Rust and Python test (installs what it needs)
+check: ## Quick feedback, no Python: rustfmt, clippy and the unit and integration tests of the default members
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --all-targets -- -D warnings
+	$(CARGO) test --lib --bins --tests
 
-test-rust: ## Rust unit, property, integration and doc tests
-	$(CARGO) test --workspace --exclude dastar-py
+test: test-rust test-python test-stubs test-wheel test-slow ## Every Rust and Python test, the slow suites last (installs what it needs)
 
-$(VENV)/.installed: crates/py/pyproject.toml Makefile
+test-rust: ## Rust unit, property, integration and doc tests (but the slow suites)
+	$(CARGO) test --workspace --exclude dastar-py -- --skip $(SLOW_RUST)
+
+$(VENV)/.core: crates/py/pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5" \
-		"pandas>=2" "pyarrow>=14" "tqdm>=4.60" "ray>=2.40" "matplotlib>=3.8" "mypy>=1.10" "scipy>=1.13" \
-		"pyoctomap==1.2.2" "plyfile>=1.1" "pypcd4>=1.5" "laspy>=2.7" "lazrs>=0.6" "trimesh>=4,<6" "rtree>=1" "mapbox-earcut>=1" "shapely>=2,<3" "pyproj>=3"
+	$(PY) -m pip install --quiet $(PY_CORE)
 	touch $@
 
-python: $(VENV)/.installed ## Build dastar_rs into the local virtualenv (.venv)
+$(VENV)/.oracles: $(VENV)/.core
+	$(PY) -m pip install --quiet $(PY_ORACLES)
+	touch $@
+
+python: $(VENV)/.core ## Build dastar_rs (release) into the local virtualenv (.venv)
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
 		$(VENV)/bin/maturin develop --quiet --release -m crates/py/Cargo.toml
 
-test-python: python ## Python tests of dastar_rs (pytest + hypothesis)
-	$(PY) -m pytest crates/py/tests -q
+test-python: python $(VENV)/.oracles ## Python tests of dastar_rs (pytest + hypothesis; but the slow suites)
+	$(PY) -m pytest crates/py/tests -q -rs --ignore=$(SLOW_PYTHON)
 
 test-stubs: python ## The .pyi stubs against the built module (mypy stubtest)
 	$(PY) -m mypy.stubtest dastar_rs
 
+test-slow: python ## The slow suites: every benchmark map (Rust) and the Ray cluster (Python)
+	$(CARGO) test --test it -- $(SLOW_RUST)
+	$(PY) -m pytest $(SLOW_PYTHON) -q -rs
+
 WHEEL_VENV ?= .venv-wheel
 
-wheel: $(VENV)/.installed ## The abi3 wheel of dastar_rs into dist/ (release; reuses the build of `make python`)
+wheel: python ## The abi3 wheel of dastar_rs into dist/ (release; packs the build of `make python`, no second build)
 	rm -f dist/dastar_rs-*.whl
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
 		$(VENV)/bin/maturin build --quiet --release -m crates/py/Cargo.toml --out dist
@@ -52,9 +79,11 @@ test-wheel: wheel ## Installs the wheel into a fresh venv holding only numpy and
 	$(WHEEL_VENV)/bin/python -m pip install --quiet "numpy>=2,<3" dist/dastar_rs-*.whl
 	cd /tmp && $(abspath $(WHEEL_VENV))/bin/python $(abspath crates/py/tests/wheel_smoke.py) $(abspath README.md)
 
-lint: ## rustfmt and clippy (warnings are errors)
+lint: $(VENV)/.core ## rustfmt, clippy (warnings are errors), and ruff's lints and format check on the Python
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(PY) -m ruff check $(PY_SOURCES)
+	$(PY) -m ruff format --check $(PY_SOURCES)
 
 fmt: ## Format all Rust code
 	$(CARGO) fmt --all

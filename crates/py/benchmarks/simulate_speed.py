@@ -48,6 +48,31 @@ def best_of(repeat: int, run: Callable[[], Any]) -> float:
     return best
 
 
+def case(curve: Any, other: Any, settings: dict[str, Any], label: str, repeat: int, parts: bool) -> None:
+    """Times one case and prints its table row (and, with ``parts``, where the time goes)."""
+
+    def run() -> ds.Flight:
+        flight = ds.simulate(curve, **settings)
+        _ = (flight.metrics, flight.states, flight.t)
+        return flight
+
+    flight = run()
+    duration = float(flight.t[-1])
+    wall = best_of(repeat, run)
+    print(f"| {label} | {duration:.2f} | {wall * 1e3:.1f} | {duration / wall:,.0f} |")
+    if parts:
+        call = best_of(repeat, lambda: ds.simulate(curve, **settings))
+        metrics = best_of(repeat, lambda: flight.metrics)
+        states = best_of(repeat, lambda: flight.states)
+        times = best_of(repeat, lambda: flight.t)
+        turns = best_of(repeat, lambda: (ds.simulate(curve, **settings), ds.simulate(other, **settings)))
+        print(
+            f"|  parts: simulate() {call * 1e3:.1f} ms, .metrics {metrics * 1e3:.3f} ms, "
+            f".states {states * 1e3:.3f} ms, .t {times * 1e3:.3f} ms, "
+            f"two curves in turn {turns * 1e3:.1f} ms for both | | | | | |"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)
@@ -65,30 +90,8 @@ def main() -> None:
         for wind_name, wind in (("none", {}), ("3 m/s + 1 m/s gusts", WIND)):
             for log_every in (10, 1):
                 settings = dict(follower=follower, dt=0.001, log_every=log_every, **wind)
-
-                def run() -> ds.Flight:
-                    flight = ds.simulate(curve, **settings)
-                    flight.metrics, flight.states, flight.t
-                    return flight
-
-                flight = run()
-                duration = float(flight.t[-1])
-                wall = best_of(args.repeat, run)
-                print(
-                    f"| {follower} | {wind_name} | {1000 // log_every} Hz | {duration:.2f} "
-                    f"| {wall * 1e3:.1f} | {duration / wall:,.0f} |"
-                )
-                if args.parts:
-                    call = best_of(args.repeat, lambda: ds.simulate(curve, **settings))
-                    metrics = best_of(args.repeat, lambda: flight.metrics)
-                    states = best_of(args.repeat, lambda: flight.states)
-                    times = best_of(args.repeat, lambda: flight.t)
-                    turns = best_of(args.repeat, lambda: (ds.simulate(curve, **settings), ds.simulate(other, **settings)))
-                    print(
-                        f"|  parts: simulate() {call * 1e3:.1f} ms, .metrics {metrics * 1e3:.3f} ms, "
-                        f".states {states * 1e3:.3f} ms, .t {times * 1e3:.3f} ms, "
-                        f"two curves in turn {turns * 1e3:.1f} ms for both | | | | | |"
-                    )
+                label = f"{follower} | {wind_name} | {1000 // log_every} Hz"
+                case(curve, other, settings, label, args.repeat, args.parts)
 
 
 if __name__ == "__main__":

@@ -78,15 +78,12 @@ def main() -> None:
         c_order = np.ascontiguousarray(fortran)
         assert fortran.flags.f_contiguous and c_order.flags.c_contiguous
         expected = int(np.count_nonzero(fortran))
-        t_f, grid_f = best_of(args.repeat, lambda: ds.VoxelGrid(fortran))
-        t_c, grid_c = best_of(args.repeat, lambda: ds.VoxelGrid(c_order))
+        t_f, grid_f = best_of(args.repeat, lambda occupancy=fortran: ds.VoxelGrid(occupancy))
+        t_c, grid_c = best_of(args.repeat, lambda occupancy=c_order: ds.VoxelGrid(occupancy))
         assert grid_f.occupied_count == expected, (name, grid_f.occupied_count, expected)
         assert grid_f == grid_c, f"{name}: the C- and Fortran-order grids differ"
         shape = "x".join(map(str, fortran.shape))
-        print(
-            f"{name:<14} {shape:<14} {expected / fortran.size:>8.1%} "
-            f"{t_f * 1e3:>9.1f} {t_c * 1e3:>9.1f}"
-        )
+        print(f"{name:<14} {shape:<14} {expected / fortran.size:>8.1%} {t_f * 1e3:>9.1f} {t_c * 1e3:>9.1f}")
         del fortran, c_order, grid_f, grid_c
 
 

@@ -312,8 +312,10 @@ def test_the_paper_pid_preset_and_its_refinement() -> None:
     # The paper's gains are far too soft for this vehicle (see PidGains::paper): it overshoots.
     assert paper.metrics["max_tracking_error_m"] > 2.0 * ours.metrics["max_tracking_error_m"]
     # pid_* refine the preset whatever the keyword order: these are our default gains again.
-    for gains in ({"pid": "paper", "pid_kp": 3.0, "pid_ki": 0.5, "pid_kd": 0.0},
-                  {"pid_kp": 3.0, "pid_ki": 0.5, "pid_kd": 0.0, "pid": "paper"}):
+    for gains in (
+        {"pid": "paper", "pid_kp": 3.0, "pid_ki": 0.5, "pid_kd": 0.0},
+        {"pid_kp": 3.0, "pid_ki": 0.5, "pid_kd": 0.0, "pid": "paper"},
+    ):
         np.testing.assert_array_equal(dastar_rs.simulate(SQUARE, **gains).states, ours.states)
     np.testing.assert_array_equal(dastar_rs.simulate(SQUARE, pid="default").states, ours.states)
 
@@ -321,14 +323,34 @@ def test_the_paper_pid_preset_and_its_refinement() -> None:
 def test_the_advertised_defaults_are_the_defaults(curve: NurbsCurve) -> None:
     """Spelling out the documented defaults changes nothing."""
     triplet = {
-        "log_every": 10, "goal_tolerance_m": 0.3, "goal_speed_mps": 0.5, "initial_state": None,
-        "mass_kg": 0.1, "pd_roll": (3402.97, 116.67), "pd_pitch": (3402.97, 116.67),
-        "p_yaw_rate": 1950.0, "p_thrust": 3900.0, "gravity": 9.81, "v_max_mps": 5.0,
-        "kp_pos": 0.7, "r_reach_m": 2.0, "advance_near_aim": True, "pid": "default",
-        "pid_kp": 3.0, "pid_ki": 0.5, "pid_kd": 0.0, "pid_integral_limit_mps2": 2.0,
-        "pid_output_limit_mps2": 4.0, "pid_derivative_filter_s": 0.02,
-        "max_tilt_rad": math.radians(30.0), "min_thrust_to_weight": 0.2, "max_thrust_to_weight": 2.0,
-        "yaw": "hold", "yaw_rad": 0.0, "yaw_gain_per_s": 2.0, "max_yaw_rate_rad_s": 1.5,
+        "log_every": 10,
+        "goal_tolerance_m": 0.3,
+        "goal_speed_mps": 0.5,
+        "initial_state": None,
+        "mass_kg": 0.1,
+        "pd_roll": (3402.97, 116.67),
+        "pd_pitch": (3402.97, 116.67),
+        "p_yaw_rate": 1950.0,
+        "p_thrust": 3900.0,
+        "gravity": 9.81,
+        "v_max_mps": 5.0,
+        "kp_pos": 0.7,
+        "r_reach_m": 2.0,
+        "advance_near_aim": True,
+        "pid": "default",
+        "pid_kp": 3.0,
+        "pid_ki": 0.5,
+        "pid_kd": 0.0,
+        "pid_integral_limit_mps2": 2.0,
+        "pid_output_limit_mps2": 4.0,
+        "pid_derivative_filter_s": 0.02,
+        "max_tilt_rad": math.radians(30.0),
+        "min_thrust_to_weight": 0.2,
+        "max_thrust_to_weight": 2.0,
+        "yaw": "hold",
+        "yaw_rad": 0.0,
+        "yaw_gain_per_s": 2.0,
+        "max_yaw_rate_rad_s": 1.5,
     }
     np.testing.assert_array_equal(dastar_rs.simulate(SQUARE, **triplet).states, dastar_rs.simulate(SQUARE).states)
     np.testing.assert_array_equal(
@@ -389,7 +411,10 @@ def test_yaw_policies() -> None:
         ({"yaw": "north"}, r"^yaw must be one of \[\"hold\", \"face_velocity\"\], got 'north'$"),
         ({"yaw_min_speed_mps": 1.0}, r"^yaw_min_speed_mps is a setting of yaw='face_velocity', but this flight uses yaw='hold'$"),
         ({"yaw": "face_velocity", "yaw_rad": 1.0}, r"^yaw_rad is a setting of yaw='hold'"),
-        ({"acceleration_feedforward": False}, r"^acceleration_feedforward is a setting of follower='trajectory', but this flight uses follower='triplet'$"),
+        (
+            {"acceleration_feedforward": False},
+            r"^acceleration_feedforward is a setting of follower='trajectory', but this flight uses follower='triplet'$",
+        ),
         ({"Pid_kp": 1.0}, r"^unknown simulation setting 'Pid_kp'; the settings are dt, max_time_s, .*pid_kp"),
     ],
 )
@@ -400,7 +425,9 @@ def test_bad_settings_name_the_key(gains: dict, message: str) -> None:
 
 def test_triplet_settings_with_the_trajectory_follower(curve: NurbsCurve) -> None:
     for key, value in (("r_reach_m", 1.0), ("advance_near_aim", False)):
-        with pytest.raises(InvalidInputError, match=rf"^{key} is a setting of follower='triplet', but this flight uses follower='trajectory'$"):
+        with pytest.raises(
+            InvalidInputError, match=rf"^{key} is a setting of follower='triplet', but this flight uses follower='trajectory'$"
+        ):
             dastar_rs.simulate(curve, follower="trajectory", **{key: value})
 
 
@@ -475,8 +502,7 @@ def test_fly_takes_the_triplet_reach_and_supervisor_settings(scene) -> None:
 
     default = flown()
     # The documented defaults, spelled out, give the same flight bit for bit.
-    assert flown(triplet_reach="clearance", reach_gain=3.0, reach_min_m=0.1,
-                 slack_speed_gain=1.0, slack_speed_min_mps=0.3) == default
+    assert flown(triplet_reach="clearance", reach_gain=3.0, reach_min_m=0.1, slack_speed_gain=1.0, slack_speed_min_mps=0.3) == default
     # Without the supervisor the flight is faster; a stricter one is slower, a looser one faster.
     unsupervised = flown(slack_speed_gain=0.0)
     assert unsupervised["reach_time_s"] < default["reach_time_s"]
@@ -540,13 +566,9 @@ def test_reprs_print_python_values() -> None:
 
 
 def test_the_default_follower_is_the_trajectory_one_where_there_is_a_profile(curve: NurbsCurve) -> None:
-    np.testing.assert_array_equal(
-        dastar_rs.simulate(curve).states, dastar_rs.simulate(curve, follower="trajectory").states
-    )
+    np.testing.assert_array_equal(dastar_rs.simulate(curve).states, dastar_rs.simulate(curve, follower="trajectory").states)
     # A bare waypoint array has no timing: the triplet follower.
-    np.testing.assert_array_equal(
-        dastar_rs.simulate(SQUARE).states, dastar_rs.simulate(SQUARE, follower="triplet").states
-    )
+    np.testing.assert_array_equal(dastar_rs.simulate(SQUARE).states, dastar_rs.simulate(SQUARE, follower="triplet").states)
 
 
 def test_fly_reports_the_safety_metrics(scene) -> None:

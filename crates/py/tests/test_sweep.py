@@ -6,10 +6,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-import dastar_rs as ds
 import numpy as np
 import pandas as pd
 import pytest
+
+import dastar_rs as ds
 from dastar_rs import sweep
 from dastar_rs.sweep.tasks import _map_endpoints
 
@@ -23,9 +24,7 @@ def without_walls(df: pd.DataFrame) -> pd.DataFrame:
 def test_plan_rows_are_the_planners_results_in_product_order() -> None:
     df = sweep.run("plan", params={"obstacles": [5, 10], "heuristic": ["octile", "density"]}, seeds=[3, 1], workers=1, progress=False)
     assert list(df.columns[:5]) == ["task", "obstacles", "heuristic", "seed", "length_m"]
-    assert list(zip(df.obstacles, df.heuristic, df.seed)) == [
-        (o, h, s) for o in (5, 10) for h in ("octile", "density") for s in (3, 1)
-    ]
+    assert list(zip(df.obstacles, df.heuristic, df.seed)) == [(o, h, s) for o in (5, 10) for h in ("octile", "density") for s in (3, 1)]
     assert df["error"].isna().all()
     assert all(c.endswith("_wall_s") for c in df.columns[list(df.columns).index("error") + 1 :])
     for row in df.itertuples():
@@ -177,7 +176,22 @@ def test_a_setting_the_library_does_not_know_is_a_refused_cell() -> None:
 
 
 def test_the_command_line_reports_refused_cells_and_fails_only_when_strict(tmp_path: Path) -> None:
-    args = [sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "algorithm=jps", "--param", "weight=1,2", "--seeds", "0:2", "--no-progress", "--workers", "1"]
+    args = [
+        sys.executable,
+        "-m",
+        "dastar_rs.sweep",
+        "--task",
+        "plan",
+        "--param",
+        "algorithm=jps",
+        "--param",
+        "weight=1,2",
+        "--seeds",
+        "0:2",
+        "--no-progress",
+        "--workers",
+        "1",
+    ]
     done = subprocess.run(args, capture_output=True, text=True, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     cli = pd.read_csv(io.StringIO(done.stdout))
@@ -188,13 +202,31 @@ def test_the_command_line_reports_refused_cells_and_fails_only_when_strict(tmp_p
     assert done.stderr.strip().splitlines()[-1] == f"1 of 2 cells refused; first: {reason}"
     strict = subprocess.run([*args, "--strict", "--out", str(tmp_path / "s")], capture_output=True, text=True, cwd=tmp_path)
     assert strict.returncode == 1
-    assert strict.stderr.strip().splitlines()[-2:] == ["4 rows (0 failed) in " + str(tmp_path / "s"), f"1 of 2 cells refused; first: {reason}"]
+    assert strict.stderr.strip().splitlines()[-2:] == [
+        "4 rows (0 failed) in " + str(tmp_path / "s"),
+        f"1 of 2 cells refused; first: {reason}",
+    ]
     calm = subprocess.run([*args[:6], "weight=1", *args[7:], "--strict"], capture_output=True, text=True, cwd=tmp_path)
     assert calm.returncode == 0 and "refused" not in calm.stderr
 
 
 def test_the_command_line_prints_the_same_table(tmp_path: Path) -> None:
-    args = [sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "obstacles=5,10", "--param", "size_m=40x30x20", "--seeds", "0:2", "--no-progress", "--workers", "1"]
+    args = [
+        sys.executable,
+        "-m",
+        "dastar_rs.sweep",
+        "--task",
+        "plan",
+        "--param",
+        "obstacles=5,10",
+        "--param",
+        "size_m=40x30x20",
+        "--seeds",
+        "0:2",
+        "--no-progress",
+        "--workers",
+        "1",
+    ]
     out = subprocess.run(args, capture_output=True, text=True, check=True, cwd=tmp_path)
     cli = pd.read_csv(io.StringIO(out.stdout))
     api = sweep.run("plan", params={"obstacles": [5, 10], "size_m": ["40x30x20"]}, seeds=range(2), workers=1, progress=False)
@@ -204,7 +236,9 @@ def test_the_command_line_prints_the_same_table(tmp_path: Path) -> None:
         assert cli[col].tolist() == api[col].tolist(), col
     parquet = subprocess.run([*args, "--out", str(tmp_path / "s")], capture_output=True, text=True, check=True)
     assert "4 rows (0 failed)" in parquet.stderr
-    bad = subprocess.run([sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "obstacles"], capture_output=True, text=True)
+    bad = subprocess.run(
+        [sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "obstacles"], capture_output=True, text=True
+    )
     assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1].startswith("error: --param")
     # An --out that cannot be a directory is one error line too (found by test_fuzz_api).
     (tmp_path / "a-file").write_text("not a directory")
@@ -234,7 +268,11 @@ def test_table2_summarises_its_rows() -> None:
     assert table.reduction_pct_mean[0] == mean and table.reduction_pct_ci95[0] == half
     assert table.astar_ms_mean[0] == pytest.approx(astar[astar.obstacles == 5].plan_wall_s.mean() * 1e3)
     assert table.dastar_ms_max[1] == pytest.approx(dastar[dastar.obstacles == 15].path_wall_s.max() * 1e3)
-    for name, rows_, values in (("astar_ms", astar, astar.plan_wall_s * 1e3), ("dastar_ms", dastar, dastar.path_wall_s * 1e3), ("reduction_pct", dastar, dastar.reduction_pct)):
+    for name, rows_, values in (
+        ("astar_ms", astar, astar.plan_wall_s * 1e3),
+        ("dastar_ms", dastar, dastar.path_wall_s * 1e3),
+        ("reduction_pct", dastar, dastar.reduction_pct),
+    ):
         for i, o in enumerate((5, 15)):
             x = values[rows_.obstacles == o].to_numpy(float)  # numpy's statistics, not ours
             assert table[f"{name}_mean"][i] == pytest.approx(x.mean(), rel=1e-12)
@@ -249,7 +287,14 @@ def test_table2_is_summarised_by_the_rust_reproduction() -> None:
     from dastar_rs._dastar_rs import _stats, _table2_summary
 
     (row,) = _table2_summary([5, 5, 5, 5], ["astar", "dastar", "astar", "dastar"], [2.0, 4.0, None, 8.0], [None, 3.0, None, 5.0])
-    assert row == {"obstacles": 5, "astar_ms": (2.0, 2.0, 2.0, 1), "dastar_ms": (4.0, 8.0, 6.0, 2), "reduction_pct": (3.0, 5.0, 4.0, 2), "astar_failures": 1, "dastar_failures": 0}
+    assert row == {
+        "obstacles": 5,
+        "astar_ms": (2.0, 2.0, 2.0, 1),
+        "dastar_ms": (4.0, 8.0, 6.0, 2),
+        "reduction_pct": (3.0, 5.0, 4.0, 2),
+        "astar_failures": 1,
+        "dastar_failures": 0,
+    }
     assert _stats([3.0, 1.0, 2.0]) == (1.0, 3.0, 2.0, 3) and _stats([]) is None
     with pytest.raises(ds.InvalidInputError, match="equally long"):
         _table2_summary([5], ["astar", "dastar"], [1.0], [None])

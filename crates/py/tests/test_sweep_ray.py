@@ -137,7 +137,9 @@ def test_two_node_loopback_cluster_gives_the_local_rows(local_rows: pd.DataFrame
             nodes.append(
                 subprocess.Popen(
                     in_namespace(ns, RAY, "start", f"--address={address}", *common),
-                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=ENV,
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                    env=ENV,
                 )  # fmt: skip
             )
             deadline = time.monotonic() + 90

@@ -48,9 +48,7 @@ from __future__ import annotations
 try:
     import pandas  # type: ignore[import-untyped]  # noqa: F401
 except ImportError as _err:  # pragma: no cover - exercised in the wheel smoke test
-    raise ImportError(
-        "dastar_rs.sweep needs pandas: pip install 'dastar-rs[ray]' (pandas, pyarrow, tqdm, ray)"
-    ) from _err
+    raise ImportError("dastar_rs.sweep needs pandas: pip install 'dastar-rs[ray]' (pandas, pyarrow, tqdm, ray)") from _err
 
 from .cli import main
 from .params import PARAMS, TASKS, VARIANTS, Param

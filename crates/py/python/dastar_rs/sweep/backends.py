@@ -17,7 +17,9 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def _local(task: str, units: list[tuple[dict[str, Any], list[int]]], workers: int, finished: Callable[[list[dict[str, Any]]], None]) -> None:
+def _local(
+    task: str, units: list[tuple[dict[str, Any], list[int]]], workers: int, finished: Callable[[list[dict[str, Any]]], None]
+) -> None:
     """The local backend: ``workers`` spawned processes (fork is unsafe once the extension's
     threads exist), or this process for one worker."""
     if workers == 1 or len(units) == 1:
@@ -55,8 +57,7 @@ def _ray(
             maps[name] = ray.put(f.read())
     remote = ray.remote(num_cpus=1, max_retries=2)(_run_chunk)
     pending = [
-        remote.remote(task, settings, seeds, maps.get(str(settings.get("map"))) if "map" in settings else None)
-        for settings, seeds in units
+        remote.remote(task, settings, seeds, maps.get(str(settings.get("map"))) if "map" in settings else None) for settings, seeds in units
     ]
     while pending:
         ready, pending = ray.wait(pending, num_returns=1)

@@ -31,7 +31,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m dastar_rs.sweep",
         description="Run a dastar study over seeds and parameters (one row per combination and seed).",
-        epilog="parameters: " + ", ".join(f"{p.name} ({p.doc})" for p in PARAMS) + "; variant: "
+        epilog="parameters: "
+        + ", ".join(f"{p.name} ({p.doc})" for p in PARAMS)
+        + "; variant: "
         + "; ".join(f"{t}: {', '.join(v)}" for t, v in VARIANTS.items()),
     )
     parser.add_argument("--task", choices=TASKS, default="plan_path")
@@ -40,8 +42,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         action="append",
         default=[],
         metavar="NAME=V1,V2",
-        help="a swept parameter (repeatable); values of a vector parameter are separated by ';' "
-        "(--param 'wind_mps=3,0,0;0,0,0')",
+        help="a swept parameter (repeatable); values of a vector parameter are separated by ';' (--param 'wind_mps=3,0,0;0,0,0')",
     )
     parser.add_argument("--seeds", default="0:10", help="'0:1000', '7' or '1,5,9' (default 0:10)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local")

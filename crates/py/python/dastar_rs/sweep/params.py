@@ -65,7 +65,9 @@ PARAMS: tuple[Param, ...] = (
     Param("w_alt", float, _every("w_alt"), "Density-A* altitude weight"),
     Param("w_obs", float, _every("w_obs"), "Density-A* obstacle-density weight"),
     Param("penalty", str, _every("penalty"), "'heuristic' or 'edge_cost'"),
-    Param("algorithm", str, {"plan": ("algorithm",)}, "the search: 'astar', 'jps' or 'auto' (plan only: the path generator picks by itself)"),
+    Param(
+        "algorithm", str, {"plan": ("algorithm",)}, "the search: 'astar', 'jps' or 'auto' (plan only: the path generator picks by itself)"
+    ),
     Param("weight", float, _every("weight"), "weighted A*: the cost found is at most weight x the optimum (>= 1)"),
     # The path generator (the safety zone also inflates the bare search's grid).
     Param("uav_radius_m", float, {"plan": (), **_smoothed("uav_radius_m")}, "UAV radius: safety zone and certified sphere, m"),
@@ -110,7 +112,6 @@ parameter a variant sets cannot be swept beside it)."""
 # The paper's start and goal, 2.5 m in from opposite ground corners of the map.
 _START = (2.5, 2.5, 1.5)
 _CORNER_INSET_M = 2.5
-
 
 
 def _convert(param: Param, value: Any) -> Any:

@@ -8,7 +8,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any, Optional
 
 import numpy as np
-
 import pandas as pd  # type: ignore[import-untyped]
 
 from .params import _BY_NAME, PARAMS
@@ -27,7 +26,6 @@ _FLOAT_METRICS = frozenset(
 )  # fmt: skip
 _INT_METRICS = frozenset({"nodes", "expanded", "generated", "waypoints", "refinements"})
 _BOOL_METRICS = frozenset({"certified", "reached"})
-
 
 
 def _key(task: str, settings: Mapping[str, Any], seed: int, keys: Sequence[str]) -> tuple[Any, ...]:

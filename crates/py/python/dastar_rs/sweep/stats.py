@@ -8,7 +8,6 @@ from collections.abc import Sequence
 from typing import Any, Callable, Union
 
 import numpy as np
-
 import pandas as pd  # type: ignore[import-untyped]
 
 from dastar_rs._dastar_rs import _stats
@@ -136,6 +135,7 @@ def summarize(df: pd.DataFrame, by: Union[str, Sequence[str]], metrics: Sequence
 def markdown(table: pd.DataFrame, digits: int = 2) -> str:
     """``table`` as a Markdown table, each ``X_mean`` / ``X_ci95`` pair shown as ``mean ± ci``
     (``_min`` / ``_max`` columns left out)."""
+
     def pair(mean: str, ci: str) -> Callable[[Any], str]:
         return lambda r: f"{r[mean]:.{digits}f} ± {r[ci]:.{digits}f}"
 

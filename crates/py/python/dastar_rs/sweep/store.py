@@ -23,7 +23,9 @@ def _read_done(out: str) -> list[pd.DataFrame]:
 def _write_part(out: str, df: pd.DataFrame) -> None:
     """Writes one chunk's rows as a new parquet part, atomically (a crash leaves no half file)."""
     os.makedirs(out, exist_ok=True)
-    digest = hashlib.sha1(pd.util.hash_pandas_object(df.drop(columns=[c for c in df if c.endswith("_wall_s")]), index=False).values.tobytes()).hexdigest()[:16]
+    digest = hashlib.sha1(
+        pd.util.hash_pandas_object(df.drop(columns=[c for c in df if c.endswith("_wall_s")]), index=False).values.tobytes()
+    ).hexdigest()[:16]
     name = f"part-{time.time_ns()}-{digest}.parquet"
     tmp = os.path.join(out, f".{name}.tmp")
     df.to_parquet(tmp, index=False)

@@ -160,7 +160,6 @@ _ROW_ERRORS = (
 )
 
 
-
 def _run_chunk(task: str, settings: dict[str, Any], seeds: list[int], map_source: Any = None) -> list[dict[str, Any]]:
     """The rows of one (combination, seed chunk): the unit of work of both backends."""
     effective = _effective(task, settings)
