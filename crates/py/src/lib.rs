@@ -4,7 +4,8 @@
 //! binding file is thin: it converts Python values, calls the dastar crates and converts back.
 //!
 //! - [`grid`]: `VoxelGrid` and `Scene`, numpy arrays in and out.
-//! - [`planner`]: `Planner`, the `Path` it returns and the `Waypoints` `Path.simplify` keeps.
+//! - [`planner`]: `Planner`, the `PlannedPath` it returns and the `Waypoints`
+//!   `PlannedPath.simplify` keeps.
 //! - [`nurbs`]: `NurbsCurve`, the speed profiles `time_optimal` and `trapezoidal`, `Trajectory`.
 //! - [`world`]: `ObstacleWorld` and the `Certificate` of a swept-sphere check.
 //! - [`pipeline`]: `Pipeline`, `plan_path` and the `PipelineResult` of every stage.

@@ -1,4 +1,4 @@
-//! `Planner`, the `Path` it returns, and the `Waypoints` that `Path.simplify` keeps.
+//! `Planner`, the `PlannedPath` it returns, and the `Waypoints` that `PlannedPath.simplify` keeps.
 
 use std::sync::Mutex;
 
@@ -227,7 +227,7 @@ impl PyPlanner {
 
     /// Plans from each row of `starts` to the same row of `goals` (`(Q, 3)` world points, metres)
     /// on `threads` threads (`None`: every core), one search workspace per thread, with the GIL
-    /// released. Returns a list in input order holding a `Path`, or for a query that failed the
+    /// released. Returns a list in input order holding a `PlannedPath`, or for a query that failed the
     /// exception instance `plan` would have raised (returned, not raised).
     #[pyo3(signature = (starts, goals, *, threads = None))]
     fn plan_many(
@@ -386,7 +386,7 @@ impl PyPlanner {
 }
 
 /// A path through cell centres, start first, as a planner returns it.
-#[pyclass(name = "Path", module = "dastar_rs", frozen)]
+#[pyclass(name = "PlannedPath", module = "dastar_rs", frozen)]
 pub struct PyPath {
     /// The path.
     path: PlannedPath,
@@ -512,7 +512,7 @@ impl PyPath {
 
     fn __repr__(&self) -> String {
         format!(
-            "Path(nodes={}, cost={:?}, length_m={:?}, expanded={})",
+            "PlannedPath(nodes={}, cost={:?}, length_m={:?}, expanded={})",
             self.path.len(),
             self.path.cost,
             self.path.length_m,
@@ -521,7 +521,7 @@ impl PyPath {
     }
 }
 
-/// The simplified path: the path nodes `Path.simplify` kept, start and goal included, each with
+/// The simplified path: the path nodes `PlannedPath.simplify` kept, start and goal included, each with
 /// its `d_obs`.
 #[pyclass(name = "Waypoints", module = "dastar_rs", frozen)]
 pub struct PyWaypoints {

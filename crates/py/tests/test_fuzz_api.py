@@ -98,7 +98,7 @@ def objects() -> dict[str, Any]:
         "VoxelGrid": [grid, inflated, tiny, full],
         "Scene": [scene, empty_scene],
         "Planner": planners,
-        "Path": [path, path2],
+        "PlannedPath": [path, path2],
         "Waypoints": [waypoints, path2.simplify(check_line_of_sight=False)],
         "NurbsCurve": [curve, line, segment],
         "Trajectory": [trajectory, ds.trapezoidal(line, samples=3, max_spacing_m=None)],
@@ -615,15 +615,15 @@ FUZZ: dict[str, Spec] = {
         },
         receiver="Planner",
     ),
-    # --- Path and Waypoints
-    "Path.simplify": Spec(
+    # --- PlannedPath and Waypoints
+    "PlannedPath.simplify": Spec(
         {
             "density_threshold": either(num(0.0, 1.0)),
             "angle_threshold_deg": either(num(0.0, 180.0)),
             "uav_radius_m": either(num(0.0, 2.0)),
             "check_line_of_sight": either(st.booleans()),
         },
-        receiver="Path",
+        receiver="PlannedPath",
     ),
     # --- NurbsCurve
     "NurbsCurve.__new__": Spec(
@@ -689,7 +689,7 @@ FUZZ: dict[str, Spec] = {
 }
 
 # Classes without a constructor: calling them must raise TypeError, whatever the arguments.
-for _name in ("Path", "Waypoints", "Trajectory", "ObstacleWorld", "Certificate", "PipelineResult", "Flight", "FlyResult"):
+for _name in ("PlannedPath", "Waypoints", "Trajectory", "ObstacleWorld", "Certificate", "PipelineResult", "Flight", "FlyResult"):
     FUZZ[f"{_name}.__new__"] = Spec(positional=3)
 
 # Special methods every class may define: called on every instance with junk.

@@ -187,7 +187,7 @@ def test_advertised_defaults_are_the_rust_defaults() -> None:
     planner = dastar_rs.Planner(scene.voxelize(1.0).inflate(0.5), heuristic="density")
     path = planner.plan(start, goal)
 
-    simplify = advertised_defaults(dastar_rs.Path.simplify)
+    simplify = advertised_defaults(dastar_rs.PlannedPath.simplify)
     np.testing.assert_array_equal(path.simplify().source_index, path.simplify(**simplify).source_index)
 
     waypoints = path.simplify()

@@ -16,7 +16,7 @@ from dastar_rs import (
     DastarError,
     InvalidInputError,
     NurbsCurve,
-    Path,
+    PlannedPath,
     Pipeline,
     PipelineResult,
     Scene,
@@ -54,7 +54,7 @@ def u_turn_grid() -> VoxelGrid:
 
 
 def test_every_stage_is_available(scene: Scene, result: PipelineResult) -> None:
-    assert isinstance(result.raw, Path)
+    assert isinstance(result.raw, PlannedPath)
     assert isinstance(result.waypoints, Waypoints)
     assert isinstance(result.curve, NurbsCurve)
     assert isinstance(result.certificate, Certificate)

@@ -134,7 +134,7 @@ def test_start_equals_goal() -> None:
 
 def test_path_repr() -> None:
     path = Planner(VoxelGrid(np.zeros((3, 1, 1), dtype=bool))).plan_cells((0, 0, 0), (2, 0, 0))
-    assert repr(path) == f"Path(nodes=3, cost=2.0, length_m=2.0, expanded={path.expanded})"
+    assert repr(path) == f"PlannedPath(nodes=3, cost=2.0, length_m=2.0, expanded={path.expanded})"
 
 
 def test_arrays_are_fresh_copies() -> None:

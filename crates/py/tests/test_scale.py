@@ -39,7 +39,7 @@ def test_plan_many_matches_one_by_one_plans_in_order(heuristic: str) -> None:
             assert isinstance(result, type(e)), (result, e)
             assert str(result) == str(e)
             continue
-        assert isinstance(result, dastar_rs.Path)
+        assert isinstance(result, dastar_rs.PlannedPath)
         np.testing.assert_array_equal(result.cells, expected.cells)
         assert result.cost == expected.cost
     assert 0 < failures < len(starts)
@@ -47,7 +47,7 @@ def test_plan_many_matches_one_by_one_plans_in_order(heuristic: str) -> None:
     for threads in (None, 1):
         again = planner.plan_many(starts, goals, threads=threads)
         for a, b in zip(got, again):
-            if isinstance(a, dastar_rs.Path):
+            if isinstance(a, dastar_rs.PlannedPath):
                 np.testing.assert_array_equal(a.cells, b.cells)
             else:
                 assert type(a) is type(b) and str(a) == str(b)
@@ -121,6 +121,6 @@ def test_plan_many_is_bit_identical_on_one_two_and_three_threads(simple_map: das
         for threads in (1, 2, 3):
             batch = Planner(simple_map, heuristic=heuristic).plan_many(starts, goals, threads=threads)
             for a, b in zip(one_by_one, batch):
-                assert isinstance(b, dastar_rs.Path)
+                assert isinstance(b, dastar_rs.PlannedPath)
                 assert a.nodes.tobytes() == b.nodes.tobytes(), (heuristic, threads)
                 assert (a.cost, a.length_m, a.expanded, a.generated) == (b.cost, b.length_m, b.expanded, b.generated)

@@ -161,7 +161,7 @@ def test_a_non_numeric_reference_is_a_type_error() -> None:
 def test_fly_smoothed_returns_every_stage_and_the_flight(scene, follower: str) -> None:
     run = dastar_rs.fly(scene, START, GOAL, follower=follower)
     assert isinstance(run, FlyResult)
-    assert isinstance(run.raw, dastar_rs.Path)
+    assert isinstance(run.raw, dastar_rs.PlannedPath)
     assert isinstance(run.waypoints, dastar_rs.Waypoints)
     assert isinstance(run.curve, NurbsCurve)
     assert run.certificate.ok

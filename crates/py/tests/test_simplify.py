@@ -1,4 +1,4 @@
-"""Path.simplify: the paper's waypoint selection, the line-of-sight repair, and bad input."""
+"""PlannedPath.simplify: the paper's waypoint selection, the line-of-sight repair, and bad input."""
 
 import math
 
@@ -7,13 +7,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from dastar_rs import InvalidInputError, Path, Planner, Scene, VoxelGrid, Waypoints
+from dastar_rs import InvalidInputError, PlannedPath, Planner, Scene, VoxelGrid, Waypoints
 
 START, GOAL = (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)
 
 
 @pytest.fixture(scope="module")
-def city() -> tuple[VoxelGrid, Path]:
+def city() -> tuple[VoxelGrid, PlannedPath]:
     """The paper's 60 x 50 x 20 city with 10 buildings (seed 7), inflated by 0.5 m, and the
     Density-A* path across it."""
     grid = Scene.random_urban(obstacles=10, seed=7).voxelize(1.0).inflate(0.5)
@@ -21,7 +21,7 @@ def city() -> tuple[VoxelGrid, Path]:
 
 
 @pytest.fixture(scope="module")
-def u_turn() -> Path:
+def u_turn() -> PlannedPath:
     """A path that has to turn around the end of a wall (x = 10, y < 15)."""
     occ = np.zeros((21, 20, 3), dtype=bool)
     occ[10, :15, :] = True
@@ -45,7 +45,7 @@ def blocked_legs(points: np.ndarray, occupancy: np.ndarray, resolution: float = 
     return bad
 
 
-def test_waypoints_are_a_subsequence_with_the_ends(city: tuple[VoxelGrid, Path]) -> None:
+def test_waypoints_are_a_subsequence_with_the_ends(city: tuple[VoxelGrid, PlannedPath]) -> None:
     _, path = city
     waypoints = path.simplify()
     assert isinstance(waypoints, Waypoints)
@@ -62,7 +62,7 @@ def test_waypoints_are_a_subsequence_with_the_ends(city: tuple[VoxelGrid, Path])
     assert repr(waypoints) == f"Waypoints(len={k})"
 
 
-def test_defaults_are_the_documented_values(city: tuple[VoxelGrid, Path]) -> None:
+def test_defaults_are_the_documented_values(city: tuple[VoxelGrid, PlannedPath]) -> None:
     _, path = city
     default = path.simplify()
     explicit = path.simplify(
@@ -71,14 +71,14 @@ def test_defaults_are_the_documented_values(city: tuple[VoxelGrid, Path]) -> Non
     np.testing.assert_array_equal(default.source_index, explicit.source_index)
 
 
-def test_the_kept_polyline_is_collision_free(city: tuple[VoxelGrid, Path]) -> None:
+def test_the_kept_polyline_is_collision_free(city: tuple[VoxelGrid, PlannedPath]) -> None:
     grid, path = city
     assert path.grid == grid
     waypoints = path.simplify()
     assert blocked_legs(waypoints.points, grid.occupancy) == []
 
 
-def test_line_of_sight_repair_puts_back_nodes(u_turn: Path) -> None:
+def test_line_of_sight_repair_puts_back_nodes(u_turn: PlannedPath) -> None:
     """Without the check, the kept turning nodes cut through the wall; with it, dropped nodes
     come back until no leg does."""
     occupancy = u_turn.grid.occupancy
@@ -90,7 +90,7 @@ def test_line_of_sight_repair_puts_back_nodes(u_turn: Path) -> None:
     assert len(repaired) > len(paper)
 
 
-def test_extra_clearance_checks_a_further_inflated_grid(city: tuple[VoxelGrid, Path]) -> None:
+def test_extra_clearance_checks_a_further_inflated_grid(city: tuple[VoxelGrid, PlannedPath]) -> None:
     grid, path = city
     waypoints = path.simplify(uav_radius_m=0.5)
     thicker = grid.inflate(0.5).occupancy
@@ -108,7 +108,7 @@ def test_a_straight_path_keeps_only_its_ends() -> None:
     np.testing.assert_array_equal(waypoints.source_index, [0, 29])
 
 
-def test_the_thresholds_select_dense_and_turning_nodes(city: tuple[VoxelGrid, Path]) -> None:
+def test_the_thresholds_select_dense_and_turning_nodes(city: tuple[VoxelGrid, PlannedPath]) -> None:
     _, path = city
     d = path.d_obs
     # Angle 180°: no node turns more, so besides the ends only density rules keep nodes.
@@ -129,7 +129,7 @@ def test_the_thresholds_select_dense_and_turning_nodes(city: tuple[VoxelGrid, Pa
     st.floats(0.0, 180.0),
     st.floats(0.0, 180.0),
 )
-def test_higher_thresholds_keep_a_subset(city: tuple[VoxelGrid, Path], d1: float, d2: float, a1: float, a2: float) -> None:
+def test_higher_thresholds_keep_a_subset(city: tuple[VoxelGrid, PlannedPath], d1: float, d2: float, a1: float, a2: float) -> None:
     _, path = city
     (d1, d2), (a1, a2) = sorted((d1, d2)), sorted((a1, a2))
     loose = path.simplify(density_threshold=d1, angle_threshold_deg=a1, check_line_of_sight=False)
@@ -150,13 +150,13 @@ def test_higher_thresholds_keep_a_subset(city: tuple[VoxelGrid, Path], d1: float
         ({"uav_radius_m": math.nan}, r"uav_radius_m"),
     ],
 )
-def test_invalid_thresholds(city: tuple[VoxelGrid, Path], kwargs: dict, message: str) -> None:
+def test_invalid_thresholds(city: tuple[VoxelGrid, PlannedPath], kwargs: dict, message: str) -> None:
     _, path = city
     with pytest.raises(InvalidInputError, match=message):
         path.simplify(**kwargs)
 
 
-def test_arguments_are_keyword_only(city: tuple[VoxelGrid, Path]) -> None:
+def test_arguments_are_keyword_only(city: tuple[VoxelGrid, PlannedPath]) -> None:
     _, path = city
     with pytest.raises(TypeError):
         path.simplify(0.3)  # type: ignore[misc]

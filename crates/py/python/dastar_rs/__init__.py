@@ -36,7 +36,13 @@ Two optional modules are imported on demand: :mod:`dastar_rs.sweep` runs studies
 parameters on a process pool or a Ray cluster (``pip install 'dastar-rs[ray]'``), and
 :mod:`dastar_rs.plot` draws runs, speed profiles and studies with matplotlib
 (``pip install 'dastar-rs[plot]'``).
+
+A planner returns a :class:`PlannedPath`. Its old name ``Path``, which clashes with
+:class:`pathlib.Path`, still works for one release and warns (``DeprecationWarning``).
 """
+
+import warnings
+from typing import Any
 
 from dastar_rs._dastar_rs import (
     BudgetExhaustedError,
@@ -51,9 +57,9 @@ from dastar_rs._dastar_rs import (
     NoPathError,
     NurbsCurve,
     ObstacleWorld,
-    Path,
     Pipeline,
     PipelineResult,
+    PlannedPath,
     Planner,
     Scene,
     SceneGenerationError,
@@ -82,9 +88,9 @@ __all__ = [
     "NoPathError",
     "NurbsCurve",
     "ObstacleWorld",
-    "Path",
     "Pipeline",
     "PipelineResult",
+    "PlannedPath",
     "Planner",
     "Scene",
     "SceneGenerationError",
@@ -99,3 +105,15 @@ __all__ = [
     "trapezoidal",
     "write_mcap",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """``Path``, the deprecated name of :class:`PlannedPath`, with a ``DeprecationWarning``."""
+    if name == "Path":
+        warnings.warn(
+            "dastar_rs.Path is deprecated, use dastar_rs.PlannedPath (Path clashes with pathlib.Path); it goes in the next release",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return PlannedPath
+    raise AttributeError(f"module 'dastar_rs' has no attribute {name!r}")

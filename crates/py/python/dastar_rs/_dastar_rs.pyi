@@ -27,9 +27,9 @@ __all__ = [
     "NoPathError",
     "NurbsCurve",
     "ObstacleWorld",
-    "Path",
     "Pipeline",
     "PipelineResult",
+    "PlannedPath",
     "Planner",
     "Scene",
     "SceneGenerationError",
@@ -422,7 +422,7 @@ class Planner:
                 or a weight above 1.
         """
 
-    def plan(self, start: _Point, goal: _Point) -> Path:
+    def plan(self, start: _Point, goal: _Point) -> PlannedPath:
         """Plans from the cell containing world point ``start`` to the one containing ``goal``.
         Releases the GIL.
 
@@ -439,10 +439,10 @@ class Planner:
         goals: npt.ArrayLike,
         *,
         threads: Optional[int] = None,
-    ) -> list[Union[Path, DastarError]]:
+    ) -> list[Union[PlannedPath, DastarError]]:
         """Plans from each row of ``starts`` to the same row of ``goals`` (``(Q, 3)`` world
         points, metres) on ``threads`` threads (``None``: every core), one search workspace per
-        thread, with the GIL released. Returns a list in input order: a :class:`Path`, or for a
+        thread, with the GIL released. Returns a list in input order: a :class:`PlannedPath`, or for a
         query that failed the exception instance :meth:`plan` would have raised, returned rather
         than raised (like ``asyncio.gather(return_exceptions=True)``). Each result equals what
         :meth:`plan` gives for that query.
@@ -452,7 +452,7 @@ class Planner:
                 or ``threads`` is below 1.
         """
 
-    def plan_cells(self, start_cell: _Cell, goal_cell: _Cell) -> Path:
+    def plan_cells(self, start_cell: _Cell, goal_cell: _Cell) -> PlannedPath:
         """Plans from cell ``start_cell`` to cell ``goal_cell``. Releases the GIL.
 
         Raises:
@@ -508,7 +508,7 @@ class Planner:
         """The search that runs (what ``"auto"`` picked)."""
 
 @final
-class Path:
+class PlannedPath:
     """A path through cell centres, start first, as a planner returns it."""
 
     @property
@@ -590,7 +590,7 @@ class Path:
 
 @final
 class Waypoints:
-    """The simplified path: the nodes :meth:`Path.simplify` kept, start and goal included, each
+    """The simplified path: the nodes :meth:`PlannedPath.simplify` kept, start and goal included, each
     with its ``d_obs``. Feed them to :meth:`NurbsCurve.from_waypoints`."""
 
     @property
@@ -608,7 +608,7 @@ class Waypoints:
 
     @property
     def nodes(self) -> npt.NDArray[np.float64]:
-        """``(K, 4)`` rows ``(x, y, z, d_obs)``, like :attr:`Path.nodes`."""
+        """``(K, 4)`` rows ``(x, y, z, d_obs)``, like :attr:`PlannedPath.nodes`."""
 
     def __len__(self) -> int:
         """Number of waypoints."""
@@ -1004,7 +1004,7 @@ class Pipeline:
                 ``penalty="heuristic"`` is the paper's Eq. 5 as printed (weight 1), which on a
                 1 km city takes minutes where this takes a fraction of a second.
             density_threshold, angle_threshold_deg, check_line_of_sight: the simplification, as
-                for :meth:`Path.simplify`.
+                for :meth:`PlannedPath.simplify`.
             degree, alpha, w_low, w_high, eps, knots: the curve, as for
                 :meth:`NurbsCurve.from_waypoints`; ``alpha`` is the first mobility setting
                 tried.
@@ -1053,7 +1053,7 @@ class PipelineResult:
     """Every stage's output of one :meth:`Pipeline.run` or :func:`plan_path`."""
 
     @property
-    def raw(self) -> Path:
+    def raw(self) -> PlannedPath:
         """The Density-A* path on the inflated grid."""
 
     @property
@@ -1210,7 +1210,7 @@ class FlyResult:
     ``smooth=False`` skipped them) and the :class:`Flight`."""
 
     @property
-    def raw(self) -> Path:
+    def raw(self) -> PlannedPath:
         """The search path on the inflated grid (flown node by node when ``smooth=False``)."""
 
     @property
