@@ -4,12 +4,15 @@
 //! binding file is thin: it converts Python values, calls the dastar crates and converts back.
 //!
 //! - [`grid`]: `VoxelGrid` and `Scene`, numpy arrays in and out.
-//! - [`planner`]: `Planner`, the `Path` it returns and the `Waypoints` `Path.simplify` keeps.
+//! - [`planner`]: `Planner`, the `PlannedPath` it returns and the `Waypoints`
+//!   `PlannedPath.simplify` keeps.
 //! - [`nurbs`]: `NurbsCurve`, the speed profiles `time_optimal` and `trapezoidal`, `Trajectory`.
 //! - [`world`]: `ObstacleWorld` and the `Certificate` of a swept-sphere check.
 //! - [`pipeline`]: `Pipeline`, `plan_path` and the `PipelineResult` of every stage.
-//! - [`sim`]: `GuidanceModel` (MATLAB's, NED), `simulate` and its `Flight`, `fly` and its
-//!   `FlyResult`, `write_mcap`.
+//! - [`sim`]: `GuidanceModel` (MATLAB's, NED), the `Flight` and the simulation settings.
+//! - [`simulate`]: `simulate`, which flies a waypoint array, a curve or a trajectory.
+//! - [`fly`]: `fly` and its `FlyResult`, `write_mcap`.
+//! - [`reproduce`]: the statistics of the paper's tables, for `dastar_rs.sweep`.
 //! - [`errors`]: the `DastarError` exception tree and the bridge from the Rust error types.
 //!
 //! Every call that may take long (planning, building a planner, inflating, distance fields,
@@ -27,7 +30,9 @@ pub mod nurbs;
 pub mod pipeline;
 pub mod planner;
 mod reach;
+pub mod reproduce;
 pub mod sim;
+pub mod simulate;
 pub mod world;
 
 use pyo3::prelude::*;
@@ -71,10 +76,12 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PyGuidanceModel>()?;
     m.add_class::<sim::PyFlight>()?;
     m.add_class::<fly::PyFlyResult>()?;
-    m.add_function(wrap_pyfunction!(sim::py_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::py_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fly::fly, m)?)?;
     m.add_function(wrap_pyfunction!(fly::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::stats, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::table2_summary, m)?)?;
     m.add("DastarError", py.get_type::<errors::DastarError>())?;
     let invalid_input: &Bound<'_, PyType> = errors::invalid_input_type(py)?;
     m.add("InvalidInputError", invalid_input)?;

@@ -2,7 +2,6 @@
 chunking, resumable from parquet, and the command line gives the same table."""
 
 import io
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +12,7 @@ import pytest
 
 import dastar_rs as ds
 from dastar_rs import sweep
+from dastar_rs.sweep.tasks import _map_endpoints
 
 START, GOAL = (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)
 
@@ -24,9 +24,7 @@ def without_walls(df: pd.DataFrame) -> pd.DataFrame:
 def test_plan_rows_are_the_planners_results_in_product_order() -> None:
     df = sweep.run("plan", params={"obstacles": [5, 10], "heuristic": ["octile", "density"]}, seeds=[3, 1], workers=1, progress=False)
     assert list(df.columns[:5]) == ["task", "obstacles", "heuristic", "seed", "length_m"]
-    assert list(zip(df.obstacles, df.heuristic, df.seed)) == [
-        (o, h, s) for o in (5, 10) for h in ("octile", "density") for s in (3, 1)
-    ]
+    assert list(zip(df.obstacles, df.heuristic, df.seed)) == [(o, h, s) for o in (5, 10) for h in ("octile", "density") for s in (3, 1)]
     assert df["error"].isna().all()
     assert all(c.endswith("_wall_s") for c in df.columns[list(df.columns).index("error") + 1 :])
     for row in df.itertuples():
@@ -120,7 +118,7 @@ def test_map_files_pick_endpoints_from_the_seed(tmp_path: Path) -> None:
     assert df.error.isna().all() and len(set(df.length_m)) > 1
     grid = ds.VoxelGrid(occ)
     for row in df.itertuples():
-        start, goal = sweep._map_endpoints(grid, 0.0, row.seed)
+        start, goal = _map_endpoints(grid, 0.0, row.seed)
         assert ds.Planner(grid).plan(start, goal).length_m == row.length_m
 
 
@@ -141,13 +139,94 @@ def test_bad_studies_are_refused(task: str, params: dict, message: str) -> None:
         sweep.run(task, params=params, seeds=1, workers=1, progress=False)
 
 
-def test_a_setting_the_library_refuses_raises() -> None:
-    with pytest.raises(ds.InvalidInputError):
-        sweep.run("plan", params={"heuristic": ["telepathy"]}, seeds=1, workers=1, progress=False)
+REFUSING = {"algorithm": ["jps"], "weight": [1.0, 2.0]}
+
+
+def test_a_refused_cell_becomes_rows_and_the_study_goes_on(tmp_path: Path) -> None:
+    grid = ds.Scene.random_urban(seed=0).voxelize(1.0).inflate(0.5)
+    with pytest.raises(ds.InvalidInputError) as refusal:  # the library's own refusal
+        ds.Planner(grid, algorithm="jps", weight=2.0)
+    out = tmp_path / "study.parquet"
+    df = sweep.run("plan", params=REFUSING, seeds=range(2), workers=1, out=out, progress=False)
+    assert list(zip(df.weight, df.seed)) == [(1.0, 0), (1.0, 1), (2.0, 0), (2.0, 1)]
+    ok, refused = df[df.weight == 1.0], df[df.weight == 2.0]
+    assert ok.error.isna().all() and ok.error_type.isna().all()
+    for row in ok.itertuples():
+        path = ds.Planner(ds.Scene.random_urban(seed=row.seed).voxelize(1.0).inflate(0.5), algorithm="jps").plan(START, GOAL)
+        assert (row.length_m, row.expanded) == (path.length_m, path.expanded)
+    assert (refused.error_type == "InvalidInputError").all()
+    assert (refused.error == f"InvalidInputError: {refusal.value}").all()
+    assert refused[["length_m", "cost", "expanded", "plan_wall_s"]].isna().all().all()
+    assert sweep.refusals(df) == (1, 2, f"InvalidInputError: {refusal.value}")
+    # A resumed study skips the refused rows as it skips the others.
+    parts = sorted(out.iterdir())
+    again = sweep.run("plan", params=REFUSING, seeds=range(2), workers=1, out=out, progress=False)
+    assert sorted(out.iterdir()) == parts
+    pd.testing.assert_frame_equal(again, df)
+    # Two workers give the same rows.
+    two = sweep.run("plan", params=REFUSING, seeds=range(2), workers=2, chunk_size=1, progress=False)
+    pd.testing.assert_frame_equal(without_walls(two), without_walls(df))
+
+
+def test_a_setting_the_library_does_not_know_is_a_refused_cell() -> None:
+    df = sweep.run("plan", params={"heuristic": ["telepathy", "octile"]}, seeds=1, workers=1, progress=False)
+    assert df.error_type[0] == "InvalidInputError" and df.error_type.isna().tolist() == [False, True]
+    assert "telepathy" in df.error[0] and np.isnan(df.length_m[0]) and df.length_m[1] > 0
+    assert sweep.refusals(df)[:2] == (1, 2)
+
+
+def test_the_command_line_reports_refused_cells_and_fails_only_when_strict(tmp_path: Path) -> None:
+    args = [
+        sys.executable,
+        "-m",
+        "dastar_rs.sweep",
+        "--task",
+        "plan",
+        "--param",
+        "algorithm=jps",
+        "--param",
+        "weight=1,2",
+        "--seeds",
+        "0:2",
+        "--no-progress",
+        "--workers",
+        "1",
+    ]
+    done = subprocess.run(args, capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    cli = pd.read_csv(io.StringIO(done.stdout))
+    api = sweep.run("plan", params=REFUSING, seeds=range(2), workers=1, progress=False)
+    assert list(cli.columns) == list(api.columns)
+    assert cli.error_type.fillna("").tolist() == api.error_type.fillna("").tolist()
+    reason = api.error[api.error.notna()].iloc[0]
+    assert done.stderr.strip().splitlines()[-1] == f"1 of 2 cells refused; first: {reason}"
+    strict = subprocess.run([*args, "--strict", "--out", str(tmp_path / "s")], capture_output=True, text=True, cwd=tmp_path)
+    assert strict.returncode == 1
+    assert strict.stderr.strip().splitlines()[-2:] == [
+        "4 rows (0 failed) in " + str(tmp_path / "s"),
+        f"1 of 2 cells refused; first: {reason}",
+    ]
+    calm = subprocess.run([*args[:6], "weight=1", *args[7:], "--strict"], capture_output=True, text=True, cwd=tmp_path)
+    assert calm.returncode == 0 and "refused" not in calm.stderr
 
 
 def test_the_command_line_prints_the_same_table(tmp_path: Path) -> None:
-    args = [sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "obstacles=5,10", "--param", "size_m=40x30x20", "--seeds", "0:2", "--no-progress", "--workers", "1"]
+    args = [
+        sys.executable,
+        "-m",
+        "dastar_rs.sweep",
+        "--task",
+        "plan",
+        "--param",
+        "obstacles=5,10",
+        "--param",
+        "size_m=40x30x20",
+        "--seeds",
+        "0:2",
+        "--no-progress",
+        "--workers",
+        "1",
+    ]
     out = subprocess.run(args, capture_output=True, text=True, check=True, cwd=tmp_path)
     cli = pd.read_csv(io.StringIO(out.stdout))
     api = sweep.run("plan", params={"obstacles": [5, 10], "size_m": ["40x30x20"]}, seeds=range(2), workers=1, progress=False)
@@ -157,7 +236,9 @@ def test_the_command_line_prints_the_same_table(tmp_path: Path) -> None:
         assert cli[col].tolist() == api[col].tolist(), col
     parquet = subprocess.run([*args, "--out", str(tmp_path / "s")], capture_output=True, text=True, check=True)
     assert "4 rows (0 failed)" in parquet.stderr
-    bad = subprocess.run([sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "obstacles"], capture_output=True, text=True)
+    bad = subprocess.run(
+        [sys.executable, "-m", "dastar_rs.sweep", "--task", "plan", "--param", "obstacles"], capture_output=True, text=True
+    )
     assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1].startswith("error: --param")
     # An --out that cannot be a directory is one error line too (found by test_fuzz_api).
     (tmp_path / "a-file").write_text("not a directory")
@@ -187,8 +268,40 @@ def test_table2_summarises_its_rows() -> None:
     assert table.reduction_pct_mean[0] == mean and table.reduction_pct_ci95[0] == half
     assert table.astar_ms_mean[0] == pytest.approx(astar[astar.obstacles == 5].plan_wall_s.mean() * 1e3)
     assert table.dastar_ms_max[1] == pytest.approx(dastar[dastar.obstacles == 15].path_wall_s.max() * 1e3)
+    for name, rows_, values in (
+        ("astar_ms", astar, astar.plan_wall_s * 1e3),
+        ("dastar_ms", dastar, dastar.path_wall_s * 1e3),
+        ("reduction_pct", dastar, dastar.reduction_pct),
+    ):
+        for i, o in enumerate((5, 15)):
+            x = values[rows_.obstacles == o].to_numpy(float)  # numpy's statistics, not ours
+            assert table[f"{name}_mean"][i] == pytest.approx(x.mean(), rel=1e-12)
+            assert table[f"{name}_min"][i] == pytest.approx(x.min(), rel=1e-12)
+            assert table[f"{name}_max"][i] == pytest.approx(x.max(), rel=1e-12)
+    assert list(table.astar_failed) == [0, 0] and list(table.dastar_failed) == [0, 0]
     text = sweep.markdown(table)
     assert "| obstacles | maps | astar_ms |" in text and " ± " in text
+
+
+def test_table2_is_summarised_by_the_rust_reproduction() -> None:
+    from dastar_rs._dastar_rs import _stats, _table2_summary
+
+    (row,) = _table2_summary([5, 5, 5, 5], ["astar", "dastar", "astar", "dastar"], [2.0, 4.0, None, 8.0], [None, 3.0, None, 5.0])
+    assert row == {
+        "obstacles": 5,
+        "astar_ms": (2.0, 2.0, 2.0, 1),
+        "dastar_ms": (4.0, 8.0, 6.0, 2),
+        "reduction_pct": (3.0, 5.0, 4.0, 2),
+        "astar_failures": 1,
+        "dastar_failures": 0,
+    }
+    assert _stats([3.0, 1.0, 2.0]) == (1.0, 3.0, 2.0, 3) and _stats([]) is None
+    with pytest.raises(ds.InvalidInputError, match="equally long"):
+        _table2_summary([5], ["astar", "dastar"], [1.0], [None])
+    with pytest.raises(ds.InvalidInputError, match="algorithm"):
+        _table2_summary([5], ["bfs"], [1.0], [None])
+    with pytest.raises(ds.InvalidInputError, match="time_ms"):
+        _table2_summary([5], ["astar"], [float("nan")], [None])
 
 
 def test_table4_summarises_the_four_variants() -> None:
