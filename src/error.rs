@@ -38,18 +38,22 @@ pub enum Error {
         /// The centre of that cell, metres.
         point: Point3<f64>,
     },
-    /// No smoothed curve could be certified collision-free: raising the mobility setting up to
-    /// `alpha_tried` and inserting `refinements` control points left the swept UAV sphere
+    /// No smoothed curve could be certified collision-free, and the straight-legs fallback was
+    /// off ([`crate::pipeline::PipelineConfig::straight_legs`]): raising the mobility setting up
+    /// to `alpha_tried` and inserting `refinements` control points left the swept UAV sphere
     /// touching an obstacle. Fields describe the last collision found.
     #[error(
-        "no collision-free smooth curve: after raising alpha to {alpha_tried} and inserting {refinements} control points, the UAV sphere still touches obstacle {obstacle} at ({:.3}, {:.3}, {:.3}) m (sample segment {segment_index})",
-        point.x, point.y, point.z
+        "no collision-free smooth curve: after raising alpha to {alpha_tried} and {}, the UAV sphere still touches obstacle {obstacle} at ({:.3}, {:.3}, {:.3}) m (sample segment {segment_index}); try straight_legs = true, a larger max_refinements, a finer resolution or a smaller UAV radius",
+        refinement_story(*refinements, *budget_spent), point.x, point.y, point.z
     )]
     Uncertifiable {
         /// The highest mobility setting tried on the final waypoints.
         alpha_tried: f64,
         /// Control points inserted before giving up.
         refinements: usize,
+        /// Whether the refinement budget (`max_refinements`) ran out; `false` when no span near
+        /// the collision had a dropped path node left to put back.
+        budget_spent: bool,
         /// The segment of the sampled curve (from sample `segment_index` to the next) where the
         /// sphere first touches.
         segment_index: usize,
@@ -57,6 +61,23 @@ pub enum Error {
         point: Point3<f64>,
         /// The obstacle touched: its index in [`crate::grid::ObstacleWorld::boxes`].
         obstacle: usize,
+    },
+    /// A straight leg between two nodes of the search path comes within the UAV radius of an
+    /// obstacle: the grid's safety zone (cell centres farther than the radius from every
+    /// obstacle) lets the path itself pass closer between two cells.
+    #[error(
+        "the planned path itself passes within the {uav_radius_m} m UAV radius of obstacle {obstacle} at ({:.3}, {:.3}, {:.3}) m (before path node {node}); try a finer resolution or a smaller UAV radius",
+        point.x, point.y, point.z
+    )]
+    PathTouches {
+        /// The path node that ends the leg.
+        node: usize,
+        /// The sphere's centre at first contact, metres.
+        point: Point3<f64>,
+        /// The obstacle touched: its index in [`crate::grid::ObstacleWorld::boxes`].
+        obstacle: usize,
+        /// The radius swept, metres.
+        uav_radius_m: f64,
     },
     /// Reading or writing a file failed.
     #[error("cannot write {}: {source}", path.display())]
@@ -75,6 +96,20 @@ pub enum Error {
         /// What the plotting library reported.
         reason: String,
     },
+}
+
+/// What refinement did, for [`Error::Uncertifiable`]'s message.
+fn refinement_story(refinements: usize, budget_spent: bool) -> String {
+    match (refinements, budget_spent) {
+        (0, false) => "finding no dropped path node near the collision to put back".to_owned(),
+        (n, false) => format!(
+            "putting back {n} path nodes as control points, until none was left near the collision"
+        ),
+        (0, true) => "with refinement off (max_refinements = 0)".to_owned(),
+        (n, true) => {
+            format!("putting back {n} path nodes as control points (all max_refinements allows)")
+        }
+    }
 }
 
 /// `Result` with [`Error`].

@@ -1,4 +1,4 @@
-//! The end-to-end path generator (DESIGN.md, decision 8): scene or grid → safety zone →
+//! The end-to-end path generator (`docs/design.md`, decision 8): scene or grid → safety zone →
 //! Density-A* → simplification → density-weighted NURBS → certification against the obstacles →
 //! time-optimal speed profile.
 //!
@@ -15,8 +15,35 @@
 //! ([`PipelineConfig::alpha_step`], up to [`PipelineConfig::max_alpha`]) and the curve re-fitted;
 //! if it still collides at the top of that ladder, one dropped path node is put back as a control
 //! point near the collision and the ladder starts again from the configured α, up to
-//! [`PipelineConfig::max_refinements`] times. If nothing works the query fails with
-//! [`Error::Uncertifiable`]: an uncertified curve is never returned.
+//! [`PipelineConfig::max_refinements`] times. An uncertified curve is never returned.
+//!
+//! # When smoothing is hard
+//!
+//! Where the inflated free space is thin (a real scan's free space grown by the radius can be a
+//! shell a few millimetres thick; the procedural city's narrow streets) a smooth curve that
+//! strays a centimetre from the grid path touches. The path generator then tries, in order:
+//!
+//! 1. **The smooth curve** ([`PathForm::Smooth`]): the α ladder and refinement above.
+//! 2. **Straight legs** ([`PathForm::StraightLegs`], unless
+//!    [`PipelineConfig::straight_legs`] is off): the polyline through the simplified
+//!    waypoints, as a degree-1 curve. Each leg is swept with the UAV sphere; a leg that touches
+//!    is replaced by the legs through the search path's own nodes between its two waypoints
+//!    (collinear runs merged). The speed profile comes to rest at every corner
+//!    ([`Pipeline::speed_profile`]), so the speed and acceleration limits hold along the whole
+//!    path, and the curve has no curvature between corners.
+//!
+//! The certificate is the same in both: the sphere of the UAV radius swept along the whole
+//! reference (plus the chord margin for a curve; a polyline needs none). Only when a leg between
+//! two nodes of the search path itself touches (the grid lets the path closer than the radius)
+//! does the query fail, with [`Error::PathTouches`]. The result's `form` says which one flies.
+//!
+//! Where the curve fails it cuts a corner: on the 1 km city's failing queries the search path
+//! keeps 1.58 m from every building and the straight legs 1.41 m, while the fitted curve comes
+//! within the 0.5 m radius, so it strays more than 0.9 m from the legs; with 7–20 mm of
+//! room in real scans no fit is that exact. Planning with a clearance margin above the radius
+//! (not tried here: the grid cannot give margin where the free space is a thin shell) and
+//! smoothing inside convex free corridors (not implemented) would keep a curve where the map
+//! allows it.
 //!
 //! ```
 //! use dastar::pipeline::{Pipeline, PipelineConfig};
@@ -46,184 +73,41 @@
 use std::time::{Duration, Instant};
 
 use dastar_grid::{Certificate, ObstacleWorld, Scene, VoxelGrid};
-use dastar_nurbs::{NurbsCurve, SmoothingConfig, SpeedLimits, Trajectory, time_optimal};
-use dastar_planner::{PlannedPath, Planner, PlannerConfig, SimplifyConfig, Waypoints, simplify};
+use dastar_nurbs::{NurbsCurve, SmoothingConfig, Trajectory, time_optimal};
+use dastar_planner::{PlannedPath, Planner, Waypoints, simplify};
 use nalgebra::Point3;
 
 use crate::{Error, Result};
 
-/// The most samples one certification uses; past it the spacing grows (and the chord margin
-/// with it, so the certificate stays sound). 2²² samples is 420 km of curve at 0.1 m.
-pub const MAX_CERTIFY_SAMPLES: usize = 1 << 22;
+mod config;
+mod legs;
 
-/// The most mobility settings one certification tries (see [`PipelineConfig::alpha_step`]).
-pub const MAX_ALPHA_RUNGS: f64 = 1000.0;
+pub use config::{DEFAULT_UAV_RADIUS_M, MAX_ALPHA_RUNGS, MAX_CERTIFY_SAMPLES, PipelineConfig};
+
+/// Which reference a query produced (see the [module documentation](self) for the order in
+/// which they are tried).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PathForm {
+    /// The density-weighted NURBS through the waypoints, certified at some α of the ladder.
+    Smooth,
+    /// The straight legs between the waypoints (a degree-1 curve), certified leg by leg; the
+    /// speed profile comes to rest at every corner.
+    StraightLegs,
+}
+
+impl PathForm {
+    /// A short name for tables and JSON: `"smooth"` or `"straight_legs"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Smooth => "smooth",
+            Self::StraightLegs => "straight_legs",
+        }
+    }
+}
 
 /// Relative slack on the arc length between two samples in the chord margin: covers the
 /// arc-length quadrature's 1e-9 relative tolerance with room to spare.
 const ARC_LENGTH_SLACK: f64 = 1e-7;
-
-/// How a [`Pipeline`] turns a map and two points into a certified curve and a speed profile.
-///
-/// Public fields; [`PipelineConfig::validate`] checks them all (and [`Pipeline::from_scene`] /
-/// [`Pipeline::from_grid`] call it).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PipelineConfig {
-    /// UAV radius, metres: the safety zone added to the obstacles before planning, and the radius
-    /// of the sphere swept along the curve for certification.
-    pub uav_radius_m: f64,
-    /// Cell size, metres, at which [`Pipeline::from_scene`] voxelizes a scene. Ignored by
-    /// [`Pipeline::from_grid`], which keeps the grid's own resolution.
-    pub resolution_m: f64,
-    /// The search.
-    pub planner: PlannerConfig,
-    /// Waypoint selection (the paper's §2.2.1 plus line of sight on the inflated grid).
-    pub simplify: SimplifyConfig,
-    /// The NURBS fit; its `alpha` is the first mobility setting tried.
-    pub smoothing: SmoothingConfig,
-    /// Limits and discretisation of the time-optimal speed profile.
-    pub speed: SpeedLimits,
-    /// Arc-length spacing, metres, of the curve samples handed to the certification.
-    pub certify_spacing_m: f64,
-    /// How much α grows per re-fit after a collision.
-    pub alpha_step: f64,
-    /// The highest α tried before control points are inserted, in `[smoothing.alpha, 1]`; equal
-    /// to `smoothing.alpha` to keep α fixed.
-    pub max_alpha: f64,
-    /// How many control points may be inserted (one per refinement) before giving up; 0 turns
-    /// refinement off.
-    pub max_refinements: usize,
-    /// Bound the curve's curvature by the clearance at its waypoints
-    /// ([`dastar_nurbs::clearance_curvature_bound`] with each waypoint's distance to the nearest
-    /// obstacle minus `uav_radius_m`; the tighter of that and `smoothing.max_curvature_per_m`).
-    /// `false` keeps Eq. 8's weights (and only `smoothing.max_curvature_per_m`, if set).
-    pub bound_curvature: bool,
-}
-
-impl Default for PipelineConfig {
-    /// - `uav_radius_m = 0.5`: ours; the radius the paper's map set-up uses throughout
-    ///   ([`dastar_grid::UrbanSceneConfig`]'s default).
-    /// - `resolution_m = 1.0`: the paper's 1 m grid (§2).
-    /// - `planner = PlannerConfig::density_aware()`: DA* that scales — the paper's Table 1
-    ///   penalties charged on edges under a weighted A* whose cost is at most 1.5× the optimal
-    ///   penalised cost. [`PipelineConfig::paper`] uses the paper's Eq. 5 as printed.
-    /// - `simplify = SimplifyConfig::default()`: its documented thresholds; its extra
-    ///   `uav_radius_m` stays 0 because the grid is already inflated.
-    /// - `smoothing = SmoothingConfig::default()`: cubic, α = 0.5, Eq. 8's `w_low = 0.5`,
-    ///   `w_high = 10` (Table 1).
-    /// - `speed = SpeedLimits::default()`: `v_max = 5 m/s` (the paper's Table 3), `a_max = 2 m/s²`
-    ///   (ours).
-    /// - `certify_spacing_m = 0.1`: ours; a tenth of a cell, so the chord between two samples
-    ///   strays from a curve of curvature κ by at most κ·0.01/8 m (1.25 mm at κ = 1/m).
-    /// - `alpha_step = 0.1`, `max_alpha = 1.0`: ours; six fits from the default α = 0.5 to
-    ///   α = 1, the top of Eq. 8's range ("α can be increased", §2.2.2).
-    /// - `max_refinements = 8`: ours; each inserts one control point, and on the paper's maps a
-    ///   collision that survives α = 1 is fixed by one or two.
-    /// - `bound_curvature = true`: a reference a vehicle can turn (issue 10); Eq. 8 alone leaves
-    ///   near-corners with curvature up to about 115 m⁻¹ on the paper's maps.
-    fn default() -> Self {
-        Self {
-            uav_radius_m: 0.5,
-            resolution_m: 1.0,
-            planner: PlannerConfig::density_aware(),
-            simplify: SimplifyConfig::default(),
-            smoothing: SmoothingConfig::default(),
-            speed: SpeedLimits::default(),
-            certify_spacing_m: 0.1,
-            alpha_step: 0.1,
-            max_alpha: 1.0,
-            max_refinements: 8,
-            bound_curvature: true,
-        }
-    }
-}
-
-impl PipelineConfig {
-    /// [`PipelineConfig::default`] with the paper's DA* as printed
-    /// ([`PlannerConfig::paper_density`]: Eq. 5, penalties in the heuristic), as the `dastar
-    /// reproduce` commands run it.
-    pub fn paper() -> Self {
-        Self {
-            planner: PlannerConfig::paper_density(),
-            ..Self::default()
-        }
-    }
-
-    /// Checks every field, the nested configurations included.
-    ///
-    /// # Errors
-    /// [`Error::InvalidConfig`] naming the field: `uav_radius_m` must be finite and ≥ 0,
-    /// `resolution_m`, `certify_spacing_m` and `alpha_step` finite and > 0, `max_alpha` in
-    /// `[smoothing.alpha, 1]`. [`Error::Plan`] for an invalid `planner` or `simplify`,
-    /// [`Error::Nurbs`] for an invalid `smoothing` or `speed` (each naming its own field).
-    pub fn validate(&self) -> Result<()> {
-        let bad = |field, reason| Err(Error::InvalidConfig { field, reason });
-        if !(self.uav_radius_m.is_finite() && self.uav_radius_m >= 0.0) {
-            return bad(
-                "uav_radius_m",
-                format!(
-                    "must be a finite number of metres ≥ 0, got {}",
-                    self.uav_radius_m
-                ),
-            );
-        }
-        for (field, value) in [
-            ("resolution_m", self.resolution_m),
-            ("certify_spacing_m", self.certify_spacing_m),
-            ("alpha_step", self.alpha_step),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return bad(field, format!("must be finite and > 0, got {value}"));
-            }
-        }
-        self.planner.validate()?;
-        self.simplify.validate()?;
-        self.smoothing.validate()?;
-        self.speed.validate()?;
-        if !(self.max_alpha >= self.smoothing.alpha && self.max_alpha <= 1.0) {
-            return bad(
-                "max_alpha",
-                format!(
-                    "must lie in [smoothing.alpha, 1] = [{}, 1], got {}",
-                    self.smoothing.alpha, self.max_alpha
-                ),
-            );
-        }
-        // A step too small for the range would make the ladder endless (or absurdly long).
-        let rungs = (self.max_alpha - self.smoothing.alpha) / self.alpha_step;
-        if rungs > MAX_ALPHA_RUNGS {
-            return bad(
-                "alpha_step",
-                format!(
-                    "gives {rungs:.0} mobility settings between smoothing.alpha and max_alpha; at most {MAX_ALPHA_RUNGS} are allowed, got {}",
-                    self.alpha_step
-                ),
-            );
-        }
-        Ok(())
-    }
-
-    /// The mobility settings tried in order: `smoothing.alpha`, then up by `alpha_step` while
-    /// below `max_alpha`, then `max_alpha` itself (once, even when a step lands on it).
-    pub fn alpha_ladder(&self) -> Vec<f64> {
-        let first = self.smoothing.alpha;
-        let mut ladder = vec![first];
-        if !(self.alpha_step > 0.0 && self.max_alpha > first) {
-            return ladder;
-        }
-        // Steps counted from `first`, so rounding does not accumulate; a step within 1e-9 of the
-        // top is the top.
-        for k in 1usize.. {
-            let alpha = first + k as f64 * self.alpha_step;
-            if alpha >= self.max_alpha - 1e-9 {
-                break;
-            }
-            ladder.push(alpha);
-        }
-        ladder.push(self.max_alpha);
-        ladder
-    }
-}
 
 /// Wall time of each stage of one query. Stages that ran several times (re-fits, repeated
 /// certifications) are summed.
@@ -254,18 +138,23 @@ impl StageTimings {
     }
 }
 
-/// A certified smooth curve and every stage that led to it: the output of
-/// [`Pipeline::run_without_speed_profile`] and [`Pipeline::smooth_path`].
+/// A certified curve (smooth, or the straight legs) and every stage that led to it: the output
+/// of [`Pipeline::run_without_speed_profile`] and [`Pipeline::smooth_path`].
 #[derive(Clone, Debug)]
 pub struct CertifiedPath {
     /// The Density-A* path on the inflated grid.
     pub raw: PlannedPath,
     /// The control points of [`curve`](Self::curve): the simplified waypoints plus any nodes
-    /// of `raw` that refinement put back (`source_index` says which node each one is).
+    /// of `raw` that refinement (or, for straight legs, a leg that touched) put back
+    /// (`source_index` says which node each one is).
     pub waypoints: Waypoints,
-    /// The certified curve.
+    /// The certified curve: of the configured degree, or of degree 1 for straight legs.
     pub curve: NurbsCurve,
-    /// The curve points that were certified, evenly spaced in arc length, both ends included.
+    /// Which reference this is.
+    pub form: PathForm,
+    /// The curve points that were certified, evenly spaced in arc length (for straight legs,
+    /// at most `certify_spacing_m` apart on each leg, every corner included), both ends
+    /// included.
     pub samples: Vec<Point3<f64>>,
     /// The certification of `samples` (always [`Certificate::Clear`]; its clearance is the raw
     /// distance from the polyline through the samples to the nearest obstacle, exact along
@@ -276,10 +165,12 @@ pub struct CertifiedPath {
     /// between them). A curve of length Δs from `a` to `b` lies inside the ellipsoid with foci
     /// `a`, `b` and major axis Δs, so it never strays farther than that from the segment: the
     /// whole curve, not only its samples, keeps `uav_radius_m` clear, whatever its curvature.
+    /// For straight legs the samples lie on the legs and this is `uav_radius_m`.
     pub certified_radius_m: f64,
-    /// The mobility setting of the certified curve.
+    /// The mobility setting of the certified curve (for straight legs, the last one tried
+    /// before falling back).
     pub alpha_used: f64,
-    /// How many control points were inserted.
+    /// How many control points were inserted (for straight legs, before falling back).
     pub refinements: usize,
     /// Wall time per stage (`speed` is zero).
     pub timings: StageTimings,
@@ -294,13 +185,16 @@ pub struct PipelineResult {
     pub waypoints: Waypoints,
     /// The certified curve.
     pub curve: NurbsCurve,
+    /// Which reference this is.
+    pub form: PathForm,
     /// The curve points that were certified, evenly spaced in arc length.
     pub samples: Vec<Point3<f64>>,
     /// The certification of `samples` (always clear).
     pub certificate: Certificate,
     /// The certification radius, metres (see [`CertifiedPath::certified_radius_m`]).
     pub certified_radius_m: f64,
-    /// The minimum-time traversal of `curve`, at rest at both ends.
+    /// The minimum-time traversal of `curve`, at rest at both ends (and, for straight legs, at
+    /// every corner).
     pub trajectory: Trajectory,
     /// The mobility setting of the certified curve.
     pub alpha_used: f64,
@@ -317,6 +211,7 @@ impl PipelineResult {
             raw,
             waypoints,
             curve,
+            form,
             samples,
             certificate,
             certified_radius_m,
@@ -329,6 +224,7 @@ impl PipelineResult {
             raw,
             waypoints,
             curve,
+            form,
             samples,
             certificate,
             certified_radius_m,
@@ -452,13 +348,16 @@ impl Pipeline {
     /// around the collision is inserted as a control point (the nearest span, within the curve's
     /// degree of it, that has a dropped node; on a grid path those nodes lie on the straight leg
     /// between the waypoints, so the curve is pulled onto the collision-free polyline) and the
-    /// ladder starts again from the configured α.
+    /// ladder starts again from the configured α. When no α certifies after `max_refinements`
+    /// insertions, or earlier when no span near the collision has a node left to insert, the
+    /// straight legs between the simplified waypoints are certified instead
+    /// ([`PathForm::StraightLegs`]; see the [module documentation](self)).
     ///
     /// # Errors
     /// - [`Error::StartIsGoal`] for a path of one node.
-    /// - [`Error::Uncertifiable`] when no α of the ladder certifies after `max_refinements`
-    ///   insertions, or earlier when no span near the collision has a node left to insert; it
-    ///   reports the last collision.
+    /// - [`Error::PathTouches`] when a straight leg between two nodes of `raw` touches.
+    /// - [`Error::Uncertifiable`] when no smooth curve certifies and
+    ///   [`PipelineConfig::straight_legs`] is off; it reports the last collision.
     /// - [`Error::Plan`] for a malformed path, [`Error::Nurbs`] / [`Error::Grid`] from the fit or
     ///   the certification (for example coinciding waypoints in a hand-made path).
     pub fn smooth_path(&self, raw: PlannedPath) -> Result<CertifiedPath> {
@@ -471,6 +370,7 @@ impl Pipeline {
         let clock = Instant::now();
         let mut waypoints = simplify(&raw, self.grid(), &self.config.simplify)?;
         timings.simplify = clock.elapsed();
+        let simplified = waypoints.clone();
 
         let ladder = self.config.alpha_ladder();
         let mut refinements = 0;
@@ -487,6 +387,7 @@ impl Pipeline {
                             raw,
                             waypoints,
                             curve: attempt.curve,
+                            form: PathForm::Smooth,
                             samples: attempt.samples,
                             certificate,
                             certified_radius_m: attempt.radius_m,
@@ -510,38 +411,92 @@ impl Pipeline {
                     reason: "no mobility setting to try".to_owned(),
                 });
             };
-            let uncertifiable = Error::Uncertifiable {
-                alpha_tried: alpha,
-                refinements,
-                segment_index,
-                point,
-                obstacle,
+            let inserted = refinements < self.config.max_refinements && {
+                let clock = Instant::now();
+                // The curve parameter of the first contact, between the two samples around it.
+                let (u0, u1) = (
+                    attempt.params[segment_index],
+                    attempt.params[(segment_index + 1).min(attempt.params.len() - 1)],
+                );
+                let u = u0 + (u1 - u0) * parameter;
+                let inserted = insert_control_point(&mut waypoints, &raw, &attempt.curve, u);
+                timings.fit += clock.elapsed();
+                inserted
             };
-            if refinements >= self.config.max_refinements {
-                return Err(uncertifiable);
+            if inserted {
+                refinements += 1;
+                continue;
             }
-            let clock = Instant::now();
-            // The curve parameter of the first contact, between the two samples around it.
-            let (u0, u1) = (
-                attempt.params[segment_index],
-                attempt.params[(segment_index + 1).min(attempt.params.len() - 1)],
-            );
-            let u = u0 + (u1 - u0) * parameter;
-            let inserted = insert_control_point(&mut waypoints, &raw, &attempt.curve, u);
-            timings.fit += clock.elapsed();
-            if !inserted {
-                return Err(uncertifiable);
+            if !self.config.straight_legs {
+                return Err(Error::Uncertifiable {
+                    alpha_tried: alpha,
+                    refinements,
+                    budget_spent: refinements >= self.config.max_refinements,
+                    segment_index,
+                    point,
+                    obstacle,
+                });
             }
-            refinements += 1;
+            let mut path = self.straight_legs(raw, &simplified, timings)?;
+            path.alpha_used = alpha;
+            path.refinements = refinements;
+            return Ok(path);
         }
     }
 
+    /// The straight legs through `waypoints`, certified ([`PathForm::StraightLegs`]).
+    fn straight_legs(
+        &self,
+        raw: PlannedPath,
+        waypoints: &Waypoints,
+        mut timings: StageTimings,
+    ) -> Result<CertifiedPath> {
+        let radius = self.config.uav_radius_m;
+        let clock = Instant::now();
+        let legs = legs::certified_legs(&self.world, &raw, waypoints, radius)?;
+        let samples = legs::sample_legs(&legs.points, self.config.certify_spacing_m);
+        let certificate = self.world.certify(&samples, radius)?;
+        timings.certify += clock.elapsed();
+        if let Certificate::Collision {
+            point, obstacle, ..
+        } = certificate
+        {
+            // The samples lie on the certified legs; only rounding could get here.
+            return Err(Error::PathTouches {
+                node: legs.source_index[legs.len() - 1],
+                point,
+                obstacle,
+                uav_radius_m: radius,
+            });
+        }
+        let clock = Instant::now();
+        let curve = legs::legs_curve(&legs.points)?;
+        timings.fit += clock.elapsed();
+        Ok(CertifiedPath {
+            raw,
+            waypoints: legs,
+            curve,
+            form: PathForm::StraightLegs,
+            samples,
+            certificate,
+            certified_radius_m: radius,
+            alpha_used: self.config.smoothing.alpha,
+            refinements: 0,
+            timings,
+        })
+    }
+
     /// The time-optimal speed profile over `curve` under [`PipelineConfig::speed`]
-    /// ([`dastar_nurbs::time_optimal`]).
+    /// ([`dastar_nurbs::time_optimal`]). A degree-1 curve (straight legs) has a corner at
+    /// every interior control point where its direction changes, which no speed but zero can
+    /// turn: its profile comes to rest at each, and is time-optimal on every leg between them.
     ///
     /// # Errors
-    /// [`Error::Nurbs`] as [`dastar_nurbs::time_optimal`].
+    /// [`Error::Nurbs`] as [`dastar_nurbs::time_optimal`] and [`dastar_nurbs::trapezoidal`].
     pub fn speed_profile(&self, curve: &NurbsCurve) -> Result<Trajectory> {
+        if curve.degree() == 1 {
+            return legs::legs_profile(curve, &self.config.speed);
+        }
         Ok(time_optimal(curve, &self.config.speed)?)
     }
 
@@ -665,139 +620,4 @@ fn insert_control_point(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use approx::assert_relative_eq;
-
-    #[test]
-    fn default_config_is_valid() {
-        PipelineConfig::default().validate().unwrap();
-    }
-
-    fn field_of(err: &Error) -> &'static str {
-        match err {
-            Error::InvalidConfig { field, .. } => field,
-            other => panic!("expected InvalidConfig, got {other:?}"),
-        }
-    }
-
-    #[test]
-    fn negative_or_nan_uav_radius_is_rejected() {
-        for v in [-0.1, f64::NAN, f64::INFINITY] {
-            let c = PipelineConfig {
-                uav_radius_m: v,
-                ..PipelineConfig::default()
-            };
-            assert_eq!(field_of(&c.validate().unwrap_err()), "uav_radius_m");
-        }
-    }
-
-    #[test]
-    fn zero_resolution_is_rejected() {
-        let c = PipelineConfig {
-            resolution_m: 0.0,
-            ..PipelineConfig::default()
-        };
-        assert_eq!(field_of(&c.validate().unwrap_err()), "resolution_m");
-    }
-
-    #[test]
-    fn zero_certify_spacing_is_rejected() {
-        let c = PipelineConfig {
-            certify_spacing_m: 0.0,
-            ..PipelineConfig::default()
-        };
-        let err = c.validate().unwrap_err();
-        assert_eq!(field_of(&err), "certify_spacing_m");
-        assert!(err.to_string().contains("got 0"), "{err}");
-    }
-
-    #[test]
-    fn a_tiny_alpha_step_is_rejected() {
-        let config = PipelineConfig {
-            alpha_step: 1e-300,
-            ..PipelineConfig::default()
-        };
-        assert!(matches!(
-            config.validate(),
-            Err(Error::InvalidConfig {
-                field: "alpha_step",
-                ..
-            })
-        ));
-    }
-
-    #[test]
-    fn non_positive_alpha_step_is_rejected() {
-        let c = PipelineConfig {
-            alpha_step: -0.1,
-            ..PipelineConfig::default()
-        };
-        assert_eq!(field_of(&c.validate().unwrap_err()), "alpha_step");
-    }
-
-    #[test]
-    fn max_alpha_outside_its_range_is_rejected() {
-        for v in [0.4, 1.1, f64::NAN] {
-            let c = PipelineConfig {
-                max_alpha: v,
-                ..PipelineConfig::default()
-            };
-            assert_eq!(field_of(&c.validate().unwrap_err()), "max_alpha", "{v}");
-        }
-    }
-
-    #[test]
-    fn nested_configs_are_validated() {
-        let c = PipelineConfig {
-            planner: PlannerConfig {
-                w_obs: -1.0,
-                ..PlannerConfig::paper_density()
-            },
-            ..PipelineConfig::default()
-        };
-        assert!(matches!(c.validate(), Err(Error::Plan(_))));
-        let c = PipelineConfig {
-            speed: SpeedLimits {
-                v_max_mps: 0.0,
-                ..SpeedLimits::default()
-            },
-            ..PipelineConfig::default()
-        };
-        let err = c.validate().unwrap_err();
-        assert!(matches!(err, Error::Nurbs(_)));
-        assert!(err.to_string().contains("v_max_mps"), "{err}");
-    }
-
-    #[test]
-    fn alpha_ladder_runs_from_alpha_to_max_alpha() {
-        let ladder = PipelineConfig::default().alpha_ladder();
-        assert_eq!(ladder.len(), 6);
-        for (k, a) in ladder.iter().enumerate() {
-            assert_relative_eq!(*a, 0.5 + 0.1 * k as f64, epsilon = 1e-12);
-        }
-        let fixed = PipelineConfig {
-            max_alpha: 0.5,
-            ..PipelineConfig::default()
-        };
-        assert_eq!(fixed.alpha_ladder(), vec![0.5]);
-        let coarse = PipelineConfig {
-            alpha_step: 0.3,
-            ..PipelineConfig::default()
-        };
-        let ladder = coarse.alpha_ladder();
-        assert_eq!(ladder.len(), 3);
-        assert_relative_eq!(ladder[1], 0.8, epsilon = 1e-12);
-        assert_relative_eq!(ladder[2], 1.0);
-    }
-
-    #[test]
-    fn a_one_node_path_is_start_is_goal() {
-        let scene = dastar_grid::paper_scene(5, 0).unwrap();
-        let mut pipeline = Pipeline::from_scene(&scene, PipelineConfig::default()).unwrap();
-        let p = Point3::new(2.5, 2.5, 1.5);
-        let err = pipeline.run(p, p).unwrap_err();
-        assert!(matches!(err, Error::StartIsGoal { .. }), "{err:?}");
-        assert!(err.to_string().contains("same cell"), "{err}");
-    }
-}
+mod tests;

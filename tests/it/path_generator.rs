@@ -1,12 +1,12 @@
 //! The path generator end to end ([`dastar::pipeline::Pipeline`]): certified smooth curves and
 //! speed profiles on the paper's maps, the α-raising and control-point-insertion repairs, the
-//! error when nothing works, and `dastar reproduce table2`.
+//! straight legs where no smooth curve certifies, and `dastar reproduce table2`.
 
 use std::path::PathBuf;
 use std::process::Command;
 
 use dastar::Error;
-use dastar::pipeline::{Pipeline, PipelineConfig};
+use dastar::pipeline::{PathForm, Pipeline, PipelineConfig};
 use dastar::prelude::*;
 
 /// Every sample at least `radius` (metres) from every box, by brute force.
@@ -138,6 +138,7 @@ fn raising_alpha_certifies_a_curve_that_cut_a_corner() {
     let fixed = PipelineConfig {
         max_alpha: config.smoothing.alpha,
         max_refinements: 0,
+        straight_legs: false,
         ..config
     };
     let err = Pipeline::from_scene(&scene, fixed)
@@ -180,11 +181,12 @@ fn inserting_control_points_certifies_when_alpha_cannot_help() {
 }
 
 #[test]
-fn a_curve_that_cannot_be_certified_is_an_error_not_a_result() {
+fn a_curve_that_cannot_be_certified_is_an_error_without_straight_legs() {
     let (scene, start, goal) = wall_scene();
     let config = PipelineConfig {
         max_alpha: 0.0,
         max_refinements: 0,
+        straight_legs: false,
         ..corner_cutting_config()
     };
     let mut pipeline = Pipeline::from_scene(&scene, config).unwrap();
@@ -212,6 +214,76 @@ fn a_curve_that_cannot_be_certified_is_an_error_not_a_result() {
         "{message}"
     );
     assert!(message.contains("obstacle 0"), "{message}");
+    assert!(
+        message.contains("with refinement off (max_refinements = 0)"),
+        "{message}"
+    );
+    assert!(message.contains("try straight_legs = true"), "{message}");
+}
+
+#[test]
+fn where_no_smooth_curve_certifies_the_straight_legs_fly_at_rest_at_every_corner() {
+    let (scene, start, goal) = wall_scene();
+    let config = PipelineConfig {
+        max_alpha: 0.0,
+        max_refinements: 0,
+        ..corner_cutting_config()
+    };
+    let mut pipeline = Pipeline::from_scene(&scene, config).unwrap();
+    let r = pipeline.run(start, goal).unwrap();
+    assert_eq!(r.form, PathForm::StraightLegs);
+    assert_eq!(r.curve.degree(), 1);
+    assert!(r.certificate.is_clear());
+    approx::assert_relative_eq!(r.certified_radius_m, config.uav_radius_m);
+    // The legs run between nodes of the search path, and the samples lie on them: every point
+    // of the polyline through the samples keeps the radius (checked against parry's boxes here
+    // by the exact box distance at the samples and a dense walk between them).
+    assert_eq!(r.curve.control_points(), r.waypoints.points.as_slice());
+    for (p, &i) in r.waypoints.points.iter().zip(&r.waypoints.source_index) {
+        assert_eq!(*p, r.raw.points[i]);
+    }
+    let dense: Vec<Point3<f64>> = r
+        .samples
+        .windows(2)
+        .flat_map(|w| (0..10).map(move |k| w[0] + (w[1] - w[0]) * (f64::from(k) / 10.0)))
+        .collect();
+    assert_clear_of(&dense, scene.obstacles(), config.uav_radius_m);
+    // At rest at both ends and at every corner; the limits hold along the resampled profile.
+    let limits = pipeline.config().speed;
+    let dense = r.trajectory.resample_along(&r.curve, 0.02).unwrap();
+    assert!(dense.max_speed_mps() <= limits.v_max_mps * (1.0 + 1e-9));
+    assert!(dense.max_acceleration_mps2() <= limits.a_max_mps2 * (1.0 + 1e-6));
+    let corners: Vec<Point3<f64>> = r
+        .curve
+        .control_points()
+        .windows(3)
+        .filter(|w| {
+            (w[1] - w[0])
+                .normalize()
+                .cross(&(w[2] - w[1]).normalize())
+                .norm()
+                > 1e-6
+        })
+        .map(|w| w[1])
+        .collect();
+    assert!(!corners.is_empty(), "the path turns round the wall");
+    for corner in &corners {
+        let (i, _) = r
+            .trajectory
+            .position
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, (p - corner).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert!(
+            r.trajectory.velocity[i].norm() < 1e-9,
+            "moving at {} m/s through the corner {corner}",
+            r.trajectory.velocity[i].norm()
+        );
+    }
+    assert!(r.trajectory.velocity[0].norm() < 1e-9);
+    assert!(r.trajectory.velocity.last().unwrap().norm() < 1e-9);
 }
 
 #[test]

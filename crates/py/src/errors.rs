@@ -181,9 +181,9 @@ impl From<PyDastarError> for PyErr {
             PyDastarError::Dastar(
                 e @ (Error::InvalidConfig { .. } | Error::StartIsGoal { .. }),
             ) => invalid_input(py, e.to_string()),
-            PyDastarError::Dastar(e @ Error::Uncertifiable { .. }) => {
-                CertificationError::new_err(e.to_string())
-            }
+            PyDastarError::Dastar(
+                e @ (Error::Uncertifiable { .. } | Error::PathTouches { .. }),
+            ) => CertificationError::new_err(e.to_string()),
             PyDastarError::Dastar(Error::Io { path, source }) => os_error(&path, &source),
             PyDastarError::Dastar(other) => DastarError::new_err(other.to_string()),
             PyDastarError::Poisoned => DastarError::new_err(

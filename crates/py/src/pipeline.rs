@@ -6,7 +6,7 @@ use std::sync::Mutex;
 use dastar::grid::VoxelGrid;
 use dastar::nalgebra::Point3;
 use dastar::nurbs::SmoothingConfig;
-use dastar::pipeline::{Pipeline, PipelineConfig, PipelineResult, StageTimings};
+use dastar::pipeline::{PathForm, Pipeline, PipelineConfig, PipelineResult, StageTimings};
 use dastar::planner::SimplifyConfig;
 use numpy::PyArrayDyn;
 use pyo3::exceptions::PyTypeError;
@@ -96,6 +96,7 @@ impl PyPipeline {
             max_alpha = PipelineConfig::default().max_alpha,
             max_refinements = Int::from(PipelineConfig::default().max_refinements as i128),
             bound_curvature = PipelineConfig::default().bound_curvature,
+            straight_legs = PipelineConfig::default().straight_legs,
         ),
         text_signature = "(scene_or_grid, *, uav_radius_m=0.5, resolution_m=1.0, \
             heuristic='density', connectivity=26, corner_cutting=False, w_alt=1.2, w_obs=3.0, \
@@ -104,7 +105,11 @@ impl PyPipeline {
             alpha=0.5, w_low=0.5, w_high=10.0, eps=0.001, knots='chord_length', v_max=5.0, \
             a_max=2.0, samples=80, max_spacing_m=0.75, norm='euclidean', certify_spacing_m=0.1, \
             alpha_step=0.1, \
-            max_alpha=1.0, max_refinements=8, bound_curvature=True)"
+            max_alpha=1.0, max_refinements=8, bound_curvature=True, straight_legs=True)"
+    )]
+    #[expect(
+        clippy::fn_params_excessive_bools,
+        reason = "each keyword argument of Python's Pipeline is one parameter"
     )]
     #[allow(clippy::too_many_arguments)]
     #[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
@@ -141,6 +146,7 @@ impl PyPipeline {
         max_alpha: f64,
         max_refinements: Int,
         bound_curvature: bool,
+        straight_legs: bool,
     ) -> PyResult<Self> {
         let config = PipelineConfig {
             uav_radius_m,
@@ -177,6 +183,7 @@ impl PyPipeline {
             max_alpha,
             max_refinements: whole(py, "max_refinements", max_refinements)?,
             bound_curvature,
+            straight_legs,
         };
         let pipeline = if let Ok(scene) = scene_or_grid.cast::<PyScene>() {
             let scene = &scene.get().inner;
@@ -262,6 +269,8 @@ pub struct PyPipelineResult {
     certificate: Py<PyCertificate>,
     /// The time-optimal speed profile.
     trajectory: Py<PyTrajectory>,
+    /// Which reference the curve is.
+    form: PathForm,
     /// The certified curve points.
     samples: Vec<Point3<f64>>,
     /// The sphere radius the samples were certified with, metres.
@@ -281,6 +290,7 @@ impl PyPipelineResult {
             raw,
             waypoints,
             curve,
+            form,
             samples,
             certificate,
             certified_radius_m,
@@ -295,6 +305,7 @@ impl PyPipelineResult {
             curve: Py::new(py, PyNurbsCurve::from(curve))?,
             certificate: Py::new(py, PyCertificate::from(certificate))?,
             trajectory: Py::new(py, PyTrajectory::from(trajectory))?,
+            form,
             samples,
             certified_radius_m,
             alpha_used,
@@ -361,6 +372,14 @@ impl PyPipelineResult {
         self.certified_radius_m
     }
 
+    /// Which reference the curve is: `"smooth"` (the NURBS) or `"straight_legs"` (the degree-1
+    /// polyline through the waypoints, flown at rest at every corner: the fallback where no
+    /// smooth curve certifies).
+    #[getter]
+    fn form(&self) -> &'static str {
+        self.form.name()
+    }
+
     /// The mobility setting of the certified curve.
     #[getter]
     fn alpha_used(&self) -> f64 {
@@ -396,8 +415,9 @@ impl PyPipelineResult {
         let duration = self.trajectory.get().inner.duration_s();
         let clearance = self.certificate.get().inner.min_clearance_m();
         format!(
-            "PipelineResult(raw_nodes={raw}, waypoints={waypoints}, length_m={:.3}, \
+            "PipelineResult(form='{}', raw_nodes={raw}, waypoints={waypoints}, length_m={:.3}, \
              alpha_used={:?}, refinements={}, duration_s={duration:.3}, min_clearance_m={})",
+            self.form.name(),
             self.curve_length_m(),
             self.alpha_used,
             self.refinements,

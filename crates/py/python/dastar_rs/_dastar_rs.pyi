@@ -986,6 +986,7 @@ class Pipeline:
         max_alpha: float = 1.0,
         max_refinements: int = 8,
         bound_curvature: bool = True,
+        straight_legs: bool = True,
     ) -> Pipeline:
         """A pipeline on a :class:`Scene` (voxelized at ``resolution_m``, curves certified
         against its boxes) or a raw :class:`VoxelGrid` without safety zone (curves certified
@@ -1015,6 +1016,10 @@ class Pipeline:
             bound_curvature: bound the smoothed curve's curvature by the clearance at its
                 waypoints (a corner may turn no tighter than its free ball allows); ``False``
                 keeps Eq. 8's weights as printed.
+            straight_legs: when no smooth curve certifies (free space thinner than the curve's
+                sway), fly the certified straight legs between the waypoints, at rest at every
+                corner (:attr:`PipelineResult.form` says which one flies); ``False`` raises
+                :class:`CertificationError` instead.
 
         Raises:
             TypeError: ``scene_or_grid`` is neither a Scene nor a VoxelGrid.
@@ -1030,7 +1035,9 @@ class Pipeline:
                 zone; start and goal in the same cell.
             NoPathError: the goal cannot be reached.
             BudgetExhaustedError: ``max_expansions`` ran out first.
-            CertificationError: no curve could be certified collision-free.
+            CertificationError: no curve could be certified collision-free (with
+                ``straight_legs=False``), or the search path itself passes within the radius
+                between two cells (try a finer resolution or a smaller radius).
             DastarError: the speed-profile solver did not converge.
         """
 
@@ -1080,6 +1087,12 @@ class PipelineResult:
         """The sphere radius the samples were certified with, metres: ``uav_radius_m`` plus a
         chord margin bounding how far the curve strays between samples, so the whole curve keeps
         ``uav_radius_m`` clear."""
+
+    @property
+    def form(self) -> Literal["smooth", "straight_legs"]:
+        """Which reference the curve is: ``"smooth"`` (the NURBS) or ``"straight_legs"``
+        (the degree-1 polyline through the waypoints, its speed profile at rest at every corner:
+        the fallback where no smooth curve certifies)."""
 
     @property
     def alpha_used(self) -> float:
