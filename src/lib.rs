@@ -27,6 +27,7 @@
 mod error;
 pub mod fly;
 pub mod pipeline;
+pub mod plot;
 pub mod reproduce;
 pub mod scenarios;
 

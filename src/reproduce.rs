@@ -33,13 +33,15 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use dastar_grid::{PendingFile, Scene, UrbanSceneConfig, write_atomically};
+use dastar_grid::{Scene, UrbanSceneConfig, write_atomically};
 use dastar_planner::{Heuristic, Planner, PlannerConfig};
 
 use crate::pipeline::{Pipeline, PipelineConfig};
 use crate::{Error, Result};
 
-pub(crate) mod figure;
+pub mod table4;
+
+pub use crate::plot::plot_figure11;
 
 /// One row of the paper's Table 2 (MATLAB, seconds).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -565,26 +567,6 @@ pub fn write_table2(table: &Table2, dir: &Path) -> Result<Table2Files> {
         .map_err(io(&files.csv))?;
     plot_figure11(table, &files.figure)?;
     Ok(files)
-}
-
-/// Draws Figure 11: plan time against obstacle count, A\* and DA\*, the mean with min–max bars,
-/// as a 900×600 PNG at `path`. All text is drawn from a font embedded in the
-/// program, so no system font is needed.
-///
-/// # Errors
-/// [`Error::Plot`] when drawing or encoding fails (for example an unwritable path).
-pub fn plot_figure11(table: &Table2, path: &Path) -> Result<()> {
-    // Drawn into a temporary PNG beside `path`, renamed into place once complete.
-    let io = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let pending = PendingFile::beside(path).map_err(io)?;
-    figure::draw(table, pending.path()).map_err(|reason| Error::Plot {
-        path: path.to_path_buf(),
-        reason,
-    })?;
-    pending.commit().map_err(io)
 }
 
 #[cfg(test)]

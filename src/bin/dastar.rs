@@ -68,15 +68,24 @@ struct FlyArgs {
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
     goal: Option<[f64; 3]>,
     /// UAV radius in metres: the safety zone added around obstacles for the searches, and the
-    /// clearance every curve is certified with.
-    #[arg(long, default_value_t = 0.5)]
+    /// clearance every curve is certified with (the same default as `plan`).
+    #[arg(long, default_value_t = UAV_RADIUS)]
     uav_radius: f64,
     /// Directory for flight.mcap and flight.png (created if missing).
     #[arg(long, default_value = "dastar-out")]
     out: PathBuf,
-    /// Simulation time limit per flight, s.
-    #[arg(long, default_value_t = 600.0)]
-    max_time: f64,
+    /// A fixed simulation time limit per flight, s [default: the larger of 600 s and
+    /// --time-factor times the flight's reference's own duration].
+    #[arg(long)]
+    max_time: Option<f64>,
+    /// Without --max-time, each flight's time limit is the larger of 600 s and this many times
+    /// its reference's own duration.
+    #[arg(long, default_value_t = dastar::fly::FlyConfig::default().time_limit_factor)]
+    time_factor: f64,
+    /// Where no smooth curve keeps the UAV radius, fail that variant instead of flying the
+    /// certified straight legs between its waypoints (at rest at every corner).
+    #[arg(long)]
+    no_straight_legs: bool,
     /// Spacing of the triplet follower's waypoints along a smoothed curve, m.
     #[arg(long, default_value_t = 1.0)]
     waypoint_spacing: f64,
@@ -174,6 +183,9 @@ struct Table4Args {
     #[command(flatten)]
     triplet: TripletArgs,
 }
+
+/// The UAV radius `plan` and `fly` share by default, m: the path generator's.
+const UAV_RADIUS: f64 = dastar::pipeline::DEFAULT_UAV_RADIUS_M;
 
 /// The default slack supervisor: `FlyConfig::default()`'s.
 const SLACK_SPEED: dastar::fly::SlackSpeed = dastar::fly::FlyConfig::DEFAULT_SLACK_SPEED;
@@ -350,10 +362,10 @@ struct PlanArgs {
     /// DA* density weight (paper: 3).
     #[arg(long, default_value_t = 3.0)]
     w_obs: f64,
-    /// UAV radius in metres: the safety zone added around obstacles (default 0.5 on a random
-    /// scene, 0 on a map).
-    #[arg(long)]
-    uav_radius: Option<f64>,
+    /// UAV radius in metres: the safety zone added around obstacles (the same default as
+    /// `fly`).
+    #[arg(long, default_value_t = UAV_RADIUS)]
+    uav_radius: f64,
     #[command(flatten)]
     search: SearchArgs,
     /// Print one JSON object instead of a summary.
@@ -550,7 +562,7 @@ fn plan(args: &PlanArgs) -> CliResult {
             grid,
             format!("map {}", map.display()),
             None,
-            args.uav_radius.unwrap_or(0.0),
+            args.uav_radius,
         )
     } else {
         let resolution = args.map_options.resolution.unwrap_or(1.0);
@@ -558,7 +570,7 @@ fn plan(args: &PlanArgs) -> CliResult {
             size_m: args.size,
             obstacles: args.obstacles,
             resolution_m: resolution,
-            uav_radius_m: args.uav_radius.unwrap_or(0.5),
+            uav_radius_m: args.uav_radius,
             start: args
                 .start
                 .map_or(UrbanSceneConfig::default().start, Point3::from),
@@ -882,7 +894,13 @@ fn fly(args: &FlyArgs) -> CliResult {
         PenaltyArg::Heuristic => dastar::fly::FlyConfig::paper(),
     };
     config.pipeline.uav_radius_m = args.uav_radius;
-    config.sim.max_time_s = args.max_time;
+    config.pipeline.straight_legs = !args.no_straight_legs;
+    if let Some(max_time) = args.max_time {
+        config.sim.max_time_s = max_time;
+        config.time_limit_factor = 0.0;
+    } else {
+        config.time_limit_factor = args.time_factor;
+    }
     config.waypoint_spacing_m = args.waypoint_spacing;
     config.sim.wind.steady_mps = args.wind.map_or_else(nalgebra::Vector3::zeros, Into::into);
     config.sim.wind.gust_rms_mps = args.gust_rms;

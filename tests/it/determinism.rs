@@ -53,10 +53,11 @@ fn the_comparison_repeats_bit_for_bit_in_one_process() {
     // state log; search statistics are left out, as they carry wall-clock times.
     assert_eq!(format!("{:?}", a.rows), format!("{:?}", b.rows));
     assert_eq!(a.astar_raw.cells, b.astar_raw.cells);
-    assert_eq!(a.dastar.raw.cells, b.dastar.raw.cells);
+    let (da, db) = (a.dastar.as_ref().unwrap(), b.dastar.as_ref().unwrap());
+    assert_eq!(da.raw.cells, db.raw.cells);
     assert_eq!(
-        format!("{:?}", a.dastar.trajectory),
-        format!("{:?}", b.dastar.trajectory)
+        format!("{:?}", da.trajectory),
+        format!("{:?}", db.trajectory)
     );
 }
 

@@ -115,7 +115,8 @@ fn the_full_dastar_pipeline_beats_original_astar_and_its_profile() {
 
 #[test]
 fn resampling_puts_points_about_a_metre_apart() {
-    let samples = &comparison().dastar.samples;
+    let comparison = comparison();
+    let samples = &comparison.dastar.as_ref().expect("DA* is built").samples;
     let points = resample_polyline(samples, 1.0);
     assert_eq!(points.first(), samples.first());
     assert_eq!(points.last(), samples.last());
@@ -179,6 +180,8 @@ fn flying_on_a_voxel_grid_goes_through_the_hole_and_writes_both_files() {
     assert_eq!(c.bounds, Aabb::new(Point3::origin(), corner).unwrap());
     assert!(
         c.dastar
+            .as_ref()
+            .expect("DA* is built")
             .raw
             .cells
             .iter()
@@ -244,4 +247,139 @@ fn a_scene_file_round_trips_and_the_comparison_keeps_the_scene() {
     assert_eq!(parse_scene(&text, "<memory>").expect("parses"), scene);
     assert_eq!(comparison().obstacles, scene.obstacles());
     assert_eq!(comparison().bounds, *scene.bounds());
+}
+
+/// One wall across a 30×30×3 m map, and a DA* configuration whose only curve cuts its corner
+/// (the path generator's tests use the same): simplification keeps only near-reversals, `ε = 1`
+/// flattens Eq. 8's density term, α is fixed at 0 and nothing may be inserted.
+fn wall_and_a_curve_that_cuts_it(straight_legs: bool) -> (Scene, FlyConfig) {
+    let b = |a| Aabb::from_array(a).expect("valid box");
+    let scene = Scene::new(
+        b([0.0, 0.0, 0.0, 30.0, 30.0, 3.0]),
+        vec![b([10.0, 0.0, 0.0, 20.0, 20.0, 3.0])],
+    )
+    .expect("the wall lies inside the map");
+    let mut config = config();
+    config.pipeline = dastar::pipeline::PipelineConfig {
+        simplify: SimplifyConfig {
+            angle_threshold_rad: 3.1,
+            density_threshold: 1.0,
+            ..SimplifyConfig::default()
+        },
+        smoothing: SmoothingConfig {
+            alpha: 0.0,
+            eps: 1.0,
+            ..SmoothingConfig::default()
+        },
+        bound_curvature: false,
+        max_alpha: 0.0,
+        max_refinements: 0,
+        straight_legs,
+        ..dastar::pipeline::PipelineConfig::paper()
+    };
+    (scene, config)
+}
+
+#[test]
+fn a_variant_that_cannot_be_built_gets_its_reason_and_the_others_still_fly() {
+    let (scene, config) = wall_and_a_curve_that_cuts_it(false);
+    let (start, goal) = (Point3::new(5.5, 5.5, 1.5), Point3::new(25.5, 5.5, 1.5));
+    let c = fly_comparison(&scene, start, goal, &config).expect("the comparison runs");
+    assert!(c.dastar.is_none());
+    for variant in [Variant::DaStarTriplet, Variant::DaStarTrajectory] {
+        assert!(c.row(variant).is_none());
+        let reason = c.failure(variant).expect("the failure is recorded");
+        assert!(
+            reason.contains("no collision-free smooth curve"),
+            "{reason}"
+        );
+        assert!(reason.contains("try straight_legs = true"), "{reason}");
+    }
+    let original = c
+        .row(Variant::OriginalAStar)
+        .expect("Original A* always flies");
+    assert_eq!(original.outcome, Outcome::Reached);
+    assert_eq!(c.rows.len() + c.failed.len(), 4);
+
+    let table = c.markdown();
+    assert!(table.contains("| DA* (triplet) | failed |"), "{table}");
+    assert!(
+        table.contains("- DA* (trajectory, time-optimal) failed: no collision-free"),
+        "{table}"
+    );
+    let json = c.metrics_json();
+    assert_eq!(json["dastar_triplet"]["outcome"], "failed");
+    assert_eq!(json["original_astar"]["outcome"], "reached");
+    assert_eq!(json["original_astar"]["uav_radius_m"], 0.5);
+
+    // The log and the picture are written all the same.
+    let dir = std::env::temp_dir().join(format!("dastar-fly-failed-test-{}", std::process::id()));
+    let files = write_fly(&c, &dir).expect("files are written");
+    assert_eq!(&std::fs::read(&files.mcap).unwrap()[..8], b"\x89MCAP0\r\n");
+    assert_eq!(
+        &std::fs::read(&files.png).unwrap()[..8],
+        b"\x89PNG\r\n\x1a\n"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn with_straight_legs_the_same_variants_fly_clear_of_the_wall() {
+    let (scene, config) = wall_and_a_curve_that_cuts_it(true);
+    let (start, goal) = (Point3::new(5.5, 5.5, 1.5), Point3::new(25.5, 5.5, 1.5));
+    let c = fly_comparison(&scene, start, goal, &config).expect("the comparison runs");
+    assert!(c.failed.is_empty(), "{:?}", c.failed);
+    let dastar = c.dastar.as_ref().expect("DA* is built");
+    assert_eq!(dastar.form, dastar::pipeline::PathForm::StraightLegs);
+    for r in &c.rows {
+        assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.variant);
+    }
+    let flown = row_of(&c, Variant::DaStarTrajectory);
+    assert!(
+        flown.metrics.min_clearance_m.unwrap() >= 0.5,
+        "{:?}",
+        flown.metrics
+    );
+    assert_eq!(flown.metrics.safety_violations, 0);
+    assert!(
+        c.markdown()
+            .contains("DA* flies the certified straight legs")
+    );
+}
+
+#[test]
+fn the_time_limit_follows_the_reference_and_a_timed_out_row_says_what_to_raise() {
+    let grid = walled_grid();
+    let (start, goal) = (Point3::new(3.5, 2.5, 2.5), Point3::new(26.5, 2.5, 2.5));
+    let mut config = config();
+    config.sim.max_time_s = 1.0;
+    // Four times each reference's own duration: every flight has the time it needs.
+    let c = fly_comparison_on_grid(&grid, start, goal, &config).expect("the grid flies");
+    for r in &c.rows {
+        assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.variant);
+        assert!(
+            r.time_limit_s > 1.0,
+            "{:?}: {} s",
+            r.variant,
+            r.time_limit_s
+        );
+    }
+    let profile = row_of(&c, Variant::DaStarTrajectory);
+    approx::assert_relative_eq!(
+        profile.time_limit_s,
+        4.0 * profile.profile_duration_s.unwrap(),
+        max_relative = 1e-12
+    );
+    // A fixed 1 s limit cuts every flight short, and the table says which setting to raise.
+    config.time_limit_factor = 0.0;
+    let c = fly_comparison_on_grid(&grid, start, goal, &config).expect("the grid flies");
+    for r in &c.rows {
+        assert_eq!(r.outcome, Outcome::TimedOut, "{:?}", r.variant);
+        approx::assert_relative_eq!(r.time_limit_s, 1.0);
+    }
+    let table = c.markdown();
+    assert!(
+        table.contains("- DA* (triplet) timed out at its 1 s limit: raise the time limit"),
+        "{table}"
+    );
 }

@@ -2,13 +2,11 @@
 
 use std::path::PathBuf;
 
-use dastar::fly::{FlyConfig, trajectory_reference_along};
+use dastar::fly::{FlyConfig, OneFlight, fly_once};
 use dastar::grid::Aabb;
 use dastar::nalgebra::Point3;
-use dastar::planner::Planner;
 use dastar::quadsim::{
-    Box3, Flight, LineStyle, McapLog, PathTopic, Reference, STATE_PITCH, STATE_ROLL, STATE_YAW,
-    SimError,
+    Box3, Flight, LineStyle, McapLog, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW, SimError,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -22,8 +20,8 @@ use crate::pipeline::{PyPipeline, PyPipelineResult};
 use crate::planner::{PyPath, PyWaypoints};
 use crate::reach::ReachKeywords;
 use crate::sim::{
-    Follower, PyFlight, SIM_KEYS, Waypoints, check_follower, fly_and_measure, outcome_name,
-    python_option, sim_config,
+    Follower, PyFlight, SIM_KEYS, Waypoints, check_follower, outcome_name, python_option,
+    sim_config,
 };
 use crate::world::PyCertificate;
 
@@ -133,9 +131,11 @@ fn split_fly_config<'py>(
 }
 
 /// Plans with the pipeline (`Pipeline(scene_or_grid, heuristic=…, uav_radius_m=…, **config)`),
-/// then flies it: the certified curve (`smooth=True`) or every raw path node as a waypoint
-/// (`smooth=False`, the paper's "Original A*"). The keys of `config` that are simulation
-/// settings (`dt`, `max_time_s` and those of `simulate`) configure the flight instead.
+/// then flies it (`dastar::fly::fly_once`): the certified curve (`smooth=True`) or every raw
+/// path node as a waypoint (`smooth=False`, the paper's "Original A*"). The keys of `config`
+/// that are simulation settings (`dt`, `max_time_s` and those of `simulate`) configure the
+/// flight instead; without `max_time_s` the time limit is the larger of 600 s and four times
+/// the reference's own duration.
 ///
 /// Arguments:
 ///     `scene_or_grid`: a `Scene` (voxelized, clearances to its boxes) or a raw `VoxelGrid`.
@@ -232,68 +232,54 @@ pub fn fly(
         waypoints,
         Some(&sim_settings),
     )?;
-    let (sim, spacing) = (settings.sim, settings.waypoint_spacing_m);
+    // A time limit the caller gave is kept; otherwise each flight gets the larger of it and
+    // a multiple of its reference's own duration.
+    let fixed_limit = sim_settings.contains("max_time_s")?;
+    let config = FlyConfig {
+        sim: settings.sim,
+        waypoint_spacing_m: settings.waypoint_spacing_m,
+        triplet_reach,
+        time_limit_factor: if fixed_limit {
+            0.0
+        } else {
+            FlyConfig::default().time_limit_factor
+        },
+        ..FlyConfig::default()
+    };
     pipeline_kwargs.set_item("heuristic", heuristic)?;
     pipeline_kwargs.set_item("uav_radius_m", uav_radius_m)?;
     let pipeline = py
         .get_type::<PyPipeline>()
         .call((scene_or_grid,), Some(&pipeline_kwargs))?;
     let pipeline = pipeline.cast::<PyPipeline>()?.get();
-    let world = detach(py, || {
-        pipeline.with_pipeline(|p| Ok::<_, PyDastarError>(p.world().clone()))
-    })?;
-    let obstacles = world.boxes().to_vec();
-
-    if smooth {
-        let result = pipeline.run(py, start, goal)?;
-        let samples = result.sample_points().to_vec();
-        let timed = result.trajectory(py).get().inner.clone();
-        let curve = result.curve(py).get().inner.clone();
-        let flight = detach(py, || {
-            let reference = if trajectory {
-                Reference::Timed(trajectory_reference_along(&curve, &timed)?)
-            } else {
-                triplet_reach.reference(
-                    triplet_reach.waypoints_along(&samples, spacing, &world, uav_radius_m),
-                    &world,
-                    uav_radius_m,
-                    sim.triplet.r_reach_m,
-                )
-            };
-            fly_and_measure(&reference, &samples, Some((&world, uav_radius_m)), &sim)
-        })?;
-        let raw = result.raw(py);
-        Ok(PyFlyResult {
-            raw,
-            stages: Some(Py::new(py, result)?),
-            flight: Py::new(py, flight)?,
-            obstacles,
-        })
+    let (start, goal) = (point3(start, "start")?, point3(goal, "goal")?);
+    let follower = if trajectory {
+        dastar::fly::Follower::Trajectory
     } else {
-        let (start, goal) = (point3(start, "start")?, point3(goal, "goal")?);
-        let grid = pipeline.inflated_grid();
-        let (raw, flight) = detach(py, || {
-            let planner_config = pipeline.with_pipeline(|p| Ok(p.config().planner))?;
-            let raw = Planner::new(grid, planner_config)
-                .and_then(|mut planner| planner.plan_world(start, goal))
-                .map_err(PyDastarError::from)?;
-            let reference = triplet_reach.reference(
-                raw.points.clone(),
-                &world,
-                uav_radius_m,
-                sim.triplet.r_reach_m,
-            );
-            let flight =
-                fly_and_measure(&reference, &raw.points, Some((&world, uav_radius_m)), &sim)?;
-            Ok::<_, PyDastarError>((raw, flight))
-        })?;
-        Ok(PyFlyResult {
-            raw: Py::new(py, PyPath::new(raw, grid.clone()))?,
-            stages: None,
-            flight: Py::new(py, flight)?,
-            obstacles,
+        dastar::fly::Follower::Triplet
+    };
+    let (flown, obstacles) = detach(py, || {
+        pipeline.with_pipeline(|p| {
+            let flown = fly_once(p, start, goal, smooth, follower, &config)?;
+            Ok::<_, PyDastarError>((flown, p.world().boxes().to_vec()))
         })
-    }
+    })?;
+    let OneFlight {
+        raw,
+        path,
+        flight,
+        metrics,
+        ..
+    } = flown;
+    let grid = pipeline.inflated_grid().clone();
+    Ok(PyFlyResult {
+        raw: Py::new(py, PyPath::new(raw, grid.clone()))?,
+        stages: path
+            .map(|path| Py::new(py, PyPipelineResult::new(py, path, grid)?))
+            .transpose()?,
+        flight: Py::new(py, PyFlight { flight, metrics })?,
+        obstacles,
+    })
 }
 
 /// The yaw, pitch and roll of every logged state.
