@@ -14,10 +14,6 @@ import numpy as np
 TASKS = ("plan", "plan_path", "fly")
 """The tasks :func:`run` knows."""
 
-_SCENE_TASKS = frozenset(TASKS)
-_PATH_TASKS = frozenset({"plan_path", "fly"})
-_FLY_TASKS = frozenset({"fly"})
-
 
 @dataclass(frozen=True)
 class Param:
