@@ -22,8 +22,11 @@ use crate::sim::{
 /// Points every ~`spacing_m` of arc length along `curve` (at least 2).
 fn curve_points(curve: &NurbsCurve, spacing_m: f64) -> Result<Vec<Point3<f64>>, PyDastarError> {
     let length = curve.arc_length();
-    // Non-negative finite length over a positive spacing: the cast saturates harmlessly.
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a non-negative finite length over a positive spacing: the cast saturates harmlessly"
+    )]
     let n = ((length / spacing_m).ceil() as usize).max(1) + 1;
     Ok(curve.sample_by_arc_length(n)?)
 }
