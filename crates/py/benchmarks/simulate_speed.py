@@ -22,7 +22,7 @@ Not part of the test suite.
 
 Run from the repository root after ``make python``::
 
-    .venv/bin/python crates/py/benchmarks/simulate_speed.py [--repeat N] [--parts]
+    .venv/bin/python crates/py/benchmarks/simulate_speed.py [--repeat N] [--parts] [--cpu]
 """
 
 from __future__ import annotations
@@ -37,14 +37,19 @@ import dastar_rs as ds
 WIND: dict[str, Any] = {"wind_mps": (3.0, 0.0, 0.0), "gust_rms_mps": 1.0, "wind_seed": 1}
 
 
+# The clock the cases are timed with: wall time, or with ``--cpu`` this thread's CPU time (the
+# simulation runs on the calling thread with the GIL released), which a busy machine disturbs less.
+CLOCK: list[Callable[[], float]] = [time.perf_counter]
+
+
 def best_of(repeat: int, run: Callable[[], Any]) -> float:
-    """The best wall time of ``repeat`` calls of ``run`` after one warm-up, seconds."""
+    """The best time of ``repeat`` calls of ``run`` after one warm-up, seconds."""
     run()
     best = float("inf")
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = CLOCK[0]()
         run()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, CLOCK[0]() - t0)
     return best
 
 
@@ -77,14 +82,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--parts", action="store_true", help="also time the parts on their own")
+    parser.add_argument("--cpu", action="store_true", help="time with this thread's CPU time instead of wall time")
     args = parser.parse_args()
+    if args.cpu:
+        CLOCK[0] = time.thread_time
 
     scene = ds.Scene.random_urban(obstacles=10, seed=0)
     curve = ds.plan_path(scene, (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)).curve
     # Another plan, so flights can alternate between two curves (a first flight each time).
     other = ds.plan_path(ds.Scene.random_urban(obstacles=10, seed=1), (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)).curve
     print(f"paper scene, seed 0: DA* curve of {curve.length():.1f} m\n")
-    print("| follower | wind | log | flight (s) | wall (ms) | × real time |")
+    print(f"| follower | wind | log | flight (s) | {'CPU' if args.cpu else 'wall'} (ms) | × real time |")
     print("|---|---|---|---:|---:|---:|")
     for follower in ("triplet", "trajectory"):
         for wind_name, wind in (("none", {}), ("3 m/s + 1 m/s gusts", WIND)):
