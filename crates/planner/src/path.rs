@@ -40,11 +40,7 @@ pub struct PlannedPath {
 impl PlannedPath {
     /// The paper's `N × 4` output (§2.1): one `(x, y, z, d_obs)` row per node.
     pub fn rows(&self) -> Vec<[f64; 4]> {
-        self.points
-            .iter()
-            .zip(&self.d_obs)
-            .map(|(p, &d)| [p.x, p.y, p.z, d])
-            .collect()
+        rows(&self.points, &self.d_obs)
     }
 
     /// Number of nodes.
@@ -65,4 +61,14 @@ impl PlannedPath {
         self.length_m = 0.0;
         self.stats = SearchStats::default();
     }
+}
+
+/// One `(x, y, z, d_obs)` row per point: the paper's `N × 4` form, for searched paths and
+/// simplified waypoints alike.
+pub(crate) fn rows(points: &[Point3<f64>], d_obs: &[f64]) -> Vec<[f64; 4]> {
+    points
+        .iter()
+        .zip(d_obs)
+        .map(|(p, &d)| [p.x, p.y, p.z, d])
+        .collect()
 }

@@ -189,11 +189,7 @@ impl Waypoints {
 
     /// One `(x, y, z, d_obs)` row per waypoint, like [`PlannedPath::rows`].
     pub fn rows(&self) -> Vec<[f64; 4]> {
-        self.points
-            .iter()
-            .zip(&self.d_obs)
-            .map(|(p, &d)| [p.x, p.y, p.z, d])
-            .collect()
+        crate::path::rows(&self.points, &self.d_obs)
     }
 
     /// Length of the polyline through the waypoints, metres.
