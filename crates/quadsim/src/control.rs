@@ -6,6 +6,7 @@
 //! and converted into attitude command values."
 use nalgebra::Vector3;
 
+use crate::check::{non_negative, positive};
 use crate::guidance::{CONTROL_LEN, STATE_LEN, STATE_YAW, enu_ned};
 use crate::state::wrap_angle;
 use crate::{GuidanceConfig, Result, SimError};
@@ -87,28 +88,12 @@ impl PidGains {
     /// [`SimError::InvalidInput`] naming the field when a gain is negative or not finite, a
     /// limit is not finite and positive, or the filter time constant is negative or not finite.
     pub fn validate(&self) -> Result<()> {
-        let check = |name: &'static str, value: f64, zero_allowed: bool| {
-            if value.is_finite() && (value > 0.0 || (zero_allowed && value == 0.0)) {
-                Ok(())
-            } else {
-                let what = if zero_allowed {
-                    "non-negative"
-                } else {
-                    "positive"
-                };
-                Err(SimError::InvalidInput {
-                    name,
-                    reason: format!("must be finite and {what}, got {value}"),
-                })
-            }
-        };
-        check("kp", self.kp, true)?;
-        check("ki", self.ki, true)?;
-        check("kd", self.kd, true)?;
-        check("integral_limit_mps2", self.integral_limit_mps2, false)?;
-        check("output_limit_mps2", self.output_limit_mps2, false)?;
-        check("derivative_filter_s", self.derivative_filter_s, true)?;
-        Ok(())
+        non_negative("kp", self.kp)?;
+        non_negative("ki", self.ki)?;
+        non_negative("kd", self.kd)?;
+        positive("integral_limit_mps2", self.integral_limit_mps2)?;
+        positive("output_limit_mps2", self.output_limit_mps2)?;
+        non_negative("derivative_filter_s", self.derivative_filter_s)
     }
 }
 
@@ -308,15 +293,7 @@ impl AllocationConfig {
                 format!("must be in (0, π/2), got {}", self.max_tilt_rad),
             );
         }
-        if !(self.min_thrust_to_weight.is_finite() && self.min_thrust_to_weight >= 0.0) {
-            return invalid(
-                "min_thrust_to_weight",
-                format!(
-                    "must be finite and non-negative, got {}",
-                    self.min_thrust_to_weight
-                ),
-            );
-        }
+        non_negative("min_thrust_to_weight", self.min_thrust_to_weight)?;
         if !(self.max_thrust_to_weight.is_finite()
             && self.max_thrust_to_weight > self.min_thrust_to_weight)
         {
@@ -328,30 +305,16 @@ impl AllocationConfig {
                 ),
             );
         }
-        for (name, value) in [
-            ("yaw_gain_per_s", self.yaw_gain_per_s),
-            ("max_yaw_rate_rad_s", self.max_yaw_rate_rad_s),
-        ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return invalid(
-                    name,
-                    format!("must be finite and non-negative, got {value}"),
-                );
-            }
-        }
+        non_negative("yaw_gain_per_s", self.yaw_gain_per_s)?;
+        non_negative("max_yaw_rate_rad_s", self.max_yaw_rate_rad_s)?;
         match self.yaw {
             YawPolicy::Hold { yaw_rad } if !yaw_rad.is_finite() => {
                 invalid("yaw.yaw_rad", format!("must be finite, got {yaw_rad}"))
             }
-            YawPolicy::FaceVelocity { min_speed_mps }
-                if !(min_speed_mps.is_finite() && min_speed_mps >= 0.0) =>
-            {
-                invalid(
-                    "yaw.min_speed_mps",
-                    format!("must be finite and non-negative, got {min_speed_mps}"),
-                )
+            YawPolicy::FaceVelocity { min_speed_mps } => {
+                non_negative("yaw.min_speed_mps", min_speed_mps)
             }
-            _ => Ok(()),
+            YawPolicy::Hold { .. } => Ok(()),
         }
     }
 }

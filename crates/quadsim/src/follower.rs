@@ -4,8 +4,9 @@
 //! - [`TrajectoryFollower`]: ours, for a [`TimedReference`]: position and velocity feed-forward.
 use nalgebra::{Point3, Vector3};
 
+use crate::check::{non_negative, positive};
 use crate::reference::{validate_per_waypoint, validate_points, validate_reach};
-use crate::{ReferenceSample, Result, SimError, TimedReference};
+use crate::{ReferenceSample, Result, TimedReference};
 
 /// What a follower asks of the velocity controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,22 +86,11 @@ impl TripletConfig {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`SimError::InvalidInput`] naming the field when one is not finite and positive.
+    /// [`SimError::InvalidInput`](crate::SimError::InvalidInput) naming the field when one is not finite and positive.
     pub fn validate(&self) -> Result<()> {
         positive("r_reach_m", self.r_reach_m)?;
         positive("v_max_mps", self.v_max_mps)?;
         positive("kp_pos", self.kp_pos)
-    }
-}
-
-fn positive(name: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::InvalidInput {
-            name,
-            reason: format!("must be finite and positive, got {value}"),
-        })
     }
 }
 
@@ -152,7 +142,7 @@ impl TripletFollower {
     /// A follower on `waypoints` (ENU), starting with waypoint 0 as the current one.
     ///
     /// # Errors
-    /// [`SimError::EmptyInput`] / [`SimError::NonFinite`] for no or non-finite waypoints;
+    /// [`SimError::EmptyInput`](crate::SimError::EmptyInput) / [`SimError::NonFinite`](crate::SimError::NonFinite) for no or non-finite waypoints;
     /// as [`TripletConfig::validate`].
     pub fn new(waypoints: Vec<Point3<f64>>, config: TripletConfig) -> Result<Self> {
         validate_points("waypoints", &waypoints)?;
@@ -173,8 +163,8 @@ impl TripletFollower {
     /// obstacles.
     ///
     /// # Errors
-    /// As [`new`](Self::new); [`SimError::LengthMismatch`] when `reach_m` and `waypoints`
-    /// differ in length; [`SimError::InvalidInput`] (`reach_m`) for a radius that is not
+    /// As [`new`](Self::new); [`SimError::LengthMismatch`](crate::SimError::LengthMismatch) when `reach_m` and `waypoints`
+    /// differ in length; [`SimError::InvalidInput`](crate::SimError::InvalidInput) (`reach_m`) for a radius that is not
     /// finite and positive.
     pub fn with_reach(
         waypoints: Vec<Point3<f64>>,
@@ -199,8 +189,8 @@ impl TripletFollower {
     /// building on a paper scene). A limit of `v_max` or more changes nothing.
     ///
     /// # Errors
-    /// [`SimError::LengthMismatch`] when `speed_mps` and the waypoints differ in length;
-    /// [`SimError::InvalidInput`] (`speed_mps`) for a limit that is not positive (infinity:
+    /// [`SimError::LengthMismatch`](crate::SimError::LengthMismatch) when `speed_mps` and the waypoints differ in length;
+    /// [`SimError::InvalidInput`](crate::SimError::InvalidInput) (`speed_mps`) for a limit that is not positive (infinity:
     /// no limit but `v_max`).
     pub fn with_speed_limits(mut self, speed_mps: Vec<f64>) -> Result<Self> {
         validate_per_waypoint("speed_mps", &self.waypoints, &speed_mps, true)?;
@@ -379,15 +369,10 @@ impl TrajectoryConfig {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`SimError::InvalidInput`] naming the field when `kp_pos` is negative or not finite, or
+    /// [`SimError::InvalidInput`](crate::SimError::InvalidInput) naming the field when `kp_pos` is negative or not finite, or
     /// `v_max_mps` not finite and positive.
     pub fn validate(&self) -> Result<()> {
-        if !(self.kp_pos.is_finite() && self.kp_pos >= 0.0) {
-            return Err(SimError::InvalidInput {
-                name: "kp_pos",
-                reason: format!("must be finite and non-negative, got {}", self.kp_pos),
-            });
-        }
+        non_negative("kp_pos", self.kp_pos)?;
         positive("v_max_mps", self.v_max_mps)
     }
 }
@@ -476,6 +461,7 @@ impl<'a> TrajectoryFollower<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::SimError;
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 

@@ -55,6 +55,7 @@
 //! relative error per step is below 10⁻⁷.
 use nalgebra::Vector3;
 
+use crate::check::{non_negative, positive};
 use crate::{Result, SimError};
 
 /// Length of the state array: `[x y z vx vy vz yaw pitch roll p q r thrust]`.
@@ -135,16 +136,6 @@ impl GuidanceConfig {
     /// finite, or the mass is not finite and positive. Zero gains are allowed (MATLAB allows
     /// them: the state then simply holds).
     pub fn validate(&self) -> Result<()> {
-        let non_negative = |name: &'static str, value: f64| {
-            if value.is_finite() && value >= 0.0 {
-                Ok(())
-            } else {
-                Err(SimError::InvalidInput {
-                    name,
-                    reason: format!("must be finite and non-negative, got {value}"),
-                })
-            }
-        };
         non_negative("pd_roll[0]", self.pd_roll[0])?;
         non_negative("pd_roll[1]", self.pd_roll[1])?;
         non_negative("pd_pitch[0]", self.pd_pitch[0])?;
@@ -152,13 +143,7 @@ impl GuidanceConfig {
         non_negative("p_yaw_rate", self.p_yaw_rate)?;
         non_negative("p_thrust", self.p_thrust)?;
         non_negative("gravity_mps2", self.gravity_mps2)?;
-        if !(self.mass_kg.is_finite() && self.mass_kg > 0.0) {
-            return Err(SimError::InvalidInput {
-                name: "mass_kg",
-                reason: format!("must be finite and positive, got {}", self.mass_kg),
-            });
-        }
-        Ok(())
+        positive("mass_kg", self.mass_kg)
     }
 
     /// Thrust that holds the vehicle in level hover, `m·g`, in newtons.

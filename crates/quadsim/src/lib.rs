@@ -48,6 +48,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod check;
 mod control;
 mod error;
 mod follower;

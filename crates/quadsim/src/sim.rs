@@ -2,6 +2,7 @@
 //! model, at a fixed step.
 use nalgebra::{Point3, Vector3};
 
+use crate::check::positive;
 use crate::guidance::{STATE_LEN, Stepper, enu_ned};
 use crate::state::ned_to_row;
 use crate::wind::{Gaussian, NoiseConfig, Wind, WindConfig};
@@ -108,15 +109,9 @@ impl SimConfig {
                 ),
             );
         }
-        for (name, value) in [
-            ("max_time_s", self.max_time_s),
-            ("goal_tolerance_m", self.goal_tolerance_m),
-            ("goal_speed_mps", self.goal_speed_mps),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return invalid(name, format!("must be finite and positive, got {value}"));
-            }
-        }
+        positive("max_time_s", self.max_time_s)?;
+        positive("goal_tolerance_m", self.goal_tolerance_m)?;
+        positive("goal_speed_mps", self.goal_speed_mps)?;
         if self.log_every == 0 {
             return invalid("log_every", "must be at least 1, got 0".to_owned());
         }

@@ -41,6 +41,7 @@ use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::check::{non_negative, positive};
 use crate::{Result, SimError};
 
 /// Steady wind and Dryden-style gusts (see the [module docs](self)).
@@ -146,28 +147,6 @@ impl NoiseConfig {
     pub fn validate(&self) -> Result<()> {
         non_negative("position_sigma_m", self.position_sigma_m)?;
         non_negative("velocity_sigma_mps", self.velocity_sigma_mps)
-    }
-}
-
-fn non_negative(name: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::InvalidInput {
-            name,
-            reason: format!("must be finite and non-negative, got {value}"),
-        })
-    }
-}
-
-fn positive(name: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::InvalidInput {
-            name,
-            reason: format!("must be finite and positive, got {value}"),
-        })
     }
 }
 
