@@ -202,17 +202,31 @@ pub(crate) fn basis_funs(
     let mut right = [0.0; MAX_DEGREE + 1];
     out[0] = 1.0;
     for j in 1..=degree {
-        left[j] = u - knots[span + 1 - j];
-        right[j] = knots[span + j] - u;
-        let mut saved = 0.0;
-        for r in 0..j {
-            // knots[span+r+1] − knots[span+1−j+r] > 0 because the span is non-empty.
-            let temp = out[r] / (right[r + 1] + left[j - r]);
-            out[r] = saved + right[r + 1] * temp;
-            saved = left[j - r] * temp;
-        }
-        out[j] = saved;
+        raise_degree(knots, span, u, j, (&mut left, &mut right), out);
     }
+}
+
+/// One row of the A2.2 triangle: raises the non-zero basis functions in `n` from degree `j − 1`
+/// to `j` at `u` in span `span`, first extending the knot differences `left` and `right` to `j`.
+#[inline]
+fn raise_degree(
+    knots: &[f64],
+    span: usize,
+    u: f64,
+    j: usize,
+    (left, right): (&mut [f64; MAX_DEGREE + 1], &mut [f64; MAX_DEGREE + 1]),
+    n: &mut [f64; MAX_DEGREE + 1],
+) {
+    left[j] = u - knots[span + 1 - j];
+    right[j] = knots[span + j] - u;
+    let mut saved = 0.0;
+    for r in 0..j {
+        // knots[span+r+1] − knots[span+1−j+r] > 0 because the span is non-empty.
+        let temp = n[r] / (right[r + 1] + left[j - r]);
+        n[r] = saved + right[r + 1] * temp;
+        saved = left[j - r] * temp;
+    }
+    n[j] = saved;
 }
 
 /// The non-zero basis functions and their derivatives up to `order` (≤ 2):
@@ -250,15 +264,7 @@ pub(crate) fn basis_and_derivatives(
         low2 = n;
     }
     for j in 1..=p {
-        left[j] = u - knots[span + 1 - j];
-        right[j] = knots[span + j] - u;
-        let mut saved = 0.0;
-        for r in 0..j {
-            let temp = n[r] / (right[r + 1] + left[j - r]);
-            n[r] = saved + right[r + 1] * temp;
-            saved = left[j - r] * temp;
-        }
-        n[j] = saved;
+        raise_degree(knots, span, u, j, (&mut left, &mut right), &mut n);
         if j + 2 == p {
             low2 = n;
         } else if j + 1 == p {
