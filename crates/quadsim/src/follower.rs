@@ -86,7 +86,9 @@ impl TripletConfig {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`SimError::InvalidInput`](crate::SimError::InvalidInput) naming the field when one is not finite and positive.
+    /// [`SimError::InvalidInput`] naming the field when one is not finite and positive.
+    ///
+    /// [`SimError::InvalidInput`]: crate::SimError::InvalidInput
     pub fn validate(&self) -> Result<()> {
         positive("r_reach_m", self.r_reach_m)?;
         positive("v_max_mps", self.v_max_mps)?;
@@ -142,8 +144,11 @@ impl TripletFollower {
     /// A follower on `waypoints` (ENU), starting with waypoint 0 as the current one.
     ///
     /// # Errors
-    /// [`SimError::EmptyInput`](crate::SimError::EmptyInput) / [`SimError::NonFinite`](crate::SimError::NonFinite) for no or non-finite waypoints;
+    /// [`SimError::EmptyInput`] / [`SimError::NonFinite`] for no or non-finite waypoints;
     /// as [`TripletConfig::validate`].
+    ///
+    /// [`SimError::EmptyInput`]: crate::SimError::EmptyInput
+    /// [`SimError::NonFinite`]: crate::SimError::NonFinite
     pub fn new(waypoints: Vec<Point3<f64>>, config: TripletConfig) -> Result<Self> {
         validate_points("waypoints", &waypoints)?;
         config.validate()?;
@@ -163,9 +168,12 @@ impl TripletFollower {
     /// obstacles.
     ///
     /// # Errors
-    /// As [`new`](Self::new); [`SimError::LengthMismatch`](crate::SimError::LengthMismatch) when `reach_m` and `waypoints`
-    /// differ in length; [`SimError::InvalidInput`](crate::SimError::InvalidInput) (`reach_m`) for a radius that is not
+    /// As [`new`](Self::new); [`SimError::LengthMismatch`] when `reach_m` and `waypoints`
+    /// differ in length; [`SimError::InvalidInput`] (`reach_m`) for a radius that is not
     /// finite and positive.
+    ///
+    /// [`SimError::LengthMismatch`]: crate::SimError::LengthMismatch
+    /// [`SimError::InvalidInput`]: crate::SimError::InvalidInput
     pub fn with_reach(
         waypoints: Vec<Point3<f64>>,
         reach_m: Vec<f64>,
@@ -189,9 +197,12 @@ impl TripletFollower {
     /// building on a paper scene). A limit of `v_max` or more changes nothing.
     ///
     /// # Errors
-    /// [`SimError::LengthMismatch`](crate::SimError::LengthMismatch) when `speed_mps` and the waypoints differ in length;
-    /// [`SimError::InvalidInput`](crate::SimError::InvalidInput) (`speed_mps`) for a limit that is not positive (infinity:
+    /// [`SimError::LengthMismatch`] when `speed_mps` and the waypoints differ in length;
+    /// [`SimError::InvalidInput`] (`speed_mps`) for a limit that is not positive (infinity:
     /// no limit but `v_max`).
+    ///
+    /// [`SimError::LengthMismatch`]: crate::SimError::LengthMismatch
+    /// [`SimError::InvalidInput`]: crate::SimError::InvalidInput
     pub fn with_speed_limits(mut self, speed_mps: Vec<f64>) -> Result<Self> {
         validate_per_waypoint("speed_mps", &self.waypoints, &speed_mps, true)?;
         let cap = self.config.v_max_mps;
@@ -369,8 +380,10 @@ impl TrajectoryConfig {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`SimError::InvalidInput`](crate::SimError::InvalidInput) naming the field when `kp_pos` is negative or not finite, or
+    /// [`SimError::InvalidInput`] naming the field when `kp_pos` is negative or not finite, or
     /// `v_max_mps` not finite and positive.
+    ///
+    /// [`SimError::InvalidInput`]: crate::SimError::InvalidInput
     pub fn validate(&self) -> Result<()> {
         non_negative("kp_pos", self.kp_pos)?;
         positive("v_max_mps", self.v_max_mps)

@@ -46,7 +46,9 @@ impl ObstacleWorld {
     /// [`GridError::NoSamples`] for an empty slice; [`GridError::InvalidSweepRadius`] unless
     /// `radius_m` is finite and ≥ 0; [`GridError::NonFiniteSample`] naming the first sample with
     /// a NaN or infinite coordinate; [`GridError::CoordinateOutOfRange`] for a radius or sample
-    /// coordinate beyond [`MAX_COORDINATE_M`](super::MAX_COORDINATE_M). Inputs are checked before any work.
+    /// coordinate beyond [`MAX_COORDINATE_M`]. Inputs are checked before any work.
+    ///
+    /// [`MAX_COORDINATE_M`]: super::MAX_COORDINATE_M
     pub fn certify(&self, samples: &[Point3<f64>], radius_m: f64) -> Result<Certificate> {
         if samples.is_empty() {
             return Err(GridError::NoSamples);

@@ -23,7 +23,10 @@ impl NurbsCurve {
     /// without allocating.
     ///
     /// # Errors
-    /// [`NurbsError::LengthMismatch`](crate::NurbsError::LengthMismatch); [`NurbsError::ParameterOutsideDomain`](crate::NurbsError::ParameterOutsideDomain).
+    /// [`NurbsError::LengthMismatch`]; [`NurbsError::ParameterOutsideDomain`].
+    ///
+    /// [`NurbsError::LengthMismatch`]: crate::NurbsError::LengthMismatch
+    /// [`NurbsError::ParameterOutsideDomain`]: crate::NurbsError::ParameterOutsideDomain
     pub fn curvature_into(&self, params: &[f64], out: &mut [f64]) -> Result<()> {
         self.check_batch(params, out.len())?;
         let mut span = self.degree;
@@ -52,7 +55,7 @@ impl NurbsCurve {
     /// arithmetic.
     ///
     /// # Errors
-    /// [`NurbsError::ParameterOutsideDomain`](crate::NurbsError::ParameterOutsideDomain) for either end outside the domain.
+    /// [`NurbsError::ParameterOutsideDomain`] for either end outside the domain.
     ///
     /// # Example
     /// ```
@@ -73,6 +76,8 @@ impl NurbsCurve {
     /// assert_relative_eq!(u, 0.5, epsilon = 1e-3);
     /// # Ok::<(), dastar_nurbs::NurbsError>(())
     /// ```
+    ///
+    /// [`NurbsError::ParameterOutsideDomain`]: crate::NurbsError::ParameterOutsideDomain
     pub fn max_curvature_between(&self, u0: f64, u1: f64) -> Result<(f64, f64)> {
         self.check_parameter(u0)?;
         self.check_parameter(u1)?;

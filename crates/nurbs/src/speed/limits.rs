@@ -46,7 +46,7 @@ impl Default for SpeedLimits {
     ///   13–96 m long) 50 samples already give durations within 0.7–1.3 % of 400 samples.
     ///   (With point curvatures only, without the interval curvature of the module docs, Eq. 8
     ///   curves with near-corners millimetres wide came out 0.4–10.8 % shorter with exactly
-    ///   80 samples than with 400.) [`time_optimal`](crate::time_optimal) took about 1 ms at 50 samples, 2.2 ms at the
+    ///   80 samples than with 400.) [`time_optimal`] took about 1 ms at 50 samples, 2.2 ms at the
     ///   ~110 the defaults give the paper's paths, and 7 ms at 200.
     /// - `max_spacing_m = Some(0.75)`: ours. How closely the simulated quadrotor's trajectory
     ///   follower keeps to the curve on the ten Table-4 scenes depends on the grid: its largest
@@ -55,6 +55,8 @@ impl Default for SpeedLimits {
     ///   also time long paths more coarsely: on a 555 m path across the MovingAI `A1` map,
     ///   80 samples (7 m apart) let the follower stray 1.25 m from the curve, 1 m spacing 0.28 m.
     /// - `bound = LimitNorm::Euclidean` (see [`LimitNorm::default`]).
+    ///
+    /// [`time_optimal`]: crate::time_optimal
     fn default() -> Self {
         Self {
             v_max_mps: 5.0,

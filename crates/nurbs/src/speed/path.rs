@@ -5,8 +5,12 @@ use nalgebra::{Point3, Vector3};
 
 /// A geometric path parameterised by arc length `s ∈ [0, length]`.
 ///
-/// [`time_optimal`](crate::time_optimal) and [`trapezoidal`](crate::trapezoidal) only ever call [`frame_at`](Self::frame_at) at
-/// [`SpeedLimits::samples`](crate::SpeedLimits::samples) evenly spaced values of `s`, `0` and `length` included.
+/// [`time_optimal`] and [`trapezoidal`] only ever call [`frame_at`](Self::frame_at) at
+/// [`SpeedLimits::samples`] evenly spaced values of `s`, `0` and `length` included.
+///
+/// [`time_optimal`]: crate::time_optimal
+/// [`trapezoidal`]: crate::trapezoidal
+/// [`SpeedLimits::samples`]: crate::SpeedLimits::samples
 pub trait ArcLengthPath {
     /// Total arc length in metres; must be finite and positive.
     fn length(&self) -> f64;
@@ -100,12 +104,15 @@ impl<P: ArcLengthPath + ?Sized> ArcLengthPath for &P {
     }
 }
 
-/// A NURBS curve as a path in arc length, for [`time_optimal`](crate::time_optimal) and [`trapezoidal`](crate::trapezoidal).
+/// A NURBS curve as a path in arc length, for [`time_optimal`] and [`trapezoidal`].
 ///
 /// `frame_at(s)` inverts the arc length (Newton on the cached Gauss–Legendre panels), then turns
 /// the parametric derivatives into arc-length ones: `T = C'/|C'|` and
 /// `d²p/ds² = (C'' − (C''·T)·T) / |C'|²`, perpendicular to `T`. A cusp (`C' = 0`) or a failed
 /// inversion yields a NaN frame, which both speed profiles reject with a typed error.
+///
+/// [`time_optimal`]: crate::time_optimal
+/// [`trapezoidal`]: crate::trapezoidal
 impl ArcLengthPath for crate::NurbsCurve {
     fn length(&self) -> f64 {
         self.arc_length()

@@ -42,7 +42,7 @@ use crate::error::{NurbsError, Result};
 /// meet the limits to rounding rather than to the solver's tolerance: `b` is clamped into
 /// `[0, v_max²/‖q'‖²]` and, if an interval-end acceleration still exceeds `a_max` by a factor
 /// `r > 1`, all of `b` is divided by `r` (accelerations scale with `b`, the duration by
-/// `√r`). If that leaves it slower than the [`trapezoidal`](crate::trapezoidal) profile, which meets the same
+/// `√r`). If that leaves it slower than the [`trapezoidal`] profile, which meets the same
 /// constraints, the trapezoidal one is returned: the result is never slower.
 ///
 /// # Errors
@@ -74,6 +74,8 @@ use crate::error::{NurbsError, Result};
 /// assert!(fast.velocity[0].norm() < 1e-9 && fast.velocity[fast.len() - 1].norm() < 1e-9);
 /// # Ok::<(), dastar_nurbs::NurbsError>(())
 /// ```
+///
+/// [`trapezoidal`]: crate::trapezoidal
 pub fn time_optimal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<Trajectory> {
     let grid = Grid::new(path, limits)?;
     let layout = Layout {

@@ -20,13 +20,15 @@ const NORMAL_SHARE: f64 = std::f64::consts::FRAC_1_SQRT_2;
 ///
 /// Without the share, the tangential budget at the cap is zero and accelerating into a curve
 /// reaches `√2 a_max`. With it, the profile satisfies exactly the constraints of
-/// [`time_optimal`](crate::time_optimal) (checked at the same grid points, in the same norm), so the optimum is never
+/// [`time_optimal`] (checked at the same grid points, in the same norm), so the optimum is never
 /// slower. On a straight path (κ = 0) it is the exact bang-coast-bang profile.
 ///
 /// # Errors
 /// [`NurbsError::InvalidInput`] for invalid `limits`, a path length that is not finite and
 /// positive, a non-finite frame, or an interval whose largest curvature is NaN or unbounded
 /// (as [`time_optimal`](crate::time_optimal)).
+///
+/// [`time_optimal`]: crate::time_optimal
 pub fn trapezoidal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<Trajectory> {
     let grid = Grid::new(path, limits)?;
     let b = trapezoid_speeds(&grid, limits);

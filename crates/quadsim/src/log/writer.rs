@@ -32,12 +32,16 @@ pub struct McapLogOptions {
     /// start for logs that should line up with other recordings. Must leave room for the flight:
     /// Foxglove timestamps hold `u32` seconds (until 2106).
     pub base_time_ns: u64,
-    /// Minimum interval between two [`TOPIC_UAV_POSE`](crate::TOPIC_UAV_POSE) messages, in seconds; `0` logs every
+    /// Minimum interval between two [`TOPIC_UAV_POSE`] messages, in seconds; `0` logs every
     /// sample. Default 0.02 s (50 Hz): smooth playback, and a 250 s flight simulated at 1 kHz
     /// gives 12,500 messages instead of 250,000.
+    ///
+    /// [`TOPIC_UAV_POSE`]: crate::TOPIC_UAV_POSE
     pub pose_period_s: f64,
-    /// Minimum interval between two poses of the [`TOPIC_UAV_TRAJECTORY`](crate::TOPIC_UAV_TRAJECTORY) overview, in seconds;
+    /// Minimum interval between two poses of the [`TOPIC_UAV_TRAJECTORY`] overview, in seconds;
     /// `0` keeps every sample. Default 0.1 s: at the paper's 5 m/s one pose every 0.5 m.
+    ///
+    /// [`TOPIC_UAV_TRAJECTORY`]: crate::TOPIC_UAV_TRAJECTORY
     pub trajectory_period_s: f64,
     /// Compress chunks with zstd. Default `true` (single-threaded, so the bytes do not depend on
     /// the machine's core count).
@@ -94,13 +98,13 @@ impl McapLogOptions {
 ///
 /// | topic | schema | content |
 /// |---|---|---|
-/// | [`TOPIC_OBSTACLES`](crate::TOPIC_OBSTACLES) `/obstacles` | `foxglove.SceneUpdate` | one `CubePrimitive` per box |
-/// | [`TOPIC_PATH_RAW`](crate::TOPIC_PATH_RAW) `/path/raw` | `foxglove.SceneUpdate` | the search's path, a line strip |
-/// | [`TOPIC_PATH_WAYPOINTS`](crate::TOPIC_PATH_WAYPOINTS) `/path/waypoints` | `foxglove.SceneUpdate` | simplified waypoints: line strip and spheres |
-/// | [`TOPIC_PATH_SMOOTHED`](crate::TOPIC_PATH_SMOOTHED) `/path/smoothed` | `foxglove.SceneUpdate` | the sampled smooth curve, a line strip |
-/// | [`TOPIC_UAV_POSE`](crate::TOPIC_UAV_POSE) `/uav/pose` | `foxglove.FrameTransform` | `world` → `uav` over time |
-/// | [`TOPIC_UAV_TRAJECTORY`](crate::TOPIC_UAV_TRAJECTORY) `/uav/trajectory` | `foxglove.PosesInFrame` | the flown path, subsampled |
-/// | [`TOPIC_METRICS`](crate::TOPIC_METRICS) `/metrics` | `dastar.Metrics` (`jsonschema`) | a JSON object of metrics |
+/// | [`TOPIC_OBSTACLES`] `/obstacles` | `foxglove.SceneUpdate` | one `CubePrimitive` per box |
+/// | [`TOPIC_PATH_RAW`] `/path/raw` | `foxglove.SceneUpdate` | the search's path, a line strip |
+/// | [`TOPIC_PATH_WAYPOINTS`] `/path/waypoints` | `foxglove.SceneUpdate` | simplified waypoints: line strip and spheres |
+/// | [`TOPIC_PATH_SMOOTHED`] `/path/smoothed` | `foxglove.SceneUpdate` | the sampled smooth curve, a line strip |
+/// | [`TOPIC_UAV_POSE`] `/uav/pose` | `foxglove.FrameTransform` | `world` → `uav` over time |
+/// | [`TOPIC_UAV_TRAJECTORY`] `/uav/trajectory` | `foxglove.PosesInFrame` | the flown path, subsampled |
+/// | [`TOPIC_METRICS`] `/metrics` | `dastar.Metrics` (`jsonschema`) | a JSON object of metrics |
 ///
 /// # Conventions
 ///
@@ -151,6 +155,14 @@ impl McapLogOptions {
 /// std::fs::remove_file(written).unwrap();
 /// # Ok::<(), dastar_quadsim::SimError>(())
 /// ```
+///
+/// [`TOPIC_OBSTACLES`]: crate::TOPIC_OBSTACLES
+/// [`TOPIC_PATH_RAW`]: crate::TOPIC_PATH_RAW
+/// [`TOPIC_PATH_WAYPOINTS`]: crate::TOPIC_PATH_WAYPOINTS
+/// [`TOPIC_PATH_SMOOTHED`]: crate::TOPIC_PATH_SMOOTHED
+/// [`TOPIC_UAV_POSE`]: crate::TOPIC_UAV_POSE
+/// [`TOPIC_UAV_TRAJECTORY`]: crate::TOPIC_UAV_TRAJECTORY
+/// [`TOPIC_METRICS`]: crate::TOPIC_METRICS
 pub struct McapLog {
     /// `None` once finished (or after a failure inside `finish`).
     writer: Option<mcap::Writer<BufWriter<File>>>,
@@ -376,7 +388,7 @@ impl McapLog {
         self.write_message(topic.channel(), t0, &update)
     }
 
-    /// Logs a flight: the flown path overview on [`TOPIC_UAV_TRAJECTORY`](crate::TOPIC_UAV_TRAJECTORY) at `t = 0`
+    /// Logs a flight: the flown path overview on [`TOPIC_UAV_TRAJECTORY`] at `t = 0`
     /// (subsampled every [`McapLogOptions::trajectory_period_s`]), then the pose on
     /// [`TOPIC_UAV_POSE`](crate::TOPIC_UAV_POSE) at each sample time (subsampled every
     /// [`McapLogOptions::pose_period_s`]). The first and last samples are always kept.
@@ -393,6 +405,8 @@ impl McapLog {
     /// negative, decreasing, or past the last Foxglove timestamp (index and value). Nothing is
     /// written then. [`SimError::Io`] /
     /// [`SimError::Mcap`] when writing fails.
+    ///
+    /// [`TOPIC_UAV_TRAJECTORY`]: crate::TOPIC_UAV_TRAJECTORY
     pub fn write_flight(
         &mut self,
         t_s: &[f64],
@@ -458,7 +472,7 @@ impl McapLog {
         Ok(())
     }
 
-    /// Logs the run's metrics as one JSON object on [`TOPIC_METRICS`](crate::TOPIC_METRICS), at the latest log time
+    /// Logs the run's metrics as one JSON object on [`TOPIC_METRICS`], at the latest log time
     /// written so far (the end of the flight when called after [`McapLog::write_flight`]).
     ///
     /// Object keys are written in `serde_json`'s order (sorted), so the bytes are reproducible.
@@ -466,6 +480,8 @@ impl McapLog {
     /// # Errors
     /// [`SimError::InvalidInput`] when `metrics` is not a JSON object; [`SimError::Io`] /
     /// [`SimError::Mcap`] when writing fails.
+    ///
+    /// [`TOPIC_METRICS`]: crate::TOPIC_METRICS
     pub fn write_metrics(&mut self, metrics: &serde_json::Value) -> Result<()> {
         if !metrics.is_object() {
             return Err(SimError::InvalidInput {
