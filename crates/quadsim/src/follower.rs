@@ -4,8 +4,9 @@
 //! - [`TrajectoryFollower`]: ours, for a [`TimedReference`]: position and velocity feed-forward.
 use nalgebra::{Point3, Vector3};
 
+use crate::check::{non_negative, positive};
 use crate::reference::{validate_per_waypoint, validate_points, validate_reach};
-use crate::{ReferenceSample, Result, SimError, TimedReference};
+use crate::{ReferenceSample, Result, TimedReference};
 
 /// What a follower asks of the velocity controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,21 +87,12 @@ impl TripletConfig {
     ///
     /// # Errors
     /// [`SimError::InvalidInput`] naming the field when one is not finite and positive.
+    ///
+    /// [`SimError::InvalidInput`]: crate::SimError::InvalidInput
     pub fn validate(&self) -> Result<()> {
         positive("r_reach_m", self.r_reach_m)?;
         positive("v_max_mps", self.v_max_mps)?;
         positive("kp_pos", self.kp_pos)
-    }
-}
-
-fn positive(name: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::InvalidInput {
-            name,
-            reason: format!("must be finite and positive, got {value}"),
-        })
     }
 }
 
@@ -154,6 +146,9 @@ impl TripletFollower {
     /// # Errors
     /// [`SimError::EmptyInput`] / [`SimError::NonFinite`] for no or non-finite waypoints;
     /// as [`TripletConfig::validate`].
+    ///
+    /// [`SimError::EmptyInput`]: crate::SimError::EmptyInput
+    /// [`SimError::NonFinite`]: crate::SimError::NonFinite
     pub fn new(waypoints: Vec<Point3<f64>>, config: TripletConfig) -> Result<Self> {
         validate_points("waypoints", &waypoints)?;
         config.validate()?;
@@ -176,6 +171,9 @@ impl TripletFollower {
     /// As [`new`](Self::new); [`SimError::LengthMismatch`] when `reach_m` and `waypoints`
     /// differ in length; [`SimError::InvalidInput`] (`reach_m`) for a radius that is not
     /// finite and positive.
+    ///
+    /// [`SimError::LengthMismatch`]: crate::SimError::LengthMismatch
+    /// [`SimError::InvalidInput`]: crate::SimError::InvalidInput
     pub fn with_reach(
         waypoints: Vec<Point3<f64>>,
         reach_m: Vec<f64>,
@@ -202,6 +200,9 @@ impl TripletFollower {
     /// [`SimError::LengthMismatch`] when `speed_mps` and the waypoints differ in length;
     /// [`SimError::InvalidInput`] (`speed_mps`) for a limit that is not positive (infinity:
     /// no limit but `v_max`).
+    ///
+    /// [`SimError::LengthMismatch`]: crate::SimError::LengthMismatch
+    /// [`SimError::InvalidInput`]: crate::SimError::InvalidInput
     pub fn with_speed_limits(mut self, speed_mps: Vec<f64>) -> Result<Self> {
         validate_per_waypoint("speed_mps", &self.waypoints, &speed_mps, true)?;
         let cap = self.config.v_max_mps;
@@ -381,13 +382,10 @@ impl TrajectoryConfig {
     /// # Errors
     /// [`SimError::InvalidInput`] naming the field when `kp_pos` is negative or not finite, or
     /// `v_max_mps` not finite and positive.
+    ///
+    /// [`SimError::InvalidInput`]: crate::SimError::InvalidInput
     pub fn validate(&self) -> Result<()> {
-        if !(self.kp_pos.is_finite() && self.kp_pos >= 0.0) {
-            return Err(SimError::InvalidInput {
-                name: "kp_pos",
-                reason: format!("must be finite and non-negative, got {}", self.kp_pos),
-            });
-        }
+        non_negative("kp_pos", self.kp_pos)?;
         positive("v_max_mps", self.v_max_mps)
     }
 }
@@ -476,6 +474,7 @@ impl<'a> TrajectoryFollower<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::SimError;
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
