@@ -8,7 +8,7 @@ PY      := $(VENV)/bin/python
 DATA    ?= ../shared/data/voxel-benchmarks
 CARGO   ?= cargo
 
-.PHONY: help run test test-rust test-python test-stubs test-wheel python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight fuzz clean
+.PHONY: help run test test-rust test-python test-stubs test-wheel python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight verify-city-flights fuzz clean
 
 help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
@@ -81,6 +81,9 @@ fuzz: ## Every fuzz target for FUZZ_SECONDS each (cargo fuzz + libFuzzer; instal
 
 verify-flight: ## Every follower (all four Table-4 variants) keeps the UAV radius on 100 random scenes, release build
 	$(CARGO) test --release --test it -- --ignored --nocapture every_follower_keeps_the_uav_radius_on_100
+
+verify-city-flights: ## plan_path and fly on 100 random city queries at least 500 m apart (seeds 0-4), release build
+	$(CARGO) test --release --test it -- --ignored --nocapture city_flights_100
 
 ci: lint test bench-build ## What CI runs
 

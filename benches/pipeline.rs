@@ -6,7 +6,7 @@
 //! Ten seeded scenes (seeds 0–9); the Density-A* paths are planned once, outside the timed part.
 //! One iteration generates the curve (and profile) of all ten paths, so the time per path is the
 //! reported time divided by 10 (criterion also reports it as a throughput in paths per second).
-//! Targets (issue 3): under 5 ms per path for the whole generator, under 1 ms for 10,000 points.
+//! Targets: under 5 ms per path for the whole generator, under 1 ms for 10,000 points.
 //!
 //! Run with `cargo bench --bench pipeline`.
 

@@ -75,7 +75,12 @@ pub use crate::reproduce::table4::{
     paper_table4_markdown, table4,
 };
 #[cfg(doc)]
-use dastar_quadsim::SimConfig;
+use {
+    crate::pipeline::Pipeline,
+    dastar_grid::{ObstacleWorld, Scene, VoxelGrid},
+    dastar_planner::PlannerConfig,
+    dastar_quadsim::SimConfig,
+};
 
 /// The four flown variants, in table order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -26,9 +26,11 @@
 //! 1. **The smooth curve** ([`PathForm::Smooth`]): the α ladder and refinement above.
 //! 2. **Straight legs** ([`PathForm::StraightLegs`], unless
 //!    [`PipelineConfig::straight_legs`] is off): the polyline through the simplified
-//!    waypoints, as a degree-1 curve. Each leg is swept with the UAV sphere; a leg that touches
-//!    is replaced by the legs through the search path's own nodes between its two waypoints
-//!    (collinear runs merged). The speed profile comes to rest at every corner
+//!    waypoints, as a degree-1 curve. Each leg is swept with the UAV sphere grown by
+//!    [`LEG_MARGIN_M`] where the map allows (room for the follower's tracking error); a leg that
+//!    touches is replaced by the legs through the search path's own nodes between its two
+//!    waypoints (collinear runs merged), and where not even those keep the margin the legs
+//!    need only keep the radius. The speed profile comes to rest at every corner
 //!    ([`Pipeline::speed_profile`]), so the speed and acceleration limits hold along the whole
 //!    path, and the curve has no curvature between corners.
 //!
@@ -83,6 +85,7 @@ mod config;
 mod legs;
 
 pub use config::{DEFAULT_UAV_RADIUS_M, MAX_ALPHA_RUNGS, MAX_CERTIFY_SAMPLES, PipelineConfig};
+pub use legs::LEG_MARGIN_M;
 
 /// Which reference a query produced (see the [module documentation](self) for the order in
 /// which they are tried).

@@ -147,14 +147,14 @@ impl Table2Config {
 
 /// The two planners of Table 2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Algorithm {
+pub enum Table2Planner {
     /// Conventional A\*: Euclidean heuristic; time = search.
     AStar,
     /// Density-A\* and the path generator; time = search + simplify + fit + certify.
     DaStar,
 }
 
-impl Algorithm {
+impl Table2Planner {
     /// The name used in the CSV: `astar` or `dastar`.
     pub fn csv_name(self) -> &'static str {
         match self {
@@ -164,7 +164,11 @@ impl Algorithm {
     }
 }
 
-impl std::fmt::Display for Algorithm {
+/// The old name of [`Table2Planner`], which clashed with [`dastar_planner::Algorithm`].
+#[deprecated(note = "renamed to Table2Planner (planner::Algorithm is the search algorithm)")]
+pub type Algorithm = Table2Planner;
+
+impl std::fmt::Display for Table2Planner {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             Self::AStar => "A*",
@@ -181,7 +185,7 @@ pub struct MapRun {
     /// The scene's seed.
     pub seed: u64,
     /// Which planner.
-    pub algorithm: Algorithm,
+    pub algorithm: Table2Planner,
     /// The time Table 2 reports: the search for A\*, search plus path generation for DA\*.
     /// Zero on failure.
     pub time: Duration,
@@ -208,7 +212,7 @@ pub struct MapRun {
 }
 
 impl MapRun {
-    fn failed(obstacles: usize, seed: u64, algorithm: Algorithm, error: &Error) -> Self {
+    fn failed(obstacles: usize, seed: u64, algorithm: Table2Planner, error: &Error) -> Self {
         Self {
             obstacles,
             seed,
@@ -322,7 +326,7 @@ pub fn table2(config: &Table2Config, mut on_run: impl FnMut(&MapRun)) -> Result<
                 Ok(path) => MapRun {
                     obstacles,
                     seed,
-                    algorithm: Algorithm::AStar,
+                    algorithm: Table2Planner::AStar,
                     time: path.stats.elapsed,
                     search_time: path.stats.elapsed,
                     raw_length_m: path.length_m,
@@ -335,7 +339,7 @@ pub fn table2(config: &Table2Config, mut on_run: impl FnMut(&MapRun)) -> Result<
                     refinements: None,
                     error: None,
                 },
-                Err(e) => MapRun::failed(obstacles, seed, Algorithm::AStar, &e.into()),
+                Err(e) => MapRun::failed(obstacles, seed, Table2Planner::AStar, &e.into()),
             };
             on_run(&a);
             runs.push(a);
@@ -347,7 +351,7 @@ pub fn table2(config: &Table2Config, mut on_run: impl FnMut(&MapRun)) -> Result<
                     MapRun {
                         obstacles,
                         seed,
-                        algorithm: Algorithm::DaStar,
+                        algorithm: Table2Planner::DaStar,
                         time: path.timings.total(),
                         search_time: path.timings.plan,
                         raw_length_m: raw,
@@ -361,7 +365,7 @@ pub fn table2(config: &Table2Config, mut on_run: impl FnMut(&MapRun)) -> Result<
                         error: None,
                     }
                 }
-                Err(e) => MapRun::failed(obstacles, seed, Algorithm::DaStar, &e),
+                Err(e) => MapRun::failed(obstacles, seed, Table2Planner::DaStar, &e),
             };
             on_run(&d);
             runs.push(d);
@@ -393,15 +397,21 @@ impl Table2 {
                 let ok = |algorithm| of(algorithm).filter(|r| r.error.is_none());
                 SummaryRow {
                     obstacles,
-                    astar_ms: Stats::of(ok(Algorithm::AStar).map(|r| ms(r.time))),
-                    dastar_ms: Stats::of(ok(Algorithm::DaStar).map(|r| ms(r.time))),
-                    reduction_pct: Stats::of(ok(Algorithm::DaStar).filter_map(|r| r.reduction_pct)),
-                    astar_failures: of(Algorithm::AStar).filter(|r| r.error.is_some()).count(),
-                    dastar_failures: of(Algorithm::DaStar).filter(|r| r.error.is_some()).count(),
-                    alpha_raised: ok(Algorithm::DaStar)
+                    astar_ms: Stats::of(ok(Table2Planner::AStar).map(|r| ms(r.time))),
+                    dastar_ms: Stats::of(ok(Table2Planner::DaStar).map(|r| ms(r.time))),
+                    reduction_pct: Stats::of(
+                        ok(Table2Planner::DaStar).filter_map(|r| r.reduction_pct),
+                    ),
+                    astar_failures: of(Table2Planner::AStar)
+                        .filter(|r| r.error.is_some())
+                        .count(),
+                    dastar_failures: of(Table2Planner::DaStar)
+                        .filter(|r| r.error.is_some())
+                        .count(),
+                    alpha_raised: ok(Table2Planner::DaStar)
                         .filter(|r| r.alpha_used.is_some_and(|a| a > alpha + 1e-12))
                         .count(),
-                    refined: ok(Algorithm::DaStar)
+                    refined: ok(Table2Planner::DaStar)
                         .filter(|r| r.refinements.is_some_and(|n| n > 0))
                         .count(),
                 }
@@ -631,7 +641,7 @@ mod tests {
             runs: vec![MapRun::failed(
                 5,
                 7,
-                Algorithm::DaStar,
+                Table2Planner::DaStar,
                 &Error::InvalidConfig {
                     field: "x",
                     reason: "a, \"b\"".to_owned(),

@@ -10,6 +10,8 @@ use super::compare::{
 };
 use crate::pipeline::PipelineConfig;
 use crate::{Error, Result};
+#[cfg(doc)]
+use dastar_planner::PlannerConfig;
 
 /// Everything [`fly_comparison`] needs besides the scene, start and goal.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -270,9 +272,10 @@ impl Default for FlyConfig {
     ///   slack supervisor ([`SlackSpeed`], 1 /s, 0.3 m/s) adds 19–36 % on the ten Table-4 scenes,
     ///   calm or windy (see the README's Table 4). Without it (`speed: None`) the calm scenes
     ///   stay clear and the windy ones do not.
-    /// - `time_limit_factor = 4.0`: ours; the triplet rows' flights take 1.1–2.5 times their
-    ///   reference's own duration on the paper's scenes and the city, the trajectory row about
-    ///   1.0–1.1 times.
+    /// - `time_limit_factor = 4.0`: ours; room for a follower slower than its reference says
+    ///   (on 100 city flights the trajectory follower reached within 1.00 times the profile's
+    ///   duration; the triplet follower has no duration of its own to keep). The
+    ///   600 s of `sim.max_time_s` stays the least limit, so short flights keep theirs.
     fn default() -> Self {
         Self {
             pipeline: PipelineConfig::default(),

@@ -18,17 +18,24 @@ use crate::{Error, Result};
 /// about the sine of the angle between them) form no corner: the vehicle goes straight on.
 const STRAIGHT_ON: f64 = 1e-9;
 
+/// Room beyond the UAV radius the legs keep where the map allows, m: a follower tracking a leg
+/// strays from it by a few centimetres (2.4 cm at most over the trajectory follower's flights
+/// on the 1 km city), and a leg certified with the bare radius may graze a building.
+pub const LEG_MARGIN_M: f64 = 0.1;
+
 /// The vertices of certified straight legs from the first to the last of `waypoints`.
 ///
-/// Each leg between consecutive waypoints is swept with a sphere of `radius_m` through `world`.
-/// A leg that touches is replaced by the legs through the nodes of `raw` between its two
-/// waypoints (the search path itself, collinear runs merged into one leg), each certified the
-/// same way.
+/// Each leg between consecutive waypoints is swept with a sphere of `radius_m` +
+/// [`LEG_MARGIN_M`] through `world`. A leg that touches is replaced by the legs through the
+/// nodes of `raw` between its two waypoints (the search path itself, collinear runs merged) if
+/// they all keep that margin; otherwise the original leg is kept if it keeps the bare radius,
+/// and the search path's legs are used if they do. The certificate is always the bare radius:
+/// the margin only chooses between legs that all keep it.
 ///
 /// # Errors
-/// [`Error::PathTouches`] when a leg between two nodes of the search path touches an obstacle:
-/// the grid lets the path closer than the radius there. [`Error::Grid`] for bad certification
-/// input.
+/// [`Error::PathTouches`] when a leg between two nodes of the search path touches an obstacle
+/// with the bare radius: the grid lets the path closer than the radius there. [`Error::Grid`]
+/// for bad certification input.
 pub(super) fn certified_legs(
     world: &ObstacleWorld,
     raw: &PlannedPath,
@@ -40,39 +47,63 @@ pub(super) fn certified_legs(
         d_obs: vec![waypoints.d_obs[0]],
         source_index: vec![waypoints.source_index[0]],
     };
-    let push = |legs: &mut Waypoints, node: usize| {
-        legs.points.push(raw.points[node]);
-        legs.d_obs.push(raw.d_obs[node]);
-        legs.source_index.push(node);
-    };
+    let wide = radius_m + LEG_MARGIN_M;
     for span in waypoints.source_index.windows(2) {
         let (a, b) = (span[0], span[1]);
-        if leg_touches(world, raw.points[a], raw.points[b], radius_m)?.is_none() {
-            push(&mut legs, b);
+        if leg_touches(world, raw.points[a], raw.points[b], wide)?.is_none() {
+            push(&mut legs, raw, b);
             continue;
         }
-        // Back onto the search path: every direction change between a and b is a corner.
-        for node in a + 1..=b {
-            let turns = node == b || {
-                let (p, q, r) = (raw.points[node - 1], raw.points[node], raw.points[node + 1]);
-                (q - p).normalize().cross(&(r - q).normalize()).norm() > STRAIGHT_ON
-            };
-            if !turns {
-                continue;
+        let path_legs = corners_between(raw, a, b);
+        let keeps = |r: f64| -> Result<Option<(usize, Point3<f64>, usize)>> {
+            let mut from = raw.points[a];
+            for &node in &path_legs {
+                if let Some((point, obstacle)) = leg_touches(world, from, raw.points[node], r)? {
+                    return Ok(Some((node, point, obstacle)));
+                }
+                from = raw.points[node];
             }
-            let from = *legs.points.last().unwrap_or(&raw.points[a]);
-            if let Some((point, obstacle)) = leg_touches(world, from, raw.points[node], radius_m)? {
-                return Err(Error::PathTouches {
-                    node,
-                    point,
-                    obstacle,
-                    uav_radius_m: radius_m,
-                });
+            Ok(None)
+        };
+        if keeps(wide)?.is_none() {
+            for &n in &path_legs {
+                push(&mut legs, raw, n);
             }
-            push(&mut legs, node);
+        } else if leg_touches(world, raw.points[a], raw.points[b], radius_m)?.is_none() {
+            push(&mut legs, raw, b);
+        } else if let Some((node, point, obstacle)) = keeps(radius_m)? {
+            return Err(Error::PathTouches {
+                node,
+                point,
+                obstacle,
+                uav_radius_m: radius_m,
+            });
+        } else {
+            for &n in &path_legs {
+                push(&mut legs, raw, n);
+            }
         }
     }
     Ok(legs)
+}
+
+/// Appends node `node` of `raw` to `legs`.
+fn push(legs: &mut Waypoints, raw: &PlannedPath, node: usize) {
+    legs.points.push(raw.points[node]);
+    legs.d_obs.push(raw.d_obs[node]);
+    legs.source_index.push(node);
+}
+
+/// The nodes of `raw` after `a` up to `b` where the search path turns, and `b`.
+fn corners_between(raw: &PlannedPath, a: usize, b: usize) -> Vec<usize> {
+    (a + 1..=b)
+        .filter(|&node| {
+            node == b || {
+                let (p, q, r) = (raw.points[node - 1], raw.points[node], raw.points[node + 1]);
+                (q - p).normalize().cross(&(r - q).normalize()).norm() > STRAIGHT_ON
+            }
+        })
+        .collect()
 }
 
 /// Where the sphere of `radius_m` swept from `a` to `b` first touches `world`, and which box.

@@ -1,4 +1,4 @@
-//! Every follower keeps the UAV radius (issue 10): all four Table-4 variants on seeded random
+//! Every follower keeps the UAV radius: all four Table-4 variants on seeded random
 //! paper scenes (5, 10 or 15 buildings), logged at every 1 ms step, judged by the metrics' lower
 //! bound of the clearance between logged states (the clearance is 1-Lipschitz).
 //!
@@ -219,7 +219,7 @@ fn the_slack_supervisor_keeps_the_triplet_follower_clear_in_wind() {
     assert!(plain.safety_violations > 0, "{plain:?}");
 }
 
-/// `make verify-flight`: the issue's 100 scenes.
+/// `make verify-flight`: 100 random scenes.
 #[test]
 #[ignore = "100 scenes: about a minute in release; run with `make verify-flight`"]
 fn every_follower_keeps_the_uav_radius_on_100_random_scenes() {

@@ -104,7 +104,7 @@ fn the_full_dastar_pipeline_beats_original_astar_and_its_profile() {
     );
     let profile = trajectory.profile_duration_s.unwrap();
     assert!(t <= 1.3 * profile, "reach {t} s vs profile {profile} s");
-    // The profile keeps a_max inside every grid interval (issue 10), so it creeps through its
+    // The profile keeps a_max inside every grid interval, so it creeps through its
     // tightest corners and the last metres; the follower's reach radius then ends the flight a
     // little before the profile does (24.6 s of 26.0 s on this map, 0.944).
     assert!(
@@ -382,4 +382,41 @@ fn the_time_limit_follows_the_reference_and_a_timed_out_row_says_what_to_raise()
         table.contains("- DA* (triplet) timed out at its 1 s limit: raise the time limit"),
         "{table}"
     );
+}
+
+/// The OctoMap library's own scan `geb079.bt` (0.08 m cells), when present in `DASTAR_REAL_MAPS`
+/// (default `../realdata` beside the repository; the file is not part of it). Start and goal
+/// are the two far ends of the largest free component of the grid inflated by 0.5 m, where the
+/// path's cells keep only millimetres beyond the radius: every variant flies, the DA\*
+/// trajectory row reaches, and the UAV keeps its radius.
+#[test]
+fn the_octomap_scan_geb079_flies_every_variant_and_keeps_the_radius() {
+    let dir = std::env::var_os("DASTAR_REAL_MAPS").map_or_else(
+        || std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../realdata"),
+        std::path::PathBuf::from,
+    );
+    let path = dir.join("geb079.bt");
+    if !path.exists() {
+        eprintln!(
+            "skipped: {} is missing (set DASTAR_REAL_MAPS)",
+            path.display()
+        );
+        return;
+    }
+    let grid = dastar::grid::load_map(&path, &dastar::grid::MapOptions::default()).unwrap();
+    let (start, goal) = (
+        Point3::new(26.52, -0.52, 0.76),
+        Point3::new(20.28, -0.6, 0.52),
+    );
+    let c = fly_comparison_on_grid(&grid, start, goal, &FlyConfig::default()).unwrap();
+    assert!(c.failed.is_empty(), "{:?}", c.failed);
+    for r in &c.rows {
+        assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.variant);
+        assert_eq!(
+            r.metrics.safety_violations, 0,
+            "{:?}: {:?}",
+            r.variant, r.metrics
+        );
+        assert!(r.metrics.min_clearance_m.unwrap() >= 0.5, "{:?}", r.variant);
+    }
 }

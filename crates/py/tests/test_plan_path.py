@@ -172,15 +172,48 @@ def test_collisions_raise_alpha_or_insert_control_points(u_turn_grid: VoxelGrid)
     assert box_distances(fixed.curve.sample_by_arc_length(5000), boxes).min() >= 0.5
 
 
+UNCERTIFIABLE = dict(
+    alpha=0.0, max_alpha=0.0, degree=5, max_refinements=0, penalty="heuristic", bound_curvature=False,
+)
+
+
 def test_an_uncertifiable_curve_raises_certification_error(u_turn_grid: VoxelGrid) -> None:
     with pytest.raises(CertificationError, match="no collision-free smooth curve") as info:
-        plan_path(
-            u_turn_grid, (5.5, 2.5, 1.5), (15.5, 2.5, 1.5),
-            alpha=0.0, max_alpha=0.0, degree=5, max_refinements=0, penalty="heuristic",
-            bound_curvature=False,
-        )
+        plan_path(u_turn_grid, (5.5, 2.5, 1.5), (15.5, 2.5, 1.5), straight_legs=False, **UNCERTIFIABLE)
     assert isinstance(info.value, DastarError)
     assert not isinstance(info.value, ValueError)
+    assert "with refinement off (max_refinements = 0)" in str(info.value)
+    assert "try straight_legs = true" in str(info.value)
+
+
+def test_where_no_smooth_curve_certifies_the_straight_legs_fly(u_turn_grid: VoxelGrid) -> None:
+    """The same query with the default fallback: the certified straight legs, at rest at every
+    corner, every point of them at least the radius from the wall (brute force)."""
+    legs = plan_path(u_turn_grid, (5.5, 2.5, 1.5), (15.5, 2.5, 1.5), **UNCERTIFIABLE)
+    assert legs.form == "straight_legs"
+    assert legs.curve.degree == 1
+    assert legs.certificate.ok
+    assert legs.certified_radius_m == 0.5
+    boxes = dastar_rs.ObstacleWorld.from_grid(u_turn_grid).boxes
+    assert box_distances(legs.curve.sample_by_arc_length(5000), boxes).min() >= 0.5
+    corners = legs.waypoints.points[1:-1]
+    t = legs.trajectory
+    for corner in corners:
+        nearest = np.linalg.norm(t.position - corner, axis=1).argmin()
+        assert np.linalg.norm(t.velocity[nearest]) < 1e-9
+    assert np.linalg.norm(t.velocity, axis=1).max() <= 5.0 * (1 + 1e-9)
+
+
+def test_the_city_corner_to_corner_query_is_certified() -> None:
+    """A 1 km query across the procedural city whose smooth curves all cut a street corner."""
+    scene = Scene.city()
+    result = plan_path(scene, (15.5, 300.5, 30.5), (985.5, 700.5, 30.5))
+    assert result.certificate.ok
+    assert result.form in ("smooth", "straight_legs")
+    boxes = scene.boxes
+    samples = result.curve.sample_by_arc_length(20000)
+    for i in range(0, len(samples), 1000):
+        assert box_distances(samples[i:i + 1000], boxes).min() >= 0.5
 
 
 def test_concurrent_queries_agree(scene: Scene) -> None:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import dastar_rs
-from dastar_rs import Flight, FlyResult, GuidanceModel, InvalidInputError, NurbsCurve
+from dastar_rs import Flight, FlyResult, GuidanceModel, InvalidInputError, NurbsCurve, VoxelGrid
 
 METRIC_KEYS = {
     "distance_m",
@@ -186,6 +186,45 @@ def test_fly_original_astar_flies_the_raw_path(scene) -> None:
     smooth = dastar_rs.fly(scene, START, GOAL)
     assert smooth.curve.length() < run.raw.length_m
     assert len(run.raw.points) == len(run.raw)  # every node was a waypoint
+
+
+def corridor_octomap(path) -> tuple:
+    """An L-shaped corridor scanned into an OctoMap by the OctoMap library (pyoctomap): 0.1 m
+    cells, free space 1.2 m wide and high inside occupied walls, the rest unknown (occupied on
+    loading). Inflated by the 0.5 m radius only a tube of 2 x 2 cells with 5 cm of room stays
+    free: thinner than any smooth curve's sway."""
+    import pyoctomap
+
+    res = 0.1
+    tree = pyoctomap.OcTree(res)
+    free = set()
+    for i in range(-6, 60):
+        for j in range(-6, 6):
+            for k in range(-6, 6):
+                free.add((i, j, k))
+    for i in range(48, 60):
+        for j in range(-6, 60):
+            for k in range(-6, 6):
+                free.add((i, j, k))
+    for i in range(-8, 62):
+        for j in range(-8, 62):
+            for k in range(-8, 8):
+                p = (np.array([i, j, k]) + 0.5) * res
+                tree.updateNode(p, (i, j, k) not in free)
+    tree.writeBinary(str(path))
+    # Cell centres of the tube's two ends, on its axis' lower-left cell.
+    return (0.05, -0.05, -0.05), (5.35, 5.45, -0.05)
+
+
+def test_fly_through_a_thin_corridor_of_a_real_octomap(tmp_path) -> None:
+    start, goal = corridor_octomap(tmp_path / "corridor.bt")
+    grid = VoxelGrid.load(str(tmp_path / "corridor.bt"))
+    run = dastar_rs.fly(grid, start, goal)
+    assert run.pipeline.form in ("smooth", "straight_legs")
+    assert run.flight.outcome == "reached"
+    m = run.flight.metrics
+    assert m["min_clearance_m"] >= 0.5
+    assert m["safety_violations"] == 0
 
 
 def test_fly_on_a_raw_grid(scene) -> None:

@@ -1411,6 +1411,9 @@ def fly(
     pipeline: ``dt`` and ``max_time_s`` (as in :func:`simulate`) and every setting of
     :func:`simulate`'s ``**gains``; they are checked before planning. Note ``v_max`` (the speed
     profile's limit, a pipeline setting) beside ``v_max_mps`` (the follower's speed limit).
+    Without ``max_time_s`` the time limit is the larger of 600 s and four times the
+    reference's own duration (the profile's, or the time the triplet follower's speed limits
+    allow along its waypoints); a given ``max_time_s`` is kept as it is.
 
     Raises:
         InvalidInputError: as :func:`plan_path` and :func:`simulate`,
