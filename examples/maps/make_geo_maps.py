@@ -3,9 +3,9 @@
     .venv/bin/python examples/maps/make_geo_maps.py
 
 One campus, 60 m x 40 m with buildings up to 18 m, in every format the mesh and footprint
-readers take: campus.obj, campus.stl (binary), campus.glb (one node per building, placed by
-its node transform), campus_mesh.ply (binary, with faces), campus.geojson (local metres) and
-campus_lonlat.geojson (WGS84 around lon 8.5417, lat 47.3769). Every file includes a 1 m thick
+readers take: campus.obj, campus.stl (binary), campus.glb (+y up, as glTF is; one node per
+building, placed by its node transform), campus_mesh.ply (binary, with faces), campus.geojson
+(local metres) and campus_lonlat.geojson (WGS84 around lon 8.5417, lat 47.3769). Every file includes a 1 m thick
 ground slab (a 60 m x 40 m footprint of height 1 m in the GeoJSON) so the map covers the whole
 campus; plan above it (z >= 2 m).
 """
@@ -57,6 +57,9 @@ def main() -> None:
     scene = trimesh.Scene()
     for n, (mesh, transform) in enumerate(parts):
         scene.add_geometry(mesh, node_name=f"part{n}", geom_name=f"part{n}", transform=transform)
+    # glTF is +y up: turn the z-up campus so that readers following the specification see it
+    # standing (dastar turns +y up back to +z up).
+    scene.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1.0, 0.0, 0.0]))
     scene.export(HERE / "campus.glb")
 
     def collection(transform: object) -> dict:

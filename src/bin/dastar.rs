@@ -6,7 +6,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use dastar::grid::{self, MapOptions, MeshFill, Scene, UnknownSpace, UrbanSceneConfig, VoxelGrid};
+use dastar::grid::{
+    self, MapOptions, MeshFill, Scene, Units, UnknownSpace, Unobserved, UpAxis, UrbanSceneConfig,
+    VoxelGrid,
+};
 use dastar::planner::{
     Algorithm, Connectivity, Heuristic, PenaltyPlacement, PlannedPath, Planner, PlannerConfig,
 };
@@ -406,6 +409,65 @@ struct MapArgs {
     /// Footprints in lon/lat: the local origin, LON,LAT in degrees (WGS84).
     #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
     origin_lonlat: Option<[f64; 2]>,
+    /// Footprints: the height in metres of a building with neither a height nor
+    /// building:levels (without it such a building is skipped).
+    #[arg(long)]
+    default_height: Option<f64>,
+    /// Footprints: the property holding a building's height in metres.
+    #[arg(long, default_value = "height")]
+    height_key: String,
+    /// Footprints: the height of one storey of building:levels, metres.
+    #[arg(long, default_value_t = 3.0)]
+    levels_height: f64,
+    /// Footprints: refuse a feature that cannot be used (no height, levels 0, a degenerate
+    /// ring) instead of skipping it with a warning.
+    #[arg(long)]
+    strict: bool,
+    /// Meshes: the file's up axis (auto: +y for glTF, as its specification says, +z for the
+    /// others).
+    #[arg(long, value_enum, default_value = "auto")]
+    up: UpArg,
+    /// Point clouds and meshes: what fills the space under the data. none; lowest (each
+    /// column below its lowest return or surface); z=VALUE (everything below VALUE metres)
+    /// [default: lowest for LAS/LAZ, none for the others].
+    #[arg(long, value_parser = parse_ground, allow_hyphen_values = true)]
+    ground: Option<grid::Ground>,
+    /// With --ground lowest: what a column without data becomes.
+    #[arg(long, value_enum, default_value = "free")]
+    unobserved: UnobservedArg,
+    /// Point clouds, meshes and footprints: free space above the highest point, metres
+    /// [default: 20 for LAS/LAZ, 0 for the others].
+    #[arg(long, conflicts_with = "bounds")]
+    headroom: Option<f64>,
+    /// The grid's bounds instead of the data's, x0,y0,z0,x1,y1,z1 in metres (needs
+    /// --resolution).
+    #[arg(long, value_parser = parse_bounds, allow_hyphen_values = true)]
+    bounds: Option<[f64; 6]>,
+    /// LAS/LAZ: the coordinates' unit (auto: from the file's CRS; a unit the reader cannot tell
+    /// is refused).
+    #[arg(long, value_enum, default_value = "auto")]
+    units: UnitsArg,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum UpArg {
+    Auto,
+    Y,
+    Z,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum UnobservedArg {
+    Free,
+    Occupied,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum UnitsArg {
+    Auto,
+    Metres,
+    Feet,
+    UsFeet,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -422,9 +484,33 @@ enum FillArg {
 }
 
 impl MapArgs {
-    fn options(&self) -> MapOptions {
-        MapOptions {
+    fn options(&self) -> Result<MapOptions, String> {
+        let (origin, shape) = match self.bounds {
+            None => (None, None),
+            Some(b) => {
+                let Some(resolution) = self.resolution else {
+                    return Err("--bounds needs --resolution".to_owned());
+                };
+                let mut shape = [0u32; 3];
+                for (a, cells) in shape.iter_mut().enumerate() {
+                    let n = ((b[a + 3] - b[a]) / resolution).ceil();
+                    if !(n >= 1.0 && n <= f64::from(u32::MAX)) {
+                        return Err(format!(
+                            "--bounds: axis {a} runs from {} to {} m, which is not 1 to {} cells of {resolution} m",
+                            b[a],
+                            b[a + 3],
+                            u32::MAX
+                        ));
+                    }
+                    *cells = n as u32;
+                }
+                (Some(Point3::new(b[0], b[1], b[2])), Some(shape))
+            }
+        };
+        Ok(MapOptions {
             resolution: self.resolution,
+            origin,
+            shape,
             unknown: match self.unknown {
                 UnknownArg::Free => UnknownSpace::Free,
                 UnknownArg::Occupied => UnknownSpace::Occupied,
@@ -436,13 +522,50 @@ impl MapArgs {
                 FillArg::Solid => MeshFill::Solid,
             },
             origin_lonlat: self.origin_lonlat.map(|[lon, lat]| (lon, lat)),
-            ..MapOptions::default()
-        }
+            default_height_m: self.default_height,
+            height_key: self.height_key.clone(),
+            levels_height_m: self.levels_height,
+            strict: self.strict,
+            up_axis: match self.up {
+                UpArg::Auto => UpAxis::Auto,
+                UpArg::Y => UpAxis::Y,
+                UpArg::Z => UpAxis::Z,
+            },
+            ground: self.ground.unwrap_or_default(),
+            unobserved: match self.unobserved {
+                UnobservedArg::Free => Unobserved::Free,
+                UnobservedArg::Occupied => Unobserved::Occupied,
+            },
+            headroom_m: self.headroom,
+            units: match self.units {
+                UnitsArg::Auto => Units::Auto,
+                UnitsArg::Metres => Units::Metres,
+                UnitsArg::Feet => Units::Feet,
+                UnitsArg::UsFeet => Units::UsSurveyFeet,
+            },
+        })
     }
 
-    /// Loads `path`, noting on stderr the points a point cloud skipped.
-    fn load(&self, path: &Path) -> Result<VoxelGrid, grid::MapError> {
-        let loaded = grid::load_map_with_report(path, &self.options())?;
+    /// Loads `path` and refuses a start or goal inside its filled ground, noting on stderr the
+    /// points a point cloud skipped, the features a footprint file skipped and what the reader
+    /// decided (a unit conversion, an up axis).
+    fn load(
+        &self,
+        path: &Path,
+        ends: [Option<Point3<f64>>; 2],
+    ) -> Result<VoxelGrid, Box<dyn std::error::Error>> {
+        let loaded = grid::load_map_with_report(path, &self.options()?)?;
+        for note in &loaded.notes {
+            eprintln!("note: {note}");
+        }
+        for warning in &loaded.warnings {
+            eprintln!("warning: {warning}");
+        }
+        for (which, end) in ["start", "goal"].into_iter().zip(ends) {
+            if let Some(p) = end {
+                loaded.refuse_below_ground(which, p)?;
+            }
+        }
         if let Some(r) = loaded.points
             && (r.non_finite > 0 || r.outside > 0)
         {
@@ -456,6 +579,39 @@ impl MapArgs {
             );
         }
         Ok(loaded.grid)
+    }
+}
+
+/// `none`, `lowest` or `z=VALUE`.
+fn parse_ground(s: &str) -> Result<grid::Ground, String> {
+    match s.trim() {
+        "none" => Ok(grid::Ground::None),
+        "lowest" => Ok(grid::Ground::Lowest),
+        other => other
+            .strip_prefix("z=")
+            .and_then(|v| v.trim().parse::<f64>().ok())
+            .filter(|z| z.is_finite())
+            .map(grid::Ground::BelowZ)
+            .ok_or_else(|| format!("expected none, lowest or z=VALUE (metres), got {s:?}")),
+    }
+}
+
+/// `x0,y0,z0,x1,y1,z1`, each min below its max.
+fn parse_bounds(s: &str) -> Result<[f64; 6], String> {
+    let values: Vec<f64> = s
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("expected six numbers x0,y0,z0,x1,y1,z1, got {s:?}"))?;
+    let Ok(b) = <[f64; 6]>::try_from(values) else {
+        return Err(format!("expected six numbers x0,y0,z0,x1,y1,z1, got {s:?}"));
+    };
+    if b.iter().all(|v| v.is_finite()) && (0..3).all(|a| b[a] < b[a + 3]) {
+        Ok(b)
+    } else {
+        Err(format!(
+            "bounds must be finite with each min below its max, got {s:?}"
+        ))
     }
 }
 
@@ -545,7 +701,8 @@ fn plan(args: &PlanArgs) -> CliResult {
     config.validate()?;
 
     let (raw, source, default_ends, radius) = if let Some(map) = &args.map {
-        let grid = args.map_options.load(map)?;
+        let ends = [args.start, args.goal].map(|p| p.map(Point3::from));
+        let grid = args.map_options.load(map, ends)?;
         (
             grid,
             format!("map {}", map.display()),
@@ -919,7 +1076,7 @@ fn fly(args: &FlyArgs) -> CliResult {
             (comparison, title)
         }
         FlyMap::Map { path, start, goal } => {
-            let grid = args.map_options.load(&path)?;
+            let grid = args.map_options.load(&path, [Some(start), Some(goal)])?;
             let comparison = dastar::fly::fly_comparison_on_grid(&grid, start, goal, &config)?;
             let [nx, ny, nz] = grid.dims();
             let title = format!(

@@ -2,6 +2,7 @@
 //! in OctoMap and every point-cloud format, the campus in every mesh and footprint format), and the
 //! one-line errors of bad map files and options.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -147,5 +148,154 @@ fn bad_maps_and_map_options_are_one_line_errors() {
         "origin_lonlat",
     );
     assert_one_line_failure(&run("map.xyz", &[]), "unknown map format");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// An ASCII PLY cloud: a 10 m × 10 m floor of points at z = 5.2 m, one per 0.5 m.
+fn floor_cloud(dir: &std::path::Path) -> String {
+    let mut points = String::new();
+    for n in 0..400 {
+        let (x, y) = (
+            0.25 + 0.5 * f64::from(n / 20),
+            0.25 + 0.5 * f64::from(n % 20),
+        );
+        writeln!(points, "{x} {y} 5.2").expect("a String takes any text");
+    }
+    let text = format!(
+        "ply\nformat ascii 1.0\nelement vertex 400\nproperty float x\nproperty float y\nproperty float z\nend_header\n{points}"
+    );
+    let path = dir.join("floor.ply");
+    std::fs::write(&path, text).expect("write");
+    path.to_str().expect("utf-8").to_owned()
+}
+
+#[test]
+fn ground_headroom_and_bounds_flags() {
+    let dir = std::env::temp_dir().join(format!("dastar-ground-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let cloud = floor_cloud(&dir);
+    let plan = |extra: &[&str]| {
+        let mut args = vec!["plan", "--map", &cloud, "--resolution", "1", "--json"];
+        args.extend_from_slice(extra);
+        dastar(&args)
+    };
+    let above = ["--start", "1.5,1.5,7.5", "--goal", "8.5,8.5,7.5"];
+    // Headroom above the floor; the floor filled down to the grid's bottom.
+    let lowest = [&above[..], &["--ground", "lowest", "--headroom", "4"]].concat();
+    let out = plan(&lowest);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["dims"], serde_json::json!([10, 10, 5]));
+    // A start under the floor is refused, naming the ground; without a filled ground the same
+    // start is outside the cloud's bounds, whose bottom is the floor.
+    let under = [
+        "--start",
+        "1.5,1.5,5.5",
+        "--goal",
+        "8.5,8.5,7.5",
+        "--ground",
+        "z=6.5",
+        "--bounds",
+        "0,0,0,10,10,10",
+    ];
+    assert_one_line_failure(&plan(&under), "inside the filled ground");
+    let out = plan(&[&above[..], &["--bounds", "0,0,0,10,10,10"]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["dims"], serde_json::json!([10, 10, 10]));
+    // Malformed values are clap's usage errors.
+    for (flag, value, needle) in [
+        ("--bounds", "0,0,0,10,10", "six numbers"),
+        ("--ground", "deep", "z=VALUE"),
+    ] {
+        let out = plan(&[&above[..], &[flag, value]].concat());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.starts_with("error: ") && err.contains(needle), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn footprint_flags_skip_or_refuse_unusable_buildings() {
+    let dir = std::env::temp_dir().join(format!("dastar-osm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let square = |x: f64| {
+        format!(
+            r#"{{"type":"Polygon","coordinates":[[[{x},4],[{},4],[{},8],[{x},8],[{x},4]]]}}"#,
+            x + 4.0,
+            x + 4.0
+        )
+    };
+    let text = format!(
+        r#"{{"type":"FeatureCollection","features":[
+            {{"type":"Feature","geometry":{},"properties":{{"@id":"way/1","building":"yes"}}}},
+            {{"type":"Feature","geometry":{},"properties":{{"@id":"way/2","building:levels":0}}}},
+            {{"type":"Feature","geometry":{},"properties":{{"@id":"way/3","roof":"9"}}}},
+            {{"type":"Feature","geometry":{},"properties":{{"@id":"way/4","building:levels":2}}}}]}}"#,
+        square(0.0),
+        square(10.0),
+        square(20.0),
+        square(30.0)
+    );
+    let path = dir.join("osm.geojson");
+    std::fs::write(&path, text).expect("write");
+    let path = path.to_str().expect("utf-8");
+    let plan = |extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            "--map",
+            path,
+            "--resolution",
+            "1",
+            "--start",
+            "6.5,5.5,0.5",
+            "--goal",
+            "16.5,5.5,0.5",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        dastar(&args)
+    };
+    let out = plan(&[
+        "--default-height",
+        "5",
+        "--height-key",
+        "roof",
+        "--levels-height",
+        "2.5",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    // One line for the levels-0 building, naming it; the others have a height.
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("warning: ") && err.contains("way/2"),
+        "{err}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    // way/3 is the tallest: 9 m from the `roof` key.
+    assert_eq!(v["dims"], serde_json::json!([34, 4, 9]));
+    // Without a default height way/1 is skipped too: the bounds come from the caller.
+    let out = plan(&["--height-key", "roof", "--bounds", "0,4,0,34,8,9"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(err.lines().count(), 2, "{err}");
+    assert!(
+        err.contains("way/1") && err.contains("without a height"),
+        "{err}"
+    );
+    assert_one_line_failure(
+        &plan(&["--default-height", "5", "--strict"]),
+        "building:levels must be a positive",
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

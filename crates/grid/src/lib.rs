@@ -38,8 +38,8 @@ pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};
 pub use formats::{
-    LoadedMap, MapError, MapFormat, MapOptions, MeshFill, UnknownSpace, load_map,
-    load_map_with_report,
+    AIRBORNE_HEADROOM_M, Ground, GroundSurface, LoadedMap, MapError, MapFormat, MapOptions,
+    MeshFill, Units, UnknownSpace, Unobserved, UpAxis, load_map, load_map_with_report,
 };
 pub use index::GridIndex;
 pub use mapio::*;

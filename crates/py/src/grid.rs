@@ -266,10 +266,13 @@ impl PyVoxelGrid {
     #[pyo3(signature = (
         path, *, resolution = None, origin = None, shape = None, unknown = "occupied",
         min_points = Int::Fits(1), fill = "auto", origin_lonlat = None, height_key = "height".to_owned(),
-        default_height_m = None, return_report = false
+        default_height_m = None, levels_height_m = 3.0, strict = false, up_axis = "auto",
+        ground = None, unobserved = "free", headroom_m = None, units = "auto",
+        return_report = false
     ), text_signature = "(path, *, resolution=None, origin=None, shape=None, unknown='occupied', \
         min_points=1, fill='auto', origin_lonlat=None, height_key='height', default_height_m=None, \
-        return_report=False)")]
+        levels_height_m=3.0, strict=False, up_axis='auto', ground=None, unobserved='free', \
+        headroom_m=None, units='auto', return_report=False)")]
     #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn load(
         py: Python<'_>,
@@ -283,6 +286,13 @@ impl PyVoxelGrid {
         origin_lonlat: Option<(f64, f64)>,
         height_key: String,
         default_height_m: Option<f64>,
+        levels_height_m: f64,
+        strict: bool,
+        up_axis: &str,
+        ground: Option<&Bound<'_, PyAny>>,
+        unobserved: &str,
+        headroom_m: Option<f64>,
+        units: &str,
         return_report: bool,
     ) -> PyResult<Py<PyAny>> {
         let options = MapOptions {
@@ -295,17 +305,26 @@ impl PyVoxelGrid {
             origin_lonlat,
             height_key,
             default_height_m,
+            levels_height_m,
+            strict,
+            up_axis: maps::up_axis(py, up_axis)?,
+            ground: maps::ground(py, ground)?,
+            unobserved: maps::unobserved(py, unobserved)?,
+            headroom_m,
+            units: maps::units(py, units)?,
         };
         let loaded = detach(py, move || load_map_with_report(&path, &options))?;
-        let grid = Py::new(py, Self::from(loaded.grid))?.into_any();
-        if !return_report {
-            return Ok(grid);
-        }
-        let report = match &loaded.points {
-            Some(r) => maps::report_dict(py, r)?.into_any().unbind(),
-            None => py.None(),
+        maps::warn_loaded(py, &loaded)?;
+        let report = if return_report {
+            Some(maps::loaded_report(py, &loaded)?)
+        } else {
+            None
         };
-        Ok((grid, report).into_pyobject(py)?.into_any().unbind())
+        let grid = Py::new(py, Self::from(loaded.grid))?.into_any();
+        match report {
+            Some(report) => Ok((grid, report).into_pyobject(py)?.into_any().unbind()),
+            None => Ok(grid),
+        }
     }
 
     /// A grid from an `(N, 3)` float64 or float32 array of points: each point falls in cell

@@ -1,11 +1,16 @@
 //! Map files and point arrays for `VoxelGrid.load`, `VoxelGrid.from_points` and
-//! `VoxelGrid.save_octomap`: Python arguments into [`MapOptions`], reports into dicts.
+//! `VoxelGrid.save_octomap`: Python arguments into [`MapOptions`], reports into dicts, notes
+//! into warnings.
 
+use dastar::grid::formats::footprints::SkipReason;
 use dastar::grid::formats::pointcloud::{PointCloudError, PointCloudReport, grid_from_points};
-use dastar::grid::{MapError, MapOptions, MeshFill, UnknownSpace, VoxelGrid};
+use dastar::grid::{
+    Ground, LoadedMap, MapError, MapOptions, MeshFill, Units, UnknownSpace, Unobserved, UpAxis,
+    VoxelGrid,
+};
 use dastar::nalgebra::Point3;
 use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyTypeError, PyUserWarning};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -35,6 +40,118 @@ pub fn mesh_fill(py: Python<'_>, name: &str) -> PyResult<MeshFill> {
             py,
             format!("fill must be \"auto\", \"surface\" or \"solid\", got {other:?}"),
         )),
+    }
+}
+
+/// `up_axis="auto" | "y" | "z"`.
+pub fn up_axis(py: Python<'_>, name: &str) -> PyResult<UpAxis> {
+    match name {
+        "auto" => Ok(UpAxis::Auto),
+        "y" => Ok(UpAxis::Y),
+        "z" => Ok(UpAxis::Z),
+        other => Err(invalid_input(
+            py,
+            format!("up_axis must be \"auto\", \"y\" or \"z\", got {other:?}"),
+        )),
+    }
+}
+
+/// `ground="auto" | "none" | "lowest" | "z=VALUE"` or a height in metres (`None` is `"auto"`).
+pub fn ground(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<Ground> {
+    let Some(value) = value else {
+        return Ok(Ground::Auto);
+    };
+    if let Ok(name) = value.extract::<String>() {
+        let below = name
+            .strip_prefix("z=")
+            .and_then(|v| v.trim().parse::<f64>().ok());
+        return match (name.as_str(), below) {
+            ("auto", _) => Ok(Ground::Auto),
+            ("none", _) => Ok(Ground::None),
+            ("lowest", _) => Ok(Ground::Lowest),
+            (_, Some(z)) => Ok(Ground::BelowZ(z)),
+            _ => Err(invalid_input(
+                py,
+                format!(
+                    "ground must be \"auto\", \"none\", \"lowest\", \"z=VALUE\" or a height in metres, got {name:?}"
+                ),
+            )),
+        };
+    }
+    if let Ok(z) = value.extract::<f64>() {
+        return Ok(Ground::BelowZ(z));
+    }
+    Err(PyTypeError::new_err(format!(
+        "ground must be a str or a float, got {}",
+        value.get_type().name()?
+    )))
+}
+
+/// `unobserved="free" | "occupied"`.
+pub fn unobserved(py: Python<'_>, name: &str) -> PyResult<Unobserved> {
+    match name {
+        "free" => Ok(Unobserved::Free),
+        "occupied" => Ok(Unobserved::Occupied),
+        other => Err(invalid_input(
+            py,
+            format!("unobserved must be \"free\" or \"occupied\", got {other:?}"),
+        )),
+    }
+}
+
+/// `units="auto" | "metres" | "feet" | "us-feet"`.
+pub fn units(py: Python<'_>, name: &str) -> PyResult<Units> {
+    match name {
+        "auto" => Ok(Units::Auto),
+        "metres" => Ok(Units::Metres),
+        "feet" => Ok(Units::Feet),
+        "us-feet" => Ok(Units::UsSurveyFeet),
+        other => Err(invalid_input(
+            py,
+            format!("units must be \"auto\", \"metres\", \"feet\" or \"us-feet\", got {other:?}"),
+        )),
+    }
+}
+
+/// Issues a `UserWarning` per note and per warning of a load (a unit conversion, skipped
+/// footprint features), as the command line prints them.
+pub fn warn_loaded(py: Python<'_>, loaded: &LoadedMap) -> PyResult<()> {
+    let category = py.get_type::<PyUserWarning>();
+    for line in loaded.notes.iter().chain(&loaded.warnings) {
+        let message = std::ffi::CString::new(line.replace('\0', " "))?;
+        PyErr::warn(py, &category, &message, 1)?;
+    }
+    Ok(())
+}
+
+/// The report of a load: for point clouds [`report_dict`]; for footprints `{"features",
+/// "used", "skipped"}`, `skipped` a dict from reason to count; otherwise `None`.
+pub fn loaded_report(py: Python<'_>, loaded: &LoadedMap) -> PyResult<Py<PyAny>> {
+    if let Some(r) = &loaded.points {
+        return Ok(report_dict(py, r)?.into_any().unbind());
+    }
+    if let Some(r) = &loaded.footprints {
+        let dict = PyDict::new(py);
+        dict.set_item("features", r.features)?;
+        dict.set_item("used", r.used)?;
+        let skipped = PyDict::new(py);
+        for s in &r.skipped {
+            skipped.set_item(skip_name(s.reason), s.count)?;
+        }
+        dict.set_item("skipped", skipped)?;
+        return Ok(dict.into_any().unbind());
+    }
+    Ok(py.None())
+}
+
+/// The report key of a skip reason.
+fn skip_name(reason: SkipReason) -> &'static str {
+    match reason {
+        SkipReason::NotPolygon => "not_polygon",
+        SkipReason::DegenerateRing => "degenerate_ring",
+        SkipReason::SelfIntersecting => "self_intersecting",
+        SkipReason::MissingHeight => "missing_height",
+        SkipReason::BadHeight => "bad_height",
     }
 }
 

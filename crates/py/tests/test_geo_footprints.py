@@ -32,7 +32,8 @@ def write_geojson(path: Path, features: list[tuple[object, dict]]) -> Path:
             {
                 "type": "FeatureCollection",
                 "features": [
-                    {"type": "Feature", "geometry": mapping(g), "properties": p} for g, p in features
+                    {"type": "Feature", "geometry": g if isinstance(g, dict) else mapping(g), "properties": p}
+                    for g, p in features
                 ],
             }
         )
@@ -82,6 +83,9 @@ def test_local_metres_match_shapely(tmp_path: Path, resolution: float) -> None:
 def test_default_height_and_caller_bounds(tmp_path: Path) -> None:
     path = write_geojson(tmp_path / "plain.geojson", [(ROTATED, {"name": "no height"})])
     with pytest.raises(dastar_rs.MapFormatError, match="no default height"):
+        dastar_rs.VoxelGrid.load(path, resolution=1.0, strict=True)
+    # Skipped, the only feature: nothing left to take the bounds from, and the error says why.
+    with pytest.raises(dastar_rs.MapFormatError, match="no footprints.*skipped 1 of 1 features without a height"):
         dastar_rs.VoxelGrid.load(path, resolution=1.0)
     grid = dastar_rs.VoxelGrid.load(path, resolution=0.5, default_height_m=4.0, origin=(20.0, 0.0, 0.0), shape=(30, 30, 10))
     assert grid.shape == (30, 30, 10)
@@ -145,7 +149,7 @@ def test_bad_footprints(tmp_path: Path) -> None:
             )
         )
         with pytest.raises(dastar_rs.MapFormatError, match=message):
-            dastar_rs.VoxelGrid.load(path, resolution=1.0)
+            dastar_rs.VoxelGrid.load(path, resolution=1.0, strict=True)
     path = write_geojson(tmp_path / "ok.geojson", [(square, {"height": 3})])
     with pytest.raises(dastar_rs.InvalidInputError, match=r"origin_lonlat.*\(190, 0\)"):
         dastar_rs.VoxelGrid.load(path, resolution=1.0, origin_lonlat=(190.0, 0.0))
@@ -161,3 +165,35 @@ def test_bad_footprints(tmp_path: Path) -> None:
         dastar_rs.VoxelGrid.load(tmp_path / "broken.geojson", resolution=1.0)
     with pytest.raises(FileNotFoundError):
         dastar_rs.VoxelGrid.load(tmp_path / "missing.geojson", resolution=1.0)
+
+
+def test_unusable_features_are_skipped_with_one_warning_per_kind(tmp_path: Path) -> None:
+    # As OpenStreetMap exports have them: levels 0, a collapsed ring, no height at all.
+    good = [(g, p) for g, p in BUILDINGS]
+    bad = [
+        (box(40, 0, 44, 4), {"@id": "way/101", "building:levels": 0}),
+        (box(40, 10, 44, 14), {"@id": "way/102", "building:levels": "0"}),
+        ({"type": "Polygon", "coordinates": [[[50, 0], [51, 1], [50, 0]]]}, {"@id": "way/103", "height": 4}),
+        (box(40, 20, 44, 24), {"@id": "way/104"}),
+    ]
+    path = write_geojson(tmp_path / "osm.geojson", good + bad)
+    with pytest.warns(UserWarning) as caught:
+        grid, report = dastar_rs.VoxelGrid.load(path, resolution=0.5, return_report=True)
+    lines = [str(w.message) for w in caught]
+    assert len(lines) == 3, lines
+    assert any("skipped 2 of" in m and "way/101" in m for m in lines), lines
+    assert any("degenerate" in m and "way/103" in m for m in lines), lines
+    assert any("without a height" in m and "way/104" in m for m in lines), lines
+    n = len(good) + len(bad)
+    assert report == {"features": n, "used": len(good), "skipped": {"degenerate_ring": 1, "missing_height": 1, "bad_height": 2}}
+    # The skipped features leave no trace: the grid is that of the usable ones, checked by shapely.
+    alone = dastar_rs.VoxelGrid.load(write_geojson(tmp_path / "good.geojson", good), resolution=0.5)
+    assert grid == alone
+    check_against_shapely(grid, [g for g, _ in BUILDINGS], HEIGHTS)
+    with pytest.raises(dastar_rs.MapFormatError, match="building:levels must be a positive"):
+        dastar_rs.VoxelGrid.load(path, resolution=0.5, strict=True)
+    # A default height and another storey height bring back the feature without one.
+    with pytest.warns(UserWarning):
+        tall = dastar_rs.VoxelGrid.load(path, resolution=0.5, default_height_m=6.0, levels_height_m=4.0)
+    i, j, _ = tall.world_to_cell((42.0, 22.0, 0.0))
+    assert tall.occupancy[i, j].sum() == 12

@@ -143,12 +143,20 @@ FILES = {
 }
 
 
+# glTF is +y up (its specification, section 3.4); the grid is +z up: a quarter turn about x.
+Y_UP_TO_Z_UP = trimesh.transformations.rotation_matrix(np.pi / 2, [1.0, 0.0, 0.0])
+
+
 @pytest.mark.parametrize("kind", sorted(FILES))
 @pytest.mark.parametrize("name", ["icosphere", "rotated_box"])
 def test_files_written_by_trimesh(tmp_path: Path, kind: str, name: str) -> None:
     mesh = PRIMITIVES[name]()
     path = tmp_path / FILES[kind]
-    export(mesh, path, kind)
+    if kind == "glb":
+        # Written +y up, as glTF says; read back +z up, the mesh as it was.
+        export(mesh.copy().apply_transform(np.linalg.inv(Y_UP_TO_Z_UP)), path, kind)
+    else:
+        export(mesh, path, kind)
     grid = dastar_rs.VoxelGrid.load(path, resolution=0.25)
     check_against_trimesh(grid, mesh, solid=True)
     # The file's mesh is the array's mesh. The big-endian PLY holds float64; STL, GLB and
@@ -173,13 +181,23 @@ def test_glb_scene_with_node_transforms_and_two_primitives(tmp_path: Path) -> No
     scene.add_geometry(ball, transform=t_ball)
     path = tmp_path / "scene.glb"
     scene.export(path)
-    grid = dastar_rs.VoxelGrid.load(path, resolution=0.1, fill="surface")
+    # The scene as trimesh wrote it, in glTF's +y-up frame: up_axis="z" keeps it so.
+    grid = dastar_rs.VoxelGrid.load(path, resolution=0.1, fill="surface", up_axis="z")
     placed = [box.copy().apply_transform(t_box), ball.copy().apply_transform(t_ball)]
     both = trimesh.util.concatenate(placed)
     assert np.allclose(grid.origin, both.bounds[0], atol=1e-6)
     check_against_trimesh(grid, both, solid=False)
+    # By default +y up becomes +z up: trimesh's own turn of the scene, cell for cell.
+    turned = dastar_rs.VoxelGrid.load(path, resolution=0.1, fill="surface")
+    upright = both.copy().apply_transform(Y_UP_TO_Z_UP)
+    assert np.allclose(turned.origin, upright.bounds[0], atol=1e-6)
+    check_against_trimesh(turned, upright, solid=False)
+    assert turned.shape == (grid.shape[0], grid.shape[2], grid.shape[1])
+    assert dastar_rs.VoxelGrid.load(path, resolution=0.1, fill="surface", up_axis="y") == turned
+    with pytest.raises(dastar_rs.InvalidInputError, match="up_axis"):
+        dastar_rs.VoxelGrid.load(path, resolution=0.1, up_axis="x")
     # Two closed parts: auto fills both.
-    solid = dastar_rs.VoxelGrid.load(path, resolution=0.1)
+    solid = dastar_rs.VoxelGrid.load(path, resolution=0.1, up_axis="z")
     for part in placed:
         centre = part.centroid
         assert solid.occupancy[tuple(cells_of(solid, centre[None])[0])]

@@ -190,6 +190,23 @@ def test_pcd_points_bin_like_numpy(tmp_path: Path, encoding: Encoding) -> None:
     assert_binned(grid, pts.astype(np.float64), RES)
 
 
+def test_pcd_zero_padding_after_the_compressed_block(tmp_path: Path) -> None:
+    # PCL sizes a binary_compressed file before it knows the compressed length and leaves zeros
+    # after the LZF block; pypcd4 reads such files, and so must we, cell for cell.
+    pts = (np.round(cloud(3000, seed=5) * 4) / 4 + 0.01).astype(np.float32)
+    path = tmp_path / "padded.pcd"
+    PointCloud.from_xyz_points(pts).save(path, encoding=Encoding.BINARY_COMPRESSED)
+    path.write_bytes(path.read_bytes() + b"\x00" * 3901)
+    read_back = PointCloud.from_path(path).numpy(("x", "y", "z"))
+    np.testing.assert_array_equal(read_back, pts)
+    grid = VoxelGrid.load(path, resolution=RES)
+    assert_binned(grid, read_back.astype(np.float64), RES)
+    garbage = tmp_path / "garbage.pcd"
+    garbage.write_bytes(path.read_bytes() + b"\x07")
+    with pytest.raises(MapFormatError, match="not zero padding"):
+        VoxelGrid.load(garbage, resolution=RES)
+
+
 @pytest.mark.parametrize(("version", "point_format"), [("1.2", 1), ("1.3", 3), ("1.4", 6)])
 def test_las_points_bin_like_numpy(tmp_path: Path, version: str, point_format: int) -> None:
     header = laspy.LasHeader(point_format=point_format, version=version)
@@ -201,7 +218,7 @@ def test_las_points_bin_like_numpy(tmp_path: Path, version: str, point_format: i
     path = tmp_path / "cloud.las"
     las.write(path)
     scaled = np.column_stack([np.asarray(c, dtype=np.float64) for c in (laspy.read(path).x, laspy.read(path).y, laspy.read(path).z)])
-    grid = VoxelGrid.load(path, resolution=0.5)
+    grid = VoxelGrid.load(path, resolution=0.5, ground="none", headroom_m=0.0)
     assert_binned(grid, scaled, 0.5)
 
 
@@ -224,9 +241,130 @@ def test_laz_points_bin_like_numpy(tmp_path: Path, version: str, point_format: i
     back = laspy.read(path)
     assert back.header.point_format.id == point_format and back.header.are_points_compressed
     scaled = np.column_stack([np.asarray(c, dtype=np.float64) for c in (back.x, back.y, back.z)])
-    grid, report = VoxelGrid.load(path, resolution=0.5, return_report=True)
+    grid, report = VoxelGrid.load(path, resolution=0.5, ground="none", headroom_m=0.0, return_report=True)
     assert report["points"] == report["binned"] == 70_000
     assert_binned(grid, scaled, 0.5)
+
+
+def ground_filled(occupancy: np.ndarray, unobserved_occupied: bool = False) -> np.ndarray:
+    """Each column occupied from the bottom up to its lowest occupied cell (numpy)."""
+    has = occupancy.any(axis=2)
+    lowest = np.where(has, occupancy.argmax(axis=2), -1)
+    k = np.arange(occupancy.shape[2])
+    below = k[None, None, :] < lowest[:, :, None]
+    out = occupancy | below
+    if unobserved_occupied:
+        out |= ~has[:, :, None]
+    return out
+
+
+def airborne_tile(path: Path, seed: int) -> np.ndarray:
+    """A LAS tile of a bumpy ground with a few roofs, returns only from above (laspy)."""
+    rng = np.random.default_rng(seed)
+    xy = rng.random((6000, 2)) * 30.0
+    z = 100.0 + 2.0 * np.sin(xy[:, 0] / 5.0) + np.where((xy[:, 0] > 10) & (xy[:, 0] < 16) & (xy[:, 1] > 8), 9.0, 0.0)
+    pts = np.column_stack([xy + np.array([500010.0, 5400020.0]), z])
+    header = laspy.LasHeader(point_format=1, version="1.2")
+    header.scales = np.array([0.001, 0.001, 0.001])
+    header.offsets = np.array([500000.0, 5400000.0, 100.0])
+    las = laspy.LasData(header)
+    las.x, las.y, las.z = pts.T
+    las.write(path)
+    back = laspy.read(path)
+    return np.column_stack([np.asarray(c, dtype=np.float64) for c in (back.x, back.y, back.z)])
+
+
+def test_las_ground_is_filled_below_the_lowest_return_with_headroom_above(tmp_path: Path) -> None:
+    path = tmp_path / "tile.las"
+    pts = airborne_tile(path, seed=11)
+    origin, shape, occupancy = floor_binning(pts, 0.5)
+    grid = VoxelGrid.load(path, resolution=0.5)
+    # 20 m of headroom: 40 free layers of 0.5 m above the highest return.
+    assert grid.shape == (shape[0], shape[1], shape[2] + 40)
+    np.testing.assert_allclose(grid.origin, origin, rtol=0, atol=1e-9)
+    expected = ground_filled(occupancy)
+    np.testing.assert_array_equal(grid.occupancy[:, :, : shape[2]], expected)
+    assert not grid.occupancy[:, :, shape[2] :].any()
+    blocked = VoxelGrid.load(path, resolution=0.5, unobserved="occupied", headroom_m=0.0)
+    np.testing.assert_array_equal(blocked.occupancy, ground_filled(occupancy, unobserved_occupied=True))
+    level = VoxelGrid.load(path, resolution=0.5, ground="z=99.2", headroom_m=0.0)
+    layers = int(np.ceil((99.2 - origin[2]) / 0.5))
+    expected = occupancy.copy()
+    expected[:, :, :layers] = True
+    np.testing.assert_array_equal(level.occupancy, expected)
+    assert VoxelGrid.load(path, resolution=0.5, ground=99.2, headroom_m=0.0) == level
+    with pytest.raises(InvalidInputError, match="ground"):
+        VoxelGrid.load(path, resolution=0.5, ground="deep")
+    with pytest.raises(InvalidInputError, match="headroom"):
+        VoxelGrid.load(path, resolution=0.5, headroom_m=-1.0)
+
+
+def write_las_with_crs(path: Path, pts: np.ndarray, crs: object, version: str, point_format: int) -> None:
+    header = laspy.LasHeader(point_format=point_format, version=version)
+    header.scales = np.array([0.001, 0.001, 0.001])
+    header.offsets = np.floor(pts.min(axis=0))
+    header.add_crs(crs)
+    las = laspy.LasData(header)
+    las.x, las.y, las.z = pts.T
+    las.write(path)
+
+
+@pytest.mark.parametrize(("epsg", "metres", "unit"), [(2994, 0.3048, "international feet"), (2263, 0.304800609601219, "US survey feet")])
+def test_las_in_feet_from_the_wkt_becomes_metres(tmp_path: Path, epsg: int, metres: float, unit: str) -> None:
+    pyproj = pytest.importorskip("pyproj")
+    crs = pyproj.CRS.from_epsg(epsg)
+    assert crs.axis_info[0].unit_conversion_factor == pytest.approx(metres, rel=1e-12)
+    pts = cloud(2000, seed=12, scale=60.0) + np.array([1200000.0, 800000.0, 400.0])
+    path = tmp_path / "feet.las"
+    write_las_with_crs(path, pts, crs, "1.4", 6)
+    back = laspy.read(path)
+    assert back.header.parse_crs() == crs
+    feet = np.column_stack([np.asarray(c, dtype=np.float64) for c in (back.x, back.y, back.z)])
+    with pytest.warns(UserWarning, match=f"coordinates in {unit} \\(WKT\\), converted to metres"):
+        grid = VoxelGrid.load(path, resolution=1.0, ground="none", headroom_m=0.0)
+    assert_binned(grid, feet * crs.axis_info[0].unit_conversion_factor, 1.0)
+    as_metres = VoxelGrid.load(path, resolution=1.0, ground="none", headroom_m=0.0, units="metres")
+    assert_binned(as_metres, feet, 1.0)
+
+
+def test_las_geotiff_keys_units(tmp_path: Path) -> None:
+    pyproj = pytest.importorskip("pyproj")
+    pts = cloud(1500, seed=13, scale=60.0) + np.array([500000.0, 5400000.0, 100.0])
+    # A metre UTM code alone (laspy writes no unit key): metres, no warning.
+    utm = tmp_path / "utm.las"
+    write_las_with_crs(utm, pts, pyproj.CRS.from_epsg(26910), "1.2", 1)
+    grid = VoxelGrid.load(utm, resolution=1.0, ground="none", headroom_m=0.0)
+    assert grid.shape == floor_binning(pts, 1.0)[1]
+    # A feet code without a unit key cannot be told from here: refused, with the override.
+    feet = tmp_path / "feet.las"
+    write_las_with_crs(feet, pts, pyproj.CRS.from_epsg(2994), "1.2", 1)
+    with pytest.raises(MapFormatError, match=r"EPSG:2994.*--units"):
+        VoxelGrid.load(feet, resolution=1.0)
+    override = VoxelGrid.load(feet, resolution=1.0, ground="none", headroom_m=0.0, units="feet")
+    assert_binned(override, laspy_xyz(feet) * 0.3048, 1.0)
+    # Explicit unit keys, as survey software writes them: US survey feet both ways.
+    keyed = tmp_path / "keyed.las"
+    las = laspy.read(feet)
+    directory = las.header.vlrs.get("GeoKeyDirectoryVlr")[0]
+    for key_id, value in [(3076, 9003), (4099, 9003)]:
+        entry = laspy.vlrs.known.GeoKeyEntryStruct()
+        entry.id, entry.tiff_tag_location, entry.count, entry.value_offset = key_id, 0, 1, value
+        directory.geo_keys.append(entry)
+    directory.geo_keys_header.number_of_keys = len(directory.geo_keys)
+    las.write(keyed)
+    assert {k.id: k.value_offset for k in laspy.read(keyed).header.vlrs.get("GeoKeyDirectoryVlr")[0].geo_keys}[3076] == 9003
+    with pytest.warns(UserWarning, match=r"US survey feet \(GeoTIFF keys\)"):
+        grid = VoxelGrid.load(keyed, resolution=1.0, ground="none", headroom_m=0.0)
+    assert_binned(grid, laspy_xyz(keyed) * (1200.0 / 3937.0), 1.0)
+    lonlat = tmp_path / "lonlat.las"
+    write_las_with_crs(lonlat, np.column_stack([pts[:, 0] * 1e-5, pts[:, 1] * 1e-5, pts[:, 2]]), pyproj.CRS.from_epsg(4326), "1.2", 1)
+    with pytest.raises(MapFormatError, match="geographic"):
+        VoxelGrid.load(lonlat, resolution=1.0)
+
+
+def laspy_xyz(path: Path) -> np.ndarray:
+    las = laspy.read(path)
+    return np.column_stack([np.asarray(c, dtype=np.float64) for c in (las.x, las.y, las.z)])
 
 
 def test_truncated_laz_is_an_error(tmp_path: Path) -> None:

@@ -35,8 +35,11 @@ use nalgebra::Point3;
 
 use crate::{GridError, VoxelGrid};
 
+pub use ground::GroundSurface;
+
 #[cfg(feature = "footprints")]
 pub mod footprints;
+mod ground;
 #[cfg(feature = "mesh")]
 pub mod mesh;
 #[cfg(feature = "octomap")]
@@ -68,6 +71,89 @@ pub enum MeshFill {
     Solid,
 }
 
+/// Which axis of a mesh file points up; the grid's is +z.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum UpAxis {
+    /// The format's own convention (the default): +y for glTF, whose specification says so,
+    /// +z for the others, whose coordinates are taken as they are.
+    #[default]
+    Auto,
+    /// +y is up: `(x, y, z)` becomes `(x, -z, y)`, a right-handed turn about x.
+    Y,
+    /// +z is up: coordinates as they are.
+    Z,
+}
+
+/// What fills the space under the data of a point cloud or mesh.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Ground {
+    /// The format's convention (the default): [`Ground::Lowest`] for LAS/LAZ, whose airborne
+    /// surveys see the ground from above, [`Ground::None`] for the others.
+    #[default]
+    Auto,
+    /// Nothing: cells under a scanned surface stay free.
+    None,
+    /// Each column is occupied from the bottom of the grid up to its lowest occupied cell (its
+    /// lowest return or surface). Columns with no data follow [`MapOptions::unobserved`].
+    Lowest,
+    /// Every cell that reaches below this height, metres, is occupied.
+    BelowZ(f64),
+}
+
+/// What a column with no data becomes when the ground is filled from the data
+/// ([`Ground::Lowest`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Unobserved {
+    /// Free (the default): sparse surveys leave many single columns without a return, and
+    /// blocking those would close the sky over them.
+    #[default]
+    Free,
+    /// Occupied, bottom to top: fly only over columns a sensor saw.
+    Occupied,
+}
+
+/// The unit of a LAS file's coordinates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Units {
+    /// From the file's coordinate reference system (the default): metres, international feet
+    /// or US survey feet, converted to metres; a file that names another unit, or none the
+    /// reader understands, is refused. A file with no CRS is taken as metres.
+    #[default]
+    Auto,
+    /// Metres, whatever the file says.
+    Metres,
+    /// International feet (0.3048 m), whatever the file says.
+    Feet,
+    /// US survey feet (1200/3937 m), whatever the file says.
+    UsSurveyFeet,
+}
+
+impl Units {
+    /// Metres per unit, for the units that are one.
+    pub fn metres(self) -> Option<f64> {
+        match self {
+            Self::Auto => None,
+            Self::Metres => Some(1.0),
+            Self::Feet => Some(0.3048),
+            Self::UsSurveyFeet => Some(1200.0 / 3937.0),
+        }
+    }
+
+    /// The unit's name for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Metres => "metres",
+            Self::Feet => "international feet",
+            Self::UsSurveyFeet => "US survey feet",
+        }
+    }
+}
+
+/// The headroom above airborne data (LAS/LAZ) by default, metres: room to fly over the highest
+/// return.
+pub const AIRBORNE_HEADROOM_M: f64 = 20.0;
+
 /// How [`load_map`] turns a file into a [`VoxelGrid`]. Every field has a default; each format
 /// uses the fields that apply to it and refuses those that contradict the file.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,8 +179,27 @@ pub struct MapOptions {
     /// The footprint property holding a building's height in metres. Default `"height"`.
     pub height_key: String,
     /// The height of a footprint that has neither [`MapOptions::height_key`] nor
-    /// `building:levels`, metres. Default `None` (such a footprint is an error).
+    /// `building:levels`, metres. Default `None` (such a footprint is skipped, or an error
+    /// under [`MapOptions::strict`]).
     pub default_height_m: Option<f64>,
+    /// The height of one storey of `building:levels`, metres. Default 3.
+    pub levels_height_m: f64,
+    /// Refuse a footprint feature that cannot be used (instead of skipping and counting it).
+    /// Default `false`.
+    pub strict: bool,
+    /// Which axis of a mesh file points up. Default [`UpAxis::Auto`].
+    pub up_axis: UpAxis,
+    /// What fills the space under point clouds and meshes. Default [`Ground::Auto`].
+    pub ground: Ground,
+    /// What a column without data becomes under [`Ground::Lowest`]. Default
+    /// [`Unobserved::Free`].
+    pub unobserved: Unobserved,
+    /// Free space kept above the data's highest point, metres, when the grid takes its bounds
+    /// from the data (point clouds, meshes, footprints). Default `None`: 20 m for LAS/LAZ
+    /// ([`AIRBORNE_HEADROOM_M`]), 0 for the others.
+    pub headroom_m: Option<f64>,
+    /// The unit of LAS coordinates. Default [`Units::Auto`] (the file's CRS).
+    pub units: Units,
 }
 
 impl Default for MapOptions {
@@ -109,6 +214,13 @@ impl Default for MapOptions {
             origin_lonlat: None,
             height_key: "height".to_owned(),
             default_height_m: None,
+            levels_height_m: 3.0,
+            strict: false,
+            up_axis: UpAxis::Auto,
+            ground: Ground::Auto,
+            unobserved: Unobserved::Free,
+            headroom_m: None,
+            units: Units::Auto,
         }
     }
 }
@@ -121,7 +233,9 @@ impl MapOptions {
     /// positive finite number, a non-finite origin, a zero in `shape`, `origin` without `shape`
     /// or the reverse, `min_points` outside 1..=255, a longitude outside [-180, 180] or a
     /// latitude outside [-90, 90] (or either not finite), a default height that is not a
-    /// positive finite number, an empty height key.
+    /// positive finite number, an empty height key, a storey height that is not a positive
+    /// finite number, a ground height that is not finite, a headroom that is negative or not
+    /// finite, or a headroom together with `origin` and `shape`.
     pub fn validate(&self) -> Result<(), MapError> {
         let invalid = |name, reason: String| Err(MapError::InvalidOption { name, reason });
         if let Some(r) = self.resolution
@@ -183,7 +297,55 @@ impl MapOptions {
         if self.height_key.is_empty() {
             return invalid("height_key", "must not be empty".to_owned());
         }
+        let h = self.levels_height_m;
+        if !(h.is_finite() && h > 0.0) {
+            return invalid(
+                "levels_height_m",
+                format!("must be a positive finite number of metres, got {h}"),
+            );
+        }
+        if let Ground::BelowZ(z) = self.ground
+            && !z.is_finite()
+        {
+            return invalid(
+                "ground",
+                format!("the ground height must be finite, got {z}"),
+            );
+        }
+        if let Some(h) = self.headroom_m {
+            if !(h.is_finite() && h >= 0.0) {
+                return invalid(
+                    "headroom_m",
+                    format!("must be a finite number of metres, 0 or more, got {h}"),
+                );
+            }
+            if self.bounds().is_some() {
+                return invalid(
+                    "headroom_m",
+                    "applies to bounds taken from the data; origin and shape give them here"
+                        .to_owned(),
+                );
+            }
+        }
         Ok(())
+    }
+
+    /// The headroom above the data for `format`, metres (see [`MapOptions::headroom_m`]).
+    pub fn headroom_for(&self, format: MapFormat) -> f64 {
+        self.headroom_m.unwrap_or(if format == MapFormat::Las {
+            AIRBORNE_HEADROOM_M
+        } else {
+            0.0
+        })
+    }
+
+    /// The ground for `format`, [`Ground::Auto`] resolved (see [`MapOptions::ground`]).
+    pub fn ground_for(&self, format: MapFormat) -> Ground {
+        match self.ground {
+            Ground::Auto if format == MapFormat::Las => Ground::Lowest,
+            Ground::Auto => Ground::None,
+            other => other,
+        }
     }
 
     /// The caller's bounds, `(origin, shape)`, when both are set.
@@ -354,6 +516,23 @@ pub enum MapError {
         #[source]
         source: Box<pointcloud::PointCloudError>,
     },
+    /// A start or goal lies inside the ground filled under a point cloud or mesh
+    /// ([`MapOptions::ground`]).
+    #[error(
+        "the {which} ({x}, {y}, {z}) m is inside the filled ground, whose top there is at z = {ground_z} m: raise it above the ground, or load with ground none"
+    )]
+    BelowGround {
+        /// "start" or "goal".
+        which: &'static str,
+        /// x, metres.
+        x: f64,
+        /// y, metres.
+        y: f64,
+        /// z, metres.
+        z: f64,
+        /// The top of the filled ground in that column, metres.
+        ground_z: f64,
+    },
     /// The grid the file describes cannot be built (too many cells, bad bounds), or a `.3dmap`
     /// or scene file is malformed.
     #[error(transparent)]
@@ -415,6 +594,28 @@ pub struct LoadedMap {
     /// For point clouds: how many points were read, binned, NaN or outside the bounds.
     #[cfg(feature = "pointcloud")]
     pub points: Option<pointcloud::PointCloudReport>,
+    /// For footprints: how many features were used and which were skipped.
+    #[cfg(feature = "footprints")]
+    pub footprints: Option<footprints::FootprintReport>,
+    /// The ground filled under a point cloud or mesh, if any ([`MapOptions::ground`]).
+    pub ground: Option<GroundSurface>,
+    /// One line for the user per thing the reader decided on the file's behalf (a unit
+    /// conversion).
+    pub notes: Vec<String>,
+    /// One line per kind of data the reader skipped (footprint features that cannot be used).
+    pub warnings: Vec<String>,
+}
+
+impl LoadedMap {
+    /// Refuses a start or goal (`which`) inside the filled ground.
+    ///
+    /// # Errors
+    /// [`MapError::BelowGround`].
+    pub fn refuse_below_ground(&self, which: &'static str, p: Point3<f64>) -> Result<(), MapError> {
+        self.ground
+            .as_ref()
+            .map_or(Ok(()), |g| g.refuse_below(which, p))
+    }
 }
 
 /// [`load_map`], also returning the format and, for point clouds, the
@@ -437,20 +638,42 @@ pub fn load_map_with_report(
     }
     #[cfg(feature = "pointcloud")]
     let mut points = None;
-    let grid = match format {
+    #[cfg(feature = "footprints")]
+    let mut footprint_report = None;
+    let (mut notes, mut warnings) = (Vec::new(), Vec::new());
+    let mut grid = match format {
         MapFormat::Octomap => read_octomap_file(path, options)?,
         MapFormat::PlyPoints | MapFormat::Pcd | MapFormat::Las => {
             #[cfg(feature = "pointcloud")]
             {
-                let (grid, report) = pointcloud::read_point_cloud(path, format, options)?;
-                points = Some(report);
-                grid
+                let read = pointcloud::read_point_cloud(path, format, options)?;
+                points = Some(read.report);
+                // The caller's own unit needs no note; one read from the file does.
+                let read_from_file = options.units == Units::Auto;
+                if let Some(units) = read.units.filter(|u| read_from_file && !u.is_metres()) {
+                    notes.push(format!(
+                        "{}: coordinates in {}, converted to metres",
+                        path.display(),
+                        units.description
+                    ));
+                }
+                read.grid
             }
             #[cfg(not(feature = "pointcloud"))]
             return Err(missing(path, format, "pointcloud"));
         }
         MapFormat::Mesh => read_mesh_file(path, options)?,
-        MapFormat::Footprints => read_footprints_file(path, options)?,
+        MapFormat::Footprints => {
+            #[cfg(feature = "footprints")]
+            {
+                let (grid, report) = footprints::read_footprints(path, options)?;
+                warnings = report.warnings(&path.display().to_string());
+                footprint_report = Some(report);
+                grid
+            }
+            #[cfg(not(feature = "footprints"))]
+            return Err(missing(path, format, "footprints"));
+        }
         MapFormat::MovingAi => {
             refuse_resolution(format, 1.0, options)?;
             if options.bounds().is_some() {
@@ -474,11 +697,22 @@ pub fn load_map_with_report(
             scene.voxelize(resolution)?
         }
     };
+    let ground = match format {
+        MapFormat::PlyPoints | MapFormat::Pcd | MapFormat::Las | MapFormat::Mesh => {
+            ground::fill_ground(&mut grid, options.ground_for(format), options.unobserved)
+        }
+        _ => None,
+    };
     Ok(LoadedMap {
         grid,
         format,
         #[cfg(feature = "pointcloud")]
         points,
+        #[cfg(feature = "footprints")]
+        footprints: footprint_report,
+        ground,
+        notes,
+        warnings,
     })
 }
 
@@ -534,32 +768,24 @@ fn read_mesh_file(path: &Path, _options: &MapOptions) -> Result<VoxelGrid, MapEr
     Err(missing(path, MapFormat::Mesh, "mesh"))
 }
 
-#[cfg(feature = "footprints")]
-fn read_footprints_file(path: &Path, options: &MapOptions) -> Result<VoxelGrid, MapError> {
-    crate::formats::footprints::read_footprints(path, options).map_err(MapError::from)
-}
-
-#[cfg(not(feature = "footprints"))]
-fn read_footprints_file(path: &Path, _options: &MapOptions) -> Result<VoxelGrid, MapError> {
-    Err(missing(path, MapFormat::Footprints, "footprints"))
-}
-
 /// The grid a mesh or footprint read fills: the caller's `origin` and `shape` when both are
 /// given; otherwise from `origin` (default: the data's min corner `lo`) to the data's max corner
-/// `hi`, or `shape` cells from there.
+/// `hi` (and `headroom_m` above it), or `shape` cells from there.
 pub(crate) fn grid_over_data(
     origin: Option<[f64; 3]>,
     shape: Option<[u32; 3]>,
     lo: [f64; 3],
     hi: [f64; 3],
     resolution_m: f64,
+    headroom_m: f64,
 ) -> crate::Result<VoxelGrid> {
     if let (Some(o), Some(dims)) = (origin, shape) {
         return VoxelGrid::new(dims, resolution_m, Point3::from(o));
     }
     let min = Point3::from(origin.unwrap_or(lo));
     crate::voxel::check_finite("grid origin", &min)?;
-    let max = Point3::from([0, 1, 2].map(|a| hi[a].max(min[a])));
+    let mut max = Point3::from([0, 1, 2].map(|a| hi[a].max(min[a])));
+    max.z += headroom_m;
     let dims = match shape {
         Some(d) => d,
         None => crate::scene::grid_dims(&crate::Aabb { min, max }, resolution_m)?,
@@ -568,108 +794,4 @@ pub(crate) fn grid_over_data(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn options_are_validated() {
-        let bad = [
-            MapOptions {
-                resolution: Some(0.0),
-                ..MapOptions::default()
-            },
-            MapOptions {
-                resolution: Some(f64::NAN),
-                ..MapOptions::default()
-            },
-            MapOptions {
-                origin: Some(Point3::new(f64::INFINITY, 0.0, 0.0)),
-                shape: Some([1, 1, 1]),
-                ..MapOptions::default()
-            },
-            MapOptions {
-                origin: Some(Point3::origin()),
-                ..MapOptions::default()
-            },
-            MapOptions {
-                origin: Some(Point3::origin()),
-                shape: Some([1, 0, 1]),
-                ..MapOptions::default()
-            },
-            MapOptions {
-                min_points: 0,
-                ..MapOptions::default()
-            },
-            MapOptions {
-                min_points: 256,
-                ..MapOptions::default()
-            },
-            MapOptions {
-                origin_lonlat: Some((181.0, 0.0)),
-                ..MapOptions::default()
-            },
-            MapOptions {
-                origin_lonlat: Some((0.0, -90.5)),
-                ..MapOptions::default()
-            },
-            MapOptions {
-                origin_lonlat: Some((f64::NAN, 0.0)),
-                ..MapOptions::default()
-            },
-            MapOptions {
-                default_height_m: Some(-1.0),
-                ..MapOptions::default()
-            },
-        ];
-        for options in bad {
-            let err = options.validate().expect_err("invalid");
-            assert!(err.is_invalid_input(), "{err}");
-            assert!(err.to_string().starts_with("invalid map option"), "{err}");
-        }
-        MapOptions {
-            origin_lonlat: Some((-180.0, 90.0)),
-            ..MapOptions::default()
-        }
-        .validate()
-        .expect("edges of the range are valid");
-    }
-
-    #[test]
-    fn formats_come_from_the_extension() {
-        let cases = [
-            ("a.BT", MapFormat::Octomap),
-            ("a.pcd", MapFormat::Pcd),
-            ("a.laz", MapFormat::Las),
-            ("a.STL", MapFormat::Mesh),
-            ("a.geojson", MapFormat::Footprints),
-            ("a.3dmap", MapFormat::MovingAi),
-            ("a.txt", MapFormat::BoxScene),
-        ];
-        for (name, format) in cases {
-            assert_eq!(MapFormat::detect(Path::new(name)).expect(name), format);
-        }
-        let err = load_map("a.xyz", &MapOptions::default()).expect_err("unknown");
-        assert!(
-            err.to_string().contains("unknown map format \"xyz\""),
-            "{err}"
-        );
-    }
-
-    #[test]
-    fn point_formats_need_a_resolution() {
-        let err = load_map("/nonexistent/a.pcd", &MapOptions::default()).expect_err("no res");
-        assert!(matches!(err, MapError::NeedsResolution { .. }), "{err}");
-        assert!(err.is_invalid_input());
-    }
-
-    #[cfg(not(feature = "mesh"))]
-    #[test]
-    fn a_missing_feature_is_named() {
-        let options = MapOptions {
-            resolution: Some(1.0),
-            ..MapOptions::default()
-        };
-        let err = load_map("/nonexistent/a.obj", &options).expect_err("no mesh feature");
-        assert!(err.to_string().contains("cargo feature `mesh`"), "{err}");
-    }
-}
+mod tests;

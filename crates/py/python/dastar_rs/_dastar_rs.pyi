@@ -111,6 +111,13 @@ class VoxelGrid:
         origin_lonlat: Optional[tuple[float, float]] = None,
         height_key: str = "height",
         default_height_m: Optional[float] = None,
+        levels_height_m: float = 3.0,
+        strict: bool = False,
+        up_axis: Literal["auto", "y", "z"] = "auto",
+        ground: Union[str, float, None] = None,
+        unobserved: Literal["free", "occupied"] = "free",
+        headroom_m: Optional[float] = None,
+        units: Literal["auto", "metres", "feet", "us-feet"] = "auto",
         return_report: bool = False,
     ) -> Any:
         """Loads a map file of any format, picked by its extension (``.ply`` with faces is a
@@ -124,10 +131,31 @@ class VoxelGrid:
         become: ``"occupied"`` by default, so paths only cross space seen free. A point-cloud
         cell is occupied with at least ``min_points`` (1-255) points; NaN points and points
         outside ``origin``/``shape`` are skipped and counted. ``fill``, ``origin_lonlat``,
-        ``height_key`` and ``default_height_m`` are for meshes and footprints.
+        ``height_key``, ``default_height_m`` and ``levels_height_m`` (metres per storey of
+        ``building:levels``) are for meshes and footprints.
+
+        A footprint feature that cannot be used (not a polygon, a degenerate ring, a height or
+        ``building:levels`` that is not positive, no height and no default) is skipped, with one
+        ``UserWarning`` per kind naming the first such feature; ``strict=True`` refuses it.
+
+        ``up_axis``: a mesh file's up axis, ``"auto"`` being +y for glTF (its specification)
+        and +z for the others; +y up is turned to the grid's +z up.
+
+        Point clouds and meshes: ``ground`` fills the space under the data, ``"none"``,
+        ``"lowest"`` (each column from the bottom to its lowest occupied cell), ``"z=VALUE"``
+        or a float (every cell reaching below that height); ``None`` or ``"auto"``: lowest for
+        LAS/LAZ, none for the others. ``unobserved``: what a column without data becomes under
+        ``"lowest"``. ``headroom_m``: free space above the highest point when the bounds come
+        from the data (default 20 m for LAS/LAZ, 0 otherwise).
+
+        LAS/LAZ ``units``: ``"auto"`` reads the file's CRS (WKT or GeoTIFF keys); coordinates in
+        international or US survey feet become metres, with a ``UserWarning`` saying so, and a
+        unit the reader cannot tell is refused. ``"metres"``, ``"feet"`` or ``"us-feet"`` say it.
 
         Returns the grid, or ``(grid, report)`` with ``return_report=True``: for point clouds
-        a dict ``{"points", "binned", "non_finite", "outside"}``, otherwise ``None``.
+        a dict ``{"points", "binned", "non_finite", "outside"}``, for footprints
+        ``{"features", "used", "skipped"}`` (``skipped`` maps a reason to a count), otherwise
+        ``None``.
 
         Raises:
             FileNotFoundError: the file does not exist (other ``OSError`` subclasses likewise).
@@ -136,7 +164,7 @@ class VoxelGrid:
                 or its format unknown or not compiled in; the message names the file.
             InvalidInputError: a bad option (no resolution where one is needed, a resolution
                 other than the file's own, a longitude/latitude out of range, min_points out of
-                range, origin without shape).
+                range, origin without shape, headroom with origin and shape).
         """
 
     @staticmethod

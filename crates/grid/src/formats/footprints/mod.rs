@@ -2,8 +2,13 @@
 //! extruded from the ground `z = 0` to a height, rasterised conservatively.
 //!
 //! A feature's height is its `height_key` property (default `height`, metres), else its
-//! `building:levels` × [`METRES_PER_LEVEL`], else the caller's default; numbers and numeric
-//! strings (`"12"`, `"12.5 m"`) are accepted. Coordinates are local metres (x east, y north),
+//! `building:levels` × [`MapOptions::levels_height_m`] (default [`METRES_PER_LEVEL`]), else the
+//! caller's default; numbers and numeric strings (`"12"`, `"12.5 m"`) are accepted.
+//!
+//! A feature that cannot be used (not a polygon, a degenerate or self-intersecting ring, a
+//! height that is zero, negative or not a number, no height and no default) is skipped and
+//! counted in a [`FootprintReport`], by kind with the first such feature named, unless
+//! [`MapOptions::strict`] is set: then it is an error, as is malformed JSON in any case. Coordinates are local metres (x east, y north),
 //! or WGS84 longitude/latitude when the caller gives an origin: they are then projected to
 //! metres by a transverse Mercator centred on the origin ([`TransverseMercator`]).
 //!
@@ -41,8 +46,99 @@ pub use tmerc::TransverseMercator;
 use crate::formats::MapOptions;
 use crate::{GridError, Result, VoxelGrid};
 
-/// Height of one storey, metres, for `building:levels`.
+/// Height of one storey, metres, for `building:levels`: the default of
+/// [`MapOptions::levels_height_m`].
 pub const METRES_PER_LEVEL: f64 = 3.0;
+
+/// Why a feature was skipped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum SkipReason {
+    /// Its geometry is not a polygon or multipolygon.
+    NotPolygon,
+    /// A ring has fewer than 3 distinct points or a non-finite coordinate.
+    DegenerateRing,
+    /// A ring crosses or touches itself.
+    SelfIntersecting,
+    /// Neither its height property nor `building:levels`, and no default height.
+    MissingHeight,
+    /// A height or `building:levels` that is zero, negative or not a number.
+    BadHeight,
+}
+
+impl SkipReason {
+    /// A short phrase for messages, plural.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::NotPolygon => "features that are not polygons",
+            Self::DegenerateRing => "features with a degenerate ring",
+            Self::SelfIntersecting => "features with a self-intersecting ring",
+            Self::MissingHeight => "features without a height (give a default height)",
+            Self::BadHeight => "features whose height or building:levels is not positive",
+        }
+    }
+}
+
+/// Features of one [`SkipReason`] that were skipped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Skipped {
+    /// Why.
+    pub reason: SkipReason,
+    /// How many features.
+    pub count: u64,
+    /// The first of them: its `id` (the `GeoJSON` member, else an `@id` or `id` property) or
+    /// its 0-based number in the file.
+    pub first_feature: String,
+    /// The error the first of them would have raised under [`MapOptions::strict`].
+    pub first_error: String,
+}
+
+/// What a footprint load did with the features.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FootprintReport {
+    /// Features in the file.
+    pub features: u64,
+    /// Features rasterised.
+    pub used: u64,
+    /// Features skipped, one entry per reason, in [`SkipReason`] order.
+    pub skipped: Vec<Skipped>,
+}
+
+impl FootprintReport {
+    /// One line per skip reason, for a user of the file `path`: how many, why, and the first
+    /// feature.
+    pub fn warnings(&self, path: &str) -> Vec<String> {
+        self.lines()
+            .map(|line| format!("{path}: {line}; strict refuses them"))
+            .collect()
+    }
+
+    fn lines(&self) -> impl Iterator<Item = String> + '_ {
+        self.skipped.iter().map(|s| {
+            format!(
+                "skipped {} of {} {}, the first {} ({})",
+                s.count,
+                self.features,
+                s.reason.describe(),
+                s.first_feature,
+                s.first_error
+            )
+        })
+    }
+
+    fn skip(&mut self, reason: SkipReason, feature: String, error: &GridError) {
+        if let Some(s) = self.skipped.iter_mut().find(|s| s.reason == reason) {
+            s.count += 1;
+        } else {
+            self.skipped.push(Skipped {
+                reason,
+                count: 1,
+                first_feature: feature,
+                first_error: error.to_string(),
+            });
+            self.skipped.sort_by_key(|s| s.reason);
+        }
+    }
+}
 
 /// What can be wrong with a footprint file or footprint.
 #[derive(Debug, thiserror::Error)]
@@ -127,10 +223,12 @@ pub enum FootprintError {
         lat: f64,
     },
     /// The file holds no footprints and no `origin` and `shape` say where the grid is.
-    #[error("{path}: no footprints, so no extent (give origin and shape)")]
+    #[error("{path}: no footprints, so no extent (give origin and shape){skipped}")]
     NoFootprints {
         /// The file, or `<memory>`.
         path: String,
+        /// Empty, or why the features there were skipped: `"; skipped ..."`.
+        skipped: String,
     },
     /// No resolution was given; footprints have none of their own.
     #[error("{path}: footprints need a resolution (metres per cell)")]
@@ -176,7 +274,7 @@ pub fn rasterize_footprints(
     origin: Option<[f64; 3]>,
     shape: Option<[u32; 3]>,
 ) -> Result<VoxelGrid> {
-    rasterize_in("<memory>", footprints, resolution_m, origin, shape)
+    rasterize_in("<memory>", footprints, resolution_m, origin, shape, 0.0)
 }
 
 fn rasterize_in(
@@ -185,6 +283,7 @@ fn rasterize_in(
     resolution_m: f64,
     origin: Option<[f64; 3]>,
     shape: Option<[u32; 3]>,
+    headroom_m: f64,
 ) -> Result<VoxelGrid> {
     if !(resolution_m.is_finite() && resolution_m > 0.0) {
         return Err(GridError::InvalidResolution {
@@ -206,10 +305,11 @@ fn rasterize_in(
     if footprints.is_empty() && (origin.is_none() || shape.is_none()) {
         return Err(FootprintError::NoFootprints {
             path: path.to_owned(),
+            skipped: String::new(),
         }
         .into());
     }
-    let mut grid = crate::formats::grid_over_data(origin, shape, lo, hi, resolution_m)?;
+    let mut grid = crate::formats::grid_over_data(origin, shape, lo, hi, resolution_m, headroom_m)?;
     let o = grid.origin();
     let [nx, ny, nz] = grid.dims();
     for f in footprints {
@@ -267,7 +367,8 @@ fn height_cells(lo: f64, hi: f64, nz: u32) -> Option<(u32, u32)> {
 
 /// Reads the `GeoJSON` file `path` (a `FeatureCollection`, streamed feature by feature, or one
 /// `Feature`) and rasterises its footprints with `opts.resolution`, `opts.origin`,
-/// `opts.shape`, `opts.origin_lonlat`, `opts.height_key` and `opts.default_height_m`.
+/// `opts.shape`, `opts.headroom_m`, `opts.origin_lonlat`, `opts.height_key`,
+/// `opts.default_height_m`, `opts.levels_height_m` and `opts.strict`, and says what it skipped.
 ///
 /// # Errors
 /// [`FootprintError::NoResolution`], [`FootprintError::Json`], [`FootprintError::NotPolygon`],
@@ -275,22 +376,36 @@ fn height_cells(lo: f64, hi: f64, nz: u32) -> Option<(u32, u32)> {
 /// [`FootprintError::MissingHeight`], [`FootprintError::BadHeight`],
 /// [`FootprintError::LonLatOutOfRange`], and as [`rasterize_footprints`]; [`GridError::Io`] when
 /// the file cannot be read.
-pub fn read_footprints(path: &Path, opts: &MapOptions) -> Result<VoxelGrid> {
+pub fn read_footprints(path: &Path, opts: &MapOptions) -> Result<(VoxelGrid, FootprintReport)> {
     let name = path.display().to_string();
     let Some(resolution) = opts.resolution else {
         return Err(FootprintError::NoResolution { path: name }.into());
     };
-    let footprints = load_footprints(path, opts)?;
-    // `Into` takes `MapOptions`' own field types (arrays or points) as they are.
-    #[allow(clippy::useless_conversion)]
-    let (origin, shape) = (opts.origin.map(Into::into), opts.shape.map(Into::into));
-    rasterize_in(&name, &footprints, resolution, origin, shape)
+    let (footprints, report) = load_footprints(path, opts)?;
+    if footprints.is_empty() && opts.bounds().is_none() && !report.skipped.is_empty() {
+        return Err(FootprintError::NoFootprints {
+            skipped: format!("; {}", report.lines().collect::<Vec<_>>().join("; ")),
+            path: name,
+        }
+        .into());
+    }
+    let (origin, shape) = (opts.origin.map(Into::into), opts.shape);
+    let headroom = opts.headroom_m.unwrap_or(0.0);
+    let grid = rasterize_in(&name, &footprints, resolution, origin, shape, headroom)?;
+    Ok((grid, report))
 }
 
-/// The checked footprints of the `GeoJSON` file `path`, in local metres.
-pub fn load_footprints(path: &Path, opts: &MapOptions) -> Result<Vec<Footprint>> {
+/// The checked footprints of the `GeoJSON` file `path`, in local metres, and what was skipped
+/// (see the [module docs](self)).
+///
+/// # Errors
+/// As [`read_footprints`], less the resolution.
+pub fn load_footprints(
+    path: &Path,
+    opts: &MapOptions,
+) -> Result<(Vec<Footprint>, FootprintReport)> {
     let name = path.display().to_string();
-    let ctx = Context::new(&name, opts)?;
+    let mut ctx = Context::new(&name, opts)?;
     let json = |e: geojson::Error| FootprintError::Json {
         path: name.clone(),
         message: e.to_string(),
@@ -333,7 +448,7 @@ pub fn load_footprints(path: &Path, opts: &MapOptions) -> Result<Vec<Footprint>>
         }
         None => {}
     }
-    Ok(out)
+    Ok((out, ctx.report))
 }
 
 /// How features become footprints.
@@ -341,6 +456,42 @@ struct Context<'a> {
     path: &'a str,
     opts: &'a MapOptions,
     projection: Option<TransverseMercator>,
+    report: FootprintReport,
+}
+
+/// Why `error` makes its feature unusable, or `None` when it must stop the load.
+fn skip_reason(error: &GridError) -> Option<SkipReason> {
+    match error {
+        GridError::Footprint(e) => match e {
+            FootprintError::NotPolygon { .. } => Some(SkipReason::NotPolygon),
+            FootprintError::BadRing { .. } => Some(SkipReason::DegenerateRing),
+            FootprintError::SelfIntersecting { .. } => Some(SkipReason::SelfIntersecting),
+            FootprintError::MissingHeight { .. } => Some(SkipReason::MissingHeight),
+            FootprintError::BadHeight { feature, .. } if feature != "default" => {
+                Some(SkipReason::BadHeight)
+            }
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// How messages name feature `n`: with its `id` when it has one.
+fn feature_name(n: usize, f: &geojson::Feature) -> String {
+    let id = match &f.id {
+        Some(geojson::feature::Id::String(s)) => Some(s.clone()),
+        Some(geojson::feature::Id::Number(x)) => Some(x.to_string()),
+        None => f.properties.as_ref().and_then(|p| {
+            ["@id", "id"]
+                .iter()
+                .find_map(|k| p.get(*k).filter(|v| !v.is_null()))
+                .map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_owned))
+        }),
+    };
+    match id {
+        Some(id) => format!("feature {n} (id {id})"),
+        None => format!("feature {n}"),
+    }
 }
 
 impl<'a> Context<'a> {
@@ -364,11 +515,35 @@ impl<'a> Context<'a> {
             path,
             opts,
             projection,
+            report: FootprintReport::default(),
         })
     }
 
-    /// Appends the footprints of feature `n`.
-    fn add(&self, out: &mut Vec<Footprint>, n: usize, f: &geojson::Feature) -> Result<()> {
+    /// Appends the footprints of feature `n`, or counts it skipped (see the
+    /// [module docs](self)).
+    fn add(&mut self, out: &mut Vec<Footprint>, n: usize, f: &geojson::Feature) -> Result<()> {
+        self.report.features += 1;
+        let before = out.len();
+        match self.add_feature(out, n, f) {
+            Ok(()) => {
+                self.report.used += 1;
+                Ok(())
+            }
+            Err(e) => {
+                out.truncate(before);
+                match skip_reason(&e) {
+                    Some(reason) if !self.opts.strict => {
+                        self.report.skip(reason, feature_name(n, f), &e);
+                        Ok(())
+                    }
+                    _ => Err(e),
+                }
+            }
+        }
+    }
+
+    /// Appends the footprints of feature `n`, or the first reason it cannot be used.
+    fn add_feature(&self, out: &mut Vec<Footprint>, n: usize, f: &geojson::Feature) -> Result<()> {
         let polygons: Vec<&geojson::PolygonType> = match f.geometry.as_ref().map(|g| &g.value) {
             Some(geojson::GeometryValue::Polygon { coordinates }) => vec![coordinates],
             Some(geojson::GeometryValue::MultiPolygon { coordinates }) => {
@@ -451,7 +626,8 @@ impl<'a> Context<'a> {
         Ok(pts)
     }
 
-    /// The feature's height: `height_key`, else `building:levels` × 3 m, else the default.
+    /// The feature's height: `height_key`, else `building:levels` × the storey height, else
+    /// the default.
     fn height(&self, n: usize, f: &geojson::Feature) -> Result<f64> {
         let key = &self.opts.height_key;
         let value = |k: &str| {
@@ -484,7 +660,7 @@ impl<'a> Context<'a> {
             return parse(key, v);
         }
         if let Some(v) = value("building:levels") {
-            return Ok(parse("building:levels", v)? * METRES_PER_LEVEL);
+            return Ok(parse("building:levels", v)? * self.opts.levels_height_m);
         }
         self.opts.default_height_m.ok_or_else(|| {
             FootprintError::MissingHeight {
@@ -498,160 +674,4 @@ impl<'a> Context<'a> {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
-mod tests {
-    use super::*;
-    use std::io::Write;
-
-    fn write(name: &str, text: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("dastar-footprints-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join(name);
-        std::fs::File::create(&path)
-            .unwrap()
-            .write_all(text.as_bytes())
-            .unwrap();
-        path
-    }
-
-    fn opts(resolution: f64) -> MapOptions {
-        MapOptions {
-            resolution: Some(resolution),
-            ..MapOptions::default()
-        }
-    }
-
-    const SQUARE: &str = r#"{"type":"Polygon","coordinates":[[[0,0],[4,0],[4,4],[0,4],[0,0]]]}"#;
-
-    fn collection(features: &[(&str, &str)]) -> String {
-        let f: Vec<String> = features
-            .iter()
-            .map(|(g, p)| format!(r#"{{"type":"Feature","geometry":{g},"properties":{p}}}"#))
-            .collect();
-        format!(
-            r#"{{"type":"FeatureCollection","features":[{}]}}"#,
-            f.join(",")
-        )
-    }
-
-    #[test]
-    fn heights_from_height_levels_or_default() {
-        let text = collection(&[
-            (SQUARE, r#"{"height": 6}"#),
-            (
-                r#"{"type":"Polygon","coordinates":[[[10,0],[12,0],[12,2],[10,2],[10,0]]]}"#,
-                r#"{"building:levels": "4"}"#,
-            ),
-        ]);
-        let grid = read_footprints(&write("h.geojson", &text), &opts(1.0)).unwrap();
-        assert_eq!(grid.dims(), [12, 4, 12]);
-        assert_eq!(grid.occupied_count(), 16 * 6 + 4 * 12);
-        let text = collection(&[(SQUARE, r#"{"name": "x"}"#)]);
-        let path = write("d.geojson", &text);
-        let err = read_footprints(&path, &opts(1.0)).unwrap_err();
-        assert!(
-            matches!(
-                err,
-                GridError::Footprint(FootprintError::MissingHeight { feature: 0, .. })
-            ),
-            "{err}"
-        );
-        let with_default = MapOptions {
-            default_height_m: Some(2.5),
-            ..opts(0.5)
-        };
-        let grid = read_footprints(&path, &with_default).unwrap();
-        assert_eq!(grid.occupied_count(), 8 * 8 * 5);
-    }
-
-    #[test]
-    fn bad_features_are_typed_errors() {
-        let cases = [
-            (
-                collection(&[(r#"{"type":"Point","coordinates":[1,2]}"#, r#"{"height":3}"#)]),
-                "NotPolygon",
-            ),
-            (collection(&[("null", r#"{"height":3}"#)]), "NotPolygon"),
-            (
-                collection(&[(
-                    r#"{"type":"Polygon","coordinates":[[[0,0],[2,2],[2,0],[0,2],[0,0]]]}"#,
-                    r#"{"height":3}"#,
-                )]),
-                "SelfIntersecting",
-            ),
-            (collection(&[(SQUARE, r#"{"height":-3}"#)]), "BadHeight"),
-            (collection(&[(SQUARE, r#"{"height":"tall"}"#)]), "BadHeight"),
-            (
-                collection(&[(
-                    r#"{"type":"Polygon","coordinates":[[[0,0],[2,2],[0,0]]]}"#,
-                    r#"{"height":3}"#,
-                )]),
-                "BadRing",
-            ),
-            (
-                r#"{"type":"FeatureCollection","features":[{"type":"Feat"#.to_owned(),
-                "Json",
-            ),
-            ("not json at all".to_owned(), "Json"),
-        ];
-        for (n, (text, want)) in cases.iter().enumerate() {
-            let err =
-                read_footprints(&write(&format!("bad{n}.geojson"), text), &opts(1.0)).unwrap_err();
-            assert!(format!("{err:?}").contains(want), "case {n}: {err:?}");
-        }
-        let lonlat = MapOptions {
-            origin_lonlat: Some((13.4, 52.5)),
-            ..opts(1.0)
-        };
-        let far = collection(&[(
-            r#"{"type":"Polygon","coordinates":[[[13.4,52.5],[13.5,52.5],[13.5,95.0],[13.4,52.5]]]}"#,
-            r#"{"height":3}"#,
-        )]);
-        let err = read_footprints(&write("far.geojson", &far), &lonlat).unwrap_err();
-        assert!(
-            matches!(
-                err,
-                GridError::Footprint(FootprintError::LonLatOutOfRange { .. })
-            ),
-            "{err}"
-        );
-        let bad_origin = MapOptions {
-            origin_lonlat: Some((200.0, 0.0)),
-            ..opts(1.0)
-        };
-        let err = read_footprints(
-            &write("ok.geojson", &collection(&[(SQUARE, r#"{"height":3}"#)])),
-            &bad_origin,
-        )
-        .unwrap_err();
-        assert!(
-            matches!(
-                err,
-                GridError::Footprint(FootprintError::LonLatOutOfRange { .. })
-            ),
-            "{err}"
-        );
-        let err =
-            read_footprints(&write("ok2.geojson", SQUARE), &MapOptions::default()).unwrap_err();
-        assert!(
-            matches!(
-                err,
-                GridError::Footprint(FootprintError::NoResolution { .. })
-            ),
-            "{err}"
-        );
-    }
-
-    #[test]
-    fn single_feature_and_multipolygon_with_hole() {
-        let text = r#"{"type":"Feature","properties":{"height":2},"geometry":{"type":"MultiPolygon",
-            "coordinates":[[[[0,0],[6,0],[6,6],[0,6],[0,0]],[[2,2],[2,4],[4,4],[4,2],[2,2]]],
-                           [[[8,0],[9,0],[9,1],[8,1],[8,0]]]]}}"#;
-        let grid = read_footprints(&write("one.geojson", text), &opts(1.0)).unwrap();
-        assert_eq!(grid.dims(), [9, 6, 2]);
-        assert_eq!(grid.occupied_count(), (36 - 4 + 1) * 2);
-        assert!(!grid.is_occupied(crate::GridIndex::new(2, 2, 0)));
-        assert!(!grid.is_occupied(crate::GridIndex::new(3, 3, 1)));
-    }
-}
+mod tests;

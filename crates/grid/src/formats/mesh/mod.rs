@@ -36,7 +36,7 @@ use std::path::Path;
 
 pub use voxelize::triangle_box_overlap;
 
-use crate::formats::{MapOptions, MeshFill};
+use crate::formats::{MapOptions, MeshFill, UpAxis};
 use crate::{GridError, Result, VoxelGrid};
 
 /// The most faces or vertices a mesh file may declare (PLY headers, glTF accessors) before
@@ -184,7 +184,21 @@ pub fn voxelize_mesh(
     fill: MeshFill,
 ) -> Result<VoxelGrid> {
     check_mesh(MEMORY, vertices, faces)?;
-    voxelize_checked(MEMORY, vertices, faces, resolution_m, origin, shape, fill)
+    let bounds = Bounds {
+        origin,
+        shape,
+        headroom_m: 0.0,
+    };
+    voxelize_checked(MEMORY, vertices, faces, resolution_m, bounds, fill)
+}
+
+/// Where the grid of a mesh lies: see [`voxelize_mesh`].
+#[derive(Clone, Copy)]
+struct Bounds {
+    origin: Option<[f64; 3]>,
+    shape: Option<[u32; 3]>,
+    /// Free space above the mesh, metres, with bounds from the data.
+    headroom_m: f64,
 }
 
 /// [`voxelize_mesh`] of a mesh already checked by [`check_mesh`].
@@ -193,10 +207,14 @@ fn voxelize_checked(
     vertices: &[[f64; 3]],
     faces: &[[u32; 3]],
     resolution_m: f64,
-    origin: Option<[f64; 3]>,
-    shape: Option<[u32; 3]>,
+    bounds: Bounds,
     fill: MeshFill,
 ) -> Result<VoxelGrid> {
+    let Bounds {
+        origin,
+        shape,
+        headroom_m,
+    } = bounds;
     if !(resolution_m.is_finite() && resolution_m > 0.0) {
         return Err(GridError::InvalidResolution {
             value: resolution_m,
@@ -218,7 +236,7 @@ fn voxelize_checked(
         }
         .into());
     }
-    let mut grid = crate::formats::grid_over_data(origin, shape, lo, hi, resolution_m)?;
+    let mut grid = crate::formats::grid_over_data(origin, shape, lo, hi, resolution_m, headroom_m)?;
     let o = grid.origin();
     let to_cells = |p: [f64; 3]| {
         [
@@ -297,8 +315,8 @@ fn format_of(path: &Path) -> Option<Format> {
 }
 
 /// Reads the mesh file `path` (`.obj`, `.stl` ascii or binary, `.gltf`/`.glb`, `.ply` with
-/// faces) and voxelizes it with `opts.resolution`, `opts.origin`, `opts.shape` and `opts.fill`
-/// (see [`voxelize_mesh`]).
+/// faces) and voxelizes it with `opts.resolution`, `opts.origin`, `opts.shape`,
+/// `opts.headroom_m`, `opts.up_axis` and `opts.fill` (see [`voxelize_mesh`]).
 ///
 /// Only the vertices and triangles are kept in memory, never the whole file (except a glTF
 /// buffer, which is the triangles).
@@ -312,18 +330,31 @@ pub fn read_mesh(path: &Path, opts: &MapOptions) -> Result<VoxelGrid> {
     let Some(resolution) = opts.resolution else {
         return Err(MeshError::NoResolution { path: name }.into());
     };
-    let mesh = load_mesh(path)?;
+    let format = format_of(path).ok_or(MeshError::UnknownFormat { path: name.clone() })?;
+    let mut mesh = load_mesh(path)?;
     check_mesh(&name, &mesh.vertices, &mesh.faces)?;
-    // `Into` takes `MapOptions`' own field types (arrays or points) as they are.
-    #[allow(clippy::useless_conversion)]
-    let (origin, shape) = (opts.origin.map(Into::into), opts.shape.map(Into::into));
+    let y_up = match opts.up_axis {
+        UpAxis::Auto => format == Format::Gltf,
+        UpAxis::Y => true,
+        UpAxis::Z => false,
+    };
+    if y_up {
+        // +y up to +z up: a quarter turn about x, (x, y, z) -> (x, -z, y); right-handed both.
+        for v in &mut mesh.vertices {
+            *v = [v[0], -v[2], v[1]];
+        }
+    }
+    let bounds = Bounds {
+        origin: opts.origin.map(Into::into),
+        shape: opts.shape,
+        headroom_m: opts.headroom_m.unwrap_or(0.0),
+    };
     voxelize_checked(
         &name,
         &mesh.vertices,
         &mesh.faces,
         resolution,
-        origin,
-        shape,
+        bounds,
         opts.fill,
     )
 }

@@ -1,39 +1,86 @@
 //! LAS point clouds (1.2–1.4) and their LAZ-compressed form, read with the `las` crate (built
 //! with its `laz` feature, which decompresses with the `laz` crate), which applies each file's
-//! scale and offset to the integer coordinates.
+//! scale and offset to the integer coordinates. Coordinates in feet become metres (see
+//! [`super::crs`]).
 
 use std::path::Path;
 
 use super::PointCloudError;
+use super::crs::{LasUnits, las_units};
+use crate::formats::Units;
 
 /// Points decoded per batch.
 const BATCH: u64 = 1 << 16;
 
-/// Calls `visit` with the scaled `x y z` of every point of the LAS file at `path`.
+/// What a LAS header says before any point is read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LasSummary {
+    /// Points the header announces.
+    pub count: u64,
+    /// The header's min and max corners, metres (its units converted).
+    pub bounds_m: ([f64; 3], [f64; 3]),
+    /// The coordinates' units.
+    pub units: LasUnits,
+}
+
+/// Reads the header of the LAS file at `path` (checked as [`for_each_point`] checks it), with
+/// its units under `units`.
 ///
 /// # Errors
-/// [`PointCloudError::Las`] with the `las` crate's message for a malformed header or point
-/// record, or a file shorter than its header says; [`PointCloudError::Io`] when it cannot be
-/// opened.
-pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError> {
+/// As [`for_each_point`], and [`PointCloudError::Units`] for a CRS whose unit is unknown.
+pub fn summary(path: &Path, units: Units) -> Result<LasSummary, PointCloudError> {
+    let reader = open(path)?;
+    let header = reader.header();
+    let units = las_units(header, units)?;
+    let b = header.bounds();
+    let scale = [units.horizontal_m, units.horizontal_m, units.vertical_m];
+    Ok(LasSummary {
+        count: header.number_of_points(),
+        bounds_m: (
+            [b.min.x * scale[0], b.min.y * scale[1], b.min.z * scale[2]],
+            [b.max.x * scale[0], b.max.y * scale[1], b.max.z * scale[2]],
+        ),
+        units,
+    })
+}
+
+/// Opens `path` with the `las` crate after [`check_header_sizes`], and refuses a point count
+/// an uncompressed file cannot hold.
+fn open(path: &Path) -> Result<las::Reader, PointCloudError> {
     let mut file = std::fs::File::open(path)?;
     let file_len = file.metadata()?.len();
     check_header_sizes(&mut file, file_len)?;
-    let mut reader = las::Reader::new(std::io::BufReader::new(file))
+    let reader = las::Reader::new(std::io::BufReader::new(file))
         .map_err(|e| PointCloudError::Las(e.to_string()))?;
     let header = reader.header();
-    let count = header.number_of_points();
-    // Refuse a point count the file cannot hold before reading. A LAZ file's size says nothing
-    // about its count; its points decode in batches, so a false count ends in an error.
+    // A LAZ file's size says nothing about its count; its points decode in batches, so a false
+    // count ends in an error.
     let compressed = header.point_format().is_compressed;
     let record = u64::from(header.point_format().len());
-    let expected = u128::from(count) * u128::from(record);
+    let expected = u128::from(header.number_of_points()) * u128::from(record);
     if !compressed && expected > u128::from(file_len) {
         return Err(PointCloudError::Truncated {
             expected,
             actual: file_len,
         });
     }
+    Ok(reader)
+}
+
+/// Calls `visit` with the scaled `x y z` of every point of the LAS file at `path`, multiplied
+/// by `metres` per axis (the units' sizes: 1 for metres).
+///
+/// # Errors
+/// [`PointCloudError::Las`] with the `las` crate's message for a malformed header or point
+/// record, or a file shorter than its header says; [`PointCloudError::Io`] when it cannot be
+/// opened.
+pub fn for_each_point(
+    path: &Path,
+    metres: [f64; 3],
+    visit: &mut dyn FnMut([f64; 3]),
+) -> Result<(), PointCloudError> {
+    let mut reader = open(path)?;
+    let count = reader.header().number_of_points();
     let mut batch = las::PointDataBuilder::new()
         .for_header(reader.header())
         .build();
@@ -46,7 +93,7 @@ pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<()
             return Err(PointCloudError::TruncatedRecord { index: done, count });
         }
         for ((x, y), z) in batch.x().zip(batch.y()).zip(batch.z()) {
-            visit([x, y, z]);
+            visit([x * metres[0], y * metres[1], z * metres[2]]);
         }
         done += n;
     }
@@ -168,7 +215,7 @@ mod tests {
         let path =
             std::env::temp_dir().join(format!("dastar-las-overflow-{}.las", std::process::id()));
         std::fs::write(&path, &data).unwrap();
-        let result = for_each_point(&path, &mut |_| {});
+        let result = for_each_point(&path, [1.0; 3], &mut |_| {});
         std::fs::remove_file(&path).ok();
         assert!(result.is_err());
     }

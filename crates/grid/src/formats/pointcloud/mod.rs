@@ -11,8 +11,14 @@
 //! [`PointCloudReport`]; an infinite coordinate is an error. Readers stream: with the cloud's
 //! own bounds the file is read twice (bounds, then cells), and nothing but the grid (and, for
 //! `min_points > 1`, one byte per cell) is held in memory. `binary_compressed` PCD files are the
-//! exception: LZF has no random access, so their decompressed points are held once.
+//! exception: LZF has no random access, so their decompressed points are held once. LAS and LAZ
+//! files are read once: their header carries the bounds (if a point lies outside them after
+//! all, the file is read again for the true bounds).
+//!
+//! With the cloud's own bounds, [`MapOptions::headroom_m`] of free space is added above its
+//! highest point (20 m for LAS/LAZ by default).
 
+pub mod crs;
 pub mod las;
 pub mod lzf;
 pub mod pcd;
@@ -119,6 +125,11 @@ pub enum PointCloudError {
     /// The LAS reader failed.
     #[error("LAS: {0}")]
     Las(String),
+    /// The units of a LAS file's coordinates are not known.
+    #[error(
+        "LAS: {0}; give the unit to read it anyway (--units metres|feet|us-feet, Python units=)"
+    )]
+    Units(String),
     /// The grid cannot be built (too many cells).
     #[error(transparent)]
     Grid(#[from] GridError),
@@ -196,17 +207,29 @@ impl Scalar {
 /// order. It may be called twice (bounds, then cells).
 pub type PointSource<'s> = dyn FnMut(&mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError> + 's;
 
+/// A point cloud read from a file: the grid, the report, and for LAS the coordinates' units.
+#[derive(Clone, Debug)]
+pub struct ReadCloud {
+    /// The occupancy grid.
+    pub grid: VoxelGrid,
+    /// What happened to the points.
+    pub report: PointCloudReport,
+    /// For LAS/LAZ, the units the coordinates were read in (converted to metres).
+    pub units: Option<crs::LasUnits>,
+}
+
 /// Reads the point cloud at `path` (of `format`, one of the point formats) into a grid; see the
 /// [module docs](self).
 ///
 /// # Errors
 /// [`MapError::NeedsResolution`] without [`MapOptions::resolution`], [`MapError::PointCloud`]
-/// for a malformed file, [`MapError::Io`] when it cannot be opened.
+/// for a malformed file (or LAS units this reader cannot tell), [`MapError::Io`] when it cannot
+/// be opened.
 pub fn read_point_cloud(
     path: &Path,
     format: MapFormat,
     options: &MapOptions,
-) -> Result<(VoxelGrid, PointCloudReport), MapError> {
+) -> Result<ReadCloud, MapError> {
     let Some(resolution) = options.resolution else {
         return Err(MapError::NeedsResolution {
             path: path.to_path_buf(),
@@ -218,14 +241,59 @@ pub fn read_point_cloud(
         path: path.to_path_buf(),
         source,
     })?;
-    let mut source = |visit: &mut dyn FnMut([f64; 3])| match format {
-        MapFormat::Pcd => pcd::for_each_point(path, visit),
-        MapFormat::Las => las::for_each_point(path, visit),
-        _ => ply::for_each_point(path, visit),
-    };
-    bin_points(&mut source, resolution, options).map_err(|source| MapError::PointCloud {
+    let wrap = |source| MapError::PointCloud {
         path: path.to_path_buf(),
         source: Box::new(source),
+    };
+    let mut options = options.clone();
+    if options.bounds().is_none() {
+        options.headroom_m = Some(options.headroom_for(format));
+    }
+    if format == MapFormat::Las {
+        let summary = las::summary(path, options.units).map_err(wrap)?;
+        let u = &summary.units;
+        let metres = [u.horizontal_m, u.horizontal_m, u.vertical_m];
+        let mut source = |visit: &mut dyn FnMut([f64; 3])| las::for_each_point(path, metres, visit);
+        let header_bounds = if options.bounds().is_none() {
+            let (lo, hi) = summary.bounds_m;
+            let headroom = options.headroom_m.unwrap_or(0.0);
+            bounds_from_extent(lo, hi, resolution, headroom).ok()
+        } else {
+            None
+        };
+        let (grid, report) = match header_bounds {
+            Some((origin, shape)) => {
+                let within = MapOptions {
+                    origin: Some(origin),
+                    shape: Some(shape),
+                    headroom_m: None,
+                    ..options.clone()
+                };
+                let (grid, report) = bin_points(&mut source, resolution, &within).map_err(wrap)?;
+                if report.outside == 0 {
+                    (grid, report)
+                } else {
+                    // The header's bounds are wrong: take the cloud's own.
+                    bin_points(&mut source, resolution, &options).map_err(wrap)?
+                }
+            }
+            None => bin_points(&mut source, resolution, &options).map_err(wrap)?,
+        };
+        return Ok(ReadCloud {
+            grid,
+            report,
+            units: Some(summary.units),
+        });
+    }
+    let mut source = |visit: &mut dyn FnMut([f64; 3])| match format {
+        MapFormat::Pcd => pcd::for_each_point(path, visit),
+        _ => ply::for_each_point(path, visit),
+    };
+    let (grid, report) = bin_points(&mut source, resolution, &options).map_err(wrap)?;
+    Ok(ReadCloud {
+        grid,
+        report,
+        units: None,
     })
 }
 
@@ -261,7 +329,7 @@ pub fn bin_points(
     }
     let (origin, dims) = match options.bounds() {
         Some(bounds) => bounds,
-        None => cloud_bounds(source, resolution)?,
+        None => cloud_bounds(source, resolution, options.headroom_m.unwrap_or(0.0))?,
     };
     let mut grid = VoxelGrid::new(dims, resolution, origin)?;
     let min_points = options.min_points.clamp(1, 255) as u8;
@@ -314,10 +382,11 @@ pub fn bin_points(
 }
 
 /// The cloud's bounds: origin at its min corner rounded down to whole cells, enough cells to
-/// hold its max corner.
+/// hold its max corner and `headroom_m` above it.
 fn cloud_bounds(
     source: &mut PointSource<'_>,
     resolution: f64,
+    headroom_m: f64,
 ) -> Result<(Point3<f64>, [u32; 3]), PointCloudError> {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     let (mut points, mut non_finite) = (0u64, 0u64);
@@ -341,9 +410,26 @@ fn cloud_bounds(
     if lo[0] > hi[0] {
         return Err(PointCloudError::NoPoints { points, non_finite });
     }
+    bounds_from_extent(lo, hi, resolution, headroom_m)
+}
+
+/// The grid over points from `lo` to `hi` (finite, `lo ≤ hi`): origin at `lo` rounded down to
+/// whole cells, enough cells to hold `hi` and `headroom_m` above it.
+fn bounds_from_extent(
+    lo: [f64; 3],
+    hi: [f64; 3],
+    resolution: f64,
+    headroom_m: f64,
+) -> Result<(Point3<f64>, [u32; 3]), PointCloudError> {
+    if !(lo.iter().chain(&hi).all(|v| v.is_finite()) && (0..3).all(|a| lo[a] <= hi[a])) {
+        return Err(PointCloudError::Las(format!(
+            "the bounds {lo:?} to {hi:?} are not a box"
+        )));
+    }
     let origin = lo.map(|v| (v / resolution).floor() * resolution);
     // The same formula the binning uses, so the max point lands in the last cell.
-    let cells = [0, 1, 2].map(|a| ((hi[a] - origin[a]) / resolution).floor() + 1.0);
+    let mut cells = [0, 1, 2].map(|a| ((hi[a] - origin[a]) / resolution).floor() + 1.0);
+    cells[2] += (headroom_m / resolution).ceil();
     let sizes = cells.map(|c| if c < 1.8e19 { c as u64 } else { u64::MAX });
     checked_cell_count(sizes)?;
     Ok((Point3::from(origin), sizes.map(|s| s as u32)))

@@ -212,7 +212,8 @@ pub fn read_header<R: BufRead>(reader: &mut R) -> Result<PcdHeader, PointCloudEr
 /// # Errors
 /// The header's errors, [`PointCloudError::MissingField`], [`PointCloudError::Truncated`] and
 /// [`PointCloudError::TrailingData`] when the data is not the size the header says (binary
-/// sizes checked before reading, compressed sizes before decompressing),
+/// sizes checked before reading, compressed sizes before decompressing; zeros after a
+/// compressed block are PCL's padding and accepted, anything else there is refused),
 /// [`PointCloudError::Lzf`] for a corrupt compressed block, [`PointCloudError::Record`] for a
 /// malformed ASCII line.
 pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError> {
@@ -261,7 +262,16 @@ pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<()
                     header.points
                 )));
             }
-            check_len(u128::from(compressed) + 8, data_len, header.points)?;
+            // PCL pads the file past the block with zeros (it sizes the file before it knows
+            // the compressed length), and PCL and pypcd4 read the block alone: so do we, as
+            // long as what follows it is only zeros.
+            let block = u128::from(compressed) + 8;
+            if block > u128::from(data_len) {
+                return Err(PointCloudError::Truncated {
+                    expected: block,
+                    actual: data_len,
+                });
+            }
             // LZF expands at most 88-fold (a 3-byte run copies 264 bytes): refuse a claimed
             // size past that before allocating it.
             if expected > u128::from(compressed) * 88 + 64 {
@@ -273,6 +283,7 @@ pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<()
             reader.read_exact(&mut input)?;
             let data = lzf::decompress(&input, expected as usize).map_err(PointCloudError::Lzf)?;
             drop(input);
+            check_zero_padding(&mut reader, data_len - block as u64, header.points)?;
             // Field after field: field f's values start at points × (its record offset).
             let n = header.points as usize;
             for i in 0..n {
@@ -282,6 +293,34 @@ pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<()
         }
         PcdEncoding::Ascii => read_ascii(&mut reader, &header, xyz, visit),
     }
+}
+
+/// Reads the `padding` bytes after a compressed block and refuses them unless all are zero.
+fn check_zero_padding(
+    reader: &mut impl Read,
+    padding: u64,
+    points: u64,
+) -> Result<(), PointCloudError> {
+    let mut buffer = [0u8; 1 << 12];
+    let mut left = padding;
+    while left > 0 {
+        let n = buffer
+            .len()
+            .min(usize::try_from(left).unwrap_or(buffer.len()));
+        reader.read_exact(&mut buffer[..n])?;
+        if let Some(at) = buffer[..n].iter().position(|&b| b != 0) {
+            let offset = padding - left + at as u64;
+            return Err(PointCloudError::TrailingData {
+                extra: format!(
+                    "{padding} bytes (not zero padding: byte {offset} after the compressed block is {:#04x})",
+                    buffer[at]
+                ),
+                count: points,
+            });
+        }
+        left -= n as u64;
+    }
+    Ok(())
 }
 
 /// Compares the data length with what the header describes.
