@@ -37,8 +37,8 @@ pub use density::{DensityMap, OutsideCells};
 pub use distance::DistanceField;
 pub use error::{GridError, Result};
 pub use formats::{
-    LoadedMap, MapError, MapFormat, MapOptions, MeshFill, UnknownSpace, load_map,
-    load_map_with_report,
+    AIRBORNE_HEADROOM_M, Ground, GroundSurface, LoadedMap, MapError, MapFormat, MapOptions,
+    MeshFill, Units, UnknownSpace, Unobserved, UpAxis, load_map, load_map_with_report,
 };
 pub use index::GridIndex;
 pub use mapio::*;

@@ -207,7 +207,7 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
             (comparison, title)
         }
         FlyMap::Map { path, start, goal } => {
-            let grid = args.map_options.load(&path)?;
+            let grid = args.map_options.load(&path, [Some(start), Some(goal)])?;
             let comparison = dastar::fly::fly_comparison_on_grid(&grid, start, goal, &config)?;
             let [nx, ny, nz] = grid.dims();
             let title = format!(
