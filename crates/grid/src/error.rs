@@ -200,6 +200,26 @@ pub enum GridError {
     #[cfg(feature = "footprints")]
     #[error(transparent)]
     Footprint(#[from] crate::formats::footprints::FootprintError),
+    /// A ray's start and end coincide, so it has no direction to cast along.
+    #[error("the ray from ({x}, {y}, {z}) has zero length: its end is its start")]
+    ZeroLengthRay {
+        /// Start x.
+        x: f64,
+        /// Start y.
+        y: f64,
+        /// Start z.
+        z: f64,
+    },
+    /// An occupancy-map sensor-model setting is out of range.
+    #[error("occupancy map setting {name} = {value} is invalid: {reason}")]
+    InvalidSensorModel {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The range it must lie in.
+        reason: &'static str,
+    },
 }
 
 impl From<crate::MapError> for GridError {

@@ -26,6 +26,7 @@ pub mod formats;
 mod index;
 mod inflate;
 mod mapio;
+mod raycast;
 mod scene;
 mod scenefile;
 mod urban;
@@ -43,6 +44,7 @@ pub use formats::{
 };
 pub use index::GridIndex;
 pub use mapio::*;
+pub use raycast::{RayHit, VoxelRay};
 pub use scene::*;
 pub use scenefile::*;
 pub use urban::*;
