@@ -26,6 +26,7 @@ pub mod formats;
 mod index;
 mod inflate;
 mod mapio;
+pub mod occupancy;
 mod raycast;
 mod scene;
 mod scenefile;

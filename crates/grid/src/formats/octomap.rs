@@ -534,12 +534,31 @@ enum Code {
 /// [`OctomapError::OffLattice`] when the grid's origin is not a whole number of cells from 0,
 /// [`OctomapError::OutsideTree`] when the grid reaches past ±32768 cells, and
 /// [`OctomapError::Io`] when writing fails.
-pub fn write_octomap<W: Write>(grid: &VoxelGrid, mut writer: W) -> Result<(), OctomapError> {
+pub fn write_octomap<W: Write>(grid: &VoxelGrid, writer: W) -> Result<(), OctomapError> {
+    write_octomap_known(grid, None, writer)
+}
+
+/// [`write_octomap`] where only the cells set in `known` (same dimensions as `grid`) are
+/// written as leaves; the others stay unknown, so a three-state map (unknown, free, occupied)
+/// keeps its unknown cells.
+///
+/// # Errors
+/// As [`write_octomap`].
+pub fn write_octomap_known<W: Write>(
+    grid: &VoxelGrid,
+    known: Option<&VoxelGrid>,
+    mut writer: W,
+) -> Result<(), OctomapError> {
+    debug_assert!(
+        known.is_none_or(|k| k.dims() == grid.dims()),
+        "known mask dims"
+    );
     let res = grid.resolution_m();
     let first = lattice_keys(grid.origin(), res)?;
     check_key_range(first, grid.dims())?;
     let mut encoder = Encoder {
         grid,
+        known,
         first,
         out: Vec::new(),
         nodes: 1,
@@ -582,6 +601,8 @@ pub fn save_octomap(grid: &VoxelGrid, path: impl AsRef<Path>) -> Result<(), MapE
 /// Pre-order encoder of a grid into tree bytes.
 struct Encoder<'g> {
     grid: &'g VoxelGrid,
+    /// The cells to write as leaves; `None` for all of them.
+    known: Option<&'g VoxelGrid>,
     /// Key of the grid's first cell per axis.
     first: [i64; 3],
     out: Vec<u8>,
@@ -606,7 +627,9 @@ impl Encoder<'_> {
         if depth == TREE_DEPTH {
             let cell = [0, 1, 2].map(|a| (base[a] - self.first[a]) as usize);
             let flat = cell[0] + dims[0] as usize * (cell[1] + dims[1] as usize * cell[2]);
-            return if self.grid.is_occupied_flat(flat) {
+            return if self.known.is_some_and(|k| !k.is_occupied_flat(flat)) {
+                Code::Unknown
+            } else if self.grid.is_occupied_flat(flat) {
                 Code::Occupied
             } else {
                 Code::Free

@@ -1,0 +1,382 @@
+//! A probabilistic occupancy map built from range scans, with OctoMap's semantics.
+//!
+//! [`OccupancyMap`] keeps one log-odds value per observed cell, updated as OctoMap's
+//! `OccupancyOcTreeBase::insertPointCloud` does (Hornung et al., "OctoMap: an efficient
+//! probabilistic 3D mapping framework based on octrees", 2013, Eqs. 2–3), with the same
+//! defaults ([`SensorModel`]), so tuning carries over and the OctoMap library is the oracle
+//! (`docs/design.md`, decision 17):
+//!
+//! - a scan casts a ray from the sensor origin to every point ([`crate::VoxelRay`]); the cells
+//!   before the point's cell are marked free, the point's cell occupied;
+//! - each cell is updated at most once per scan, and a cell marked both free and occupied counts
+//!   as occupied once;
+//! - a point farther than [`SensorModel::max_range_m`] clears its ray up to that range and marks
+//!   nothing occupied; a point at the origin marks its cell occupied and clears nothing;
+//! - a cell's log-odds `L` moves by `logit(prob_hit)` or `logit(prob_miss)` and is clamped to
+//!   `[logit(clamp_min), logit(clamp_max)]`, in `f32` as OctoMap stores it; a cell is occupied
+//!   when `L > logit(threshold)`, free otherwise, and unknown until a ray reaches it.
+//!
+//! Cells are OctoMap's: the map's min corner is widened outward to a whole number of cells from
+//! 0, so cell `(i, j, k)` is OctoMap key `floor(origin / res) + (i, j, k) + 32768` per axis and
+//! both cover `[n·res, (n+1)·res)`. Unlike OctoMap's unbounded tree, the map has bounds: rays
+//! are clipped to them, and points outside mark nothing occupied.
+//!
+//! Storage is sparse: blocks of 16³ cells are allocated when a ray first reaches them, under a
+//! dense table of one `u32` per block, so a 2 km × 2 km × 200 m map at 0.5 m (6.4 G cells) costs
+//! 6 MB before it sees anything and grows with what it sees ([`OccupancyMap::memory_bytes`]).
+//!
+//! **Decay** ([`SensorModel::decay_per_s`], off by default) lets moving obstacles fade: an
+//! occupied cell's log-odds falls by `decay_per_s` per second since its last update. Once it
+//! reaches the occupancy threshold the cell is forgotten (unknown again, never free, since no ray
+//! saw it free); an update starts from 0 as for a new cell. Free cells do not decay. Rays through
+//! a decaying cell clear it as in OctoMap, faster the further it has decayed.
+//!
+//! ```
+//! use dastar_grid::occupancy::{CellState, OccupancyMap, SensorModel};
+//! use dastar_grid::UnknownSpace;
+//! use nalgebra::Point3;
+//!
+//! let mut map = OccupancyMap::new(
+//!     Point3::new(0.0, 0.0, 0.0),
+//!     Point3::new(20.0, 10.0, 5.0),
+//!     0.5,
+//!     SensorModel::default(),
+//! )?;
+//! // A sensor at (1, 5, 2) sees a wall 8 m ahead.
+//! let wall: Vec<Point3<f64>> = (0..5).map(|k| Point3::new(9.25, 5.25, 1.25 + 0.5 * k as f64)).collect();
+//! map.insert_scan(Point3::new(1.0, 5.0, 2.0), &wall)?;
+//! assert_eq!(map.state_at(Point3::new(9.25, 5.25, 2.25)), CellState::Occupied);
+//! assert_eq!(map.state_at(Point3::new(5.0, 5.1, 2.0)), CellState::Free);
+//! assert_eq!(map.state_at(Point3::new(15.0, 2.0, 2.0)), CellState::Unknown);
+//! // A planning grid where unknown space is blocked.
+//! let grid = map.to_voxel_grid(UnknownSpace::Occupied)?;
+//! assert!(grid.occupied_count() > grid.cell_count() / 2);
+//! # Ok::<(), dastar_grid::GridError>(())
+//! ```
+
+mod model;
+#[cfg(feature = "octomap")]
+mod octomap;
+mod store;
+
+pub use model::{CellState, SensorModel};
+
+use nalgebra::Point3;
+
+use crate::voxel::check_finite;
+use crate::{GridError, GridIndex, Result, UnknownSpace, VoxelGrid, VoxelRay};
+use model::LogOdds;
+use store::{BLOCK_CELLS, Store};
+
+/// The most blocks of 16³ cells a map's table may address (a 256 MiB table): about
+/// 2.7 · 10¹¹ cells.
+pub const MAX_BLOCKS: u64 = 1 << 26;
+
+/// A three-state occupancy map updated by range scans; see the [module docs](self).
+#[derive(Clone, Debug)]
+pub struct OccupancyMap {
+    dims: [u32; 3],
+    resolution_m: f64,
+    origin: Point3<f64>,
+    model: SensorModel,
+    logs: LogOdds,
+    store: Store,
+    /// Time of the latest scan, seconds.
+    now_s: f64,
+}
+
+impl OccupancyMap {
+    /// An all-unknown map covering at least `[min, max)` with cells of `resolution_m`, its
+    /// corners moved outward onto OctoMap's lattice (whole numbers of cells from 0).
+    ///
+    /// # Errors
+    /// [`GridError::NonFinitePoint`], [`GridError::InvalidResolution`], [`GridError::InvalidBox`]
+    /// when `min` is not below `max` on every axis, [`GridError::InvalidSensorModel`] from
+    /// [`SensorModel::validate`], and [`GridError::TooManyCells`] past [`MAX_BLOCKS`] blocks or
+    /// 2³² cells per axis (checked before allocating).
+    pub fn new(
+        min: Point3<f64>,
+        max: Point3<f64>,
+        resolution_m: f64,
+        model: SensorModel,
+    ) -> Result<Self> {
+        check_finite("map min corner", &min)?;
+        check_finite("map max corner", &max)?;
+        if !(resolution_m.is_finite() && resolution_m > 0.0) {
+            return Err(GridError::InvalidResolution {
+                value: resolution_m,
+            });
+        }
+        if (0..3).any(|a| min[a] >= max[a]) {
+            return Err(GridError::InvalidBox {
+                what: "occupancy map bounds".into(),
+                min: min.coords.into(),
+                max: max.coords.into(),
+            });
+        }
+        let first = min.map(|v| (v / resolution_m).floor());
+        let cells = [0, 1, 2].map(|a| ((max[a] / resolution_m).ceil() - first[a]).max(1.0));
+        let origin = first * resolution_m;
+        Self::with_cells(cells, resolution_m, origin, model)
+    }
+
+    /// A map of `cells` (as floats, checked here) from `origin`, already on the lattice.
+    fn with_cells(
+        cells: [f64; 3],
+        resolution_m: f64,
+        origin: Point3<f64>,
+        model: SensorModel,
+    ) -> Result<Self> {
+        model.validate()?;
+        let limit = f64::from(u32::MAX);
+        let dims64 = cells.map(|c| if c <= limit { c as u64 } else { u64::MAX });
+        let blocks: u128 = dims64.iter().map(|&d| u128::from(d.div_ceil(16))).product();
+        if dims64.iter().any(|&d| d > u64::from(u32::MAX)) || blocks > u128::from(MAX_BLOCKS) {
+            return Err(GridError::TooManyCells {
+                nx: dims64[0],
+                ny: dims64[1],
+                nz: dims64[2],
+                cells: dims64.iter().map(|&d| u128::from(d)).product(),
+                max: MAX_BLOCKS * BLOCK_CELLS as u64,
+            });
+        }
+        let dims = dims64.map(|d| d as u32);
+        Ok(Self {
+            dims,
+            resolution_m,
+            origin,
+            logs: LogOdds::of(&model),
+            model,
+            store: Store::new(dims, model.decay_per_s > 0.0),
+            now_s: 0.0,
+        })
+    }
+
+    /// Cells along x, y and z.
+    pub fn dims(&self) -> [u32; 3] {
+        self.dims
+    }
+
+    /// Edge length of one cell, metres.
+    pub fn resolution_m(&self) -> f64 {
+        self.resolution_m
+    }
+
+    /// World position of the map's min corner, metres (a whole number of cells from 0).
+    pub fn origin(&self) -> Point3<f64> {
+        self.origin
+    }
+
+    /// World position of the map's max corner, metres.
+    pub fn max_corner(&self) -> Point3<f64> {
+        self.origin + nalgebra::Vector3::from(self.dims.map(f64::from)) * self.resolution_m
+    }
+
+    /// The sensor model the map updates with.
+    pub fn model(&self) -> &SensorModel {
+        &self.model
+    }
+
+    /// Time of the latest scan, seconds (0 before any).
+    pub fn time_s(&self) -> f64 {
+        self.now_s
+    }
+
+    /// Cells observed at least once and not forgotten by decay.
+    pub fn observed_cells(&self) -> u64 {
+        self.store
+            .known_count(&self.logs, self.model.decay_per_s, self.now_s)
+    }
+
+    /// Bytes the map holds: its block table and the blocks allocated so far.
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of::<Self>() + self.store.memory_bytes()
+    }
+
+    /// [`OccupancyMap::insert_scan_at`] at the time of the latest scan (no decay elapses).
+    ///
+    /// # Errors
+    /// As [`OccupancyMap::insert_scan_at`].
+    pub fn insert_scan(&mut self, origin: Point3<f64>, points: &[Point3<f64>]) -> Result<()> {
+        self.insert_scan_at(self.now_s, origin, points)
+    }
+
+    /// Inserts one scan taken at `time_s` from sensor position `origin` (world metres): the rays
+    /// to `points` clear the cells before each point's cell and mark that cell occupied, each
+    /// cell updated once (see the [module docs](self)).
+    ///
+    /// # Errors
+    /// [`GridError::NonFinitePoint`] for the origin, [`GridError::NonFiniteSample`] naming the
+    /// first bad point, and [`GridError::InvalidSensorModel`] for a time that is not finite or is
+    /// earlier than the latest scan's; nothing is updated then.
+    pub fn insert_scan_at(
+        &mut self,
+        time_s: f64,
+        origin: Point3<f64>,
+        points: &[Point3<f64>],
+    ) -> Result<()> {
+        check_finite("sensor origin", &origin)?;
+        if !(time_s.is_finite() && time_s >= self.now_s) {
+            return Err(GridError::InvalidSensorModel {
+                name: "time_s",
+                value: time_s,
+                reason: "scan times must be finite and never earlier than the latest scan's",
+            });
+        }
+        if let Some((index, p)) = points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !p.iter().all(|v| v.is_finite()))
+        {
+            return Err(GridError::NonFiniteSample {
+                index,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            });
+        }
+        self.now_s = time_s;
+        let start = self.to_cell_units(origin);
+        for &p in points {
+            self.mark_ray(origin, start, p);
+        }
+        self.store
+            .apply_marks(&self.logs, self.model.decay_per_s, self.now_s);
+        Ok(())
+    }
+
+    /// Marks the cells of one ray: free before the end cell, the end cell occupied when in
+    /// range.
+    fn mark_ray(&mut self, origin: Point3<f64>, start: [f64; 3], p: Point3<f64>) {
+        let offset = p - origin;
+        let (end, in_range) = match self.model.max_range_m {
+            Some(range) if offset.norm() > range => {
+                (origin + offset * (range / offset.norm()), false)
+            }
+            _ => (p, true),
+        };
+        let end = self.to_cell_units(end);
+        let end_cell = end.map(f64::floor);
+        let end_inside =
+            (0..3).all(|a| end_cell[a] >= 0.0 && end_cell[a] < f64::from(self.dims[a]));
+        let end_index = end_cell.map(|v| v as u32);
+        if in_range && end_inside {
+            self.store.mark(GridIndex::from(end_index), true);
+        }
+        if let Some(ray) = VoxelRay::in_cell_units(self.dims, start, end) {
+            for cell in ray {
+                if !(end_inside && cell.to_array() == end_index) {
+                    self.store.mark(cell, false);
+                }
+            }
+        }
+    }
+
+    fn to_cell_units(&self, p: Point3<f64>) -> [f64; 3] {
+        [0, 1, 2].map(|a| (p[a] - self.origin[a]) / self.resolution_m)
+    }
+
+    /// The cell holding world point `p`, or `None` outside the map or for a non-finite point.
+    pub fn cell_of(&self, p: Point3<f64>) -> Option<GridIndex> {
+        let c = self.to_cell_units(p).map(f64::floor);
+        (0..3)
+            .all(|a| c[a] >= 0.0 && c[a] < f64::from(self.dims[a]))
+            .then(|| GridIndex::new(c[0] as u32, c[1] as u32, c[2] as u32))
+    }
+
+    /// The log-odds of `cell` now (decay applied), or `None` when it is unknown or outside.
+    pub fn log_odds(&self, cell: GridIndex) -> Option<f32> {
+        if !(0..3).all(|a| cell.to_array()[a] < self.dims[a]) {
+            return None;
+        }
+        self.store
+            .log_odds(cell, &self.logs, self.model.decay_per_s, self.now_s)
+    }
+
+    /// The state of `cell` now: unknown (also outside the map), free or occupied.
+    pub fn state(&self, cell: GridIndex) -> CellState {
+        self.logs.state(self.log_odds(cell))
+    }
+
+    /// The state of the cell holding world point `p` (unknown outside the map).
+    pub fn state_at(&self, p: Point3<f64>) -> CellState {
+        self.cell_of(p)
+            .map_or(CellState::Unknown, |c| self.state(c))
+    }
+
+    /// The log-odds of the cell holding world point `p`, `None` when unknown or outside.
+    pub fn log_odds_at(&self, p: Point3<f64>) -> Option<f32> {
+        self.cell_of(p).and_then(|c| self.log_odds(c))
+    }
+
+    /// The whole map as a planning grid, unknown cells free or occupied as `unknown` says.
+    ///
+    /// # Errors
+    /// [`GridError::TooManyCells`] when the map has more cells than a [`VoxelGrid`] holds
+    /// (checked before allocating); use [`OccupancyMap::to_voxel_grid_in`] for a part.
+    pub fn to_voxel_grid(&self, unknown: UnknownSpace) -> Result<VoxelGrid> {
+        self.to_voxel_grid_in(GridIndex::new(0, 0, 0), self.dims, unknown)
+    }
+
+    /// The `dims` cells from `first` (a box of the map's cells) as a planning grid, unknown
+    /// cells free or occupied as `unknown` says.
+    ///
+    /// # Errors
+    /// [`GridError::CellOutsideGrid`] when the box reaches past the map, and the errors of
+    /// [`VoxelGrid::new`] (too many cells, checked before allocating).
+    pub fn to_voxel_grid_in(
+        &self,
+        first: GridIndex,
+        dims: [u32; 3],
+        unknown: UnknownSpace,
+    ) -> Result<VoxelGrid> {
+        let f = first.to_array();
+        if (0..3).any(|a| u64::from(f[a]) + u64::from(dims[a]) > u64::from(self.dims[a])) {
+            return Err(GridError::CellOutsideGrid {
+                cell: GridIndex::from([0, 1, 2].map(|a| f[a].saturating_add(dims[a]))),
+                nx: self.dims[0],
+                ny: self.dims[1],
+                nz: self.dims[2],
+            });
+        }
+        let origin = self.origin + nalgebra::Vector3::from(f.map(f64::from)) * self.resolution_m;
+        let mut grid = VoxelGrid::new(dims, self.resolution_m, origin)?;
+        let unknown_occupied = unknown == UnknownSpace::Occupied;
+        if unknown_occupied {
+            let cells = grid.cell_count();
+            grid.fill_flat_range(0, cells, true);
+        }
+        let decay = self.model.decay_per_s;
+        self.store.for_each_known(first, dims, |cell, l| {
+            let l = self.logs.decayed(l.0, l.1, decay, self.now_s);
+            let state = self.logs.state(l);
+            if state != CellState::Unknown || unknown_occupied {
+                let local = [0, 1, 2].map(|a| cell.to_array()[a] - f[a]);
+                let flat = grid.flat_index_unchecked(GridIndex::from(local));
+                grid.set_flat(flat, state != CellState::Free);
+            }
+        });
+        Ok(grid)
+    }
+
+    /// The box of observed cells, `(first, dims)`, or `None` before any observation.
+    pub fn observed_box(&self) -> Option<(GridIndex, [u32; 3])> {
+        let mut lo = [u32::MAX; 3];
+        let mut hi = [0u32; 3];
+        let decay = self.model.decay_per_s;
+        self.store
+            .for_each_known(GridIndex::new(0, 0, 0), self.dims, |cell, l| {
+                if self.logs.decayed(l.0, l.1, decay, self.now_s).is_some() {
+                    let c = cell.to_array();
+                    for a in 0..3 {
+                        lo[a] = lo[a].min(c[a]);
+                        hi[a] = hi[a].max(c[a] + 1);
+                    }
+                }
+            });
+        (lo[0] != u32::MAX).then(|| (GridIndex::from(lo), [0, 1, 2].map(|a| hi[a] - lo[a])))
+    }
+}
+
+#[cfg(test)]
+mod tests;
