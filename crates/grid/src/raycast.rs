@@ -34,7 +34,7 @@
 //!
 //! let mut grid = VoxelGrid::new([10, 4, 4], 1.0, Point3::origin())?;
 //! let cells: Vec<GridIndex> =
-//!     VoxelRay::through(&grid, Point3::new(-3.0, 0.5, 0.5), Point3::new(2.5, 1.5, 0.5))?.collect();
+//!     VoxelRay::through(&grid, Point3::new(-3.0, 0.2, 0.5), Point3::new(2.5, 1.5, 0.5))?.collect();
 //! assert_eq!(cells.first(), Some(&GridIndex::new(0, 0, 0)));
 //! assert_eq!(cells.last(), Some(&GridIndex::new(2, 1, 0)));
 //!
