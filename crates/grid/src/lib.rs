@@ -25,6 +25,8 @@ pub mod formats;
 mod index;
 mod inflate;
 mod mapio;
+pub mod occupancy;
+mod raycast;
 mod scene;
 mod scenefile;
 mod urban;
@@ -42,6 +44,7 @@ pub use formats::{
 };
 pub use index::GridIndex;
 pub use mapio::*;
+pub use raycast::{RayHit, VoxelRay};
 pub use scene::{Aabb, Scene};
 pub use scenefile::{format_scene, parse_scene, read_scene};
 pub use urban::{UrbanSceneConfig, paper_scene};
