@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use dastar::reproduce::{Algorithm, MapRun, Stats, Table2, Table2Config};
+use dastar::reproduce::{MapRun, Stats, Table2, Table2Config, Table2Planner};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -32,8 +32,8 @@ fn map_run(
     reduction_pct: Option<f64>,
 ) -> PyResult<MapRun> {
     let algorithm = match algorithm {
-        "astar" => Algorithm::AStar,
-        "dastar" => Algorithm::DaStar,
+        "astar" => Table2Planner::AStar,
+        "dastar" => Table2Planner::DaStar,
         other => {
             return Err(invalid_input(
                 py,
