@@ -198,7 +198,8 @@ def test_where_no_smooth_curve_certifies_the_straight_legs_fly(u_turn_grid: Voxe
     assert box_distances(legs.curve.sample_by_arc_length(5000), boxes).min() >= 0.5
     points = legs.waypoints.points
     u, v = points[1:-1] - points[:-2], points[2:] - points[1:-1]
-    turns = np.linalg.norm(np.cross(u / np.linalg.norm(u, axis=1)[:, None], v / np.linalg.norm(v, axis=1)[:, None]), axis=1)
+    unit = lambda w: w / np.linalg.norm(w, axis=1)[:, None]  # noqa: E731
+    turns = np.linalg.norm(np.cross(unit(u), unit(v)), axis=1)
     corners = points[1:-1][turns > 1e-6]
     assert len(corners) > 0
     t = legs.trajectory

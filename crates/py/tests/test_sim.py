@@ -189,31 +189,31 @@ def test_fly_original_astar_flies_the_raw_path(scene) -> None:
 
 
 def corridor_octomap(path) -> tuple:
-    """An L-shaped corridor scanned into an OctoMap by the OctoMap library (pyoctomap): 0.1 m
-    cells, free space 1.2 m wide and high inside occupied walls, the rest unknown (occupied on
-    loading). Inflated by the 0.5 m radius only a tube of 2 x 2 cells with 5 cm of room stays
-    free: thinner than any smooth curve's sway."""
+    """An L-shaped corridor scanned into an OctoMap by the OctoMap library (pyoctomap): 0.08 m
+    cells (as the library's own geb079 scan), free space 1.12 m wide and high inside occupied
+    walls, the rest unknown (occupied on loading). Inflated by the 0.5 m radius only a tube of
+    2 x 2 cells stays free, whose centres keep 2 cm beyond the radius."""
     import pyoctomap
 
-    res = 0.1
+    res = 0.08
     tree = pyoctomap.OcTree(res)
     free = set()
-    for i in range(-6, 60):
-        for j in range(-6, 6):
-            for k in range(-6, 6):
+    for i in range(-7, 70):
+        for j in range(-7, 7):
+            for k in range(-7, 7):
                 free.add((i, j, k))
-    for i in range(48, 60):
-        for j in range(-6, 60):
-            for k in range(-6, 6):
+    for i in range(56, 70):
+        for j in range(-7, 70):
+            for k in range(-7, 7):
                 free.add((i, j, k))
-    for i in range(-8, 62):
-        for j in range(-8, 62):
-            for k in range(-8, 8):
+    for i in range(-9, 72):
+        for j in range(-9, 72):
+            for k in range(-9, 9):
                 p = (np.array([i, j, k]) + 0.5) * res
                 tree.updateNode(p, (i, j, k) not in free)
     tree.writeBinary(str(path))
-    # Cell centres of the tube's two ends, on its axis' lower-left cell.
-    return (0.05, -0.05, -0.05), (5.35, 5.45, -0.05)
+    # Cell centres at the tube's two ends.
+    return (0.04, -0.04, -0.04), (5.0, 5.08, -0.04)
 
 
 def test_fly_through_a_thin_corridor_of_a_real_octomap(tmp_path) -> None:
