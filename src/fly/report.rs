@@ -74,7 +74,7 @@ impl Comparison {
             if form == Some(PathForm::StraightLegs) {
                 let _ = writeln!(
                     notes,
-                    "- {label} flies the certified straight legs between its waypoints, at rest at every corner of the trajectory row: no smooth curve kept the UAV radius"
+                    "- {label} flies the certified straight legs between its waypoints (the time-optimal profile comes to rest at every corner): no smooth curve kept the UAV radius"
                 );
             }
         }

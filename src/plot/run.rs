@@ -286,7 +286,9 @@ fn panel(
                     grid.stroke_width(1),
                 )))
                 .map_err(area_error)?;
-            let label = format!("{v:.digits$}");
+            // A tick at zero reached from below prints as "-0" unless snapped.
+            let shown = if v.abs() < 1e-9 * step { 0.0 } else { v };
+            let label = format!("{shown:.digits$}");
             if horizontal {
                 let (px, py) = chart.backend_coord(&(x.0, v));
                 text.draw(root, &label, 13.0, (px - 26, py), Align::Left, false)?;
