@@ -11,7 +11,7 @@ use super::compare::{
 use crate::pipeline::PipelineConfig;
 use crate::{Error, Result};
 #[cfg(doc)]
-use dastar_planner::PlannerConfig;
+use {super::fly_comparison, dastar_planner::PlannerConfig};
 
 /// Everything [`fly_comparison`] needs besides the scene, start and goal.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,6 +3,8 @@
 use dastar_nurbs::{SmoothingConfig, SpeedLimits};
 use dastar_planner::{PlannerConfig, SimplifyConfig};
 
+#[cfg(doc)]
+use super::Pipeline;
 use crate::{Error, Result};
 
 /// The most samples one certification uses; past it the spacing grows (and the chord margin
