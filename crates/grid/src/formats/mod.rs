@@ -36,6 +36,7 @@ use nalgebra::Point3;
 use crate::{GridError, VoxelGrid};
 
 pub use ground::GroundSurface;
+pub use scalar::Scalar;
 
 #[cfg(feature = "footprints")]
 pub mod footprints;
@@ -44,8 +45,11 @@ mod ground;
 pub mod mesh;
 #[cfg(feature = "octomap")]
 pub mod octomap;
+#[cfg(any(feature = "mesh", feature = "pointcloud"))]
+pub mod ply;
 #[cfg(feature = "pointcloud")]
 pub mod pointcloud;
+mod scalar;
 
 /// What a cell of unknown occupancy becomes (OctoMap cells no sensor ray reached).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

@@ -1,172 +1,43 @@
 //! PLY meshes: ascii and binary of either endianness, `x y z` of any numeric type, faces as a
 //! `vertex_indices` (or `vertex_index`) list, polygons split into triangle fans. Other elements
-//! and properties are read past. The body is streamed; nothing is allocated from a header
-//! count before the data is there.
+//! and properties are read past. The header is [`crate::formats::ply`]'s, shared with the
+//! point-cloud reader; the body is streamed, and nothing is allocated from a header count
+//! before the data is there.
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
 use super::{MAX_MESH_ELEMENTS, MeshError, TriangleMesh, malformed, open};
+use crate::formats::Scalar;
+use crate::formats::ply::{HeaderError, PlyEncoding, PlyHeader, PropertyKind};
 use crate::{GridError, Result};
 
 /// Most elements reserved up front from a header count; more grow as the data arrives.
 const RESERVE_LIMIT: usize = 1 << 20;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Encoding {
-    Ascii,
-    Little,
-    Big,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Scalar {
-    I8,
-    U8,
-    I16,
-    U16,
-    I32,
-    U32,
-    F32,
-    F64,
-}
-
-impl Scalar {
-    fn parse(word: &str) -> Option<Self> {
-        Some(match word {
-            "char" | "int8" => Self::I8,
-            "uchar" | "uint8" => Self::U8,
-            "short" | "int16" => Self::I16,
-            "ushort" | "uint16" => Self::U16,
-            "int" | "int32" => Self::I32,
-            "uint" | "uint32" => Self::U32,
-            "float" | "float32" => Self::F32,
-            "double" | "float64" => Self::F64,
-            _ => return None,
-        })
-    }
-
-    fn size(self) -> usize {
-        match self {
-            Self::I8 | Self::U8 => 1,
-            Self::I16 | Self::U16 => 2,
-            Self::I32 | Self::U32 | Self::F32 => 4,
-            Self::F64 => 8,
+/// The header of a PLY file, the reader left at the first byte of the body; element counts
+/// past [`MAX_MESH_ELEMENTS`] refused.
+fn read_header(path: &Path, r: &mut impl BufRead) -> Result<PlyHeader> {
+    let header = crate::formats::ply::read_header(r).map_err(|e| match e {
+        HeaderError::Io(source) => io(path, source),
+        e @ HeaderError::Line { .. } => malformed(path, format!("PLY {e}")),
+    })?;
+    if let Some(e) = header.elements.iter().find(|e| e.count > MAX_MESH_ELEMENTS) {
+        return Err(MeshError::TooLarge {
+            path: path.display().to_string(),
+            what: "PLY element",
+            count: e.count,
+            max: MAX_MESH_ELEMENTS,
         }
+        .into());
     }
-}
-
-#[derive(Clone, Debug)]
-struct Property {
-    name: String,
-    /// `Some(count type)` for a list.
-    list: Option<Scalar>,
-    value: Scalar,
-}
-
-#[derive(Clone, Debug)]
-struct Element {
-    name: String,
-    count: u64,
-    properties: Vec<Property>,
-}
-
-/// The header of a PLY file, the reader left at the first byte of the body.
-fn read_header(path: &Path, r: &mut impl BufRead) -> Result<(Encoding, Vec<Element>)> {
-    let mut line = String::new();
-    let next_line = |r: &mut dyn BufRead, line: &mut String| -> Result<bool> {
-        line.clear();
-        let n = r
-            .read_line(line)
-            .map_err(|e| malformed(path, format!("unreadable PLY header: {e}")))?;
-        Ok(n > 0)
-    };
-    if !next_line(r, &mut line)? || line.trim_end() != "ply" {
-        return Err(malformed(
-            path,
-            "not a PLY file: the first line is not `ply`",
-        ));
-    }
-    let mut encoding = None;
-    let mut elements: Vec<Element> = Vec::new();
-    let mut n = 1;
-    loop {
-        n += 1;
-        if !next_line(r, &mut line)? {
-            return Err(malformed(path, "the PLY header has no `end_header`"));
-        }
-        let words: Vec<&str> = line.split_whitespace().collect();
-        let bad = |what: &str| {
-            malformed(
-                path,
-                format!("header line {n}: {what}: {:?}", line.trim_end()),
-            )
-        };
-        match words.as_slice() {
-            ["end_header"] => break,
-            [] | ["comment" | "obj_info", ..] => {}
-            ["format", f, _version] => {
-                encoding = Some(match *f {
-                    "ascii" => Encoding::Ascii,
-                    "binary_little_endian" => Encoding::Little,
-                    "binary_big_endian" => Encoding::Big,
-                    _ => return Err(bad("unknown format")),
-                });
-            }
-            ["element", name, count] => {
-                let count: u64 = count.parse().map_err(|_| bad("bad element count"))?;
-                if count > MAX_MESH_ELEMENTS {
-                    return Err(MeshError::TooLarge {
-                        path: path.display().to_string(),
-                        what: "PLY element",
-                        count,
-                        max: MAX_MESH_ELEMENTS,
-                    }
-                    .into());
-                }
-                elements.push(Element {
-                    name: (*name).to_owned(),
-                    count,
-                    properties: Vec::new(),
-                });
-            }
-            ["property", "list", count_type, value_type, name] => {
-                let (Some(c), Some(v)) = (Scalar::parse(count_type), Scalar::parse(value_type))
-                else {
-                    return Err(bad("unknown list type"));
-                };
-                let element = elements
-                    .last_mut()
-                    .ok_or_else(|| bad("property before any element"))?;
-                element.properties.push(Property {
-                    name: (*name).to_owned(),
-                    list: Some(c),
-                    value: v,
-                });
-            }
-            ["property", value_type, name] => {
-                let v = Scalar::parse(value_type).ok_or_else(|| bad("unknown property type"))?;
-                let element = elements
-                    .last_mut()
-                    .ok_or_else(|| bad("property before any element"))?;
-                element.properties.push(Property {
-                    name: (*name).to_owned(),
-                    list: None,
-                    value: v,
-                });
-            }
-            _ => return Err(bad("unrecognised header line")),
-        }
-    }
-    let encoding =
-        encoding.ok_or_else(|| malformed(path, "the PLY header has no `format` line"))?;
-    Ok((encoding, elements))
+    Ok(header)
 }
 
 /// Reads scalars from the body in one encoding.
 struct Body<R> {
     r: R,
-    encoding: Encoding,
+    encoding: PlyEncoding,
     /// The current ascii line's words not yet read, and its number.
     words: std::vec::IntoIter<String>,
     line: String,
@@ -175,7 +46,7 @@ struct Body<R> {
 impl<R: BufRead> Body<R> {
     fn next(&mut self, path: &Path, ty: Scalar) -> Result<Option<f64>> {
         match self.encoding {
-            Encoding::Ascii => loop {
+            PlyEncoding::Ascii => loop {
                 if let Some(w) = self.words.next() {
                     let v: f64 = w
                         .parse()
@@ -194,7 +65,7 @@ impl<R: BufRead> Body<R> {
                     .collect::<Vec<_>>()
                     .into_iter();
             },
-            Encoding::Little | Encoding::Big => {
+            PlyEncoding::BinaryLittleEndian | PlyEncoding::BinaryBigEndian => {
                 let mut b = [0u8; 8];
                 let bytes = &mut b[..ty.size()];
                 match self.r.read_exact(bytes) {
@@ -202,19 +73,10 @@ impl<R: BufRead> Body<R> {
                     Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => return Ok(None),
                     Err(e) => return Err(io(path, e)),
                 }
-                if self.encoding == Encoding::Big {
-                    bytes.reverse();
-                }
-                Ok(Some(match ty {
-                    Scalar::I8 => f64::from(b[0] as i8),
-                    Scalar::U8 => f64::from(b[0]),
-                    Scalar::I16 => f64::from(i16::from_le_bytes([b[0], b[1]])),
-                    Scalar::U16 => f64::from(u16::from_le_bytes([b[0], b[1]])),
-                    Scalar::I32 => f64::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-                    Scalar::U32 => f64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-                    Scalar::F32 => f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-                    Scalar::F64 => f64::from_le_bytes(b),
-                }))
+                Ok(Some(ty.decode(
+                    bytes,
+                    self.encoding == PlyEncoding::BinaryBigEndian,
+                )))
             }
         }
     }
@@ -225,7 +87,7 @@ impl<R: BufRead> Body<R> {
             return Ok(true);
         }
         match self.encoding {
-            Encoding::Ascii => loop {
+            PlyEncoding::Ascii => loop {
                 self.line.clear();
                 if self.r.read_line(&mut self.line).map_err(|e| io(path, e))? == 0 {
                     return Ok(false);
@@ -250,7 +112,9 @@ fn io(path: &Path, source: std::io::Error) -> GridError {
 #[allow(clippy::too_many_lines)] // one pass over the elements, kept together
 pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
     let mut r = BufReader::new(open(path)?);
-    let (encoding, elements) = read_header(path, &mut r)?;
+    let PlyHeader {
+        encoding, elements, ..
+    } = read_header(path, &mut r)?;
     if !elements.iter().any(|e| e.name == "face") {
         return Err(malformed(
             path,
@@ -272,7 +136,7 @@ pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
             element
                 .properties
                 .iter()
-                .position(|p| p.name == name && p.list.is_none())
+                .position(|p| p.name == name && matches!(p.kind, PropertyKind::Scalar(_)))
         };
         let xyz = if is_vertex {
             vertices_seen = true;
@@ -290,7 +154,8 @@ pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
         };
         let indices = if is_face {
             let p = element.properties.iter().position(|p| {
-                p.list.is_some() && (p.name == "vertex_indices" || p.name == "vertex_index")
+                matches!(p.kind, PropertyKind::List { .. })
+                    && (p.name == "vertex_indices" || p.name == "vertex_index")
             });
             Some(p.ok_or_else(|| {
                 malformed(path, "the PLY `face` element has no `vertex_indices` list")
@@ -318,15 +183,15 @@ pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
                         ),
                     )
                 };
-                match p.list {
-                    None => {
-                        let v = body.next(path, p.value)?.ok_or_else(truncated)?;
+                match p.kind {
+                    PropertyKind::Scalar(value) => {
+                        let v = body.next(path, value)?.ok_or_else(truncated)?;
                         if let Some(slot) = xyz.and_then(|a| a.iter().position(|&x| x == pi)) {
                             point[slot] = v;
                         }
                     }
-                    Some(count_type) => {
-                        let len = body.next(path, count_type)?.ok_or_else(truncated)?;
+                    PropertyKind::List { count, item } => {
+                        let len = body.next(path, count)?.ok_or_else(truncated)?;
                         if !(len >= 0.0 && len.fract() == 0.0 && len <= f64::from(u16::MAX)) {
                             return Err(malformed(
                                 path,
@@ -335,7 +200,7 @@ pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
                         }
                         polygon.clear();
                         for _ in 0..len as usize {
-                            polygon.push(body.next(path, p.value)?.ok_or_else(truncated)?);
+                            polygon.push(body.next(path, item)?.ok_or_else(truncated)?);
                         }
                         if indices == Some(pi) {
                             push_polygon(path, &mut mesh, n, &polygon)?;
