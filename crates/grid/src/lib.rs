@@ -25,7 +25,6 @@ mod error;
 pub mod formats;
 mod index;
 mod inflate;
-mod mapio;
 mod scene;
 mod scenefile;
 mod urban;
@@ -37,12 +36,15 @@ pub use city::{CityConfig, MAX_CITY_BUILDINGS};
 pub use density::*;
 pub use distance::*;
 pub use error::{GridError, Result};
+pub use formats::movingai::{
+    MapKind, Scenario, ScenarioFile, parse_3dmap, parse_3dscen, read_3dmap, read_3dscen,
+    save_3dmap, write_3dmap,
+};
 pub use formats::{
     AIRBORNE_HEADROOM_M, Ground, GroundSurface, LoadedMap, MapError, MapFormat, MapOptions,
     MeshFill, Units, UnknownSpace, Unobserved, UpAxis, load_map, load_map_with_report,
 };
 pub use index::GridIndex;
-pub use mapio::*;
 pub use scene::*;
 pub use scenefile::*;
 pub use urban::*;
