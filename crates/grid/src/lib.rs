@@ -24,7 +24,6 @@ mod error;
 pub mod formats;
 mod index;
 mod inflate;
-mod mapio;
 pub mod occupancy;
 mod raycast;
 mod scene;
@@ -38,12 +37,15 @@ pub use dastar_atomic::{PendingFile, write_atomically};
 pub use density::{DensityMap, OutsideCells};
 pub use distance::DistanceField;
 pub use error::{GridError, Result};
+pub use formats::movingai::{
+    MapKind, Scenario, ScenarioFile, parse_3dmap, parse_3dscen, read_3dmap, read_3dscen,
+    save_3dmap, write_3dmap,
+};
 pub use formats::{
     AIRBORNE_HEADROOM_M, Ground, GroundSurface, LoadedMap, MapError, MapFormat, MapOptions,
     MeshFill, Units, UnknownSpace, Unobserved, UpAxis, load_map, load_map_with_report,
 };
 pub use index::GridIndex;
-pub use mapio::*;
 pub use raycast::{RayHit, VoxelRay};
 pub use scene::{Aabb, Scene};
 pub use scenefile::{format_scene, parse_scene, read_scene};
