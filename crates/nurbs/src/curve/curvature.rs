@@ -79,18 +79,6 @@ impl NurbsCurve {
     ///
     /// [`NurbsError::ParameterOutsideDomain`]: crate::NurbsError::ParameterOutsideDomain
     pub fn max_curvature_between(&self, u0: f64, u1: f64) -> Result<(f64, f64)> {
-        self.max_curvature_between_within(u0, u1, crate::CURVATURE_TOLERANCE)
-    }
-
-    /// [`max_curvature_between`](Self::max_curvature_between) with the bound within
-    /// `tolerance` (relative, plus 10⁻⁹ m⁻¹) of a curvature on the curve: an upper bound
-    /// whatever the tolerance, only a looser one.
-    pub(crate) fn max_curvature_between_within(
-        &self,
-        u0: f64,
-        u1: f64,
-        tolerance: f64,
-    ) -> Result<(f64, f64)> {
         self.check_parameter(u0)?;
         self.check_parameter(u1)?;
         let (lo, hi) = if u0 <= u1 { (u0, u1) } else { (u1, u0) };
@@ -101,7 +89,7 @@ impl NurbsCurve {
         loop {
             let b = self.knots[span + 1].min(hi);
             if b > a {
-                let piece = self.max_curvature_in_span(span, a, b, tolerance);
+                let piece = self.max_curvature_in_span(span, a, b, crate::CURVATURE_TOLERANCE);
                 if piece.0 > best.0 || piece.0.is_nan() {
                     best = piece;
                 }
@@ -171,7 +159,7 @@ impl NurbsCurve {
 /// Relative tolerance of the span bounds the weights' contrast search compares with the
 /// clearance bound: it stops within 2 % of that bound anyway, and every value is still an upper
 /// bound, so the fitted curve keeps the bound whatever the tolerance.
-pub(crate) const SPAN_TOLERANCE: f64 = 1e-3;
+const SPAN_TOLERANCE: f64 = 1e-3;
 
 /// `|C' × C''| / |C'|³`, infinite where `C' = 0`.
 #[inline]

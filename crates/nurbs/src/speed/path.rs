@@ -146,11 +146,7 @@ impl ArcLengthPath for crate::NurbsCurve {
         ) else {
             return f64::NAN;
         };
-        // An upper bound is all the profile needs: to SPAN_TOLERANCE (10⁻³ relative) it is still
-        // never below a curvature in the interval, and the search stops far sooner than at
-        // CURVATURE_TOLERANCE.
-        self.max_curvature_between_within(u0, u1, crate::curve::SPAN_TOLERANCE)
-            .map_or(f64::NAN, |(kappa, _)| kappa)
+        crate::NurbsCurve::max_curvature_between(self, u0, u1).map_or(f64::NAN, |(kappa, _)| kappa)
     }
 }
 
