@@ -218,7 +218,9 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         | GridError::NonFiniteSample { .. }
         | GridError::InvalidSweepRadius { .. }
         | GridError::CoordinateOutOfRange { .. }
-        | GridError::TooManyObstacles { .. } => invalid_input(py, e.to_string()),
+        | GridError::TooManyObstacles { .. }
+        | GridError::ZeroLengthRay { .. }
+        | GridError::InvalidSensorModel { .. } => invalid_input(py, e.to_string()),
         GridError::MapFormat { .. } => MapFormatError::new_err(e.to_string()),
         GridError::SceneGenerationFailed { .. } => SceneGenerationError::new_err(e.to_string()),
         GridError::Io { path, source } => os_error(&path, &source),

@@ -24,6 +24,7 @@ pub mod geo;
 pub mod grid;
 pub mod maps;
 pub mod nurbs;
+pub mod occupancy;
 pub mod pipeline;
 pub mod planner;
 mod reach;
@@ -56,6 +57,7 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<grid::PyVoxelGrid>()?;
     m.add_class::<grid::PyScene>()?;
+    m.add_class::<occupancy::PyOccupancyMap>()?;
     m.add_class::<planner::PyPlanner>()?;
     m.add_class::<planner::PyPath>()?;
     m.add_class::<planner::PyWaypoints>()?;

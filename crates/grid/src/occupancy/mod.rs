@@ -359,6 +359,26 @@ impl OccupancyMap {
         Ok(grid)
     }
 
+    /// Calls `visit` on every observed cell (not forgotten by decay) with its state, block by
+    /// block in allocation order.
+    pub fn for_each_observed(&self, mut visit: impl FnMut(GridIndex, CellState)) {
+        let decay = self.model.decay_per_s;
+        self.store
+            .for_each_known(GridIndex::new(0, 0, 0), self.dims, |cell, (l, stamp)| {
+                let l = self.logs.decayed(l, stamp, decay, self.now_s);
+                if l.is_some() {
+                    visit(cell, self.logs.state(l));
+                }
+            });
+    }
+
+    /// World position of the centre of `cell`, metres.
+    pub fn cell_center(&self, cell: GridIndex) -> Point3<f64> {
+        self.origin
+            + nalgebra::Vector3::from(cell.to_array().map(|c| f64::from(c) + 0.5))
+                * self.resolution_m
+    }
+
     /// The box of observed cells, `(first, dims)`, or `None` before any observation.
     pub fn observed_box(&self) -> Option<(GridIndex, [u32; 3])> {
         let mut lo = [u32::MAX; 3];

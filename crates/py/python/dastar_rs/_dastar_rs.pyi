@@ -1456,3 +1456,122 @@ class CertificationError(DastarError):
 # footprints.
 def _project_lonlat(lon: float, lat: float, origin_lonlat: tuple[float, float]) -> tuple[float, float]:
     """Local ``(east, north)`` metres of WGS84 degrees, transverse Mercator on the origin."""
+
+@final
+class OccupancyMap:
+    """A probabilistic occupancy map with OctoMap's sensor model, updated by range scans.
+
+    Each observed cell holds a log-odds value; a cell is unknown until a ray reaches it, then
+    free or occupied (log-odds above ``logit(threshold)``). Cells are OctoMap's: the min corner
+    is moved down to a whole number of cells from 0, so cell edges sit at multiples of
+    ``resolution``. Storage is sparse (blocks of 16^3 cells allocated on first observation).
+    """
+
+    def __new__(
+        cls,
+        bounds: Sequence[SupportsFloat],
+        resolution: float,
+        *,
+        prob_hit: float = 0.7,
+        prob_miss: float = 0.4,
+        clamp_min: float = 0.1192,
+        clamp_max: float = 0.971,
+        threshold: float = 0.5,
+        max_range_m: Optional[float] = None,
+        decay_per_s: float = 0.0,
+    ) -> OccupancyMap:
+        """An all-unknown map over ``bounds = (min_x, min_y, min_z, max_x, max_y, max_z)``
+        (metres, widened outward onto OctoMap's lattice) with cells of ``resolution`` metres.
+
+        The probabilities are OctoMap's settings and defaults. Points farther than
+        ``max_range_m`` clear their ray up to that range and mark nothing occupied.
+        ``decay_per_s`` (log-odds per second, off by default) fades occupied cells that are not
+        re-observed; once one reaches the threshold it is unknown again, never free.
+
+        Raises:
+            InvalidInputError: bounds not finite or empty; a bad resolution; a probability
+                outside (0, 1), ``clamp_min <= threshold <= clamp_max`` or
+                ``prob_miss <= threshold < prob_hit`` violated; a bad range or decay; a map
+                too large for its block table.
+        """
+
+    @staticmethod
+    def load_octomap(path: Union[str, os.PathLike[str]]) -> OccupancyMap:
+        """Reads an OctoMap ``.bt`` file into a map spanning its known leaves, at its
+        resolution, with the default sensor model. Occupied leaves start at
+        ``logit(clamp_max)``, free ones at ``logit(clamp_min)``, as OctoMap's ``readBinary``.
+
+        Raises:
+            MapFormatError: the file is not a valid ``.bt`` tree, or has no known cell.
+            OSError: the file cannot be read.
+        """
+
+    def insert_scan(
+        self,
+        origin: _Point,
+        points: npt.ArrayLike,
+        *,
+        time_s: Optional[float] = None,
+    ) -> None:
+        """Inserts one scan taken from sensor position ``origin``: an ``(N, 3)`` array of hit
+        points (float64, world metres). Each ray clears the cells before its point's cell and
+        marks that cell occupied; each cell changes once per scan, occupied winning over free,
+        as OctoMap's ``insertPointCloud``. ``time_s`` (default: the latest scan's) drives decay
+        and may not go backwards. Releases the GIL.
+
+        Raises:
+            InvalidInputError: ``points`` is not ``(N, 3)``; a point or the origin is not
+                finite; ``time_s`` is earlier than the latest scan's.
+        """
+
+    def classify(self, points: npt.ArrayLike) -> npt.NDArray[np.int8]:
+        """The class of the cell holding each of the ``(N, 3)`` points: -1 unknown (also
+        outside the map), 0 free, 1 occupied."""
+
+    def log_odds(self, points: npt.ArrayLike) -> npt.NDArray[np.float32]:
+        """The log-odds of the cell holding each of the ``(N, 3)`` points, NaN where
+        unknown."""
+
+    def to_grid(self, unknown: Literal["occupied", "free"] = "occupied") -> VoxelGrid:
+        """The whole map as a ``VoxelGrid`` for planning, unknown cells occupied (the
+        default: fly only where a sensor saw free space) or free.
+
+        Raises:
+            InvalidInputError: ``unknown`` is neither; the map has more cells than a grid
+                holds (refused before allocating).
+        """
+
+    def save_octomap(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the observed cells as an OctoMap ``.bt`` file over their bounding box:
+        free and occupied leaves, unknown cells absent, so the OctoMap library reads back the
+        same classification. Releases the GIL.
+
+        Raises:
+            InvalidInputError: the observed box has more cells than a grid holds.
+            MapFormatError: the box reaches past the tree's +-32768 cells per axis.
+            OSError: the file cannot be written.
+        """
+
+    def observed(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int8]]:
+        """The centres ``(M, 3)`` of the observed cells and their classes ``(M,)`` (0 free,
+        1 occupied)."""
+
+    @property
+    def observed_cells(self) -> int:
+        """Cells observed at least once and not forgotten by decay."""
+
+    @property
+    def memory_bytes(self) -> int:
+        """Bytes the map holds: its block table and the blocks allocated so far."""
+
+    @property
+    def resolution(self) -> float:
+        """Cell edge, metres."""
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """Cells along x, y and z."""
+
+    @property
+    def origin(self) -> tuple[float, float, float]:
+        """World position of the min corner, metres (a multiple of ``resolution``)."""
