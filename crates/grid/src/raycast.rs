@@ -195,7 +195,8 @@ impl VoxelRay {
     fn cell_at(&self, axis: usize, t: f64) -> i64 {
         let (s, d) = (self.start[axis], self.dir[axis]);
         let first = (s.floor() as i64).clamp(-FAR, FAR);
-        if d == 0.0 {
+        // At time 0 the segment is in its start's own cell.
+        if d == 0.0 || t <= 0.0 {
             return first;
         }
         let guess = ((s + t * d).floor() as i64).clamp(-FAR, FAR);
@@ -225,10 +226,12 @@ impl VoxelRay {
         c
     }
 
+    #[inline]
     fn inside(&self) -> bool {
         (0..3).all(|a| self.cell[a] >= 0 && self.cell[a] < self.dims[a])
     }
 
+    #[inline]
     fn index(&self) -> GridIndex {
         GridIndex::new(
             self.cell[0] as u32,
@@ -247,6 +250,7 @@ impl VoxelRay {
         clippy::float_cmp,
         reason = "crossing times are computed afresh, so simultaneous crossings are equal floats"
     )]
+    #[inline]
     fn advance(&mut self) -> bool {
         let t = self.t_next[0].min(self.t_next[1]).min(self.t_next[2]);
         if t > 1.0 {
@@ -293,6 +297,7 @@ impl VoxelRay {
 impl Iterator for VoxelRay {
     type Item = GridIndex;
 
+    #[inline]
     fn next(&mut self) -> Option<GridIndex> {
         loop {
             match self.phase {

@@ -18,6 +18,9 @@ pub struct PyOccupancyMap {
     inner: OccupancyMap,
 }
 
+/// Cell centres `(M, 3)` and their classes `(M,)`, as `observed` returns them.
+type Observed<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i8>>);
+
 /// The class of a cell as `classify` returns it.
 fn state_code(state: CellState) -> i8 {
     match state {
@@ -69,7 +72,7 @@ impl PyOccupancyMap {
     #[staticmethod]
     fn load_octomap(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let inner = detach(py, || {
-            OccupancyMap::from_octomap(&path, SensorModel::default())
+            OccupancyMap::from_octomap(path, SensorModel::default())
         })?;
         Ok(Self { inner })
     }
@@ -135,14 +138,11 @@ impl PyOccupancyMap {
     /// Writes the observed cells as an OctoMap `.bt` file, with the GIL released.
     fn save_octomap(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let map = &self.inner;
-        detach(py, || map.save_octomap(&path))
+        detach(py, move || map.save_octomap(&path))
     }
 
     /// The centres of the observed cells, `(M, 3)`, and their classes, `(M,)` int8.
-    fn observed<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i8>>)> {
+    fn observed<'py>(&self, py: Python<'py>) -> PyResult<Observed<'py>> {
         let map = &self.inner;
         let (centres, codes) = py.detach(|| {
             let (mut centres, mut codes) = (Vec::new(), Vec::new());

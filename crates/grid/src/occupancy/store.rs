@@ -35,6 +35,9 @@ pub(super) struct Store {
     touched: Vec<u32>,
     decay: bool,
     known: u64,
+    /// Table slot and block number of the block marked last, already in `touched`: rays
+    /// mark runs of cells in one block.
+    last: Option<(usize, u32)>,
 }
 
 #[inline]
@@ -54,6 +57,7 @@ impl Store {
             touched: Vec::new(),
             decay,
             known: 0,
+            last: None,
         }
     }
 
@@ -70,6 +74,7 @@ impl Store {
     }
 
     /// The block holding `cell`, allocated on first use.
+    #[inline]
     fn block_mut(&mut self, cell: GridIndex) -> (u32, &mut Block) {
         let key = cell.to_array().map(|c| c >> SHIFT);
         let slot = self.slot(key);
@@ -92,7 +97,21 @@ impl Store {
     /// Marks `cell` (inside the map) hit or free in the scan being inserted.
     #[inline]
     pub fn mark(&mut self, cell: GridIndex, hit: bool) {
-        let (id, block) = self.block_mut(cell);
+        let slot = self.slot(cell.to_array().map(|c| c >> SHIFT));
+        let id = match self.last {
+            Some((s, id)) if s == slot => id,
+            _ => {
+                let (id, block) = self.block_mut(cell);
+                let first = !block.touched;
+                block.touched = true;
+                if first {
+                    self.touched.push(id);
+                }
+                self.last = Some((slot, id));
+                id
+            }
+        };
+        let block = &mut self.blocks[id as usize];
         let l = local(cell);
         let marks = if hit {
             &mut block.hit_mark
@@ -100,10 +119,6 @@ impl Store {
             &mut block.free_mark
         };
         marks[l >> 6] |= 1 << (l & 63);
-        if !block.touched {
-            block.touched = true;
-            self.touched.push(id);
-        }
     }
 
     /// Updates every marked cell once (hit over free) and clears the marks.
@@ -125,6 +140,7 @@ impl Store {
             }
         }
         self.touched.clear();
+        self.last = None;
         self.known += newly_known;
     }
 
