@@ -7,6 +7,7 @@
 //! - [`planner`]: `Planner`, the `Path` it returns and the `Waypoints` `Path.simplify` keeps.
 //! - [`nurbs`]: `NurbsCurve`, the speed profiles `time_optimal` and `trapezoidal`, `Trajectory`.
 //! - [`world`]: `ObstacleWorld` and the `Certificate` of a swept-sphere check.
+//! - [`occupancy`]: `OccupancyMap`, the log-odds map scans update.
 //! - [`pipeline`]: `Pipeline`, `plan_path` and the `PipelineResult` of every stage.
 //! - [`sim`]: `GuidanceModel` (MATLAB's, NED), `simulate` and its `Flight`, `fly` and its
 //!   `FlyResult`, `write_mcap`.
