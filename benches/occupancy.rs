@@ -1,6 +1,6 @@
 //! Occupancy-map scan updates: one 64 × 1024 lidar scan (50 m range) inserted into a fresh
 //! `OccupancyMap` at 0.2 m and at 0.5 m. The scan is cast with `VoxelGrid::cast_ray` from a
-//! street crossing of a 300 m × 300 m × 80 m `Scene::city` voxelised at 0.2 m; rays with no
+//! street crossing of a 300 m × 300 m × 80 m `Scene::city` (buildings up to 70 m) voxelised at 0.2 m; rays with no
 //! return end 60 m out, so they clear up to the range and mark nothing. Compare with OctoMap
 //! through `crates/py/benchmarks/occupancy_vs_octomap.py`.
 
@@ -20,6 +20,7 @@ const RANGE_M: f64 = 50.0;
 fn city_scan() -> (Point3<f64>, Vec<Point3<f64>>) {
     let config = CityConfig {
         size_m: [300.0, 300.0, 80.0],
+        max_height_m: 70.0,
         ..CityConfig::default()
     };
     let grid = Scene::city(&config, 7)
