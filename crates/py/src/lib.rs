@@ -8,6 +8,7 @@
 //!   `PlannedPath.simplify` keeps.
 //! - [`nurbs`]: `NurbsCurve`, the speed profiles `time_optimal` and `trapezoidal`, `Trajectory`.
 //! - [`world`]: `ObstacleWorld` and the `Certificate` of a swept-sphere check.
+//! - [`occupancy`]: `OccupancyMap`, the log-odds map scans update.
 //! - [`pipeline`]: `Pipeline`, `plan_path` and the `PipelineResult` of every stage.
 //! - [`sim`]: `GuidanceModel` (MATLAB's, NED), the `Flight` and the simulation settings.
 //! - [`simulate`]: `simulate`, which flies a waypoint array, a curve or a trajectory.
@@ -27,6 +28,7 @@ pub mod geo;
 pub mod grid;
 pub mod maps;
 pub mod nurbs;
+pub mod occupancy;
 pub mod pipeline;
 pub mod planner;
 mod reach;
@@ -61,6 +63,7 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<grid::PyVoxelGrid>()?;
     m.add_class::<grid::PyScene>()?;
+    m.add_class::<occupancy::PyOccupancyMap>()?;
     m.add_class::<planner::PyPlanner>()?;
     m.add_class::<planner::PyPath>()?;
     m.add_class::<planner::PyWaypoints>()?;
