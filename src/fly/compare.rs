@@ -449,39 +449,37 @@ fn fly_variants(
         )
         .map_err(|e| e.to_string()),
     );
+    // A smoothed reference flown by the triplet follower through waypoints along its samples.
+    let fly_triplet = |variant: Variant, samples: std::result::Result<&[Point3<f64>], String>| {
+        samples.and_then(|samples| {
+            fly_row(
+                variant,
+                &triplet(samples),
+                samples.to_vec(),
+                polyline_length(samples),
+                world,
+                config,
+            )
+            .map_err(|e| e.to_string())
+        })
+    };
     record(
         Variant::AStarSmoothed,
-        astar_smoothed
-            .as_ref()
-            .map_err(ToString::to_string)
-            .and_then(|path| {
-                fly_row(
-                    Variant::AStarSmoothed,
-                    &triplet(&path.samples),
-                    path.samples.clone(),
-                    polyline_length(&path.samples),
-                    world,
-                    config,
-                )
-                .map_err(|e| e.to_string())
-            }),
+        fly_triplet(
+            Variant::AStarSmoothed,
+            astar_smoothed
+                .map(|path| path.samples.as_slice())
+                .map_err(ToString::to_string),
+        ),
     );
     record(
         Variant::DaStarTriplet,
-        dastar
-            .as_ref()
-            .map_err(ToString::to_string)
-            .and_then(|path| {
-                fly_row(
-                    Variant::DaStarTriplet,
-                    &triplet(&path.samples),
-                    path.samples.clone(),
-                    polyline_length(&path.samples),
-                    world,
-                    config,
-                )
-                .map_err(|e| e.to_string())
-            }),
+        fly_triplet(
+            Variant::DaStarTriplet,
+            dastar
+                .map(|path| path.samples.as_slice())
+                .map_err(ToString::to_string),
+        ),
     );
     record(
         Variant::DaStarTrajectory,

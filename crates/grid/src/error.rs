@@ -233,3 +233,21 @@ impl From<crate::MapError> for GridError {
 
 /// `Result` with [`GridError`].
 pub type Result<T, E = GridError> = std::result::Result<T, E>;
+
+/// [`GridError::NonFiniteSample`] for the first point of `points` with a NaN or infinite
+/// coordinate, if any.
+pub(crate) fn check_finite_samples(points: &[nalgebra::Point3<f64>]) -> Result<()> {
+    match points
+        .iter()
+        .enumerate()
+        .find(|(_, p)| !p.iter().all(|v| v.is_finite()))
+    {
+        Some((index, p)) => Err(GridError::NonFiniteSample {
+            index,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        }),
+        None => Ok(()),
+    }
+}

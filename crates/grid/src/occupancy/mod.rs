@@ -223,18 +223,7 @@ impl OccupancyMap {
                 reason: "scan times must be finite and never earlier than the latest scan's",
             });
         }
-        if let Some((index, p)) = points
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !p.iter().all(|v| v.is_finite()))
-        {
-            return Err(GridError::NonFiniteSample {
-                index,
-                x: p.x,
-                y: p.y,
-                z: p.z,
-            });
-        }
+        crate::error::check_finite_samples(points)?;
         self.now_s = time_s;
         let start = self.to_cell_units(origin);
         for &p in points {

@@ -57,18 +57,7 @@ impl ObstacleWorld {
             return Err(GridError::InvalidSweepRadius { value: radius_m });
         }
         within_range(|| "sweep radius".to_owned(), [&radius_m])?;
-        if let Some((index, p)) = samples
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !p.iter().all(|v| v.is_finite()))
-        {
-            return Err(GridError::NonFiniteSample {
-                index,
-                x: p.x,
-                y: p.y,
-                z: p.z,
-            });
-        }
+        crate::error::check_finite_samples(samples)?;
         for (index, p) in samples.iter().enumerate() {
             within_range(|| format!("sample {index}"), p.iter())?;
         }
