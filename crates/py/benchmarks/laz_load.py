@@ -86,8 +86,8 @@ def main() -> None:
         print(f"{'file':<28} {'points':>10} {'laspy+lazrs':>12} {'dastar load':>12} {'ratio':>6}")
         for path in files:
             count = laspy.open(path).header.point_count
-            laspy_s = best_of(args.repeat, lambda: laspy.read(path, laz_backend=laspy.LazBackend.Lazrs))
-            ours_s = best_of(args.repeat, lambda: ds.VoxelGrid.load(path, resolution=RESOLUTION_M, **options))
+            laspy_s = best_of(args.repeat, lambda path=path: laspy.read(path, laz_backend=laspy.LazBackend.Lazrs))
+            ours_s = best_of(args.repeat, lambda path=path: ds.VoxelGrid.load(path, resolution=RESOLUTION_M, **options))
             check(path, exact)
             print(f"{path.name:<28} {count:>10} {laspy_s:>11.3f}s {ours_s:>11.3f}s {ours_s / laspy_s:>5.2f}x")
 

@@ -98,12 +98,13 @@ def main() -> None:
     bounds = (*(origin - 64).tolist(), *(origin + 64).tolist())
     print(f"scan: {len(points)} points from {origin.tolist()}, range {RANGE_M} m")
     for res in args.resolutions:
-        def ours_run() -> ds.OccupancyMap:
+
+        def ours_run(res: float = res) -> ds.OccupancyMap:
             m = ds.OccupancyMap(bounds, res, max_range_m=RANGE_M)
             m.insert_scan(origin, points)
             return m
 
-        def octomap_run() -> pyoctomap.OcTree:
+        def octomap_run(res: float = res) -> pyoctomap.OcTree:
             tree = pyoctomap.OcTree(res)
             tree.insertPointCloud(points, origin, max_range=RANGE_M)
             return tree

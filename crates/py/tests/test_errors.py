@@ -20,7 +20,6 @@ from dastar_rs import (
     VoxelGrid,
 )
 
-
 LINE = dastar_rs.NurbsCurve([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [1, 1, 1], [0, 0, 0, 1, 1, 1], 2)
 """A straight 2 m quadratic along x."""
 
@@ -252,7 +251,16 @@ def test_largest_expansion_budget_is_accepted(grid: VoxelGrid) -> None:
         lambda n: dastar_rs.time_optimal(LINE, samples=n),
         lambda n: dastar_rs.trapezoidal(LINE, samples=n),
     ],
-    ids=["degree", "from_waypoints-degree", "order", "order-positional", "sample-n", "parameters-n", "time_optimal-samples", "trapezoidal-samples"],
+    ids=[
+        "degree",
+        "from_waypoints-degree",
+        "order",
+        "order-positional",
+        "sample-n",
+        "parameters-n",
+        "time_optimal-samples",
+        "trapezoidal-samples",
+    ],
 )
 def test_curve_integers_past_64_bits(call, value: int) -> None:
     with pytest.raises(InvalidInputError, match=rf"^(degree|order|n|samples) must be a whole number ≥ 0 in range, got {value}$"):

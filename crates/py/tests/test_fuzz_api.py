@@ -27,7 +27,7 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 import pytest
@@ -213,9 +213,12 @@ def cell() -> st.SearchStrategy[Any]:
     )
 
 
-def float_array(max_rows: int = 6, cols: st.SearchStrategy[int] = st.just(3), lo: float = -2.0, hi: float = 10.0) -> st.SearchStrategy[Any]:
+def float_array(
+    max_rows: int = 6, cols: Optional[st.SearchStrategy[int]] = None, lo: float = -2.0, hi: float = 10.0
+) -> st.SearchStrategy[Any]:
     """Small 2-D (usually ``(N, cols)``) arrays and lists of numbers; at the edges non-finite
-    values and other dtypes."""
+    values and other dtypes. ``cols`` defaults to exactly 3 columns."""
+    columns = st.just(3) if cols is None else cols
 
     def build(rows: int, c: int, dtype: str, as_list: bool, data: list[float]) -> Any:
         arr = np.array(data[: rows * c] + [0.0] * max(0, rows * c - len(data)), dtype=np.float64).reshape(rows, c)
@@ -225,7 +228,9 @@ def float_array(max_rows: int = 6, cols: st.SearchStrategy[int] = st.just(3), lo
         return arr.tolist() if as_list else arr
 
     def arrays(values: st.SearchStrategy[float], dtypes: list[str]) -> st.SearchStrategy[Any]:
-        return st.builds(build, st.integers(0, max_rows), cols, st.sampled_from(dtypes), st.booleans(), st.lists(values, max_size=max_rows * 4))
+        return st.builds(
+            build, st.integers(0, max_rows), columns, st.sampled_from(dtypes), st.booleans(), st.lists(values, max_size=max_rows * 4)
+        )
 
     return split(
         arrays(st.floats(lo, hi), ["float64", "float64", "float32", "int64"]),
@@ -293,7 +298,24 @@ def resolution(lo: float = 0.25) -> st.SearchStrategy[Any]:
 
 # --- files -----------------------------------------------------------------------------------
 
-MAP_EXTENSIONS = [".bt", ".ply", ".pcd", ".las", ".laz", ".obj", ".stl", ".gltf", ".glb", ".geojson", ".json", ".3dmap", ".scene", ".txt", ".xyz", ""]
+MAP_EXTENSIONS = [
+    ".bt",
+    ".ply",
+    ".pcd",
+    ".las",
+    ".laz",
+    ".obj",
+    ".stl",
+    ".gltf",
+    ".glb",
+    ".geojson",
+    ".json",
+    ".3dmap",
+    ".scene",
+    ".txt",
+    ".xyz",
+    "",
+]
 EXAMPLE_FILES = sorted(p for p in EXAMPLE_MAPS.iterdir() if p.suffix in MAP_EXTENSIONS and p.is_file())
 
 
@@ -370,18 +392,14 @@ def sim_kwargs() -> st.SearchStrategy[dict[str, Any]]:
     """A few simulation settings, each in range, at an edge value or junk, plus unknown keys."""
     value_for = {k: SIM_BOUNDED.get(k, either(split(st.floats(0.1, 1.5), num(-1.0, 10.0)))) for k in SIM_SETTINGS}
     keys = split(st.sampled_from(SIM_SETTINGS), st.sampled_from(["bogus", "v_max"]))
-    return st.lists(keys, max_size=4, unique=True).flatmap(
-        lambda ks: st.fixed_dictionaries({k: value_for.get(k, junk()) for k in ks})
-    )
+    return st.lists(keys, max_size=4, unique=True).flatmap(lambda ks: st.fixed_dictionaries({k: value_for.get(k, junk()) for k in ks}))
 
 
 def pipeline_kwargs(exclude: tuple[str, ...] = ()) -> st.SearchStrategy[dict[str, Any]]:
     """A few Pipeline settings for ``**config``."""
     strategies = {k: v for k, v in PIPELINE_PARAMS.items() if k not in exclude and k != "scene_or_grid"}
     keys = split(st.sampled_from(list(strategies)), st.just("bogus"))
-    return st.lists(keys, max_size=4, unique=True).flatmap(
-        lambda ks: st.fixed_dictionaries({k: strategies.get(k, junk()) for k in ks})
-    )
+    return st.lists(keys, max_size=4, unique=True).flatmap(lambda ks: st.fixed_dictionaries({k: strategies.get(k, junk()) for k in ks}))
 
 
 # --------------------------------------------------------------------------------------------
@@ -551,9 +569,7 @@ FUZZ: dict[str, Spec] = {
     "trapezoidal": Spec(PROFILE_PARAMS),
     "write_mcap": Spec({"path": out_path(), "result": either(st.one_of(instances("FlyResult"), instances("Flight")))}, paths=True),
     # --- VoxelGrid
-    "VoxelGrid.__new__": Spec(
-        {"occupancy": either(occupancy()), "resolution": resolution(), "origin": point(-1e3, 1e3)}
-    ),
+    "VoxelGrid.__new__": Spec({"occupancy": either(occupancy()), "resolution": resolution(), "origin": point(-1e3, 1e3)}),
     "VoxelGrid.load_3dmap": Spec({"path": map_path()}, paths=True),
     "VoxelGrid.load": Spec(
         {
@@ -581,7 +597,13 @@ FUZZ: dict[str, Spec] = {
     "VoxelGrid.from_mesh": Spec(
         {
             "vertices": either(float_array(6, lo=-3.0, hi=20.0)),
-            "faces": either(st.one_of(st.lists(st.tuples(st.integers(-1, 7), st.integers(-1, 7), st.integers(-1, 7)), max_size=5), st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5), st.integers(0, 5)), max_size=5).map(np.array), st.sampled_from([[[0, 1, 2]], np.array([[0, 1, 2]], dtype=np.uint64), [[2**40, 0, 1]], [[0, 1]], [[0.0, 1.0, 2.0]]]))),
+            "faces": either(
+                st.one_of(
+                    st.lists(st.tuples(st.integers(-1, 7), st.integers(-1, 7), st.integers(-1, 7)), max_size=5),
+                    st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5), st.integers(0, 5)), max_size=5).map(np.array),
+                    st.sampled_from([[[0, 1, 2]], np.array([[0, 1, 2]], dtype=np.uint64), [[2**40, 0, 1]], [[0, 1]], [[0.0, 1.0, 2.0]]]),
+                )
+            ),
             "resolution": resolution(),
             **{k: v for k, v in MAP_OPTIONS.items() if k != "resolution"},
             "fill": names("auto", "surface", "solid"),
@@ -630,7 +652,12 @@ FUZZ: dict[str, Spec] = {
         {
             "control_points": either(float_array(5)),
             "weights": either(vector(6, -0.5, 3.0)),
-            "knots": either(st.one_of(vector(10, -0.5, 1.5), st.sampled_from([[0, 0, 0, 1, 1, 1], [0, 0, 1, 1], [0, 0, 0, 0.5, 1, 1, 1], [0, 0, 0, 0, 1, 1, 1, 1]]))),
+            "knots": either(
+                st.one_of(
+                    vector(10, -0.5, 1.5),
+                    st.sampled_from([[0, 0, 0, 1, 1, 1], [0, 0, 1, 1], [0, 0, 0, 0.5, 1, 1, 1], [0, 0, 0, 0, 1, 1, 1, 1]]),
+                )
+            ),
             "degree": either(st.one_of(st.integers(0, 11), st.sampled_from(EDGE_INTS))),
         }
     ),
@@ -654,9 +681,7 @@ FUZZ: dict[str, Spec] = {
     "NurbsCurve.parameters_by_arc_length": Spec({"n": count(0, 500)}, receiver="NurbsCurve"),
     "NurbsCurve.sample_by_arc_length": Spec({"n": count(0, 500)}, receiver="NurbsCurve"),
     # --- ObstacleWorld
-    "ObstacleWorld.from_boxes": Spec(
-        {"boxes": either(float_array(4, cols=st.sampled_from([6, 6, 6, 3]), lo=-2, hi=10))}
-    ),
+    "ObstacleWorld.from_boxes": Spec({"boxes": either(float_array(4, cols=st.sampled_from([6, 6, 6, 3]), lo=-2, hi=10))}),
     "ObstacleWorld.from_scene": Spec({"scene": either(instances("Scene"))}),
     "ObstacleWorld.from_grid": Spec({"grid": either(instances("VoxelGrid"))}),
     "ObstacleWorld.certify": Spec(
@@ -701,11 +726,7 @@ SPECIAL = ("__repr__", "__eq__", "__ne__", "__len__", "__bool__")
 
 
 def public_classes() -> dict[str, type]:
-    return {
-        n: getattr(ds, n)
-        for n in ds.__all__
-        if isinstance(getattr(ds, n), type) and not issubclass(getattr(ds, n), BaseException)
-    }
+    return {n: getattr(ds, n) for n in ds.__all__ if isinstance(getattr(ds, n), type) and not issubclass(getattr(ds, n), BaseException)}
 
 
 def public_functions() -> list[str]:
@@ -847,7 +868,7 @@ def test_fuzz_special_methods(cls: str) -> None:
             if special not in vars(runtime):
                 continue
             if special in ("__eq__", "__ne__"):
-                check_call(f"{cls}.{special}", lambda: getattr(receiver, special)(other), False)
+                check_call(f"{cls}.{special}", lambda special=special: getattr(receiver, special)(other), False)
                 check_call(f"{cls}.{special}", lambda: (receiver == other, other != receiver), False)
             else:
                 check_call(f"{cls}.{special}", getattr(receiver, special), False)
@@ -863,7 +884,10 @@ def test_every_property_reads(cls: str) -> None:
         n
         for n in dir(runtime)
         if not n.startswith("_")
-        and (isinstance(inspect.getattr_static(runtime, n), property) or type(inspect.getattr_static(runtime, n)).__name__ == "getset_descriptor")
+        and (
+            isinstance(inspect.getattr_static(runtime, n), property)
+            or type(inspect.getattr_static(runtime, n)).__name__ == "getset_descriptor"
+        )
     ]
     for obj in objects()[cls]:
         for prop in props:
@@ -956,7 +980,10 @@ def sweep_values(name: str) -> st.SearchStrategy[Any]:
         "wind_seed": st.one_of(st.integers(-1, 5), st.sampled_from([2**64, 2**200])),
         "v_max_mps": st.one_of(st.floats(0.5, 8.0), st.sampled_from([0.0, -1.0, NAN, 1e-300])),
     }
-    one = valid.get(name, st.one_of(st.sampled_from(WRONG_TYPES), st.floats(-1, 5), st.sampled_from(["auto", "density", "jps", "triplet", "true", "1.5"])))
+    one = valid.get(
+        name,
+        st.one_of(st.sampled_from(WRONG_TYPES), st.floats(-1, 5), st.sampled_from(["auto", "density", "jps", "triplet", "true", "1.5"])),
+    )
     return st.one_of(st.lists(one, min_size=0, max_size=2), one, junk())
 
 
@@ -1000,8 +1027,41 @@ def test_fuzz_sweep_command_line() -> None:
     (``SystemExit``); every other bad argument is one ``error:`` line and status 2."""
     sweep = _sweep()
     arg = st.one_of(
-        st.sampled_from(["--task", "plan", "fly", "--param", "--seeds", "0:2", "0", "--workers", "1", "--backend", "local", "--out", "study", "--no-progress", "--address"]),
-        st.sampled_from(["obstacles=3,5", "size_m=20x20x10", "wind_mps=1,0,0;0,1,0", "wind_mps=1,0", "weight=1.5,0.5", "algorithm=jps", "nope=1", "=", "obstacles", "-1:", "a:b", "0:0"]),
+        st.sampled_from(
+            [
+                "--task",
+                "plan",
+                "fly",
+                "--param",
+                "--seeds",
+                "0:2",
+                "0",
+                "--workers",
+                "1",
+                "--backend",
+                "local",
+                "--out",
+                "study",
+                "--no-progress",
+                "--address",
+            ]
+        ),
+        st.sampled_from(
+            [
+                "obstacles=3,5",
+                "size_m=20x20x10",
+                "wind_mps=1,0,0;0,1,0",
+                "wind_mps=1,0",
+                "weight=1.5,0.5",
+                "algorithm=jps",
+                "nope=1",
+                "=",
+                "obstacles",
+                "-1:",
+                "a:b",
+                "0:0",
+            ]
+        ),
         st.text(max_size=8),
     )
 

@@ -32,8 +32,7 @@ def write_geojson(path: Path, features: list[tuple[object, dict]]) -> Path:
             {
                 "type": "FeatureCollection",
                 "features": [
-                    {"type": "Feature", "geometry": g if isinstance(g, dict) else mapping(g), "properties": p}
-                    for g, p in features
+                    {"type": "Feature", "geometry": g if isinstance(g, dict) else mapping(g), "properties": p} for g, p in features
                 ],
             }
         )

@@ -67,9 +67,7 @@ def check_against_trimesh(grid: VoxelGrid, mesh: trimesh.Trimesh, solid: bool) -
         clear = d_all > half_diagonal + 1e-6
         inside_all = mesh.contains(every[clear])
         flat_occ = occ[all_cells][clear]
-        assert (flat_occ == inside_all).all(), (
-            f"{(flat_occ != inside_all).sum()} cells clear of the surface disagree with contains"
-        )
+        assert (flat_occ == inside_all).all(), f"{(flat_occ != inside_all).sum()} cells clear of the surface disagree with contains"
         assert inside_all.any()
     else:
         assert (dist <= half_diagonal + 1e-6).all(), f"max distance {dist.max()} > {half_diagonal}"
@@ -275,8 +273,7 @@ def test_bad_files_raise_map_format_error(tmp_path: Path) -> None:
         dastar_rs.VoxelGrid.load(tmp_path / "good.xyz", resolution=0.5)
     # A PLY without faces is not a bad mesh but a point cloud: `load` reads it as one.
     (tmp_path / "cloud.ply").write_bytes(
-        b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-        b"property float z\nend_header\n0 0 0\n"
+        b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n"
     )
     grid, report = dastar_rs.VoxelGrid.load(tmp_path / "cloud.ply", resolution=0.5, return_report=True)
     assert grid.shape == (1, 1, 1) and grid.occupied_count == 1 and report["points"] == 1

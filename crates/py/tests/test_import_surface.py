@@ -1,8 +1,8 @@
 """The import surface of dastar_rs matches its hand-written stubs, `_dastar_rs.pyi`."""
 
 import ast
-import math
 import inspect
+import math
 from pathlib import Path
 
 import numpy as np
@@ -36,11 +36,7 @@ def stub_names() -> set[str]:
 
 STUB_CLASSES = {node.name: node for node in STUB.body if isinstance(node, ast.ClassDef)}
 # Public functions only: the private test helpers of the native module are not re-exported.
-STUB_FUNCTIONS = {
-    node.name: node
-    for node in STUB.body
-    if isinstance(node, ast.FunctionDef) and not node.name.startswith("_")
-}
+STUB_FUNCTIONS = {node.name: node for node in STUB.body if isinstance(node, ast.FunctionDef) and not node.name.startswith("_")}
 
 
 def stub_members(cls: ast.ClassDef) -> dict[str, ast.FunctionDef]:
@@ -171,11 +167,7 @@ def test_functions_have_docstrings() -> None:
 
 def advertised_defaults(func: object) -> dict[str, object]:
     """The keyword defaults a callable advertises (from its text signature)."""
-    return {
-        p.name: p.default
-        for p in inspect.signature(func).parameters.values()
-        if p.default is not p.empty
-    }
+    return {p.name: p.default for p in inspect.signature(func).parameters.values() if p.default is not p.empty}
 
 
 def test_advertised_defaults_are_the_rust_defaults() -> None:

@@ -414,11 +414,29 @@ def test_bad_point_clouds(tmp_path: Path) -> None:
         ("short.ply", data[:-3], "truncated"),
         ("long.ply", data + b"\x00" * 12, "after the last"),
         ("absurd.ply", data.replace(b"element vertex 10", b"element vertex 999999999999999"), "truncated"),
-        ("noxyz.ply", data.replace(b"property float z", b"property float w"), "no \"z\" field"),
-        ("inf.ply", b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\ninf 1 1\n", "infinite"),
-        ("nan.ply", b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\nnan 0 0\n", "no finite points"),
-        ("bad.pcd", b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 5\nHEIGHT 1\nPOINTS 5\nDATA binary\n" + b"\x00" * 12, "truncated"),
-        ("lzf.pcd", b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000\nHEIGHT 1\nPOINTS 1000000\nDATA binary_compressed\n" + np.array([4, 12000000], "<u4").tobytes() + b"\x03abc", "cannot hold"),
+        ("noxyz.ply", data.replace(b"property float z", b"property float w"), 'no "z" field'),
+        (
+            "inf.ply",
+            b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\ninf 1 1\n",
+            "infinite",
+        ),
+        (
+            "nan.ply",
+            b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\nnan 0 0\n",
+            "no finite points",
+        ),
+        (
+            "bad.pcd",
+            b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 5\nHEIGHT 1\nPOINTS 5\nDATA binary\n" + b"\x00" * 12,
+            "truncated",
+        ),
+        (
+            "lzf.pcd",
+            b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000\nHEIGHT 1\nPOINTS 1000000\nDATA binary_compressed\n"
+            + np.array([4, 12000000], "<u4").tobytes()
+            + b"\x03abc",
+            "cannot hold",
+        ),
         ("bad.las", b"LASF" + b"\x00" * 50, "LAS"),
     ]:
         bad = tmp_path / name

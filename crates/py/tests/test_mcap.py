@@ -34,10 +34,7 @@ def read(path: Path) -> tuple[dict[str, str], dict[str, int], dict]:
         reader = make_reader(f)
         summary = reader.get_summary()
         assert summary is not None
-        schemas = {
-            c.topic: (summary.schemas[c.schema_id].name if c.schema_id else "")
-            for c in summary.channels.values()
-        }
+        schemas = {c.topic: (summary.schemas[c.schema_id].name if c.schema_id else "") for c in summary.channels.values()}
         counts = {summary.channels[k].topic: n for k, n in summary.statistics.channel_message_counts.items()}
     with path.open("rb") as f:
         metrics = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=["/metrics"])]

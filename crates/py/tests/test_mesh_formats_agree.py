@@ -21,10 +21,7 @@ FILES = ["campus.obj", "campus.stl", "campus_mesh.ply", "campus.glb"]
 
 @pytest.mark.parametrize("offset", [0.1, 0.37])
 def test_every_mesh_format_gives_the_same_cells_off_the_wall_planes(offset: float) -> None:
-    grids = [
-        VoxelGrid.load(EXAMPLES / name, resolution=0.5, origin=(offset - 1.0,) * 3, shape=(130, 90, 42))
-        for name in FILES
-    ]
+    grids = [VoxelGrid.load(EXAMPLES / name, resolution=0.5, origin=(offset - 1.0,) * 3, shape=(130, 90, 42)) for name in FILES]
     first = grids[0].occupancy
     assert first.sum() > 50_000
     for name, grid in zip(FILES[1:], grids[1:]):
@@ -33,8 +30,7 @@ def test_every_mesh_format_gives_the_same_cells_off_the_wall_planes(offset: floa
 
 def test_on_the_wall_planes_only_the_float32_glb_differs() -> None:
     counts = {
-        name: VoxelGrid.load(EXAMPLES / name, resolution=0.5, origin=(-1.0,) * 3, shape=(130, 90, 42)).occupied_count
-        for name in FILES
+        name: VoxelGrid.load(EXAMPLES / name, resolution=0.5, origin=(-1.0,) * 3, shape=(130, 90, 42)).occupied_count for name in FILES
     }
     assert counts["campus.obj"] == counts["campus.stl"] == counts["campus_mesh.ply"]
     assert counts["campus.glb"] < counts["campus.obj"]

@@ -69,9 +69,7 @@ def test_the_defaults_are_octomaps() -> None:
     assert np.allclose(m.log_odds(probe), [tree.getProbMissLog(), tree.getProbHitLog()])
     for _ in range(20):
         m.insert_scan((0.25, 0.25, 0.25), np.array([[3.25, 0.25, 0.25]]))
-    assert np.allclose(
-        m.log_odds(probe), [tree.getClampingThresMinLog(), tree.getClampingThresMaxLog()]
-    )
+    assert np.allclose(m.log_odds(probe), [tree.getClampingThresMinLog(), tree.getClampingThresMaxLog()])
 
 
 def test_a_generic_ray_agrees_cell_for_cell() -> None:
@@ -156,9 +154,7 @@ def test_scans_agree_with_octomap_and_every_difference_is_explained(res: float) 
         tree.insertPointCloud(points, origin, max_range=max_range)
         offset = points - origin
         dist = np.linalg.norm(offset, axis=1)
-        ends = np.where(
-            (dist > max_range)[:, None], origin + offset * (max_range / dist)[:, None], points
-        )
+        ends = np.where((dist > max_range)[:, None], origin + offset * (max_range / dist)[:, None], points)
         segments.append((np.broadcast_to(origin, ends.shape), ends))
     a = np.concatenate([s[0] for s in segments])
     b = np.concatenate([s[1] for s in segments])
@@ -175,9 +171,7 @@ def test_scans_agree_with_octomap_and_every_difference_is_explained(res: float) 
         lo, hi = c - res / 2, c + res / 2
         depth = inside_length(a, b, np.broadcast_to(lo, a.shape), np.broadcast_to(hi, a.shape))
         grazed = depth.max() <= tol
-        on_face = np.any(
-            (np.abs(b - lo) <= tol) | (np.abs(b - hi) <= tol), axis=1
-        ) & np.all((b >= lo - tol) & (b <= hi + tol), axis=1)
+        on_face = np.any((np.abs(b - lo) <= tol) | (np.abs(b - hi) <= tol), axis=1) & np.all((b >= lo - tol) & (b <= hi + tol), axis=1)
         if {int(m), int(t)} == {-1, 0} and grazed:
             continue  # an edge or corner touch, or a near-tie: one side cell each way
         if m == 0 and t == -1 and on_face.any():

@@ -118,8 +118,7 @@ def test_a_raw_grid_works_too(scene: Scene) -> None:
 
 
 def test_config_is_forwarded(scene: Scene) -> None:
-    octile = plan_path(scene, START, GOAL, heuristic="octile", max_alpha=0.5, certify_spacing_m=0.5, samples=50,
-                       max_spacing_m=None)
+    octile = plan_path(scene, START, GOAL, heuristic="octile", max_alpha=0.5, certify_spacing_m=0.5, samples=50, max_spacing_m=None)
     assert len(octile.trajectory) == 50
     # By default a long path gets grid points at most 0.75 m apart, whatever `samples` says.
     spaced = plan_path(scene, START, GOAL, heuristic="octile", samples=50)
@@ -163,8 +162,13 @@ def test_collisions_raise_alpha_or_insert_control_points(u_turn_grid: VoxelGrid)
     # path keeps further from it), and Eq. 8's weights as printed (with the default curvature
     # bound the curve clears the corner at alpha = 0).
     fixed = plan_path(
-        u_turn_grid, (5.5, 2.5, 1.5), (15.5, 2.5, 1.5),
-        alpha=0.0, degree=5, penalty="heuristic", bound_curvature=False,
+        u_turn_grid,
+        (5.5, 2.5, 1.5),
+        (15.5, 2.5, 1.5),
+        alpha=0.0,
+        degree=5,
+        penalty="heuristic",
+        bound_curvature=False,
     )
     assert fixed.certificate.ok
     assert fixed.alpha_used > 0.0 or fixed.refinements > 0
@@ -173,7 +177,12 @@ def test_collisions_raise_alpha_or_insert_control_points(u_turn_grid: VoxelGrid)
 
 
 UNCERTIFIABLE = dict(
-    alpha=0.0, max_alpha=0.0, degree=5, max_refinements=0, penalty="heuristic", bound_curvature=False,
+    alpha=0.0,
+    max_alpha=0.0,
+    degree=5,
+    max_refinements=0,
+    penalty="heuristic",
+    bound_curvature=False,
 )
 
 
@@ -218,7 +227,7 @@ def test_the_city_corner_to_corner_query_is_certified() -> None:
     boxes = scene.boxes
     samples = result.curve.sample_by_arc_length(20000)
     for i in range(0, len(samples), 1000):
-        assert box_distances(samples[i:i + 1000], boxes).min() >= 0.5
+        assert box_distances(samples[i : i + 1000], boxes).min() >= 0.5
 
 
 def test_concurrent_queries_agree(scene: Scene) -> None:

@@ -37,16 +37,12 @@ def moves(connectivity: int, corner_cutting: bool) -> list[tuple[Cell, float, li
             required = [d]
         else:
             # Strict rule: every cell of the box the step spans.
-            required = [
-                e for e in itertools.product(*((0, c) if c else (0,) for c in d)) if e != (0, 0, 0)
-            ]
+            required = [e for e in itertools.product(*((0, c) if c else (0,) for c in d)) if e != (0, 0, 0)]
         out.append((d, math.sqrt(axes), required))
     return out
 
 
-def dijkstra(
-    occ: np.ndarray, start: Cell, goal: Cell, connectivity: int = 26, corner_cutting: bool = False
-) -> Optional[float]:
+def dijkstra(occ: np.ndarray, start: Cell, goal: Cell, connectivity: int = 26, corner_cutting: bool = False) -> Optional[float]:
     """Least cost in cells from `start` to `goal`, or None; out of bounds is blocked."""
     shape = occ.shape
 
@@ -197,9 +193,7 @@ def test_algorithm_choice() -> None:
     for algorithm, resolved in [("astar", "astar"), ("jps", "jps"), ("auto", "jps")]:
         planner = Planner(grid, algorithm=algorithm)
         assert planner.resolved_algorithm == resolved
-        assert planner.plan_cells((0, 0, 0), (5, 4, 3)).cost == pytest.approx(
-            octile((0, 0, 0), (5, 4, 3)), rel=1e-12
-        )
+        assert planner.plan_cells((0, 0, 0), (5, 4, 3)).cost == pytest.approx(octile((0, 0, 0), (5, 4, 3)), rel=1e-12)
     # The density heuristic is not a uniform-cost search: jump point search refuses it.
     with pytest.raises(dastar_rs.InvalidInputError, match="algorithm"):
         Planner(grid, heuristic="density", algorithm="jps")
@@ -346,4 +340,3 @@ def test_two_threads_plan_on_a_large_grid() -> None:
     shared = Planner(grid)
     jobs = [lambda s=s, g=g: [shared.plan(s, g).cost for _ in range(2)] for s, g in queries]
     assert run_in_threads(jobs) == [[c, c] for c in sequential]
-

@@ -62,7 +62,7 @@ def test_run_draws_top_and_side_views_of_a_flight(flown: ds.FlyResult, scene: ds
 def test_run_without_scene_draws_the_planning_grid_and_accepts_axes(scene: ds.Scene, tmp_path: Path) -> None:
     result = ds.plan_path(scene, START, GOAL)
     fig = plot.run(result)
-    assert [l.get_label() for l in fig.axes[0].get_lines()] == ["raw path", "waypoints", "smoothed curve"]
+    assert [line.get_label() for line in fig.axes[0].get_lines()] == ["raw path", "waypoints", "smoothed curve"]
     assert len(fig.axes[0].patches) == len(ds.ObstacleWorld.from_grid(result.raw.grid))
     png(fig, tmp_path / "plan.png")
     mine = Figure()
@@ -93,7 +93,7 @@ def test_sweep_draws_means_with_confidence_bands(tmp_path: Path) -> None:
     fig = plot.sweep(df, "obstacles", "expanded", hue="variant")
     ax = fig.axes[0]
     lines = ax.get_lines()
-    assert [l.get_label() for l in lines] == ["variant=astar", "variant=dastar"]
+    assert [line.get_label() for line in lines] == ["variant=astar", "variant=dastar"]
     for line, variant in zip(lines, ["astar", "dastar"]):
         want = [sweep.ci95(df[(df.variant == variant) & (df.obstacles == o)].expanded)[0] for o in (5, 10, 15)]
         np.testing.assert_allclose(line.get_ydata(), want)

@@ -1,7 +1,6 @@
 """Scene: box scenes, the paper's seeded random urban scene, rasterisation."""
 
 import numpy as np
-import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -135,9 +134,7 @@ def test_boxes_is_a_fresh_copy() -> None:
 
 
 def test_repr() -> None:
-    assert repr(Scene((0, 0, 0, 3, 2, 1), [(0, 0, 0, 1, 1, 1)])) == (
-        "Scene(bounds=(0.0, 0.0, 0.0, 3.0, 2.0, 1.0), boxes=1)"
-    )
+    assert repr(Scene((0, 0, 0, 3, 2, 1), [(0, 0, 0, 1, 1, 1)])) == ("Scene(bounds=(0.0, 0.0, 0.0, 3.0, 2.0, 1.0), boxes=1)")
 
 
 def test_scene_round_trip_through_boxes() -> None:

@@ -65,9 +65,7 @@ def test_waypoints_are_a_subsequence_with_the_ends(city: tuple[VoxelGrid, Planne
 def test_defaults_are_the_documented_values(city: tuple[VoxelGrid, PlannedPath]) -> None:
     _, path = city
     default = path.simplify()
-    explicit = path.simplify(
-        density_threshold=0.3, angle_threshold_deg=20.0, uav_radius_m=0.0, check_line_of_sight=True
-    )
+    explicit = path.simplify(density_threshold=0.3, angle_threshold_deg=20.0, uav_radius_m=0.0, check_line_of_sight=True)
     np.testing.assert_array_equal(default.source_index, explicit.source_index)
 
 

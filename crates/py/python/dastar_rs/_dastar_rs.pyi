@@ -1191,9 +1191,7 @@ class GuidanceModel:
             InvalidInputError: ``state`` without 13 or ``control`` without 4 finite values.
         """
 
-    def step(
-        self, state: npt.ArrayLike, control: npt.ArrayLike, dt: float
-    ) -> npt.NDArray[np.float64]:
+    def step(self, state: npt.ArrayLike, control: npt.ArrayLike, dt: float) -> npt.NDArray[np.float64]:
         """The ``(13,)`` state ``dt`` seconds later with ``control`` held (exact first-order lags,
         RK4 sub-steps for the rest), NED. Releases the GIL.
 
@@ -1496,7 +1494,6 @@ class CertificationError(DastarError):
     """No collision-free curve was found: the smoothed curve still touched an obstacle after
     raising the mobility setting ``alpha`` to its maximum and inserting control points. An
     uncertified curve is never returned."""
-
 
 # Private, for the tests against pyproj: the projection `VoxelGrid.load` applies to lon/lat
 # footprints.

@@ -71,9 +71,7 @@ def _lines(result: Any) -> tuple[list[tuple[str, np.ndarray, dict[str, Any]]], O
     elif isinstance(result, ds.Flight):
         flight = result
     else:
-        raise TypeError(
-            "result: expected a FlyResult, PipelineResult, Path or Flight, got " + type(result).__name__
-        )
+        raise TypeError("result: expected a FlyResult, PipelineResult, Path or Flight, got " + type(result).__name__)
     lines: list[tuple[str, np.ndarray, dict[str, Any]]] = []
     if raw is not None:
         lines.append(("raw path", raw.points, {"color": "#e69628", "lw": 1.0}))
@@ -131,8 +129,8 @@ def run(
     bounds: Optional[tuple[float, ...]] = None
     if scene is not None:
         boxes, label = _obstacle_boxes(scene)
-        bounds = tuple(scene.bounds) if isinstance(scene, ds.Scene) else (
-            _bounds_of_grid(scene) if isinstance(scene, ds.VoxelGrid) else None
+        bounds = (
+            tuple(scene.bounds) if isinstance(scene, ds.Scene) else (_bounds_of_grid(scene) if isinstance(scene, ds.VoxelGrid) else None)
         )
     elif grid is not None:
         boxes, label = ds.ObstacleWorld.from_grid(grid).boxes, "obstacles + safety zone"
