@@ -41,12 +41,13 @@ pub use nalgebra;
 
 /// The names most programs need.
 pub mod prelude {
-    pub use crate::fly::{Comparison, FlyConfig, FlyRow, Variant, fly_comparison, plot_run};
+    pub use crate::Error;
+    pub use crate::fly::{Comparison, FlyConfig, FlyRow, Variant, fly_comparison, fly_once};
     pub use crate::grid::{
-        Aabb, Certificate, CityConfig, GridIndex, ObstacleWorld, OutsideCells, Scene,
-        UrbanSceneConfig, VoxelGrid,
+        Aabb, Certificate, CityConfig, GridError, GridIndex, MapError, MapOptions, ObstacleWorld,
+        OutsideCells, Scene, UrbanSceneConfig, VoxelGrid, load_map,
     };
-    pub use crate::nurbs::{NurbsCurve, SmoothingConfig, SpeedLimits, Trajectory};
+    pub use crate::nurbs::{NurbsCurve, NurbsError, SmoothingConfig, SpeedLimits, Trajectory};
     pub use crate::pipeline::{
         CertifiedPath, Pipeline, PipelineConfig, PipelineResult, StageTimings,
     };
@@ -54,7 +55,7 @@ pub mod prelude {
         Algorithm, Connectivity, Heuristic, PenaltyPlacement, PlanError, PlannedPath, Planner,
         PlannerConfig, SimplifyConfig, Waypoints,
     };
-    pub use crate::quadsim::{FlightMetrics, Outcome, PidGains, SimConfig};
+    pub use crate::quadsim::{FlightMetrics, Outcome, PidGains, SimConfig, SimError, simulate};
     pub use nalgebra::Point3;
 }
 

@@ -267,8 +267,6 @@ impl Scene {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use crate::GridIndex;

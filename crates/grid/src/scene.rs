@@ -300,8 +300,6 @@ pub(crate) fn rasterize(bounds: &Aabb, obstacles: &[Aabb], resolution_m: f64) ->
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use crate::GridIndex;

@@ -375,9 +375,8 @@ impl FloodFill {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
 // Buildings have whole-metre corners, exact in f64, and the stream is pinned bit for bit.
-#[allow(clippy::unwrap_used, clippy::float_cmp)]
+#[expect(clippy::float_cmp, reason = "whole-metre corners are exact in f64")]
 mod tests {
     use super::*;
     use crate::GridIndex;

@@ -229,7 +229,7 @@ impl PlannerConfig {
     /// Whether the returned cost is provably optimal for the cost the search charges: every
     /// heuristic but the paper's Density mode (penalties in the heuristic), and Manhattan only
     /// with 6-connectivity, each with `weight == 1`.
-    #[allow(
+    #[expect(
         clippy::float_cmp,
         reason = "a weight of exactly 1 is the unweighted search"
     )]

@@ -240,7 +240,7 @@ impl Planner {
     }
 
     /// Runs A*; returns the goal's node.
-    #[allow(clippy::too_many_lines, reason = "the A* loop reads best in one piece")]
+    #[expect(clippy::too_many_lines, reason = "the A* loop reads best in one piece")]
     fn search(&mut self, start: GridIndex, goal: GridIndex, path: &mut PlannedPath) -> Result<u32> {
         let cfg = self.config;
         let res = self.grid.resolution_m();

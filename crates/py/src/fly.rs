@@ -180,7 +180,7 @@ fn split_fly_config<'py>(
         uav_radius_m=0.5, follower=None, triplet_reach='clearance', reach_gain=None, \
         reach_min_m=None, slack_speed_gain=None, slack_speed_min_mps=None, **config)"
 )]
-#[allow(clippy::too_many_arguments)]
+#[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
 pub fn fly(
     py: Python<'_>,
     scene_or_grid: &Bound<'_, PyAny>,
@@ -304,7 +304,10 @@ fn log_flight(log: &mut McapLog, flight: &PyFlight) -> Result<(), SimError> {
 /// written to a temporary file and renamed when complete. Returns the final path.
 #[pyfunction]
 #[pyo3(signature = (path, result), text_signature = "(path, result)")]
-#[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
+#[expect(
+    clippy::needless_pass_by_value,
+    reason = "pyo3 hands arguments over by value"
+)]
 pub fn write_mcap(py: Python<'_>, path: PathBuf, result: &Bound<'_, PyAny>) -> PyResult<String> {
     let written = if let Ok(run) = result.cast::<PyFlyResult>() {
         let run = run.get();

@@ -273,7 +273,7 @@ impl PyVoxelGrid {
         min_points=1, fill='auto', origin_lonlat=None, height_key='height', default_height_m=None, \
         levels_height_m=3.0, strict=False, up_axis='auto', ground=None, unobserved='free', \
         headroom_m=None, units='auto', return_report=False)")]
-    #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
+    #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn load(
         py: Python<'_>,
         path: PathBuf,
@@ -547,7 +547,7 @@ impl PyScene {
             max_footprint_m=15.0, min_height_m=12.0, max_height_m=20.0, keep_clear_m=1.5, \
             uav_radius_m=0.5, resolution_m=1.0, max_attempts=1000)"
     )]
-    #[allow(clippy::too_many_arguments)]
+    #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn random_urban(
         py: Python<'_>,
         size_m: Xyz,
@@ -604,7 +604,7 @@ impl PyScene {
             street_m=20.0, median_height_m=20.0, height_sigma=0.6, min_height_m=3.0, \
             max_height_m=120.0, empty_lot_share=0.1, max_setback_m=4.0)"
     )]
-    #[allow(clippy::too_many_arguments)]
+    #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn city(
         py: Python<'_>,
         size_m: Xyz,

@@ -127,7 +127,7 @@ impl PyNurbsCurve {
         text_signature = "(points, d_obs, *, degree=3, alpha=0.5, w_low=0.5, w_high=10.0, \
             eps=0.001, knots='chord_length')"
     )]
-    #[allow(clippy::too_many_arguments)]
+    #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn from_waypoints(
         py: Python<'_>,
         points: &Bound<'_, PyAny>,

@@ -111,8 +111,11 @@ impl PyPipeline {
         clippy::fn_params_excessive_bools,
         reason = "each keyword argument of Python's Pipeline is one parameter"
     )]
-    #[allow(clippy::too_many_arguments)]
-    #[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
+    #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
+    #[expect(
+        clippy::needless_pass_by_value,
+        reason = "pyo3 hands arguments over by value"
+    )]
     fn new(
         py: Python<'_>,
         scene_or_grid: &Bound<'_, PyAny>,
@@ -446,7 +449,7 @@ impl PyPipelineResult {
     text_signature = "(scene_or_grid, start, goal, *, heuristic='density', uav_radius_m=0.5, \
         alpha=0.5, v_max=5.0, a_max=2.0, **config)"
 )]
-#[allow(clippy::too_many_arguments)]
+#[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
 pub fn plan_path(
     py: Python<'_>,
     scene_or_grid: &Bound<'_, PyAny>,

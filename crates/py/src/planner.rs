@@ -68,7 +68,7 @@ pub(crate) fn name_of<T: Copy + PartialEq>(table: &[(&'static str, T)], value: T
 
 /// A planner configuration from the Python arguments of `Planner` (and `Pipeline`), errors
 /// naming the argument.
-#[allow(clippy::too_many_arguments)]
+#[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
 pub(crate) fn planner_config(
     heuristic: &str,
     connectivity: &Int,
@@ -175,8 +175,11 @@ impl PyPlanner {
             w_alt=1.2, w_obs=3.0, penalty='edge_cost', max_expansions=None, \
             density_outside='free', weight=None, algorithm='auto')"
     )]
-    #[allow(clippy::too_many_arguments)]
-    #[allow(clippy::needless_pass_by_value)] // pyo3 hands arguments over by value
+    #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
+    #[expect(
+        clippy::needless_pass_by_value,
+        reason = "pyo3 hands arguments over by value"
+    )]
     fn new(
         py: Python<'_>,
         grid: &Bound<'_, PyVoxelGrid>,

@@ -441,7 +441,15 @@ pub fn refuse_resolution(
     }
 }
 
-#[allow(dead_code, reason = "used only when some format feature is off")]
+#[cfg_attr(
+    all(
+        feature = "octomap",
+        feature = "pointcloud",
+        feature = "mesh",
+        feature = "footprints"
+    ),
+    expect(dead_code, reason = "used only when some format feature is off")
+)]
 fn missing(path: &Path, format: MapFormat, feature: &'static str) -> MapError {
     MapError::MissingFeature {
         path: path.to_path_buf(),

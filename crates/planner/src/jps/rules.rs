@@ -285,7 +285,7 @@ mod tests {
     }
 
     #[test]
-    #[allow(clippy::needless_range_loop, reason = "d indexes three tables")]
+    #[expect(clippy::needless_range_loop, reason = "d indexes three tables")]
     fn diagonal_first_successor_counts_match_nobes_et_al() {
         for corner_cutting in [false, true] {
             let rules = Rules::get(3, corner_cutting);

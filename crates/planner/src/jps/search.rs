@@ -126,11 +126,11 @@ impl Jps {
 
     /// Runs the search; returns the goal's node, the cost in `path.cost` and the counters in
     /// `path.stats`.
-    #[allow(
+    #[expect(
         clippy::too_many_arguments,
         reason = "the planner's parts, borrowed separately"
     )]
-    #[allow(
+    #[expect(
         clippy::too_many_lines,
         reason = "one best-first loop; relaxing, passing and tracing are functions already"
     )]
@@ -341,7 +341,7 @@ fn grow(extra: &mut Vec<Extra>, len: usize) {
 
 /// Offers `next`, reached from `node` at cost `ng` by a last move along `dir`: a better cost
 /// replaces its state, an equal one from a new direction adds that direction.
-#[allow(
+#[expect(
     clippy::too_many_arguments,
     reason = "the search's parts, borrowed separately"
 )]

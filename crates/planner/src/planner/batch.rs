@@ -218,8 +218,6 @@ impl InOrder {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use dastar_grid::{GridIndex, VoxelGrid};
     use nalgebra::Point3;

@@ -168,8 +168,6 @@ pub(crate) fn self_intersection(ring: &[[f64; 2]]) -> Option<[f64; 2]> {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use std::collections::BTreeSet;

@@ -120,8 +120,6 @@ fn wrap180(d: f64) -> f64 {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

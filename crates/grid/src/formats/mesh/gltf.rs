@@ -253,8 +253,6 @@ fn decode_base64(text: &str) -> Option<Vec<u8>> {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::{decode_base64, read};
 

@@ -389,8 +389,6 @@ fn malformed(path: &Path, message: impl Into<String>) -> GridError {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use nalgebra::Point3;

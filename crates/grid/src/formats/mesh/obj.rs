@@ -109,8 +109,6 @@ impl<R: BufRead> Read for GeometryOnly<R> {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

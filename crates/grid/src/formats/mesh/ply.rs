@@ -109,7 +109,10 @@ fn io(path: &Path, source: std::io::Error) -> GridError {
 }
 
 /// The vertices and triangles of the PLY file `path`.
-#[allow(clippy::too_many_lines)] // one pass over the elements, kept together
+#[expect(
+    clippy::too_many_lines,
+    reason = "one pass over the elements, kept together"
+)]
 pub(super) fn read(path: &Path) -> Result<TriangleMesh> {
     let mut r = BufReader::new(open(path)?);
     let PlyHeader {

@@ -276,8 +276,6 @@ fn ray_crossing(t: &[[f64; 3]; 3], py: f64, pz: f64) -> Option<f64> {
 }
 
 #[cfg(test)]
-// Tests may unwrap: a panic is the failure report (house rules).
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use nalgebra::Point3;

@@ -102,7 +102,7 @@ fn scalar(ty: &str, size: &str) -> Option<Scalar> {
 /// [`PointCloudError::Header`] naming the line: a missing or malformed `FIELDS`, `SIZE`,
 /// `TYPE`, `COUNT`, `POINTS` (or `WIDTH`/`HEIGHT`) or `DATA` line, lists of different lengths,
 /// an unknown type, or an unknown encoding.
-#[allow(clippy::too_many_lines, reason = "one match over the header keywords")]
+#[expect(clippy::too_many_lines, reason = "one match over the header keywords")]
 pub fn read_header<R: BufRead>(reader: &mut R) -> Result<PcdHeader, PointCloudError> {
     let mut len = 0u64;
     let mut line = Vec::new();
