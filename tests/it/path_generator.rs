@@ -540,10 +540,10 @@ fn curve_gap(a: &NurbsCurve, b: &NurbsCurve) -> f64 {
     one_way(&sa, &sb).max(one_way(&sb, &sa))
 }
 
-/// Issue 10 asks the curvature bound to keep α's effect. With one contrast for the whole curve,
-/// every Table-4 scene gave the same curve at α = 0 and α = 1 (a corner too tight even for equal
-/// weights flattened everything); per span, and with the legs' room counted in the bound, α
-/// still moves the curve where the corners have room.
+/// The curvature bound keeps α's effect (`docs/design.md`, decisions 7 and 13). One contrast for
+/// the whole curve would give the same curve at α = 0 and α = 1 on every Table-4 scene (a corner
+/// too tight even for equal weights would flatten everything); per span, and with the legs' room
+/// counted in the bound, α still moves the curve where the corners have room.
 #[test]
 fn alpha_still_moves_the_bounded_curve_on_table4_scenes() {
     let scenes = UrbanSceneConfig {
