@@ -262,7 +262,7 @@ impl Default for FlyConfig {
     ///   PID (see the module docs).
     /// - `waypoint_spacing_m = 1.0`: ours; about the waypoint density of the Original A\* row,
     ///   whose raw nodes are one cell (1–1.73 m) apart, 1.1 m on average on the paper's scenes.
-    ///   The triplet follower's speed grows with the spacing (see the README's Table 4): at the
+    ///   The triplet follower's speed grows with the spacing (see docs/paper.md, Table 4): at the
     ///   raw path's own 1.1–1.2 m, DA\* and Original A\* take the same time to within 3 %.
     /// - `triplet_reach = TripletReach::Clearance { gain: 3.0, min_m: 0.1, speed }` with
     ///   `speed = Some(DEFAULT_SLACK_SPEED)` ([`FlyConfig::DEFAULT_TRIPLET_REACH`]): ours; keeps
@@ -270,7 +270,7 @@ impl Default for FlyConfig {
     ///   and on the ten Table-4 scenes in a 3 m/s wind with 1 m/s gusts. The reach radius costs
     ///   1–2 % reach time against the paper's fixed 2 m (gain 2: 1–7 %, gain 1: 25–35 %); the
     ///   slack supervisor ([`SlackSpeed`], 1 /s, 0.3 m/s) adds 19–36 % on the ten Table-4 scenes,
-    ///   calm or windy (see the README's Table 4). Without it (`speed: None`) the calm scenes
+    ///   calm or windy (see docs/paper.md, Table 4). Without it (`speed: None`) the calm scenes
     ///   stay clear and the windy ones do not.
     /// - `time_limit_factor = 4.0`: ours; room for a follower slower than its reference says
     ///   (on 100 city flights the trajectory follower reached within 1.00 times the profile's

@@ -68,7 +68,7 @@ fn every_follower_keeps_the_uav_radius_on_random_scenes() {
 }
 
 /// The default follower (trajectory, time-optimal profile) in a 3 m/s steady wind with 1 m/s RMS
-/// gusts on three of the Table-4 scenes (all ten: the README's table): within 0.5 m of its
+/// gusts on three of the Table-4 scenes (all ten: docs/paper.md, Table 4): within 0.5 m of its
 /// curve and clear of the UAV radius.
 #[test]
 fn the_default_follower_holds_its_curve_in_wind() {
