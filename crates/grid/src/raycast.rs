@@ -111,6 +111,12 @@ impl VoxelRay {
         }
         let start = [0, 1, 2].map(|a| (from[a] - origin[a]) / resolution_m);
         let end = [0, 1, 2].map(|a| (to[a] - origin[a]) / resolution_m);
+        // Finite metres can still overflow in cell units (1e308 m at 0.1 m cells).
+        check_finite(
+            "ray start in the lattice's cell units",
+            &Point3::from(start),
+        )?;
+        check_finite("ray end in the lattice's cell units", &Point3::from(end))?;
         Self::in_cell_units(dims, start, end).ok_or(GridError::ZeroLengthRay {
             x: from.x,
             y: from.y,
@@ -253,7 +259,8 @@ impl VoxelRay {
     #[inline]
     fn advance(&mut self) -> bool {
         let t = self.t_next[0].min(self.t_next[1]).min(self.t_next[2]);
-        if t > 1.0 {
+        // Written to end the traversal on a NaN crossing time too.
+        if t > 1.0 || t.is_nan() {
             return false;
         }
         // `+` crossings at `t` first (the point at `t` is already in the new cell), then `−`
@@ -309,7 +316,7 @@ impl Iterator for VoxelRay {
                     }
                     // Still entering: only the crossings at the entry time may bring it in.
                     let t = self.t_next[0].min(self.t_next[1]).min(self.t_next[2]);
-                    if t > self.t_enter || !self.advance() {
+                    if t > self.t_enter || t.is_nan() || !self.advance() {
                         self.phase = Phase::Done;
                     }
                 }

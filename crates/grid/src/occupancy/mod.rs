@@ -206,8 +206,9 @@ impl OccupancyMap {
     /// cell updated once (see the [module docs](self)).
     ///
     /// # Errors
-    /// [`GridError::NonFinitePoint`] for the origin, [`GridError::NonFiniteSample`] naming the
-    /// first bad point, and [`GridError::InvalidSensorModel`] for a time that is not finite or is
+    /// [`GridError::NonFinitePoint`] for the origin (or an origin or point so far from the map
+    /// that its cell coordinates overflow), [`GridError::NonFiniteSample`] naming the first bad
+    /// point, and [`GridError::InvalidSensorModel`] for a time that is not finite or is
     /// earlier than the latest scan's; nothing is updated then.
     pub fn insert_scan_at(
         &mut self,
@@ -224,8 +225,22 @@ impl OccupancyMap {
             });
         }
         crate::error::check_finite_samples(points)?;
-        self.now_s = time_s;
+        // Finite metres can still overflow in cell units; refuse before any update.
         let start = self.to_cell_units(origin);
+        check_finite(
+            "sensor origin in the map's cell units",
+            &Point3::from(start),
+        )?;
+        if let Some(p) = points
+            .iter()
+            .find(|&&p| !self.to_cell_units(p).iter().all(|v| v.is_finite()))
+        {
+            check_finite(
+                "scan point in the map's cell units",
+                &Point3::from(self.to_cell_units(*p)),
+            )?;
+        }
+        self.now_s = time_s;
         for &p in points {
             self.mark_ray(origin, start, p);
         }

@@ -303,3 +303,33 @@ fn octomap_files_round_trip_the_three_states() {
         .unwrap_err();
     assert!(matches!(err, GridError::Io { .. }), "{err}");
 }
+
+#[test]
+fn a_scan_from_beyond_the_cell_range_is_refused_without_updating() {
+    let mut map = OccupancyMap::new(
+        Point3::origin(),
+        Point3::new(4.0, 4.0, 4.0),
+        0.1,
+        SensorModel::default(),
+    )
+    .unwrap();
+    let far = Point3::new(1e308, 1e308, 1e308);
+    let err = map
+        .insert_scan(far, &[Point3::new(1.0, 1.0, 1.0)])
+        .unwrap_err();
+    assert!(
+        matches!(err, GridError::NonFinitePoint { .. }),
+        "got {err:?}"
+    );
+    let err = map
+        .insert_scan(
+            Point3::new(1.0, 1.0, 1.0),
+            &[Point3::new(2.0, 2.0, 2.0), far],
+        )
+        .unwrap_err();
+    assert!(
+        matches!(err, GridError::NonFinitePoint { .. }),
+        "got {err:?}"
+    );
+    assert_eq!(map.observed_cells(), 0);
+}

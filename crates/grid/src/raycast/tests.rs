@@ -309,3 +309,20 @@ proptest! {
         prop_assert_eq!(fast, slow);
     }
 }
+
+#[test]
+fn a_ray_whose_cell_coordinates_overflow_is_refused_not_walked_forever() {
+    let far = Point3::new(1e308, 1e308, 1e308);
+    let err = VoxelRay::new([8, 8, 8], 0.1, Point3::origin(), far, Point3::origin()).unwrap_err();
+    assert!(
+        matches!(err, GridError::NonFinitePoint { .. }),
+        "got {err:?}"
+    );
+}
+
+#[test]
+fn a_nan_crossing_time_ends_the_traversal() {
+    // Cell units out of range for f64 arithmetic, as only the crate-private path can pass them.
+    let ray = VoxelRay::in_cell_units([8, 8, 8], [f64::INFINITY; 3], [0.0; 3]);
+    assert_eq!(ray.map_or(0, Iterator::count), 0);
+}
