@@ -92,6 +92,9 @@ def objects() -> dict[str, Any]:
     short_flight = ds.simulate(np.array([[0.0, 0.0, 1.0], [0.5, 0.0, 1.0]]), max_time_s=0.05)
     flown = ds.fly(scene, START, GOAL, max_time_s=30.0)
     raw_flown = ds.fly(scene, START, GOAL, smooth=False, max_time_s=0.5)
+    scanned = ds.OccupancyMap((0, 0, 0, 8, 8, 4), 0.5)
+    scanned.insert_scan((1.0, 1.0, 1.0), np.array([[6.0, 6.0, 2.0], [3.0, 7.0, 1.0]]))
+    ranged = ds.OccupancyMap((0, 0, 0, 4, 4, 2), 0.25, max_range_m=2.0, decay_per_s=0.5)
     scratch = Path(tempfile.mkdtemp(prefix="dastar-fuzz-"))
     atexit.register(shutil.rmtree, scratch, ignore_errors=True)
     return {
@@ -109,6 +112,7 @@ def objects() -> dict[str, Any]:
         "GuidanceModel": [ds.GuidanceModel(), ds.GuidanceModel(mass_kg=2.0, gravity=0.0)],
         "Flight": [flight, short_flight],
         "FlyResult": [flown, raw_flown],
+        "OccupancyMap": [scanned, ranged],
         "scratch": scratch,
     }
 
@@ -568,6 +572,30 @@ FUZZ: dict[str, Spec] = {
     "time_optimal": Spec(PROFILE_PARAMS),
     "trapezoidal": Spec(PROFILE_PARAMS),
     "write_mcap": Spec({"path": out_path(), "result": either(st.one_of(instances("FlyResult"), instances("Flight")))}, paths=True),
+    # --- OccupancyMap
+    "OccupancyMap.__new__": Spec(
+        {
+            "bounds": either(st.tuples(num(-5, 5), num(-5, 5), num(-5, 5), num(0, 10), num(0, 10), num(0, 10))),
+            "resolution": resolution(),
+            "prob_hit": either(num(0, 1)),
+            "prob_miss": either(num(0, 1)),
+            "clamp_min": either(num(0, 1)),
+            "clamp_max": either(num(0, 1)),
+            "threshold": either(num(0, 1)),
+            "max_range_m": either(st.one_of(st.none(), num(0, 20))),
+            "decay_per_s": either(num(0, 2)),
+        }
+    ),
+    "OccupancyMap.load_octomap": Spec({"path": map_path()}, paths=True),
+    "OccupancyMap.insert_scan": Spec(
+        {"origin": point(), "points": either(float_array(8, lo=-3.0, hi=10.0)), "time_s": either(st.one_of(st.none(), num(0, 100)))},
+        receiver="OccupancyMap",
+    ),
+    "OccupancyMap.classify": Spec({"points": either(float_array(8))}, receiver="OccupancyMap"),
+    "OccupancyMap.log_odds": Spec({"points": either(float_array(8))}, receiver="OccupancyMap"),
+    "OccupancyMap.to_grid": Spec({"unknown": names("occupied", "free")}, receiver="OccupancyMap"),
+    "OccupancyMap.save_octomap": Spec({"path": out_path()}, receiver="OccupancyMap", paths=True),
+    "OccupancyMap.observed": Spec(receiver="OccupancyMap"),
     # --- VoxelGrid
     "VoxelGrid.__new__": Spec({"occupancy": either(occupancy()), "resolution": resolution(), "origin": point(-1e3, 1e3)}),
     "VoxelGrid.load_3dmap": Spec({"path": map_path()}, paths=True),

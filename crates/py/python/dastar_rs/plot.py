@@ -58,7 +58,7 @@ def _bounds_of_grid(grid: ds.VoxelGrid) -> tuple[float, ...]:
 
 def _lines(result: Any) -> tuple[list[tuple[str, np.ndarray, dict[str, Any]]], Optional[ds.VoxelGrid]]:
     """The polylines to draw (label, ``(N, 3)`` points, style) and the planning grid."""
-    raw: Optional[ds.Path] = None
+    raw: Optional[ds.PlannedPath] = None
     curve: Optional[ds.NurbsCurve] = None
     flight: Optional[ds.Flight] = None
     waypoints: Optional[ds.Waypoints] = None
@@ -66,7 +66,7 @@ def _lines(result: Any) -> tuple[list[tuple[str, np.ndarray, dict[str, Any]]], O
         raw, curve, flight, waypoints = result.raw, result.curve, result.flight, result.waypoints
     elif isinstance(result, ds.PipelineResult):
         raw, curve, waypoints = result.raw, result.curve, result.waypoints
-    elif isinstance(result, ds.Path):
+    elif isinstance(result, ds.PlannedPath):
         raw = result
     elif isinstance(result, ds.Flight):
         flight = result
@@ -85,7 +85,7 @@ def _lines(result: Any) -> tuple[list[tuple[str, np.ndarray, dict[str, Any]]], O
 
 
 def run(
-    result: Union[ds.FlyResult, ds.PipelineResult, ds.Path, ds.Flight],
+    result: Union[ds.FlyResult, ds.PipelineResult, ds.PlannedPath, ds.Flight],
     ax: Optional[Union[Axes, Sequence[Axes]]] = None,
     *,
     scene: Optional[Union[ds.Scene, ds.ObstacleWorld, ds.VoxelGrid]] = None,
