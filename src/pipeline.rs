@@ -75,7 +75,7 @@
 use std::time::{Duration, Instant};
 
 use dastar_grid::{Certificate, ObstacleWorld, Scene, VoxelGrid};
-use dastar_nurbs::{NurbsCurve, SmoothingConfig, Trajectory, time_optimal};
+use dastar_nurbs::{NurbsCurve, SmoothingConfig, SpeedLimits, Trajectory, time_optimal};
 use dastar_planner::{PlannedPath, Planner, Waypoints, simplify};
 use nalgebra::Point3;
 
@@ -497,10 +497,7 @@ impl Pipeline {
     /// # Errors
     /// [`Error::Nurbs`] as [`dastar_nurbs::time_optimal`] and [`dastar_nurbs::trapezoidal`].
     pub fn speed_profile(&self, curve: &NurbsCurve) -> Result<Trajectory> {
-        if curve.degree() == 1 {
-            return legs::legs_profile(curve, &self.config.speed);
-        }
-        Ok(time_optimal(curve, &self.config.speed)?)
+        speed_profile(curve, &self.config.speed)
     }
 
     /// Fits the curve through `waypoints` at `alpha` and samples it for certification.
@@ -620,6 +617,19 @@ fn insert_control_point(
         }
     }
     false
+}
+
+/// The time-optimal speed profile over `curve` under `limits`, as [`Pipeline::speed_profile`]
+/// computes it: a degree-1 curve (straight legs) comes to rest at every corner and is
+/// time-optimal on each leg; any other curve gets [`dastar_nurbs::time_optimal`].
+///
+/// # Errors
+/// [`Error::Nurbs`] as [`dastar_nurbs::time_optimal`] and [`dastar_nurbs::trapezoidal`].
+pub fn speed_profile(curve: &NurbsCurve, limits: &SpeedLimits) -> Result<Trajectory> {
+    if curve.degree() == 1 {
+        return legs::legs_profile(curve, limits);
+    }
+    Ok(time_optimal(curve, limits)?)
 }
 
 #[cfg(test)]

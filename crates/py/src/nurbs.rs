@@ -8,7 +8,7 @@
 use dastar::nalgebra::{Point3, Vector3};
 use dastar::nurbs::{
     KnotKind, LimitNorm, NurbsCurve, NurbsError, SmoothingConfig, SpeedLimits, Trajectory,
-    time_optimal, trapezoidal,
+    trapezoidal,
 };
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
@@ -429,7 +429,8 @@ pub fn py_time_optimal(
 ) -> PyResult<PyTrajectory> {
     let limits = speed_limits(py, v_max, a_max, samples, max_spacing_m, norm)?;
     let curve = &curve.get().inner;
-    detach(py, || time_optimal(curve, &limits)).map(PyTrajectory::from)
+    // A degree-1 curve (straight legs) comes to rest at every corner, as the path generator's.
+    detach(py, || dastar::pipeline::speed_profile(curve, &limits)).map(PyTrajectory::from)
 }
 
 /// The curvature-limited trapezoidal profile along `curve`, at rest at both ends: the baseline,

@@ -5,7 +5,8 @@ use std::sync::{Mutex, PoisonError};
 
 use dastar::fly::{trajectory_reference, trajectory_reference_along};
 use dastar::nalgebra::Point3;
-use dastar::nurbs::{NurbsCurve, SpeedLimits, time_optimal};
+use dastar::nurbs::{NurbsCurve, SpeedLimits};
+use dastar::pipeline::speed_profile;
 use dastar::quadsim::{Reference, SimConfig, SimError, TimedReference};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -140,7 +141,8 @@ fn simulate_source(
                     |m| &mut m.timed,
                     |_| true,
                     || {
-                        let profile = time_optimal(curve, &SpeedLimits::default())?;
+                        // A straight-legs curve comes to rest at its corners, as the path generator flies it.
+                        let profile = speed_profile(curve, &SpeedLimits::default())?;
                         Ok(trajectory_reference_along(curve, &profile)?)
                     },
                 )?;

@@ -93,6 +93,16 @@ def test_bang_coast_bang_on_a_straight_line() -> None:
     assert short.max_speed_mps == pytest.approx(2 * math.sqrt(2), rel=0.01)
 
 
+def test_straight_legs_come_to_rest_at_their_corner() -> None:
+    """An L of two 10 m legs as a degree-1 curve: at rest at the corner, so twice the time of one
+    10 m leg (2·√(10/2) s each, short of v_max = 5), and never faster than the corner allows."""
+    legs = NurbsCurve([[0, 0, 1], [10, 0, 1], [10, 10, 1]], [1, 1, 1], [0, 0, 0.5, 1, 1], 1)
+    traj = time_optimal(legs, v_max=5.0, a_max=2.0, samples=400)
+    assert traj.duration_s == pytest.approx(2 * 2 * math.sqrt(5), rel=0.01)
+    at_corner = np.argmin(np.linalg.norm(traj.position - [10.0, 0.0, 1.0], axis=1))
+    assert np.linalg.norm(traj.velocity[at_corner]) < 0.1
+
+
 @settings(max_examples=25)
 @given(st.floats(0.5, 15.0), st.floats(0.3, 8.0), st.floats(0.0, 1.0), st.sampled_from(["euclidean", "per_axis"]))
 def test_time_optimal_is_never_slower(city_curve: NurbsCurve, v_max: float, a_max: float, alpha: float, norm: str) -> None:

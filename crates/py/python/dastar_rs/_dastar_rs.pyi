@@ -944,7 +944,9 @@ def time_optimal(
     norm: _Norm = "euclidean",
 ) -> Trajectory:
     """The minimum-time traversal of ``curve``, at rest at both ends, under ``|v| <= v_max``
-    (m/s) and ``|a| <= a_max`` (m/s², tangential and centripetal together): the convex
+    (m/s) and ``|a| <= a_max`` (m/s², tangential and centripetal together). A degree-1 curve
+    (the path generator's straight legs) also comes to rest at every corner where it turns,
+    and is minimum-time on each leg between them. Otherwise: the convex
     second-order-cone program over ``b(s) = ṡ²`` (Verscheure et al. 2009; Lipp & Boyd 2014)
     on ``samples`` evenly spaced arc lengths (more on a long path: at most ``max_spacing_m``
     apart; ``None`` for exactly ``samples``), solved with clarabel. Both limits hold at every
