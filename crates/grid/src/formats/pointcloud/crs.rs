@@ -111,6 +111,10 @@ fn from_geokeys(entries: &[las::crs::GeoTiffKeyEntry]) -> Result<LasUnits, Point
                 "projected CRS EPSG:{code} without a linear unit key, so its unit is unknown here"
             ));
         }
+        // A geographic CRS key without a model type still means degrees.
+        (None, None) if key(2048).is_some() => {
+            return unknown("a geographic CRS (GeographicTypeGeoKey, degrees)".to_owned());
+        }
         (None, None) => return Ok(LasUnits::metres()),
     };
     let vertical = match key(4099) {
@@ -324,5 +328,27 @@ mod tests {
         let err = from_wkt(r#"GEOGCS["WGS 84",UNIT["degree",0.0174532925199433]]"#).unwrap_err();
         assert!(err.to_string().contains("geographic"), "{err}");
         assert!(from_wkt("PROJCS[\"broken\"").is_err());
+    }
+
+    fn geokey(id: u16, value: u16) -> las::crs::GeoTiffKeyEntry {
+        las::crs::GeoTiffKeyEntry {
+            id,
+            data: GeoTiffData::U16(value),
+        }
+    }
+
+    #[test]
+    fn geotiff_keys_in_degrees_are_refused_with_or_without_a_model_type() {
+        for keys in [
+            vec![geokey(1024, 2), geokey(2048, 4326)],
+            vec![geokey(2048, 4326)],
+        ] {
+            let err = from_geokeys(&keys).unwrap_err();
+            assert!(err.to_string().contains("geographic"), "{err}");
+        }
+        let feet =
+            from_geokeys(&[geokey(1024, 1), geokey(3072, 2994), geokey(3076, 9002)]).unwrap();
+        assert!((feet.horizontal_m - 0.3048).abs() < 1e-15);
+        assert!(from_geokeys(&[]).is_ok());
     }
 }

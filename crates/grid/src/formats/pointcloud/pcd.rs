@@ -228,7 +228,9 @@ pub fn for_each_point(path: &Path, visit: &mut dyn FnMut([f64; 3])) -> Result<()
     match header.encoding {
         PcdEncoding::Binary => {
             check_len(expected, data_len, header.points)?;
-            let per_block = (1usize << 16) / size.max(1) + 1;
+            // At most the declared points: with none, a huge declared record allocates nothing.
+            let per_block = ((1usize << 16) / size.max(1) + 1)
+                .min(usize::try_from(header.points).unwrap_or(usize::MAX));
             let mut block = vec![0u8; per_block * size];
             let mut done = 0u64;
             while done < header.points {
