@@ -115,6 +115,12 @@ impl OccupancyMap {
             });
         }
         let first = min.map(|v| (v / resolution_m).floor());
+        // Finite metres can overflow in cell units (1e10 m at 1e-300 m cells).
+        check_finite("map min corner in cell units", &first)?;
+        check_finite(
+            "map max corner in cell units",
+            &max.map(|v| (v / resolution_m).ceil()),
+        )?;
         let cells = [0, 1, 2].map(|a| ((max[a] / resolution_m).ceil() - first[a]).max(1.0));
         let origin = first * resolution_m;
         Self::with_cells(cells, resolution_m, origin, model)

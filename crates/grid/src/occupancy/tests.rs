@@ -333,3 +333,18 @@ fn a_scan_from_beyond_the_cell_range_is_refused_without_updating() {
     );
     assert_eq!(map.observed_cells(), 0);
 }
+
+#[test]
+fn bounds_whose_cell_coordinates_overflow_are_refused() {
+    let err = OccupancyMap::new(
+        Point3::new(1e10, 1e10, 1e10),
+        Point3::new(2e10, 2e10, 2e10),
+        1e-300,
+        SensorModel::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, GridError::NonFinitePoint { .. }),
+        "got {err:?}"
+    );
+}
