@@ -27,6 +27,7 @@ __all__ = [
     "NoPathError",
     "NurbsCurve",
     "ObstacleWorld",
+    "OccupancyMap",
     "Pipeline",
     "PipelineResult",
     "PlannedPath",
