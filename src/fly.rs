@@ -67,7 +67,7 @@ pub use compare::{
 };
 pub use config::{FlyConfig, SlackSpeed, TripletReach};
 pub use once::{Follower, OneFlight, fly_once};
-pub use report::{FlyFiles, write_fly, write_fly_variant};
+pub use report::{FlyFiles, flight_metrics_json, write_fly, write_fly_variant};
 
 pub use crate::plot::plot_run;
 pub use crate::reproduce::table4::{

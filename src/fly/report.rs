@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use dastar_quadsim::{
-    Box3, LineStyle, McapLog, Outcome, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW,
+    Box3, FlightMetrics, LineStyle, McapLog, Outcome, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW,
 };
 use nalgebra::Point3;
 use serde_json::json;
@@ -167,14 +167,47 @@ pub(crate) fn outcome_name(o: Outcome) -> &'static str {
     }
 }
 
+/// A flight's metrics as one JSON object: every field of [`FlightMetrics`] under its own name,
+/// and `outcome`. This is the one JSON form of a flight's metrics: the rows of `dastar fly`, the
+/// MCAP logs' metrics and Python's `Flight.metrics` are all built from it. A non-finite number
+/// is `null`, as JSON has no NaN.
+///
+/// ```
+/// use dastar::fly::flight_metrics_json;
+/// use dastar::nalgebra::Point3;
+/// use dastar::quadsim::{Flight, FlightMetrics, Outcome};
+///
+/// let flight = Flight {
+///     t_s: vec![0.0, 1.0],
+///     states: vec![[0.0; 13], { let mut s = [0.0; 13]; s[0] = 1.0; s[3] = 1.0; s }],
+///     outcome: Outcome::Reached,
+///     reach_time_s: Some(1.0),
+///     dt_s: 1.0,
+///     steps: 1,
+/// };
+/// let reference = [Point3::origin(), Point3::new(1.0, 0.0, 0.0)];
+/// let metrics = FlightMetrics::compute(&flight, &reference, None)?;
+/// let json = flight_metrics_json(&metrics, "reached");
+/// assert_eq!(json["outcome"], "reached");
+/// assert_eq!(json["distance_m"], 1.0);
+/// assert!(json["min_clearance_m"].is_null());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn flight_metrics_json(metrics: &FlightMetrics, outcome: &str) -> serde_json::Value {
+    let mut value = serde_json::to_value(metrics).unwrap_or_else(|_| json!({}));
+    if let Some(map) = value.as_object_mut() {
+        map.insert("outcome".to_owned(), json!(outcome));
+    }
+    value
+}
+
 /// A flown row as JSON: its [`FlightMetrics`](dastar_quadsim::FlightMetrics) (the form
 /// Python's `Flight.metrics` shares) with the outcome, the plan's length and waypoints, the
 /// profile's duration and the time limit.
 fn row_json(r: &FlyRow) -> serde_json::Value {
-    let mut value = serde_json::to_value(r.metrics).unwrap_or_else(|_| json!({}));
+    let mut value = flight_metrics_json(&r.metrics, outcome_name(r.outcome));
     if let Some(map) = value.as_object_mut() {
         for (key, v) in [
-            ("outcome", json!(outcome_name(r.outcome))),
             ("plan_length_m", json!(r.plan_length_m)),
             ("waypoints", json!(r.waypoints.len())),
             ("profile_duration_s", json!(r.profile_duration_s)),

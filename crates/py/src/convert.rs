@@ -383,3 +383,44 @@ pub fn vectors_array<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     shaped_array(py, &[vectors.len(), 3], flat_vectors(vectors))
 }
+
+/// A JSON value as the Python object `json.loads` would give: `None`, `bool`, `int` for
+/// integers, `float`, `str`, `list` and `dict`.
+fn json_to_py<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use pyo3::IntoPyObjectExt as _;
+    use serde_json::Value;
+    match value {
+        Value::Null => Ok(py.None().into_bound(py)),
+        Value::Bool(b) => b.into_bound_py_any(py),
+        Value::Number(n) => match (n.as_i64(), n.as_u64(), n.as_f64()) {
+            (Some(i), _, _) => i.into_bound_py_any(py),
+            (None, Some(u), _) => u.into_bound_py_any(py),
+            (None, None, f) => f.unwrap_or(f64::NAN).into_bound_py_any(py),
+        },
+        Value::String(s) => s.into_bound_py_any(py),
+        Value::Array(items) => {
+            let list = pyo3::types::PyList::empty(py);
+            for item in items {
+                list.append(json_to_py(py, item)?)?;
+            }
+            Ok(list.into_any())
+        }
+        Value::Object(_) => json_object_to_dict(py, value).map(Bound::into_any),
+    }
+}
+
+/// A JSON object as a Python `dict` (see [`json_to_py`] for the values); anything but an object
+/// is a `TypeError`.
+pub(crate) fn json_object_to_dict<'py>(
+    py: Python<'py>,
+    value: &serde_json::Value,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let serde_json::Value::Object(map) = value else {
+        return Err(PyTypeError::new_err("expected a JSON object"));
+    };
+    let dict = pyo3::types::PyDict::new(py);
+    for (key, item) in map {
+        dict.set_item(key, json_to_py(py, item)?)?;
+    }
+    Ok(dict)
+}

@@ -2,7 +2,7 @@
 //! `Flight` that `simulate` (in [`crate::simulate`]) and `fly` return, and the simulation settings
 //! they take.
 
-use dastar::fly::{FlyConfig, measure_flight};
+use dastar::fly::{FlyConfig, flight_metrics_json, measure_flight};
 use dastar::grid::ObstacleWorld;
 use dastar::nalgebra::{Point3, Vector3};
 use dastar::quadsim::{
@@ -13,9 +13,10 @@ use numpy::{PyArray2, PyArrayDyn};
 use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde_json::json;
 
-use crate::convert::{Int, float_vector, int_text, rows_array, shaped_array, whole};
+use crate::convert::{
+    Int, float_vector, int_text, json_object_to_dict, rows_array, shaped_array, whole,
+};
 use crate::detach;
 use crate::errors::{PyDastarError, invalid_input};
 
@@ -168,26 +169,10 @@ pub(crate) fn outcome_name(o: Outcome) -> &'static str {
 }
 
 impl PyFlight {
-    /// The metrics as a JSON object (also what `/metrics` holds).
+    /// The metrics as a JSON object (also what `/metrics` holds): the facade's one JSON form
+    /// of a flight's metrics.
     pub(crate) fn metrics_json(&self) -> serde_json::Value {
-        let m = &self.metrics;
-        json!({
-            "outcome": outcome_name(self.flight.outcome),
-            "distance_m": m.distance_m,
-            "reach_time_s": m.reach_time_s,
-            "duration_s": m.duration_s,
-            "max_speed_mps": m.max_speed_mps,
-            "mean_speed_mps": m.mean_speed_mps,
-            "distance_mean_speed_mps": m.distance_mean_speed_mps,
-            "max_tracking_error_m": m.max_tracking_error_m,
-            "rms_tracking_error_m": m.rms_tracking_error_m,
-            "min_clearance_m": m.min_clearance_m,
-            "clearance_lower_bound_m": m.clearance_lower_bound_m,
-            "uav_radius_m": m.uav_radius_m,
-            "safety_violations": m.safety_violations,
-            "time_inside_radius_s": m.time_inside_radius_s,
-            "log_spacing_m": m.log_spacing_m,
-        })
+        flight_metrics_json(&self.metrics, outcome_name(self.flight.outcome))
     }
 }
 
@@ -226,24 +211,7 @@ impl PyFlight {
     /// between logged positions).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let m = &self.metrics;
-        let out = PyDict::new(py);
-        out.set_item("outcome", outcome_name(self.flight.outcome))?;
-        out.set_item("distance_m", m.distance_m)?;
-        out.set_item("reach_time_s", m.reach_time_s)?;
-        out.set_item("duration_s", m.duration_s)?;
-        out.set_item("max_speed_mps", m.max_speed_mps)?;
-        out.set_item("mean_speed_mps", m.mean_speed_mps)?;
-        out.set_item("distance_mean_speed_mps", m.distance_mean_speed_mps)?;
-        out.set_item("max_tracking_error_m", m.max_tracking_error_m)?;
-        out.set_item("rms_tracking_error_m", m.rms_tracking_error_m)?;
-        out.set_item("min_clearance_m", m.min_clearance_m)?;
-        out.set_item("clearance_lower_bound_m", m.clearance_lower_bound_m)?;
-        out.set_item("uav_radius_m", m.uav_radius_m)?;
-        out.set_item("safety_violations", m.safety_violations)?;
-        out.set_item("time_inside_radius_s", m.time_inside_radius_s)?;
-        out.set_item("log_spacing_m", m.log_spacing_m)?;
-        Ok(out)
+        json_object_to_dict(py, &self.metrics_json())
     }
 
     fn __len__(&self) -> usize {

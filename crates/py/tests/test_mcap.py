@@ -55,10 +55,9 @@ def test_fly_result_log_has_every_topic_and_schema(run, tmp_path: Path) -> None:
     assert schemas["/uav/trajectory"] == "foxglove.PosesInFrame"
     assert {"foxglove.SceneUpdate", "foxglove.FrameTransform", "foxglove.PosesInFrame"} <= set(schemas.values())
     assert counts["/uav/pose"] > 10
-    m = run.flight.metrics
     assert metrics["outcome"] == "reached"
-    for key in ("distance_m", "reach_time_s", "max_speed_mps", "mean_speed_mps", "min_clearance_m"):
-        assert metrics[key] == pytest.approx(m[key]), key
+    # The log holds the one JSON form of the metrics that Flight.metrics is read from, exactly.
+    assert metrics == run.flight.metrics
 
 
 def test_a_flight_alone_logs_pose_and_metrics(tmp_path: Path) -> None:
