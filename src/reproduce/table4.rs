@@ -9,6 +9,7 @@ use dastar_quadsim::{FlightMetrics, Outcome};
 
 use crate::fly::report::{fmt_opt, outcome_name};
 use crate::fly::{FailedVariant, FlyConfig, Variant, fly_comparison};
+use crate::reproduce::Stats;
 use crate::{Error, Result};
 
 /// A row of the paper's Table 4.
@@ -174,7 +175,9 @@ pub fn table4(config: &Table4Config, mut on_map: impl FnMut(&Table4Map)) -> Resu
     })
 }
 
-/// Means over the maps of one variant.
+/// One variant's flights summarised: how many flew and reached, and the minimum, maximum and mean
+/// of each metric over them. This is the one summary of Table 4: `dastar reproduce table4` prints
+/// it and Python's `sweep.table4` calls it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Table4Summary {
     /// The variant.
@@ -183,24 +186,76 @@ pub struct Table4Summary {
     pub flown: usize,
     /// Of those, maps where the goal was reached.
     pub reached: usize,
-    /// Mean distance flown, m.
-    pub distance_m: f64,
-    /// Mean reach time over the reached maps, s (`None` if none reached).
-    pub reach_time_s: Option<f64>,
-    /// Mean of the maximum speeds, m/s.
-    pub max_speed_mps: f64,
-    /// Mean of the time-averaged speeds, m/s.
-    pub mean_speed_mps: f64,
-    /// Mean of the maximum tracking errors, m.
-    pub max_tracking_error_m: f64,
-    /// Mean of the RMS tracking errors, m.
-    pub rms_tracking_error_m: f64,
-    /// Smallest clearance over all maps, m.
-    pub min_clearance_m: Option<f64>,
+    /// Distance flown, m (`None` if none flew).
+    pub distance_m: Option<Stats>,
+    /// Reach time over the reached flights, s (`None` if none reached).
+    pub reach_time_s: Option<Stats>,
+    /// The flights' maximum speeds, m/s.
+    pub max_speed_mps: Option<Stats>,
+    /// The flights' time-averaged speeds, m/s.
+    pub mean_speed_mps: Option<Stats>,
+    /// The flights' maximum tracking errors, m.
+    pub max_tracking_error_m: Option<Stats>,
+    /// The flights' RMS tracking errors, m.
+    pub rms_tracking_error_m: Option<Stats>,
+    /// The flights' minimum clearances, m (over the flights that measured one).
+    pub min_clearance_m: Option<Stats>,
     /// Maps on which the flight came inside the UAV radius of an obstacle.
     pub maps_with_violations: usize,
     /// Time inside the UAV radius, summed over the maps, s.
     pub time_inside_radius_s: f64,
+}
+
+impl Table4Summary {
+    /// The summary of `variant`'s flown rows, each its outcome and metrics.
+    ///
+    /// ```
+    /// use dastar::fly::{Table4Summary, Variant};
+    /// use dastar::quadsim::Outcome;
+    /// # use dastar::nalgebra::Point3;
+    /// # use dastar::quadsim::{Flight, FlightMetrics};
+    /// # let flight = Flight {
+    /// #     t_s: vec![0.0, 2.0],
+    /// #     states: vec![[0.0; 13], { let mut s = [0.0; 13]; s[0] = 2.0; s[3] = 1.0; s }],
+    /// #     outcome: Outcome::Reached,
+    /// #     reach_time_s: Some(2.0),
+    /// #     dt_s: 2.0,
+    /// #     steps: 1,
+    /// # };
+    /// # let reference = [Point3::origin(), Point3::new(2.0, 0.0, 0.0)];
+    /// # let metrics = FlightMetrics::compute(&flight, &reference, None)?;
+    /// // `metrics`: a flight of 2 m that reached its goal after 2 s.
+    /// let mut timed_out = metrics;
+    /// timed_out.reach_time_s = None;
+    /// let rows = [(Outcome::Reached, &metrics), (Outcome::TimedOut, &timed_out)];
+    /// let summary = Table4Summary::of_rows(Variant::DaStarTrajectory, rows);
+    /// assert_eq!((summary.flown, summary.reached), (2, 1));
+    /// assert_eq!(summary.distance_m.map(|s| s.mean), Some(2.0));
+    /// assert_eq!(summary.reach_time_s.map(|s| s.count), Some(1));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn of_rows<'a>(
+        variant: Variant,
+        rows: impl IntoIterator<Item = (Outcome, &'a FlightMetrics)>,
+    ) -> Self {
+        let rows: Vec<(Outcome, &FlightMetrics)> = rows.into_iter().collect();
+        let stats =
+            |f: fn(&FlightMetrics) -> Option<f64>| Stats::of(rows.iter().filter_map(|r| f(r.1)));
+        Self {
+            variant,
+            flown: rows.len(),
+            reached: rows.iter().filter(|r| r.0 == Outcome::Reached).count(),
+            distance_m: stats(|m| Some(m.distance_m)),
+            reach_time_s: stats(|m| m.reach_time_s),
+            max_speed_mps: stats(|m| Some(m.max_speed_mps)),
+            mean_speed_mps: stats(|m| Some(m.mean_speed_mps)),
+            max_tracking_error_m: stats(|m| Some(m.max_tracking_error_m)),
+            rms_tracking_error_m: stats(|m| Some(m.rms_tracking_error_m)),
+            min_clearance_m: stats(|m| m.min_clearance_m),
+            maps_with_violations: rows.iter().filter(|r| r.1.safety_violations > 0).count(),
+            time_inside_radius_s: rows.iter().map(|r| r.1.time_inside_radius_s).sum(),
+        }
+    }
 }
 
 impl Table4 {
@@ -209,33 +264,13 @@ impl Table4 {
         Variant::ALL
             .iter()
             .map(|&variant| {
-                let rows: Vec<_> = self
-                    .maps
-                    .iter()
-                    .flat_map(|m| m.rows.iter().filter(|r| r.0 == variant))
-                    .collect();
-                let n = rows.len().max(1) as f64;
-                let mean =
-                    |f: fn(&FlightMetrics) -> f64| rows.iter().map(|r| f(&r.2)).sum::<f64>() / n;
-                let reach: Vec<f64> = rows.iter().filter_map(|r| r.2.reach_time_s).collect();
-                Table4Summary {
-                    variant,
-                    flown: rows.len(),
-                    reached: rows.iter().filter(|r| r.1 == Outcome::Reached).count(),
-                    distance_m: mean(|m| m.distance_m),
-                    reach_time_s: (!reach.is_empty())
-                        .then(|| reach.iter().sum::<f64>() / reach.len() as f64),
-                    max_speed_mps: mean(|m| m.max_speed_mps),
-                    mean_speed_mps: mean(|m| m.mean_speed_mps),
-                    max_tracking_error_m: mean(|m| m.max_tracking_error_m),
-                    rms_tracking_error_m: mean(|m| m.rms_tracking_error_m),
-                    min_clearance_m: rows
+                let rows = self.maps.iter().flat_map(|m| {
+                    m.rows
                         .iter()
-                        .filter_map(|r| r.2.min_clearance_m)
-                        .reduce(f64::min),
-                    maps_with_violations: rows.iter().filter(|r| r.2.safety_violations > 0).count(),
-                    time_inside_radius_s: rows.iter().map(|r| r.2.time_inside_radius_s).sum(),
-                }
+                        .filter(move |r| r.0 == variant)
+                        .map(|r| (r.1, &r.2))
+                });
+                Table4Summary::of_rows(variant, rows)
             })
             .collect()
     }
@@ -251,20 +286,21 @@ impl Table4 {
             self.config.seed + self.config.maps as u64,
         );
         s.push_str("| Variant | Reached | Distance (m) | Reach time (s) | Max speed (m/s) | Mean speed (m/s) | Max track err (m) | RMS track err (m) | Min clearance (m) | Maps inside radius |\n|---|---|---|---|---|---|---|---|---|---|\n");
+        let mean = |s: Option<Stats>| s.map(|s| s.mean);
         for r in self.summary() {
             let _ = writeln!(
                 s,
-                "| {} | {}/{} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {} | {} |",
+                "| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 r.variant.label(),
                 r.reached,
                 r.flown,
-                r.distance_m,
-                fmt_opt(r.reach_time_s, 2),
-                r.max_speed_mps,
-                r.mean_speed_mps,
-                r.max_tracking_error_m,
-                r.rms_tracking_error_m,
-                fmt_opt(r.min_clearance_m, 3),
+                fmt_opt(mean(r.distance_m), 2),
+                fmt_opt(mean(r.reach_time_s), 2),
+                fmt_opt(mean(r.max_speed_mps), 2),
+                fmt_opt(mean(r.mean_speed_mps), 2),
+                fmt_opt(mean(r.max_tracking_error_m), 3),
+                fmt_opt(mean(r.rms_tracking_error_m), 3),
+                fmt_opt(r.min_clearance_m.map(|c| c.min), 3),
                 r.maps_with_violations,
             );
         }

@@ -85,6 +85,7 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::stats, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::table2_summary, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::table4_summary, m)?)?;
     m.add("DastarError", py.get_type::<errors::DastarError>())?;
     let invalid_input: &Bound<'_, PyType> = errors::invalid_input_type(py)?;
     m.add("InvalidInputError", invalid_input)?;

@@ -4,6 +4,8 @@
 
 use std::time::Duration;
 
+use dastar::fly::{Table4Summary, Variant};
+use dastar::quadsim::{FlightMetrics, Outcome};
 use dastar::reproduce::{MapRun, Stats, Table2, Table2Config, Table2Planner};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -144,4 +146,79 @@ pub fn table2_summary(
             Ok(dict)
         })
         .collect()
+}
+
+/// Table 4's summary of one variant's flights, [`Table4Summary::of_rows`], for
+/// `sweep.table4`: `variant` is the flights' variant key (`"dastar_trajectory"`, ...), `outcomes` are the flights' `"reached"` or `"timed_out"`, and `metrics_json`
+/// is a JSON list of their `Flight.metrics` objects (other keys are ignored; a missing value is
+/// `null`). Returns `flown`, `reached`, `maps_with_violations`, `time_inside_radius_s`, and per
+/// metric `(min, max, mean, count)` or `None`.
+///
+/// # Errors
+/// `InvalidInputError` for an unknown variant, lists of different lengths, an unknown outcome or
+/// metrics that do not
+/// read as flight metrics (the reason names the field).
+#[pyfunction]
+#[pyo3(name = "_table4_summary", signature = (variant, outcomes, metrics_json))]
+#[expect(
+    clippy::needless_pass_by_value,
+    reason = "pyo3 hands list arguments over as owned vectors"
+)]
+pub fn table4_summary<'py>(
+    py: Python<'py>,
+    variant: &str,
+    outcomes: Vec<String>,
+    metrics_json: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let variant = Variant::ALL
+        .into_iter()
+        .find(|v| v.key() == variant)
+        .ok_or_else(|| {
+            let keys: Vec<&str> = Variant::ALL.iter().map(|v| v.key()).collect();
+            invalid_input(
+                py,
+                format!("table4_summary: variant must be one of {keys:?}, got '{variant}'"),
+            )
+        })?;
+    let metrics: Vec<FlightMetrics> = serde_json::from_str(metrics_json)
+        .map_err(|e| invalid_input(py, format!("table4_summary: flight metrics: {e}")))?;
+    if metrics.len() != outcomes.len() {
+        return Err(invalid_input(
+            py,
+            format!(
+                "table4_summary: expected as many outcomes as metrics, got {} and {}",
+                outcomes.len(),
+                metrics.len()
+            ),
+        ));
+    }
+    let outcomes = outcomes
+        .iter()
+        .map(|o| match o.as_str() {
+            "reached" => Ok(Outcome::Reached),
+            "timed_out" => Ok(Outcome::TimedOut),
+            other => Err(invalid_input(
+                py,
+                format!("table4_summary: outcome must be 'reached' or 'timed_out', got '{other}'"),
+            )),
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let s = Table4Summary::of_rows(variant, outcomes.into_iter().zip(&metrics));
+    let dict = PyDict::new(py);
+    dict.set_item("flown", s.flown)?;
+    dict.set_item("reached", s.reached)?;
+    for (name, stats) in [
+        ("distance_m", s.distance_m),
+        ("reach_time_s", s.reach_time_s),
+        ("max_speed_mps", s.max_speed_mps),
+        ("mean_speed_mps", s.mean_speed_mps),
+        ("max_tracking_error_m", s.max_tracking_error_m),
+        ("rms_tracking_error_m", s.rms_tracking_error_m),
+        ("min_clearance_m", s.min_clearance_m),
+    ] {
+        dict.set_item(name, stats_tuple(stats))?;
+    }
+    dict.set_item("maps_with_violations", s.maps_with_violations)?;
+    dict.set_item("time_inside_radius_s", s.time_inside_radius_s)?;
+    Ok(dict)
 }

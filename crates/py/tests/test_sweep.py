@@ -2,6 +2,7 @@
 chunking, resumable from parquet, and the command line gives the same table."""
 
 import io
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -311,3 +312,33 @@ def test_table4_summarises_the_four_variants() -> None:
     d = rows[rows.variant == "dastar_trajectory"]
     assert table.reach_time_s_mean[3] == pytest.approx(d.reach_time_s.mean())
     assert table.min_clearance_m_min[3] == d.min_clearance_m.min()
+    for i, variant in enumerate(sweep.VARIANTS["fly"]):
+        v = rows[rows.variant == variant]
+        assert table.reached[i] == int((v.outcome == "reached").sum())
+        for name in sweep.TABLE4_METRICS:
+            x = v[name].to_numpy(float)
+            x = x[np.isfinite(x)]  # numpy's statistics, not ours
+            assert table[f"{name}_mean"][i] == pytest.approx(x.mean(), rel=1e-12), (variant, name)
+            assert table[f"{name}_max"][i] == pytest.approx(x.max(), rel=1e-12), (variant, name)
+
+
+def test_table4_is_summarised_by_the_rust_reproduction() -> None:
+    from dastar_rs._dastar_rs import _table4_summary
+
+    flights = [ds.simulate(np.array([[0.0, 0.0, 2.0], [length, 0.0, 2.0]])) for length in (10.0, 20.0)]
+    metrics = [f.metrics for f in flights]
+    summary = _table4_summary("dastar_trajectory", [f.outcome for f in flights], json.dumps(metrics))
+    assert summary["flown"] == 2 and summary["reached"] == 2
+    distances = [m["distance_m"] for m in metrics]
+    assert summary["distance_m"] == (min(distances), max(distances), sum(distances) / 2, 2)
+    assert summary["min_clearance_m"] is None  # no obstacles were known
+    assert summary["maps_with_violations"] == 0
+    with pytest.raises(ds.InvalidInputError, match="variant"):
+        _table4_summary("dastar", ["reached"], json.dumps(metrics[:1]))
+    with pytest.raises(ds.InvalidInputError, match="as many outcomes"):
+        _table4_summary("dastar_trajectory", ["reached"], json.dumps(metrics))
+    with pytest.raises(ds.InvalidInputError, match="outcome"):
+        _table4_summary("dastar_trajectory", ["landed"], json.dumps(metrics[:1]))
+    with pytest.raises(ds.InvalidInputError, match="distance_m"):
+        _table4_summary("dastar_trajectory", ["reached"], json.dumps([{"outcome": "reached"}]))
+

@@ -30,7 +30,7 @@ use crate::{Flight, Result, SimError};
 ///   [`compute_with_radius`](Self::compute_with_radius)): the number of separate stretches of
 ///   consecutive logged states whose clearance is below the radius, and the time spent below it
 ///   (the clearance interpolated linearly between logged states).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FlightMetrics {
     /// Distance flown, m.
     pub distance_m: f64,

@@ -47,6 +47,7 @@ __all__ = [
     "_project_lonlat",
     "_stats",
     "_table2_summary",
+    "_table4_summary",
 ]
 
 _Point = Sequence[SupportsFloat]
@@ -1518,6 +1519,12 @@ def _table2_summary(
     ``dastar_ms`` and ``reduction_pct`` as ``(min, max, mean, count)`` over the runs that
     succeeded (None if none did), and ``astar_failures`` and ``dastar_failures``. A run whose
     ``time_ms`` is None failed."""
+
+def _table4_summary(variant: str, outcomes: Sequence[str], metrics_json: str) -> dict[str, Any]:
+    """Table 4's summary of one variant's flights: ``flown``, ``reached``,
+    ``maps_with_violations``, ``time_inside_radius_s``, and per metric ``(min, max, mean,
+    count)`` (None if no flight has it). ``metrics_json`` is a JSON list of the flights'
+    ``Flight.metrics`` objects."""
 
 @final
 class OccupancyMap:

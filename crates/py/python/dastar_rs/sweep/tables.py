@@ -3,16 +3,17 @@ count or per flown variant."""
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Sequence
 from typing import Any, Optional, Union
 
 import pandas as pd  # type: ignore[import-untyped]
 
-from dastar_rs._dastar_rs import _table2_summary
+from dastar_rs._dastar_rs import _table2_summary, _table4_summary
 
 from .params import VARIANTS
-from .stats import ci95, summarize
+from .stats import ci95
 from .study import run
 
 
@@ -119,10 +120,31 @@ def table4(
         out=out,
         progress=progress,
     )
-    flown = df[df["error"].isna()]
     by = ["variant", *params]
-    table = summarize(flown, by, TABLE4_METRICS).rename(columns={"n": "flown"})
-    reached = flown.groupby(by, sort=False)["reached"].sum().astype(int).rename("reached").reset_index()
     counts = df.groupby(by, sort=False).size().rename("scenes").reset_index()
-    table = counts.merge(reached, on=by, how="left").merge(table, on=by, how="left")
+    table = counts.merge(table4_rows(df[df["error"].isna()], by), on=by, how="left")
     return (table, df) if rows else table
+
+
+def table4_rows(flown: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
+    """Table 4 from the flown rows of task ``fly``, one row per group of ``by`` (the variant
+    first): summarised by ``dastar reproduce table4``'s own summary (which flights count, the
+    minimum, maximum and mean), with the 95 % confidence half-widths of :func:`ci95` beside
+    them."""
+    by = list(by)
+    records = []
+    for key, group in flown.groupby(by, sort=False):
+        summary = _table4_summary(key[0], [str(o) for o in group["outcome"]], _metrics_json(group))
+        rec: dict[str, Any] = {**dict(zip(by, key)), "reached": summary["reached"], "flown": summary["flown"]}
+        for name in TABLE4_METRICS:
+            lo, hi, mean, _ = summary[name] or (float("nan"),) * 4
+            rec.update({f"{name}_mean": mean, f"{name}_ci95": ci95(group[name])[1], f"{name}_min": lo, f"{name}_max": hi})
+        records.append(rec)
+    return pd.DataFrame(records, columns=None if records else [*by, "reached", "flown"])
+
+
+def _metrics_json(group: pd.DataFrame) -> str:
+    """The numeric columns of ``group``, the flight metrics among them, as the JSON list of
+    objects the Rust summary reads (a missing value is ``null``; other columns are ignored)."""
+    records = group.select_dtypes(include="number").to_dict("records")
+    return json.dumps([{k: None if pd.isna(v) else v for k, v in r.items()} for r in records])
