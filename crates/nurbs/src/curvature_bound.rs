@@ -103,11 +103,27 @@ pub(crate) fn bezier_piece(
 /// The piece is the whole knot span, however short `[t0, t1]`: its derivatives are formed once
 /// at the span's scale, so a sliver beside a knot loses no precision. Infinite where the curve
 /// stops (`C′ = 0`); NaN only for non-finite input.
+#[cfg(test)]
 pub(crate) fn max_curvature(
+    q: &Piece,
+    degree: usize,
+    range: (f64, f64),
+    tolerance: f64,
+) -> (f64, f64) {
+    max_curvature_above(q, degree, range, tolerance, f64::NEG_INFINITY)
+}
+
+/// As [`max_curvature`], but a search whose largest remaining bound falls to `floor` stops
+/// there and returns that bound (so at most `floor`, and still an upper bound): where only
+/// whether the piece exceeds `floor` matters, or a maximum over pieces already stands at
+/// `floor`, the halvings that would tighten a bound below it are skipped. With `floor = −∞`
+/// this is [`max_curvature`].
+pub(crate) fn max_curvature_above(
     q: &Piece,
     degree: usize,
     (t0, t1): (f64, f64),
     tolerance: f64,
+    floor: f64,
 ) -> (f64, f64) {
     let piece = Polynomials::new(q, degree);
     let mut best = (f64::NEG_INFINITY, t0);
@@ -129,8 +145,9 @@ pub(crate) fn max_curvature(
         if node.bound.is_nan() {
             return (f64::NAN, best.1);
         }
-        if node.bound <= target(best.0) {
-            // The largest bound left is close enough: done (it stays for the result).
+        if node.bound <= target(best.0).max(floor) {
+            // The largest bound left is close enough, or cannot matter: done (it stays for
+            // the result).
             open.push(node);
             break;
         }

@@ -14,6 +14,8 @@ use crate::{NurbsError, Result};
 mod arc_length;
 mod curvature;
 
+pub(crate) use curvature::SPAN_TOLERANCE;
+
 pub use arc_length::{ARC_LENGTH_TOLERANCE, MAX_ARC_LENGTH_SAMPLES};
 
 /// The highest derivative order [`NurbsCurve::derivatives`] computes (curvature needs 2).

@@ -13,6 +13,7 @@
 
 use nalgebra::Point3;
 
+use crate::curve::SPAN_TOLERANCE;
 use crate::knots::{check_distinct, check_finite_points};
 use crate::{
     KnotKind, MAX_DEGREE, NurbsCurve, NurbsError, Result, chord_length_knots, clamped_uniform_knots,
@@ -452,7 +453,9 @@ fn bound_curvature(
     degree: usize,
     bound: f64,
 ) -> Result<NurbsCurve> {
-    if eq8.max_curvature().0 <= bound {
+    // Only whether the curve keeps the bound matters here, so spans stop once their bound
+    // falls to it.
+    if eq8.max_span_curvature(|_| false, bound, crate::CURVATURE_TOLERANCE) <= bound {
         return Ok(eq8);
     }
     let log_ratios: Vec<f64> = weights.windows(2).map(|w| (w[1] / w[0]).ln()).collect();
@@ -470,8 +473,10 @@ fn bound_curvature(
     };
     let flat = fit(&|_| 0.0)?;
     // Span offset s is shaped by control points s ..= s + degree, so by ratios s .. s + degree.
+    // A span is tight when its bound reaches `bound`; one that falls below it needs no
+    // tighter bound.
     let tight: Vec<bool> = flat
-        .span_max_curvatures()
+        .span_max_curvatures_above(bound.next_down())
         .iter()
         .map(|&k| k >= bound)
         .collect();
@@ -488,14 +493,7 @@ fn bound_curvature(
     }
     let fit_at = |lambda: f64| fit(&|j| if tight_ratio[j] { 0.0 } else { lambda });
     // The sharpest span that is not tight (tight spans keep their flat shape for every λ).
-    let sharpest = |curve: &NurbsCurve| {
-        curve
-            .span_max_curvatures()
-            .iter()
-            .zip(&tight)
-            .filter(|&(_, &t)| !t)
-            .fold(0.0, |m: f64, (&k, _)| m.max(k))
-    };
+    let sharpest = |curve: &NurbsCurve| curve.max_span_curvature(|s| tight[s], 0.0, SPAN_TOLERANCE);
     let full = fit_at(1.0)?;
     let k1 = sharpest(&full);
     if k1 <= bound {

@@ -115,18 +115,56 @@ impl NurbsCurve {
     /// entry `s` is span `degree + s`, the interval `[knots[degree + s], knots[degree + s + 1]]`
     /// that control points `s ..= s + degree` shape (`NaN` never occurs: a cusp is `∞`; an empty
     /// span, from a repeated knot, reports 0).
+    #[cfg(test)]
     pub(crate) fn span_max_curvatures(&self) -> Vec<f64> {
+        self.span_max_curvatures_above(f64::NEG_INFINITY)
+    }
+
+    /// As [`span_max_curvatures`](Self::span_max_curvatures), except that a span whose bound
+    /// falls to `floor` is not tightened further: its entry is then some upper bound at most
+    /// `floor`. Whether a span's entry exceeds `floor` is still decided by a bound.
+    pub(crate) fn span_max_curvatures_above(&self, floor: f64) -> Vec<f64> {
         (self.degree..self.control_points.len())
-            .map(|span| {
-                let (a, b) = (self.knots[span], self.knots[span + 1]);
-                if b > a {
-                    let k = self.max_curvature_in_span(span, a, b, SPAN_TOLERANCE).0;
-                    if k.is_nan() { f64::INFINITY } else { k }
-                } else {
-                    0.0
-                }
-            })
+            .map(|span| self.span_bound(span, floor, SPAN_TOLERANCE))
             .collect()
+    }
+
+    /// The largest entry of [`span_max_curvatures`](Self::span_max_curvatures) over the spans
+    /// `s` with `skip(s)` false (0 for none), or, when that largest is at most `floor`, some
+    /// upper bound of it at most `floor`. A span whose bound falls to `floor` or to the largest
+    /// entry found so far is not tightened further, since it cannot raise the maximum: on a
+    /// long curve of mostly gentle spans this skips most of the work.
+    ///
+    /// `tolerance` is that of the span bounds: [`SPAN_TOLERANCE`] for the entries of
+    /// [`span_max_curvatures`](Self::span_max_curvatures), [`crate::CURVATURE_TOLERANCE`] for
+    /// [`max_curvature`](Self::max_curvature)'s.
+    pub(crate) fn max_span_curvature(
+        &self,
+        skip: impl Fn(usize) -> bool,
+        floor: f64,
+        tolerance: f64,
+    ) -> f64 {
+        let mut max = 0.0_f64;
+        for s in 0..self.control_points.len() - self.degree {
+            if !skip(s) {
+                max = max.max(self.span_bound(self.degree + s, floor.max(max), tolerance));
+            }
+        }
+        max
+    }
+
+    /// Span `span`'s curvature bound to `tolerance`, or some bound at most `floor` once one
+    /// falls to it (∞ at a cusp, 0 for an empty span).
+    fn span_bound(&self, span: usize, floor: f64, tolerance: f64) -> f64 {
+        let (a, b) = (self.knots[span], self.knots[span + 1]);
+        if b > a {
+            let k = self
+                .max_curvature_in_span_above(span, a, b, tolerance, floor)
+                .0;
+            if k.is_nan() { f64::INFINITY } else { k }
+        } else {
+            0.0
+        }
     }
 
     /// κ at `u` evaluated as the polynomial of span `span` (its one-sided value at a knot).
@@ -139,6 +177,19 @@ impl NurbsCurve {
     /// `tolerance`: the piece as a rational Bézier curve, bounded by
     /// [`curvature_bound::max_curvature`].
     fn max_curvature_in_span(&self, span: usize, a: f64, b: f64, tolerance: f64) -> (f64, f64) {
+        self.max_curvature_in_span_above(span, a, b, tolerance, f64::NEG_INFINITY)
+    }
+
+    /// As [`max_curvature_in_span`](Self::max_curvature_in_span), stopping once the bound falls
+    /// to `floor` ([`curvature_bound::max_curvature_above`]).
+    fn max_curvature_in_span_above(
+        &self,
+        span: usize,
+        a: f64,
+        b: f64,
+        tolerance: f64,
+        floor: f64,
+    ) -> (f64, f64) {
         // The whole span's piece, searched on [a, b]: formed at the span's scale, a sliver
         // beside a knot keeps its precision.
         let (lo, hi) = (self.knots[span], self.knots[span + 1]);
@@ -150,8 +201,13 @@ impl NurbsCurve {
             (lo, hi),
         );
         let to_t = |u: f64| ((u - lo) / (hi - lo)).clamp(0.0, 1.0);
-        let (kappa, t) =
-            curvature_bound::max_curvature(&piece, self.degree, (to_t(a), to_t(b)), tolerance);
+        let (kappa, t) = curvature_bound::max_curvature_above(
+            &piece,
+            self.degree,
+            (to_t(a), to_t(b)),
+            tolerance,
+            floor,
+        );
         (kappa, (lo + (hi - lo) * t).clamp(a, b))
     }
 }
@@ -159,7 +215,7 @@ impl NurbsCurve {
 /// Relative tolerance of the span bounds the weights' contrast search compares with the
 /// clearance bound: it stops within 2 % of that bound anyway, and every value is still an upper
 /// bound, so the fitted curve keeps the bound whatever the tolerance.
-const SPAN_TOLERANCE: f64 = 1e-3;
+pub(crate) const SPAN_TOLERANCE: f64 = 1e-3;
 
 /// `|C' × C''| / |C'|³`, infinite where `C' = 0`.
 #[inline]

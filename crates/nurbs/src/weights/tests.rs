@@ -4,6 +4,7 @@
 )]
 
 use super::*;
+use crate::curve::SPAN_TOLERANCE;
 use approx::assert_relative_eq;
 
 fn config(alpha: f64) -> SmoothingConfig {
@@ -638,4 +639,49 @@ fn density_weights_rejects_alpha_out_of_range() {
         density_weights(&[0.0, 0.1], &[0.0, 1.5], 0.5, 10.0, 1e-3),
         Err(NurbsError::InvalidInput { name: "alphas", .. })
     ));
+}
+
+#[test]
+fn pruned_span_maxima_decide_as_the_full_bounds_do() {
+    // Curves of gentle and sharp spans: the zig-zag under every α, and its equal-weight form.
+    let (points, d_obs) = pinned_zig_zag();
+    let knots = chord_length_knots(&points, 3).unwrap();
+    let mut curves =
+        vec![NurbsCurve::new(3, points.clone(), vec![1.0; points.len()], knots).unwrap()];
+    for alpha in [0.0, 0.5, 1.0] {
+        curves.push(NurbsCurve::from_waypoints(&points, &d_obs, &config(alpha)).unwrap());
+    }
+    for curve in &curves {
+        let full = curve.span_max_curvatures();
+        let max = full.iter().copied().fold(0.0, f64::max);
+        // With no floor the running maximum only skips spans that cannot raise it.
+        let pruned = curve.max_span_curvature(|_| false, 0.0, SPAN_TOLERANCE);
+        assert_relative_eq!(pruned, max, max_relative = 1e-12);
+        let skip_first = curve.max_span_curvature(|s| s == 0, 0.0, SPAN_TOLERANCE);
+        let rest = full[1..].iter().copied().fold(0.0, f64::max);
+        assert_relative_eq!(skip_first, rest, max_relative = 1e-12);
+        for floor in [0.5 * max, 0.99 * max, 1.01 * max, 2.0 * max] {
+            // Above the floor: the full maximum. At most the floor: a bound, so the full
+            // maximum (within its tolerance of the true one) is at most the floor to that
+            // tolerance.
+            let at_floor = curve.max_span_curvature(|_| false, floor, SPAN_TOLERANCE);
+            if at_floor > floor {
+                assert_relative_eq!(at_floor, max, max_relative = 1e-12);
+            } else {
+                assert!(
+                    max <= floor * (1.0 + SPAN_TOLERANCE) + 1e-9,
+                    "{max} vs {floor}"
+                );
+            }
+            let entries = curve.span_max_curvatures_above(floor);
+            for (&k, &f) in entries.iter().zip(&full) {
+                if k > floor {
+                    assert_relative_eq!(k, f, max_relative = 1e-12);
+                } else {
+                    assert!(f <= floor * (1.0 + SPAN_TOLERANCE) + 1e-9, "{f} vs {floor}");
+                }
+            }
+        }
+        assert!(max > 0.0, "the zig-zag turns");
+    }
 }
