@@ -8,13 +8,16 @@
 //! reported time divided by 10 (criterion also reports it as a throughput in paths per second).
 //! Targets: under 5 ms per path for the whole generator, under 1 ms for 10,000 points.
 //!
+//! The city group generates one corner-to-corner path across the 1 km `Scene::city` (seed 0,
+//! 1 m cells, planned once outside the timed part): simplify, fit and certify.
+//!
 //! Run with `cargo bench --bench pipeline`.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
-use dastar::grid::{UrbanSceneConfig, paper_scene};
+use dastar::grid::{CityConfig, Scene, UrbanSceneConfig, paper_scene};
 use dastar::nalgebra::Point3;
 use dastar::pipeline::{Pipeline, PipelineConfig};
 use dastar::planner::PlannedPath;
@@ -89,6 +92,27 @@ fn path_generator(c: &mut Criterion) {
     group.finish();
 }
 
+fn city_path_generator(c: &mut Criterion) {
+    let scene = Scene::city(&CityConfig::default(), 0).expect("the default city generates");
+    let mut pipeline = Pipeline::from_scene(&scene, PipelineConfig::default())
+        .expect("the default pipeline builds");
+    let raw = pipeline
+        .run_without_speed_profile(Point3::new(10.5, 10.5, 5.5), Point3::new(989.5, 989.5, 5.5))
+        .expect("the corner-to-corner query plans")
+        .raw;
+    let mut group = c.benchmark_group("path-generator/city-1km");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(20));
+    group.bench_function("corner-to-corner/simplify+fit+certify", |b| {
+        b.iter_batched(
+            || raw.clone(),
+            |raw| black_box(pipeline.smooth_path(raw).expect("certifies")),
+            BatchSize::SmallInput,
+        );
+    });
+    group.finish();
+}
+
 fn nurbs_evaluation(c: &mut Criterion) {
     let scenes = scenes();
     let (pipeline, raw) = &scenes[0];
@@ -118,5 +142,10 @@ fn nurbs_evaluation(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, path_generator, nurbs_evaluation);
+criterion_group!(
+    benches,
+    path_generator,
+    city_path_generator,
+    nurbs_evaluation
+);
 criterion_main!(benches);
