@@ -211,8 +211,12 @@ impl NurbsCurve {
         let (min, max) = self.domain();
         let mut params = Vec::with_capacity(n);
         params.push(min);
+        // The lengths increase, so each inversion starts from the last point whose length it
+        // knows: a short quadrature and a close first guess instead of a search from the
+        // panel's start.
+        let mut known = None;
         for k in 1..n - 1 {
-            params.push(self.invert(total * k as f64 / (n - 1) as f64));
+            params.push(self.invert_after(total * k as f64 / (n - 1) as f64, &mut known));
         }
         params.push(max);
         Ok(params)
@@ -271,6 +275,99 @@ impl NurbsCurve {
                 u = newton;
                 // In the quadratic regime the step leaves a residual of about
                 // |s''|·(f/s')²/2 ≲ f²/(2·panel length) ≤ 5e-13 of the panel: accept it unchecked.
+                if f.abs() <= 1e-6 * e.length {
+                    break;
+                }
+            } else {
+                u = 0.5 * (lo + hi);
+            }
+        }
+        u
+    }
+}
+
+/// A point of the curve whose arc length is known: panel `panel`, parameter `u`, length `s`
+/// from the panel's start, and the speed `|C'(u)|` there.
+#[derive(Debug, Clone, Copy)]
+struct KnownPoint {
+    panel: usize,
+    u: f64,
+    s: f64,
+    speed: f64,
+}
+
+impl NurbsCurve {
+    /// As [`invert`](Self::invert) for a length `s` at least that of the last call's `known`
+    /// point, and updates it: the panel is found by stepping forward from the known one, the
+    /// integral starts at the known point (its length is exact up to rounding: a sum of
+    /// quadratures over the panel's pieces, each at least as accurate as the panel's own), and
+    /// the first guess steps from it at its speed. Same tolerance and safeguards as `invert`.
+    fn invert_after(&self, s: f64, known: &mut Option<KnownPoint>) -> f64 {
+        let table = self.table();
+        let (min, max) = self.domain();
+        if s <= 0.0 || table.panels.is_empty() {
+            return min;
+        }
+        if s >= table.total {
+            return max;
+        }
+        let k = match *known {
+            Some(p) if table.panels[p.panel].start <= s => {
+                let mut k = p.panel;
+                while k + 1 < table.panels.len() && table.panels[k + 1].start <= s {
+                    k += 1;
+                }
+                k
+            }
+            _ => table
+                .panels
+                .partition_point(|p| p.start <= s)
+                .saturating_sub(1),
+        };
+        let e = table.panels[k];
+        if e.length <= 0.0 {
+            return e.a;
+        }
+        let target = (s - e.start).clamp(0.0, e.length);
+        let tol = 1e-12 * table.total;
+        // f(u) = s_from + ∫_from^u |C'| − target on [lo, hi] ⊆ [a, b].
+        let (mut from_u, mut from_s, mut u) = match *known {
+            Some(p) if p.panel == k && p.s <= target && p.speed > 0.0 => {
+                (p.u, p.s, p.u + (target - p.s) / p.speed)
+            }
+            _ => (e.a, 0.0, e.a + (e.b - e.a) * (target / e.length)),
+        };
+        let (mut lo, mut hi) = (from_u, e.b);
+        if !(u >= lo && u <= hi) {
+            u = 0.5 * (lo + hi);
+        }
+        for _ in 0..100 {
+            let s_u = from_s + self.gauss_legendre(e.span, from_u, u);
+            let f = s_u - target;
+            let speed = self.speed_in_span(e.span, u);
+            *known = Some(KnownPoint {
+                panel: k,
+                u,
+                s: s_u,
+                speed,
+            });
+            if f.abs() <= tol {
+                break;
+            }
+            if f < 0.0 {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(lo.abs()).max(1.0) {
+                break;
+            }
+            (from_u, from_s) = (u, s_u);
+            let newton = u - f / speed;
+            if speed > 0.0 && newton > lo && newton < hi {
+                u = newton;
+                // As in `invert`: in the quadratic regime the step's residual is below
+                // 5e-13 of the panel.
                 if f.abs() <= 1e-6 * e.length {
                     break;
                 }

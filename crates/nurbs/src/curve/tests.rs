@@ -825,3 +825,23 @@ mod max_curvature {
         ));
     }
 }
+
+#[test]
+fn arc_length_sampling_agrees_with_single_inversions() {
+    // Consecutive inversions start from the last known point; each must land where an
+    // inversion from scratch does, dense or sparse, on curves of every kind here.
+    for c in [wiggly(), quarter_circle(2.0), line()] {
+        let total = c.arc_length();
+        for n in [2, 3, 40, 5_000] {
+            let params = c.parameters_by_arc_length(n).unwrap();
+            assert_eq!(params.len(), n);
+            for (k, &u) in params.iter().enumerate() {
+                let s = total * k as f64 / (n - 1) as f64;
+                let alone = c.parameter_at_length(s).unwrap();
+                let gap = c.arc_length_between(alone, u).unwrap().abs();
+                assert!(gap <= 1e-10 * total, "n = {n}, sample {k}: {gap} m apart");
+            }
+            assert!(params.windows(2).all(|w| w[0] <= w[1]), "increasing");
+        }
+    }
+}
