@@ -232,57 +232,11 @@ impl NurbsCurve {
         self.evaluate(&params)
     }
 
-    /// The parameter at arc length `s ∈ [0, total]`.
+    /// The parameter at arc length `s ∈ [0, total]`: the cached table finds the quadrature
+    /// panel that holds `s`, and inside it Newton's method on `s(u) − s`, safeguarded by
+    /// bisection ([`invert_after`](Self::invert_after) with no known point).
     fn invert(&self, s: f64) -> f64 {
-        let table = self.table();
-        let (min, max) = self.domain();
-        if s <= 0.0 || table.panels.is_empty() {
-            return min;
-        }
-        if s >= table.total {
-            return max;
-        }
-        // The last panel whose cumulative start is ≤ s.
-        let k = table
-            .panels
-            .partition_point(|p| p.start <= s)
-            .saturating_sub(1);
-        let e = table.panels[k];
-        if e.length <= 0.0 {
-            return e.a;
-        }
-        let target = (s - e.start).clamp(0.0, e.length);
-        let tol = 1e-12 * table.total;
-        // f(u) = ∫_a^u |C'| − target on [a, b], kept bracketed by [lo, hi].
-        let (mut lo, mut hi) = (e.a, e.b);
-        let mut u = e.a + (e.b - e.a) * (target / e.length);
-        for _ in 0..100 {
-            let f = self.gauss_legendre(e.span, e.a, u) - target;
-            if f.abs() <= tol {
-                break;
-            }
-            if f < 0.0 {
-                lo = u;
-            } else {
-                hi = u;
-            }
-            if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(lo.abs()).max(1.0) {
-                break;
-            }
-            let speed = self.speed_in_span(e.span, u);
-            let newton = u - f / speed;
-            if speed > 0.0 && newton > lo && newton < hi {
-                u = newton;
-                // In the quadratic regime the step leaves a residual of about
-                // |s''|·(f/s')²/2 ≲ f²/(2·panel length) ≤ 5e-13 of the panel: accept it unchecked.
-                if f.abs() <= 1e-6 * e.length {
-                    break;
-                }
-            } else {
-                u = 0.5 * (lo + hi);
-            }
-        }
-        u
+        self.invert_after(s, &mut None)
     }
 }
 
@@ -297,11 +251,14 @@ struct KnownPoint {
 }
 
 impl NurbsCurve {
-    /// As [`invert`](Self::invert) for a length `s` at least that of the last call's `known`
-    /// point, and updates it: the panel is found by stepping forward from the known one, the
-    /// integral starts at the known point (its length is exact up to rounding: a sum of
-    /// quadratures over the panel's pieces, each at least as accurate as the panel's own), and
-    /// the first guess steps from it at its speed. Same tolerance and safeguards as `invert`.
+    /// The parameter at arc length `s ∈ [0, total]`, starting from `known`, the last point whose
+    /// length a call found, when `s` lies at or past it in its panel, and updating it. The panel
+    /// is found by stepping forward from the known one (by bisection of the table otherwise);
+    /// inside it, Newton's method on `s(u) − s` with `s'(u) = |C'(u)|`, kept on a bracketing
+    /// interval by bisection (so it converges even where the curve stops), to about `1e-12` of
+    /// the length. Each integral starts at the last point evaluated, whose length is a sum of
+    /// quadratures over pieces of the panel (each at least as accurate as the panel's own), and
+    /// the first guess steps from the known point at its speed.
     fn invert_after(&self, s: f64, known: &mut Option<KnownPoint>) -> f64 {
         let table = self.table();
         let (min, max) = self.domain();
@@ -366,8 +323,8 @@ impl NurbsCurve {
             let newton = u - f / speed;
             if speed > 0.0 && newton > lo && newton < hi {
                 u = newton;
-                // As in `invert`: in the quadratic regime the step's residual is below
-                // 5e-13 of the panel.
+                // In the quadratic regime the step leaves a residual of about
+                // |s''|·(f/s')²/2 ≲ f²/(2·panel length) ≤ 5e-13 of the panel: accept it unchecked.
                 if f.abs() <= 1e-6 * e.length {
                     break;
                 }
