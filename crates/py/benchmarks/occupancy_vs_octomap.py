@@ -112,11 +112,15 @@ def main() -> None:
         t_ours, ours = best_of(args.repeats, ours_run)
         t_octo, tree = best_of(args.repeats, octomap_run)
         theirs_cells = octomap_cells(tree, res)
-        cells = np.unique(np.concatenate([ours.observed()[0], theirs_cells]), axis=0)
+        # One entry per cell: OctoMap's centres are float32, so the two lists are merged by
+        # cell key, not by centre.
+        keys = np.unique(np.floor(np.concatenate([ours.observed()[0], theirs_cells]) / res), axis=0)
+        cells = (keys + 0.5) * res
         mine = ours.classify(cells)
         theirs = octomap_classify(tree, cells)
         differ = mine != theirs
         kinds = {}
+        on_face = face_ends(points, keys[differ & (mine >= 0) & (theirs >= 0)], res)
         for m, t in zip(mine[differ], theirs[differ]):
             kinds[(int(m), int(t))] = kinds.get((int(m), int(t)), 0) + 1
         names = {-1: "unknown", 0: "free", 1: "occupied"}
@@ -129,6 +133,22 @@ def main() -> None:
         )
         for (m, t), n in sorted(kinds.items()):
             print(f"    {n} cells dastar {names[m]}, OctoMap {names[t]}")
+        print(
+            f"    of the free/occupied ones, {on_face} beside a return that lies exactly on a cell "
+            "face (OctoMap keys the end point itself; dastar ends the ray in the cell it reaches "
+            "the point in)"
+        )
+
+
+def face_ends(points: np.ndarray, keys: np.ndarray, res: float) -> int:
+    """How many of the cells ``keys`` touch a return lying exactly on a face between cells."""
+    count = 0
+    for key in keys:
+        lo, hi = key * res, (key + 1) * res
+        near = np.all((points >= lo - 1e-9) & (points <= hi + 1e-9), axis=1)
+        q = points[near] / res
+        count += bool(np.any(np.abs(q - np.round(q)) < 1e-9))
+    return count
 
 
 if __name__ == "__main__":
