@@ -13,6 +13,8 @@
 //! - [`FlightMetrics`]: distance, reach time, maximum and mean speed, tracking error against the
 //!   reference curve, minimum clearance through a callback.
 //! - [`McapLog`]: Foxglove-ready MCAP logs of a run.
+//! - [`Lidar`] and [`DepthCamera`] ([`sensor`]): simulated range scans of any [`RayWorld`],
+//!   cast in parallel with the same result for any thread count.
 //!
 //! This crate knows nothing of grids, planners or NURBS: the `dastar` facade converts its paths
 //! and trajectories into [`Reference`]s and wires the obstacle distance into the metrics.
@@ -57,6 +59,7 @@ mod log;
 mod metrics;
 mod nearest;
 mod reference;
+pub mod sensor;
 mod sim;
 mod state;
 mod wind;
@@ -79,6 +82,9 @@ pub use log::{
 };
 pub use metrics::FlightMetrics;
 pub use reference::{Reference, ReferenceSample, TimedReference};
+pub use sensor::{
+    DepthCamera, DepthCameraConfig, Lidar, LidarConfig, MAX_SCAN_RAYS, RayWorld, Scan, SensorPose,
+};
 pub use sim::{
     Flight, MAX_LOGGED_STATES, MAX_SIM_DT_S, MAX_SIM_STEPS, Outcome, SimConfig, simulate,
 };

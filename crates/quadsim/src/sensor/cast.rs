@@ -1,0 +1,79 @@
+//! Casting a fan of rays in parallel, with a result that does not depend on the thread count.
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use super::noise::RangeNoise;
+use super::{RayWorld, Scan, SensorPose};
+use crate::{Result, SimError};
+
+/// Rays per rayon task: large enough that scheduling costs little next to the casting, small
+/// enough that the slow rays of a scan (long ones over open ground) spread over the threads.
+const RAYS_PER_TASK: usize = 512;
+
+/// What a sensor fixes for every scan.
+pub(crate) struct Fan<'a> {
+    /// Unit ray directions in the sensor frame (FLU), in the sensor's ray order.
+    pub directions: &'a [Vector3<f64>],
+    /// The range limit, metres.
+    pub range_m: f64,
+    /// Standard deviation of the range noise, metres.
+    pub noise_std_m: f64,
+    /// The noise seed.
+    pub seed: u64,
+}
+
+/// Casts every ray of `fan` from `pose` into `world` as it is at `t_s`.
+pub(crate) fn cast<W: RayWorld + ?Sized>(
+    fan: &Fan<'_>,
+    world: &W,
+    pose: &SensorPose,
+    t_s: f64,
+) -> Result<Scan> {
+    pose.validate()?;
+    if !t_s.is_finite() {
+        return Err(SimError::InvalidInput {
+            name: "scan time t_s",
+            reason: format!("must be finite, got {t_s}"),
+        });
+    }
+    let rotation = pose.world_from_sensor();
+    let origin = pose.position;
+    let noise = RangeNoise::new(fan.noise_std_m, fan.seed, t_s);
+    let n = fan.directions.len();
+    // NaN marks "no return" until the flags are taken from it below.
+    let mut ranges_m = vec![0.0; n];
+    ranges_m
+        .par_chunks_mut(RAYS_PER_TASK)
+        .enumerate()
+        .for_each(|(task, chunk)| {
+            let first = task * RAYS_PER_TASK;
+            for (k, range) in chunk.iter_mut().enumerate() {
+                let ray = first + k;
+                let direction = rotation * fan.directions[ray];
+                *range = world
+                    .first_hit(&origin, &direction, fan.range_m, t_s)
+                    .map_or(f64::NAN, |d| {
+                        noise.apply(d.max(0.0).min(fan.range_m), ray, fan.range_m)
+                    });
+            }
+        });
+    let mut hit = Vec::with_capacity(n);
+    let mut points = Vec::new();
+    for (ray, range) in ranges_m.iter_mut().enumerate() {
+        let returned = !range.is_nan();
+        hit.push(returned);
+        if returned {
+            points.push(origin + rotation * fan.directions[ray] * *range);
+        } else {
+            *range = fan.range_m;
+        }
+    }
+    Ok(Scan {
+        origin,
+        t_s,
+        points,
+        ranges_m,
+        hit,
+    })
+}
