@@ -30,6 +30,7 @@ pub mod pipeline;
 pub mod plot;
 pub mod reproduce;
 pub mod scenarios;
+pub mod sensing;
 
 pub use error::{Error, Result};
 

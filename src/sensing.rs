@@ -1,0 +1,167 @@
+//! The true world a simulated sensor sees: voxel grids and box scenes as a
+//! [`RayWorld`](crate::quadsim::RayWorld).
+//!
+//! The sensors live in [`quadsim::sensor`](crate::quadsim::sensor), which knows nothing of
+//! grids; [`SensedWorld`] wires them to the grid crate's maps:
+//!
+//! - a [`VoxelGrid`] through [`VoxelGrid::cast_ray`]: the first occupied cell along the ray, at
+//!   the point where the ray enters it. A ray that starts outside the grid or leaves it is
+//!   clipped to it; space outside the grid is empty. [`IndexedGrid`] finds the same cells
+//!   faster: it marks the 8 × 8 × 8 blocks that hold an occupied cell, and rays cross the other
+//!   blocks in one step each. Build it once per grid and scan it many times.
+//! - a [`Scene`], an [`ObstacleWorld`] or a slice of [`Aabb`]s through [`first_box_hit`], an
+//!   exact ray–box (slab) test against every box, closed boxes, so a ray grazing a face or an
+//!   edge hits it. The scene's bounds do not clip rays; its obstacles are the world.
+//!
+//! A sensor inside an obstacle (an occupied cell, or a box) sees it at range 0.
+//!
+//! ```
+//! use dastar::grid::{Aabb, Scene};
+//! use dastar::nalgebra::Point3;
+//! use dastar::quadsim::{Lidar, LidarConfig, SensorPose};
+//! use dastar::sensing::SensedWorld;
+//!
+//! let wall = Aabb::new(Point3::new(10.0, -50.0, 0.0), Point3::new(11.0, 50.0, 20.0))?;
+//! let scene = Scene::new(Aabb::new(Point3::origin(), Point3::new(20.0, 20.0, 20.0))?, vec![wall])?;
+//! let lidar = Lidar::new(LidarConfig::default())?;
+//! let pose = SensorPose::new(Point3::new(4.0, 0.0, 5.0));
+//! let from_boxes = lidar.scan(&SensedWorld::from(&scene), &pose, 0.0)?;
+//! // Beam 7 (of 16, −1° elevation), azimuth 0, meets the wall's face 6 m ahead.
+//! let ray = 7 * 1024;
+//! assert!((from_boxes.ranges_m[ray] - 6.0 / 1f64.to_radians().cos()).abs() < 1e-9);
+//!
+//! // The voxelised scene gives the same ranges where the wall's face lies on a cell face.
+//! let grid = scene.voxelize(1.0)?;
+//! let from_cells = lidar.scan(&SensedWorld::from(&grid), &pose, 0.0)?;
+//! assert!((from_cells.ranges_m[ray] - from_boxes.ranges_m[ray]).abs() < 1e-9);
+//! # Ok::<(), dastar::Error>(())
+//! ```
+
+mod blocks;
+
+use nalgebra::{Point3, Vector3};
+
+pub use blocks::IndexedGrid;
+
+use crate::grid::{Aabb, ObstacleWorld, Scene, VoxelGrid};
+use crate::quadsim::RayWorld;
+
+/// A map a sensor can scan: a voxel grid or boxes (see the [module docs](self)).
+#[derive(Clone, Copy, Debug)]
+pub enum SensedWorld<'a> {
+    /// Occupied cells.
+    Grid(&'a VoxelGrid),
+    /// A scene's obstacles.
+    Scene(&'a Scene),
+    /// An obstacle world's boxes.
+    Obstacles(&'a ObstacleWorld),
+    /// Any boxes.
+    Boxes(&'a [Aabb]),
+}
+
+impl<'a> From<&'a VoxelGrid> for SensedWorld<'a> {
+    fn from(grid: &'a VoxelGrid) -> Self {
+        Self::Grid(grid)
+    }
+}
+
+impl<'a> From<&'a Scene> for SensedWorld<'a> {
+    fn from(scene: &'a Scene) -> Self {
+        Self::Scene(scene)
+    }
+}
+
+impl<'a> From<&'a ObstacleWorld> for SensedWorld<'a> {
+    fn from(world: &'a ObstacleWorld) -> Self {
+        Self::Obstacles(world)
+    }
+}
+
+impl<'a> From<&'a [Aabb]> for SensedWorld<'a> {
+    fn from(boxes: &'a [Aabb]) -> Self {
+        Self::Boxes(boxes)
+    }
+}
+
+impl RayWorld for SensedWorld<'_> {
+    fn first_hit(
+        &self,
+        origin: &Point3<f64>,
+        direction: &Vector3<f64>,
+        max_range_m: f64,
+        _t_s: f64,
+    ) -> Option<f64> {
+        match self {
+            Self::Grid(grid) => first_cell_hit(grid, origin, direction, max_range_m),
+            Self::Scene(scene) => first_box_hit(scene.obstacles(), origin, direction, max_range_m),
+            Self::Obstacles(world) => first_box_hit(world.boxes(), origin, direction, max_range_m),
+            Self::Boxes(boxes) => first_box_hit(boxes, origin, direction, max_range_m),
+        }
+    }
+}
+
+/// The distance along the ray from `origin` in the unit direction `direction` to the first
+/// occupied cell of `grid` within `max_range_m`; `None` if there is none, or if the ray cannot be
+/// traversed (its ends overflow the grid's cell units, or it has no length).
+pub fn first_cell_hit(
+    grid: &VoxelGrid,
+    origin: &Point3<f64>,
+    direction: &Vector3<f64>,
+    max_range_m: f64,
+) -> Option<f64> {
+    let end = origin + direction * max_range_m;
+    let hit = grid.cast_ray(*origin, end).ok().flatten()?;
+    Some(hit.distance_m.min(max_range_m))
+}
+
+/// The distance along the ray from `origin` in the unit direction `direction` to the nearest of
+/// `boxes` within `max_range_m`, or `None`. Boxes are closed; one holding `origin` is at 0.
+pub fn first_box_hit(
+    boxes: &[Aabb],
+    origin: &Point3<f64>,
+    direction: &Vector3<f64>,
+    max_range_m: f64,
+) -> Option<f64> {
+    let mut nearest: Option<f64> = None;
+    for b in boxes {
+        let limit = nearest.unwrap_or(max_range_m);
+        if let Some(t) = ray_box_entry(b, origin, direction, limit) {
+            nearest = Some(t);
+        }
+    }
+    nearest
+}
+
+/// Where the ray `origin + t·direction`, `t ∈ [0, max_t]`, first meets the closed box `b`: the
+/// slab test (Kay & Kajiya 1986), with the slab distances divided rather than multiplied by a
+/// reciprocal so each is correctly rounded.
+pub fn ray_box_entry(
+    b: &Aabb,
+    origin: &Point3<f64>,
+    direction: &Vector3<f64>,
+    max_t: f64,
+) -> Option<f64> {
+    let (mut enter, mut exit) = (0.0f64, max_t);
+    for a in 0..3 {
+        let (o, d) = (origin[a], direction[a]);
+        let (lo, hi) = (b.min[a], b.max[a]);
+        if d == 0.0 {
+            // Parallel to the slab: inside it for every t, or never.
+            if o < lo || o > hi {
+                return None;
+            }
+            continue;
+        }
+        let (t_lo, t_hi) = ((lo - o) / d, (hi - o) / d);
+        let (near, far) = if d > 0.0 { (t_lo, t_hi) } else { (t_hi, t_lo) };
+        enter = enter.max(near);
+        exit = exit.min(far);
+        if enter > exit {
+            return None;
+        }
+    }
+    Some(enter)
+}
+
+#[cfg(test)]
+mod tests;

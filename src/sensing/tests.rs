@@ -1,0 +1,332 @@
+use approx::assert_relative_eq;
+use nalgebra::{Point3, Vector3};
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::*;
+use crate::grid::{CityConfig, GridIndex};
+use crate::quadsim::{Lidar, LidarConfig, Scan, SensorPose};
+
+fn aabb(min: [f64; 3], max: [f64; 3]) -> Aabb {
+    Aabb::new(Point3::from(min), Point3::from(max)).expect("valid box")
+}
+
+#[test]
+fn a_ray_along_an_axis_meets_the_facing_face() {
+    let b = aabb([2.0, -1.0, 0.0], [3.0, 1.0, 4.0]);
+    let o = Point3::new(-0.5, 0.25, 1.0);
+    assert_eq!(ray_box_entry(&b, &o, &Vector3::x(), 10.0), Some(2.5));
+    assert_eq!(ray_box_entry(&b, &o, &-Vector3::x(), 10.0), None, "behind");
+    assert_eq!(
+        ray_box_entry(&b, &o, &Vector3::x(), 2.4),
+        None,
+        "beyond the range"
+    );
+    assert_eq!(
+        ray_box_entry(&b, &o, &Vector3::x(), 2.5),
+        Some(2.5),
+        "at the range"
+    );
+    assert_eq!(
+        ray_box_entry(&b, &Point3::new(2.5, 0.0, 1.0), &Vector3::y(), 10.0),
+        Some(0.0)
+    );
+    // Along a face plane: the closed box is hit.
+    let on_face = Point3::new(0.0, 1.0, 1.0);
+    assert_eq!(ray_box_entry(&b, &on_face, &Vector3::x(), 10.0), Some(2.0));
+    let above = Point3::new(0.0, 1.0 + 1e-12, 1.0);
+    assert_eq!(ray_box_entry(&b, &above, &Vector3::x(), 10.0), None);
+}
+
+#[test]
+fn the_nearest_box_wins_whatever_the_order() {
+    let near = aabb([5.0, -1.0, -1.0], [6.0, 1.0, 1.0]);
+    let far = aabb([8.0, -3.0, -3.0], [9.0, 3.0, 3.0]);
+    let o = Point3::origin();
+    for boxes in [[near, far], [far, near]] {
+        assert_eq!(first_box_hit(&boxes, &o, &Vector3::x(), 100.0), Some(5.0));
+    }
+    let up = Vector3::new(1.0, 0.0, 0.25).normalize();
+    // Over the near box (z = 1.25 at x = 5), into the far one.
+    assert_relative_eq!(
+        first_box_hit(&[near, far], &o, &up, 100.0).expect("hits the far box"),
+        8.0 / up.x,
+        epsilon = 1e-12
+    );
+    assert_eq!(first_box_hit(&[], &o, &up, 100.0), None);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// A ray from outside aimed at a point of the box's −x face enters the box there: the hit is
+    /// at the distance to that point.
+    #[test]
+    fn rays_aimed_at_a_face_hit_it_at_the_analytic_distance(
+        min in prop::array::uniform3(-50.0..50.0f64),
+        size in prop::array::uniform3(0.1..20.0f64),
+        on_face in prop::array::uniform2(0.0..1.0f64),
+        back in 0.01..80.0f64,
+        spread in prop::array::uniform2(-60.0..60.0f64),
+    ) {
+        let max = [min[0] + size[0], min[1] + size[1], min[2] + size[2]];
+        let b = aabb(min, max);
+        let target = Point3::new(
+            min[0],
+            min[1] + on_face[0] * size[1],
+            min[2] + on_face[1] * size[2],
+        );
+        let origin = Point3::new(min[0] - back, target.y + spread[0], target.z + spread[1]);
+        let d = target - origin;
+        let distance = d.norm();
+        let hit = ray_box_entry(&b, &origin, &(d / distance), 1e4).expect("aimed at the box");
+        prop_assert!((hit - distance).abs() <= 1e-9 * distance.max(1.0), "{hit} vs {distance}");
+    }
+
+    /// `first_cell_hit` (Amanatides–Woo over the bit grid, clipped to it) agrees with two brute
+    /// forces: the slab test against every occupied cell's box, and a fine march along the ray.
+    #[test]
+    fn voxel_hits_agree_with_brute_force(
+        seed in any::<u64>(),
+        origin in prop::array::uniform3(-4.0..16.0f64),
+        dir in prop::array::uniform3(-1.0..1.0f64),
+        range in 0.5..30.0f64,
+    ) {
+        let dir = Vector3::from(dir);
+        prop_assume!(dir.norm() > 1e-3);
+        let dir = dir.normalize();
+        let origin = Point3::from(origin);
+        let resolution = 0.75;
+        let grid_origin = Point3::new(0.3, -0.2, 0.1);
+        let mut grid = VoxelGrid::new([12, 10, 8], resolution, grid_origin).expect("valid");
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut cells = Vec::new();
+        for _ in 0..rng.random_range(0..40) {
+            let c = GridIndex::new(rng.random_range(0..12), rng.random_range(0..10), rng.random_range(0..8));
+            grid.set(c, true).expect("inside");
+            let lo = grid_origin + Vector3::new(c.i as f64, c.j as f64, c.k as f64) * resolution;
+            cells.push(Aabb::new(lo, lo + Vector3::repeat(resolution)).expect("valid"));
+        }
+        let got = first_cell_hit(&grid, &origin, &dir, range);
+        let indexed = IndexedGrid::new(&grid).first_hit(&origin, &dir, range);
+        match (got, indexed) {
+            (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-9, "{a} vs indexed {b}"),
+            (a, b) => prop_assert_eq!(a, b),
+        }
+        let slabs = first_box_hit(&cells, &origin, &dir, range);
+        match (got, slabs) {
+            (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-9, "{a} vs {b}"),
+            (a, b) => prop_assert_eq!(a, b),
+        }
+        // March in steps of 1e-3 m: the first sample inside an occupied cell is within a step of
+        // the hit (a ray that only clips a cell's corner by less than a step may be missed).
+        let step = 1e-3;
+        let marched = (0..=(range / step) as usize)
+            .map(|n| n as f64 * step)
+            .find(|&t| grid.world_to_cell(origin + dir * t).is_ok_and(|c| grid.is_occupied(c)));
+        if let Some(m) = marched {
+            let hit = got.expect("the march found an occupied cell");
+            prop_assert!(m >= hit - 1e-9 && m <= hit + step + 1e-9, "march {m}, hit {hit}");
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// On grids of rows shorter and longer than a word, and not a whole number of blocks, the
+    /// indexed grid returns what the plain traversal does on rays crossing it at random.
+    #[test]
+    fn indexed_grids_return_the_plain_traversals_hits(
+        seed in any::<u64>(),
+        dims in (1u32..90, 1u32..30, 1u32..20),
+        fill in 0.0..0.05f64,
+    ) {
+        let dims = [dims.0, dims.1, dims.2];
+        let mut grid = VoxelGrid::new(dims, 0.5, Point3::new(-1.0, 0.5, 0.0)).expect("valid");
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    if rng.random::<f64>() < fill {
+                        grid.set(GridIndex::new(i, j, k), true).expect("inside");
+                    }
+                }
+            }
+        }
+        let indexed = IndexedGrid::new(&grid);
+        let far = grid.max_corner();
+        for _ in 0..50 {
+            let origin = Point3::new(
+                rng.random_range(-3.0..far.x + 2.0),
+                rng.random_range(-2.0..far.y + 2.0),
+                rng.random_range(-2.0..far.z + 2.0),
+            );
+            let dir = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            if dir.norm() < 1e-3 {
+                continue;
+            }
+            let dir = dir.normalize();
+            let range = rng.random_range(0.1..60.0);
+            let plain = first_cell_hit(&grid, &origin, &dir, range);
+            let fast = indexed.first_hit(&origin, &dir, range);
+            match (plain, fast) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-9, "{a} vs {b}"),
+                (a, b) => prop_assert_eq!(a, b),
+            }
+        }
+    }
+}
+
+#[test]
+fn a_ray_from_outside_the_grid_is_clipped_and_one_inside_a_cell_hits_at_zero() {
+    let mut grid = VoxelGrid::new([4, 4, 4], 1.0, Point3::origin()).expect("valid");
+    grid.set(GridIndex::new(2, 1, 1), true).expect("inside");
+    let from_outside = Point3::new(-10.0, 1.5, 1.5);
+    assert_relative_eq!(
+        first_cell_hit(&grid, &from_outside, &Vector3::x(), 20.0).expect("enters the grid"),
+        12.0
+    );
+    assert_eq!(
+        first_cell_hit(&grid, &from_outside, &Vector3::x(), 11.0),
+        None
+    );
+    assert_eq!(
+        first_cell_hit(&grid, &Point3::new(2.5, 1.5, 1.5), &Vector3::z(), 5.0),
+        Some(0.0)
+    );
+    assert_eq!(
+        first_cell_hit(&grid, &Point3::new(1.5, 1.5, 1.5), &Vector3::y(), 5.0),
+        None
+    );
+}
+
+/// A 300 m city with integer box corners, its 1 m grid and a pose at a street crossing.
+fn small_city() -> (Scene, VoxelGrid, SensorPose) {
+    let config = CityConfig {
+        size_m: [300.0, 300.0, 80.0],
+        max_height_m: 70.0,
+        ..CityConfig::default()
+    };
+    let scene = Scene::city(&config, 3).expect("valid city");
+    let grid = scene.voxelize(1.0).expect("fits");
+    let pose = SensorPose::new(Point3::new(100.37, 99.81, 12.3)).with_yaw(0.3);
+    (scene, grid, pose)
+}
+
+#[test]
+fn scene_obstacle_world_and_boxes_see_the_same_scan() {
+    let (scene, _, pose) = small_city();
+    let lidar = Lidar::new(LidarConfig::default()).expect("valid");
+    let world = ObstacleWorld::from_scene(&scene).expect("valid");
+    let from_scene = lidar
+        .scan(&SensedWorld::from(&scene), &pose, 0.0)
+        .expect("finite");
+    let from_world = lidar
+        .scan(&SensedWorld::from(&world), &pose, 0.0)
+        .expect("finite");
+    let from_boxes = lidar
+        .scan(&SensedWorld::from(scene.obstacles()), &pose, 0.0)
+        .expect("finite");
+    assert!(
+        from_scene.points.len() > 1000,
+        "{} returns",
+        from_scene.points.len()
+    );
+    assert_eq!(from_scene, from_world);
+    assert_eq!(from_scene, from_boxes);
+}
+
+#[test]
+fn the_voxelised_city_returns_no_later_than_its_boxes() {
+    let (scene, grid, pose) = small_city();
+    let lidar = Lidar::new(LidarConfig::default()).expect("valid");
+    let boxes = lidar
+        .scan(&SensedWorld::from(&scene), &pose, 0.0)
+        .expect("finite");
+    let cells = lidar
+        .scan(&SensedWorld::from(&grid), &pose, 0.0)
+        .expect("finite");
+    let mut agree = 0;
+    for ray in 0..boxes.ray_count() {
+        let (b, c) = (boxes.ranges_m[ray], cells.ranges_m[ray]);
+        // The grid marks every cell a box touches, so it can only return earlier; where a box is
+        // hit, the cell holding that point is occupied and the ray entered it at most a cell
+        // diagonal before.
+        assert!(c <= b + 1e-9, "ray {ray}: boxes {b} m, cells {c} m");
+        if boxes.hit[ray] {
+            assert!(
+                cells.hit[ray] && b - c <= 3f64.sqrt() + 1e-9,
+                "ray {ray}: {b} vs {c}"
+            );
+        }
+        agree += usize::from(boxes.hit[ray] == cells.hit[ray] && (b - c).abs() < 1.0);
+    }
+    assert!(
+        agree > boxes.ray_count() * 9 / 10,
+        "{agree} rays agree within 1 m"
+    );
+}
+
+#[test]
+fn the_indexed_city_grid_gives_the_plain_grids_scan() {
+    let (_, grid, pose) = small_city();
+    let lidar = Lidar::new(LidarConfig {
+        channels: 64,
+        ..LidarConfig::default()
+    })
+    .expect("valid");
+    let plain = lidar
+        .scan(&SensedWorld::from(&grid), &pose, 0.0)
+        .expect("finite");
+    let fast = lidar
+        .scan(&IndexedGrid::new(&grid), &pose, 0.0)
+        .expect("finite");
+    assert_eq!(plain.hit, fast.hit);
+    for (a, b) in plain.ranges_m.iter().zip(&fast.ranges_m) {
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    }
+}
+
+fn city_scans_on(threads: usize) -> (Scan, Scan, Scan) {
+    let (scene, grid, pose) = small_city();
+    let lidar = Lidar::new(LidarConfig {
+        channels: 64,
+        noise_std_m: 0.02,
+        seed: 9,
+        ..LidarConfig::default()
+    })
+    .expect("valid");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
+    pool.install(|| {
+        (
+            lidar
+                .scan(&SensedWorld::from(&grid), &pose, 0.5)
+                .expect("finite"),
+            lidar
+                .scan(&IndexedGrid::new(&grid), &pose, 0.5)
+                .expect("finite"),
+            lidar
+                .scan(&SensedWorld::from(&scene), &pose, 0.5)
+                .expect("finite"),
+        )
+    })
+}
+
+#[test]
+fn city_scans_are_the_same_bits_on_one_and_two_threads() {
+    let (grid_1, indexed_1, boxes_1) = city_scans_on(1);
+    let (grid_2, indexed_2, boxes_2) = city_scans_on(2);
+    assert!(grid_1.points.len() > 10_000);
+    assert_eq!(grid_1, grid_2);
+    assert_eq!(indexed_1, indexed_2);
+    assert_eq!(boxes_1, boxes_2);
+}
