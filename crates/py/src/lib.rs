@@ -9,6 +9,7 @@
 //! - [`nurbs`]: `NurbsCurve`, the speed profiles `time_optimal` and `trapezoidal`, `Trajectory`.
 //! - [`world`]: `ObstacleWorld` and the `Certificate` of a swept-sphere check.
 //! - [`occupancy`]: `OccupancyMap`, the log-odds map scans update.
+//! - [`sensor`]: `Lidar` and `DepthCamera`, and the `Scan` they return.
 //! - [`pipeline`]: `Pipeline`, `plan_path` and the `PipelineResult` of every stage.
 //! - [`sim`]: `GuidanceModel` (MATLAB's, NED), the `Flight` and the simulation settings.
 //! - [`simulate`]: `simulate`, which flies a waypoint array, a curve or a trajectory.
@@ -33,6 +34,7 @@ pub mod pipeline;
 pub mod planner;
 mod reach;
 pub mod reproduce;
+pub mod sensor;
 pub mod sim;
 pub mod simulate;
 pub mod world;
@@ -64,6 +66,9 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<grid::PyVoxelGrid>()?;
     m.add_class::<grid::PyScene>()?;
     m.add_class::<occupancy::PyOccupancyMap>()?;
+    m.add_class::<sensor::PyLidar>()?;
+    m.add_class::<sensor::PyDepthCamera>()?;
+    m.add_class::<sensor::PyScan>()?;
     m.add_class::<planner::PyPlanner>()?;
     m.add_class::<planner::PyPath>()?;
     m.add_class::<planner::PyWaypoints>()?;

@@ -14,7 +14,7 @@ use crate::grid::{PyScene, PyVoxelGrid, aabb, boxes_from_python};
 #[pyclass(name = "ObstacleWorld", module = "dastar_rs", frozen)]
 pub struct PyObstacleWorld {
     /// The world.
-    inner: ObstacleWorld,
+    pub(crate) inner: ObstacleWorld,
 }
 
 impl From<ObstacleWorld> for PyObstacleWorld {

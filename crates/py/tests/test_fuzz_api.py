@@ -95,6 +95,9 @@ def objects() -> dict[str, Any]:
     scanned = ds.OccupancyMap((0, 0, 0, 8, 8, 4), 0.5)
     scanned.insert_scan((1.0, 1.0, 1.0), np.array([[6.0, 6.0, 2.0], [3.0, 7.0, 1.0]]))
     ranged = ds.OccupancyMap((0, 0, 0, 4, 4, 2), 0.25, max_range_m=2.0, decay_per_s=0.5)
+    lidars = [ds.Lidar(channels=4, horizontal_samples=16), ds.Lidar(channels=1, horizontal_samples=3, noise_std_m=0.1)]
+    cameras = [ds.DepthCamera(width=8, height=6), ds.DepthCamera(width=1, height=1, range_m=0.5)]
+    scans = [lidars[0].scan(scene, (1.0, 1.0, 1.0)), cameras[0].scan(grid, (1.0, 1.0, 1.0)), cameras[1].scan(scene, (0.5, 0.5, 0.5))]
     scratch = Path(tempfile.mkdtemp(prefix="dastar-fuzz-"))
     atexit.register(shutil.rmtree, scratch, ignore_errors=True)
     return {
@@ -113,6 +116,9 @@ def objects() -> dict[str, Any]:
         "Flight": [flight, short_flight],
         "FlyResult": [flown, raw_flown],
         "OccupancyMap": [scanned, ranged],
+        "Lidar": lidars,
+        "DepthCamera": cameras,
+        "Scan": scans,
         "scratch": scratch,
     }
 
@@ -427,6 +433,13 @@ class Spec:
     """Arguments that always get a value: their default would make the call slow."""
 
 
+SCAN_PARAMS: dict[str, st.SearchStrategy[Any]] = {
+    "world": either(st.one_of(instances("VoxelGrid"), instances("Scene"), instances("ObstacleWorld"))),
+    "position": point(-20.0, 20.0),
+    "yaw_rad": either(num(-7, 7)),
+    "pitch_rad": either(num(-2, 2)),
+    "t": either(num(0, 100)),
+}
 HEURISTICS = ("euclidean", "manhattan", "chebyshev", "octile", "density")
 PLANNER_PARAMS: dict[str, st.SearchStrategy[Any]] = {
     "grid": either(instances("VoxelGrid")),
@@ -596,6 +609,34 @@ FUZZ: dict[str, Spec] = {
     "OccupancyMap.to_grid": Spec({"unknown": names("occupied", "free")}, receiver="OccupancyMap"),
     "OccupancyMap.save_octomap": Spec({"path": out_path()}, receiver="OccupancyMap", paths=True),
     "OccupancyMap.observed": Spec(receiver="OccupancyMap"),
+    # --- Lidar, DepthCamera
+    "Lidar.__new__": Spec(
+        {
+            "channels": count(1, 8),
+            "horizontal_samples": count(1, 32),
+            "vertical_fov_deg": either(st.tuples(num(-100, 100), num(-100, 100))),
+            "range_m": either(num(0, 50)),
+            "noise_std_m": either(num(0, 1)),
+            "seed": either(st.sampled_from(EDGE_INTS)),
+            "rate_hz": either(num(0, 100)),
+        }
+    ),
+    "Lidar.scan": Spec(SCAN_PARAMS, receiver="Lidar"),
+    "Lidar.directions": Spec(receiver="Lidar"),
+    "DepthCamera.__new__": Spec(
+        {
+            "width": count(1, 16),
+            "height": count(1, 16),
+            "horizontal_fov_deg": either(num(0, 200)),
+            "range_m": either(num(0, 50)),
+            "noise_std_m": either(num(0, 1)),
+            "seed": either(st.sampled_from(EDGE_INTS)),
+            "rate_hz": either(num(0, 100)),
+        }
+    ),
+    "DepthCamera.scan": Spec(SCAN_PARAMS, receiver="DepthCamera"),
+    "DepthCamera.z_depths": Spec({"scan": either(instances("Scan"))}, receiver="DepthCamera"),
+    "DepthCamera.directions": Spec(receiver="DepthCamera"),
     # --- VoxelGrid
     "VoxelGrid.__new__": Spec({"occupancy": either(occupancy()), "resolution": resolution(), "origin": point(-1e3, 1e3)}),
     "VoxelGrid.load_3dmap": Spec({"path": map_path()}, paths=True),
@@ -744,6 +785,7 @@ FUZZ: dict[str, Spec] = {
 # Classes without a constructor: calling them must raise TypeError, whatever the arguments.
 for _name in ("PlannedPath", "Waypoints", "Trajectory", "ObstacleWorld", "Certificate", "PipelineResult", "Flight", "FlyResult"):
     FUZZ[f"{_name}.__new__"] = Spec(positional=3)
+FUZZ["Scan.__new__"] = Spec(positional=3)
 
 # Special methods every class may define: called on every instance with junk.
 SPECIAL = ("__repr__", "__eq__", "__ne__", "__len__", "__bool__")

@@ -19,10 +19,12 @@ __all__ = [
     "Certificate",
     "CertificationError",
     "DastarError",
+    "DepthCamera",
     "Flight",
     "FlyResult",
     "GuidanceModel",
     "InvalidInputError",
+    "Lidar",
     "MapFormatError",
     "NoPathError",
     "NurbsCurve",
@@ -32,6 +34,7 @@ __all__ = [
     "PipelineResult",
     "PlannedPath",
     "Planner",
+    "Scan",
     "Scene",
     "SceneGenerationError",
     "Trajectory",
@@ -1637,3 +1640,227 @@ class OccupancyMap:
     @property
     def origin(self) -> tuple[float, float, float]:
         """World position of the min corner, metres (a multiple of ``resolution``)."""
+
+_World = Union[VoxelGrid, Scene, ObstacleWorld]
+"""The true world a sensor scans: occupied cells, or a scene's or world's boxes (exact hits)."""
+
+@final
+class Scan:
+    """One scan of a :class:`Lidar` or :class:`DepthCamera`.
+
+    Ranges are distances along each ray from the sensor's position (for the depth camera too;
+    :meth:`DepthCamera.z_depths` gives z-depths). A ray with no surface within the range limit
+    has ``hit`` False, range equal to the limit, and no point.
+    """
+
+    @property
+    def points(self) -> npt.NDArray[np.float64]:
+        """The returns ``(N, 3)``, world ENU metres, one per ray with ``hit``, in ray order."""
+
+    @property
+    def ranges(self) -> npt.NDArray[np.float64]:
+        """Each ray's range along the ray ``(R,)``, metres; the range limit where ``hit`` is
+        False."""
+
+    @property
+    def hit(self) -> npt.NDArray[np.bool_]:
+        """Whether each ray met a surface within the range limit ``(R,)``."""
+
+    @property
+    def origin(self) -> tuple[float, float, float]:
+        """The sensor's position, metres."""
+
+    @property
+    def t(self) -> float:
+        """The time the world was seen at, seconds."""
+
+    def __len__(self) -> int:
+        """The number of rays ``R``."""
+
+@final
+class Lidar:
+    """A spinning multi-beam lidar; the defaults are a 16-beam unit's.
+
+    Ray ``i`` is beam ``i // horizontal_samples`` (0 the lowest; beams evenly spaced over
+    ``vertical_fov_deg``) at azimuth ``(i % horizontal_samples) * 360 / horizontal_samples``
+    degrees from the sensor's forward axis toward its left. The sensor frame is x forward, y left,
+    z up; the pose turns it by ``pitch_rad`` (positive nose up) and then ``yaw_rad`` (about world
+    z, from +x toward +y). Range noise is Gaussian, drawn per ray from ``seed``, the scan time
+    and the ray index, so a scan is the same for any thread count.
+
+    Example::
+
+        scene = ds.Scene((0, 0, 0, 40, 40, 20), [(20, 0, 0, 21, 40, 20)])
+        scan = ds.Lidar().scan(scene, (10.0, 20.0, 5.0))
+        scan.points.shape  # (returns, 3)
+    """
+
+    def __new__(
+        cls,
+        *,
+        channels: int = 16,
+        horizontal_samples: int = 1024,
+        vertical_fov_deg: tuple[float, float] = (-15.0, 15.0),
+        range_m: float = 100.0,
+        noise_std_m: float = 0.0,
+        seed: int = 0,
+        rate_hz: float = 10.0,
+    ) -> Lidar:
+        """A lidar with these settings.
+
+        Raises:
+            InvalidInputError: no channels or samples, more than 2**24 rays, a field of view
+                outside [-90, 90] degrees or reversed, a range or rate not finite and positive,
+                a noise not finite and non-negative, a negative seed.
+        """
+
+    def scan(
+        self,
+        world: _World,
+        position: _Point,
+        *,
+        yaw_rad: float = 0.0,
+        pitch_rad: float = 0.0,
+        t: float = 0.0,
+    ) -> Scan:
+        """One revolution of ``world`` from ``position`` at time ``t`` (seconds). Rays into a
+        ``VoxelGrid`` stop at the first occupied cell and are clipped to the grid (each call
+        first indexes the grid's occupied 8^3 blocks, which reads the whole grid once); rays
+        into a ``Scene`` or ``ObstacleWorld`` hit its closed boxes exactly. Releases the GIL.
+
+        Raises:
+            InvalidInputError: the position, an angle or ``t`` is not finite.
+            TypeError: ``world`` is not a VoxelGrid, Scene or ObstacleWorld.
+        """
+
+    def directions(self) -> npt.NDArray[np.float64]:
+        """Unit ray directions in the sensor frame ``(R, 3)``, in ray order."""
+
+    @property
+    def channels(self) -> int:
+        """Beams, stacked in elevation."""
+
+    @property
+    def horizontal_samples(self) -> int:
+        """Rays per beam and revolution."""
+
+    @property
+    def vertical_fov_deg(self) -> tuple[float, float]:
+        """Elevation of the lowest and the highest beam, degrees."""
+
+    @property
+    def range_m(self) -> float:
+        """Range limit, metres."""
+
+    @property
+    def noise_std_m(self) -> float:
+        """Standard deviation of the range noise, metres."""
+
+    @property
+    def seed(self) -> int:
+        """Seed of the range noise."""
+
+    @property
+    def rate_hz(self) -> float:
+        """Revolutions (scans) per second."""
+
+    @property
+    def ray_count(self) -> int:
+        """Rays per scan, ``channels * horizontal_samples``."""
+
+@final
+class DepthCamera:
+    """A pinhole depth camera looking along the sensor's forward axis (square pixels).
+
+    Ray ``i`` goes through the centre of pixel ``(row, col) = divmod(i, width)``, row 0 at the
+    top and column 0 at the left of the image. The range limit applies along each ray, and
+    ``Scan.ranges`` are ray lengths; :meth:`z_depths` projects them on the optical axis. Frames
+    and noise as for :class:`Lidar`.
+    """
+
+    def __new__(
+        cls,
+        *,
+        width: int = 320,
+        height: int = 240,
+        horizontal_fov_deg: float = 90.0,
+        range_m: float = 10.0,
+        noise_std_m: float = 0.0,
+        seed: int = 0,
+        rate_hz: float = 30.0,
+    ) -> DepthCamera:
+        """A depth camera with these settings.
+
+        Raises:
+            InvalidInputError: a zero width or height, more than 2**24 pixels, a field of view
+                outside (0, 180) degrees, a range or rate not finite and positive, a noise not
+                finite and non-negative, a negative seed.
+        """
+
+    def scan(
+        self,
+        world: _World,
+        position: _Point,
+        *,
+        yaw_rad: float = 0.0,
+        pitch_rad: float = 0.0,
+        t: float = 0.0,
+    ) -> Scan:
+        """One frame of ``world`` from ``position`` at time ``t`` (seconds), as
+        :meth:`Lidar.scan`. Releases the GIL.
+
+        Raises:
+            InvalidInputError: the position, an angle or ``t`` is not finite.
+            TypeError: ``world`` is not a VoxelGrid, Scene or ObstacleWorld.
+        """
+
+    def z_depths(self, scan: Scan) -> npt.NDArray[np.float64]:
+        """The z-depth of each pixel of ``scan`` ``(R,)``, metres: its range times the cosine
+        of its ray's angle to the optical axis.
+
+        Raises:
+            InvalidInputError: ``scan`` has another number of rays than this camera.
+        """
+
+    def directions(self) -> npt.NDArray[np.float64]:
+        """Unit ray directions in the sensor frame ``(R, 3)``, in ray order."""
+
+    @property
+    def width(self) -> int:
+        """Image width, pixels."""
+
+    @property
+    def height(self) -> int:
+        """Image height, pixels."""
+
+    @property
+    def horizontal_fov_deg(self) -> float:
+        """Horizontal field of view, degrees."""
+
+    @property
+    def vertical_fov_deg(self) -> float:
+        """Vertical field of view, degrees."""
+
+    @property
+    def focal_length_px(self) -> float:
+        """Focal length, pixels: ``width / 2 / tan(horizontal_fov / 2)``."""
+
+    @property
+    def range_m(self) -> float:
+        """Range limit along each ray, metres."""
+
+    @property
+    def noise_std_m(self) -> float:
+        """Standard deviation of the range noise, metres."""
+
+    @property
+    def seed(self) -> int:
+        """Seed of the range noise."""
+
+    @property
+    def rate_hz(self) -> float:
+        """Frames per second."""
+
+    @property
+    def ray_count(self) -> int:
+        """Rays per scan, ``width * height``."""
