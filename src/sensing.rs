@@ -1,5 +1,5 @@
 //! The true world a simulated sensor sees: voxel grids and box scenes as a
-//! [`RayWorld`](crate::quadsim::RayWorld).
+//! [`RayWorld`].
 //!
 //! The sensors live in [`quadsim::sensor`](crate::quadsim::sensor), which knows nothing of
 //! grids; [`SensedWorld`] wires them to the grid crate's maps:
