@@ -220,6 +220,63 @@ pub enum GridError {
         /// The range it must lie in.
         reason: &'static str,
     },
+    /// A moving obstacle's box is not finite and positive along every axis.
+    #[error("a mover's size must be finite and > 0 m on every axis, got {size_m:?}")]
+    InvalidMoverSize {
+        /// The size given, metres.
+        size_m: [f64; 3],
+    },
+    /// A moving obstacle's path has no knots.
+    #[error("a mover's path needs at least one knot (t, x, y, z), got none")]
+    EmptyMoverPath,
+    /// A knot of a moving obstacle's path is NaN or infinite.
+    #[error("mover knot {index} (t, x, y, z) must be finite, got {knot:?}")]
+    NonFiniteMoverKnot {
+        /// Position of the knot in the path.
+        index: usize,
+        /// The knot, `[t_s, x, y, z]`.
+        knot: [f64; 4],
+    },
+    /// The knot times of a moving obstacle's path do not strictly increase.
+    #[error("mover knot {index} is at t = {t_s} s, not after the previous knot's {previous_t_s} s")]
+    NonIncreasingMoverTime {
+        /// Position of the knot in the path.
+        index: usize,
+        /// Its time, seconds.
+        t_s: f64,
+        /// The previous knot's time, seconds.
+        previous_t_s: f64,
+    },
+    /// A looped path does not end where it starts, so the mover would jump at each period.
+    #[error(
+        "a looped mover path must end at its first knot's position {first:?}, got {last:?} (append the first position at the end of the period)"
+    )]
+    OpenMoverLoop {
+        /// The first knot's position, metres.
+        first: [f64; 3],
+        /// The last knot's position, metres.
+        last: [f64; 3],
+    },
+    /// A query time is NaN or infinite.
+    #[error("time must be a finite number of seconds, got {t_s}")]
+    NonFiniteTime {
+        /// The time given.
+        t_s: f64,
+    },
+    /// The random mover generator could not place the movers it was asked for.
+    #[error(
+        "could not place mover {index} of {movers} clear of the buildings after {attempts} attempts (mover seed {seed})"
+    )]
+    MoverGenerationFailed {
+        /// Movers requested.
+        movers: usize,
+        /// The mover that could not be placed (0-based).
+        index: usize,
+        /// Start positions drawn for it.
+        attempts: usize,
+        /// The mover seed.
+        seed: u64,
+    },
 }
 
 impl From<crate::MapError> for GridError {

@@ -47,11 +47,13 @@ pub use formats::{
 };
 pub use index::GridIndex;
 pub use raycast::{RayHit, VoxelRay};
-pub use scene::{Aabb, Scene};
+pub use scene::{Aabb, Mover, MoverConfig, Scene};
 pub use scenefile::{format_scene, parse_scene, read_scene};
 pub use urban::{UrbanSceneConfig, paper_scene};
 pub use voxel::{MAX_CELLS, VoxelGrid, checked_cell_count};
-pub use world::{Certificate, MAX_COORDINATE_M, MAX_OBSTACLES, ObstacleWorld, TOUCH_TOLERANCE_M};
+pub use world::{
+    Certificate, MAX_COORDINATE_M, MAX_OBSTACLES, ObstacleId, ObstacleWorld, TOUCH_TOLERANCE_M,
+};
 
 /// The math crate dastar is built on, re-exported so users get the same version.
 pub use nalgebra;

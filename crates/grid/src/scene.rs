@@ -1,9 +1,16 @@
-//! Scenes of axis-aligned box obstacles and their conservative rasterisation onto a voxel grid.
+//! Scenes of axis-aligned box obstacles and their conservative rasterisation onto a voxel grid,
+//! and the moving boxes a scene may carry beside them.
 
 use nalgebra::{Point3, Vector3};
 
 use crate::voxel::check_finite;
 use crate::{GridError, Result, VoxelGrid, checked_cell_count};
+
+mod mover;
+mod random_movers;
+
+pub use mover::Mover;
+pub use random_movers::MoverConfig;
 
 /// Relative tolerance, in cells, under which a box face is taken to lie exactly on a cell boundary
 /// (so `0.3 / 0.1`, which is `2.9999999999999996` in floating point, counts as boundary 3).
@@ -120,14 +127,17 @@ impl Aabb {
     }
 }
 
-/// A map: its bounds and the box obstacles in it (world frame, metres).
+/// A map: its bounds, the static box obstacles in it and the moving boxes ([`Mover`]s) that
+/// travel through it (world frame, metres).
 ///
 /// Obstacles may overlap each other and may extend outside the bounds; the part outside is
-/// dropped when the scene is rasterised ([`Scene::voxelize`]).
+/// dropped when the scene is rasterised ([`Scene::voxelize`]). Movers are never rasterised: a
+/// grid is a snapshot of the static boxes; query movers at a time with [`Scene::movers_at`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     bounds: Aabb,
     obstacles: Vec<Aabb>,
+    movers: Vec<Mover>,
 }
 
 impl Scene {
@@ -143,7 +153,11 @@ impl Scene {
         for (i, o) in obstacles.iter().enumerate() {
             check_obstacle(o, i)?;
         }
-        Ok(Self { bounds, obstacles })
+        Ok(Self {
+            bounds,
+            obstacles,
+            movers: Vec::new(),
+        })
     }
 
     /// The map's bounds.
@@ -167,7 +181,42 @@ impl Scene {
         Ok(())
     }
 
-    /// Rasterises the scene onto a grid of `resolution_m`-metre cells, conservatively.
+    /// Adds a moving box. Movers may pass through static obstacles and leave the bounds; the
+    /// scene does not check them against each other ([`Scene::with_random_movers`] draws movers
+    /// that keep clear of the static boxes).
+    pub fn add_mover(&mut self, mover: Mover) {
+        self.movers.push(mover);
+    }
+
+    /// The moving boxes, in insertion order.
+    pub fn movers(&self) -> &[Mover] {
+        &self.movers
+    }
+
+    /// Every mover's box at time `t_s`, in the order of [`Scene::movers`].
+    ///
+    /// ```
+    /// use dastar_grid::{Aabb, Mover, Scene};
+    /// use nalgebra::{Point3, Vector3};
+    ///
+    /// let bounds = Aabb::new(Point3::origin(), Point3::new(20.0, 20.0, 10.0))?;
+    /// let mut scene = Scene::new(bounds, vec![])?;
+    /// let path = vec![[0.0, 2.0, 10.0, 5.0], [9.0, 18.0, 10.0, 5.0]];
+    /// scene.add_mover(Mover::new(Vector3::new(1.0, 1.0, 1.0), path)?);
+    /// assert_eq!(scene.movers_at(4.5)?[0].to_array(), [9.5, 9.5, 4.5, 10.5, 10.5, 5.5]);
+    /// assert_eq!(scene.voxelize(1.0)?.occupied_count(), 0, "movers are not voxelised");
+    /// # Ok::<(), dastar_grid::GridError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`GridError::NonFiniteTime`] when `t_s` is NaN or infinite.
+    pub fn movers_at(&self, t_s: f64) -> Result<Vec<Aabb>> {
+        self.movers.iter().map(|m| m.aabb_at(t_s)).collect()
+    }
+
+    /// Rasterises the scene's static obstacles onto a grid of `resolution_m`-metre cells,
+    /// conservatively. Movers are left out: the grid is a snapshot, and a mover has no single
+    /// place in it.
     ///
     /// The grid's origin is `bounds.min` and it has `ceil(extent / resolution_m)` cells per axis
     /// (at least 1; a ratio within 1e-9 of a whole number counts as that number, so 60 m at 1 m

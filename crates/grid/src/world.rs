@@ -10,10 +10,13 @@ use parry3d_f64::math::Vector;
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::shape::Cuboid;
 
-use crate::{Aabb, GridError, Result, Scene, VoxelGrid};
+use crate::{Aabb, GridError, Mover, Result, Scene, VoxelGrid};
 
 mod box_math;
+mod moving;
 mod query;
+
+pub use moving::ObstacleId;
 
 /// Distance, metres, under which the swept sphere counts as touching an obstacle: a sphere whose
 /// surface comes within this of a box is a collision, so rounding can never turn a touch into a
@@ -84,6 +87,8 @@ pub struct ObstacleWorld {
     cuboids: Vec<Cuboid>,
     centres: Vec<Vector>,
     bvh: Bvh,
+    /// Moving boxes, queried at a time ([`ObstacleWorld::movers_at`]); not in the hierarchy.
+    movers: Vec<Mover>,
 }
 
 /// The outcome of [`ObstacleWorld::certify`].
@@ -172,15 +177,19 @@ impl ObstacleWorld {
         Ok(Self::from_valid_boxes(boxes.to_vec()))
     }
 
-    /// A world of a scene's obstacles, indexed as in [`Scene::obstacles`]. Obstacles are taken
-    /// whole, including any part outside the scene's bounds.
+    /// A world of a scene's obstacles, indexed as in [`Scene::obstacles`], and its movers.
+    /// Obstacles are taken whole, including any part outside the scene's bounds.
     ///
     /// # Errors
     /// [`GridError::TooManyObstacles`] past [`MAX_OBSTACLES`], and
-    /// [`GridError::CoordinateOutOfRange`] for a box beyond [`MAX_COORDINATE_M`] (a scene's boxes
-    /// are otherwise valid).
+    /// [`GridError::CoordinateOutOfRange`] for a box or mover beyond [`MAX_COORDINATE_M`] (a
+    /// scene's boxes and movers are otherwise valid).
     pub fn from_scene(scene: &Scene) -> Result<Self> {
-        Self::from_boxes(scene.obstacles())
+        let mut world = Self::from_boxes(scene.obstacles())?;
+        for mover in scene.movers() {
+            world.add_mover(mover.clone())?;
+        }
+        Ok(world)
     }
 
     /// A world of a grid's occupied cells, merged into few boxes first.
@@ -244,15 +253,16 @@ impl ObstacleWorld {
             cuboids,
             centres,
             bvh,
+            movers: Vec::new(),
         }
     }
 
-    /// Number of boxes.
+    /// Number of static boxes.
     pub fn len(&self) -> usize {
         self.boxes.len()
     }
 
-    /// Whether the world holds no boxes.
+    /// Whether the world holds no static boxes.
     pub fn is_empty(&self) -> bool {
         self.boxes.is_empty()
     }
