@@ -6,10 +6,12 @@
 
 mod messages;
 mod style;
+mod timed;
 mod topics;
 mod writer;
 
 pub use style::{Box3, LineStyle, Rgba};
+pub use timed::{MOVER_COLOR, OCCUPIED_COLOR, TOPIC_MOVERS, TOPIC_OCCUPIED_CELLS};
 pub use topics::{
     METRICS_SCHEMA_NAME, PathTopic, TOPIC_METRICS, TOPIC_OBSTACLES, TOPIC_PATH_RAW,
     TOPIC_PATH_SMOOTHED, TOPIC_PATH_WAYPOINTS, TOPIC_UAV_POSE, TOPIC_UAV_TRAJECTORY, UAV_FRAME,

@@ -15,6 +15,7 @@ use nalgebra::{Point3, UnitQuaternion};
 
 use super::messages::{foxglove_schema, point3, pose, quaternion, timestamp, vector3};
 use super::style::{Box3, LineStyle, Rgba};
+use super::timed::TimedChannels;
 use super::topics::{
     Channel, METRICS_JSON_SCHEMA, METRICS_SCHEMA_NAME, PathTopic, TOPICS, UAV_FRAME, WORLD_FRAME,
 };
@@ -106,6 +107,13 @@ impl McapLogOptions {
 /// | [`TOPIC_UAV_TRAJECTORY`] `/uav/trajectory` | `foxglove.PosesInFrame` | the flown path, subsampled |
 /// | [`TOPIC_METRICS`] `/metrics` | `dastar.Metrics` (`jsonschema`) | a JSON object of metrics |
 ///
+/// Timed content goes to channels the caller names, registered on first use after these:
+/// boxes at their pose at a time ([`McapLog::write_boxes_at`], moving obstacles on
+/// [`TOPIC_MOVERS`](crate::TOPIC_MOVERS)), point clouds ([`McapLog::write_point_cloud`],
+/// `foxglove.PointCloud`, for sensor scans) and occupied cells
+/// ([`McapLog::write_occupied_cells`], an occupancy snapshot on
+/// [`TOPIC_OCCUPIED_CELLS`](crate::TOPIC_OCCUPIED_CELLS)).
+///
 /// # Conventions
 ///
 /// - Frames: everything is in the `world` frame ([`WORLD_FRAME`]), ENU, z up, metres. The UAV
@@ -179,6 +187,8 @@ pub struct McapLog {
     last_log_time_ns: u64,
     /// Reused encoding buffer.
     buf: Vec<u8>,
+    /// Channels the caller names (moving boxes, point clouds, occupied cells).
+    pub(super) timed: TimedChannels,
 }
 
 impl McapLog {
@@ -227,6 +237,7 @@ impl McapLog {
             sequences: [0; TOPICS.len()],
             last_log_time_ns: options.base_time_ns,
             buf: Vec::new(),
+            timed: TimedChannels::new(),
         };
         let write_options = mcap::WriteOptions::new()
             .compression(options.compress.then_some(mcap::Compression::Zstd))
@@ -554,6 +565,66 @@ impl McapLog {
             out.push(base + ((t * NS_PER_S).round() as u64).min(max_ns - base));
         }
         Ok(out)
+    }
+
+    /// The log time of one time `t_s` since the flight start (checked as [`McapLog::log_times`]).
+    pub(super) fn log_time(&self, t_s: f64) -> Result<u64> {
+        Ok(self.log_times(&[t_s])?[0])
+    }
+
+    /// Registers a channel on `topic` (with its schema, shared when already added).
+    pub(super) fn add_channel(
+        &mut self,
+        topic: &str,
+        schema: Option<foxglove::Schema>,
+        message_encoding: &str,
+    ) -> Result<u16> {
+        let Some(writer) = self.writer.as_mut() else {
+            return Err(self.finished_error());
+        };
+        let added = schema
+            .map_or(Ok(0), |s| writer.add_schema(&s.name, &s.encoding, &s.data))
+            .and_then(|schema_id| {
+                writer.add_channel(schema_id, topic, message_encoding, &BTreeMap::new())
+            });
+        added.map_err(|e| self.mcap_error(e))
+    }
+
+    /// Encodes `msg` and writes it on the caller-named channel `channel_id`.
+    pub(super) fn write_encoded<M: Encode>(
+        &mut self,
+        topic: &str,
+        channel_id: u16,
+        sequence: u32,
+        log_time: u64,
+        msg: &M,
+    ) -> Result<()> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        if let Err(e) = msg.encode(&mut buf) {
+            self.buf = buf;
+            return Err(SimError::LogEncode {
+                topic: "caller-named topic",
+                reason: format!("{topic}: {e}"),
+            });
+        }
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence,
+            log_time,
+            publish_time: log_time,
+        };
+        let result = match self.writer.as_mut() {
+            None => Err(self.finished_error()),
+            Some(writer) => writer
+                .write_to_known_channel(&header, &buf)
+                .map_err(|e| self.mcap_error(e)),
+        };
+        self.buf = buf;
+        if result.is_ok() {
+            self.last_log_time_ns = self.last_log_time_ns.max(log_time);
+        }
+        result
     }
 
     fn write_message<M: Encode>(&mut self, channel: Channel, log_time: u64, msg: &M) -> Result<()> {
