@@ -47,7 +47,7 @@ pub use formats::{
 };
 pub use index::GridIndex;
 pub use raycast::{RayHit, VoxelRay};
-pub use scene::{Aabb, Mover, MoverConfig, Scene};
+pub use scene::{Aabb, MAX_RANDOM_MOVERS, Mover, MoverConfig, Scene};
 pub use scenefile::{format_scene, parse_scene, read_scene};
 pub use urban::{UrbanSceneConfig, paper_scene};
 pub use voxel::{MAX_CELLS, VoxelGrid, checked_cell_count};

@@ -10,7 +10,7 @@ mod mover;
 mod random_movers;
 
 pub use mover::Mover;
-pub use random_movers::MoverConfig;
+pub use random_movers::{MAX_RANDOM_MOVERS, MoverConfig};
 
 /// Relative tolerance, in cells, under which a box face is taken to lie exactly on a cell boundary
 /// (so `0.3 / 0.1`, which is `2.9999999999999996` in floating point, counts as boundary 3).

@@ -11,6 +11,10 @@ use crate::{GridError, Result};
 /// Candidate targets drawn for one leg before the mover is redrawn from a new start.
 const TRIES_PER_LEG: usize = 32;
 
+/// The most movers, legs per mover and start attempts per mover [`Scene::with_random_movers`]
+/// takes: a guard against a count that would run for hours or exhaust memory (checked first).
+pub const MAX_RANDOM_MOVERS: usize = 1_000_000;
+
 /// Parameters of [`Scene::with_random_movers`]. Lengths in metres, speeds in metres per second.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MoverConfig {
@@ -79,8 +83,21 @@ impl MoverConfig {
     /// leg range that is not finite, positive and ordered; a size that is not finite and
     /// positive, or wider than the map; an altitude band that is not finite and ordered, or
     /// that would put the box outside the map's z range; a clearance that is negative or not
-    /// finite; no legs; `max_attempts == 0`.
+    /// finite; no legs; `max_attempts == 0`; a count, leg count or `max_attempts` above
+    /// [`MAX_RANDOM_MOVERS`].
     pub fn validate(&self, bounds: &Aabb) -> Result<()> {
+        for (name, value) in [
+            ("count", self.count),
+            ("legs", self.legs),
+            ("max_attempts", self.max_attempts),
+        ] {
+            if value > MAX_RANDOM_MOVERS {
+                return Err(invalid(
+                    name,
+                    format!("{value} is more than the {MAX_RANDOM_MOVERS} a scene takes"),
+                ));
+            }
+        }
         positive_range("speed_mps", self.speed_mps)?;
         positive_range("leg_m", self.leg_m)?;
         let extent = bounds.extent();

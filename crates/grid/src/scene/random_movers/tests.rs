@@ -191,7 +191,21 @@ fn field_of(config: &MoverConfig) -> &'static str {
 #[test]
 fn bad_mover_parameters_name_the_field() {
     let d = MoverConfig::default;
-    let cases: [(MoverConfig, &str); 12] = [
+    let cases: [(MoverConfig, &str); 14] = [
+        (
+            MoverConfig {
+                count: 1 << 40,
+                ..d()
+            },
+            "count",
+        ),
+        (
+            MoverConfig {
+                legs: 1 << 40,
+                ..d()
+            },
+            "legs",
+        ),
         (
             MoverConfig {
                 speed_mps: [0.0, 1.0],
