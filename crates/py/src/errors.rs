@@ -220,9 +220,17 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         | GridError::CoordinateOutOfRange { .. }
         | GridError::TooManyObstacles { .. }
         | GridError::ZeroLengthRay { .. }
-        | GridError::InvalidSensorModel { .. } => invalid_input(py, e.to_string()),
+        | GridError::InvalidSensorModel { .. }
+        | GridError::InvalidMoverSize { .. }
+        | GridError::EmptyMoverPath
+        | GridError::NonFiniteMoverKnot { .. }
+        | GridError::NonIncreasingMoverTime { .. }
+        | GridError::OpenMoverLoop { .. }
+        | GridError::NonFiniteTime { .. } => invalid_input(py, e.to_string()),
         GridError::MapFormat { .. } => MapFormatError::new_err(e.to_string()),
-        GridError::SceneGenerationFailed { .. } => SceneGenerationError::new_err(e.to_string()),
+        GridError::SceneGenerationFailed { .. } | GridError::MoverGenerationFailed { .. } => {
+            SceneGenerationError::new_err(e.to_string())
+        }
         GridError::Io { path, source } => os_error(&path, &source),
         GridError::Map(e) => map_error(py, *e),
         other => DastarError::new_err(other.to_string()),

@@ -3,10 +3,11 @@
 use std::path::PathBuf;
 
 use dastar::fly::{FlyConfig, OneFlight, fly_once};
-use dastar::grid::Aabb;
+use dastar::grid::{Aabb, Mover};
 use dastar::nalgebra::Point3;
 use dastar::quadsim::{
-    Box3, Flight, LineStyle, McapLog, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW, SimError,
+    Box3, Flight, LineStyle, MOVER_COLOR, McapLog, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW,
+    SimError, TOPIC_MOVERS,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -37,6 +38,8 @@ pub struct PyFlyResult {
     flight: Py<PyFlight>,
     /// The obstacles the run was planned and measured against.
     obstacles: Vec<Aabb>,
+    /// The scene's moving boxes, logged at their pose over the flight by `write_mcap`.
+    movers: Vec<Mover>,
 }
 
 #[pymethods]
@@ -258,10 +261,11 @@ pub fn fly(
     } else {
         dastar::fly::Follower::Triplet
     };
-    let (flown, obstacles) = detach(py, || {
+    let (flown, obstacles, movers) = detach(py, || {
         pipeline.with_pipeline(|p| {
             let flown = fly_once(p, start, goal, smooth, follower, &config)?;
-            Ok::<_, PyDastarError>((flown, p.world().boxes().to_vec()))
+            let world = p.world();
+            Ok::<_, PyDastarError>((flown, world.boxes().to_vec(), world.movers().to_vec()))
         })
     })?;
     let OneFlight {
@@ -279,6 +283,7 @@ pub fn fly(
             .transpose()?,
         flight: Py::new(py, PyFlight { flight, metrics })?,
         obstacles,
+        movers,
     })
 }
 
@@ -289,6 +294,30 @@ fn attitudes(flight: &Flight) -> Vec<[f64; 3]> {
         .iter()
         .map(|s| [s[STATE_YAW], s[STATE_PITCH], s[STATE_ROLL]])
         .collect()
+}
+
+/// Interval between two logged poses of the moving obstacles, seconds (10 Hz).
+const MOVER_PERIOD_S: f64 = 0.1;
+
+/// Logs `movers` on `TOPIC_MOVERS` every `MOVER_PERIOD_S` over the flight (nothing for none).
+fn log_movers(log: &mut McapLog, movers: &[Mover], flight: &PyFlight) -> Result<(), PyDastarError> {
+    let end_s = flight.flight.t_s.last().copied().unwrap_or(0.0);
+    if movers.is_empty() {
+        return Ok(());
+    }
+    let steps = (end_s / MOVER_PERIOD_S).ceil().max(0.0) as u64;
+    for k in 0..=steps {
+        let t = (k as f64 * MOVER_PERIOD_S).min(end_s);
+        let boxes = movers
+            .iter()
+            .map(|m| {
+                let b = m.aabb_at(t)?;
+                Ok(Box3::new(b.min, b.max)?)
+            })
+            .collect::<Result<Vec<_>, PyDastarError>>()?;
+        log.write_boxes_at(TOPIC_MOVERS, t, &boxes, MOVER_COLOR)?;
+    }
+    Ok(())
 }
 
 /// Writes `flight` and its metrics into `log`.
@@ -321,7 +350,7 @@ pub fn write_mcap(py: Python<'_>, path: PathBuf, result: &Bound<'_, PyAny>) -> P
             None => (None, None),
         };
         let flight = run.flight.get();
-        let obstacles = &run.obstacles;
+        let (obstacles, movers) = (&run.obstacles, &run.movers);
         detach(py, || {
             let boxes = obstacles
                 .iter()
@@ -339,8 +368,9 @@ pub fn write_mcap(py: Python<'_>, path: PathBuf, result: &Bound<'_, PyAny>) -> P
                     log.write_path(topic, &points, &LineStyle::for_topic(topic))?;
                 }
             }
+            log_movers(&mut log, movers, flight)?;
             log_flight(&mut log, flight)?;
-            log.finish()
+            Ok::<_, PyDastarError>(log.finish()?)
         })?
     } else if let Ok(flight) = result.cast::<PyFlight>() {
         let flight = flight.get();

@@ -18,6 +18,10 @@ use crate::convert::{
     Int, Xyz, box6, cell3, float_rows, grid_array, point3, rows_array, tuple3, whole,
 };
 use crate::errors::invalid_input;
+use crate::mover::{
+    MoverKeywords, PyMover, boxes_at, default_altitude_m, default_size_m, default_speed_mps,
+    mover_from_python, movers_list,
+};
 use crate::{detach, maps};
 
 /// A 3D occupancy grid, one bit per cell (set = occupied). Copies share their bits; compare
@@ -484,9 +488,9 @@ fn to_py(e: dastar::grid::GridError) -> PyErr {
     crate::errors::PyDastarError::from(e).into()
 }
 
-/// A map: its bounds and axis-aligned box obstacles (world frame, metres). Compare scenes with
-/// `==`.
-#[pyclass(name = "Scene", module = "dastar_rs", frozen, eq)]
+/// A map: its bounds, axis-aligned box obstacles and moving boxes (world frame, metres).
+/// Compare scenes with `==`. Not frozen: `add_mover` adds to it in place.
+#[pyclass(name = "Scene", module = "dastar_rs", eq)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct PyScene {
     /// The scene.
@@ -541,11 +545,18 @@ impl PyScene {
             uav_radius_m = UrbanSceneConfig::default().uav_radius_m,
             resolution_m = UrbanSceneConfig::default().resolution_m,
             max_attempts = Int::Fits(UrbanSceneConfig::default().max_attempts as i128),
+            movers = Int::Fits(0),
+            mover_speed_mps = default_speed_mps(),
+            mover_seed = Int::Fits(0),
+            mover_altitude_m = default_altitude_m(),
+            mover_size_m = default_size_m(),
         ),
         text_signature = "(*, size_m=(60.0, 50.0, 20.0), obstacles=10, seed=0, \
             start=(2.5, 2.5, 1.5), goal=(57.5, 47.5, 1.5), min_footprint_m=5.0, \
             max_footprint_m=15.0, min_height_m=12.0, max_height_m=20.0, keep_clear_m=1.5, \
-            uav_radius_m=0.5, resolution_m=1.0, max_attempts=1000)"
+            uav_radius_m=0.5, resolution_m=1.0, max_attempts=1000, movers=0, \
+            mover_speed_mps=(0.2, 1.0), mover_seed=0, mover_altitude_m=(3.0, 15.0), \
+            mover_size_m=(2.0, 2.0, 2.0))"
     )]
     #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn random_urban(
@@ -563,6 +574,11 @@ impl PyScene {
         uav_radius_m: f64,
         resolution_m: f64,
         max_attempts: Int,
+        movers: Int,
+        mover_speed_mps: (f64, f64),
+        mover_seed: Int,
+        mover_altitude_m: (f64, f64),
+        mover_size_m: (f64, f64, f64),
     ) -> PyResult<Self> {
         let config = UrbanSceneConfig {
             size_m: size_m.0.coords.into(),
@@ -579,8 +595,17 @@ impl PyScene {
             max_attempts: whole(py, "max_attempts", max_attempts)?,
         };
         let seed: u64 = whole(py, "seed", seed)?;
-        let inner = detach(py, || Scene::random_urban(&config, seed))?;
-        Ok(Self { inner })
+        let scene = detach(py, || Scene::random_urban(&config, seed))?;
+        let movers = MoverKeywords {
+            count: movers,
+            speed_mps: mover_speed_mps,
+            altitude_m: mover_altitude_m,
+            size_m: mover_size_m,
+            seed: mover_seed,
+        };
+        Ok(Self {
+            inner: movers.add_to(py, scene)?,
+        })
     }
 
     /// A seeded procedural city: blocks and streets, log-normal building heights; defaults are
@@ -599,10 +624,17 @@ impl PyScene {
             max_height_m = CityConfig::default().max_height_m,
             empty_lot_share = CityConfig::default().empty_lot_share,
             max_setback_m = CityConfig::default().max_setback_m,
+            movers = Int::Fits(0),
+            mover_speed_mps = default_speed_mps(),
+            mover_seed = Int::Fits(0),
+            mover_altitude_m = default_altitude_m(),
+            mover_size_m = default_size_m(),
         ),
         text_signature = "(*, size_m=(1000.0, 1000.0, 150.0), seed=0, block_m=80.0, \
             street_m=20.0, median_height_m=20.0, height_sigma=0.6, min_height_m=3.0, \
-            max_height_m=120.0, empty_lot_share=0.1, max_setback_m=4.0)"
+            max_height_m=120.0, empty_lot_share=0.1, max_setback_m=4.0, movers=0, \
+            mover_speed_mps=(0.2, 1.0), mover_seed=0, mover_altitude_m=(3.0, 15.0), \
+            mover_size_m=(2.0, 2.0, 2.0))"
     )]
     #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn city(
@@ -617,6 +649,11 @@ impl PyScene {
         max_height_m: f64,
         empty_lot_share: f64,
         max_setback_m: f64,
+        movers: Int,
+        mover_speed_mps: (f64, f64),
+        mover_seed: Int,
+        mover_altitude_m: (f64, f64),
+        mover_size_m: (f64, f64, f64),
     ) -> PyResult<Self> {
         let config = CityConfig {
             size_m: size_m.0.coords.into(),
@@ -630,8 +667,17 @@ impl PyScene {
             max_setback_m,
         };
         let seed: u64 = whole(py, "seed", seed)?;
-        let inner = detach(py, || Scene::city(&config, seed))?;
-        Ok(Self { inner })
+        let scene = detach(py, || Scene::city(&config, seed))?;
+        let movers = MoverKeywords {
+            count: movers,
+            speed_mps: mover_speed_mps,
+            altitude_m: mover_altitude_m,
+            size_m: mover_size_m,
+            seed: mover_seed,
+        };
+        Ok(Self {
+            inner: movers.add_to(py, scene)?,
+        })
     }
 
     /// `(min_x, min_y, min_z, max_x, max_y, max_z)` of the map, metres.
@@ -654,14 +700,43 @@ impl PyScene {
         detach(py, || self.inner.voxelize(resolution)).map(PyVoxelGrid::from)
     }
 
+    /// Adds a moving box of `size_m` `(x, y, z)` whose centre follows `path`, a `(K, 4)` array
+    /// of `t, x, y, z` rows; `loop=True` repeats it. Not voxelised.
+    #[pyo3(signature = (size_m, path, r#loop = false))]
+    fn add_mover(
+        &mut self,
+        size_m: &Bound<'_, PyAny>,
+        path: &Bound<'_, PyAny>,
+        r#loop: bool,
+    ) -> PyResult<()> {
+        let mover = mover_from_python(size_m, path, r#loop)?;
+        self.inner.add_mover(mover);
+        Ok(())
+    }
+
+    /// The movers, in the order they were added.
+    #[getter]
+    fn movers(&self) -> Vec<PyMover> {
+        movers_list(self.inner.movers())
+    }
+
+    /// The `(M, 6)` float64 array of every mover's box at time `t_s`.
+    fn movers_at<'py>(&self, py: Python<'py>, t_s: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        boxes_at(py, self.inner.movers(), t_s)
+    }
+
     fn __len__(&self) -> usize {
         self.inner.obstacles().len()
     }
 
     fn __repr__(&self) -> String {
         let [a, b, c, d, e, f] = self.inner.bounds().to_array();
+        let movers = match self.inner.movers().len() {
+            0 => String::new(),
+            n => format!(", movers={n}"),
+        };
         format!(
-            "Scene(bounds=({a:?}, {b:?}, {c:?}, {d:?}, {e:?}, {f:?}), boxes={})",
+            "Scene(bounds=({a:?}, {b:?}, {c:?}, {d:?}, {e:?}, {f:?}), boxes={}{movers})",
             self.inner.obstacles().len()
         )
     }

@@ -7,6 +7,7 @@
 //! - [`planner`]: `Planner`, the `PlannedPath` it returns and the `Waypoints`
 //!   `PlannedPath.simplify` keeps.
 //! - [`nurbs`]: `NurbsCurve`, the speed profiles `time_optimal` and `trapezoidal`, `Trajectory`.
+//! - [`mover`]: `Mover`, a moving box obstacle of a `Scene` or `ObstacleWorld`.
 //! - [`world`]: `ObstacleWorld` and the `Certificate` of a swept-sphere check.
 //! - [`occupancy`]: `OccupancyMap`, the log-odds map scans update.
 //! - [`pipeline`]: `Pipeline`, `plan_path` and the `PipelineResult` of every stage.
@@ -27,6 +28,7 @@ pub mod fly;
 pub mod geo;
 pub mod grid;
 pub mod maps;
+pub mod mover;
 pub mod nurbs;
 pub mod occupancy;
 pub mod pipeline;
@@ -63,6 +65,7 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<grid::PyVoxelGrid>()?;
     m.add_class::<grid::PyScene>()?;
+    m.add_class::<mover::PyMover>()?;
     m.add_class::<occupancy::PyOccupancyMap>()?;
     m.add_class::<planner::PyPlanner>()?;
     m.add_class::<planner::PyPath>()?;

@@ -189,7 +189,7 @@ impl PyPipeline {
             straight_legs,
         };
         let pipeline = if let Ok(scene) = scene_or_grid.cast::<PyScene>() {
-            let scene = &scene.get().inner;
+            let scene = &scene.borrow().inner;
             detach(py, || Pipeline::from_scene(scene, config))?
         } else if let Ok(grid) = scene_or_grid.cast::<PyVoxelGrid>() {
             let grid = &grid.get().inner;

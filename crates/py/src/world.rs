@@ -1,6 +1,6 @@
 //! `ObstacleWorld` and the `Certificate` its swept-sphere check returns.
 
-use dastar::grid::{Aabb, Certificate, ObstacleWorld};
+use dastar::grid::{Aabb, Certificate, ObstacleId, ObstacleWorld};
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
@@ -8,6 +8,7 @@ use crate::convert::{point3, points_from, rows_array, tuple3};
 use crate::detach;
 use crate::errors::PyDastarError;
 use crate::grid::{PyScene, PyVoxelGrid, aabb, boxes_from_python};
+use crate::mover::{PyMover, boxes_at, movers_list};
 
 /// Axis-aligned box obstacles in a bounding-volume hierarchy, for certifying that a sampled
 /// curve swept by a sphere touches none of them.
@@ -33,10 +34,10 @@ impl PyObstacleWorld {
         Ok(Self { inner })
     }
 
-    /// A world of a scene's obstacles, in the scene's order.
+    /// A world of a scene's obstacles, in the scene's order, and its movers.
     #[staticmethod]
     fn from_scene(py: Python<'_>, scene: &Bound<'_, PyScene>) -> PyResult<Self> {
-        let scene = &scene.get().inner;
+        let scene = &scene.borrow().inner;
         let inner = detach(py, || ObstacleWorld::from_scene(scene))?;
         Ok(Self { inner })
     }
@@ -86,12 +87,45 @@ impl PyObstacleWorld {
         Ok(self.inner.distance_to_nearest(&p))
     }
 
+    /// The movers (from the scene the world was made of), in the scene's order.
+    #[getter]
+    fn movers(&self) -> Vec<PyMover> {
+        movers_list(self.inner.movers())
+    }
+
+    /// The `(M, 6)` float64 array of every mover's box at time `t_s`.
+    fn movers_at<'py>(&self, py: Python<'py>, t_s: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        boxes_at(py, self.inner.movers(), t_s)
+    }
+
+    /// `(distance_m, kind, index)` from `point` to the nearest obstacle at time `t_s`, static
+    /// boxes and movers at their place then: `kind` is `"box"` (a row of `boxes`) or `"mover"`
+    /// (an entry of `movers`). `None` when the world holds neither.
+    fn distance_to_nearest_at(
+        &self,
+        point: &Bound<'_, PyAny>,
+        t_s: f64,
+    ) -> PyResult<Option<(f64, &'static str, usize)>> {
+        let p = point3(point, "point")?;
+        let nearest = self
+            .inner
+            .distance_to_nearest_at(&p, t_s)
+            .map_err(PyDastarError::from)?;
+        Ok(nearest.map(|(d, id)| match id {
+            ObstacleId::Static(i) => (d, "box", i),
+            ObstacleId::Mover(i) => (d, "mover", i),
+        }))
+    }
+
     fn __len__(&self) -> usize {
         self.inner.len()
     }
 
     fn __repr__(&self) -> String {
-        format!("ObstacleWorld(boxes={})", self.inner.len())
+        match self.inner.movers().len() {
+            0 => format!("ObstacleWorld(boxes={})", self.inner.len()),
+            n => format!("ObstacleWorld(boxes={}, movers={n})", self.inner.len()),
+        }
     }
 }
 

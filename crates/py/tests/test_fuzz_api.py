@@ -66,6 +66,9 @@ def objects() -> dict[str, Any]:
     """One or more small instances of every class, and a scratch directory for files."""
     scene = ds.Scene((0, 0, 0, 8, 8, 4), [(3, 3, 0, 5, 5, 3)])
     empty_scene = ds.Scene((0, 0, 0, 4, 4, 2), [])
+    moving_scene = ds.Scene((0, 0, 0, 8, 8, 4), [(3, 3, 0, 5, 5, 3)])
+    moving_scene.add_mover((1, 1, 1), [[0, 1, 1, 1], [2, 7, 1, 1], [4, 1, 1, 1]], loop=True)
+    moving_scene.add_mover((0.5, 2, 1), [[1, 6, 6, 2]])
     grid = scene.voxelize(1.0)
     inflated = grid.inflate(0.5)
     tiny = ds.VoxelGrid(np.zeros((3, 2, 2), dtype=bool), resolution=0.5, origin=(-1.0, 0.0, 2.0))
@@ -99,13 +102,14 @@ def objects() -> dict[str, Any]:
     atexit.register(shutil.rmtree, scratch, ignore_errors=True)
     return {
         "VoxelGrid": [grid, inflated, tiny, full],
-        "Scene": [scene, empty_scene],
+        "Scene": [scene, empty_scene, moving_scene],
+        "Mover": moving_scene.movers,
         "Planner": planners,
         "PlannedPath": [path, path2],
         "Waypoints": [waypoints, path2.simplify(check_line_of_sight=False)],
         "NurbsCurve": [curve, line, segment],
         "Trajectory": [trajectory, ds.trapezoidal(line, samples=3, max_spacing_m=None)],
-        "ObstacleWorld": [world, empty_world, ds.ObstacleWorld.from_grid(grid)],
+        "ObstacleWorld": [world, empty_world, ds.ObstacleWorld.from_grid(grid), ds.ObstacleWorld.from_scene(moving_scene)],
         "Certificate": certs,
         "Pipeline": [pipeline, ds.Pipeline(tiny, uav_radius_m=0.0)],
         "PipelineResult": [result],
@@ -503,6 +507,14 @@ URBAN = {
     "resolution_m": resolution(0.5),
     "max_attempts": count(1, 10),
 }
+MOVERS = {
+    "movers": count(0, 6),
+    "mover_speed_mps": either(st.tuples(num(0, 2), num(0, 2))),
+    "mover_seed": URBAN["seed"],
+    "mover_altitude_m": either(st.tuples(num(0, 25), num(0, 25))),
+    "mover_size_m": either(st.tuples(num(0, 4), num(0, 4), num(0, 4))),
+}
+URBAN |= MOVERS
 CITY = {
     "size_m": either(st.tuples(num(10, 400), num(10, 400), num(5, 150))),
     "seed": URBAN["seed"],
@@ -514,6 +526,7 @@ CITY = {
     "max_height_m": either(num(0, 150)),
     "empty_lot_share": either(num(0, 1)),
     "max_setback_m": either(num(0, 10)),
+    **MOVERS,
 }
 MAP_OPTIONS = {
     "resolution": st.one_of(st.none(), resolution(0.5)),
@@ -653,6 +666,16 @@ FUZZ: dict[str, Spec] = {
     "Scene.random_urban": Spec(URBAN, required=("max_attempts", "size_m")),
     "Scene.city": Spec(CITY, required=("size_m",)),
     "Scene.voxelize": Spec({"resolution": resolution()}, receiver="Scene"),
+    "Scene.add_mover": Spec(
+        {"size_m": point(0, 3), "path": either(float_array(4, cols=st.sampled_from([4, 4, 4, 3]))), "loop": either(st.booleans())},
+        receiver="Scene",
+    ),
+    "Scene.movers_at": Spec({"t_s": either(num(-10, 10))}, receiver="Scene"),
+    # --- Mover
+    "Mover.__new__": Spec(
+        {"size_m": point(0, 3), "path": either(float_array(4, cols=st.sampled_from([4, 4, 4, 3]))), "loop": either(st.booleans())}
+    ),
+    "Mover.aabb_at": Spec({"t_s": either(num(-10, 10))}, receiver="Mover"),
     # --- Planner
     "Planner.__new__": Spec(PLANNER_PARAMS),
     "Planner.plan": Spec({"start": point(), "goal": point()}, receiver="Planner"),
@@ -717,6 +740,8 @@ FUZZ: dict[str, Spec] = {
         receiver="ObstacleWorld",
     ),
     "ObstacleWorld.distance_to_nearest": Spec({"point": point()}, receiver="ObstacleWorld"),
+    "ObstacleWorld.distance_to_nearest_at": Spec({"point": point(), "t_s": either(num(-10, 10))}, receiver="ObstacleWorld"),
+    "ObstacleWorld.movers_at": Spec({"t_s": either(num(-10, 10))}, receiver="ObstacleWorld"),
     # --- Pipeline
     "Pipeline.__new__": Spec(PIPELINE_PARAMS),
     "Pipeline.run": Spec({"start": point(), "goal": point()}, receiver="Pipeline"),

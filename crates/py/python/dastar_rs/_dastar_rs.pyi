@@ -24,6 +24,7 @@ __all__ = [
     "GuidanceModel",
     "InvalidInputError",
     "MapFormatError",
+    "Mover",
     "NoPathError",
     "NurbsCurve",
     "ObstacleWorld",
@@ -295,8 +296,8 @@ class VoxelGrid:
 
 @final
 class Scene:
-    """A map: its bounds and axis-aligned box obstacles (world frame, metres). Compare scenes
-    with ``==``."""
+    """A map: its bounds, axis-aligned box obstacles and moving boxes (:class:`Mover`), world
+    frame, metres. Compare scenes with ``==``. :meth:`add_mover` changes the scene in place."""
 
     def __new__(
         cls,
@@ -328,6 +329,11 @@ class Scene:
         uav_radius_m: float = 0.5,
         resolution_m: float = 1.0,
         max_attempts: int = 1000,
+        movers: int = 0,
+        mover_speed_mps: tuple[float, float] = (0.2, 1.0),
+        mover_seed: int = 0,
+        mover_altitude_m: tuple[float, float] = (3.0, 15.0),
+        mover_size_m: tuple[float, float, float] = (2.0, 2.0, 2.0),
     ) -> Scene:
         """The paper's seeded random urban scene: ``obstacles`` box buildings standing on the
         ground of the map ``[0, size_m]``, with whole-metre footprints in
@@ -337,9 +343,18 @@ class Scene:
         seed gives the same scene on every machine. Defaults are the Rust
         ``UrbanSceneConfig::default()``. Releases the GIL.
 
+        ``movers`` adds that many seeded moving boxes of ``mover_size_m``, each at one speed
+        drawn from ``mover_speed_mps``, its centre in the altitude band ``mover_altitude_m``,
+        patrolling out and back along legs that run along x or y (a looped path). Their stream
+        comes from ``mover_seed`` alone, so the buildings are the same with or without them.
+        Guaranteed at every instant, not only at the knots: each mover's box stays inside the
+        bounds and more than 1 m from every building. The mover keywords are only checked when
+        ``movers > 0``.
+
         Raises:
             InvalidInputError: a parameter is out of range (the message names it).
-            SceneGenerationError: ``max_attempts`` draws did not give a valid scene.
+            SceneGenerationError: ``max_attempts`` draws did not give a valid scene, or a mover
+                found no place clear of the buildings.
         """
 
     @staticmethod
@@ -355,6 +370,11 @@ class Scene:
         max_height_m: float = 120.0,
         empty_lot_share: float = 0.1,
         max_setback_m: float = 4.0,
+        movers: int = 0,
+        mover_speed_mps: tuple[float, float] = (0.2, 1.0),
+        mover_seed: int = 0,
+        mover_altitude_m: tuple[float, float] = (3.0, 15.0),
+        mover_size_m: tuple[float, float, float] = (2.0, 2.0, 2.0),
     ) -> Scene:
         """A seeded procedural city on the map ``[0, size_m]``: square blocks of ``block_m``
         repeating every ``block_m + street_m`` from ``street_m / 2`` (so every street runs the
@@ -367,8 +387,12 @@ class Scene:
         the bit grid row by row, so a 2 km × 2 km × 200 m city at 1 m (800 M cells) is cheap.
         Releases the GIL.
 
+        ``movers`` and the ``mover_*`` keywords add seeded moving boxes as in
+        :meth:`random_urban`.
+
         Raises:
             InvalidInputError: a parameter is out of range (the message names it).
+            SceneGenerationError: a mover found no place clear of the buildings.
         """
 
     @property
@@ -380,10 +404,33 @@ class Scene:
         """A new ``(n, 6)`` float64 array of the obstacles'
         ``(min_x, min_y, min_z, max_x, max_y, max_z)``, in insertion order."""
 
+    @property
+    def movers(self) -> list[Mover]:
+        """The moving boxes, in the order they were added."""
+
+    def add_mover(self, size_m: _Point, path: npt.ArrayLike, loop: bool = False) -> None:
+        """Adds a moving box of ``size_m`` ``(x, y, z)`` metres whose centre follows ``path``, a
+        ``(K, 4)`` array of ``t, x, y, z`` rows with strictly increasing ``t`` (see
+        :class:`Mover`). Movers are not voxelised.
+
+        Raises:
+            InvalidInputError: ``path`` is not ``(K, 4)`` or is empty; a NaN or infinite value; a
+                time not after the previous one; a size not finite and positive; a looped path
+                that does not end where it starts.
+        """
+
+    def movers_at(self, t_s: float) -> npt.NDArray[np.float64]:
+        """A new ``(M, 6)`` float64 array of every mover's box
+        ``(min_x, min_y, min_z, max_x, max_y, max_z)`` at time ``t_s``, in :attr:`movers` order.
+
+        Raises:
+            InvalidInputError: ``t_s`` is NaN or infinite.
+        """
+
     def voxelize(self, resolution: float = 1.0) -> VoxelGrid:
-        """Rasterises the scene onto a grid of ``resolution``-metre cells whose origin is the
-        bounds' min corner; a cell is occupied iff it overlaps an obstacle with positive volume.
-        Releases the GIL.
+        """Rasterises the scene's static boxes onto a grid of ``resolution``-metre cells whose
+        origin is the bounds' min corner; a cell is occupied iff it overlaps an obstacle with
+        positive volume. Movers are left out: a grid is a snapshot. Releases the GIL.
 
         Raises:
             InvalidInputError: ``resolution`` is not positive and finite, or the grid would be too
@@ -392,6 +439,43 @@ class Scene:
 
     def __len__(self) -> int:
         """Number of obstacles."""
+
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+
+@final
+class Mover:
+    """A moving box obstacle: a box of ``size_m`` whose centre follows a timed piecewise-linear
+    ``path`` of ``(t, x, y, z)`` rows, at constant speed between knots. Not looped, it holds its
+    end positions before the first knot and after the last; looped, it repeats with period
+    ``last t - first t`` at every time (before the first knot too), and must end where it
+    starts, so it never jumps. Compare movers with ``==``."""
+
+    def __new__(cls, size_m: _Point, path: npt.ArrayLike, loop: bool = False) -> Mover:
+        """A mover; see :meth:`Scene.add_mover` for the arguments and errors."""
+
+    @property
+    def size_m(self) -> tuple[float, float, float]:
+        """The box's edge lengths ``(x, y, z)``, metres."""
+
+    @property
+    def path(self) -> npt.NDArray[np.float64]:
+        """A new ``(K, 4)`` float64 array of the knots ``t, x, y, z`` of the box centre."""
+
+    @property
+    def loop(self) -> bool:
+        """Whether the path repeats."""
+
+    @property
+    def period_s(self) -> Optional[float]:
+        """The period of a looped path, seconds (0 for one knot); ``None`` when not looped."""
+
+    def aabb_at(self, t_s: float) -> tuple[float, float, float, float, float, float]:
+        """The box ``(min_x, min_y, min_z, max_x, max_y, max_z)`` at time ``t_s``.
+
+        Raises:
+            InvalidInputError: ``t_s`` is NaN or infinite.
+        """
 
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
@@ -803,7 +887,7 @@ class ObstacleWorld:
 
     @staticmethod
     def from_scene(scene: Scene) -> ObstacleWorld:
-        """A world of a scene's boxes, in the scene's order."""
+        """A world of a scene's boxes, in the scene's order, and of its movers."""
 
     @staticmethod
     def from_grid(grid: VoxelGrid) -> ObstacleWorld:
@@ -833,6 +917,28 @@ class ObstacleWorld:
 
         Raises:
             InvalidInputError: the point is not 3 finite numbers.
+        """
+
+    @property
+    def movers(self) -> list[Mover]:
+        """The movers of the scene the world was made of. :meth:`certify` ignores them: a
+        sampled curve has no times."""
+
+    def movers_at(self, t_s: float) -> npt.NDArray[np.float64]:
+        """A new ``(M, 6)`` float64 array of every mover's box at time ``t_s``.
+
+        Raises:
+            InvalidInputError: ``t_s`` is NaN or infinite.
+        """
+
+    def distance_to_nearest_at(self, point: _Point, t_s: float) -> Optional[tuple[float, str, int]]:
+        """``(distance_m, kind, index)`` from ``point`` to the nearest obstacle at time ``t_s``:
+        static boxes, and movers where they are then. ``kind`` is ``"box"`` (a row of
+        :attr:`boxes`) or ``"mover"`` (an entry of :attr:`movers`); a tie reports the box.
+        ``None`` when the world holds neither.
+
+        Raises:
+            InvalidInputError: the point is not 3 finite numbers, or ``t_s`` is not finite.
         """
 
     def __len__(self) -> int:
