@@ -48,7 +48,7 @@
 //! # Ok::<(), dastar::Error>(())
 //! ```
 
-use dastar_grid::Aabb;
+use dastar_grid::{Aabb, Mover};
 use dastar_planner::PlannedPath;
 use dastar_quadsim::{Flight, FlightMetrics, Outcome};
 use nalgebra::Point3;
@@ -67,7 +67,7 @@ pub use compare::{
 };
 pub use config::{FlyConfig, SlackSpeed, TripletReach};
 pub use once::{Follower, OneFlight, fly_once};
-pub use report::{FlyFiles, write_fly, write_fly_variant};
+pub use report::{FlyFiles, MOVER_PERIOD_S, write_fly, write_fly_variant, write_movers};
 
 pub use crate::plot::plot_run;
 pub use crate::reproduce::table4::{
@@ -175,6 +175,9 @@ pub struct Comparison {
     /// grid's occupied cells merged into boxes ([`fly_comparison_on_grid`]). The MCAP log and
     /// the picture draw these.
     pub obstacles: Vec<Aabb>,
+    /// The scene's moving boxes (none on a grid); the MCAP log shows them over the flight, the
+    /// certification and the clearances do not count them.
+    pub movers: Vec<Mover>,
     /// The map's bounds, world frame, metres: the scene's bounds, or the grid from its origin to
     /// its max corner. The picture's axes span them.
     pub bounds: Aabb,

@@ -400,6 +400,7 @@ fn compare(
         rows,
         failed,
         obstacles: world.boxes().to_vec(),
+        movers: world.movers().to_vec(),
         bounds,
     })
 }

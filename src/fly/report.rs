@@ -3,8 +3,10 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use dastar_grid::Mover;
 use dastar_quadsim::{
-    Box3, LineStyle, McapLog, Outcome, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW,
+    Box3, LineStyle, MOVER_COLOR, McapLog, Outcome, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW,
+    TOPIC_MOVERS,
 };
 use nalgebra::Point3;
 use serde_json::json;
@@ -151,11 +153,37 @@ impl Comparison {
                 .iter()
                 .map(|s| [s[STATE_YAW], s[STATE_PITCH], s[STATE_ROLL]])
                 .collect();
+            write_movers(&mut log, &self.movers, f.t_s.last().copied().unwrap_or(0.0))?;
             log.write_flight(&f.t_s, &positions, &ypr)?;
         }
         log.write_metrics(&self.metrics_json())?;
         Ok(log.finish()?)
     }
+}
+
+/// Interval between two logged poses of the moving obstacles in a flight log, seconds (10 Hz).
+pub const MOVER_PERIOD_S: f64 = 0.1;
+
+/// Logs `movers` at their pose on [`TOPIC_MOVERS`] every [`MOVER_PERIOD_S`] from 0 to `end_s`
+/// (and at `end_s`), one cube per mover in [`MOVER_COLOR`]; nothing when there are none.
+///
+/// # Errors
+/// [`Error::Sim`] when the log cannot be written or `end_s` is not a valid log time.
+pub fn write_movers(log: &mut McapLog, movers: &[Mover], end_s: f64) -> Result<()> {
+    if movers.is_empty() {
+        return Ok(());
+    }
+    let steps = (end_s / MOVER_PERIOD_S).ceil().max(0.0) as u64;
+    for k in 0..=steps {
+        let t = (k as f64 * MOVER_PERIOD_S).min(end_s);
+        let mut boxes = Vec::with_capacity(movers.len());
+        for m in movers {
+            let b = m.aabb_at(t)?;
+            boxes.push(Box3::new(b.min, b.max)?);
+        }
+        log.write_boxes_at(TOPIC_MOVERS, t, &boxes, MOVER_COLOR)?;
+    }
+    Ok(())
 }
 
 const TABLE_HEADER: &str = "| Variant | Outcome | Distance (m) | Reach time (s) | Max speed (m/s) | Mean speed (m/s) | Max track err (m) | RMS track err (m) | Min clearance (m) | Inside radius (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";

@@ -9,7 +9,7 @@ use dastar::fly::{
     Comparison, FlyConfig, Variant, fly_comparison, fly_comparison_on_grid, resample_polyline,
     write_fly,
 };
-use dastar::grid::{format_scene, parse_scene};
+use dastar::grid::{MoverConfig, format_scene, parse_scene};
 use dastar::planner::Endpoint;
 use dastar::prelude::*;
 
@@ -419,4 +419,40 @@ fn the_octomap_scan_geb079_flies_every_variant_and_keeps_the_radius() {
         );
         assert!(r.metrics.min_clearance_m.unwrap() >= 0.5, "{:?}", r.variant);
     }
+}
+
+#[test]
+fn the_flight_log_shows_a_scenes_movers_over_the_flight() {
+    let movers = MoverConfig {
+        count: 2,
+        seed: 5,
+        ..MoverConfig::default()
+    };
+    let scene = scene().with_random_movers(&movers).expect("movers fit");
+    let cfg = UrbanSceneConfig::default();
+    let run = fly_comparison(&scene, cfg.start, cfg.goal, &config()).expect("the comparison flies");
+    assert_eq!(run.movers, scene.movers());
+    let dir = std::env::temp_dir().join(format!("dastar-it-movers-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let written = run.write_mcap(&dir.join("run.mcap")).unwrap();
+    let bytes = std::fs::read(&written).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let times: Vec<u64> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == dastar::quadsim::TOPIC_MOVERS)
+        .map(|m| m.log_time)
+        .collect();
+    let flown = run
+        .row(Variant::DaStarTrajectory)
+        .expect("the DA* trajectory flies");
+    let end_s = *flown.flight.t_s.last().unwrap();
+    let expected = (end_s / dastar::fly::MOVER_PERIOD_S).ceil() as usize + 1;
+    assert_eq!(
+        times.len(),
+        expected,
+        "one message per 0.1 s over {end_s} s"
+    );
+    assert_eq!(times[0], 0);
+    assert!(times.windows(2).all(|w| w[0] < w[1]));
 }

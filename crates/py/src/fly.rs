@@ -6,8 +6,7 @@ use dastar::fly::{FlyConfig, OneFlight, fly_once};
 use dastar::grid::{Aabb, Mover};
 use dastar::nalgebra::Point3;
 use dastar::quadsim::{
-    Box3, Flight, LineStyle, MOVER_COLOR, McapLog, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW,
-    SimError, TOPIC_MOVERS,
+    Box3, Flight, LineStyle, McapLog, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW, SimError,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -296,28 +295,10 @@ fn attitudes(flight: &Flight) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Interval between two logged poses of the moving obstacles, seconds (10 Hz).
-const MOVER_PERIOD_S: f64 = 0.1;
-
-/// Logs `movers` on `TOPIC_MOVERS` every `MOVER_PERIOD_S` over the flight (nothing for none).
+/// Logs `movers` over `flight` (see `dastar::fly::write_movers`).
 fn log_movers(log: &mut McapLog, movers: &[Mover], flight: &PyFlight) -> Result<(), PyDastarError> {
     let end_s = flight.flight.t_s.last().copied().unwrap_or(0.0);
-    if movers.is_empty() {
-        return Ok(());
-    }
-    let steps = (end_s / MOVER_PERIOD_S).ceil().max(0.0) as u64;
-    for k in 0..=steps {
-        let t = (k as f64 * MOVER_PERIOD_S).min(end_s);
-        let boxes = movers
-            .iter()
-            .map(|m| {
-                let b = m.aabb_at(t)?;
-                Ok(Box3::new(b.min, b.max)?)
-            })
-            .collect::<Result<Vec<_>, PyDastarError>>()?;
-        log.write_boxes_at(TOPIC_MOVERS, t, &boxes, MOVER_COLOR)?;
-    }
-    Ok(())
+    Ok(dastar::fly::write_movers(log, movers, end_s)?)
 }
 
 /// Writes `flight` and its metrics into `log`.
