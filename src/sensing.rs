@@ -11,7 +11,9 @@
 //!   blocks in one step each. Build it once per grid and scan it many times.
 //! - a [`Scene`], an [`ObstacleWorld`] or a slice of [`Aabb`]s through [`first_box_hit`], an
 //!   exact ray–box (slab) test against every box, closed boxes, so a ray grazing a face or an
-//!   edge hits it. The scene's bounds do not clip rays; its obstacles are the world.
+//!   edge hits it. The scene's bounds do not clip rays; its obstacles are the world. Their
+//!   movers are seen where they are at the scan's time ([`first_mover_hit`]); a grid is a
+//!   snapshot and has none.
 //!
 //! A sensor inside an obstacle (an occupied cell, or a box) sees it at range 0.
 //!
@@ -43,7 +45,7 @@ use nalgebra::{Point3, Vector3};
 
 pub use blocks::IndexedGrid;
 
-use crate::grid::{Aabb, ObstacleWorld, Scene, VoxelGrid};
+use crate::grid::{Aabb, Mover, ObstacleWorld, Scene, VoxelGrid};
 use crate::quadsim::RayWorld;
 
 /// A map a sensor can scan: a voxel grid or boxes (see the [module docs](self)).
@@ -89,15 +91,40 @@ impl RayWorld for SensedWorld<'_> {
         origin: &Point3<f64>,
         direction: &Vector3<f64>,
         max_range_m: f64,
-        _t_s: f64,
+        t_s: f64,
     ) -> Option<f64> {
+        let boxes_and_movers = |boxes: &[Aabb], movers: &[Mover]| {
+            let still = first_box_hit(boxes, origin, direction, max_range_m);
+            let moving =
+                first_mover_hit(movers, t_s, origin, direction, still.unwrap_or(max_range_m));
+            moving.or(still)
+        };
         match self {
             Self::Grid(grid) => first_cell_hit(grid, origin, direction, max_range_m),
-            Self::Scene(scene) => first_box_hit(scene.obstacles(), origin, direction, max_range_m),
-            Self::Obstacles(world) => first_box_hit(world.boxes(), origin, direction, max_range_m),
+            Self::Scene(scene) => boxes_and_movers(scene.obstacles(), scene.movers()),
+            Self::Obstacles(world) => boxes_and_movers(world.boxes(), world.movers()),
             Self::Boxes(boxes) => first_box_hit(boxes, origin, direction, max_range_m),
         }
     }
+}
+
+/// The distance along the ray to the first of `movers` where each is at time `t_s`, within
+/// `max_range_m`; `None` if none is met (or `t_s` is not finite, so no mover has a place).
+pub fn first_mover_hit(
+    movers: &[Mover],
+    t_s: f64,
+    origin: &Point3<f64>,
+    direction: &Vector3<f64>,
+    max_range_m: f64,
+) -> Option<f64> {
+    let mut nearest: Option<f64> = None;
+    for m in movers {
+        let Ok(b) = m.aabb_at(t_s) else { continue };
+        if let Some(t) = ray_box_entry(&b, origin, direction, nearest.unwrap_or(max_range_m)) {
+            nearest = Some(t);
+        }
+    }
+    nearest
 }
 
 /// The distance along the ray from `origin` in the unit direction `direction` to the first

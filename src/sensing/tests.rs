@@ -330,3 +330,37 @@ fn city_scans_are_the_same_bits_on_one_and_two_threads() {
     assert_eq!(indexed_1, indexed_2);
     assert_eq!(boxes_1, boxes_2);
 }
+
+#[test]
+fn movers_are_seen_where_they_are_at_the_scan_time() {
+    // A 2 m box crossing the ray 10 m ahead at t = 5 s, 20 m to the side at t = 0 and t = 10 s.
+    let wall = aabb([30.0, -50.0, 0.0], [31.0, 50.0, 20.0]);
+    let bounds = aabb([-50.0, -50.0, 0.0], [50.0, 50.0, 20.0]);
+    let mut scene = Scene::new(bounds, vec![wall]).unwrap();
+    let path = vec![
+        [0.0, 11.0, -20.0, 5.0],
+        [5.0, 11.0, 0.0, 5.0],
+        [10.0, 11.0, 20.0, 5.0],
+    ];
+    scene.add_mover(Mover::new(Vector3::new(2.0, 2.0, 2.0), path).unwrap());
+    let world = ObstacleWorld::from_scene(&scene).unwrap();
+    let (origin, ahead) = (Point3::new(0.0, 0.0, 5.0), Vector3::x());
+    for sensed in [SensedWorld::from(&scene), SensedWorld::from(&world)] {
+        assert_relative_eq!(sensed.first_hit(&origin, &ahead, 100.0, 0.0).unwrap(), 30.0);
+        assert_relative_eq!(sensed.first_hit(&origin, &ahead, 100.0, 5.0).unwrap(), 10.0);
+        assert_relative_eq!(
+            sensed.first_hit(&origin, &ahead, 100.0, 10.0).unwrap(),
+            30.0
+        );
+        // Within the range limit only.
+        assert_eq!(sensed.first_hit(&origin, &ahead, 9.0, 5.0), None);
+    }
+    // The boxes alone and the grid are snapshots without it.
+    let boxes = [wall];
+    assert_relative_eq!(
+        SensedWorld::from(&boxes[..])
+            .first_hit(&origin, &ahead, 100.0, 5.0)
+            .unwrap(),
+        30.0
+    );
+}

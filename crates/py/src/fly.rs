@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use dastar::fly::{FlyConfig, OneFlight, fly_once};
-use dastar::grid::Aabb;
+use dastar::grid::{Aabb, Mover};
 use dastar::nalgebra::Point3;
 use dastar::quadsim::{
     Box3, Flight, LineStyle, McapLog, PathTopic, STATE_PITCH, STATE_ROLL, STATE_YAW, SimError,
@@ -37,6 +37,8 @@ pub struct PyFlyResult {
     flight: Py<PyFlight>,
     /// The obstacles the run was planned and measured against.
     obstacles: Vec<Aabb>,
+    /// The scene's moving boxes, logged at their pose over the flight by `write_mcap`.
+    movers: Vec<Mover>,
 }
 
 #[pymethods]
@@ -258,10 +260,11 @@ pub fn fly(
     } else {
         dastar::fly::Follower::Triplet
     };
-    let (flown, obstacles) = detach(py, || {
+    let (flown, obstacles, movers) = detach(py, || {
         pipeline.with_pipeline(|p| {
             let flown = fly_once(p, start, goal, smooth, follower, &config)?;
-            Ok::<_, PyDastarError>((flown, p.world().boxes().to_vec()))
+            let world = p.world();
+            Ok::<_, PyDastarError>((flown, world.boxes().to_vec(), world.movers().to_vec()))
         })
     })?;
     let OneFlight {
@@ -279,6 +282,7 @@ pub fn fly(
             .transpose()?,
         flight: Py::new(py, PyFlight { flight, metrics })?,
         obstacles,
+        movers,
     })
 }
 
@@ -289,6 +293,12 @@ fn attitudes(flight: &Flight) -> Vec<[f64; 3]> {
         .iter()
         .map(|s| [s[STATE_YAW], s[STATE_PITCH], s[STATE_ROLL]])
         .collect()
+}
+
+/// Logs `movers` over `flight` (see `dastar::fly::write_movers`).
+fn log_movers(log: &mut McapLog, movers: &[Mover], flight: &PyFlight) -> Result<(), PyDastarError> {
+    let end_s = flight.flight.t_s.last().copied().unwrap_or(0.0);
+    Ok(dastar::fly::write_movers(log, movers, end_s)?)
 }
 
 /// Writes `flight` and its metrics into `log`.
@@ -321,7 +331,7 @@ pub fn write_mcap(py: Python<'_>, path: PathBuf, result: &Bound<'_, PyAny>) -> P
             None => (None, None),
         };
         let flight = run.flight.get();
-        let obstacles = &run.obstacles;
+        let (obstacles, movers) = (&run.obstacles, &run.movers);
         detach(py, || {
             let boxes = obstacles
                 .iter()
@@ -339,8 +349,9 @@ pub fn write_mcap(py: Python<'_>, path: PathBuf, result: &Bound<'_, PyAny>) -> P
                     log.write_path(topic, &points, &LineStyle::for_topic(topic))?;
                 }
             }
+            log_movers(&mut log, movers, flight)?;
             log_flight(&mut log, flight)?;
-            log.finish()
+            Ok::<_, PyDastarError>(log.finish()?)
         })?
     } else if let Ok(flight) = result.cast::<PyFlight>() {
         let flight = flight.get();

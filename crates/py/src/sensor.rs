@@ -1,7 +1,7 @@
 //! `Lidar` and `DepthCamera`: simulated range scans of a `VoxelGrid`, `Scene` or
 //! `ObstacleWorld`, returned as a `Scan` of numpy arrays.
 
-use dastar::grid::VoxelGrid;
+use dastar::grid::{ObstacleWorld, Scene, VoxelGrid};
 use dastar::quadsim::{
     DepthCamera, DepthCameraConfig, Lidar, LidarConfig, RayWorld, Scan, SensorPose,
 };
@@ -15,17 +15,25 @@ use crate::detach;
 use crate::grid::{PyScene, PyVoxelGrid};
 use crate::world::PyObstacleWorld;
 
+/// The true world a `world` argument names, held for a scan with the GIL released: a grid or an
+/// obstacle world by reference (both are immutable), a scene copied (a Python `Scene` can gain
+/// movers, so it is not borrowed across the scan).
+enum Sensed<'a> {
+    Grid(&'a VoxelGrid),
+    Scene(Scene),
+    Obstacles(&'a ObstacleWorld),
+}
+
 /// The true world `world` names: a `VoxelGrid`, `Scene` or `ObstacleWorld`.
-fn sensed<'a>(world: &'a Bound<'_, PyAny>) -> PyResult<SensedWorld<'a>> {
+fn sensed<'a>(world: &'a Bound<'_, PyAny>) -> PyResult<Sensed<'a>> {
     if let Ok(grid) = world.cast::<PyVoxelGrid>() {
-        let grid: &'a VoxelGrid = &grid.get().inner;
-        return Ok(SensedWorld::Grid(grid));
+        return Ok(Sensed::Grid(&grid.get().inner));
     }
     if let Ok(scene) = world.cast::<PyScene>() {
-        return Ok(SensedWorld::Scene(&scene.get().inner));
+        return Ok(Sensed::Scene(scene.borrow().inner.clone()));
     }
     if let Ok(obstacles) = world.cast::<PyObstacleWorld>() {
-        return Ok(SensedWorld::Obstacles(&obstacles.get().inner));
+        return Ok(Sensed::Obstacles(&obstacles.get().inner));
     }
     Err(PyTypeError::new_err(format!(
         "world must be a VoxelGrid, Scene or ObstacleWorld, got {}",
@@ -49,11 +57,12 @@ where
     let pose = SensorPose::new(point3(position, "position")?)
         .with_yaw(yaw_rad)
         .with_pitch(pitch_rad);
-    let inner = detach(py, || match world {
+    let inner = detach(py, || match &world {
         // A grid is scanned through its block index, built here: it reads every occupancy word
         // once, under 10 ms for the 1.5 × 10⁸ cells of a 1 km city at 1 m.
-        SensedWorld::Grid(grid) => cast(&IndexedGrid::new(grid), &pose),
-        other => cast(&other, &pose),
+        Sensed::Grid(grid) => cast(&IndexedGrid::new(grid), &pose),
+        Sensed::Scene(scene) => cast(&SensedWorld::Scene(scene), &pose),
+        Sensed::Obstacles(obstacles) => cast(&SensedWorld::Obstacles(obstacles), &pose),
     })?;
     Ok(PyScan { inner })
 }
