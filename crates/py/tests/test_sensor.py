@@ -120,17 +120,14 @@ def test_defaults_are_a_16_beam_lidar_and_a_qvga_camera() -> None:
     assert lidar.vertical_fov_deg == pytest.approx((-15.0, 15.0), abs=1e-12)
     assert (lidar.range_m, lidar.rate_hz, lidar.noise_std_m, lidar.seed, lidar.ray_count) == (100.0, 10.0, 0.0, 0, 16384)
     assert repr(lidar) == (
-        "Lidar(channels=16, horizontal_samples=1024, vertical_fov_deg=(-15, 15), range_m=100, "
-        "noise_std_m=0, seed=0, rate_hz=10)"
+        "Lidar(channels=16, horizontal_samples=1024, vertical_fov_deg=(-15, 15), range_m=100, noise_std_m=0, seed=0, rate_hz=10)"
     )
     camera = ds.DepthCamera()
     assert (camera.width, camera.height, camera.range_m, camera.rate_hz) == (320, 240, 10.0, 30.0)
     assert camera.horizontal_fov_deg == pytest.approx(90.0, abs=1e-12)
     assert camera.focal_length_px == pytest.approx(160.0)
     assert camera.vertical_fov_deg == pytest.approx(math.degrees(2 * math.atan(120 / 160)))
-    assert repr(camera) == (
-        "DepthCamera(width=320, height=240, horizontal_fov_deg=90, range_m=10, noise_std_m=0, seed=0, rate_hz=30)"
-    )
+    assert repr(camera) == ("DepthCamera(width=320, height=240, horizontal_fov_deg=90, range_m=10, noise_std_m=0, seed=0, rate_hz=30)")
 
 
 def test_rays_without_a_return_carry_the_range_limit_and_no_point() -> None:
@@ -144,6 +141,18 @@ def test_rays_without_a_return_carry_the_range_limit_and_no_point() -> None:
     assert np.allclose(scan.points[:, 0], 10.0)
     assert repr(scan) == f"Scan(rays=16384, returns={scan.hit.sum()}, t=0)"
     assert scan.origin == (4.0, 10.0, 5.0) and scan.t == 0.0
+
+
+def test_movers_are_seen_where_they_are_at_the_scan_time() -> None:
+    # A 2 m box crossing the forward ray 10 m ahead at t = 5 s; a wall 30 m ahead behind it.
+    scene = ds.Scene((-50, -50, 0, 50, 50, 20), [(30, -50, 0, 31, 50, 20)])
+    scene.add_mover((2.0, 2.0, 2.0), np.array([[0, 11, -20, 5], [5, 11, 0, 5], [10, 11, 20, 5]], float))
+    lidar = ds.Lidar(channels=1, vertical_fov_deg=(0.0, 0.0), horizontal_samples=8)
+    ahead = [lidar.scan(scene, (0.0, 0.0, 5.0), t=t).ranges[0] for t in (0.0, 5.0, 10.0)]
+    np.testing.assert_allclose(ahead, [30.0, 10.0, 30.0], rtol=1e-12)
+    # The voxelised scene is a snapshot of the buildings alone.
+    grid = scene.voxelize(1.0)
+    assert lidar.scan(grid, (0.0, 0.0, 5.0), t=5.0).ranges[0] == pytest.approx(30.0)
 
 
 def test_depth_camera_ranges_are_ray_lengths_and_z_depths_are_flat_on_a_facing_wall() -> None:
@@ -177,8 +186,7 @@ def test_noise_is_seeded_reproducible_and_per_scan_time() -> None:
     np.testing.assert_array_equal(a.hit, exact.hit)
     err = a.ranges[a.hit] - exact.ranges[a.hit]
     assert abs(err.std() - 0.05) < 0.005 and abs(err.mean()) < 0.005
-    for other in (ds.Lidar(noise_std_m=0.05, seed=4).scan(scene, (10.0, 20.0, 5.0), t=0.1),
-                  noisy.scan(scene, (10.0, 20.0, 5.0), t=0.2)):
+    for other in (ds.Lidar(noise_std_m=0.05, seed=4).scan(scene, (10.0, 20.0, 5.0), t=0.1), noisy.scan(scene, (10.0, 20.0, 5.0), t=0.2)):
         assert not np.any(other.ranges[a.hit] == a.ranges[a.hit])
 
 
