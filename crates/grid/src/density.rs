@@ -88,6 +88,47 @@ impl DensityMap {
     pub fn to_f32(&self) -> Vec<f32> {
         self.counts.iter().map(|&c| f32::from(c) / 26.0).collect()
     }
+
+    /// Recounts the cells of `bx` from `grid` (the grid this map was computed from, since
+    /// changed), leaving the others as they are. A changed cell alters the counts of its 26
+    /// neighbours only, so recounting the box of changes grown by one cell makes the map equal,
+    /// bit for bit, to [`VoxelGrid::density_map`] of the changed grid; the work is one count of
+    /// that box grown by one more cell.
+    ///
+    /// # Errors
+    /// [`crate::GridError::OccupancyLength`] when `grid` has other dimensions,
+    /// [`crate::GridError::CellOutsideGrid`] when `bx` reaches past it.
+    pub fn update_box(&mut self, grid: &VoxelGrid, bx: crate::CellBox) -> Result<()> {
+        if grid.dims() != self.dims {
+            return Err(crate::GridError::OccupancyLength {
+                expected: self.counts.len(),
+                actual: grid.cell_count(),
+                nx: self.dims[0],
+                ny: self.dims[1],
+                nz: self.dims[2],
+            });
+        }
+        if bx.is_empty() {
+            return Ok(());
+        }
+        // Cells of `bx` see only neighbours inside the crop or outside the map, where the crop's
+        // edge is the map's edge: their counts match the whole grid's.
+        let source = bx.grown(1, self.dims);
+        let local = grid.crop(source)?.density_map(self.outside);
+        let (f, s) = (bx.first.to_array(), source.first.to_array());
+        let [nx, ny, _] = self.dims.map(|n| n as usize);
+        let [sx, sy, _] = source.dims.map(|n| n as usize);
+        let off = [0, 1, 2].map(|a| (f[a] - s[a]) as usize);
+        let width = bx.dims[0] as usize;
+        for k in 0..bx.dims[2] as usize {
+            for j in 0..bx.dims[1] as usize {
+                let to = f[0] as usize + nx * (f[1] as usize + j + ny * (f[2] as usize + k));
+                let from = off[0] + sx * (off[1] + j + sy * (off[2] + k));
+                self.counts[to..to + width].copy_from_slice(&local.counts[from..from + width]);
+            }
+        }
+        Ok(())
+    }
 }
 
 impl VoxelGrid {
@@ -385,6 +426,25 @@ mod tests {
                     prop_assert_eq!(map.counts()[flat], expected, "cell {} {:?}", cell, outside);
                     prop_assert!(expected <= 26);
                     prop_assert_eq!(map.d_obs(cell), Some(f64::from(expected) / 26.0));
+                }
+            }
+        }
+
+        /// After flips of random cells, recounting each flip's cell grown by one gives the map
+        /// computed anew.
+        #[test]
+        fn box_updates_equal_a_fresh_map(grid in arb_grid(),
+                                         flips in prop::collection::vec(any::<u32>(), 1..8)) {
+            for outside in [OutsideCells::Free, OutsideCells::Occupied] {
+                let mut grid = grid.clone();
+                let mut map = grid.density_map(outside);
+                for &f in &flips {
+                    let f = f as usize % grid.cell_count();
+                    let was = grid.is_occupied_flat(f);
+                    grid.set_flat(f, !was);
+                    let one = crate::CellBox::new(grid.cell_of_flat(f), [1, 1, 1]);
+                    map.update_box(&grid, one.grown(1, grid.dims())).unwrap();
+                    prop_assert_eq!(&map, &grid.density_map(outside));
                 }
             }
         }

@@ -23,7 +23,7 @@ use std::ops::Range;
 use rayon::prelude::*;
 
 use crate::distance::{Lane, MAX_INTEGER_AXIS, RADIUS_REL_TOL, half_cell_squares, squared_bound};
-use crate::{GridError, Result, VoxelGrid};
+use crate::{GridError, GridIndex, Result, VoxelGrid};
 
 /// Largest reach, in cells, for which the bit path runs; beyond, the tiled transform is faster
 /// (measured by `benches/grid.rs`: the bit path's work grows with the square of the reach).
@@ -152,6 +152,68 @@ impl VoxelGrid {
                 .for_each(|band| transform_band(self, limit, reach, plan.tile_cells, band));
         }
         out
+    }
+}
+
+impl VoxelGrid {
+    /// How many cells a safety zone of `radius_m` reaches from an occupied cell along an axis:
+    /// changing one cell of this grid changes its inflation only within this many cells of it.
+    ///
+    /// # Errors
+    /// [`GridError::InvalidRadius`] when `radius_m` is negative, NaN or infinite.
+    pub fn inflation_reach(&self, radius_m: f64) -> Result<u32> {
+        if !(radius_m.is_finite() && radius_m >= 0.0) {
+            return Err(GridError::InvalidRadius { value: radius_m });
+        }
+        let ratio = radius_m / self.resolution_m();
+        let limit = (4.0 * ratio * ratio * (1.0 + RADIUS_REL_TOL)).floor();
+        Ok(reach_cells(limit, self.dims()) as u32)
+    }
+
+    /// Recomputes the cells of `bx` in `inflated` (this grid inflated by `radius_m`, as
+    /// [`VoxelGrid::inflate`] made it) from this grid's current cells, leaving the others as they
+    /// are. After cells of this grid change inside a box, recomputing that box grown by
+    /// [`VoxelGrid::inflation_reach`] makes `inflated` equal, bit for bit, to inflating this grid
+    /// anew; a cleared cell frees only the cells no other obstacle covers.
+    ///
+    /// The work is one inflation of `bx` grown by the reach: a cell's inflation depends only on
+    /// the cells within the reach of it, so the box's cells come out as in the whole grid.
+    ///
+    /// # Errors
+    /// [`GridError::InvalidRadius`] as [`VoxelGrid::inflate`], [`GridError::OccupancyLength`]
+    /// when `inflated` has other dimensions, [`GridError::CellOutsideGrid`] when `bx` reaches
+    /// past the grid.
+    pub fn inflate_box_into(
+        &self,
+        radius_m: f64,
+        bx: crate::CellBox,
+        inflated: &mut VoxelGrid,
+    ) -> Result<()> {
+        if inflated.dims() != self.dims() {
+            return Err(GridError::OccupancyLength {
+                expected: self.cell_count(),
+                actual: inflated.cell_count(),
+                nx: self.nx(),
+                ny: self.ny(),
+                nz: self.nz(),
+            });
+        }
+        let reach = self.inflation_reach(radius_m)?;
+        if !bx.fits(self.dims()) {
+            return Err(GridError::CellOutsideGrid {
+                cell: GridIndex::from(bx.end()),
+                nx: self.nx(),
+                ny: self.ny(),
+                nz: self.nz(),
+            });
+        }
+        if bx.is_empty() {
+            return Ok(());
+        }
+        let source = bx.grown(reach, self.dims());
+        let zone = self.crop(source)?.inflate(radius_m)?;
+        let (f, s) = (bx.first.to_array(), source.first.to_array());
+        inflated.copy_box_from(&zone, GridIndex::from([0, 1, 2].map(|a| f[a] - s[a])), bx)
     }
 }
 

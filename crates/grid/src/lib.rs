@@ -50,6 +50,7 @@ pub use raycast::{RayHit, VoxelRay};
 pub use scene::{Aabb, Scene};
 pub use scenefile::{format_scene, parse_scene, read_scene};
 pub use urban::{UrbanSceneConfig, paper_scene};
+pub use voxel::window::CellBox;
 pub use voxel::{MAX_CELLS, VoxelGrid, checked_cell_count};
 pub use world::{Certificate, MAX_COORDINATE_M, MAX_OBSTACLES, ObstacleWorld, TOUCH_TOLERANCE_M};
 

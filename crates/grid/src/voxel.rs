@@ -494,6 +494,8 @@ pub(crate) fn check_finite(what: &'static str, p: &Point3<f64>) -> Result<()> {
     }
 }
 
+pub(crate) mod window;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -266,3 +266,50 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(120))]
+
+    /// After edits of boxes of cells (sets and clears), re-inflating each changed box grown by
+    /// the reach gives the grid inflated from scratch.
+    #[test]
+    fn box_updates_equal_a_fresh_inflation(
+        nx in 1u32..=70, ny in 1u32..=10, nz in 1u32..=10,
+        p in 0.0f64..0.25, seed in any::<u64>(), radius_cells in 0.0f64..4.0,
+        edits in proptest::collection::vec((any::<[u32; 6]>(), any::<bool>(), 0.0f64..1.0), 1..5),
+    ) {
+        let mut raw = random_grid([nx, ny, nz], 1.0, p, seed);
+        let radius = radius_cells;
+        let mut inflated = raw.inflate(radius).unwrap();
+        let reach = raw.inflation_reach(radius).unwrap();
+        let dims = raw.dims();
+        for (i, (pick, occupied, share)) in edits.into_iter().enumerate() {
+            let lo = [0, 1, 2].map(|a| pick[a] % dims[a]);
+            let size = [0, 1, 2].map(|a| 1 + pick[a + 3] % (dims[a] - lo[a]).min(4));
+            let bx = crate::CellBox::new(GridIndex::from(lo), size);
+            let mut patch = raw.crop(bx).unwrap();
+            let fill = random_grid(size, 1.0, share, seed ^ i as u64);
+            for f in 0..patch.cell_count() {
+                if fill.is_occupied_flat(f) {
+                    patch.set_flat(f, occupied);
+                }
+            }
+            let Some(changed) = raw.changed_box(bx.first, &patch).unwrap() else {
+                continue;
+            };
+            raw.copy_box_from(&patch, GridIndex::new(0, 0, 0), bx).unwrap();
+            raw.inflate_box_into(radius, changed.grown(reach, dims), &mut inflated).unwrap();
+            prop_assert_eq!(&inflated, &raw.inflate(radius).unwrap());
+        }
+    }
+}
+
+#[test]
+fn reach_counts_the_cells_a_zone_spans() {
+    let grid = VoxelGrid::new([50, 50, 50], 0.5, Point3::origin()).unwrap();
+    // 0.25 m is half a cell: the face neighbours; 1.1 m reaches the centres 1.0 m away.
+    assert_eq!(grid.inflation_reach(0.0).unwrap(), 0);
+    assert_eq!(grid.inflation_reach(0.25).unwrap(), 1);
+    assert_eq!(grid.inflation_reach(1.1).unwrap(), 2);
+    assert!(grid.inflation_reach(-1.0).is_err());
+}
