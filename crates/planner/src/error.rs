@@ -93,6 +93,23 @@ pub enum PlanError {
         /// Bytes it would need.
         bytes: u128,
     },
+    /// A patch of a map update does not lie on the grid it updates: another resolution, or an
+    /// origin that is not the corner of the cell it is laid at.
+    #[error(
+        "a map patch laid at cell {first} must have resolution {resolution_m} m and origin {expected_origin:?} m, got {patch_resolution_m} m and {patch_origin:?} m"
+    )]
+    PatchMismatch {
+        /// The cell the patch's first cell is laid at.
+        first: GridIndex,
+        /// The grid's resolution.
+        resolution_m: f64,
+        /// The patch's resolution.
+        patch_resolution_m: f64,
+        /// Where the patch's origin must be.
+        expected_origin: [f64; 3],
+        /// Where it is.
+        patch_origin: [f64; 3],
+    },
     /// A grid operation failed.
     #[error(transparent)]
     Grid(#[from] GridError),

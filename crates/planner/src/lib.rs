@@ -9,6 +9,9 @@
 //! - Unreachable goals are detected from precomputed free-space components, without a search.
 //! - Search state lives in pages that grow with the cells a search touches and are reused by
 //!   later queries.
+//! - Maps that change: [`Planner::update`] and [`LivePlanner`] bring the safety zone, the
+//!   free-space components and the jump layouts in step with a changed box of cells at the cost
+//!   of the change, equal to a fresh build.
 //! - Weighted A* with a stated bound ([`PlannerConfig::weight`]), and batches of queries on
 //!   several threads ([`Planner::plan_many`]), one workspace per thread.
 //!
@@ -31,6 +34,7 @@
 mod config;
 mod error;
 mod jps;
+mod live;
 mod moves;
 mod path;
 mod planner;
@@ -42,6 +46,7 @@ pub use config::{
     Algorithm, Connectivity, DENSITY_AWARE_WEIGHT, Heuristic, PenaltyPlacement, PlannerConfig,
 };
 pub use error::{Endpoint, PlanError, Result};
+pub use live::LivePlanner;
 pub use path::{PlannedPath, SearchStats};
 pub use planner::Planner;
 pub use simplify::{

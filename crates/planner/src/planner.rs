@@ -96,6 +96,67 @@ impl Planner {
         })
     }
 
+    /// Follows a change of the grid this planner searches: `patch` holds the new occupancy of
+    /// the box of cells from `first` (for example [`VoxelGrid::crop`] of a changed grid, or an
+    /// occupancy map's [`dastar_grid::occupancy::OccupancyMap::to_voxel_grid_in`], inflated).
+    /// Returns the box of cells that changed, or `None` when the patch changes nothing.
+    ///
+    /// Only that box is written, and only the layers it touches are redone: the free-space
+    /// components of the rows that cross it (and, where it may have split a component, searches
+    /// around it), and the jump point layouts of the lines around it. Afterwards the planner
+    /// equals one built anew on the changed grid, layer for layer, so it plans the same paths
+    /// (docs/design.md, decision 19). The density of Density-A* is read from the grid as a
+    /// search goes, so it follows by itself. [`Planner::plan_many`]'s extra threads are
+    /// dropped, to be made again on the next batch.
+    ///
+    /// ```
+    /// use dastar_grid::{GridIndex, VoxelGrid};
+    /// use dastar_planner::{PlanError, Planner, PlannerConfig};
+    /// use nalgebra::Point3;
+    ///
+    /// let grid = VoxelGrid::new([12, 6, 2], 1.0, Point3::origin())?;
+    /// let mut planner = Planner::new(&grid, PlannerConfig::default())?;
+    /// // A wall across the map at x = 6 cuts the goal off.
+    /// let mut wall = VoxelGrid::new([1, 6, 2], 1.0, Point3::new(6.0, 0.0, 0.0))?;
+    /// wall.fill_flat_range(0, wall.cell_count(), true);
+    /// planner.update(GridIndex::new(6, 0, 0), &wall)?;
+    /// let goal = GridIndex::new(11, 0, 0);
+    /// assert!(matches!(planner.plan(GridIndex::new(0, 0, 0), goal), Err(PlanError::Unreachable { .. })));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`PlanError::PatchMismatch`] when the patch's resolution or origin does not fit the
+    /// grid at `first`, [`PlanError::Grid`] when it reaches past the grid.
+    pub fn update(
+        &mut self,
+        first: GridIndex,
+        patch: &VoxelGrid,
+    ) -> Result<Option<dastar_grid::CellBox>> {
+        check_patch(&self.grid, first, patch)?;
+        let Some(changed) = self.grid.changed_box(first, patch)? else {
+            return Ok(None);
+        };
+        // The extra threads share the components and layouts; dropping them first lets both be
+        // updated in place instead of copied.
+        self.helpers.clear();
+        let (f, c) = (first.to_array(), changed.first.to_array());
+        let from = GridIndex::from([0, 1, 2].map(|a| c[a] - f[a]));
+        self.grid.copy_box_from(patch, from, changed)?;
+        Arc::make_mut(&mut self.reach).update(&self.grid, changed);
+        if let Some(jps) = &mut self.jps {
+            jps.update(&self.grid, changed);
+        }
+        Ok(Some(changed))
+    }
+
+    /// The free-space components (runs and labels) and the jump layouts, for comparing an
+    /// updated planner with a fresh one.
+    #[cfg(test)]
+    pub(crate) fn layers(&self) -> (crate::reach::RunLabels, Option<&crate::jps::Layouts>) {
+        (self.reach.canonical(), self.jps.as_ref().map(Jps::layouts))
+    }
+
     /// The search this planner runs: [`Algorithm::AStar`] or [`Algorithm::Jps`] (what
     /// [`Algorithm::Auto`] picked for the configuration).
     pub fn algorithm(&self) -> Algorithm {
@@ -416,6 +477,26 @@ impl Planner {
                 .push(f64::from(hood.occupied_neighbours(outside_occupied)) / 26.0);
         }
     }
+}
+
+/// [`PlanError::PatchMismatch`] unless `patch` has the resolution of `grid` and its origin at
+/// the corner of cell `first` (to a billionth of a cell, or of the coordinate).
+pub(crate) fn check_patch(grid: &VoxelGrid, first: GridIndex, patch: &VoxelGrid) -> Result<()> {
+    let res = grid.resolution_m();
+    let expected = grid.origin() + nalgebra::Vector3::from(first.to_array().map(f64::from)) * res;
+    let tolerance = (1e-9 * res).max(1e-12 * expected.coords.amax());
+    if (patch.resolution_m() - res).abs() > 1e-9 * res
+        || (patch.origin() - expected).amax() > tolerance
+    {
+        return Err(PlanError::PatchMismatch {
+            first,
+            resolution_m: res,
+            patch_resolution_m: patch.resolution_m(),
+            expected_origin: expected.coords.into(),
+            patch_origin: patch.origin().coords.into(),
+        });
+    }
+    Ok(())
 }
 
 /// The occupied-neighbour share of `node` at `cell`, cached in the workspace.

@@ -3,34 +3,70 @@
 //!
 //! Memory grows with the number of runs (about one per row plus one per obstacle crossing), not
 //! with the number of cells.
+//!
+//! **Labels are canonical**: a component's label is the smallest flat index of its cells. Any
+//! two labellings of the same grid therefore agree run for run, however they were made, which
+//! is what lets [`Reachability::update`] follow a changing grid and still equal a labelling made
+//! from scratch bit for bit (docs/design.md, decision 19).
+//!
+//! **Storage follows updates**: each row `j + ny·k` owns a slot (start, length, capacity) in a
+//! pool of runs, so rewriting a few rows moves nothing else; a row that outgrows its slot moves
+//! to the pool's end, and the pool is compacted once dead slots outweigh live runs. Each run
+//! names a component id; ids form a union-find forest whose roots carry the label, so a merge of
+//! two components relabels no run.
 
 use dastar_grid::{GridIndex, VoxelGrid};
 
+mod update;
+
 /// A maximal run `[x0, x1)` of free cells in one row.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Run {
     x0: u32,
     x1: u32,
 }
 
+/// Where a row's runs lie in the pool.
+#[derive(Clone, Copy, Debug, Default)]
+struct Slot {
+    start: u32,
+    len: u32,
+    cap: u32,
+}
+
 /// Connected components of the free cells under a move rule.
 #[derive(Clone, Debug)]
 pub(crate) struct Reachability {
-    ny: u32,
-    /// Runs of row `r = j + ny·k` are `runs[row_start[r]..row_start[r + 1]]`.
-    row_start: Vec<u32>,
+    dims: [u32; 3],
+    /// 1 without corner cutting (face connectivity), else the most axes a step changes.
+    level: u32,
+    /// Slot of row `r = j + ny·k`.
+    rows: Vec<Slot>,
+    /// The pool of runs; only the slots' first `len` entries are live.
     runs: Vec<Run>,
-    /// Component label of each run.
+    /// Component id of each pool entry.
+    comp: Vec<u32>,
+    /// Live runs (the pool holds these and dead slots).
+    live_runs: usize,
+    /// Union-find forest over component ids.
+    parent: Vec<u32>,
+    /// Label of a root id: the smallest flat index of a cell of its component.
     label: Vec<u32>,
+    /// Ids in use after the last compaction (later updates add ids).
+    compact_ids: usize,
 }
 
 /// The largest row index a component labelling allocates up front (1 GiB).
 const MAX_ROW_BYTES: u128 = 1 << 30;
 
+/// Bytes of a row's slot.
+const SLOT_BYTES: u128 = 12;
+
 impl Reachability {
-    /// Refuses grid shapes whose row index would be absurd (4 bytes per row of `ny·nz` rows).
+    /// Refuses grid shapes whose row index would be absurd ([`SLOT_BYTES`] per row of `ny·nz`
+    /// rows).
     pub fn check_dims(dims: [u32; 3]) -> crate::Result<()> {
-        let bytes = (u128::from(dims[1]) * u128::from(dims[2]) + 1) * 4;
+        let bytes = (u128::from(dims[1]) * u128::from(dims[2]) + 1) * SLOT_BYTES;
         if bytes > MAX_ROW_BYTES {
             return Err(crate::PlanError::MapTooLarge {
                 dims,
@@ -46,91 +82,224 @@ impl Reachability {
     /// is plain face connectivity whatever the connectivity.
     pub fn new(grid: &VoxelGrid, max_axes: u32, corner_cutting: bool) -> Self {
         let level = if corner_cutting { max_axes } else { 1 };
-        let [nx, ny, nz] = grid.dims();
-        let rows = ny as usize * nz as usize;
-        let mut row_start = Vec::with_capacity(rows + 1);
+        let [_, ny, nz] = grid.dims();
+        let row_count = ny as usize * nz as usize;
+        let mut rows = Vec::with_capacity(row_count);
         let mut runs = Vec::new();
-        for row in 0..rows {
-            row_start.push(runs.len() as u32);
-            let base = row * nx as usize;
-            let mut x = 0u32;
-            while x < nx {
-                // Skip occupied cells, then take free cells, a word at a time.
-                x = scan(grid, base, x, nx, true);
-                if x >= nx {
-                    break;
-                }
-                let x1 = scan(grid, base, x, nx, false);
-                runs.push(Run { x0: x, x1 });
-                x = x1;
-            }
+        for row in 0..row_count {
+            let start = runs.len() as u32;
+            scan_row(grid, row, &mut runs);
+            let len = runs.len() as u32 - start;
+            rows.push(Slot {
+                start,
+                len,
+                cap: len,
+            });
         }
-        row_start.push(runs.len() as u32);
-
-        let mut parent: Vec<u32> = (0..runs.len() as u32).collect();
-        // Neighbour rows "ahead" of each row (the others are covered from the far side).
-        let offsets: &[(i64, i64)] = if level >= 2 {
-            &[(1, 0), (0, 1), (1, 1), (-1, 1)]
-        } else {
-            &[(1, 0), (0, 1)]
-        };
-        for k in 0..nz as i64 {
-            for j in 0..ny as i64 {
-                for &(dj, dk) in offsets {
-                    let (j2, k2) = (j + dj, k + dk);
-                    if j2 < 0 || j2 >= ny as i64 || k2 >= nz as i64 {
-                        continue;
-                    }
-                    let axes = u32::from(dj != 0) + u32::from(dk != 0);
-                    // A step to the neighbour row may also move one cell along x if the rule
-                    // allows one more changed axis.
-                    let reach_x = i64::from(axes < level);
-                    let a = (j + ny as i64 * k) as usize;
-                    let b = (j2 + ny as i64 * k2) as usize;
-                    let (ra, rb) = (
-                        row_start[a] as usize..row_start[a + 1] as usize,
-                        row_start[b] as usize..row_start[b + 1] as usize,
-                    );
-                    let (mut p, mut q) = (ra.start, rb.start);
-                    while p < ra.end && q < rb.end {
-                        let (u, v) = (runs[p], runs[q]);
-                        if i64::from(u.x0) < i64::from(v.x1) + reach_x
-                            && i64::from(v.x0) < i64::from(u.x1) + reach_x
-                        {
-                            union(&mut parent, p as u32, q as u32);
-                        }
-                        if u.x1 < v.x1 {
-                            p += 1;
-                        } else {
-                            q += 1;
-                        }
-                    }
-                }
-            }
-        }
-        let label = (0..parent.len() as u32)
-            .map(|r| find(&mut parent, r))
-            .collect();
-        Self {
-            ny,
-            row_start,
+        let mut out = Self {
+            dims: grid.dims(),
+            level,
+            rows,
+            comp: vec![0; runs.len()],
+            live_runs: runs.len(),
             runs,
-            label,
+            parent: Vec::new(),
+            label: Vec::new(),
+            compact_ids: 0,
+        };
+        // Runs lie in flat order, so with the smaller index as root, each component's root run
+        // holds its first cell.
+        let mut forest: Vec<u32> = (0..out.runs.len() as u32).collect();
+        for row in 0..row_count {
+            for &(dj, dk) in out.forward_offsets() {
+                if let Some(other) = out.offset_row(row, dj, dk) {
+                    out.for_each_touching_pair(row, other, |a, b| {
+                        union(&mut forest, a, b);
+                    });
+                }
+            }
         }
+        let mut id_of_root = vec![u32::MAX; out.runs.len()];
+        for r in 0..row_count {
+            let slot = out.rows[r];
+            for p in slot.start..slot.start + slot.len {
+                let root = find(&mut forest, p) as usize;
+                if id_of_root[root] == u32::MAX {
+                    id_of_root[root] = out.parent.len() as u32;
+                    out.parent.push(out.parent.len() as u32);
+                    out.label.push(out.flat(r, out.runs[root].x0));
+                }
+                out.comp[p as usize] = id_of_root[root];
+            }
+        }
+        out.compact_ids = out.parent.len();
+        out
     }
 
     /// The component of a free cell inside the grid, or `None` if it is occupied.
     pub fn component(&self, cell: GridIndex) -> Option<u32> {
-        let row = cell.j as usize + self.ny as usize * cell.k as usize;
-        let range = self.row_start[row] as usize..self.row_start[row + 1] as usize;
-        let runs = &self.runs[range.clone()];
-        let n = runs.partition_point(|r| r.x1 <= cell.i);
-        (n < runs.len() && runs[n].x0 <= cell.i).then(|| self.label[range.start + n])
+        let row = cell.j as usize + self.dims[1] as usize * cell.k as usize;
+        self.run_at(row, cell.i)
+            .map(|p| self.label[self.root(self.comp[p as usize]) as usize])
     }
 
     /// Heap bytes held.
     pub fn bytes(&self) -> usize {
-        self.row_start.capacity() * 4 + self.runs.capacity() * 8 + self.label.capacity() * 4
+        self.rows.capacity() * SLOT_BYTES as usize
+            + self.runs.capacity() * size_of::<Run>()
+            + self.comp.capacity() * 4
+            + self.parent.capacity() * 4
+            + self.label.capacity() * 4
+    }
+
+    /// The pool index of the run of row `row` holding `x`, if `x` is free.
+    fn run_at(&self, row: usize, x: u32) -> Option<u32> {
+        let slot = self.rows[row];
+        let runs = self.row_runs(row);
+        let n = runs.partition_point(|r| r.x1 <= x);
+        (n < runs.len() && runs[n].x0 <= x).then_some(slot.start + n as u32)
+    }
+
+    /// The runs of row `row`, in x order.
+    fn row_runs(&self, row: usize) -> &[Run] {
+        let s = self.rows[row];
+        &self.runs[s.start as usize..(s.start + s.len) as usize]
+    }
+
+    /// The flat index of cell `x` of row `row`.
+    fn flat(&self, row: usize, x: u32) -> u32 {
+        (row * self.dims[0] as usize + x as usize) as u32
+    }
+
+    /// The root of component id `id` (no path compression: queries stay `&self`).
+    fn root(&self, mut id: u32) -> u32 {
+        while self.parent[id as usize] != id {
+            id = self.parent[id as usize];
+        }
+        id
+    }
+
+    /// Neighbour rows "ahead" of a row, as `(dj, dk)` (the others are covered from the far side).
+    fn forward_offsets(&self) -> &'static [(i64, i64)] {
+        if self.level >= 2 {
+            &[(1, 0), (0, 1), (1, 1), (-1, 1)]
+        } else {
+            &[(1, 0), (0, 1)]
+        }
+    }
+
+    /// Every neighbour row of a row, as `(dj, dk)`.
+    fn all_offsets(&self) -> &'static [(i64, i64)] {
+        if self.level >= 2 {
+            &[
+                (1, 0),
+                (0, 1),
+                (1, 1),
+                (-1, 1),
+                (-1, 0),
+                (0, -1),
+                (-1, -1),
+                (1, -1),
+            ]
+        } else {
+            &[(1, 0), (0, 1), (-1, 0), (0, -1)]
+        }
+    }
+
+    /// The row `(dj, dk)` away from `row`, if inside the grid.
+    fn offset_row(&self, row: usize, dj: i64, dk: i64) -> Option<usize> {
+        let ny = self.dims[1] as usize;
+        let (j, k) = ((row % ny) as i64 + dj, (row / ny) as i64 + dk);
+        ((0..ny as i64).contains(&j) && (0..i64::from(self.dims[2])).contains(&k))
+            .then(|| (j + ny as i64 * k) as usize)
+    }
+
+    /// How far along x a step to a neighbour row may also move: one cell if the rule allows one
+    /// more changed axis.
+    fn reach_x(&self, a: usize, b: usize) -> i64 {
+        let ny = self.dims[1] as usize;
+        let axes = u32::from(a % ny != b % ny) + u32::from(a / ny != b / ny);
+        i64::from(axes < self.level)
+    }
+
+    /// Calls `f` on the pool indices of every pair of runs of neighbour rows `a` and `b` that a
+    /// step connects.
+    fn for_each_touching_pair(&self, a: usize, b: usize, mut f: impl FnMut(u32, u32)) {
+        let reach_x = self.reach_x(a, b);
+        let (sa, sb) = (self.rows[a], self.rows[b]);
+        let (ra, rb) = (self.row_runs(a), self.row_runs(b));
+        let (mut p, mut q) = (0, 0);
+        while p < ra.len() && q < rb.len() {
+            let (u, v) = (ra[p], rb[q]);
+            if touches(u, v, reach_x) {
+                f(sa.start + p as u32, sb.start + q as u32);
+            }
+            if u.x1 < v.x1 {
+                p += 1;
+            } else {
+                q += 1;
+            }
+        }
+    }
+
+    /// Calls `f` on the pool index of every run a step from `run` (of row `row`) reaches.
+    fn for_each_neighbour(&self, row: usize, run: Run, mut f: impl FnMut(usize, u32)) {
+        for &(dj, dk) in self.all_offsets() {
+            let Some(other) = self.offset_row(row, dj, dk) else {
+                continue;
+            };
+            let reach_x = self.reach_x(row, other);
+            let start = self.rows[other].start;
+            let runs = self.row_runs(other);
+            let from = runs.partition_point(|v| i64::from(v.x1) + reach_x <= i64::from(run.x0));
+            for (n, &v) in runs.iter().enumerate().skip(from) {
+                if !touches(run, v, reach_x) {
+                    break;
+                }
+                f(other, start + n as u32);
+            }
+        }
+    }
+
+    /// Every row's runs with their labels, in flat order: what two labellings of one grid must
+    /// agree on.
+    #[cfg(test)]
+    pub fn canonical(&self) -> RunLabels {
+        let mut out = Vec::with_capacity(self.live_runs);
+        for r in 0..self.rows.len() {
+            let start = self.rows[r].start;
+            for (n, run) in self.row_runs(r).iter().enumerate() {
+                let id = self.comp[start as usize + n];
+                out.push((r, run.x0, run.x1, self.label[self.root(id) as usize]));
+            }
+        }
+        out
+    }
+}
+
+/// Row, run start, run end and label of every run, in flat order.
+#[cfg(test)]
+pub(crate) type RunLabels = Vec<(usize, u32, u32, u32)>;
+
+/// Whether a step joins run `u` to run `v` of a neighbour row (x offsets up to `reach_x`).
+fn touches(u: Run, v: Run, reach_x: i64) -> bool {
+    i64::from(u.x0) < i64::from(v.x1) + reach_x && i64::from(v.x0) < i64::from(u.x1) + reach_x
+}
+
+/// Appends the free runs of row `row` of `grid` to `out`.
+fn scan_row(grid: &VoxelGrid, row: usize, out: &mut Vec<Run>) {
+    let nx = grid.nx();
+    let base = row * nx as usize;
+    let mut x = 0u32;
+    while x < nx {
+        // Skip occupied cells, then take free cells, a word at a time.
+        x = scan(grid, base, x, nx, true);
+        if x >= nx {
+            break;
+        }
+        let x1 = scan(grid, base, x, nx, false);
+        out.push(Run { x0: x, x1 });
+        x = x1;
     }
 }
 
@@ -153,6 +322,7 @@ fn scan(grid: &VoxelGrid, base: usize, mut x: u32, nx: u32, occupied: bool) -> u
     x
 }
 
+/// The root of `x`, halving paths on the way.
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
     while parent[x as usize] != x {
         let up = parent[parent[x as usize] as usize];
@@ -162,77 +332,13 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
-fn union(parent: &mut [u32], a: u32, b: u32) {
+/// Joins the sets of `a` and `b`; the smaller root index becomes the root.
+fn union(parent: &mut [u32], a: u32, b: u32) -> u32 {
     let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        // Smaller index as root keeps labels deterministic.
-        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-        parent[hi as usize] = lo;
-    }
+    let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+    parent[hi as usize] = lo;
+    lo
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::moves::{Neighbourhood, moves};
-    use nalgebra::Point3;
-    use proptest::prelude::*;
-    use std::collections::VecDeque;
-
-    /// Components by breadth-first search with the planner's own move rule.
-    fn flood(grid: &VoxelGrid, max_axes: u32, corner_cutting: bool) -> Vec<Option<u32>> {
-        let mv = moves(max_axes, corner_cutting, 1.0);
-        let mut label = vec![None; grid.cell_count()];
-        let mut next = 0;
-        for seed in 0..grid.cell_count() {
-            if grid.is_occupied_flat(seed) || label[seed].is_some() {
-                continue;
-            }
-            label[seed] = Some(next);
-            let mut queue = VecDeque::from([seed]);
-            while let Some(f) = queue.pop_front() {
-                let c = grid.cell_of_flat(f);
-                let hood = Neighbourhood::read(grid, c.to_array());
-                for m in &mv {
-                    if hood.occupied & m.required != 0 {
-                        continue;
-                    }
-                    let n = GridIndex::new(
-                        (c.i as i32 + m.delta[0]) as u32,
-                        (c.j as i32 + m.delta[1]) as u32,
-                        (c.k as i32 + m.delta[2]) as u32,
-                    );
-                    let nf = grid.flat_index_unchecked(n);
-                    if label[nf].is_none() {
-                        label[nf] = Some(next);
-                        queue.push_back(nf);
-                    }
-                }
-            }
-            next += 1;
-        }
-        label
-    }
-
-    proptest! {
-        #[test]
-        fn components_match_a_flood_fill(nx in 1u32..8, ny in 1u32..8, nz in 1u32..8,
-                                         occ in proptest::collection::vec(prop::bool::weighted(0.45), 512),
-                                         max_axes in 1u32..=3, corner_cutting in any::<bool>()) {
-            let n = (nx * ny * nz) as usize;
-            let grid = VoxelGrid::from_occupancy([nx, ny, nz], 1.0, Point3::origin(), &occ[..n]).unwrap();
-            let reach = Reachability::new(&grid, max_axes, corner_cutting);
-            let truth = flood(&grid, max_axes, corner_cutting);
-            for a in 0..n {
-                let ca = reach.component(grid.cell_of_flat(a));
-                prop_assert_eq!(ca.is_some(), truth[a].is_some());
-                for b in 0..n {
-                    if truth[a].is_some() && truth[b].is_some() {
-                        let cb = reach.component(grid.cell_of_flat(b));
-                        prop_assert_eq!(ca == cb, truth[a] == truth[b], "cells {} and {}", a, b);
-                    }
-                }
-            }
-        }
-    }
-}
+mod tests;

@@ -14,4 +14,6 @@ mod rows;
 mod rules;
 mod search;
 
+#[cfg(test)]
+pub(crate) use rows::Layouts;
 pub(crate) use search::Jps;

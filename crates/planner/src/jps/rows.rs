@@ -19,7 +19,7 @@
 //! words of eight neighbouring lines lie together ([`TILE`]), so the lines a horizontal diagonal
 //! step moves between share cache lines in both horizontal layouts.
 
-use dastar_grid::VoxelGrid;
+use dastar_grid::{CellBox, VoxelGrid};
 
 use super::rules::Stops;
 
@@ -46,7 +46,7 @@ pub(crate) fn cross_axes(axis: usize) -> (usize, usize) {
 }
 
 /// The event bits of one axis-major layout.
-#[derive(Debug)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct AxisRows {
     /// Cells along the axis.
     len: u32,
@@ -367,7 +367,7 @@ pub(crate) enum Stop {
 }
 
 /// The three layouts.
-#[derive(Debug)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Layouts {
     /// Along x, y and z.
     pub axes: [AxisRows; 3],
@@ -384,6 +384,86 @@ impl Layouts {
     /// Heap bytes held.
     pub fn bytes(&self) -> usize {
         self.axes.iter().map(AxisRows::bytes).sum()
+    }
+
+    /// Follows `grid` after the cells of `bx` changed: afterwards the layouts equal
+    /// [`Layouts::new`] of `grid`, bit for bit.
+    ///
+    /// An event bit compares a cell's 3×3 cross-section with the one behind it, so a changed
+    /// cell alters the bits of the lines one cell around it, from its own position to the next
+    /// one along the line. Those bits are recomputed from the layouts of `bx` grown by two cells
+    /// (clipped to the map), where each of them sees the same cells as in the whole grid: the
+    /// crop's edge is either two cells away or the map's own edge, which both read as outside.
+    /// The work is that of building the layouts of the grown box.
+    pub fn update(&mut self, grid: &VoxelGrid, bx: CellBox) {
+        if bx.is_empty() {
+            return;
+        }
+        let dims = grid.dims();
+        let source = bx.grown(2, dims);
+        let Ok(part) = grid.crop(source) else {
+            debug_assert!(false, "a box inside the grid crops");
+            *self = Self::new(grid);
+            return;
+        };
+        let (f, e, s) = (bx.first.to_array(), bx.end(), source.first.to_array());
+        for (axis, rows) in self.axes.iter_mut().enumerate() {
+            let local = AxisRows::new(&part, axis);
+            let (b, c) = cross_axes(axis);
+            // Lines one cell around the box; along the line, from the box's start to one past
+            // its end (bits past the map's end are padding and stay set).
+            let lines_b = f[b].saturating_sub(1)..(e[b] + 1).min(dims[b]);
+            let lines_c = f[c].saturating_sub(1)..(e[c] + 1).min(dims[c]);
+            let (t0, t1) = (f[axis], (e[axis] + 1).min(dims[axis]));
+            for lc in lines_c {
+                for lb in lines_b.clone() {
+                    let mut t = t0;
+                    while t < t1 {
+                        let n = (t1 - t).min(64);
+                        let bits = local.read_line(lb - s[b], lc - s[c], t - s[axis], n);
+                        rows.write_line(lb, lc, t, n, bits);
+                        t += n;
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl AxisRows {
+    /// The word index and bit of cell `t` of the line at `(b, c)` (map coordinates, not
+    /// border-shifted).
+    #[inline]
+    fn line_bit(&self, b: u32, c: u32, t: u32) -> (usize, u32) {
+        let start = self.line_start(b + 1, c + 1);
+        (start + (t as usize >> 6) * self.tile, t & 63)
+    }
+
+    /// The event bits of cells `t..t + n` (`n ≤ 64`) of the line at `(b, c)`, bit 0 = cell `t`.
+    fn read_line(&self, b: u32, c: u32, t: u32, n: u32) -> u64 {
+        let (w, s) = self.line_bit(b, c, t);
+        let mut bits = self.bits[w] >> s;
+        if s != 0 && s + n > 64 {
+            bits |= self.bits[w + self.tile] << (64 - s);
+        }
+        if n == 64 {
+            bits
+        } else {
+            bits & ((1u64 << n) - 1)
+        }
+    }
+
+    /// Writes the `n` (≤ 64) low bits of `value` as the event bits of cells `t..t + n` of the
+    /// line at `(b, c)`.
+    fn write_line(&mut self, b: u32, c: u32, t: u32, n: u32, value: u64) {
+        let mask = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+        let (w, s) = self.line_bit(b, c, t);
+        self.bits[w] = (self.bits[w] & !(mask << s)) | ((value & mask) << s);
+        if s != 0 && s + n > 64 {
+            let w2 = w + self.tile;
+            let high = 64 - s;
+            self.bits[w2] = (self.bits[w2] & !(mask >> high)) | ((value & mask) >> high);
+        }
     }
 }
 
@@ -466,6 +546,40 @@ mod tests {
             let (b, c) = cross_axes(axis);
             let got = rows.scan([cell[axis], cell[b], cell[c]], sign, stops, limit, &mut 0);
             prop_assert_eq!(got, slow_scan(&grid, cell, axis, sign, stops, limit));
+        }
+
+    }
+
+    proptest! {
+        /// After random boxes of cells change, the updated layouts equal fresh ones.
+        #[test]
+        fn updates_equal_fresh_layouts(nx in 1u32..140, ny in 1u32..9, nz in 1u32..9,
+                                       seed in any::<u64>(), density in 0.0f64..0.4,
+                                       edits in proptest::collection::vec(
+                                           (any::<[u32; 6]>(), any::<bool>()), 1..6)) {
+            use rand::SeedableRng;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let dims = [nx, ny, nz];
+            let n = (nx * ny * nz) as usize;
+            let occ: Vec<bool> = (0..n).map(|_| rng.random_bool(density)).collect();
+            let mut grid = VoxelGrid::from_occupancy(dims, 1.0, Point3::origin(), &occ).unwrap();
+            let mut layouts = Layouts::new(&grid);
+            for (pick, occupied) in edits {
+                let lo = [0, 1, 2].map(|a| pick[a] % dims[a]);
+                let size = [0, 1, 2].map(|a| 1 + pick[a + 3] % (dims[a] - lo[a]).min(70));
+                let bx = CellBox::new(GridIndex::from(lo), size);
+                for k in lo[2]..lo[2] + size[2] {
+                    for j in lo[1]..lo[1] + size[1] {
+                        for i in lo[0]..lo[0] + size[0] {
+                            if rng.random_bool(0.5) {
+                                grid.set(GridIndex::new(i, j, k), occupied).unwrap();
+                            }
+                        }
+                    }
+                }
+                layouts.update(&grid, bx);
+                prop_assert!(layouts == Layouts::new(&grid));
+            }
         }
     }
 }

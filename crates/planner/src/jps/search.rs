@@ -106,6 +106,18 @@ impl Jps {
         self.layouts.bytes() + self.thread_bytes()
     }
 
+    /// Follows `grid` after the cells of `bx` changed (see [`Layouts::update`]). The layouts
+    /// are copied first if other threads' searches still share them.
+    pub fn update(&mut self, grid: &VoxelGrid, bx: dastar_grid::CellBox) {
+        Arc::make_mut(&mut self.layouts).update(grid, bx);
+    }
+
+    /// The layouts, for comparing with fresh ones.
+    #[cfg(test)]
+    pub fn layouts(&self) -> &Layouts {
+        &self.layouts
+    }
+
     /// Heap bytes of this search's own state (the layouts aside, which threads share).
     pub fn thread_bytes(&self) -> usize {
         self.extra.capacity() * size_of::<Extra>() + self.cache.bytes()
