@@ -183,7 +183,6 @@ impl LivePlanner {
         unknown: UnknownSpace,
         bx: CellBox,
     ) -> Result<Option<CellBox>> {
-        let patch = map.to_voxel_grid_in(bx.first, bx.dims, unknown)?;
         if map.dims() != self.raw.dims() {
             return Err(PlanError::PatchMismatch {
                 first: bx.first,
@@ -193,6 +192,7 @@ impl LivePlanner {
                 patch_origin: map.origin().coords.into(),
             });
         }
+        let patch = map.to_voxel_grid_in(bx.first, bx.dims, unknown)?;
         self.update(bx.first, &patch)
     }
 }

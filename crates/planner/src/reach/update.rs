@@ -22,11 +22,45 @@
 //! after it are read in flat order up to the best candidate, which is the only work that can
 //! reach beyond the change (it ends at the component's next cell).
 
-use std::collections::{HashMap, HashSet, VecDeque};
+use std::collections::VecDeque;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use dastar_grid::{CellBox, VoxelGrid};
 
 use super::{Reachability, Run, Slot, find, scan_row, union};
+
+/// Maps keyed by pool indices and component ids: one multiply per key instead of `SipHash`
+/// (the keys are ours, not an attacker's).
+type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<IdHasher>>;
+/// Sets of component ids, hashed as [`HashMap`].
+type HashSet<K> = std::collections::HashSet<K, BuildHasherDefault<IdHasher>>;
+
+/// Fibonacci hashing of one integer key.
+#[derive(Default)]
+struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(u64::from(v));
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        // Both halves of the product mix every key bit into the bucket and control bits.
+        self.0 = (self.0 ^ v)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .rotate_left(32);
+    }
+}
 
 /// Component id of a run not labelled yet.
 const UNLABELLED: u32 = u32::MAX;
@@ -101,7 +135,7 @@ impl Reachability {
         let row_of = |j: u32, k: u32| j as usize + ny as usize * k as usize;
         let jk = |row: usize| ((row % ny as usize) as u32, (row / ny as usize) as u32);
 
-        let mut suspect = HashSet::new();
+        let mut suspect = HashSet::default();
         let mut fresh = Vec::new();
         for k in region.1.clone() {
             for j in region.0.clone() {
@@ -117,7 +151,7 @@ impl Reachability {
         }
 
         let mut local = Local {
-            node_of: HashMap::new(),
+            node_of: HashMap::default(),
             nodes: Vec::new(),
             forest: Vec::new(),
             ids: Vec::new(),
@@ -150,7 +184,7 @@ impl Reachability {
             }
         }
         // Shell runs: sets sharing an intact component are one; suspect runs seed the searches.
-        let mut holder_of_intact = HashMap::new();
+        let mut holder_of_intact = HashMap::default();
         for n in 0..local.nodes.len() as u32 {
             let (pool, row) = local.nodes[n as usize];
             let (j, k) = jk(row);
@@ -189,8 +223,8 @@ impl Reachability {
                 })
                 .collect();
             roots.sort_unstable();
-            let mut holder = HashMap::new();
-            let mut conflicted = HashSet::new();
+            let mut holder = HashMap::default();
+            let mut conflicted = HashSet::default();
             for &r in &roots {
                 for &id in &local.ids[r as usize] {
                     if !suspect.contains(&id) {
@@ -244,8 +278,8 @@ impl Reachability {
             .map(|n| local.root(n))
             .collect();
         // Per set: the old components whose unseen runs belong to it, and its smallest cell.
-        let mut open: HashMap<u32, Vec<u32>> = HashMap::new();
-        let mut smallest: HashMap<u32, u32> = HashMap::new();
+        let mut open: HashMap<u32, Vec<u32>> = HashMap::default();
+        let mut smallest: HashMap<u32, u32> = HashMap::default();
         for (n, &(pool, row)) in local.nodes.iter().enumerate() {
             let set = set_of[n];
             let cell = self.flat(row, self.runs[pool as usize].x0);
@@ -297,7 +331,8 @@ impl Reachability {
         }
         // A set that holds old components takes the first one's id (the others join it);
         // a whole component found anew gets a fresh id.
-        let mut id_of = HashMap::with_capacity(sets.len());
+        let mut id_of =
+            HashMap::with_capacity_and_hasher(sets.len(), BuildHasherDefault::default());
         for (&set, &best) in sets.iter().zip(&labels) {
             let id = if let Some((&first, rest)) = open[&set].split_first() {
                 for &other in rest {
@@ -381,7 +416,7 @@ impl Reachability {
     fn compact(&mut self) {
         let mut runs = Vec::with_capacity(self.live_runs);
         let mut comp = Vec::with_capacity(self.live_runs);
-        let mut dense = HashMap::new();
+        let mut dense = HashMap::default();
         let (mut parent, mut label) = (Vec::new(), Vec::new());
         for r in 0..self.rows.len() {
             let slot = self.rows[r];
