@@ -247,7 +247,8 @@ fn plan_error(py: Python<'_>, e: PlanError) -> PyErr {
         | PlanError::InvalidPath { .. }
         | PlanError::OutsideGrid { .. }
         | PlanError::BadPoint { .. }
-        | PlanError::Blocked { .. } => invalid_input(py, e.to_string()),
+        | PlanError::Blocked { .. }
+        | PlanError::PatchMismatch { .. } => invalid_input(py, e.to_string()),
         PlanError::Unreachable { .. } => NoPathError::new_err(e.to_string()),
         PlanError::BudgetExhausted { .. } => BudgetExhaustedError::new_err(e.to_string()),
         PlanError::Grid(e) => grid_error(py, e),

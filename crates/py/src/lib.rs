@@ -26,6 +26,7 @@ pub mod errors;
 pub mod fly;
 pub mod geo;
 pub mod grid;
+pub mod live;
 pub mod maps;
 pub mod nurbs;
 pub mod occupancy;
@@ -65,6 +66,7 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<grid::PyScene>()?;
     m.add_class::<occupancy::PyOccupancyMap>()?;
     m.add_class::<planner::PyPlanner>()?;
+    m.add_class::<live::PyLivePlanner>()?;
     m.add_class::<planner::PyPath>()?;
     m.add_class::<planner::PyWaypoints>()?;
     m.add_class::<nurbs::PyNurbsCurve>()?;

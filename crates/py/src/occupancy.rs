@@ -15,7 +15,7 @@ use crate::{detach, maps};
 #[pyclass(name = "OccupancyMap", module = "dastar_rs")]
 #[derive(Clone, Debug)]
 pub struct PyOccupancyMap {
-    inner: OccupancyMap,
+    pub(crate) inner: OccupancyMap,
 }
 
 /// Cell centres `(M, 3)` and their classes `(M,)`, as `observed` returns them.

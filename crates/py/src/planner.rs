@@ -44,7 +44,11 @@ pub(crate) const OUTSIDE: [(&str, OutsideCells); 2] = [
 ];
 
 /// The value called `name` in `table`, or the planner's `InvalidConfig` error for `field`.
-fn lookup<T: Copy>(table: &[(&str, T)], field: &'static str, name: &str) -> Result<T, PlanError> {
+pub(crate) fn lookup<T: Copy>(
+    table: &[(&str, T)],
+    field: &'static str,
+    name: &str,
+) -> Result<T, PlanError> {
     table
         .iter()
         .find(|(n, _)| *n == name)

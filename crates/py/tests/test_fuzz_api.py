@@ -95,6 +95,8 @@ def objects() -> dict[str, Any]:
     scanned = ds.OccupancyMap((0, 0, 0, 8, 8, 4), 0.5)
     scanned.insert_scan((1.0, 1.0, 1.0), np.array([[6.0, 6.0, 2.0], [3.0, 7.0, 1.0]]))
     ranged = ds.OccupancyMap((0, 0, 0, 4, 4, 2), 0.25, max_range_m=2.0, decay_per_s=0.5)
+    matched = ds.OccupancyMap((0, 0, 0, 8, 8, 4), 1.0)
+    matched.insert_scan((0.5, 0.5, 0.5), np.array([[7.5, 7.5, 0.5], [2.5, 6.5, 1.5]]))
     scratch = Path(tempfile.mkdtemp(prefix="dastar-fuzz-"))
     atexit.register(shutil.rmtree, scratch, ignore_errors=True)
     return {
@@ -112,7 +114,8 @@ def objects() -> dict[str, Any]:
         "GuidanceModel": [ds.GuidanceModel(), ds.GuidanceModel(mass_kg=2.0, gravity=0.0)],
         "Flight": [flight, short_flight],
         "FlyResult": [flown, raw_flown],
-        "OccupancyMap": [scanned, ranged],
+        "OccupancyMap": [scanned, ranged, matched],
+        "LivePlanner": [ds.LivePlanner(grid, 0.5), ds.LivePlanner(tiny, 0.0, connectivity=6, algorithm="astar")],
         "scratch": scratch,
     }
 
@@ -653,6 +656,20 @@ FUZZ: dict[str, Spec] = {
     "Scene.random_urban": Spec(URBAN, required=("max_attempts", "size_m")),
     "Scene.city": Spec(CITY, required=("size_m",)),
     "Scene.voxelize": Spec({"resolution": resolution()}, receiver="Scene"),
+    # --- LivePlanner
+    "LivePlanner.__new__": Spec({**PLANNER_PARAMS, "radius_m": either(num(0.0, 1.0))}),
+    "LivePlanner.update": Spec(
+        {
+            "occupancy_map": either(instances("OccupancyMap")),
+            "unknown": names("free", "occupied"),
+            "first_cell": either(st.one_of(st.none(), cell())),
+            "dims": either(st.one_of(st.none(), cell())),
+        },
+        receiver="LivePlanner",
+    ),
+    "LivePlanner.update_cells": Spec({"cells": either(float_array(6)), "occupied": either(st.booleans())}, receiver="LivePlanner"),
+    "LivePlanner.plan": Spec({"start": point(), "goal": point()}, receiver="LivePlanner"),
+    "LivePlanner.plan_cells": Spec({"start_cell": either(cell()), "goal_cell": either(cell())}, receiver="LivePlanner"),
     # --- Planner
     "Planner.__new__": Spec(PLANNER_PARAMS),
     "Planner.plan": Spec({"start": point(), "goal": point()}, receiver="Planner"),

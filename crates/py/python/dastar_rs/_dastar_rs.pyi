@@ -23,6 +23,7 @@ __all__ = [
     "FlyResult",
     "GuidanceModel",
     "InvalidInputError",
+    "LivePlanner",
     "MapFormatError",
     "NoPathError",
     "NurbsCurve",
@@ -535,6 +536,98 @@ class Planner:
     @property
     def resolved_algorithm(self) -> Literal["astar", "jps"]:
         """The search that runs (what ``"auto"`` picked)."""
+
+@final
+class LivePlanner:
+    """A planner on a raw grid with a safety zone that follows map updates.
+
+    ``grid`` is raw occupancy (no safety zone): the planner searches it inflated by
+    ``radius_m``. Updates (:meth:`update` from an :class:`OccupancyMap`, :meth:`update_cells`)
+    rewrite only the box of cells that changed, and redo every layer there: the safety zone
+    (a cleared cell frees only what no other obstacle covers), the free-space components and
+    the jump point layouts. Afterwards the planner equals a :class:`Planner` built anew on
+    ``grid.inflate(radius_m)`` of the current map, layer for layer, and plans the same costs;
+    the update costs what the change costs, not what the map costs. Every call releases the
+    GIL; calls on one planner run one at a time. A :class:`PlannedPath` or :attr:`grid` still
+    held shares the grid's bits, so the next update copies them once.
+    """
+
+    def __new__(
+        cls,
+        grid: VoxelGrid,
+        radius_m: float,
+        *,
+        heuristic: _Heuristic = "octile",
+        connectivity: int = 26,
+        corner_cutting: bool = False,
+        w_alt: float = 1.2,
+        w_obs: float = 3.0,
+        penalty: _Penalty = "edge_cost",
+        max_expansions: Optional[int] = None,
+        density_outside: _Outside = "free",
+        weight: Optional[float] = None,
+        algorithm: _Algorithm = "auto",
+    ) -> LivePlanner:
+        """Inflates ``grid`` by ``radius_m`` and builds the planner; the keywords are those of
+        :class:`Planner`.
+
+        Raises:
+            InvalidInputError: a negative or non-finite radius, or as :class:`Planner`.
+        """
+
+    def update(
+        self,
+        occupancy_map: OccupancyMap,
+        *,
+        unknown: Literal["free", "occupied"] = "free",
+        first_cell: Optional[_Cell] = None,
+        dims: Optional[_Cell] = None,
+    ) -> Optional[tuple[tuple[int, int, int], tuple[int, int, int]]]:
+        """Brings the planner in step with ``occupancy_map`` (the same bounds and resolution as
+        the grid), unknown cells taken as ``unknown`` says. With ``first_cell`` and ``dims`` only
+        that box of the map's cells is read: pass the box a scan touched (its origin ± the
+        range) and the update costs what that box costs; without them the whole map is read.
+
+        Returns:
+            The box of the planner's (inflated) grid that changed, ``(first_cell, dims)``, or
+            ``None`` when nothing did.
+
+        Raises:
+            InvalidInputError: the map's cells are not the grid's, the box is empty or reaches
+                past the map, or only one of ``first_cell`` and ``dims`` is given.
+        """
+
+    def update_cells(self, cells: npt.NDArray[np.int64], occupied: bool) -> Optional[tuple[tuple[int, int, int], tuple[int, int, int]]]:
+        """Sets (``occupied=True``) or clears the raw cells of ``cells``, an ``(N, 3)`` ``int64``
+        array of cell indices. Returns the box of the planner's grid that changed, or ``None``.
+
+        Raises:
+            InvalidInputError: ``cells`` has other than 3 columns or a cell lies outside the grid
+                (nothing is changed then).
+            TypeError: ``cells`` is not an ``int64`` numpy array.
+        """
+
+    def plan(self, start: _Point, goal: _Point) -> PlannedPath:
+        """Plans on the current map as :meth:`Planner.plan` does."""
+
+    def plan_cells(self, start_cell: _Cell, goal_cell: _Cell) -> PlannedPath:
+        """Plans on the current map as :meth:`Planner.plan_cells` does."""
+
+    @property
+    def grid(self) -> VoxelGrid:
+        """The grid searched: the current raw grid inflated by the radius."""
+
+    @property
+    def raw_grid(self) -> VoxelGrid:
+        """The current raw grid."""
+
+    @property
+    def radius_m(self) -> float:
+        """The safety radius, metres."""
+
+    @property
+    def algorithm(self) -> Literal["astar", "jps"]:
+        """The search run: ``"astar"`` or ``"jps"``."""
 
 @final
 class PlannedPath:
