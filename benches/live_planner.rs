@@ -1,0 +1,150 @@
+//! Planner layers following the map: after one 64 × 1024 lidar scan (50 m range) is inserted
+//! into an `OccupancyMap` of the 1 km × 1 km × 150 m `Scene::city` at 1 m (150 M cells),
+//! `LivePlanner::update_from_map` brings the planner of the whole city in step (safety zone of
+//! 1 m, free-space components, jump layouts), measured beside building the same planner from
+//! scratch on the same snapshot (`to_voxel_grid`, inflation, `Planner::new`).
+//!
+//! The map already holds two scans taken 20 m and 10 m back along the same street; unknown space
+//! is free for planning (the global route's policy, docs/design.md, decision 18). The update
+//! reads the box the scan can touch (its origin ± the range, clipped to the map) from the
+//! occupancy map and lays it on the planner; after each timed update the previous map's box is
+//! laid back, untimed, so every sample updates from the same state. The scan is cast with
+//! `VoxelGrid::cast_ray` on the true city; rays with no return end 60 m out, so they clear up
+//! to the range and mark nothing. `snapshot_of_scan_box` times the update's first step alone:
+//! reading the scan's box out of the occupancy map.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dastar::grid::occupancy::{OccupancyMap, SensorModel};
+use dastar::grid::{CellBox, CityConfig, GridIndex, Scene, UnknownSpace, VoxelGrid};
+use dastar::nalgebra::{Point3, Vector3};
+use dastar::planner::{LivePlanner, PlannerConfig};
+
+const CHANNELS: usize = 64;
+const AZIMUTHS: usize = 1024;
+const RANGE_M: f64 = 50.0;
+const RADIUS_M: f64 = 1.0;
+const RES_M: f64 = 1.0;
+
+/// The 65 536 points of one scan from `origin` in the true `grid`.
+fn scan(grid: &VoxelGrid, origin: Point3<f64>) -> Vec<Point3<f64>> {
+    let mut points = Vec::with_capacity(CHANNELS * AZIMUTHS);
+    for c in 0..CHANNELS {
+        let el = (-25.0 + 40.0 * c as f64 / (CHANNELS - 1) as f64).to_radians();
+        for a in 0..AZIMUTHS {
+            let az = (a as f64 * 360.0 / AZIMUTHS as f64 + 0.37).to_radians();
+            let dir = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+            let hit = grid
+                .cast_ray(origin, origin + dir * RANGE_M)
+                .expect("finite ray");
+            // A return lies just inside the surface it hit.
+            points.push(hit.map_or(origin + dir * 60.0, |h| h.point + dir * 0.01));
+        }
+    }
+    points
+}
+
+/// A street: the first x from the map's middle where the cells from the ground to 15 m are free
+/// for 25 m along x, at the middle's y.
+fn street_origin(grid: &VoxelGrid) -> Point3<f64> {
+    let j = grid.ny() / 2;
+    let free = |i: u32| (0..15).all(|k| !grid.is_occupied(GridIndex::new(i, j, k)));
+    let i = (grid.nx() / 2..grid.nx() - 25)
+        .find(|&i| (i..i + 25).all(free))
+        .expect("the city has a street");
+    Point3::new(f64::from(i) + 0.3, f64::from(j) + 0.2, 2.1)
+}
+
+/// The box of cells a scan from `origin` can touch.
+fn scan_box(map: &OccupancyMap, origin: Point3<f64>) -> CellBox {
+    let dims = map.dims();
+    let lo = (origin - Vector3::repeat(RANGE_M)).map(|v| v.max(0.0));
+    let c = |v: f64, a: usize| ((v / RES_M).floor().max(0.0) as u32).min(dims[a]);
+    let first = [c(lo.x, 0), c(lo.y, 1), c(lo.z, 2)];
+    let hi = origin + Vector3::repeat(RANGE_M);
+    let end = [0, 1, 2].map(|a| (c(hi[a], a) + 1).min(dims[a]));
+    CellBox::new(GridIndex::from(first), [0, 1, 2].map(|a| end[a] - first[a]))
+}
+
+fn layers(c: &mut Criterion) {
+    let config = CityConfig::default();
+    let truth = Scene::city(&config, 7)
+        .expect("valid city")
+        .voxelize(RES_M)
+        .expect("grid fits");
+    let street = street_origin(&truth);
+    let model = SensorModel {
+        max_range_m: Some(RANGE_M),
+        ..SensorModel::default()
+    };
+    let mut before = OccupancyMap::new(Point3::origin(), Point3::from(config.size_m), RES_M, model)
+        .expect("valid map");
+    for back_m in [20.0, 10.0] {
+        let origin = street - Vector3::new(back_m, 0.0, 0.0);
+        before
+            .insert_scan(origin, &scan(&truth, origin))
+            .expect("finite scan");
+    }
+    let mut after = before.clone();
+    after
+        .insert_scan(street, &scan(&truth, street))
+        .expect("finite scan");
+    let bx = scan_box(&after, street);
+
+    for (name, planner) in [
+        ("jps", PlannerConfig::default()),
+        ("density_aware", PlannerConfig::density_aware()),
+    ] {
+        let mut group = c.benchmark_group(format!("live_planner_city_1km_1m_{name}"));
+        group
+            .sample_size(10)
+            .measurement_time(Duration::from_secs(20));
+        group.bench_function("rebuild", |b| {
+            b.iter(|| {
+                let snapshot = after.to_voxel_grid(UnknownSpace::Free).expect("grid fits");
+                black_box(LivePlanner::new(&snapshot, RADIUS_M, planner).expect("planner"))
+            });
+        });
+        let snapshot = before.to_voxel_grid(UnknownSpace::Free).expect("grid fits");
+        let mut live = LivePlanner::new(&snapshot, RADIUS_M, planner).expect("planner");
+        drop(snapshot);
+        let changed = live
+            .update_from_map(&after, UnknownSpace::Free, bx)
+            .expect("update");
+        eprintln!("{name}: scan box {bx:?}, planned cells changed in {changed:?}");
+        live.update_from_map(&before, UnknownSpace::Free, bx)
+            .expect("update");
+        group.bench_function("update_after_scan_64x1024_50m", |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let clock = Instant::now();
+                    black_box(
+                        live.update_from_map(&after, UnknownSpace::Free, bx)
+                            .expect("update"),
+                    );
+                    total += clock.elapsed();
+                    live.update_from_map(&before, UnknownSpace::Free, bx)
+                        .expect("update");
+                }
+                total
+            });
+        });
+        // The part of the update that reads the occupancy map, for telling it from the layers.
+        group.bench_function("snapshot_of_scan_box", |b| {
+            b.iter(|| {
+                black_box(
+                    after
+                        .to_voxel_grid_in(bx.first, bx.dims, UnknownSpace::Free)
+                        .expect("box fits"),
+                )
+            });
+        });
+        group.finish();
+    }
+}
+
+criterion_group!(benches, layers);
+criterion_main!(benches);
