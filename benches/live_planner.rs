@@ -5,10 +5,11 @@
 //! scratch on the same snapshot (`to_voxel_grid`, inflation, `Planner::new`).
 //!
 //! The map already holds two scans taken 20 m and 10 m back along the same street; unknown space
-//! is free for planning (the global route's policy, docs/design.md, decision 18). The update
-//! reads the box the scan can touch (its origin ± the range, clipped to the map) from the
-//! occupancy map and lays it on the planner; after each timed update the previous map's box is
-//! laid back, untimed, so every sample updates from the same state. The scan is cast with
+//! is free for planning (the global route's policy, docs/design.md, decision 18). The timed
+//! update reads the box the scan touched (that of the origin and the rays' ends cut at the
+//! range; `box_of_scan` times finding it) from the occupancy map and lays it on the planner;
+//! after each timed update the previous map's box is laid back, untimed, so every sample
+//! updates from the same state. The scan is cast with
 //! `VoxelGrid::cast_ray` on the true city; rays with no return end 60 m out, so they clear up
 //! to the range and mark nothing. `snapshot_of_scan_box` times the update's first step alone:
 //! reading the scan's box out of the occupancy map.
@@ -57,14 +58,20 @@ fn street_origin(grid: &VoxelGrid) -> Point3<f64> {
     Point3::new(f64::from(i) + 0.3, f64::from(j) + 0.2, 2.1)
 }
 
-/// The box of cells a scan from `origin` can touch.
-fn scan_box(map: &OccupancyMap, origin: Point3<f64>) -> CellBox {
+/// The box of cells a scan from `origin` touches: that of the origin and the rays' ends, each
+/// ray cut at the range (a ray's cells lie in the box of its ends).
+fn scan_box(map: &OccupancyMap, origin: Point3<f64>, points: &[Point3<f64>]) -> CellBox {
+    let (mut lo, mut hi) = (origin, origin);
+    for p in points {
+        let d = p - origin;
+        let end = origin + d * (RANGE_M / d.norm()).min(1.0);
+        lo = lo.inf(&end);
+        hi = hi.sup(&end);
+    }
     let dims = map.dims();
-    let lo = (origin - Vector3::repeat(RANGE_M)).map(|v| v.max(0.0));
-    let c = |v: f64, a: usize| ((v / RES_M).floor().max(0.0) as u32).min(dims[a]);
-    let first = [c(lo.x, 0), c(lo.y, 1), c(lo.z, 2)];
-    let hi = origin + Vector3::repeat(RANGE_M);
-    let end = [0, 1, 2].map(|a| (c(hi[a], a) + 1).min(dims[a]));
+    let cell = |v: f64, a: usize| ((v / RES_M).floor().max(0.0) as u32).min(dims[a] - 1);
+    let first = [0, 1, 2].map(|a| cell(lo[a], a));
+    let end = [0, 1, 2].map(|a| cell(hi[a], a) + 1);
     CellBox::new(GridIndex::from(first), [0, 1, 2].map(|a| end[a] - first[a]))
 }
 
@@ -88,10 +95,9 @@ fn layers(c: &mut Criterion) {
             .expect("finite scan");
     }
     let mut after = before.clone();
-    after
-        .insert_scan(street, &scan(&truth, street))
-        .expect("finite scan");
-    let bx = scan_box(&after, street);
+    let points = scan(&truth, street);
+    after.insert_scan(street, &points).expect("finite scan");
+    let bx = scan_box(&after, street, &points);
 
     for (name, planner) in [
         ("jps", PlannerConfig::default()),
@@ -131,6 +137,11 @@ fn layers(c: &mut Criterion) {
                 }
                 total
             });
+        });
+        // Finding the scan's box from its points (outside the timed update: the map's insert
+        // visits every point anyway).
+        group.bench_function("box_of_scan", |b| {
+            b.iter(|| black_box(scan_box(&after, street, black_box(&points))));
         });
         // The part of the update that reads the occupancy map, for telling it from the layers.
         group.bench_function("snapshot_of_scan_box", |b| {
