@@ -150,12 +150,20 @@ impl Reachability {
             }
         }
 
+        // The zone's runs, and as many again for the searches, without rehashing.
+        let zone_runs: usize = zone
+            .1
+            .clone()
+            .flat_map(|k| zone.0.clone().map(move |j| row_of(j, k)))
+            .map(|r| self.rows[r].len as usize)
+            .sum();
+        let capacity = 2 * zone_runs;
         let mut local = Local {
-            node_of: HashMap::default(),
-            nodes: Vec::new(),
-            forest: Vec::new(),
-            ids: Vec::new(),
-            frontier: Vec::new(),
+            node_of: HashMap::with_capacity_and_hasher(capacity, BuildHasherDefault::default()),
+            nodes: Vec::with_capacity(capacity),
+            forest: Vec::with_capacity(capacity),
+            ids: Vec::with_capacity(capacity),
+            frontier: Vec::with_capacity(capacity),
         };
         for k in zone.1.clone() {
             for j in zone.0.clone() {
