@@ -28,6 +28,7 @@ pub mod errors;
 pub mod fly;
 pub mod geo;
 pub mod grid;
+pub mod live;
 pub mod maps;
 pub mod mover;
 pub mod nurbs;
@@ -73,6 +74,7 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sensor::PyDepthCamera>()?;
     m.add_class::<sensor::PyScan>()?;
     m.add_class::<planner::PyPlanner>()?;
+    m.add_class::<live::PyLivePlanner>()?;
     m.add_class::<planner::PyPath>()?;
     m.add_class::<planner::PyWaypoints>()?;
     m.add_class::<nurbs::PyNurbsCurve>()?;

@@ -101,6 +101,8 @@ def objects() -> dict[str, Any]:
     lidars = [ds.Lidar(channels=4, horizontal_samples=16), ds.Lidar(channels=1, horizontal_samples=3, noise_std_m=0.1)]
     cameras = [ds.DepthCamera(width=8, height=6), ds.DepthCamera(width=1, height=1, range_m=0.5)]
     scans = [lidars[0].scan(scene, (1.0, 1.0, 1.0)), cameras[0].scan(grid, (1.0, 1.0, 1.0)), cameras[1].scan(scene, (0.5, 0.5, 0.5))]
+    matched = ds.OccupancyMap((0, 0, 0, 8, 8, 4), 1.0)
+    matched.insert_scan((0.5, 0.5, 0.5), np.array([[7.5, 7.5, 0.5], [2.5, 6.5, 1.5]]))
     scratch = Path(tempfile.mkdtemp(prefix="dastar-fuzz-"))
     atexit.register(shutil.rmtree, scratch, ignore_errors=True)
     return {
@@ -119,10 +121,11 @@ def objects() -> dict[str, Any]:
         "GuidanceModel": [ds.GuidanceModel(), ds.GuidanceModel(mass_kg=2.0, gravity=0.0)],
         "Flight": [flight, short_flight],
         "FlyResult": [flown, raw_flown],
-        "OccupancyMap": [scanned, ranged],
         "Lidar": lidars,
         "DepthCamera": cameras,
         "Scan": scans,
+        "OccupancyMap": [scanned, ranged, matched],
+        "LivePlanner": [ds.LivePlanner(grid, 0.5), ds.LivePlanner(tiny, 0.0, connectivity=6, algorithm="astar")],
         "scratch": scratch,
     }
 
@@ -717,6 +720,20 @@ FUZZ: dict[str, Spec] = {
         {"size_m": point(0, 3), "path": either(float_array(4, cols=st.sampled_from([4, 4, 4, 3]))), "loop": either(st.booleans())}
     ),
     "Mover.aabb_at": Spec({"t_s": either(num(-10, 10))}, receiver="Mover"),
+    # --- LivePlanner
+    "LivePlanner.__new__": Spec({**PLANNER_PARAMS, "radius_m": either(num(0.0, 1.0))}),
+    "LivePlanner.update": Spec(
+        {
+            "occupancy_map": either(instances("OccupancyMap")),
+            "unknown": names("free", "occupied"),
+            "first_cell": either(st.one_of(st.none(), cell())),
+            "dims": either(st.one_of(st.none(), cell())),
+        },
+        receiver="LivePlanner",
+    ),
+    "LivePlanner.update_cells": Spec({"cells": either(float_array(6)), "occupied": either(st.booleans())}, receiver="LivePlanner"),
+    "LivePlanner.plan": Spec({"start": point(), "goal": point()}, receiver="LivePlanner"),
+    "LivePlanner.plan_cells": Spec({"start_cell": either(cell()), "goal_cell": either(cell())}, receiver="LivePlanner"),
     # --- Planner
     "Planner.__new__": Spec(PLANNER_PARAMS),
     "Planner.plan": Spec({"start": point(), "goal": point()}, receiver="Planner"),
