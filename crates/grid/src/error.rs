@@ -200,6 +200,10 @@ pub enum GridError {
     #[cfg(feature = "footprints")]
     #[error(transparent)]
     Footprint(#[from] crate::formats::footprints::FootprintError),
+    /// A geographic frame, DEM or terrain setting is wrong; see [`crate::geo::GeoError`].
+    #[cfg(feature = "geo")]
+    #[error(transparent)]
+    Geo(#[from] crate::geo::GeoError),
     /// A ray's start and end coincide, so it has no direction to cast along.
     #[error("the ray from ({x}, {y}, {z}) has zero length: its end is its start")]
     ZeroLengthRay {

@@ -22,6 +22,8 @@ mod density;
 mod distance;
 mod error;
 pub mod formats;
+#[cfg(feature = "geo")]
+pub mod geo;
 mod index;
 mod inflate;
 pub mod occupancy;
