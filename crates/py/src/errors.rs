@@ -225,7 +225,21 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         GridError::SceneGenerationFailed { .. } => SceneGenerationError::new_err(e.to_string()),
         GridError::Io { path, source } => os_error(&path, &source),
         GridError::Map(e) => map_error(py, *e),
+        GridError::Geo(e) => geo_error(py, e),
         other => DastarError::new_err(other.to_string()),
+    }
+}
+
+/// The exception for a geographic error: an unreadable DEM file an `OSError`-like
+/// `MapFormatError`, a DEM in a form that is not read a `MapFormatError`, anything else (bad
+/// coordinates, a void or a point outside the DEM, a bad rule) `InvalidInputError`.
+fn geo_error(py: Python<'_>, e: dastar::grid::geo::GeoError) -> PyErr {
+    use dastar::grid::geo::GeoError;
+    match e {
+        GeoError::Io { .. } | GeoError::UnsupportedDem { .. } => {
+            MapFormatError::new_err(e.to_string())
+        }
+        other => invalid_input(py, other.to_string()),
     }
 }
 

@@ -14,6 +14,7 @@
 //! - [`simulate`]: `simulate`, which flies a waypoint array, a curve or a trajectory.
 //! - [`fly`]: `fly` and its `FlyResult`, `write_mcap`.
 //! - [`reproduce`]: the statistics of the paper's tables, for `dastar_rs.sweep`.
+//! - [`geoframe`]: `GeoFrame`, `Dem` and `add_terrain` (terrain and height rules).
 //! - [`errors`]: the `DastarError` exception tree and the bridge from the Rust error types.
 //!
 //! Every call that may take long (planning, building a planner, inflating, distance fields,
@@ -25,6 +26,7 @@ mod convert;
 pub mod errors;
 pub mod fly;
 pub mod geo;
+pub mod geoframe;
 pub mod grid;
 pub mod maps;
 pub mod nurbs;
@@ -83,6 +85,9 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fly::fly, m)?)?;
     m.add_function(wrap_pyfunction!(fly::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;
+    m.add_class::<geoframe::PyGeoFrame>()?;
+    m.add_class::<geoframe::PyDem>()?;
+    m.add_function(wrap_pyfunction!(geoframe::add_terrain, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::stats, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::table2_summary, m)?)?;
     m.add("DastarError", py.get_type::<errors::DastarError>())?;

@@ -19,8 +19,10 @@ __all__ = [
     "Certificate",
     "CertificationError",
     "DastarError",
+    "Dem",
     "Flight",
     "FlyResult",
+    "GeoFrame",
     "GuidanceModel",
     "InvalidInputError",
     "MapFormatError",
@@ -38,6 +40,7 @@ __all__ = [
     "VoxelGrid",
     "Waypoints",
     "__version__",
+    "add_terrain",
     "fly",
     "plan_path",
     "simulate",
@@ -1470,6 +1473,69 @@ def write_mcap(path: Union[str, os.PathLike[str]], result: Union[FlyResult, Flig
         TypeError: ``result`` is neither a :class:`FlyResult` nor a :class:`Flight`.
         OSError: the file cannot be written.
     """
+
+@final
+class GeoFrame:
+    """A geographic frame: WGS84 longitude, latitude and altitude of the local origin.
+
+    Local ``x`` is east and ``y`` north in metres of the transverse Mercator centred on the origin
+    (PROJ's ``+proj=tmerc +lat_0=LAT +lon_0=LON +k=1 +ellps=WGS84``); local ``z`` is the altitude
+    minus the origin's, in the same vertical datum (height, not a tangent plane's ``z``).
+    """
+
+    def __new__(cls, lon: float, lat: float, alt: float = 0.0) -> "GeoFrame": ...
+    @property
+    def lon(self) -> float:
+        """The origin's longitude, degrees."""
+    @property
+    def lat(self) -> float:
+        """The origin's latitude, degrees."""
+    @property
+    def alt(self) -> float:
+        """The origin's altitude, metres."""
+    def to_local(self, lonlatalt: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """Local ``(N, 3)`` points of ``(N, 3)`` rows ``(lon, lat, alt)``."""
+    def to_geodetic(self, points: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """``(N, 3)`` rows ``(lon, lat, alt)`` of ``(N, 3)`` local points."""
+
+@final
+class Dem:
+    """A digital elevation model: a single-band GeoTIFF (WGS84 or a UTM zone) or an SRTM ``.hgt``
+    tile. Heights are exact at pixel centres and bilinear between them."""
+
+    @staticmethod
+    def load(path: Union[str, os.PathLike[str]], *, void_fill: Optional[float] = None) -> "Dem":
+        """Reads a DEM; a height that needs a void raises unless ``void_fill`` is given."""
+    @property
+    def width(self) -> int:
+        """Columns."""
+    @property
+    def height(self) -> int:
+        """Rows."""
+    @property
+    def epsg(self) -> int:
+        """EPSG code of the horizontal coordinates: 4326, 326zz or 327zz."""
+    def heights_at(self, lonlat: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """Terrain heights (metres) at ``(N, 2)`` rows ``(lon, lat)``."""
+    def ground_z(self, frame: GeoFrame, xy: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """Local ground ``z`` (metres) under ``(N, 2)`` local ``(x, y)`` points of ``frame``."""
+
+def add_terrain(
+    grid: VoxelGrid,
+    dem: Dem,
+    frame: GeoFrame,
+    *,
+    max_agl: Optional[float] = None,
+    min_agl: Optional[float] = None,
+    exempt: Optional[npt.ArrayLike] = None,
+    exempt_radius: float = 20.0,
+) -> tuple[VoxelGrid, dict[str, Any]]:
+    """A copy of ``grid`` (local metres of ``frame``) with the ground of ``dem`` occupied, and the
+    height rules above it blocked: cells above ``max_agl`` over the lowest ground of their square,
+    and below ``min_agl`` over the highest, except within ``exempt_radius`` of the ``(N, 2)``
+    ``exempt`` take-off and landing points. Conservative: no point of a free cell breaks a rule.
+    The dict reports ``ground_min``, ``ground_max`` (local z) and the cells marked
+    (``ground_cells``, ``floor_cells``, ``ceiling_cells``)."""
 
 class DastarError(Exception):
     """Base class of the errors dastar_rs raises. A wrong argument type raises ``TypeError`` and
