@@ -20,6 +20,9 @@ pub enum Error {
     /// From the quadrotor simulation: flights, metrics and MCAP logs.
     #[error(transparent)]
     Sim(#[from] dastar_quadsim::SimError),
+    /// A mission could not be exported; see [`crate::export::ExportError`].
+    #[error(transparent)]
+    Export(#[from] crate::export::ExportError),
     /// A [`crate::pipeline::PipelineConfig`] (or reproduction) field is out of range.
     #[error("invalid configuration: {field} {reason}")]
     InvalidConfig {
@@ -96,6 +99,12 @@ pub enum Error {
         /// What the plotting library reported.
         reason: String,
     },
+}
+
+impl From<dastar_grid::geo::GeoError> for Error {
+    fn from(e: dastar_grid::geo::GeoError) -> Self {
+        Self::Grid(dastar_grid::GridError::Geo(e))
+    }
 }
 
 /// What refinement did, for [`Error::Uncertifiable`]'s message.

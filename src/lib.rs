@@ -25,6 +25,7 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod export;
 pub mod fly;
 pub mod pipeline;
 pub mod plot;
