@@ -198,3 +198,55 @@ fn tempfile_dir() -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// A 5 km route: a smooth curve through waypoints 100 m apart weaving ±60 m across a straight
+/// line, past a row of buildings, reduced at a 1 m tolerance.
+#[test]
+fn a_five_kilometre_route_fits_the_default_budget() {
+    use dastar_nurbs::SmoothingConfig;
+    let points: Vec<Point3<f64>> = (0..=50)
+        .map(|k| {
+            let x = f64::from(k) * 100.0;
+            Point3::new(x, 60.0 * (x / 230.0).sin(), 30.0 + 10.0 * (x / 700.0).cos())
+        })
+        .collect();
+    let d_obs = vec![0.0; points.len()];
+    let curve = NurbsCurve::from_waypoints(&points, &d_obs, &SmoothingConfig::default()).unwrap();
+    let boxes: Vec<Aabb> = (0..25)
+        .map(|k| {
+            let x = f64::from(k) * 200.0 + 50.0;
+            Aabb::new(
+                Point3::new(x, 80.0, 0.0),
+                Point3::new(x + 40.0, 120.0, 60.0),
+            )
+            .unwrap()
+        })
+        .collect();
+    let world = ObstacleWorld::from_boxes(&boxes).unwrap();
+    assert!(
+        world
+            .certify(&curve.sample_by_arc_length(20_000).unwrap(), 0.5)
+            .unwrap()
+            .is_clear()
+    );
+    assert!(curve.arc_length() > 5000.0);
+    let mission = Mission::new(
+        &curve,
+        None,
+        &world,
+        0.5,
+        &frame(),
+        None,
+        &MissionConfig::default(),
+    )
+    .unwrap();
+    println!(
+        "5 km route ({:.0} m): {} items, {} waypoints, largest deviation {:.3} m",
+        curve.arc_length(),
+        mission.items().len(),
+        mission.legs().vertices.len() - 1,
+        mission.max_deviation_m()
+    );
+    assert!(mission.items().len() <= 500);
+    assert!(mission.max_deviation_m() <= 1.0);
+}

@@ -185,6 +185,10 @@ impl From<PyDastarError> for PyErr {
                 e @ (Error::Uncertifiable { .. } | Error::PathTouches { .. }),
             ) => CertificationError::new_err(e.to_string()),
             PyDastarError::Dastar(Error::Io { path, source }) => os_error(&path, &source),
+            PyDastarError::Dastar(Error::Export(
+                e @ dastar::export::ExportError::LegTouches { .. },
+            )) => CertificationError::new_err(e.to_string()),
+            PyDastarError::Dastar(Error::Export(e)) => invalid_input(py, e.to_string()),
             PyDastarError::Dastar(other) => DastarError::new_err(other.to_string()),
             PyDastarError::Poisoned => DastarError::new_err(
                 "this Planner is unusable: an earlier call panicked while planning; create a new \

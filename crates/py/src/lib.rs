@@ -15,6 +15,7 @@
 //! - [`fly`]: `fly` and its `FlyResult`, `write_mcap`.
 //! - [`reproduce`]: the statistics of the paper's tables, for `dastar_rs.sweep`.
 //! - [`geoframe`]: `GeoFrame`, `Dem` and `add_terrain` (terrain and height rules).
+//! - [`mission`]: `export_mission`, a pipeline result as a mission file.
 //! - [`errors`]: the `DastarError` exception tree and the bridge from the Rust error types.
 //!
 //! Every call that may take long (planning, building a planner, inflating, distance fields,
@@ -29,6 +30,7 @@ pub mod geo;
 pub mod geoframe;
 pub mod grid;
 pub mod maps;
+pub mod mission;
 pub mod nurbs;
 pub mod occupancy;
 pub mod pipeline;
@@ -88,6 +90,7 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<geoframe::PyGeoFrame>()?;
     m.add_class::<geoframe::PyDem>()?;
     m.add_function(wrap_pyfunction!(geoframe::add_terrain, m)?)?;
+    m.add_function(wrap_pyfunction!(mission::export_mission, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::stats, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::table2_summary, m)?)?;
     m.add("DastarError", py.get_type::<errors::DastarError>())?;

@@ -97,6 +97,10 @@ def objects() -> dict[str, Any]:
     ranged = ds.OccupancyMap((0, 0, 0, 4, 4, 2), 0.25, max_range_m=2.0, decay_per_s=0.5)
     scratch = Path(tempfile.mkdtemp(prefix="dastar-fuzz-"))
     atexit.register(shutil.rmtree, scratch, ignore_errors=True)
+    # A 3" SRTM tile at (0, 0)-(1, 1) degrees, 100 m everywhere, and a frame inside it.
+    hgt = scratch / "N00E000.hgt"
+    hgt.write_bytes(np.full((1201, 1201), 100, dtype=">i2").tobytes())
+    geo_frame = ds.GeoFrame(0.5, 0.5, 90.0)
     return {
         "VoxelGrid": [grid, inflated, tiny, full],
         "Scene": [scene, empty_scene],
@@ -113,6 +117,8 @@ def objects() -> dict[str, Any]:
         "Flight": [flight, short_flight],
         "FlyResult": [flown, raw_flown],
         "OccupancyMap": [scanned, ranged],
+        "GeoFrame": [geo_frame, ds.GeoFrame(-120.0, 60.0)],
+        "Dem": [ds.Dem.load(hgt)],
         "scratch": scratch,
     }
 
@@ -741,8 +747,48 @@ FUZZ: dict[str, Spec] = {
     ),
 }
 
+FUZZ.update(
+    {
+        "GeoFrame.__new__": Spec({"lon": num(-180, 180), "lat": num(-90, 90), "alt": num(-500, 9000)}),
+        "GeoFrame.to_local": Spec({"lonlatalt": either(float_array(6))}, receiver="GeoFrame"),
+        "GeoFrame.to_geodetic": Spec({"points": either(float_array(6))}, receiver="GeoFrame"),
+        "Dem.load": Spec({"path": map_path(), "void_fill": either(st.one_of(st.none(), num(-100, 100)))}, paths=True),
+        "Dem.heights_at": Spec({"lonlat": either(float_array(6, st.just(2), lo=-1.0, hi=2.0))}, receiver="Dem"),
+        "Dem.ground_z": Spec(
+            {"frame": either(instances("GeoFrame")), "xy": either(float_array(6, st.just(2), lo=-1e3, hi=1e3))}, receiver="Dem"
+        ),
+        "add_terrain": Spec(
+            {
+                "grid": either(instances("VoxelGrid")),
+                "dem": either(instances("Dem")),
+                "frame": either(instances("GeoFrame")),
+                "max_agl": either(st.one_of(st.none(), num(0, 200))),
+                "min_agl": either(st.one_of(st.none(), num(0, 50))),
+                "exempt": either(st.one_of(st.none(), float_array(3, st.just(2)))),
+                "exempt_radius": either(num(0, 50)),
+            }
+        ),
+        "export_mission": Spec(
+            {
+                "path": either(st.sampled_from(["m.plan", "m.waypoints", "m.kml", "m.geojson", "m.gpx"])),
+                "pipeline": either(st.just(objects()["Pipeline"][0])),
+                "result": either(instances("PipelineResult")),
+                "frame": either(instances("GeoFrame")),
+                "dem": either(st.one_of(st.none(), instances("Dem"))),
+                "max_items": either(st.one_of(st.integers(0, 600), st.sampled_from(EDGE_INTS))),
+                "tolerance": either(num(0.01, 2.0)),
+                "acceptance_radius": either(num(0.0, 2.0)),
+                "speed_step": either(num(0.0, 2.0)),
+                "alt_frame": names("relative", "amsl", "terrain"),
+                "end": names("hold", "land"),
+            },
+            paths=True,
+        ),
+    }
+)
+
 # Classes without a constructor: calling them must raise TypeError, whatever the arguments.
-for _name in ("PlannedPath", "Waypoints", "Trajectory", "ObstacleWorld", "Certificate", "PipelineResult", "Flight", "FlyResult"):
+for _name in ("PlannedPath", "Waypoints", "Trajectory", "ObstacleWorld", "Certificate", "PipelineResult", "Flight", "FlyResult", "Dem"):
     FUZZ[f"{_name}.__new__"] = Spec(positional=3)
 
 # Special methods every class may define: called on every instance with junk.

@@ -41,6 +41,7 @@ __all__ = [
     "Waypoints",
     "__version__",
     "add_terrain",
+    "export_mission",
     "fly",
     "plan_path",
     "simulate",
@@ -1536,6 +1537,39 @@ def add_terrain(
     ``exempt`` take-off and landing points. Conservative: no point of a free cell breaks a rule.
     The dict reports ``ground_min``, ``ground_max`` (local z) and the cells marked
     (``ground_cells``, ``floor_cells``, ``ceiling_cells``)."""
+
+def export_mission(
+    path: Union[str, os.PathLike[str]],
+    pipeline: Pipeline,
+    result: PipelineResult,
+    frame: GeoFrame,
+    *,
+    dem: Optional[Dem] = None,
+    max_items: int = 500,
+    tolerance: float = 1.0,
+    acceptance_radius: float = 1.0,
+    speed_step: float = 0.5,
+    alt_frame: Literal["relative", "amsl", "terrain"] = "relative",
+    end: Literal["hold", "land"] = "hold",
+) -> dict[str, Any]:
+    """Writes ``result`` (a run of ``pipeline``, local metres of ``frame``) as a mission in the
+    format of ``path``'s extension: ``.plan`` (QGroundControl), ``.waypoints`` or ``.txt``
+    ("QGC WPL 110"), ``.kml`` or ``.geojson``.
+
+    The curve is reduced to straight legs, each certified against the pipeline's obstacles with
+    the UAV radius, none farther than ``tolerance`` metres from the curve. Items: a takeoff, speed
+    changes where a leg's top speed changes by more than ``speed_step``, a waypoint per leg (its
+    acceptance radius at most ``acceptance_radius``, smaller where the leg out has less room), and
+    a hold or a landing at the goal. Altitudes are above home (``relative``), above mean sea level
+    (``amsl``) or above the DEM's terrain (``terrain``, needs ``dem``).
+
+    Returns ``items``, ``waypoints``, ``max_deviation``, ``min_clearance`` and ``tight_turns``.
+
+    Raises:
+        InvalidInputError: a bad setting; more items than ``max_items`` (the message names the
+            smallest budget that holds the route); ``terrain`` without a DEM.
+        CertificationError: a leg between two curve samples touches an obstacle.
+    """
 
 class DastarError(Exception):
     """Base class of the errors dastar_rs raises. A wrong argument type raises ``TypeError`` and

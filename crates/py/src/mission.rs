@@ -1,0 +1,96 @@
+//! Mission export: `export_mission` writes a pipeline result as a QGroundControl plan, a
+//! "QGC WPL 110" file, a KML or a `GeoJSON` line.
+
+use std::path::PathBuf;
+
+use dastar::Error;
+use dastar::export::{AltitudeFrame, Mission, MissionConfig, MissionEnd};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::detach;
+use crate::errors::{PyDastarError, invalid_input};
+use crate::geoframe::{PyDem, PyGeoFrame};
+use crate::pipeline::{PyPipeline, PyPipelineResult};
+
+/// Writes `result` (a run of `pipeline`) as a mission in `path`'s format and returns a report
+/// dict: `items`, `waypoints`, `max_deviation` and `min_clearance` (metres), `tight_turns`.
+#[pyfunction]
+#[pyo3(signature = (path, pipeline, result, frame, *, dem=None, max_items=500, tolerance=1.0,
+    acceptance_radius=1.0, speed_step=0.5, alt_frame="relative", end="hold"))]
+#[expect(clippy::too_many_arguments, reason = "keyword-only export settings")]
+#[expect(
+    clippy::needless_pass_by_value,
+    reason = "pyo3 converts the path argument to an owned PathBuf"
+)]
+pub fn export_mission<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    pipeline: &PyPipeline,
+    result: &PyPipelineResult,
+    frame: &PyGeoFrame,
+    dem: Option<&PyDem>,
+    max_items: usize,
+    tolerance: f64,
+    acceptance_radius: f64,
+    speed_step: f64,
+    alt_frame: &str,
+    end: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let altitude_frame = AltitudeFrame::from_name(alt_frame).ok_or_else(|| {
+        invalid_input(
+            py,
+            format!("alt_frame must be \"relative\", \"amsl\" or \"terrain\", got {alt_frame:?}"),
+        )
+    })?;
+    let end = match end {
+        "hold" => MissionEnd::Hold,
+        "land" => MissionEnd::Land,
+        other => {
+            return Err(invalid_input(
+                py,
+                format!("end must be \"hold\" or \"land\", got {other:?}"),
+            ));
+        }
+    };
+    let config = MissionConfig {
+        max_items,
+        tolerance_m: tolerance,
+        acceptance_radius_m: acceptance_radius,
+        speed_step_mps: speed_step,
+        altitude_frame,
+        end,
+    };
+    let curve = result.curve(py).get().inner.clone();
+    let trajectory = result.trajectory(py).get().inner.clone();
+    let frame = frame.inner;
+    let dem = dem.map(|d| d.inner.clone());
+    let mission = detach(py, || {
+        pipeline.with_pipeline(|p| {
+            let mission = Mission::new(
+                &curve,
+                Some(&trajectory),
+                p.world(),
+                p.config().uav_radius_m,
+                &frame,
+                dem.as_ref(),
+                &config,
+            )?;
+            mission.write(&path)?;
+            Ok::<_, PyDastarError>(mission)
+        })
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("items", mission.items().len())?;
+    d.set_item("waypoints", mission.legs().vertices.len() - 1)?;
+    d.set_item("max_deviation", mission.max_deviation_m())?;
+    d.set_item("min_clearance", mission.legs().min_clearance_m)?;
+    d.set_item("tight_turns", mission.tight_turns())?;
+    Ok(d)
+}
+
+impl From<dastar::export::ExportError> for PyDastarError {
+    fn from(e: dastar::export::ExportError) -> Self {
+        Self::Dastar(Error::Export(e))
+    }
+}

@@ -1,0 +1,119 @@
+"""Mission export checked against pymavlink (it loads the "QGC WPL 110" file with the same items
+as the .plan), a JSON Schema of the .plan written from QGroundControl's documentation, and pyproj
+(the exported coordinates, projected back, lie on the certified curve)."""
+
+import json
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pyproj
+import pytest
+from pymavlink import mavutil, mavwp
+
+import dastar_rs
+
+SCHEMA = json.loads((Path(__file__).parent / "data" / "qgc_plan.schema.json").read_text())
+ORIGIN = (8.541, 47.377, 410.0)
+TMERC = f"+proj=tmerc +lat_0={ORIGIN[1]} +lon_0={ORIGIN[0]} +k=1 +x_0=0 +y_0=0 +ellps=WGS84"
+TO_LOCAL = pyproj.Transformer.from_crs("EPSG:4326", TMERC, always_xy=True)
+START, GOAL = (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)
+
+
+@pytest.fixture(scope="module")
+def run() -> tuple[dastar_rs.Pipeline, dastar_rs.PipelineResult]:
+    scene = dastar_rs.Scene.random_urban(obstacles=10, seed=7)
+    pipeline = dastar_rs.Pipeline(scene)
+    return pipeline, pipeline.run(START, GOAL)
+
+
+def distance_to_polyline(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    a, b = vertices[:-1], vertices[1:]
+    ab = b - a
+    t = np.clip(np.einsum("mk,nk->mn", points, ab) - np.einsum("nk,nk->n", a, ab), 0, None) / np.einsum("nk,nk->n", ab, ab)
+    t = np.clip(t, 0.0, 1.0)
+    nearest = a[None, :, :] + t[:, :, None] * ab[None, :, :]
+    return np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1)
+
+
+def test_plan_validates_and_waypoints_load_in_pymavlink_with_the_same_items(tmp_path: Path, run) -> None:
+    pipeline, result = run
+    frame = dastar_rs.GeoFrame(*ORIGIN)
+    plan_path, wpl_path = tmp_path / "route.plan", tmp_path / "route.waypoints"
+    report = dastar_rs.export_mission(plan_path, pipeline, result, frame, tolerance=0.3)
+    dastar_rs.export_mission(wpl_path, pipeline, result, frame, tolerance=0.3)
+    assert report["max_deviation"] <= 0.3 and report["items"] <= 500
+    plan = json.loads(plan_path.read_text())
+    jsonschema.validate(plan, SCHEMA)
+    items = plan["mission"]["items"]
+    assert len(items) == report["items"]
+    assert items[0]["command"] == mavutil.mavlink.MAV_CMD_NAV_TAKEOFF
+    assert items[-1]["command"] == mavutil.mavlink.MAV_CMD_NAV_LOITER_UNLIM
+    assert {i["command"] for i in items[1:-1]} <= {mavutil.mavlink.MAV_CMD_NAV_WAYPOINT, mavutil.mavlink.MAV_CMD_DO_CHANGE_SPEED}
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(wpl_path)) == len(items) + 1  # item 0 is home
+    home = loader.wp(0)
+    assert (home.x, home.y) == pytest.approx(tuple(plan["mission"]["plannedHomePosition"][:2]), abs=1e-9)
+    for k, item in enumerate(items):
+        wp = loader.wp(k + 1)
+        assert (wp.seq, wp.command, wp.frame) == (k + 1, item["command"], item["frame"])
+        got = [wp.param1, wp.param2, wp.param3, wp.param4, wp.x, wp.y, wp.z]
+        for g, want in zip(got, item["params"]):
+            if want is None:
+                assert np.isnan(g)
+            else:
+                assert g == pytest.approx(want, rel=1e-6, abs=1e-6)
+
+
+def test_exported_positions_lie_on_the_curve_and_the_curve_near_the_legs(tmp_path: Path, run) -> None:
+    pipeline, result = run
+    frame = dastar_rs.GeoFrame(*ORIGIN)
+    path = tmp_path / "route.geojson"
+    report = dastar_rs.export_mission(path, pipeline, result, frame, tolerance=0.5)
+    coords = np.array(json.loads(path.read_text())["features"][0]["geometry"]["coordinates"])
+    x, y = TO_LOCAL.transform(coords[:, 0], coords[:, 1])
+    vertices = np.column_stack([x, y, coords[:, 2] - ORIGIN[2]])
+    curve = result.curve.sample_by_arc_length(20_000)
+    # Vertices are points of the curve (to the projection's round trip).
+    assert np.max(distance_to_polyline(vertices, curve)) < 0.01
+    np.testing.assert_allclose(vertices[0], curve[0], atol=0.01)
+    np.testing.assert_allclose(vertices[-1], curve[-1], atol=0.01)
+    # The whole curve lies within the tolerance of the legs.
+    assert np.max(distance_to_polyline(curve, vertices)) <= 0.5 + 0.01
+    assert report["waypoints"] == len(vertices) - 1
+    # The KML carries the same line.
+    kml = tmp_path / "route.kml"
+    dastar_rs.export_mission(kml, pipeline, result, frame, tolerance=0.5)
+    text = ET.parse(kml).getroot().find(".//{http://www.opengis.net/kml/2.2}coordinates").text
+    kml_coords = np.array([[float(v) for v in line.split(",")] for line in text.split()])
+    np.testing.assert_allclose(kml_coords, coords, rtol=0, atol=1e-9)
+
+
+def test_amsl_altitudes_are_origin_altitude_plus_height(tmp_path: Path, run) -> None:
+    pipeline, result = run
+    frame = dastar_rs.GeoFrame(*ORIGIN)
+    path = tmp_path / "amsl.plan"
+    dastar_rs.export_mission(path, pipeline, result, frame, alt_frame="amsl")
+    items = json.loads(path.read_text())["mission"]["items"]
+    takeoff = items[0]
+    assert takeoff["frame"] == mavutil.mavlink.MAV_FRAME_GLOBAL
+    assert takeoff["params"][6] == pytest.approx(ORIGIN[2] + START[2], abs=1e-6)
+    assert items[-1]["params"][6] == pytest.approx(ORIGIN[2] + GOAL[2], abs=0.01)
+
+
+def test_a_budget_too_small_names_the_smallest(tmp_path: Path, run) -> None:
+    pipeline, result = run
+    frame = dastar_rs.GeoFrame(*ORIGIN)
+    with pytest.raises(dastar_rs.InvalidInputError, match=r"raise max_items to at least (\d+)") as info:
+        dastar_rs.export_mission(tmp_path / "a.plan", pipeline, result, frame, tolerance=0.05, max_items=3)
+    needed = int(re.search(r"at least (\d+)", str(info.value)).group(1))
+    report = dastar_rs.export_mission(tmp_path / "b.plan", pipeline, result, frame, tolerance=0.05, max_items=needed)
+    assert report["items"] == needed
+    with pytest.raises(dastar_rs.InvalidInputError, match="DEM"):
+        dastar_rs.export_mission(tmp_path / "c.plan", pipeline, result, frame, alt_frame="terrain")
+    with pytest.raises(dastar_rs.InvalidInputError, match="alt_frame"):
+        dastar_rs.export_mission(tmp_path / "d.plan", pipeline, result, frame, alt_frame="agl")
+    with pytest.raises(dastar_rs.InvalidInputError, match="unknown mission format"):
+        dastar_rs.export_mission(tmp_path / "e.gpx", pipeline, result, frame)
