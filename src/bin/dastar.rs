@@ -17,6 +17,8 @@ use serde_json::json;
 
 #[path = "dastar/fly.rs"]
 mod fly;
+#[path = "dastar/geo_args.rs"]
+mod geo_args;
 #[path = "dastar/map_args.rs"]
 mod map_args;
 use fly::{FlyArgs, fly};

@@ -17,6 +17,7 @@ mod cli;
 mod determinism;
 mod flight_safety;
 mod fly;
+mod geo;
 mod maps;
 mod path_generator;
 mod pipeline;

@@ -8,6 +8,7 @@ use dastar::export::{AltitudeFrame, Mission, MissionConfig, MissionEnd};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::{Int, whole};
 use crate::detach;
 use crate::errors::{PyDastarError, invalid_input};
 use crate::geoframe::{PyDem, PyGeoFrame};
@@ -16,7 +17,7 @@ use crate::pipeline::{PyPipeline, PyPipelineResult};
 /// Writes `result` (a run of `pipeline`) as a mission in `path`'s format and returns a report
 /// dict: `items`, `waypoints`, `max_deviation` and `min_clearance` (metres), `tight_turns`.
 #[pyfunction]
-#[pyo3(signature = (path, pipeline, result, frame, *, dem=None, max_items=500, tolerance=1.0,
+#[pyo3(signature = (path, pipeline, result, frame, *, dem=None, max_items=Int::Fits(500), tolerance=1.0,
     acceptance_radius=1.0, speed_step=0.5, alt_frame="relative", end="hold"))]
 #[expect(clippy::too_many_arguments, reason = "keyword-only export settings")]
 #[expect(
@@ -30,7 +31,7 @@ pub fn export_mission<'py>(
     result: &PyPipelineResult,
     frame: &PyGeoFrame,
     dem: Option<&PyDem>,
-    max_items: usize,
+    max_items: Int,
     tolerance: f64,
     acceptance_radius: f64,
     speed_step: f64,
@@ -53,6 +54,7 @@ pub fn export_mission<'py>(
             ));
         }
     };
+    let max_items: usize = whole(py, "max_items", max_items)?;
     let config = MissionConfig {
         max_items,
         tolerance_m: tolerance,

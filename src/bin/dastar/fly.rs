@@ -21,6 +21,8 @@ pub(crate) struct FlyArgs {
     map: Option<PathBuf>,
     #[command(flatten)]
     map_options: MapArgs,
+    #[command(flatten)]
+    geo: Box<super::geo_args::GeoArgs>,
     /// Fly on this scene file instead of the paper scene; needs --start and --goal. One box per
     /// line, `min_x min_y min_z max_x max_y max_z` in metres (spaces or commas), one line
     /// `bounds min_x min_y min_z max_x max_y max_z`, `#` comments.
@@ -180,6 +182,10 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
     config.sim.noise.seed = args.noise_seed;
     config.triplet_reach = args.triplet.reach();
     config.validate()?;
+    let geo = args.geo.open(args.map_options.origin_lonlat)?;
+    if args.geo.has_dem() && !matches!(map, FlyMap::Map { .. }) {
+        return Err("--dem builds terrain into a --map grid".into());
+    }
     let (comparison, title) = match map {
         FlyMap::Paper {
             seed,
@@ -207,7 +213,8 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
             (comparison, title)
         }
         FlyMap::Map { path, start, goal } => {
-            let grid = args.map_options.load(&path, [Some(start), Some(goal)])?;
+            let mut grid = args.map_options.load(&path, [Some(start), Some(goal)])?;
+            args.geo.add_terrain(&geo, &mut grid, [start, goal])?;
             let comparison = dastar::fly::fly_comparison_on_grid(&grid, start, goal, &config)?;
             let [nx, ny, nz] = grid.dims();
             let title = format!(
@@ -241,6 +248,9 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
         FollowerArg::Trajectory => dastar::fly::Variant::DaStarTrajectory,
         FollowerArg::Triplet => dastar::fly::Variant::DaStarTriplet,
     };
+    let world = dastar::grid::ObstacleWorld::from_boxes(&comparison.obstacles)?;
+    args.geo
+        .export(&geo, comparison.dastar.as_ref(), &world, args.uav_radius)?;
     let files = dastar::fly::write_fly_variant(&comparison, &args.out, logged)?;
     println!("{title}\n");
     print!("{}", comparison.markdown());

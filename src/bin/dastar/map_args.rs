@@ -27,7 +27,7 @@ pub(crate) struct MapArgs {
     fill: FillArg,
     /// Footprints in lon/lat: the local origin, LON,LAT in degrees (WGS84).
     #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
-    origin_lonlat: Option<[f64; 2]>,
+    pub(crate) origin_lonlat: Option<[f64; 2]>,
     /// Footprints: the height in metres of a building with neither a height nor
     /// building:levels (without it such a building is skipped).
     #[arg(long)]

@@ -1,0 +1,175 @@
+//! Geographic options of `dastar fly`: a DEM with height rules built into the map, and the
+//! mission export of the DA* result.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use dastar::export::{AltitudeFrame, Mission, MissionConfig, MissionEnd};
+use dastar::grid::geo::{AltitudeRules, Dem, DemOptions, GeoFrame, add_terrain};
+use dastar::grid::{ObstacleWorld, VoxelGrid};
+use nalgebra::Point3;
+
+#[derive(Args)]
+pub(crate) struct GeoArgs {
+    /// Altitude of the --origin-lonlat origin, metres above mean sea level (local z = 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    origin_alt: f64,
+    /// A DEM (single-band GeoTIFF in WGS84 or a UTM zone, or an SRTM .hgt tile) whose ground is
+    /// built into the --map grid, with --max-agl and --min-agl; needs --origin-lonlat.
+    #[arg(long)]
+    dem: Option<PathBuf>,
+    /// The height of a DEM void, metres (without it a void under the map is an error).
+    #[arg(long, allow_hyphen_values = true)]
+    void_fill: Option<f64>,
+    /// Ceiling above the ground, metres (120 in the EU open category, 121.92 = 400 ft in the
+    /// US).
+    #[arg(long)]
+    max_agl: Option<f64>,
+    /// Floor above the ground away from take-off and landing, metres.
+    #[arg(long)]
+    min_agl: Option<f64>,
+    /// Write the DA* route as a mission: .plan (QGroundControl), .waypoints (QGC WPL 110), .kml
+    /// or .geojson; needs --origin-lonlat.
+    #[arg(long)]
+    export: Option<PathBuf>,
+    /// Altitudes of the exported items: above home, above mean sea level, or above the DEM.
+    #[arg(long, value_enum, default_value = "relative")]
+    alt_frame: AltFrameArg,
+    /// The most mission items the autopilot holds.
+    #[arg(long, default_value_t = 500)]
+    max_items: usize,
+    /// The largest distance of the route from the exported legs, metres.
+    #[arg(long, default_value_t = 1.0)]
+    export_tolerance: f64,
+    /// Land at the goal instead of holding there (the descent is not certified).
+    #[arg(long)]
+    land: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AltFrameArg {
+    Relative,
+    Amsl,
+    Terrain,
+}
+
+/// The frame, the DEM and what was built: the state the export needs.
+pub(crate) struct Geo {
+    frame: Option<GeoFrame>,
+    dem: Option<Dem>,
+}
+
+impl GeoArgs {
+    /// The frame of `origin_lonlat` and the DEM, if given; an error for geographic options
+    /// without an origin.
+    pub(crate) fn open(
+        &self,
+        origin_lonlat: Option<[f64; 2]>,
+    ) -> Result<Geo, Box<dyn std::error::Error>> {
+        let frame = origin_lonlat
+            .map(|[lon, lat]| GeoFrame::new(lon, lat, self.origin_alt))
+            .transpose()?;
+        if frame.is_none() && (self.dem.is_some() || self.export.is_some()) {
+            return Err(
+                "--dem and --export need --origin-lonlat LON,LAT (and --origin-alt)".into(),
+            );
+        }
+        let options = DemOptions {
+            void_fill_m: self.void_fill,
+        };
+        let dem = self
+            .dem
+            .as_deref()
+            .map(|p| Dem::read(p, &options))
+            .transpose()?;
+        Ok(Geo { frame, dem })
+    }
+
+    /// Builds the DEM's ground and the height rules into `grid`, the start and goal exempt from
+    /// the floor; prints what was marked.
+    pub(crate) fn add_terrain(
+        &self,
+        geo: &Geo,
+        grid: &mut VoxelGrid,
+        ends: [Point3<f64>; 2],
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let (Some(dem), Some(frame)) = (&geo.dem, &geo.frame) else {
+            return Ok(());
+        };
+        let rules = AltitudeRules {
+            max_agl_m: self.max_agl,
+            min_agl_m: self.min_agl,
+            exempt_xy_m: ends.iter().map(|p| [p.x, p.y]).collect(),
+            ..AltitudeRules::default()
+        };
+        let report = add_terrain(grid, frame, dem, &rules)?;
+        eprintln!(
+            "note: terrain from {}: ground {:.1}..{:.1} m local, {} ground, {} floor and {} ceiling cells",
+            self.dem
+                .as_deref()
+                .map_or_else(String::new, |p| p.display().to_string()),
+            report.ground_min_m,
+            report.ground_max_m,
+            report.ground_cells,
+            report.floor_cells,
+            report.ceiling_cells
+        );
+        Ok(())
+    }
+
+    /// Whether --dem is given.
+    pub(crate) fn has_dem(&self) -> bool {
+        self.dem.is_some()
+    }
+
+    /// Writes the DA* result as a mission when --export is given; prints the items used and the
+    /// largest deviation.
+    pub(crate) fn export(
+        &self,
+        geo: &Geo,
+        result: Option<&dastar::pipeline::PipelineResult>,
+        world: &ObstacleWorld,
+        uav_radius_m: f64,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let (Some(path), Some(frame)) = (&self.export, &geo.frame) else {
+            return Ok(());
+        };
+        let Some(result) = result else {
+            return Err("no DA* route to export: the DA* variant failed".into());
+        };
+        let config = MissionConfig {
+            max_items: self.max_items,
+            tolerance_m: self.export_tolerance,
+            altitude_frame: match self.alt_frame {
+                AltFrameArg::Relative => AltitudeFrame::Relative,
+                AltFrameArg::Amsl => AltitudeFrame::Amsl,
+                AltFrameArg::Terrain => AltitudeFrame::Terrain,
+            },
+            end: if self.land {
+                MissionEnd::Land
+            } else {
+                MissionEnd::Hold
+            },
+            ..MissionConfig::default()
+        };
+        let mission = Mission::new(
+            &result.curve,
+            Some(&result.trajectory),
+            world,
+            uav_radius_m,
+            frame,
+            geo.dem.as_ref(),
+            &config,
+        )?;
+        mission.write(Path::new(path))?;
+        eprintln!(
+            "wrote {}: {} items of {}, largest deviation {:.3} m, clearance {:.3} m",
+            path.display(),
+            mission.items().len(),
+            self.max_items,
+            mission.max_deviation_m(),
+            mission.legs().min_clearance_m
+        );
+        Ok(())
+    }
+}
