@@ -18,7 +18,9 @@ use crate::pipeline::{PyPipeline, PyPipelineResult};
 /// dict: `items`, `waypoints`, `max_deviation` and `min_clearance` (metres), `tight_turns`.
 #[pyfunction]
 #[pyo3(signature = (path, pipeline, result, frame, *, dem=None, max_items=Int::Fits(500), tolerance=1.0,
-    acceptance_radius=1.0, speed_step=0.5, alt_frame="relative", end="hold"))]
+    acceptance_radius=1.0, speed_step=0.5, alt_frame="relative", end="hold"),
+    text_signature = "(path, pipeline, result, frame, *, dem=None, max_items=500, tolerance=1.0, \
+    acceptance_radius=1.0, speed_step=0.5, alt_frame='relative', end='hold')")]
 #[expect(clippy::too_many_arguments, reason = "keyword-only export settings")]
 #[expect(
     clippy::needless_pass_by_value,

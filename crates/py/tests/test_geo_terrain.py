@@ -83,12 +83,13 @@ def test_frame_matches_pyproj_tmerc_within_10_km() -> None:
     alt = rng.uniform(300.0, 600.0, 400)
     local = frame.to_local(np.column_stack([lon, lat, alt]))
     px, py = TO_TMERC.transform(lon, lat)
-    assert np.max(np.hypot(local[:, 0] - px, local[:, 1] - py)) < 0.01
+    # The target is 1 cm; forward and inverse agree with PROJ to well under a micrometre.
+    assert np.max(np.hypot(local[:, 0] - px, local[:, 1] - py)) < 1e-5
     # Heights are altitudes above the origin's, not a tangent plane's z.
     np.testing.assert_allclose(local[:, 2], alt - ORIGIN[2], atol=1e-9)
     back = frame.to_geodetic(np.column_stack([x, y, alt - ORIGIN[2]]))
     bx, by = TO_TMERC.transform(back[:, 0], back[:, 1])
-    assert np.max(np.hypot(bx - x, by - y)) < 0.01
+    assert np.max(np.hypot(bx - x, by - y)) < 1e-5
     np.testing.assert_allclose(back[:, 2], alt, atol=1e-9)
 
 

@@ -10,7 +10,7 @@ use crate::VoxelGrid;
 const BOUNDARY_TOLERANCE: f64 = 1e-9;
 /// The largest spacing of exactly projected grid corners, metres; corners between them are
 /// interpolated (the interpolation error is measured and added to every cell's footprint).
-const LATTICE_SPACING_M: f64 = 50.0;
+const LATTICE_SPACING_M: f64 = 250.0;
 
 /// Height rules above the terrain: a ceiling and a floor measured vertically above the ground
 /// (the DEM surface), both blocked cells in the grid so every planner and certificate keeps them.
@@ -210,13 +210,11 @@ pub fn add_terrain(
         .enumerate()
         .map(|(j, (((bottom, top), ground), (low, high)))| {
             let y0 = origin.y + j as f64 * res;
+            // The row's corners, each projected once for the two columns that share it.
+            let south: Vec<[f64; 2]> = (0..=nxu).map(|i| lattice.at(i, j)).collect();
+            let north: Vec<[f64; 2]> = (0..=nxu).map(|i| lattice.at(i, j + 1)).collect();
             for i in 0..nxu {
-                let corners = [
-                    lattice.at(i, j),
-                    lattice.at(i + 1, j),
-                    lattice.at(i, j + 1),
-                    lattice.at(i + 1, j + 1),
-                ];
+                let corners = [south[i], south[i + 1], north[i], north[i + 1]];
                 let u = span(corners.iter().map(|c| c[0]), margin);
                 let v = span(corners.iter().map(|c| c[1]), margin);
                 let x0 = origin.x + i as f64 * res;
@@ -261,33 +259,46 @@ pub fn add_terrain(
     Ok(report)
 }
 
-/// Marks occupied, in every column `c`, the cells below `bottom[c]` and from `top[c]` up, 64
-/// cells of a row at a time.
+/// Marks occupied, in every column `c`, the cells below `bottom[c]` and from `top[c]` up: layers
+/// every column blocks are filled whole, layers no column blocks are skipped, and the others are
+/// built 64 cells at a time, layer by layer in parallel.
 fn mark_columns(grid: &mut VoxelGrid, bottom: &[u32], top: &[u32]) {
     let [nx, ny, nz] = grid.dims();
-    let (nxu, nyu) = (nx as usize, ny as usize);
-    let highest_bottom = bottom.iter().copied().max().unwrap_or(0);
-    let lowest_top = top.iter().copied().min().unwrap_or(nz);
-    for k in 0..nz {
-        if k >= highest_bottom && k < lowest_top {
-            continue;
-        }
-        for j in 0..nyu {
-            let row = j * nxu;
-            let flat = (k as usize * nyu + j) * nxu;
-            for start in (0..nxu).step_by(64) {
-                let end = (start + 64).min(nxu);
-                let mut bits = 0u64;
-                for i in start..end {
-                    let c = row + i;
-                    if k < bottom[c] || k >= top[c] {
-                        bits |= 1 << (i - start);
-                    }
+    let layer = nx as usize * ny as usize;
+    let (low_bottom, high_bottom) = min_max(bottom);
+    let (low_top, high_top) = min_max(top);
+    let every = |k: u32| k < low_bottom || k >= high_top;
+    let no = |k: u32| k >= high_bottom && k < low_top;
+    let mixed: Vec<u32> = (0..nz).filter(|&k| !every(k) && !no(k)).collect();
+    for k in (0..nz).filter(|&k| every(k)) {
+        grid.fill_flat_range(k as usize * layer, layer, true);
+    }
+    let words: Vec<Vec<u64>> = mixed
+        .par_iter()
+        .map(|&k| {
+            let mut bits = vec![0u64; layer.div_ceil(64)];
+            for (w, chunk) in bits.iter_mut().zip(bottom.chunks(64).zip(top.chunks(64))) {
+                let (b, t) = chunk;
+                for (n, (&b, &t)) in b.iter().zip(t).enumerate() {
+                    *w |= u64::from(k < b || k >= t) << n;
                 }
-                grid.or_bits_at(flat + start, bits);
             }
+            bits
+        })
+        .collect();
+    for (&k, bits) in mixed.iter().zip(&words) {
+        let start = k as usize * layer;
+        for (n, &w) in bits.iter().enumerate() {
+            grid.or_bits_at(start + 64 * n, w);
         }
     }
+}
+
+/// The smallest and largest of `values` (`(u32::MAX, 0)` when empty).
+fn min_max(values: &[u32]) -> (u32, u32) {
+    values
+        .iter()
+        .fold((u32::MAX, 0), |(lo, hi), &v| (lo.min(v), hi.max(v)))
 }
 
 /// `[min − margin, max + margin]` of `values`.
