@@ -185,6 +185,10 @@ impl From<PyDastarError> for PyErr {
                 e @ (Error::Uncertifiable { .. } | Error::PathTouches { .. }),
             ) => CertificationError::new_err(e.to_string()),
             PyDastarError::Dastar(Error::Io { path, source }) => os_error(&path, &source),
+            PyDastarError::Dastar(Error::Export(
+                e @ dastar::export::ExportError::LegTouches { .. },
+            )) => CertificationError::new_err(e.to_string()),
+            PyDastarError::Dastar(Error::Export(e)) => invalid_input(py, e.to_string()),
             PyDastarError::Dastar(other) => DastarError::new_err(other.to_string()),
             PyDastarError::Poisoned => DastarError::new_err(
                 "this Planner is unusable: an earlier call panicked while planning; create a new \
@@ -233,7 +237,21 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
         }
         GridError::Io { path, source } => os_error(&path, &source),
         GridError::Map(e) => map_error(py, *e),
+        GridError::Geo(e) => geo_error(py, e),
         other => DastarError::new_err(other.to_string()),
+    }
+}
+
+/// The exception for a geographic error: an unreadable DEM file an `OSError`-like
+/// `MapFormatError`, a DEM in a form that is not read a `MapFormatError`, anything else (bad
+/// coordinates, a void or a point outside the DEM, a bad rule) `InvalidInputError`.
+fn geo_error(py: Python<'_>, e: dastar::grid::geo::GeoError) -> PyErr {
+    use dastar::grid::geo::GeoError;
+    match e {
+        GeoError::Io { .. } | GeoError::UnsupportedDem { .. } => {
+            MapFormatError::new_err(e.to_string())
+        }
+        other => invalid_input(py, other.to_string()),
     }
 }
 

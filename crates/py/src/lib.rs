@@ -16,6 +16,8 @@
 //! - [`simulate`]: `simulate`, which flies a waypoint array, a curve or a trajectory.
 //! - [`fly`]: `fly` and its `FlyResult`, `write_mcap`.
 //! - [`reproduce`]: the statistics of the paper's tables, for `dastar_rs.sweep`.
+//! - [`geoframe`]: `GeoFrame`, `Dem` and `add_terrain` (terrain and height rules).
+//! - [`mission`]: `export_mission`, a pipeline result as a mission file.
 //! - [`errors`]: the `DastarError` exception tree and the bridge from the Rust error types.
 //!
 //! Every call that may take long (planning, building a planner, inflating, distance fields,
@@ -27,9 +29,11 @@ mod convert;
 pub mod errors;
 pub mod fly;
 pub mod geo;
+pub mod geoframe;
 pub mod grid;
 pub mod live;
 pub mod maps;
+pub mod mission;
 pub mod mover;
 pub mod nurbs;
 pub mod occupancy;
@@ -93,6 +97,10 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fly::fly, m)?)?;
     m.add_function(wrap_pyfunction!(fly::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;
+    m.add_class::<geoframe::PyGeoFrame>()?;
+    m.add_class::<geoframe::PyDem>()?;
+    m.add_function(wrap_pyfunction!(geoframe::add_terrain, m)?)?;
+    m.add_function(wrap_pyfunction!(mission::export_mission, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::stats, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::table2_summary, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::table4_summary, m)?)?;
