@@ -1,7 +1,8 @@
 //! OctoMap binary trees (`.bt`), read into and written from [`VoxelGrid`]s.
 //!
 //! A `.bt` file is a text header, `# Octomap OcTree binary file` on the first line, `#` comment
-//! lines, then `id OcTree`, `size N` (the tree's node count, root included), `res R` (metres)
+//! lines, then `id OcTree` (or the type of any other occupancy tree: the binary form holds only
+//! the occupancy bits, so OctoMap's `readBinary` reads a `ColorOcTree`'s file too), `size N` (the tree's node count, root included), `res R` (metres)
 //! and `data` on lines of their own, followed by the tree in pre-order: two bytes per inner node
 //! holding a 2-bit code for each of its eight children (child `i` in bits `2i, 2i+1` of the
 //! little-endian pair; 0 unknown, 1 free leaf, 2 occupied leaf, 3 inner node whose own two bytes
@@ -55,12 +56,6 @@ pub enum OctomapError {
         line: usize,
         /// What was wrong, with the text.
         message: String,
-    },
-    /// The tree is not an `OcTree` (a `ColorOcTree` or other kind uses another node layout).
-    #[error("tree type {id:?} is not supported; only OcTree (.bt) trees are")]
-    UnsupportedTree {
-        /// The header's `id`.
-        id: String,
     },
     /// The header's node count cannot fit in the bytes that follow it (each inner node takes
     /// two bytes and has at most eight children), refused before reading the tree.
@@ -145,7 +140,8 @@ pub enum OctomapError {
 /// The header of a `.bt` file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OctreeHeader {
-    /// Tree type, `OcTree` for `.bt` files.
+    /// Tree type: `OcTree`, or the kind of occupancy tree that wrote the file (`ColorOcTree`,
+    /// `OcTreeStamped`, ...), whose binary form holds the same occupancy bits.
     pub id: String,
     /// Nodes in the tree, the root included (0 for an empty tree).
     pub size: u64,
@@ -266,9 +262,6 @@ pub fn read_header<R: BufRead>(reader: &mut R) -> Result<(OctreeHeader, u64), Oc
                     size.ok_or_else(|| header_error("no `size` line before `data`".to_owned()))?;
                 let resolution_m =
                     res.ok_or_else(|| header_error("no `res` line before `data`".to_owned()))?;
-                if id != "OcTree" {
-                    return Err(OctomapError::UnsupportedTree { id });
-                }
                 let header = OctreeHeader {
                     id,
                     size,

@@ -83,9 +83,13 @@ fn bad_headers_are_errors() {
         let err = parse_octomap(&bt(size, res, &data), UnknownSpace::Free).unwrap_err();
         assert!(err.to_string().contains("res"), "{err}");
     }
-    let color = format!("{HEADER_LINE}\nid ColorOcTree\nsize 0\nres 0.1\ndata\n");
-    let err = parse_octomap(color.as_bytes(), UnknownSpace::Free).unwrap_err();
-    assert!(matches!(err, OctomapError::UnsupportedTree { .. }), "{err}");
+    // Another occupancy tree's binary file holds the same bits, and reads as OctoMap reads it.
+    let (_, plain) = parse_octomap(&bt(size, "0.5", &data), UnknownSpace::Free).unwrap();
+    let mut color =
+        format!("{HEADER_LINE}\nid ColorOcTree\nsize {size}\nres 0.5\ndata\n").into_bytes();
+    color.extend_from_slice(&data);
+    let (header, grid) = parse_octomap(&color, UnknownSpace::Free).unwrap();
+    assert_eq!((header.id.as_str(), grid), ("ColorOcTree", plain));
     let err = parse_octomap(
         b"# Octomap OcTree binary file\nid OcTree\n",
         UnknownSpace::Free,
