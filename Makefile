@@ -24,7 +24,7 @@ PY_SOURCES = crates/py/python crates/py/tests crates/py/benchmarks
 SLOW_RUST = benchmarks::
 SLOW_PYTHON = crates/py/tests/test_sweep_ray.py
 
-.PHONY: help run check test test-rust test-python test-stubs test-wheel test-slow python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight verify-city-flights fuzz clean
+.PHONY: help run check test test-rust test-python test-stubs test-wheel test-slow python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight verify-city-flights verify-real-maps fuzz clean
 
 help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
@@ -113,6 +113,14 @@ verify-flight: ## Every follower (all four Table-4 variants) keeps the UAV radiu
 
 verify-city-flights: ## plan_path and fly on 100 random city queries at least 500 m apart (seeds 0-4), release build
 	$(CARGO) test --release --test it -- --ignored --nocapture city_flights_100
+
+# Real maps people have (docs/maps.md lists them), not part of the repository: a missing file
+# skips its check with one line.
+DASTAR_REAL_MAPS ?= ../realdata
+
+verify-real-maps: python $(VENV)/.oracles ## Real maps: readers against pyoctomap, laspy, trimesh, shapely/pyproj, and dastar fly on each, release build
+	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(CARGO) test --release --test it -- --ignored --nocapture --test-threads 1 real_maps::
+	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(PY) -m pytest crates/py/tests/test_real_maps.py -q -rs
 
 ci: lint test bench-build ## What CI runs
 

@@ -21,3 +21,4 @@ mod maps;
 mod path_generator;
 mod pipeline;
 mod profile_limits;
+mod real_maps;
