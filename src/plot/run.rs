@@ -88,11 +88,15 @@ fn lines(c: &Comparison, project: fn(&Point3<f64>) -> (f64, f64)) -> Vec<Line> {
     ]
 }
 
-/// The obstacles of one panel, split by whether they reach the slab the paths fly in
-/// (along the axis the panel projects away).
+/// The obstacles of one panel, split by where they lie along the axis the panel projects away,
+/// against the slab the paths fly in.
 struct Rects {
     /// Boxes that overlap the slab, drawn dark.
     near: Vec<Rect>,
+    /// Boxes wholly below the slab with their tops, drawn coloured by height from light (low)
+    /// to dark (high), the lower first: seen from above, an aerial scan or a city is a relief
+    /// map of its surface rather than one grey sheet. Only the top view sorts boxes out so.
+    below: Vec<(Rect, f64)>,
     /// The others, drawn light underneath: on a many-storey voxel map the floors and ceilings
     /// above and below the flight would otherwise cover the whole top view.
     far: Vec<Rect>,
@@ -101,15 +105,16 @@ struct Rects {
 impl Rects {
     /// Projects `boxes` with `project` and clips them to the panel's `window` (x range,
     /// y range), dropping those outside it; a box is near when its extent along `axis`
-    /// overlaps `slab`.
+    /// overlaps `slab`, and with `relief` one wholly below the slab goes to `below`.
     fn split(
         boxes: &[Aabb],
         axis: usize,
         slab: (f64, f64),
         project: fn(&Point3<f64>) -> (f64, f64),
         window: ((f64, f64), (f64, f64)),
+        relief: bool,
     ) -> Self {
-        let (mut near, mut far) = (Vec::new(), Vec::new());
+        let (mut near, mut below, mut far) = (Vec::new(), Vec::new(), Vec::new());
         let ((wx0, wx1), (wy0, wy1)) = window;
         for b in boxes {
             let ((x0, y0), (x1, y1)) = (project(&b.min), project(&b.max));
@@ -120,12 +125,73 @@ impl Rects {
             let rect = ((x0, y0), (x1, y1));
             if b.max[axis] >= slab.0 && b.min[axis] <= slab.1 {
                 near.push(rect);
+            } else if relief && b.max[axis] < slab.0 {
+                below.push((rect, b.max[axis]));
             } else {
                 far.push(rect);
             }
         }
-        Self { near, far }
+        below.sort_by(|a, b| a.1.total_cmp(&b.1));
+        Self { near, below, far }
     }
+
+    /// The lowest and highest top of the boxes below the slab, or `None` when there are none.
+    fn relief_range(&self) -> Option<(f64, f64)> {
+        let (lo, hi) = self
+            .below
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, z)| {
+                (lo.min(z), hi.max(z))
+            });
+        (lo <= hi).then_some((lo, hi))
+    }
+}
+
+/// The relief colour of height `z` in `range`: pale sand at the bottom to dark umber at the top,
+/// away from the hues of the paths.
+fn relief_colour(z: f64, range: (f64, f64)) -> RGBColor {
+    const LOW: [f64; 3] = [244.0, 238.0, 214.0];
+    const HIGH: [f64; 3] = [96.0, 78.0, 58.0];
+    let t = if range.1 > range.0 {
+        ((z - range.0) / (range.1 - range.0)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let mix = |a: f64, b: f64| (a + t * (b - a)).round() as u8;
+    RGBColor(
+        mix(LOW[0], HIGH[0]),
+        mix(LOW[1], HIGH[1]),
+        mix(LOW[2], HIGH[2]),
+    )
+}
+
+#[cfg(test)]
+#[test]
+fn relief_colours_darken_with_height_and_tops_are_drawn_last() {
+    let dark = |c: RGBColor| u32::from(c.0) + u32::from(c.1) + u32::from(c.2);
+    let range = (100.0, 140.0);
+    assert!(dark(relief_colour(100.0, range)) > dark(relief_colour(120.0, range)));
+    assert!(dark(relief_colour(120.0, range)) > dark(relief_colour(140.0, range)));
+    // Out of range clamps; a flat relief takes the middle colour.
+    assert_eq!(relief_colour(90.0, range), relief_colour(100.0, range));
+    assert_eq!(relief_colour(5.0, (5.0, 5.0)), relief_colour(120.0, range));
+    // A ground column under the flight goes below, sorted by its top; one reaching the flight
+    // is near; one above it is far.
+    let boxes = [
+        Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 1.0, 130.0)).unwrap(),
+        Aabb::new(Point3::new(1.0, 0.0, 0.0), Point3::new(2.0, 1.0, 110.0)).unwrap(),
+        Aabb::new(Point3::new(2.0, 0.0, 0.0), Point3::new(3.0, 1.0, 150.0)).unwrap(),
+        Aabb::new(Point3::new(3.0, 0.0, 170.0), Point3::new(4.0, 1.0, 171.0)).unwrap(),
+    ];
+    let window = ((0.0, 10.0), (0.0, 10.0));
+    let rects = Rects::split(&boxes, 2, (145.0, 160.0), |p| (p.x, p.y), window, true);
+    let tops: Vec<f64> = rects.below.iter().map(|&(_, z)| z).collect();
+    assert_eq!(tops, [110.0, 130.0]);
+    assert_eq!((rects.near.len(), rects.far.len()), (1, 1));
+    assert_eq!(rects.relief_range(), Some((110.0, 130.0)));
+    // The side view keeps the near/far split.
+    let side = Rects::split(&boxes, 2, (145.0, 160.0), |p| (p.x, p.y), window, false);
+    assert!(side.below.is_empty() && side.far.len() == 3);
 }
 
 /// The range of coordinate `axis` over every drawn path and flight, grown by `margin_m`.
@@ -307,6 +373,15 @@ fn panel(
                 .map(|&(a, b)| Rectangle::new([a, b], RGBColor(222, 224, 228).filled())),
         )
         .map_err(area_error)?;
+    let relief = rects.relief_range();
+    chart
+        .draw_series(rects.below.iter().map(|&(r, z)| {
+            Rectangle::new(
+                [r.0, r.1],
+                relief_colour(z, relief.unwrap_or((z, z))).filled(),
+            )
+        }))
+        .map_err(area_error)?;
     chart
         .draw_series(
             rects
@@ -381,13 +456,34 @@ pub(super) fn draw(c: &Comparison, path: &Path) -> Outcome {
         },
         |d| d.certified_radius_m,
     );
-    let top_rects = Rects::split(&c.obstacles, 2, slab(c, 2, margin), |p| (p.x, p.y), (x, y));
-    let side_rects = Rects::split(&c.obstacles, 1, slab(c, 1, margin), |p| (p.x, p.z), (x, z));
+    let top_rects = Rects::split(
+        &c.obstacles,
+        2,
+        slab(c, 2, margin),
+        |p| (p.x, p.y),
+        (x, y),
+        true,
+    );
+    let side_rects = Rects::split(
+        &c.obstacles,
+        1,
+        slab(c, 1, margin),
+        |p| (p.x, p.z),
+        (x, z),
+        false,
+    );
     let title = |view: &str, rects: &Rects, slab_name: &str| {
-        if rects.far.is_empty() {
-            view.to_owned()
-        } else {
-            format!("{view}; light grey: obstacles outside the flown {slab_name}")
+        let relief = rects.relief_range().map(|(lo, hi)| {
+            let digits = usize::from(hi - lo < 10.0);
+            format!("; under the flight, tops {lo:.digits$} m (light) to {hi:.digits$} m (dark)")
+        });
+        match (relief, rects.far.is_empty()) {
+            (None, true) => view.to_owned(),
+            (Some(relief), true) => format!("{view}{relief}"),
+            (Some(relief), false) => format!("{view}{relief}; light grey: above it"),
+            (None, false) => {
+                format!("{view}; light grey: obstacles outside the flown {slab_name}")
+            }
         }
     };
     panel(
