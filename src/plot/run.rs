@@ -93,10 +93,11 @@ fn lines(c: &Comparison, project: fn(&Point3<f64>) -> (f64, f64)) -> Vec<Line> {
 struct Rects {
     /// Boxes that overlap the slab, drawn dark.
     near: Vec<Rect>,
-    /// Boxes wholly below the slab with their tops, drawn coloured by height from light (low)
-    /// to dark (high), the lower first: seen from above, an aerial scan or a city is a relief
-    /// map of its surface rather than one grey sheet. Only the top view sorts boxes out so.
-    below: Vec<(Rect, f64)>,
+    /// In the top view, every box not wholly above the slab, with its top, drawn coloured by
+    /// height from light (low) to dark (high), the lower first: seen from above, an aerial scan
+    /// or a city is a relief map of its surface rather than one grey sheet, and the tallest
+    /// obstacles stand out. Empty in the side view.
+    relief: Vec<(Rect, f64)>,
     /// The others, drawn light underneath: on a many-storey voxel map the floors and ceilings
     /// above and below the flight would otherwise cover the whole top view.
     far: Vec<Rect>,
@@ -105,7 +106,8 @@ struct Rects {
 impl Rects {
     /// Projects `boxes` with `project` and clips them to the panel's `window` (x range,
     /// y range), dropping those outside it; a box is near when its extent along `axis`
-    /// overlaps `slab`, and with `relief` one wholly below the slab goes to `below`.
+    /// overlaps `slab`; with `relief`, every box not wholly above the slab goes to `relief`
+    /// instead.
     fn split(
         boxes: &[Aabb],
         axis: usize,
@@ -114,7 +116,7 @@ impl Rects {
         window: ((f64, f64), (f64, f64)),
         relief: bool,
     ) -> Self {
-        let (mut near, mut below, mut far) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut near, mut heights, mut far) = (Vec::new(), Vec::new(), Vec::new());
         let ((wx0, wx1), (wy0, wy1)) = window;
         for b in boxes {
             let ((x0, y0), (x1, y1)) = (project(&b.min), project(&b.max));
@@ -123,22 +125,26 @@ impl Rects {
                 continue;
             }
             let rect = ((x0, y0), (x1, y1));
-            if b.max[axis] >= slab.0 && b.min[axis] <= slab.1 {
+            if relief && b.min[axis] <= slab.1 {
+                heights.push((rect, b.max[axis]));
+            } else if b.max[axis] >= slab.0 && b.min[axis] <= slab.1 {
                 near.push(rect);
-            } else if relief && b.max[axis] < slab.0 {
-                below.push((rect, b.max[axis]));
             } else {
                 far.push(rect);
             }
         }
-        below.sort_by(|a, b| a.1.total_cmp(&b.1));
-        Self { near, below, far }
+        heights.sort_by(|a, b| a.1.total_cmp(&b.1));
+        Self {
+            near,
+            relief: heights,
+            far,
+        }
     }
 
-    /// The lowest and highest top of the boxes below the slab, or `None` when there are none.
+    /// The lowest and highest top of the relief boxes, or `None` when there are none.
     fn relief_range(&self) -> Option<(f64, f64)> {
         let (lo, hi) = self
-            .below
+            .relief
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, z)| {
                 (lo.min(z), hi.max(z))
@@ -175,8 +181,8 @@ fn relief_colours_darken_with_height_and_tops_are_drawn_last() {
     // Out of range clamps; a flat relief takes the middle colour.
     assert_eq!(relief_colour(90.0, range), relief_colour(100.0, range));
     assert_eq!(relief_colour(5.0, (5.0, 5.0)), relief_colour(120.0, range));
-    // A ground column under the flight goes below, sorted by its top; one reaching the flight
-    // is near; one above it is far.
+    // Seen from above, ground columns under the flight and one reaching into it are coloured,
+    // sorted by their tops; one wholly above the flight is far.
     let boxes = [
         Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 1.0, 130.0)).unwrap(),
         Aabb::new(Point3::new(1.0, 0.0, 0.0), Point3::new(2.0, 1.0, 110.0)).unwrap(),
@@ -185,13 +191,13 @@ fn relief_colours_darken_with_height_and_tops_are_drawn_last() {
     ];
     let window = ((0.0, 10.0), (0.0, 10.0));
     let rects = Rects::split(&boxes, 2, (145.0, 160.0), |p| (p.x, p.y), window, true);
-    let tops: Vec<f64> = rects.below.iter().map(|&(_, z)| z).collect();
-    assert_eq!(tops, [110.0, 130.0]);
-    assert_eq!((rects.near.len(), rects.far.len()), (1, 1));
-    assert_eq!(rects.relief_range(), Some((110.0, 130.0)));
+    let tops: Vec<f64> = rects.relief.iter().map(|&(_, z)| z).collect();
+    assert_eq!(tops, [110.0, 130.0, 150.0]);
+    assert_eq!((rects.near.len(), rects.far.len()), (0, 1));
+    assert_eq!(rects.relief_range(), Some((110.0, 150.0)));
     // The side view keeps the near/far split.
     let side = Rects::split(&boxes, 2, (145.0, 160.0), |p| (p.x, p.y), window, false);
-    assert!(side.below.is_empty() && side.far.len() == 3);
+    assert!(side.relief.is_empty() && (side.near.len(), side.far.len()) == (1, 3));
 }
 
 /// The range of coordinate `axis` over every drawn path and flight, grown by `margin_m`.
@@ -375,7 +381,7 @@ fn panel(
         .map_err(area_error)?;
     let relief = rects.relief_range();
     chart
-        .draw_series(rects.below.iter().map(|&(r, z)| {
+        .draw_series(rects.relief.iter().map(|&(r, z)| {
             Rectangle::new(
                 [r.0, r.1],
                 relief_colour(z, relief.unwrap_or((z, z))).filled(),
@@ -475,12 +481,12 @@ pub(super) fn draw(c: &Comparison, path: &Path) -> Outcome {
     let title = |view: &str, rects: &Rects, slab_name: &str| {
         let relief = rects.relief_range().map(|(lo, hi)| {
             let digits = usize::from(hi - lo < 10.0);
-            format!("; under the flight, tops {lo:.digits$} m (light) to {hi:.digits$} m (dark)")
+            format!("; obstacle tops {lo:.digits$} m (light) to {hi:.digits$} m (dark)")
         });
         match (relief, rects.far.is_empty()) {
             (None, true) => view.to_owned(),
             (Some(relief), true) => format!("{view}{relief}"),
-            (Some(relief), false) => format!("{view}{relief}; light grey: above it"),
+            (Some(relief), false) => format!("{view}{relief}; light grey: above the flight"),
             (None, false) => {
                 format!("{view}; light grey: obstacles outside the flown {slab_name}")
             }
