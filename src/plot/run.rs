@@ -363,7 +363,9 @@ fn panel(
             let label = format!("{shown:.digits$}");
             if horizontal {
                 let (px, py) = chart.backend_coord(&(x.0, v));
-                text.draw(root, &label, 13.0, (px - 26, py), Align::Left, false)?;
+                // Right-aligned against the frame: a long label (UTM northings, "-1000")
+                // grows into the margin, never over the frame.
+                text.draw(root, &label, 13.0, (px - 5, py), Align::Right, false)?;
             } else {
                 let (px, py) = chart.backend_coord(&(v, y.0));
                 text.draw(root, &label, 13.0, (px, py + 12), Align::Centre, false)?;
