@@ -18,10 +18,10 @@ import pyproj
 import pytest
 import shapely
 import trimesh
-
-from dastar_rs import VoxelGrid
 from test_geo_mesh import check_against_trimesh
 from test_maps import floor_binning
+
+from dastar_rs import VoxelGrid
 
 REAL = Path(os.environ.get("DASTAR_REAL_MAPS", Path(__file__).resolve().parents[3].parent / "realdata"))
 
@@ -67,7 +67,9 @@ def test_octomap_scans_match_the_octomap_library_cell_by_cell(name: str) -> None
     assert mismatches == 0, f"{mismatches} of {expected.size} cells disagree with pyoctomap"
 
 
-@pytest.mark.parametrize(("name", "metres_per_unit"), [("autzen_trim.laz", 0.3048), ("4_6_crop.las", 1200 / 3937), ("hexbin-crop.las", 1.0)])
+@pytest.mark.parametrize(
+    ("name", "metres_per_unit"), [("autzen_trim.laz", 0.3048), ("4_6_crop.las", 1200 / 3937), ("hexbin-crop.las", 1.0)]
+)
 def test_airborne_tiles_bin_like_numpy_on_laspy_points(name: str, metres_per_unit: float) -> None:
     """With no ground fill and no headroom, the occupied cells are exactly numpy's floor binning
     of the points laspy reads, in metres."""
@@ -125,6 +127,7 @@ def test_osm_exports_match_shapely_and_pyproj(name: str, resolution: float) -> N
     features = json.loads(path.read_text())["features"]
     polygons = [f for f in features if f["geometry"]["type"] in ("Polygon", "MultiPolygon")]
     lon0, lat0 = lonlat_centre(polygons)
+
     def load():
         return VoxelGrid.load(path, resolution=resolution, origin_lonlat=(lon0, lat0), default_height_m=10.0, return_report=True)
 
@@ -136,7 +139,9 @@ def test_osm_exports_match_shapely_and_pyproj(name: str, resolution: float) -> N
         grid, report = load()
     assert (report["features"], report["used"]) == (len(features), len(polygons)), report
     proj = pyproj.Proj(f"+proj=tmerc +lat_0={lat0} +lon_0={lon0} +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m")
-    shapes = [shapely.transform(shapely.geometry.shape(f["geometry"]), lambda xy: np.column_stack(proj(xy[:, 0], xy[:, 1]))) for f in polygons]
+    shapes = [
+        shapely.transform(shapely.geometry.shape(f["geometry"]), lambda xy: np.column_stack(proj(xy[:, 0], xy[:, 1]))) for f in polygons
+    ]
     heights = np.array([osm_height(f["properties"], 10.0) for f in polygons])
     occ = grid.occupancy
     res = grid.resolution
@@ -157,7 +162,10 @@ def test_osm_exports_match_shapely_and_pyproj(name: str, resolution: float) -> N
     top = nz - 1 - np.argmax(occ[columns[:, 0], columns[:, 1], ::-1], axis=1)
     eps = 1e-6
     squares = shapely.box(
-        ox + columns[:, 0] * res - eps, oy + columns[:, 1] * res - eps, ox + (columns[:, 0] + 1) * res + eps, oy + (columns[:, 1] + 1) * res + eps
+        ox + columns[:, 0] * res - eps,
+        oy + columns[:, 1] * res - eps,
+        ox + (columns[:, 0] + 1) * res + eps,
+        oy + (columns[:, 1] + 1) * res + eps,
     )
     square, building = shapely.STRtree(shapes).query(squares, predicate="intersects")
     tallest = np.zeros(len(columns))
