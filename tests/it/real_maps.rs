@@ -342,3 +342,48 @@ fn real_kinect_frame_region_growing_pcd() {
         &["--resolution", "0.05"],
     );
 }
+
+/// With the straight-legs fallback off, no smooth curve keeps the radius in `geb079.bt`'s thin
+/// free space: the curve rows fail with their reasons, Original A\* still flies, and the MCAP
+/// and the picture are still written.
+#[test]
+#[ignore = "real files, release build: make verify-real-maps"]
+fn real_octomap_geb079_draws_its_picture_when_the_curve_rows_fail() {
+    let Some(path) = real_file("geb079.bt") else {
+        return;
+    };
+    let grid = load_map(&path, &MapOptions::default()).expect("geb079 loads");
+    let (start, goal) =
+        far_ends(&grid.inflate(RADIUS_M).expect("a valid radius")).expect("a free cell");
+    let out_dir = std::env::temp_dir().join(format!("dastar-real-fail-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_dastar"))
+        .args(["fly", "--map", path.to_str().expect("a UTF-8 path")])
+        .args(["--start", &triple(start), "--goal", &triple(goal)])
+        .arg("--no-straight-legs")
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .expect("dastar runs");
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        table.contains("| Original A* (raw nodes, triplet) | reached"),
+        "{table}"
+    );
+    assert!(
+        table.contains("| DA* (trajectory, time-optimal) | failed"),
+        "{table}"
+    );
+    assert!(
+        table.contains("- DA* (trajectory, time-optimal) failed: no collision-free smooth curve"),
+        "{table}"
+    );
+    for file in ["flight.png", "flight.mcap"] {
+        assert!(out_dir.join(file).is_file(), "no {file}");
+    }
+    let _ = std::fs::remove_dir_all(&out_dir);
+}
