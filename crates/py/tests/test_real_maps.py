@@ -1,6 +1,6 @@
 """The readers against their reference libraries on real files people have: robot OctoMap scans
-(pyoctomap), airborne LiDAR (laspy), a city mesh (trimesh) and OpenStreetMap footprint exports
-(shapely and pyproj).
+(pyoctomap), airborne LiDAR (laspy), PCL's terrain scan and Kinect frame (pypcd4), a city mesh
+(trimesh) and OpenStreetMap footprint exports (shapely and pyproj).
 
 None of the files is part of the repository. They are read from ``DASTAR_REAL_MAPS`` (default
 ``../realdata`` beside the checkout), and a test whose file is missing is skipped with one line;
@@ -18,6 +18,7 @@ import pyproj
 import pytest
 import shapely
 import trimesh
+from pypcd4 import PointCloud
 from test_geo_mesh import check_against_trimesh
 from test_maps import floor_binning
 
@@ -82,6 +83,21 @@ def test_airborne_tiles_bin_like_numpy_on_laspy_points(name: str, metres_per_uni
         with pytest.warns(UserWarning, match="feet"):
             grid = VoxelGrid.load(path, resolution=1.0, ground="none", headroom_m=0.0)
     origin, shape, occupancy = floor_binning(points, 1.0)
+    assert grid.shape == shape
+    np.testing.assert_allclose(grid.origin, origin, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(grid.occupancy, occupancy)
+
+
+@pytest.mark.parametrize(("name", "resolution"), [("CSite1_red1-utm.pcd", 1.0), ("region_growing_rgb_tutorial.pcd", 0.05)])
+def test_pcl_files_bin_like_numpy_on_pypcd4_points(name: str, resolution: float) -> None:
+    """PCL's own files (``binary_compressed``, with PCL's zero padding): the occupied cells are
+    exactly numpy's floor binning of the finite points pypcd4 reads."""
+    path = real(name)
+    points = PointCloud.from_path(path).numpy(("x", "y", "z")).astype(np.float32).astype(np.float64)
+    grid, report = VoxelGrid.load(path, resolution=resolution, return_report=True)
+    finite = int(np.isfinite(points).all(axis=1).sum())
+    assert (report["points"], report["binned"]) == (len(points), finite), report
+    origin, shape, occupancy = floor_binning(points, resolution)
     assert grid.shape == shape
     np.testing.assert_allclose(grid.origin, origin, rtol=0, atol=1e-6)
     np.testing.assert_array_equal(grid.occupancy, occupancy)
