@@ -118,7 +118,7 @@ verify-city-flights: ## plan_path and fly on 100 random city queries at least 50
 # skips its check with one line.
 DASTAR_REAL_MAPS ?= ../realdata
 
-verify-real-maps: python $(VENV)/.oracles ## Real maps: readers against pyoctomap, laspy, trimesh, shapely/pyproj, and dastar fly on each, release build
+verify-real-maps: python $(VENV)/.oracles ## Real maps: readers against pyoctomap, laspy, pypcd4, trimesh, shapely/pyproj; dastar fly on each; release build
 	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(CARGO) test --release --test it -- --ignored --nocapture --test-threads 1 real_maps::
 	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(PY) -m pytest crates/py/tests/test_real_maps.py -q -rs
 

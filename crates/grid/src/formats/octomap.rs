@@ -2,8 +2,8 @@
 //!
 //! A `.bt` file is a text header, `# Octomap OcTree binary file` on the first line, `#` comment
 //! lines, then `id OcTree` (or the type of any other occupancy tree: the binary form holds only
-//! the occupancy bits, so OctoMap's `readBinary` reads a `ColorOcTree`'s file too), `size N` (the tree's node count, root included), `res R` (metres)
-//! and `data` on lines of their own, followed by the tree in pre-order: two bytes per inner node
+//! the occupancy bits, so OctoMap's `readBinary` reads a `ColorOcTree`'s file too), `size N`
+//! (the tree's node count, root included), `res R` (metres) and `data` on lines of their own, followed by the tree in pre-order: two bytes per inner node
 //! holding a 2-bit code for each of its eight children (child `i` in bits `2i, 2i+1` of the
 //! little-endian pair; 0 unknown, 1 free leaf, 2 occupied leaf, 3 inner node whose own two bytes
 //! follow, after those of every earlier inner sibling's subtree). Child index bit 0 is x, bit 1

@@ -83,19 +83,25 @@ fn bad_headers_are_errors() {
         let err = parse_octomap(&bt(size, res, &data), UnknownSpace::Free).unwrap_err();
         assert!(err.to_string().contains("res"), "{err}");
     }
-    // Another occupancy tree's binary file holds the same bits, and reads as OctoMap reads it.
-    let (_, plain) = parse_octomap(&bt(size, "0.5", &data), UnknownSpace::Free).unwrap();
-    let mut color =
-        format!("{HEADER_LINE}\nid ColorOcTree\nsize {size}\nres 0.5\ndata\n").into_bytes();
-    color.extend_from_slice(&data);
-    let (header, grid) = parse_octomap(&color, UnknownSpace::Free).unwrap();
-    assert_eq!((header.id.as_str(), grid), ("ColorOcTree", plain));
     let err = parse_octomap(
         b"# Octomap OcTree binary file\nid OcTree\n",
         UnknownSpace::Free,
     )
     .unwrap_err();
     assert!(matches!(err, OctomapError::Header { line: 3, .. }), "{err}");
+}
+
+/// Another occupancy tree's binary file (`grid_map` ships a `ColorOcTree`'s) holds the same bits,
+/// and reads as OctoMap's `readBinary` reads it.
+#[test]
+fn a_color_tree_file_reads_like_an_octree_file() {
+    let (size, data) = chain();
+    let (_, plain) = parse_octomap(&bt(size, "0.5", &data), UnknownSpace::Free).unwrap();
+    let mut color =
+        format!("{HEADER_LINE}\nid ColorOcTree\nsize {size}\nres 0.5\ndata\n").into_bytes();
+    color.extend_from_slice(&data);
+    let (header, grid) = parse_octomap(&color, UnknownSpace::Free).unwrap();
+    assert_eq!((header.id.as_str(), grid), ("ColorOcTree", plain));
 }
 
 #[test]
