@@ -236,13 +236,31 @@ pub enum FootprintError {
         /// The file.
         path: String,
     },
+    /// No `origin_lonlat` was given, yet the whole file spans less than a unit on each axis
+    /// inside the longitude/latitude ranges: degrees (`GeoJSON`'s own convention, as every
+    /// OpenStreetMap export has them), which read as metres would make a city one cell.
+    #[error(
+        "{path}: the footprints span {span_x:.2e} × {span_y:.2e} units around ({lon:.7}, {lat:.7}): longitude/latitude degrees, not metres; give origin_lonlat (--origin-lonlat {lon:.7},{lat:.7}, their centre)"
+    )]
+    LooksLikeLonLat {
+        /// The file.
+        path: String,
+        /// The longitude of the footprints' centre, degrees.
+        lon: f64,
+        /// The latitude of the footprints' centre, degrees.
+        lat: f64,
+        /// Their extent along the first coordinate.
+        span_x: f64,
+        /// Their extent along the second coordinate.
+        span_y: f64,
+    },
 }
 
 impl FootprintError {
     /// Whether the error is in the data (the file's content), not in the caller's settings.
     pub fn is_format_error(&self) -> bool {
         match self {
-            Self::NoResolution { .. } => false,
+            Self::NoResolution { .. } | Self::LooksLikeLonLat { .. } => false,
             Self::BadHeight { feature, .. } => feature != "default",
             Self::LonLatOutOfRange { what, .. } => what != "origin_lonlat",
             _ => true,
@@ -374,8 +392,9 @@ fn height_cells(lo: f64, hi: f64, nz: u32) -> Option<(u32, u32)> {
 /// [`FootprintError::NoResolution`], [`FootprintError::Json`], [`FootprintError::NotPolygon`],
 /// [`FootprintError::BadRing`], [`FootprintError::SelfIntersecting`],
 /// [`FootprintError::MissingHeight`], [`FootprintError::BadHeight`],
-/// [`FootprintError::LonLatOutOfRange`], and as [`rasterize_footprints`]; [`GridError::Io`] when
-/// the file cannot be read.
+/// [`FootprintError::LonLatOutOfRange`], [`FootprintError::LooksLikeLonLat`] (no
+/// `origin_lonlat` for a file in degrees), and as [`rasterize_footprints`]; [`GridError::Io`]
+/// when the file cannot be read.
 pub fn read_footprints(path: &Path, opts: &MapOptions) -> Result<(VoxelGrid, FootprintReport)> {
     let name = path.display().to_string();
     let Some(resolution) = opts.resolution else {
@@ -448,7 +467,36 @@ pub fn load_footprints(
         }
         None => {}
     }
+    if opts.origin_lonlat.is_none() {
+        refuse_degrees_as_metres(&name, &out)?;
+    }
     Ok((out, ctx.report))
+}
+
+/// [`FootprintError::LooksLikeLonLat`] when `footprints` (read as local metres) all fit in less
+/// than a unit on each axis inside the longitude/latitude ranges: no real map of buildings is
+/// under a metre across, and a city in degrees is.
+fn refuse_degrees_as_metres(path: &str, footprints: &[Footprint]) -> Result<()> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in footprints.iter().flat_map(|f| f.rings.iter().flatten()) {
+        for axis in 0..2 {
+            lo[axis] = lo[axis].min(p[axis]);
+            hi[axis] = hi[axis].max(p[axis]);
+        }
+    }
+    let (span_x, span_y) = (hi[0] - lo[0], hi[1] - lo[1]);
+    let in_range = lo[0] >= -180.0 && hi[0] <= 180.0 && lo[1] >= -90.0 && hi[1] <= 90.0;
+    if in_range && span_x < 1.0 && span_y < 1.0 {
+        return Err(FootprintError::LooksLikeLonLat {
+            path: path.to_owned(),
+            lon: 0.5 * (lo[0] + hi[0]),
+            lat: 0.5 * (lo[1] + hi[1]),
+            span_x,
+            span_y,
+        }
+        .into());
+    }
+    Ok(())
 }
 
 /// How features become footprints.

@@ -217,3 +217,35 @@ fn unusable_features_are_skipped_and_counted_by_reason() {
         "{err}"
     );
 }
+
+/// An OpenStreetMap export is in degrees: read as metres without `origin_lonlat`, a city would
+/// be one cell, so the reader refuses it and names the option with the data's centre.
+#[test]
+fn degrees_without_an_origin_are_refused_with_the_origin_to_give() {
+    let block = r#"{"type":"Polygon","coordinates":[[[12.4801,41.9020],[12.4809,41.9020],[12.4809,41.9027],[12.4801,41.9027],[12.4801,41.9020]]]}"#;
+    let path = write("rome.geojson", &collection(&[(block, r#"{"height": 12}"#)]));
+    let err = grid_of(&path, &opts(1.0)).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("--origin-lonlat 12.4805000,41.9023500"),
+        "{text}"
+    );
+    assert!(matches!(
+        err,
+        GridError::Footprint(FootprintError::LooksLikeLonLat { .. })
+    ));
+    // With the origin the block is about 66 × 78 m.
+    let lonlat = MapOptions {
+        origin_lonlat: Some((12.4805, 41.90235)),
+        ..opts(1.0)
+    };
+    let grid = grid_of(&path, &lonlat).unwrap();
+    assert!(
+        (60..=72).contains(&grid.nx()) && (72..=84).contains(&grid.ny()),
+        "{:?}",
+        grid.dims()
+    );
+    // A local map in metres, however small its coordinates, is a metre or more across.
+    let hut = write("hut.geojson", &collection(&[(SQUARE, r#"{"height": 3}"#)]));
+    assert_eq!(grid_of(&hut, &opts(1.0)).unwrap().dims(), [4, 4, 3]);
+}
