@@ -484,6 +484,9 @@ fn refuse_degrees_as_metres(path: &str, footprints: &[Footprint]) -> Result<()> 
             hi[axis] = hi[axis].max(p[axis]);
         }
     }
+    if footprints.is_empty() {
+        return Ok(());
+    }
     let (span_x, span_y) = (hi[0] - lo[0], hi[1] - lo[1]);
     let in_range = lo[0] >= -180.0 && hi[0] <= 180.0 && lo[1] >= -90.0 && hi[1] <= 90.0;
     if in_range && span_x < 1.0 && span_y < 1.0 {

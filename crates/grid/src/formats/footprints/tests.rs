@@ -245,6 +245,15 @@ fn degrees_without_an_origin_are_refused_with_the_origin_to_give() {
         "{:?}",
         grid.dims()
     );
+    // A file whose every feature is skipped has no extent to judge: it fails for that reason.
+    let bare = write(
+        "bare.geojson",
+        &collection(&[(block, r#"{"name": "no height"}"#)]),
+    );
+    assert!(matches!(
+        grid_of(&bare, &opts(1.0)).unwrap_err(),
+        GridError::Footprint(FootprintError::NoFootprints { .. })
+    ));
     // A local map in metres, however small its coordinates, is a metre or more across.
     let hut = write("hut.geojson", &collection(&[(SQUARE, r#"{"height": 3}"#)]));
     assert_eq!(grid_of(&hut, &opts(1.0)).unwrap().dims(), [4, 4, 3]);
