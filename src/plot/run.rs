@@ -88,11 +88,16 @@ fn lines(c: &Comparison, project: fn(&Point3<f64>) -> (f64, f64)) -> Vec<Line> {
     ]
 }
 
-/// The obstacles of one panel, split by whether they reach the slab the paths fly in
-/// (along the axis the panel projects away).
+/// The obstacles of one panel, split by where they lie along the axis the panel projects away,
+/// against the slab the paths fly in.
 struct Rects {
     /// Boxes that overlap the slab, drawn dark.
     near: Vec<Rect>,
+    /// In the top view, every box not wholly above the slab, with its top, drawn coloured by
+    /// height from light (low) to dark (high), the lower first: seen from above, an aerial scan
+    /// or a city is a relief map of its surface rather than one grey sheet, and the tallest
+    /// obstacles stand out. Empty in the side view.
+    relief: Vec<(Rect, f64)>,
     /// The others, drawn light underneath: on a many-storey voxel map the floors and ceilings
     /// above and below the flight would otherwise cover the whole top view.
     far: Vec<Rect>,
@@ -101,15 +106,17 @@ struct Rects {
 impl Rects {
     /// Projects `boxes` with `project` and clips them to the panel's `window` (x range,
     /// y range), dropping those outside it; a box is near when its extent along `axis`
-    /// overlaps `slab`.
+    /// overlaps `slab`; with `relief`, every box not wholly above the slab goes to `relief`
+    /// instead.
     fn split(
         boxes: &[Aabb],
         axis: usize,
         slab: (f64, f64),
         project: fn(&Point3<f64>) -> (f64, f64),
         window: ((f64, f64), (f64, f64)),
+        relief: bool,
     ) -> Self {
-        let (mut near, mut far) = (Vec::new(), Vec::new());
+        let (mut near, mut heights, mut far) = (Vec::new(), Vec::new(), Vec::new());
         let ((wx0, wx1), (wy0, wy1)) = window;
         for b in boxes {
             let ((x0, y0), (x1, y1)) = (project(&b.min), project(&b.max));
@@ -118,14 +125,79 @@ impl Rects {
                 continue;
             }
             let rect = ((x0, y0), (x1, y1));
-            if b.max[axis] >= slab.0 && b.min[axis] <= slab.1 {
+            if relief && b.min[axis] <= slab.1 {
+                heights.push((rect, b.max[axis]));
+            } else if b.max[axis] >= slab.0 && b.min[axis] <= slab.1 {
                 near.push(rect);
             } else {
                 far.push(rect);
             }
         }
-        Self { near, far }
+        heights.sort_by(|a, b| a.1.total_cmp(&b.1));
+        Self {
+            near,
+            relief: heights,
+            far,
+        }
     }
+
+    /// The lowest and highest top of the relief boxes, or `None` when there are none.
+    fn relief_range(&self) -> Option<(f64, f64)> {
+        let (lo, hi) = self
+            .relief
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, z)| {
+                (lo.min(z), hi.max(z))
+            });
+        (lo <= hi).then_some((lo, hi))
+    }
+}
+
+/// The relief colour of height `z` in `range`: pale sand at the bottom to dark umber at the top,
+/// away from the hues of the paths.
+fn relief_colour(z: f64, range: (f64, f64)) -> RGBColor {
+    const LOW: [f64; 3] = [244.0, 238.0, 214.0];
+    const HIGH: [f64; 3] = [96.0, 78.0, 58.0];
+    let t = if range.1 > range.0 {
+        ((z - range.0) / (range.1 - range.0)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let mix = |a: f64, b: f64| (a + t * (b - a)).round() as u8;
+    RGBColor(
+        mix(LOW[0], HIGH[0]),
+        mix(LOW[1], HIGH[1]),
+        mix(LOW[2], HIGH[2]),
+    )
+}
+
+#[cfg(test)]
+#[test]
+fn relief_colours_darken_with_height_and_tops_are_drawn_last() {
+    let dark = |c: RGBColor| u32::from(c.0) + u32::from(c.1) + u32::from(c.2);
+    let range = (100.0, 140.0);
+    assert!(dark(relief_colour(100.0, range)) > dark(relief_colour(120.0, range)));
+    assert!(dark(relief_colour(120.0, range)) > dark(relief_colour(140.0, range)));
+    // Out of range clamps; a flat relief takes the middle colour.
+    assert_eq!(relief_colour(90.0, range), relief_colour(100.0, range));
+    assert_eq!(relief_colour(5.0, (5.0, 5.0)), relief_colour(120.0, range));
+    // Seen from above, ground columns under the flight and one reaching into it are coloured,
+    // sorted by their tops; one wholly above the flight is far.
+    let boxes = [
+        Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 1.0, 130.0)).unwrap(),
+        Aabb::new(Point3::new(1.0, 0.0, 0.0), Point3::new(2.0, 1.0, 110.0)).unwrap(),
+        Aabb::new(Point3::new(2.0, 0.0, 0.0), Point3::new(3.0, 1.0, 150.0)).unwrap(),
+        Aabb::new(Point3::new(3.0, 0.0, 170.0), Point3::new(4.0, 1.0, 171.0)).unwrap(),
+    ];
+    let window = ((0.0, 10.0), (0.0, 10.0));
+    let rects = Rects::split(&boxes, 2, (145.0, 160.0), |p| (p.x, p.y), window, true);
+    let tops: Vec<f64> = rects.relief.iter().map(|&(_, z)| z).collect();
+    assert_eq!(tops, [110.0, 130.0, 150.0]);
+    assert_eq!((rects.near.len(), rects.far.len()), (0, 1));
+    assert_eq!(rects.relief_range(), Some((110.0, 150.0)));
+    // The side view keeps the near/far split.
+    let side = Rects::split(&boxes, 2, (145.0, 160.0), |p| (p.x, p.y), window, false);
+    assert!(side.relief.is_empty() && (side.near.len(), side.far.len()) == (1, 3));
 }
 
 /// The range of coordinate `axis` over every drawn path and flight, grown by `margin_m`.
@@ -291,7 +363,9 @@ fn panel(
             let label = format!("{shown:.digits$}");
             if horizontal {
                 let (px, py) = chart.backend_coord(&(x.0, v));
-                text.draw(root, &label, 13.0, (px - 26, py), Align::Left, false)?;
+                // Right-aligned against the frame: a long label (UTM northings, "-1000")
+                // grows into the margin, never over the frame.
+                text.draw(root, &label, 13.0, (px - 5, py), Align::Right, false)?;
             } else {
                 let (px, py) = chart.backend_coord(&(v, y.0));
                 text.draw(root, &label, 13.0, (px, py + 12), Align::Centre, false)?;
@@ -306,6 +380,15 @@ fn panel(
                 .iter()
                 .map(|&(a, b)| Rectangle::new([a, b], RGBColor(222, 224, 228).filled())),
         )
+        .map_err(area_error)?;
+    let relief = rects.relief_range();
+    chart
+        .draw_series(rects.relief.iter().map(|&(r, z)| {
+            Rectangle::new(
+                [r.0, r.1],
+                relief_colour(z, relief.unwrap_or((z, z))).filled(),
+            )
+        }))
         .map_err(area_error)?;
     chart
         .draw_series(
@@ -381,13 +464,34 @@ pub(super) fn draw(c: &Comparison, path: &Path) -> Outcome {
         },
         |d| d.certified_radius_m,
     );
-    let top_rects = Rects::split(&c.obstacles, 2, slab(c, 2, margin), |p| (p.x, p.y), (x, y));
-    let side_rects = Rects::split(&c.obstacles, 1, slab(c, 1, margin), |p| (p.x, p.z), (x, z));
+    let top_rects = Rects::split(
+        &c.obstacles,
+        2,
+        slab(c, 2, margin),
+        |p| (p.x, p.y),
+        (x, y),
+        true,
+    );
+    let side_rects = Rects::split(
+        &c.obstacles,
+        1,
+        slab(c, 1, margin),
+        |p| (p.x, p.z),
+        (x, z),
+        false,
+    );
     let title = |view: &str, rects: &Rects, slab_name: &str| {
-        if rects.far.is_empty() {
-            view.to_owned()
-        } else {
-            format!("{view}; light grey: obstacles outside the flown {slab_name}")
+        let relief = rects.relief_range().map(|(lo, hi)| {
+            let digits = usize::from(hi - lo < 10.0);
+            format!("; obstacle tops {lo:.digits$} m (light) to {hi:.digits$} m (dark)")
+        });
+        match (relief, rects.far.is_empty()) {
+            (None, true) => view.to_owned(),
+            (Some(relief), true) => format!("{view}{relief}"),
+            (Some(relief), false) => format!("{view}{relief}; light grey: above the flight"),
+            (None, false) => {
+                format!("{view}; light grey: obstacles outside the flown {slab_name}")
+            }
         }
     };
     panel(

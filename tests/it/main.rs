@@ -22,3 +22,4 @@ mod maps;
 mod path_generator;
 mod pipeline;
 mod profile_limits;
+mod real_maps;
