@@ -31,7 +31,7 @@ help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
 
 run: ## The main job: plan, smooth, certify and fly A* and DA* on the paper's default scene (writes dastar-out/)
-	$(CARGO) run --release --bin dastar -- fly --out dastar-out
+	$(CARGO) run --release --bin dastar -- compare --out dastar-out
 
 check: ## Quick feedback, no Python: rustfmt, clippy and the unit and integration tests of the default members
 	$(CARGO) fmt --all --check
@@ -119,7 +119,7 @@ verify-city-flights: ## plan_path and fly on 100 random city queries at least 50
 # skips its check with one line.
 DASTAR_REAL_MAPS ?= ../realdata
 
-verify-real-maps: python $(VENV)/.oracles ## Real maps: readers against pyoctomap, laspy, pypcd4, trimesh, shapely/pyproj; dastar fly on each; release build
+verify-real-maps: python $(VENV)/.oracles ## Real maps: readers against pyoctomap, laspy, pypcd4, trimesh, shapely/pyproj; dastar compare on each; release build
 	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(CARGO) test --release --test it -- --ignored --nocapture --test-threads 1 real_maps::
 	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(PY) -m pytest crates/py/tests/test_real_maps.py -q -rs
 

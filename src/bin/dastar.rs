@@ -43,10 +43,12 @@ enum Command {
     /// Plan and fly four ways (Original A*, A* + smoothing, DA* under the triplet and the
     /// trajectory follower) on the paper's scene, a .3dmap file (--map) or a scene file
     /// (--scene), print a Table-4-style comparison, and write flight.mcap and flight.png.
-    Fly(FlyArgs),
+    /// (`fly`, its name before, still works for one release.)
+    #[command(alias = "fly")]
+    Compare(FlyArgs),
 }
 
-/// The triplet follower's settings, shared by `dastar fly` and `dastar reproduce table4`.
+/// The triplet follower's settings, shared by `dastar compare` and `dastar reproduce table4`.
 #[derive(Args)]
 struct TripletArgs {
     /// The triplet follower's reach radius: shrunk near obstacles (ours, keeps the UAV radius)
@@ -95,7 +97,7 @@ struct Table4Args {
     /// Directory for table4.md and table4.csv (created if missing).
     #[arg(long, default_value = "dastar-out")]
     out: PathBuf,
-    /// Steady wind in m/s, ENU, WX,WY,WZ (as `dastar fly --wind`).
+    /// Steady wind in m/s, ENU, WX,WY,WZ (as `dastar compare --wind`).
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
     wind: Option<[f64; 3]>,
     /// RMS of the gusts on each axis, m/s.
@@ -104,7 +106,7 @@ struct Table4Args {
     /// Seed of the gusts (map `i` uses seed + i).
     #[arg(long, default_value_t = 0)]
     wind_seed: u64,
-    /// The triplet follower's reach and speed supervisor (as `dastar fly`).
+    /// The triplet follower's reach and speed supervisor (as `dastar compare`).
     #[command(flatten)]
     triplet: TripletArgs,
 }
@@ -161,7 +163,7 @@ enum Reproduction {
     /// 60×50×20 m maps with 5, 10 and 15 buildings. Writes table2.md, table2.csv and
     /// figure11.png, and prints the table.
     Table2(Table2Args),
-    /// Table 4: the four flown variants of `dastar fly` on seeded 60×50×20 m maps, averaged.
+    /// Table 4: the four flown variants of `dastar compare` on seeded 60×50×20 m maps, averaged.
     /// Writes table4.md and table4.csv, and prints the table.
     Table4(Table4Args),
 }
@@ -343,6 +345,12 @@ fn parse_triple(s: &str) -> Result<[f64; 3], String> {
 }
 
 fn main() -> ExitCode {
+    // `fly` is kept as a deprecated alias: in Python `fly` is one flight, here four.
+    if std::env::args().nth(1).as_deref() == Some("fly") {
+        eprintln!(
+            "note: `dastar fly` is now `dastar compare`; the old name goes in the next release"
+        );
+    }
     let cli = Cli::parse();
     let outcome = match cli.command {
         Command::Plan(args) => plan(&args),
@@ -353,7 +361,7 @@ fn main() -> ExitCode {
         Command::Reproduce(ReproduceArgs {
             what: Reproduction::Table4(args),
         }) => reproduce_table4(&args),
-        Command::Fly(args) => fly(&args),
+        Command::Compare(args) => fly(&args),
     };
     match outcome {
         Ok(code) => code,

@@ -196,7 +196,7 @@ pub(crate) fn outcome_name(o: Outcome) -> &'static str {
 }
 
 /// A flight's metrics as one JSON object: every field of [`FlightMetrics`] under its own name,
-/// and `outcome`. This is the one JSON form of a flight's metrics: the rows of `dastar fly`, the
+/// and `outcome`. This is the one JSON form of a flight's metrics: the rows of `dastar compare`, the
 /// MCAP logs' metrics and Python's `Flight.metrics` are all built from it. A non-finite number
 /// is `null`, as JSON has no NaN.
 ///

@@ -12,7 +12,7 @@ use crate::{Error, Result};
 pub const MAX_CERTIFY_SAMPLES: usize = 1 << 22;
 
 /// The default UAV radius, m ([`PipelineConfig::uav_radius_m`]): what `dastar plan` and
-/// `dastar fly` use unless told otherwise.
+/// `dastar compare` use unless told otherwise.
 pub const DEFAULT_UAV_RADIUS_M: f64 = 0.5;
 
 /// The most mobility settings one certification tries (see [`PipelineConfig::alpha_step`]).

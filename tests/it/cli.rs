@@ -241,7 +241,7 @@ fn fly_on_a_map_file_prints_the_comparison_and_writes_both_files() {
     let map = data_dir_or_skip!().join("Simple.3dmap");
     let dir = temp_dir("fly-map");
     let out = dastar(&[
-        "fly",
+        "compare",
         "--map",
         map.to_str().expect("utf-8"),
         "--start",
@@ -282,7 +282,7 @@ fn fly_on_a_scene_file_prints_the_comparison() {
     )
     .expect("write");
     let out = dastar(&[
-        "fly",
+        "compare",
         "--scene",
         scene.to_str().expect("utf-8"),
         "--start",
@@ -306,7 +306,7 @@ fn fly_on_a_scene_file_prints_the_comparison() {
 
     std::fs::write(&scene, "bounds 0 0 0 30 20 10\n8 0 0 12 12\n").expect("write");
     let out = dastar(&[
-        "fly",
+        "compare",
         "--scene",
         scene.to_str().expect("utf-8"),
         "--start",
@@ -324,17 +324,17 @@ fn fly_flag_mistakes_are_one_line_errors() {
     let map = map.to_str().expect("utf-8");
     let ends = ["--start", SIMPLE_START, "--goal", SIMPLE_GOAL];
     let with_ends = |extra: &[&str]| {
-        let mut args = vec!["fly"];
+        let mut args = vec!["compare"];
         args.extend_from_slice(extra);
         args.extend_from_slice(&ends);
         dastar(&args)
     };
     assert_one_line_failure(
-        &dastar(&["fly", "--map", map]),
+        &dastar(&["compare", "--map", map]),
         "error: --start and --goal are required with --map",
     );
     assert_one_line_failure(
-        &dastar(&["fly", "--scene", "city.txt", "--start", "1,1,1"]),
+        &dastar(&["compare", "--scene", "city.txt", "--start", "1,1,1"]),
         "error: --start and --goal are required with --scene",
     );
     assert_one_line_failure(
@@ -372,7 +372,7 @@ fn fly_from_inside_an_obstacle_is_a_clear_error() {
     let map = data_dir_or_skip!().join("Simple.3dmap");
     // Voxel (50, 50, 50) is the first one the map lists as blocked.
     let out = dastar(&[
-        "fly",
+        "compare",
         "--map",
         map.to_str().expect("utf-8"),
         "--start",
@@ -384,4 +384,19 @@ fn fly_from_inside_an_obstacle_is_a_clear_error() {
         &out,
         "error: start cell (50, 50, 50) is occupied (an obstacle or its safety zone)",
     );
+}
+
+#[test]
+fn fly_is_the_deprecated_name_of_compare() {
+    let old = dastar(&["fly", "--help"]);
+    let new = dastar(&["compare", "--help"]);
+    assert!(old.status.success() && new.status.success());
+    // The same command, with one note on stderr naming the new name.
+    assert_eq!(old.stdout, new.stdout);
+    assert!(
+        stderr(&old).contains("`dastar fly` is now `dastar compare`"),
+        "{}",
+        stderr(&old)
+    );
+    assert!(stderr(&new).is_empty(), "{}", stderr(&new));
 }

@@ -17,7 +17,7 @@ fn scratch(name: &str) -> PathBuf {
 
 fn fly_command(dir: &Path) -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_dastar"));
-    cmd.args(["fly", "--max-time", "120", "--out"]).arg(dir);
+    cmd.args(["compare", "--max-time", "120", "--out"]).arg(dir);
     cmd.stdout(Stdio::null()).stderr(Stdio::null());
     cmd
 }

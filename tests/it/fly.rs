@@ -1,4 +1,4 @@
-//! `dastar fly` and the Table-4 comparison: one paper scene (seed 0), flown four ways, and a
+//! `dastar compare` and the Table-4 comparison: one paper scene (seed 0), flown four ways, and a
 //! small voxel grid flown the same way.
 
 use std::process::Command;
@@ -134,7 +134,7 @@ fn resampling_puts_points_about_a_metre_apart() {
 fn dastar_fly_writes_mcap_and_png() {
     let dir = std::env::temp_dir().join(format!("dastar-fly-test-{}", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_dastar"))
-        .args(["fly", "--max-time", "120", "--out"])
+        .args(["compare", "--max-time", "120", "--out"])
         .arg(&dir)
         .output()
         .unwrap();

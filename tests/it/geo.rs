@@ -1,4 +1,4 @@
-//! `dastar fly` over a DEM with height rules, exporting the DA* route as a mission.
+//! `dastar compare` over a DEM with height rules, exporting the DA* route as a mission.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -43,7 +43,7 @@ fn fly_over_a_dem_exports_a_waypoint_file_within_the_rules() {
     let route = dir.join("route.waypoints");
     // The origin sits 90 m AMSL on ground at 100 m: the ground is local z = 10.
     let out = dastar(&[
-        "fly",
+        "compare",
         "--map",
         text(&map),
         "--resolution",
@@ -89,7 +89,7 @@ fn fly_over_a_dem_exports_a_waypoint_file_within_the_rules() {
 #[test]
 fn geographic_options_without_an_origin_fail_in_one_line() {
     let dir = temp_dir("geo-no-origin");
-    let out = dastar(&["fly", "--export", text(&dir.join("a.plan"))]);
+    let out = dastar(&["compare", "--export", text(&dir.join("a.plan"))]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(

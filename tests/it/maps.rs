@@ -28,12 +28,12 @@ fn assert_one_line_failure(out: &Output, needle: &str) {
     );
 }
 
-/// `dastar fly --map examples/maps/NAME` with `extra` options: it succeeds, names the map and
+/// `dastar compare --map examples/maps/NAME` with `extra` options: it succeeds, names the map and
 /// the default DA* trajectory flight reaches its goal.
 fn fly_on_example(name: &str, extra: &[&str], out_dir: &std::path::Path) {
     let path = examples().join(name);
     let path = path.to_str().expect("utf-8");
-    let mut args = vec!["fly", "--map", path];
+    let mut args = vec!["compare", "--map", path];
     args.extend(extra);
     args.extend(["--out", out_dir.to_str().expect("utf-8")]);
     let out = dastar(&args);

@@ -1,4 +1,4 @@
-//! Real maps as people have them, flown with `dastar fly --map FILE --start A --goal B` and no
+//! Real maps as people have them, flown with `dastar compare --map FILE --start A --goal B` and no
 //! other flag than a map needs (`--resolution` for all but OctoMap files; `--default-height` and
 //! `--origin-lonlat` for footprints in longitude/latitude): robot OctoMap scans, airborne lidar,
 //! a terrestrial scan, a Kinect frame, a city mesh and OpenStreetMap footprint exports. None of
@@ -19,7 +19,7 @@ use dastar::grid::{GridIndex, MapOptions, VoxelGrid, load_map};
 use nalgebra::Point3;
 use serde_json::Value;
 
-/// The UAV radius `dastar fly` uses by default, m.
+/// The UAV radius `dastar compare` uses by default, m.
 const RADIUS_M: f64 = dastar::pipeline::DEFAULT_UAV_RADIUS_M;
 
 /// The folder holding the real files.
@@ -115,13 +115,13 @@ fn far_ends(inflated: &VoxelGrid) -> Option<(Point3<f64>, Point3<f64>)> {
     Some((centre(a), centre(b)))
 }
 
-/// `x,y,z` as `dastar fly` reads a point.
+/// `x,y,z` as `dastar compare` reads a point.
 fn triple(p: Point3<f64>) -> String {
     format!("{},{},{}", p.x, p.y, p.z)
 }
 
-/// Loads `name` as `dastar fly` would (its extra `flags` mirrored in `opts`), finds the far
-/// ends, runs `dastar fly --map FILE --start A --goal B FLAGS`, and checks that the DA\*
+/// Loads `name` as `dastar compare` would (its extra `flags` mirrored in `opts`), finds the far
+/// ends, runs `dastar compare --map FILE --start A --goal B FLAGS`, and checks that the DA\*
 /// trajectory row reaches the goal and keeps the UAV radius. Returns the table.
 fn fly_far_ends(name: &str, opts: &MapOptions, flags: &[&str]) -> Option<String> {
     let path = real_file(name)?;
@@ -130,7 +130,7 @@ fn fly_far_ends(name: &str, opts: &MapOptions, flags: &[&str]) -> Option<String>
     let (start, goal) = far_ends(&inflated).unwrap_or_else(|| panic!("{name}: no free cell"));
     let out_dir = std::env::temp_dir().join(format!("dastar-real-{}-{name}", std::process::id()));
     let (start, goal) = (triple(start), triple(goal));
-    let mut args = vec!["fly", "--map", path.to_str().expect("a UTF-8 path")];
+    let mut args = vec!["compare", "--map", path.to_str().expect("a UTF-8 path")];
     args.extend(["--start", &start, "--goal", &goal]);
     args.extend(flags);
     eprintln!("dastar {}", args.join(" "));
@@ -172,7 +172,7 @@ fn fly_far_ends(name: &str, opts: &MapOptions, flags: &[&str]) -> Option<String>
     Some(table)
 }
 
-/// The map options `dastar fly` builds from `--resolution R` alone.
+/// The map options `dastar compare` builds from `--resolution R` alone.
 fn at_resolution(resolution: f64) -> MapOptions {
     MapOptions {
         resolution: Some(resolution),
@@ -357,7 +357,7 @@ fn real_octomap_geb079_draws_its_picture_when_the_curve_rows_fail() {
         far_ends(&grid.inflate(RADIUS_M).expect("a valid radius")).expect("a free cell");
     let out_dir = std::env::temp_dir().join(format!("dastar-real-fail-{}", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_dastar"))
-        .args(["fly", "--map", path.to_str().expect("a UTF-8 path")])
+        .args(["compare", "--map", path.to_str().expect("a UTF-8 path")])
         .args(["--start", &triple(start), "--goal", &triple(goal)])
         .arg("--no-straight-legs")
         .arg("--out")

@@ -1,4 +1,4 @@
-//! A small text format for [`Scene`]s of boxes (the `--scene` files of `dastar fly`):
+//! A small text format for [`Scene`]s of boxes (the `--scene` files of `dastar compare`):
 //! [`parse_scene`], [`read_scene`] and [`format_scene`], which round-trip.
 use std::fmt::Write as _;
 use std::path::Path;
@@ -13,7 +13,7 @@ const LATEST_VERSION: u32 = 2;
 /// Axis names in scene-file messages.
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-/// Parses a scene file (the `--scene` format of `dastar fly`): a text file of axis-aligned boxes,
+/// Parses a scene file (the `--scene` format of `dastar compare`): a text file of axis-aligned boxes,
 /// world frame (ENU, z up), metres.
 ///
 /// - `#` starts a comment that runs to the end of the line; blank lines are skipped.

@@ -28,7 +28,7 @@ import numpy as np
 
 import dastar_rs as ds
 
-#: The UAV radius ``dastar fly`` and ``dastar plan`` use by default, m.
+#: The UAV radius ``dastar compare`` and ``dastar plan`` use by default, m.
 UAV_RADIUS_M = 0.5
 
 

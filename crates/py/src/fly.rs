@@ -149,7 +149,7 @@ fn split_fly_config<'py>(
 ///         time-optimal profile).
 ///     `triplet_reach`, `reach_gain`, `reach_min_m`, `slack_speed_gain`,
 ///         `slack_speed_min_mps`: the triplet follower's reach radius and slack supervisor, as
-///         `dastar fly`'s `--triplet-reach` and the flags after it (`None`: their defaults).
+///         `dastar compare`'s `--triplet-reach` and the flags after it (`None`: their defaults).
 ///     `**config`: any other `Pipeline` keyword and any `simulate` setting.
 ///
 /// Returns:

@@ -1,4 +1,4 @@
-//! `fly`'s triplet-follower reach and slack-supervisor keywords, as `dastar fly`'s
+//! `fly`'s triplet-follower reach and slack-supervisor keywords, as `dastar compare`'s
 //! `--triplet-reach`, `--reach-gain`, `--reach-min`, `--slack-speed-gain` and
 //! `--slack-speed-min`.
 

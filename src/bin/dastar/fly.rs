@@ -1,4 +1,4 @@
-//! `dastar fly`: plan and fly the four variants on the paper scene, a map or a scene file, print
+//! `dastar compare`: plan and fly the four variants on the paper scene, a map or a scene file, print
 //! the comparison and write `flight.mcap` and `flight.png`.
 
 use std::path::PathBuf;
@@ -96,7 +96,7 @@ pub(crate) struct FlyArgs {
     triplet: TripletArgs,
 }
 
-/// What `dastar fly` flies on, as chosen by its flags: the paper scene with optional start and
+/// What `dastar compare` flies on, as chosen by its flags: the paper scene with optional start and
 /// goal (its corners by default), or a map or scene file with both.
 enum FlyMap {
     Paper {

@@ -1,4 +1,4 @@
-//! `--map` options: how a map file becomes a grid, shared by `dastar plan` and `dastar fly`.
+//! `--map` options: how a map file becomes a grid, shared by `dastar plan` and `dastar compare`.
 
 use std::path::Path;
 

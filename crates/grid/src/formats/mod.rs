@@ -73,7 +73,7 @@ pub enum MapFormat {
     Footprints,
     /// MovingAI `.3dmap`.
     MovingAi,
-    /// The box-scene text format of `dastar fly --scene`.
+    /// The box-scene text format of `dastar compare --scene`.
     BoxScene,
 }
 

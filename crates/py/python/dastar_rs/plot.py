@@ -91,7 +91,7 @@ def run(
     scene: Optional[Union[ds.Scene, ds.ObstacleWorld, ds.VoxelGrid]] = None,
     title: Optional[str] = None,
 ) -> Figure:
-    """The top (x–y) and side (x–z) views of a plan or flight, like ``dastar fly``'s
+    """The top (x–y) and side (x–z) views of a plan or flight, like ``dastar compare``'s
     ``flight.png``: the raw path, the waypoints and smoothed curve when there are any, and the
     flown track of a :class:`FlyResult` or :class:`Flight`.
 
