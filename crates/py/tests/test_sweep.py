@@ -341,4 +341,3 @@ def test_table4_is_summarised_by_the_rust_reproduction() -> None:
         _table4_summary("dastar_trajectory", ["landed"], json.dumps(metrics[:1]))
     with pytest.raises(ds.InvalidInputError, match="distance_m"):
         _table4_summary("dastar_trajectory", ["reached"], json.dumps([{"outcome": "reached"}]))
-
