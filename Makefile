@@ -24,6 +24,8 @@ PY_SOURCES = crates/py/python crates/py/tests crates/py/benchmarks
 # The slow suites, which `make test` runs last: every benchmark map, and the Ray cluster.
 SLOW_RUST = benchmarks::
 SLOW_PYTHON = crates/py/tests/test_sweep_ray.py
+# The checks on real files outside the repository, which only `make verify-real-maps` runs.
+REAL_PYTHON = crates/py/tests/test_real_maps.py
 
 .PHONY: help run check test test-rust test-python test-stubs test-wheel test-slow python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight verify-city-flights verify-real-maps fuzz clean
 
@@ -57,8 +59,8 @@ python: $(VENV)/.core ## Build dastar_rs (release) into the local virtualenv (.v
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
 		$(VENV)/bin/maturin develop --quiet --release -m crates/py/Cargo.toml
 
-test-python: python $(VENV)/.oracles ## Python tests of dastar_rs (pytest + hypothesis; but the slow suites)
-	$(PY) -m pytest crates/py/tests -q -rs --ignore=$(SLOW_PYTHON)
+test-python: python $(VENV)/.oracles ## Python tests of dastar_rs (pytest + hypothesis; but the slow suites and the real files)
+	$(PY) -m pytest crates/py/tests -q -rs --ignore=$(SLOW_PYTHON) --ignore=$(REAL_PYTHON)
 
 test-stubs: python ## The .pyi stubs against the built module (mypy stubtest)
 	$(PY) -m mypy.stubtest dastar_rs
@@ -121,7 +123,7 @@ DASTAR_REAL_MAPS ?= ../realdata
 
 verify-real-maps: python $(VENV)/.oracles ## Real maps: readers against pyoctomap, laspy, pypcd4, trimesh, shapely/pyproj; dastar compare on each; release build
 	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(CARGO) test --release --test it -- --ignored --nocapture --test-threads 1 real_maps::
-	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(PY) -m pytest crates/py/tests/test_real_maps.py -q -rs
+	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(PY) -m pytest $(REAL_PYTHON) -q -rs
 
 ci: lint test bench-build ## What CI runs
 
