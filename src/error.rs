@@ -46,7 +46,7 @@ pub enum Error {
     /// to `alpha_tried` and inserting `refinements` control points left the swept UAV sphere
     /// touching an obstacle. Fields describe the last collision found.
     #[error(
-        "no collision-free smooth curve: after raising alpha to {alpha_tried} and {}, the UAV sphere still touches obstacle {obstacle} at ({:.3}, {:.3}, {:.3}) m (sample segment {segment_index}); try straight_legs = true, a larger max_refinements, a finer resolution or a smaller UAV radius",
+        "no collision-free smooth curve: after raising alpha to {alpha_tried} and {}, the UAV sphere still touches obstacle {obstacle} at ({:.3}, {:.3}, {:.3}) m (sample segment {segment_index}); try the straight-legs fallback (on unless turned off: --no-straight-legs, straight_legs=False), a larger max_refinements, a finer resolution or a smaller UAV radius",
         refinement_story(*refinements, *budget_spent), point.x, point.y, point.z
     )]
     Uncertifiable {

@@ -293,7 +293,10 @@ fn a_variant_that_cannot_be_built_gets_its_reason_and_the_others_still_fly() {
             reason.contains("no collision-free smooth curve"),
             "{reason}"
         );
-        assert!(reason.contains("try straight_legs = true"), "{reason}");
+        assert!(
+            reason.contains("try the straight-legs fallback"),
+            "{reason}"
+        );
     }
     let original = c
         .row(Variant::OriginalAStar)

@@ -218,7 +218,10 @@ fn a_curve_that_cannot_be_certified_is_an_error_without_straight_legs() {
         message.contains("with refinement off (max_refinements = 0)"),
         "{message}"
     );
-    assert!(message.contains("try straight_legs = true"), "{message}");
+    assert!(
+        message.contains("try the straight-legs fallback"),
+        "{message}"
+    );
 }
 
 #[test]

@@ -192,7 +192,7 @@ def test_an_uncertifiable_curve_raises_certification_error(u_turn_grid: VoxelGri
     assert isinstance(info.value, DastarError)
     assert not isinstance(info.value, ValueError)
     assert "with refinement off (max_refinements = 0)" in str(info.value)
-    assert "try straight_legs = true" in str(info.value)
+    assert "try the straight-legs fallback" in str(info.value)
 
 
 def test_where_no_smooth_curve_certifies_the_straight_legs_fly(u_turn_grid: VoxelGrid) -> None:
