@@ -103,6 +103,63 @@ pub enum GeoError {
         /// The range it must lie in.
         reason: &'static str,
     },
+    /// A zones file is malformed: a field is missing or holds a bad value.
+    #[error("{path}: feature {feature}: {field}: {reason}")]
+    BadZone {
+        /// The file, or `<memory>`.
+        path: String,
+        /// The feature's index in the file's `features`.
+        feature: usize,
+        /// The field, as a JSON path inside the feature.
+        field: String,
+        /// What is wrong, with the value found.
+        reason: String,
+    },
+    /// A zones file, or the zones' boundaries at the grid's resolution, exceed a limit; refused
+    /// before allocating.
+    #[error("{path}: {what}: {count} is more than the {max} allowed")]
+    ZonesTooLarge {
+        /// The file, or `<memory>`.
+        path: String,
+        /// What was counted.
+        what: &'static str,
+        /// The count.
+        count: u64,
+        /// The limit.
+        max: u64,
+    },
+    /// A blocking zone has a limit above the ground (AGL) and no DEM was given.
+    #[error("zone {identifier}: its {limit} limit is above the ground (AGL); give a DEM to use it")]
+    AglZoneNeedsDem {
+        /// The zone's identifier.
+        identifier: String,
+        /// `lower` or `upper`.
+        limit: &'static str,
+    },
+    /// A blocking zone's limit is in a vertical datum other than the frame's (no geoid model is
+    /// applied).
+    #[error(
+        "zone {identifier}: its {limit} limit is {reference} but the frame's altitudes are {datum}; no geoid model is applied"
+    )]
+    ZoneDatumMismatch {
+        /// The zone's identifier.
+        identifier: String,
+        /// `lower` or `upper`.
+        limit: &'static str,
+        /// The zone's reference (`AMSL` or `WGS84`).
+        reference: &'static str,
+        /// The frame's datum.
+        datum: &'static str,
+    },
+    /// A date and time is not in the accepted ISO 8601 form, or a time window is empty or not
+    /// finite.
+    #[error("time {value:?}: {reason}")]
+    BadTime {
+        /// The text or number found.
+        value: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
 }
 
 /// `Result` with [`GeoError`].

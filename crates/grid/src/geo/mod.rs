@@ -2,7 +2,8 @@
 //! longitude, latitude, altitude and the local metres the planner works in ([`GeoFrame`]);
 //! digital elevation models ([`Dem`]: single-band GeoTIFF in WGS84 or a UTM zone, SRTM `.hgt`
 //! 1″ and 3″); and the ground and the height rules above it built into a voxel grid as blocked
-//! cells ([`add_terrain`], [`AltitudeRules`]).
+//! cells ([`add_terrain`], [`AltitudeRules`]); and geographical zones (ED-269 or GeoJSON,
+//! [`Zones`]) built in as blocked cells too ([`add_zones`]).
 //!
 //! Heights are in the frame's vertical datum: a DEM's heights (SRTM's are above the EGM96
 //! geoid) are taken to be in the same datum as the frame's origin altitude; no geoid model is
@@ -28,6 +29,7 @@ mod hgt;
 mod terrain;
 #[cfg(test)]
 mod tests;
+mod zones;
 
 pub use dem::{Dem, DemCrs, DemOptions, MAX_DEM_PIXELS};
 pub use error::{GeoError, Result};
@@ -35,3 +37,7 @@ pub use frame::{GeoFrame, VerticalDatum};
 pub use geotiff::read_geotiff;
 pub use hgt::read_hgt;
 pub use terrain::{AltitudeRules, TerrainReport, add_terrain, ground_z};
+pub use zones::{
+    Limit, MAX_ZONE_FILE_BYTES, MAX_ZONE_VERTICES, Restriction, Shape, VerticalReference, Volume,
+    Zone, ZoneOptions, Zones, ZonesReport, add_zones, parse_datetime,
+};

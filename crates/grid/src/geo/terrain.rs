@@ -259,6 +259,47 @@ pub fn add_terrain(
     Ok(report)
 }
 
+/// The lowest and highest ground, local `z` metres, over the square of every column of `grid`
+/// (row-major, `j * nx + i`), found as [`add_terrain`] finds them.
+///
+/// # Errors
+/// As [`add_terrain`].
+pub(super) fn column_ground(
+    grid: &VoxelGrid,
+    frame: &GeoFrame,
+    dem: &Dem,
+) -> Result<Vec<[f64; 2]>> {
+    let [nx, ny, _] = grid.dims();
+    let (res, origin) = (grid.resolution_m(), grid.origin());
+    let lattice = Lattice::new(frame, dem, [nx, ny], res, [origin.x, origin.y])?;
+    let margin = 2.0 * lattice.error_px + 1e-9;
+    let nxu = nx as usize;
+    let mut out = vec![[0.0; 2]; nxu * ny as usize];
+    let rows: Vec<Result<()>> = out
+        .par_chunks_mut(nxu)
+        .enumerate()
+        .map(|(j, row)| {
+            let y0 = origin.y + j as f64 * res;
+            for (i, cell) in row.iter_mut().enumerate() {
+                let corners = [
+                    lattice.at(i, j),
+                    lattice.at(i + 1, j),
+                    lattice.at(i, j + 1),
+                    lattice.at(i + 1, j + 1),
+                ];
+                let u = span(corners.iter().map(|c| c[0]), margin);
+                let v = span(corners.iter().map(|c| c[1]), margin);
+                let at = lattice.lonlat_hint(origin.x + i as f64 * res, y0);
+                let (lo, hi) = dem.range_over_box(u, v, at)?;
+                *cell = [lo - frame.alt_m(), hi - frame.alt_m()];
+            }
+            Ok(())
+        })
+        .collect();
+    rows.into_iter().collect::<Result<()>>()?;
+    Ok(out)
+}
+
 /// Marks occupied, in every column `c`, the cells below `bottom[c]` and from `top[c]` up: layers
 /// every column blocks are filled whole, layers no column blocks are skipped, and the others are
 /// built 64 cells at a time, layer by layer in parallel.

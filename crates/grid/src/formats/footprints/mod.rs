@@ -35,7 +35,7 @@
 //! # Ok::<(), dastar_grid::GridError>(())
 //! ```
 
-mod raster;
+pub(crate) mod raster;
 mod tmerc;
 
 use std::io::BufReader;
