@@ -242,15 +242,16 @@ fn grid_error(py: Python<'_>, e: GridError) -> PyErr {
     }
 }
 
-/// The exception for a geographic error: an unreadable DEM file an `OSError`-like
-/// `MapFormatError`, a DEM in a form that is not read a `MapFormatError`, anything else (bad
+/// The exception for a geographic error: an unreadable DEM or zones file an `OSError`-like
+/// `MapFormatError`, a malformed zones file or a DEM in a form that is not read a `MapFormatError`, anything else (bad
 /// coordinates, a void or a point outside the DEM, a bad rule) `InvalidInputError`.
 fn geo_error(py: Python<'_>, e: dastar::grid::geo::GeoError) -> PyErr {
     use dastar::grid::geo::GeoError;
     match e {
-        GeoError::Io { .. } | GeoError::UnsupportedDem { .. } => {
-            MapFormatError::new_err(e.to_string())
-        }
+        GeoError::Io { .. }
+        | GeoError::UnsupportedDem { .. }
+        | GeoError::BadZone { .. }
+        | GeoError::ZonesTooLarge { .. } => MapFormatError::new_err(e.to_string()),
         other => invalid_input(py, other.to_string()),
     }
 }

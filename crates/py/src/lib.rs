@@ -17,6 +17,7 @@
 //! - [`fly`]: `fly` and its `FlyResult`, `write_mcap`.
 //! - [`reproduce`]: the statistics of the paper's tables, for `dastar_rs.sweep`.
 //! - [`geoframe`]: `GeoFrame`, `Dem` and `add_terrain` (terrain and height rules).
+//! - [`zones`]: `Zones` and `add_zones` (geographical zones as blocked cells).
 //! - [`mission`]: `export_mission`, a pipeline result as a mission file.
 //! - [`errors`]: the `DastarError` exception tree and the bridge from the Rust error types.
 //!
@@ -45,6 +46,7 @@ pub mod sensor;
 pub mod sim;
 pub mod simulate;
 pub mod world;
+pub mod zones;
 
 use pyo3::prelude::*;
 use pyo3::types::PyType;
@@ -100,6 +102,8 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<geoframe::PyGeoFrame>()?;
     m.add_class::<geoframe::PyDem>()?;
     m.add_function(wrap_pyfunction!(geoframe::add_terrain, m)?)?;
+    m.add_class::<zones::PyZones>()?;
+    m.add_function(wrap_pyfunction!(zones::add_zones, m)?)?;
     m.add_function(wrap_pyfunction!(mission::export_mission, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::stats, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::table2_summary, m)?)?;

@@ -20,6 +20,7 @@ from __future__ import annotations
 import ast
 import atexit
 import functools
+import json
 import inspect
 import os
 import shutil
@@ -109,6 +110,41 @@ def objects() -> dict[str, Any]:
     hgt = scratch / "N00E000.hgt"
     hgt.write_bytes(np.full((1201, 1201), 100, dtype=">i2").tobytes())
     geo_frame = ds.GeoFrame(0.5, 0.5, 90.0)
+    # An ED-269 file near that frame: a prohibited circle (AMSL) and an AGL polygon that needs
+    # an authorisation in a time window.
+    zones_file = scratch / "zones.json"
+    square = [[0.5, 0.5], [0.5001, 0.5], [0.5001, 0.5001], [0.5, 0.5001], [0.5, 0.5]]
+    agl = {"uomDimensions": "FT", "lowerLimit": 0, "lowerVerticalReference": "AGL", "upperLimit": 50}
+    zones_file.write_text(
+        json.dumps(
+            {
+                "features": [
+                    {
+                        "identifier": "P",
+                        "restriction": "PROHIBITED",
+                        "geometry": [
+                            {
+                                "uomDimensions": "M",
+                                "horizontalProjection": {"type": "Circle", "center": [0.5, 0.5], "radius": 3},
+                            }
+                        ],
+                    },
+                    {
+                        "identifier": "A",
+                        "restriction": "REQ_AUTHORISATION",
+                        "geometry": [
+                            agl
+                            | {
+                                "upperVerticalReference": "AGL",
+                                "horizontalProjection": {"type": "Polygon", "coordinates": [square]},
+                            }
+                        ],
+                        "applicability": {"startDateTime": "2026-01-01T00:00:00Z"},
+                    },
+                ]
+            }
+        )
+    )
     return {
         "VoxelGrid": [grid, inflated, tiny, full],
         "Scene": [scene, empty_scene, moving_scene],
@@ -132,6 +168,7 @@ def objects() -> dict[str, Any]:
         "LivePlanner": [ds.LivePlanner(grid, 0.5), ds.LivePlanner(tiny, 0.0, connectivity=6, algorithm="astar")],
         "GeoFrame": [geo_frame, ds.GeoFrame(-120.0, 60.0)],
         "Dem": [ds.Dem.load(hgt)],
+        "Zones": [ds.Zones.load(zones_file)],
         "scratch": scratch,
     }
 
@@ -851,6 +888,24 @@ FUZZ.update(
                 "exempt_radius": either(num(0, 50)),
             }
         ),
+        "Zones.load": Spec({"path": map_path()}, paths=True),
+        "add_zones": Spec(
+            {
+                "grid": either(instances("VoxelGrid")),
+                "zones": either(instances("Zones")),
+                "frame": either(instances("GeoFrame")),
+                "authorised": either(st.lists(st.sampled_from(["A", "P", "", "x"]), max_size=3)),
+                "window": either(
+                    st.one_of(
+                        st.none(),
+                        st.tuples(num(0, 2e9), num(0, 2e9)),
+                        st.just(("2026-01-01T00:00:00Z", "2026-01-02")),
+                        st.just(("yesterday", 0.0)),
+                    )
+                ),
+                "dem": either(st.one_of(st.none(), instances("Dem"))),
+            }
+        ),
         "export_mission": Spec(
             {
                 "path": either(st.sampled_from(["m.plan", "m.waypoints", "m.kml", "m.geojson", "m.gpx"])),
@@ -871,7 +926,7 @@ FUZZ.update(
 )
 
 # Classes without a constructor: calling them must raise TypeError, whatever the arguments.
-for _name in ("PlannedPath", "Waypoints", "Trajectory", "ObstacleWorld", "Certificate", "PipelineResult", "Flight", "FlyResult", "Dem"):
+for _name in ("PlannedPath", "Waypoints", "Trajectory", "ObstacleWorld", "Certificate", "PipelineResult", "Flight", "FlyResult", "Dem", "Zones"):
     FUZZ[f"{_name}.__new__"] = Spec(positional=3)
 FUZZ["Scan.__new__"] = Spec(positional=3)
 

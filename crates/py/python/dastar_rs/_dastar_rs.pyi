@@ -44,8 +44,10 @@ __all__ = [
     "Trajectory",
     "VoxelGrid",
     "Waypoints",
+    "Zones",
     "__version__",
     "add_terrain",
+    "add_zones",
     "export_mission",
     "fly",
     "plan_path",
@@ -1740,6 +1742,45 @@ def add_terrain(
     ``exempt`` take-off and landing points. Conservative: no point of a free cell breaks a rule.
     The dict reports ``ground_min``, ``ground_max`` (local z) and the cells marked
     (``ground_cells``, ``floor_cells``, ``ceiling_cells``)."""
+
+@final
+class Zones:
+    """Geographical zones from an ED-269 JSON file (``UASZoneVersion`` features: ``identifier``,
+    ``restriction``, ``geometry`` volumes with ``uomDimensions``, ``lowerLimit``/``upperLimit``
+    and their ``AGL``/``AMSL``/``WGS84`` references, a ``Polygon`` or ``Circle`` projection, and
+    an optional ``applicability`` time window) or a GeoJSON ``FeatureCollection`` of polygons,
+    each ``PROHIBITED``, with optional ``lower_m``/``upper_m`` properties (metres in the frame's
+    vertical datum)."""
+
+    @staticmethod
+    def load(path: Union[str, os.PathLike[str]]) -> "Zones":
+        """Reads a zones file; a malformed one raises ``MapFormatError`` naming the feature and
+        field."""
+    @property
+    def identifiers(self) -> list[str]:
+        """The zones' identifiers, in file order."""
+    @property
+    def restrictions(self) -> list[str]:
+        """Each zone's restriction: ``PROHIBITED``, ``REQ_AUTHORISATION``, ``CONDITIONAL`` or
+        ``NO_RESTRICTION``."""
+    def __len__(self) -> int: ...
+
+def add_zones(
+    grid: VoxelGrid,
+    zones: Zones,
+    frame: GeoFrame,
+    *,
+    authorised: Sequence[str] = (),
+    window: Optional[tuple[Union[float, str], Union[float, str]]] = None,
+    dem: Optional[Dem] = None,
+) -> tuple[VoxelGrid, dict[str, Any]]:
+    """A copy of ``grid`` (local metres of ``frame``) with every cell that a blocking zone's prism
+    meets occupied. ``PROHIBITED`` zones block; ``REQ_AUTHORISATION`` zones block unless their
+    identifier is in ``authorised``; ``CONDITIONAL`` and ``NO_RESTRICTION`` zones do not. With a
+    ``window`` ``(start, end)`` (seconds since the Unix epoch or ISO 8601 strings) a time-limited
+    zone blocks only if its applicability overlaps it; without one every zone applies. AGL limits
+    need ``dem``. The dict reports ``blocking`` (identifiers of the blocking zones that reach the
+    grid), ``not_blocking`` (a count) and ``cells`` (cells newly blocked)."""
 
 def export_mission(
     path: Union[str, os.PathLike[str]],
