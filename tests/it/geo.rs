@@ -98,3 +98,73 @@ fn geographic_options_without_an_origin_fail_in_one_line() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An ED-269 file over the towers map at (0.5°, 0.5°): a prohibited circle around (15, 5) m and
+/// a circle needing authorisation `AUTH-1` around the goal (27.5, 17.5) m, both 0–1000 m AMSL.
+fn zones_file(dir: &Path) -> PathBuf {
+    // Metres to degrees near (0.5°, 0.5°), to well under a decimetre over 30 m.
+    let lonlat = |x: f64, y: f64| [0.5 + x / 111_301.0, 0.5 + y / 110_574.0];
+    let circle = |id: &str, restriction: &str, c: [f64; 2], r: f64| {
+        format!(
+            r#"{{"identifier": "{id}", "restriction": "{restriction}", "geometry": [{{"uomDimensions": "M",
+              "lowerLimit": 0, "lowerVerticalReference": "AMSL", "upperLimit": 1000, "upperVerticalReference": "AMSL",
+              "horizontalProjection": {{"type": "Circle", "center": [{}, {}], "radius": {r}}}}}]}}"#,
+            c[0], c[1]
+        )
+    };
+    let path = dir.join("zones.json");
+    let body = format!(
+        r#"{{"features": [{}, {}]}}"#,
+        circle("NO-FLY", "PROHIBITED", lonlat(15.0, 5.0), 3.0),
+        circle("AUTH-1", "REQ_AUTHORISATION", lonlat(27.5, 17.5), 2.0)
+    );
+    std::fs::write(&path, body).expect("write");
+    path
+}
+
+#[test]
+fn fly_keeps_out_of_zones_unless_authorised() {
+    let dir = temp_dir("geo-zones");
+    let map = dir.join("towers.txt");
+    std::fs::write(
+        &map,
+        "bounds 0 0 0 30 20 40\n8 0 0 12 12 25\n18 8 0 22 20 25\n",
+    )
+    .expect("write");
+    let zones = zones_file(&dir);
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "fly",
+            "--map",
+            text(&map),
+            "--resolution",
+            "1",
+            "--start",
+            "2.5,2.5,12.5",
+            "--goal",
+            "27.5,17.5,12.5",
+            "--origin-lonlat",
+            "0.5,0.5",
+            "--zones",
+            text(&zones),
+            "--out",
+            text(&dir),
+        ];
+        args.extend_from_slice(extra);
+        dastar(&args)
+    };
+    // Without the authorisation the goal lies in a blocked zone: one line, no panic.
+    let out = run(&[]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("2 blocking the map (NO-FLY, AUTH-1)"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let out = run(&["--authorised", "AUTH-1,OTHER"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("1 blocking the map (NO-FLY), 1 not blocking"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

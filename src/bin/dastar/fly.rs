@@ -184,7 +184,7 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
     config.validate()?;
     let geo = args.geo.open(args.map_options.origin_lonlat)?;
     if args.geo.has_dem() && !matches!(map, FlyMap::Map { .. }) {
-        return Err("--dem builds terrain into a --map grid".into());
+        return Err("--dem and --zones build into a --map grid".into());
     }
     let (comparison, title) = match map {
         FlyMap::Paper {
@@ -215,6 +215,7 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
         FlyMap::Map { path, start, goal } => {
             let mut grid = args.map_options.load(&path, [Some(start), Some(goal)])?;
             args.geo.add_terrain(&geo, &mut grid, [start, goal])?;
+            args.geo.add_zones(&geo, &mut grid)?;
             let comparison = dastar::fly::fly_comparison_on_grid(&grid, start, goal, &config)?;
             let [nx, ny, nz] = grid.dims();
             let title = format!(

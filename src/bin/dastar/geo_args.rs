@@ -1,11 +1,13 @@
-//! Geographic options of `dastar fly`: a DEM with height rules built into the map, and the
-//! mission export of the DA* result.
+//! Geographic options of `dastar fly`: a DEM with height rules and geographical zones built
+//! into the map, and the mission export of the DA* result.
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use dastar::export::{AltitudeFrame, Mission, MissionConfig, MissionEnd};
-use dastar::grid::geo::{AltitudeRules, Dem, DemOptions, GeoFrame, add_terrain};
+use dastar::grid::geo::{
+    AltitudeRules, Dem, DemOptions, GeoFrame, ZoneOptions, Zones, add_terrain, add_zones,
+};
 use dastar::grid::{ObstacleWorld, VoxelGrid};
 use nalgebra::Point3;
 
@@ -28,6 +30,15 @@ pub(crate) struct GeoArgs {
     /// Floor above the ground away from take-off and landing, metres.
     #[arg(long)]
     min_agl: Option<f64>,
+    /// Geographical zones (ED-269 JSON, or GeoJSON polygons with lower and upper heights in
+    /// metres) built into the --map grid as blocked cells: prohibited zones, and zones needing
+    /// an authorisation not given in --authorised; every time-limited zone applies. Needs
+    /// --origin-lonlat (and --dem for AGL limits).
+    #[arg(long)]
+    zones: Option<PathBuf>,
+    /// Identifiers of the zones needing an authorisation that the flight holds, comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    authorised: Vec<String>,
     /// Write the DA* route as a mission: .plan (QGroundControl), .waypoints (QGC WPL 110), .kml
     /// or .geojson; needs --origin-lonlat.
     #[arg(long)]
@@ -57,6 +68,7 @@ enum AltFrameArg {
 pub(crate) struct Geo {
     frame: Option<GeoFrame>,
     dem: Option<Dem>,
+    zones: Option<Zones>,
 }
 
 impl GeoArgs {
@@ -69,9 +81,11 @@ impl GeoArgs {
         let frame = origin_lonlat
             .map(|[lon, lat]| GeoFrame::new(lon, lat, self.origin_alt))
             .transpose()?;
-        if frame.is_none() && (self.dem.is_some() || self.export.is_some()) {
+        if frame.is_none() && (self.dem.is_some() || self.zones.is_some() || self.export.is_some())
+        {
             return Err(
-                "--dem and --export need --origin-lonlat LON,LAT (and --origin-alt)".into(),
+                "--dem, --zones and --export need --origin-lonlat LON,LAT (and --origin-alt)"
+                    .into(),
             );
         }
         let options = DemOptions {
@@ -82,7 +96,8 @@ impl GeoArgs {
             .as_deref()
             .map(|p| Dem::read(p, &options))
             .transpose()?;
-        Ok(Geo { frame, dem })
+        let zones = self.zones.as_deref().map(Zones::load).transpose()?;
+        Ok(Geo { frame, dem, zones })
     }
 
     /// Builds the DEM's ground and the height rules into `grid`, the start and goal exempt from
@@ -117,9 +132,36 @@ impl GeoArgs {
         Ok(())
     }
 
-    /// Whether --dem is given.
+    /// Builds the blocking zones into `grid`; prints which zones and how many cells.
+    pub(crate) fn add_zones(
+        &self,
+        geo: &Geo,
+        grid: &mut VoxelGrid,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let (Some(zones), Some(frame)) = (&geo.zones, &geo.frame) else {
+            return Ok(());
+        };
+        let options = ZoneOptions {
+            authorised: self.authorised.clone(),
+            window: None,
+        };
+        let report = add_zones(grid, frame, zones, &options, geo.dem.as_ref())?;
+        eprintln!(
+            "note: zones from {}: {} blocking the map ({}), {} not blocking, {} cells blocked",
+            self.zones
+                .as_deref()
+                .map_or_else(String::new, |p| p.display().to_string()),
+            report.blocking.len(),
+            report.blocking.join(", "),
+            report.not_blocking,
+            report.cells
+        );
+        Ok(())
+    }
+
+    /// Whether --dem or --zones is given (they build into a --map grid).
     pub(crate) fn has_dem(&self) -> bool {
-        self.dem.is_some()
+        self.dem.is_some() || self.zones.is_some()
     }
 
     /// Writes the DA* result as a mission when --export is given; prints the items used and the
