@@ -44,7 +44,7 @@ mod tests;
 use std::path::Path;
 
 use dastar_grid::ObstacleWorld;
-use dastar_grid::geo::{Dem, GeoFrame, ground_z};
+use dastar_grid::geo::{Dem, GeoFrame, Shape, Zone, ground_z};
 use dastar_nurbs::{NurbsCurve, Trajectory};
 use nalgebra::Point3;
 
@@ -226,6 +226,8 @@ pub struct Mission {
     altitude_frame: AltitudeFrame,
     cruise_mps: f64,
     tight_turns: usize,
+    /// Exclusion geofences for the `.plan`, in WGS84 degrees.
+    fence: Vec<Shape>,
 }
 
 impl Mission {
@@ -362,7 +364,21 @@ impl Mission {
             altitude_frame: config.altitude_frame,
             cruise_mps,
             tight_turns,
+            fence: Vec::new(),
         })
+    }
+
+    /// The mission with the horizontal shapes of `zones` (the blocking ones, see
+    /// [`dastar_grid::geo::Zones::blocking`]) as exclusion geofences of the `.plan`: circles as
+    /// circles, polygons by their outer ring (a fence cannot hold holes, so it excludes at
+    /// least the zone). Other formats have no geofence.
+    #[must_use]
+    pub fn with_geofence<'a>(mut self, zones: impl IntoIterator<Item = &'a Zone>) -> Self {
+        self.fence = zones
+            .into_iter()
+            .flat_map(|z| z.volumes.iter().map(|v| v.shape.clone()))
+            .collect();
+        self
     }
 
     /// The mission items, takeoff first.

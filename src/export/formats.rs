@@ -4,6 +4,8 @@ use std::fmt::Write as _;
 
 use serde_json::{Value, json};
 
+use dastar_grid::geo::Shape;
+
 use super::{AltitudeFrame, Mission};
 
 /// `MAV_AUTOPILOT_PX4`: PX4 reads relative, AMSL and terrain frames; ArduPilot loads the same
@@ -62,12 +64,38 @@ impl Mission {
                 "items": items,
                 "plannedHomePosition": self.home.iter().map(|&v| number(v)).collect::<Vec<_>>(),
             },
-            "geoFence": { "version": 2, "circles": [], "polygons": [] },
+            "geoFence": self.geofence_json(),
             "rallyPoints": { "version": 2, "points": [] },
         });
         let mut text = serde_json::to_string_pretty(&plan).unwrap_or_default();
         text.push('\n');
         text
+    }
+
+    /// QGroundControl's `geoFence`: exclusion circles and polygons, `[lat, lon]` vertices, a
+    /// polygon's closing vertex dropped.
+    fn geofence_json(&self) -> Value {
+        let mut circles = Vec::new();
+        let mut polygons = Vec::new();
+        for shape in &self.fence {
+            match shape {
+                Shape::Circle { center, radius_m } => circles.push(json!({
+                    "circle": { "center": [number(center[1]), number(center[0])], "radius": number(*radius_m) },
+                    "inclusion": false,
+                    "version": 1,
+                })),
+                Shape::Polygon(rings) => {
+                    let outer = &rings[0];
+                    let open = &outer[..outer.len() - 1];
+                    polygons.push(json!({
+                        "inclusion": false,
+                        "polygon": open.iter().map(|p| json!([number(p[1]), number(p[0])])).collect::<Vec<_>>(),
+                        "version": 1,
+                    }));
+                }
+            }
+        }
+        json!({ "version": 2, "circles": circles, "polygons": polygons })
     }
 
     /// The mission as a "QGC WPL 110" waypoint file: item 0 is the home position (AMSL), then

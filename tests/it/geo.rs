@@ -159,12 +159,27 @@ fn fly_keeps_out_of_zones_unless_authorised() {
     assert!(!out.status.success(), "{err}");
     assert!(err.contains("2 blocking the map (NO-FLY, AUTH-1)"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    let out = run(&["--authorised", "AUTH-1,OTHER"]);
+    let plan = dir.join("route.plan");
+    let out = run(&["--authorised", "AUTH-1,OTHER", "--export", text(&plan)]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     assert!(
         err.contains("1 blocking the map (NO-FLY), 1 not blocking"),
         "{err}"
     );
+    // The blocking zone is the plan's one exclusion geofence, centre as [lat, lon].
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan).expect("exported")).expect("JSON");
+    let fence = &plan["geoFence"];
+    assert_eq!(fence["polygons"].as_array().map(Vec::len), Some(0));
+    let circles = fence["circles"].as_array().expect("circles");
+    assert_eq!(circles.len(), 1, "{fence}");
+    assert_eq!(circles[0]["inclusion"], false);
+    assert_eq!(circles[0]["circle"]["radius"], 3.0);
+    let centre = &circles[0]["circle"]["center"];
+    let lat = centre[0].as_f64().expect("lat");
+    let lon = centre[1].as_f64().expect("lon");
+    assert!((lat - (0.5 + 5.0 / 110_574.0)).abs() < 1e-9, "{centre}");
+    assert!((lon - (0.5 + 15.0 / 111_301.0)).abs() < 1e-9, "{centre}");
     std::fs::remove_dir_all(&dir).ok();
 }

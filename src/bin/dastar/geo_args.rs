@@ -203,6 +203,10 @@ impl GeoArgs {
             geo.dem.as_ref(),
             &config,
         )?;
+        let mission = match &geo.zones {
+            Some(zones) => mission.with_geofence(zones.blocking(&self.authorised, None)),
+            None => mission,
+        };
         mission.write(Path::new(path))?;
         eprintln!(
             "wrote {}: {} items of {}, largest deviation {:.3} m, clearance {:.3} m",
