@@ -18,9 +18,11 @@ use crate::pipeline::{PyPipeline, PyPipelineResult};
 /// dict: `items`, `waypoints`, `max_deviation` and `min_clearance` (metres), `tight_turns`.
 #[pyfunction]
 #[pyo3(signature = (path, pipeline, result, frame, *, dem=None, max_items=Int::Fits(500), tolerance=1.0,
-    acceptance_radius=1.0, speed_step=0.5, alt_frame="relative", end="hold"),
+    acceptance_radius=1.0, speed_step=0.5, alt_frame="relative", end="hold", zones=None,
+    authorised=Vec::new()),
     text_signature = "(path, pipeline, result, frame, *, dem=None, max_items=500, tolerance=1.0, \
-    acceptance_radius=1.0, speed_step=0.5, alt_frame='relative', end='hold')")]
+    acceptance_radius=1.0, speed_step=0.5, alt_frame='relative', end='hold', zones=None, \
+    authorised=())")]
 #[expect(clippy::too_many_arguments, reason = "keyword-only export settings")]
 #[expect(
     clippy::needless_pass_by_value,
@@ -39,6 +41,8 @@ pub fn export_mission<'py>(
     speed_step: f64,
     alt_frame: &str,
     end: &str,
+    zones: Option<&crate::zones::PyZones>,
+    authorised: Vec<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let altitude_frame = AltitudeFrame::from_name(alt_frame).ok_or_else(|| {
         invalid_input(
@@ -69,6 +73,7 @@ pub fn export_mission<'py>(
     let trajectory = result.trajectory(py).get().inner.clone();
     let frame = frame.inner;
     let dem = dem.map(|d| d.inner.clone());
+    let zones = zones.map(|z| std::sync::Arc::clone(&z.inner));
     let mission = detach(py, || {
         pipeline.with_pipeline(|p| {
             let mission = Mission::new(
@@ -80,6 +85,10 @@ pub fn export_mission<'py>(
                 dem.as_ref(),
                 &config,
             )?;
+            let mission = match &zones {
+                Some(z) => mission.with_geofence(z.blocking(&authorised, None)),
+                None => mission,
+            };
             mission.write(&path)?;
             Ok::<_, PyDastarError>(mission)
         })

@@ -919,6 +919,8 @@ FUZZ.update(
                 "speed_step": either(num(0.0, 2.0)),
                 "alt_frame": names("relative", "amsl", "terrain"),
                 "end": names("hold", "land"),
+                "zones": either(st.one_of(st.none(), instances("Zones"))),
+                "authorised": either(st.lists(st.sampled_from(["A", "P", ""]), max_size=2)),
             },
             paths=True,
         ),

@@ -117,3 +117,37 @@ def test_a_budget_too_small_names_the_smallest(tmp_path: Path, run) -> None:
         dastar_rs.export_mission(tmp_path / "d.plan", pipeline, result, frame, alt_frame="agl")
     with pytest.raises(dastar_rs.InvalidInputError, match="unknown mission format"):
         dastar_rs.export_mission(tmp_path / "e.gpx", pipeline, result, frame)
+
+
+def test_blocking_zones_become_exclusion_geofences(tmp_path: Path, run) -> None:
+    pipeline, result = run
+    frame = dastar_rs.GeoFrame(*ORIGIN)
+    ring = [[8.5411, 47.3771], [8.5413, 47.3771], [8.5413, 47.3773], [8.5411, 47.3771]]
+    hole = [[8.54122, 47.37712], [8.54126, 47.37712], [8.54126, 47.37716], [8.54122, 47.37712]]
+
+    def zone(identifier: str, restriction: str, projection: dict) -> dict:
+        return {"identifier": identifier, "restriction": restriction, "geometry": [{"uomDimensions": "M", "horizontalProjection": projection}]}
+
+    (tmp_path / "zones.json").write_text(
+        json.dumps(
+            {
+                "features": [
+                    zone("P", "PROHIBITED", {"type": "Polygon", "coordinates": [ring, hole]}),
+                    zone("A", "REQ_AUTHORISATION", {"type": "Circle", "center": [8.5409, 47.3769], "radius": 12.5}),
+                    zone("B", "REQ_AUTHORISATION", {"type": "Circle", "center": [8.5408, 47.3768], "radius": 4.0}),
+                    zone("C", "CONDITIONAL", {"type": "Circle", "center": [8.5407, 47.3767], "radius": 9.0}),
+                ]
+            }
+        )
+    )
+    zones = dastar_rs.Zones.load(tmp_path / "zones.json")
+    path = tmp_path / "route.plan"
+    dastar_rs.export_mission(path, pipeline, result, frame, zones=zones, authorised=["B"])
+    plan = json.loads(path.read_text())
+    jsonschema.validate(plan, SCHEMA)
+    fence = plan["geoFence"]
+    # The polygon by its outer ring, [lat, lon], closing vertex dropped; circle A only.
+    assert fence["polygons"] == [{"inclusion": False, "polygon": [[p[1], p[0]] for p in ring[:-1]], "version": 1}]
+    assert fence["circles"] == [{"circle": {"center": [47.3769, 8.5409], "radius": 12.5}, "inclusion": False, "version": 1}]
+    dastar_rs.export_mission(path, pipeline, result, frame)
+    assert json.loads(path.read_text())["geoFence"] == {"version": 2, "circles": [], "polygons": []}

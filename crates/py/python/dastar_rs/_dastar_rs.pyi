@@ -1795,6 +1795,8 @@ def export_mission(
     speed_step: float = 0.5,
     alt_frame: Literal["relative", "amsl", "terrain"] = "relative",
     end: Literal["hold", "land"] = "hold",
+    zones: Optional[Zones] = None,
+    authorised: Sequence[str] = (),
 ) -> dict[str, Any]:
     """Writes ``result`` (a run of ``pipeline``, local metres of ``frame``) as a mission in the
     format of ``path``'s extension: ``.plan`` (QGroundControl), ``.waypoints`` or ``.txt``
@@ -1805,7 +1807,10 @@ def export_mission(
     changes where a leg's top speed changes by more than ``speed_step``, a waypoint per leg (its
     acceptance radius at most ``acceptance_radius``, smaller where the leg out has less room), and
     a hold or a landing at the goal. Altitudes are above home (``relative``), above mean sea level
-    (``amsl``) or above the DEM's terrain (``terrain``, needs ``dem``).
+    (``amsl``) or above the DEM's terrain (``terrain``, needs ``dem``). With ``zones``, the
+    zones that block flight (``PROHIBITED``, and ``REQ_AUTHORISATION`` unless in ``authorised``)
+    are written as exclusion geofences of a ``.plan``: circles as circles, polygons by their outer
+    ring.
 
     Returns ``items``, ``waypoints``, ``max_deviation``, ``min_clearance`` and ``tight_turns``.
 
