@@ -89,7 +89,8 @@ fn instant(value: &Bound<'_, PyAny>) -> PyResult<f64> {
 /// A copy of `grid` (local metres of `frame`) with the zones that block flight built in as
 /// occupied cells, and a report dict.
 #[pyfunction]
-#[pyo3(signature = (grid, zones, frame, *, authorised=Vec::new(), window=None, dem=None))]
+#[pyo3(signature = (grid, zones, frame, *, authorised=Vec::new(), window=None, dem=None),
+    text_signature = "(grid, zones, frame, *, authorised=(), window=None, dem=None)")]
 pub fn add_zones<'py>(
     py: Python<'py>,
     grid: &PyVoxelGrid,

@@ -1770,7 +1770,7 @@ def add_zones(
     zones: Zones,
     frame: GeoFrame,
     *,
-    authorised: Sequence[str] = ...,
+    authorised: Sequence[str] = (),
     window: Optional[tuple[Union[float, str], Union[float, str]]] = None,
     dem: Optional[Dem] = None,
 ) -> tuple[VoxelGrid, dict[str, Any]]:

@@ -10,7 +10,7 @@
 //!   `horizontalProjection` of `type` `Polygon` (GeoJSON lon/lat rings) or `Circle` (`center`
 //!   `[lon, lat]`, `radius` in metres)), and an optional `applicability`: one object or a list,
 //!   each with optional `startDateTime`/`endDateTime` (ISO 8601, see [`parse_datetime`]).
-//!   A missing `lowerLimit` is the ground (0 m AGL); a missing `upperLimit` is unbounded.
+//!   A missing `lowerLimit` or `upperLimit` is unbounded (below the ground counts as inside).
 //! - A GeoJSON `FeatureCollection` of `Polygon` or `MultiPolygon` features: every one is
 //!   `PROHIBITED`, its optional properties `lower_m`/`upper_m` are metres in the frame's
 //!   vertical datum (AMSL for the default frame), missing meaning unbounded, and its

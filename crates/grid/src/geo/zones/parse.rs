@@ -173,11 +173,17 @@ fn ed269_volume(vol: &Value, at: &str, ctx: &mut Ctx) -> Result<Volume> {
             reference,
         }))
     };
-    let lower = limit("lowerLimit", "lowerVerticalReference")?.or(Some(Limit {
-        value_m: 0.0,
-        reference: VerticalReference::Agl,
-    }));
+    let lower = limit("lowerLimit", "lowerVerticalReference")?;
     let upper = limit("upperLimit", "upperVerticalReference")?;
+    if let (Some(l), Some(u)) = (lower, upper)
+        && l.reference == u.reference
+        && l.value_m > u.value_m
+    {
+        return Err(ctx.bad(
+            &format!("{at}.lowerLimit"),
+            format!("{} m is above the upperLimit {} m", l.value_m, u.value_m),
+        ));
+    }
     let hp = format!("{at}.horizontalProjection");
     let proj = vol
         .get("horizontalProjection")

@@ -55,6 +55,11 @@ fn errors_name_the_feature_and_field() {
         (*feature, field.as_str()),
         (2, "geometry[0].horizontalProjection.radius")
     );
+    let text = ED269.replace("\"upperLimit\": 30,", "\"upperLimit\": -1,");
+    assert!(matches!(
+        Zones::from_json_str(&text, "t"),
+        Err(GeoError::BadZone { feature: 0, ref field, .. }) if field == "geometry[0].lowerLimit"
+    ));
     let text = ED269.replace("\"FT\"", "\"YD\"");
     assert!(matches!(
         Zones::from_json_str(&text, "t"),
