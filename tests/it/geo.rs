@@ -134,7 +134,7 @@ fn fly_keeps_out_of_zones_unless_authorised() {
     let zones = zones_file(&dir);
     let run = |extra: &[&str]| {
         let mut args = vec![
-            "fly",
+            "compare",
             "--map",
             text(&map),
             "--resolution",

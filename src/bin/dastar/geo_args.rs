@@ -1,4 +1,4 @@
-//! Geographic options of `dastar fly`: a DEM with height rules and geographical zones built
+//! Geographic options of `dastar compare`: a DEM with height rules and geographical zones built
 //! into the map, and the mission export of the DA* result.
 
 use std::path::{Path, PathBuf};
