@@ -20,8 +20,8 @@ from __future__ import annotations
 import ast
 import atexit
 import functools
-import json
 import inspect
+import json
 import os
 import shutil
 import tempfile
@@ -928,7 +928,18 @@ FUZZ.update(
 )
 
 # Classes without a constructor: calling them must raise TypeError, whatever the arguments.
-for _name in ("PlannedPath", "Waypoints", "Trajectory", "ObstacleWorld", "Certificate", "PipelineResult", "Flight", "FlyResult", "Dem", "Zones"):
+for _name in (
+    "PlannedPath",
+    "Waypoints",
+    "Trajectory",
+    "ObstacleWorld",
+    "Certificate",
+    "PipelineResult",
+    "Flight",
+    "FlyResult",
+    "Dem",
+    "Zones",
+):
     FUZZ[f"{_name}.__new__"] = Spec(positional=3)
 FUZZ["Scan.__new__"] = Spec(positional=3)
 

@@ -126,7 +126,11 @@ def test_blocking_zones_become_exclusion_geofences(tmp_path: Path, run) -> None:
     hole = [[8.54122, 47.37712], [8.54126, 47.37712], [8.54126, 47.37716], [8.54122, 47.37712]]
 
     def zone(identifier: str, restriction: str, projection: dict) -> dict:
-        return {"identifier": identifier, "restriction": restriction, "geometry": [{"uomDimensions": "M", "horizontalProjection": projection}]}
+        return {
+            "identifier": identifier,
+            "restriction": restriction,
+            "geometry": [{"uomDimensions": "M", "horizontalProjection": projection}],
+        }
 
     (tmp_path / "zones.json").write_text(
         json.dumps(

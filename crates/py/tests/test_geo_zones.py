@@ -135,7 +135,11 @@ def test_height_limits_authorisations_and_windows(tmp_path: Path) -> None:
             "geometry": [volume({"type": "Circle", "center": lonlat([(30, 0)])[0], "radius": 5})],
             "applicability": [{"startDateTime": "2026-06-01T08:00:00Z", "endDateTime": "2026-06-01T10:00:00+02:00"}],
         },
-        {"identifier": "C", "restriction": "CONDITIONAL", "geometry": [volume({"type": "Circle", "center": lonlat([(-30, 0)])[0], "radius": 5})]},
+        {
+            "identifier": "C",
+            "restriction": "CONDITIONAL",
+            "geometry": [volume({"type": "Circle", "center": lonlat([(-30, 0)])[0], "radius": 5})],
+        },
     ]
     zones = write_zones(tmp_path / "z.json", features)
     assert zones.identifiers == ["P", "A", "C"]
@@ -177,7 +181,13 @@ def test_geojson_zones_and_agl_over_a_dem(tmp_path: Path) -> None:
         json.dumps(
             {
                 "type": "FeatureCollection",
-                "features": [{"type": "Feature", "properties": {"name": "yard", "lower_m": 415.0, "upper_m": 425.0}, "geometry": {"type": "Polygon", "coordinates": [square]}}],
+                "features": [
+                    {
+                        "type": "Feature",
+                        "properties": {"name": "yard", "lower_m": 415.0, "upper_m": 425.0},
+                        "geometry": {"type": "Polygon", "coordinates": [square]},
+                    }
+                ],
             }
         )
     )
