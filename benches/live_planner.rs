@@ -23,29 +23,13 @@ use dastar::grid::{CellBox, CityConfig, GridIndex, Scene, UnknownSpace, VoxelGri
 use dastar::nalgebra::{Point3, Vector3};
 use dastar::planner::{LivePlanner, PlannerConfig};
 
-const CHANNELS: usize = 64;
-const AZIMUTHS: usize = 1024;
-const RANGE_M: f64 = 50.0;
+#[path = "common/scan.rs"]
+mod scan;
+
+use scan::{RANGE_M, lidar_scan};
+
 const RADIUS_M: f64 = 1.0;
 const RES_M: f64 = 1.0;
-
-/// The 65 536 points of one scan from `origin` in the true `grid`.
-fn scan(grid: &VoxelGrid, origin: Point3<f64>) -> Vec<Point3<f64>> {
-    let mut points = Vec::with_capacity(CHANNELS * AZIMUTHS);
-    for c in 0..CHANNELS {
-        let el = (-25.0 + 40.0 * c as f64 / (CHANNELS - 1) as f64).to_radians();
-        for a in 0..AZIMUTHS {
-            let az = (a as f64 * 360.0 / AZIMUTHS as f64 + 0.37).to_radians();
-            let dir = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-            let hit = grid
-                .cast_ray(origin, origin + dir * RANGE_M)
-                .expect("finite ray");
-            // A return lies just inside the surface it hit.
-            points.push(hit.map_or(origin + dir * 60.0, |h| h.point + dir * 0.01));
-        }
-    }
-    points
-}
 
 /// A street: the first x from the map's middle where the cells from the ground to 15 m are free
 /// for 25 m along x, at the middle's y.
@@ -91,11 +75,11 @@ fn layers(c: &mut Criterion) {
     for back_m in [20.0, 10.0] {
         let origin = street - Vector3::new(back_m, 0.0, 0.0);
         before
-            .insert_scan(origin, &scan(&truth, origin))
+            .insert_scan(origin, &lidar_scan(&truth, origin))
             .expect("finite scan");
     }
     let mut after = before.clone();
-    let points = scan(&truth, street);
+    let points = lidar_scan(&truth, street);
     after.insert_scan(street, &points).expect("finite scan");
     let bx = scan_box(&after, street, &points);
 

@@ -10,11 +10,12 @@ use std::time::Duration;
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use dastar::grid::occupancy::{OccupancyMap, SensorModel};
 use dastar::grid::{CityConfig, Scene};
-use dastar::nalgebra::{Point3, Vector3};
+use dastar::nalgebra::Point3;
 
-const CHANNELS: usize = 64;
-const AZIMUTHS: usize = 1024;
-const RANGE_M: f64 = 50.0;
+#[path = "common/scan.rs"]
+mod scan;
+
+use scan::{RANGE_M, lidar_scan};
 
 /// The scan's origin and its 65 536 points.
 fn city_scan() -> (Point3<f64>, Vec<Point3<f64>>) {
@@ -28,20 +29,7 @@ fn city_scan() -> (Point3<f64>, Vec<Point3<f64>>) {
         .voxelize(0.2)
         .expect("grid fits");
     let origin = Point3::new(100.3, 150.2, 12.1);
-    let mut points = Vec::with_capacity(CHANNELS * AZIMUTHS);
-    for c in 0..CHANNELS {
-        let el = (-25.0 + 40.0 * c as f64 / (CHANNELS - 1) as f64).to_radians();
-        for a in 0..AZIMUTHS {
-            let az = (a as f64 * 360.0 / AZIMUTHS as f64 + 0.37).to_radians();
-            let dir = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-            let hit = grid
-                .cast_ray(origin, origin + dir * RANGE_M)
-                .expect("finite ray");
-            // A return lies just inside the surface it hit.
-            points.push(hit.map_or(origin + dir * 60.0, |h| h.point + dir * 0.01));
-        }
-    }
-    (origin, points)
+    (origin, lidar_scan(&grid, origin))
 }
 
 fn scan_update(c: &mut Criterion) {

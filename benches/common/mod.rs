@@ -1,3 +1,3 @@
-//! Inputs shared by benchmarks and examples.
+//! Inputs shared by benchmarks and examples (`scan.rs` is included by path where only it is needed).
 
 pub mod city;
