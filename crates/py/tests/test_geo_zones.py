@@ -76,6 +76,13 @@ def cell_boxes(g: dastar_rs.VoxelGrid, shrink: float) -> np.ndarray:
     return shapely.box(x0 + shrink, y0 + shrink, x0 + r - shrink, y0 + r - shrink)
 
 
+def meets(squares: np.ndarray, zone: Any) -> np.ndarray:
+    """Which squares intersect the zone: shapely's predicate, on the squares its tree's boxes keep."""
+    hits = np.zeros(squares.shape, dtype=bool)
+    hits.flat[shapely.STRtree(squares.ravel()).query(zone, predicate="intersects")] = True
+    return hits
+
+
 def test_polygon_cells_are_exactly_those_meeting_the_zone(tmp_path: Path) -> None:
     # A concave polygon with a hole, one of its edges 3 km long crossing the grid: its image is
     # curved, so the straight chord between its projected ends would be wrong.
@@ -88,8 +95,8 @@ def test_polygon_cells_are_exactly_those_meeting_the_zone(tmp_path: Path) -> Non
     assert zone.is_valid
     blocked = g.occupancy[:, :, 0]
     assert np.array_equal(blocked, g.occupancy[:, :, 1])
-    touching = shapely.intersects(cell_boxes(g, -TOL_M), zone)
-    meeting = shapely.intersects(cell_boxes(g, TOL_M), zone)
+    touching = meets(cell_boxes(g, -TOL_M), zone)
+    meeting = meets(cell_boxes(g, TOL_M), zone)
     assert not np.any(blocked & ~touching), "a blocked cell's square does not meet the zone"
     assert not np.any(meeting & ~blocked), "a square that meets the zone is free"
     assert 2000 < blocked.sum() < 40000 - 2000
@@ -120,8 +127,8 @@ def test_circle_agrees_with_shapely_and_its_polygons(tmp_path: Path, radius: flo
     assert not np.any(layers["inscribed"] & ~circle) and not np.any(circle & ~layers["circumscribed"])
     disc_in = Point(cx, cy).buffer(radius * (1 - 1e-5), quad_segs=1024)
     disc_out = Point(cx, cy).buffer(radius * (1 + 1e-5) + TOL_M, quad_segs=1024)
-    assert not np.any(shapely.intersects(cell_boxes(base, TOL_M), disc_in) & ~circle), "a cell inside is free"
-    assert not np.any(circle & ~shapely.intersects(cell_boxes(base, -TOL_M), disc_out)), "a cell outside is blocked"
+    assert not np.any(meets(cell_boxes(base, TOL_M), disc_in) & ~circle), "a cell inside is free"
+    assert not np.any(circle & ~meets(cell_boxes(base, -TOL_M), disc_out)), "a cell outside is blocked"
     assert circle.sum() > np.pi * (radius / 0.25) ** 2
 
 
