@@ -42,8 +42,12 @@ check: ## Quick feedback, no Python: rustfmt, clippy and the unit and integratio
 
 test: test-rust test-python test-stubs test-wheel test-slow ## Every Rust and Python test, the slow suites last (installs what it needs)
 
+# The tests build in release with the whole workspace's features, which are exactly those of the
+# Python module's build: the dependencies compile once for both (Cargo.toml says how).
+CARGO_TEST = $(CARGO) test --release --workspace
+
 test-rust: ## Rust unit, property, integration and doc tests (but the slow suites)
-	$(CARGO) test --workspace --exclude dastar-py -- --skip $(SLOW_RUST)
+	$(CARGO_TEST) -- --skip $(SLOW_RUST)
 
 $(VENV)/.core: crates/py/pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -66,7 +70,7 @@ test-stubs: python ## The .pyi stubs against the built module (mypy stubtest)
 	$(PY) -m mypy.stubtest dastar_rs
 
 test-slow: python ## The slow suites: every benchmark map (Rust) and the Ray cluster (Python)
-	$(CARGO) test --test it -- $(SLOW_RUST)
+	$(CARGO_TEST) --test it -- $(SLOW_RUST)
 	$(PY) -m pytest $(SLOW_PYTHON) -q -rs
 
 WHEEL_VENV ?= .venv-wheel
@@ -92,13 +96,13 @@ fmt: ## Format all Rust code
 	$(CARGO) fmt --all
 
 bench: ## Criterion benchmarks (slow; not part of CI)
-	$(CARGO) bench --bench planner
+	$(CARGO) bench --workspace --bench planner
 
 bench-build: ## Build the benchmarks without running them
-	$(CARGO) bench --no-run
+	$(CARGO) bench --workspace --no-run
 
 verify-benchmarks: ## Every 10th scenario of all five voxel benchmark maps (5,000 queries), release build
-	$(CARGO) test --release --test it -- --ignored --nocapture every_tenth
+	$(CARGO_TEST) --test it -- --ignored --nocapture every_tenth
 
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = $(sort $(basename $(notdir $(wildcard fuzz/fuzz_targets/*.rs))))
@@ -112,17 +116,17 @@ fuzz: ## Every fuzz target for FUZZ_SECONDS each (cargo fuzz + libFuzzer; instal
 	done
 
 verify-flight: ## Every follower (all four Table-4 variants) keeps the UAV radius on 100 random scenes, release build
-	$(CARGO) test --release --test it -- --ignored --nocapture every_follower_keeps_the_uav_radius_on_100
+	$(CARGO_TEST) --test it -- --ignored --nocapture every_follower_keeps_the_uav_radius_on_100
 
 verify-city-flights: ## plan_path and fly on 100 random city queries at least 500 m apart (seeds 0-4), release build
-	$(CARGO) test --release --test it -- --ignored --nocapture city_flights_100
+	$(CARGO_TEST) --test it -- --ignored --nocapture city_flights_100
 
 # Real maps people have (docs/maps.md lists them), not part of the repository: a missing file
 # skips its check with one line.
 DASTAR_REAL_MAPS ?= ../realdata
 
 verify-real-maps: python $(VENV)/.oracles ## Real maps: readers against pyoctomap, laspy, pypcd4, trimesh, shapely/pyproj; dastar compare on each; release build
-	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(CARGO) test --release --test it -- --ignored --nocapture --test-threads 1 real_maps::
+	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(CARGO_TEST) --test it -- --ignored --nocapture --test-threads 1 real_maps::
 	DASTAR_REAL_MAPS=$(abspath $(DASTAR_REAL_MAPS)) $(PY) -m pytest $(REAL_PYTHON) -q -rs
 
 ci: lint test bench-build ## What CI runs
