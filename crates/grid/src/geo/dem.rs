@@ -339,13 +339,18 @@ impl Dem {
     /// The smallest and largest height of the surface over the pixel-coordinate box
     /// `[u0, u1] × [v0, v1]`: exact, because a bilinear surface is linear along each grid line
     /// and on each box edge between grid lines, so its extremes over the box lie at the box's
-    /// corners, at the pixel centres inside it, or where its edges cross the grid lines.
+    /// corners, at the pixel centres inside it, or where its edges cross the grid lines. `at`
+    /// gives the query's `(lon, lat)` for an error.
     pub(super) fn range_over_box(
         &self,
         u: [f64; 2],
         v: [f64; 2],
-        at: [f64; 2],
+        at: impl Fn() -> [f64; 2],
     ) -> Result<(f64, f64)> {
+        if let Some(range) = self.range_in_one_patch(u, v) {
+            return Ok(range);
+        }
+        let at = at();
         let (u0, v0) = self.clamp(u[0], v[0], at)?;
         let (u1, v1) = self.clamp(u[1], v[1], at)?;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -361,6 +366,56 @@ impl Dem {
             }
         }
         Ok((lo, hi))
+    }
+
+    /// [`Self::range_over_box`] for a box inside the centres' rectangle and inside one patch of
+    /// four void-free pixels, where the extremes are at the box's corners; `None` for any other.
+    #[inline]
+    fn range_in_one_patch(&self, u: [f64; 2], v: [f64; 2]) -> Option<(f64, f64)> {
+        if !(u[0] >= 0.0 && v[0] >= 0.0) {
+            return None;
+        }
+        // Non-negative, so the casts are the floors.
+        let (c, r) = (u[0] as u32, v[0] as u32);
+        let (cf, rf) = (f64::from(c), f64::from(r));
+        if !(u[1] < cf + 1.0 && v[1] < rf + 1.0) {
+            return None;
+        }
+        let patch = self.patch(c, r)?;
+        let height = |fu: f64, fv: f64| {
+            (1.0 - fu) * (1.0 - fv) * patch[0]
+                + fu * (1.0 - fv) * patch[1]
+                + (1.0 - fu) * fv * patch[2]
+                + fu * fv * patch[3]
+        };
+        let (fu0, fu1, fv0, fv1) = (u[0] - cf, u[1] - cf, v[0] - rf, v[1] - rf);
+        let h = [
+            height(fu0, fv0),
+            height(fu1, fv0),
+            height(fu0, fv1),
+            height(fu1, fv1),
+        ];
+        Some((
+            h[0].min(h[1]).min(h[2]).min(h[3]),
+            h[0].max(h[1]).max(h[2]).max(h[3]),
+        ))
+    }
+
+    /// The heights of pixels `(c, r)`, `(c + 1, r)`, `(c, r + 1)` and `(c + 1, r + 1)`, or `None`
+    /// when they reach past the raster or hold a void.
+    fn patch(&self, c: u32, r: u32) -> Option<[f64; 4]> {
+        if c + 1 >= self.width || r + 1 >= self.height {
+            return None;
+        }
+        let w = self.width as usize;
+        let at = r as usize * w + c as usize;
+        let p = [
+            self.heights[at],
+            self.heights[at + 1],
+            self.heights[at + w],
+            self.heights[at + w + 1],
+        ];
+        (!p.iter().any(|h| h.is_nan())).then(|| p.map(f64::from))
     }
 
     /// The DEM's extent for messages.

@@ -180,16 +180,16 @@ pub fn add_terrain(
     rules: &AltitudeRules,
 ) -> Result<TerrainReport> {
     rules.validate()?;
-    let [nx, ny, nz] = grid.dims();
+    let ColumnGround {
+        ranges: ground,
+        lattice_error_px,
+    } = column_ground(grid, frame, dem)?;
+    let [nx, _, nz] = grid.dims();
     let (res, origin) = (grid.resolution_m(), grid.origin());
-    let lattice = Lattice::new(frame, dem, [nx, ny], res, [origin.x, origin.y])?;
-    let margin = 2.0 * lattice.error_px + 1e-9;
-    let (nxu, nyu) = (nx as usize, ny as usize);
-    let mut bottom = vec![0u32; nxu * nyu];
-    let mut top = vec![nz; nxu * nyu];
-    let mut ground_k = vec![0u32; nxu * nyu];
-    let mut lows = vec![f64::INFINITY; nyu];
-    let mut highs = vec![f64::NEG_INFINITY; nyu];
+    let nxu = nx as usize;
+    let mut bottom = vec![0u32; ground.len()];
+    let mut top = vec![nz; ground.len()];
+    let mut ground_k = vec![0u32; ground.len()];
     let level = |z: f64| (z - origin.z) / res;
     let up = |z: f64| {
         (level(z) - BOUNDARY_TOLERANCE)
@@ -202,29 +202,18 @@ pub fn add_terrain(
             .clamp(0.0, f64::from(nz)) as u32
     };
     let exempt_r2 = rules.exempt_radius_m * rules.exempt_radius_m;
-    let rows: Vec<Result<()>> = bottom
+    bottom
         .par_chunks_mut(nxu)
         .zip(top.par_chunks_mut(nxu))
         .zip(ground_k.par_chunks_mut(nxu))
-        .zip(lows.par_iter_mut().zip(highs.par_iter_mut()))
+        .zip(ground.par_chunks(nxu))
         .enumerate()
-        .map(|(j, (((bottom, top), ground), (low, high)))| {
+        .for_each(|(j, (((bottom, top), ground_k), ground))| {
             let y0 = origin.y + j as f64 * res;
-            // The row's corners, each projected once for the two columns that share it.
-            let south: Vec<[f64; 2]> = (0..=nxu).map(|i| lattice.at(i, j)).collect();
-            let north: Vec<[f64; 2]> = (0..=nxu).map(|i| lattice.at(i, j + 1)).collect();
-            for i in 0..nxu {
-                let corners = [south[i], south[i + 1], north[i], north[i + 1]];
-                let u = span(corners.iter().map(|c| c[0]), margin);
-                let v = span(corners.iter().map(|c| c[1]), margin);
+            for (i, &[g_lo, g_hi]) in ground.iter().enumerate() {
                 let x0 = origin.x + i as f64 * res;
-                let at = lattice.lonlat_hint(x0, y0);
-                let (g_lo, g_hi) = dem.range_over_box(u, v, at)?;
-                let (g_lo, g_hi) = (g_lo - frame.alt_m(), g_hi - frame.alt_m());
-                *low = low.min(g_lo);
-                *high = high.max(g_hi);
                 let kg = up(g_hi);
-                ground[i] = kg;
+                ground_k[i] = kg;
                 let exempt = rules.exempt_xy_m.iter().any(|p| {
                     let dx = (p[0] - p[0].clamp(x0, x0 + res)).abs();
                     let dy = (p[1] - p[1].clamp(y0, y0 + res)).abs();
@@ -239,14 +228,14 @@ pub fn add_terrain(
                     top[i] = down(g_lo + ceiling);
                 }
             }
-            Ok(())
-        })
-        .collect();
-    rows.into_iter().collect::<Result<()>>()?;
+        });
     let mut report = TerrainReport {
-        ground_min_m: lows.iter().copied().fold(f64::INFINITY, f64::min),
-        ground_max_m: highs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        lattice_error_px: lattice.error_px,
+        ground_min_m: ground.iter().map(|g| g[0]).fold(f64::INFINITY, f64::min),
+        ground_max_m: ground
+            .iter()
+            .map(|g| g[1])
+            .fold(f64::NEG_INFINITY, f64::max),
+        lattice_error_px,
         ..TerrainReport::default()
     };
     for ((&b, &t), &g) in bottom.iter().zip(&top).zip(&ground_k) {
@@ -259,50 +248,61 @@ pub fn add_terrain(
     Ok(report)
 }
 
-/// The lowest and highest ground, local `z` metres, over the square of every column of `grid`
-/// (row-major, `j * nx + i`), found as [`add_terrain`] finds them.
+/// The lowest and highest ground, local `z` metres, over the square of every column of a grid,
+/// found as [`add_terrain`] finds them.
+pub(super) struct ColumnGround {
+    /// `[lowest, highest]` per column, row-major (`j * nx + i`).
+    pub ranges: Vec<[f64; 2]>,
+    /// The largest error of the interpolated corner positions, DEM pixels (already added to every
+    /// column's footprint).
+    pub lattice_error_px: f64,
+}
+
+/// The ground under every column of `grid`: each column's square is projected through its four
+/// corners into DEM pixels, widened by the projection's interpolation error, and the bilinear
+/// surface's exact range over that box is taken.
 ///
 /// # Errors
 /// As [`add_terrain`].
-pub(super) fn column_ground(
-    grid: &VoxelGrid,
-    frame: &GeoFrame,
-    dem: &Dem,
-) -> Result<Vec<[f64; 2]>> {
+pub(super) fn column_ground(grid: &VoxelGrid, frame: &GeoFrame, dem: &Dem) -> Result<ColumnGround> {
     let [nx, ny, _] = grid.dims();
     let (res, origin) = (grid.resolution_m(), grid.origin());
     let lattice = Lattice::new(frame, dem, [nx, ny], res, [origin.x, origin.y])?;
     let margin = 2.0 * lattice.error_px + 1e-9;
     let nxu = nx as usize;
-    let mut out = vec![[0.0; 2]; nxu * ny as usize];
-    let rows: Vec<Result<()>> = out
+    let mut ranges = vec![[0.0; 2]; nxu * ny as usize];
+    let rows: Vec<Result<()>> = ranges
         .par_chunks_mut(nxu)
         .enumerate()
         .map(|(j, row)| {
-            let y0 = origin.y + j as f64 * res;
+            // The row's corners, each projected once for the two columns that share it.
+            let (mut south, mut north) = (vec![[0.0; 2]; nxu + 1], vec![[0.0; 2]; nxu + 1]);
+            lattice.row(j, &mut south);
+            lattice.row(j + 1, &mut north);
             for (i, cell) in row.iter_mut().enumerate() {
-                let corners = [
-                    lattice.at(i, j),
-                    lattice.at(i + 1, j),
-                    lattice.at(i, j + 1),
-                    lattice.at(i + 1, j + 1),
-                ];
+                let corners = [south[i], south[i + 1], north[i], north[i + 1]];
                 let u = span(corners.iter().map(|c| c[0]), margin);
                 let v = span(corners.iter().map(|c| c[1]), margin);
-                let at = lattice.lonlat_hint(origin.x + i as f64 * res, y0);
-                let (lo, hi) = dem.range_over_box(u, v, at)?;
+                let (lo, hi) = dem.range_over_box(u, v, || {
+                    lattice.lonlat_hint(origin.x + i as f64 * res, origin.y + j as f64 * res)
+                })?;
                 *cell = [lo - frame.alt_m(), hi - frame.alt_m()];
             }
             Ok(())
         })
         .collect();
     rows.into_iter().collect::<Result<()>>()?;
-    Ok(out)
+    Ok(ColumnGround {
+        ranges,
+        lattice_error_px: lattice.error_px,
+    })
 }
 
 /// Marks occupied, in every column `c`, the cells below `bottom[c]` and from `top[c]` up: layers
 /// every column blocks are filled whole, layers no column blocks are skipped, and the others are
-/// built 64 cells at a time, layer by layer in parallel.
+/// built 64 columns at a time, layer by layer in parallel. Terrain is smooth, so within most
+/// runs of 64 columns a layer is blocked in all or in none of them, which the runs' ranges of
+/// `bottom` and `top` tell without looking at each column.
 fn mark_columns(grid: &mut VoxelGrid, bottom: &[u32], top: &[u32]) {
     let [nx, ny, nz] = grid.dims();
     let layer = nx as usize * ny as usize;
@@ -314,17 +314,32 @@ fn mark_columns(grid: &mut VoxelGrid, bottom: &[u32], top: &[u32]) {
     for k in (0..nz).filter(|&k| every(k)) {
         grid.fill_flat_range(k as usize * layer, layer, true);
     }
+    // Per run of 64 columns: the range of `bottom`, the range of `top`, and the run's cells.
+    let runs: Vec<([u32; 4], &[u32], &[u32])> = bottom
+        .chunks(64)
+        .zip(top.chunks(64))
+        .map(|(b, t)| {
+            let ((b0, b1), (t0, t1)) = (min_max(b), min_max(t));
+            ([b0, b1, t0, t1], b, t)
+        })
+        .collect();
     let words: Vec<Vec<u64>> = mixed
         .par_iter()
         .map(|&k| {
-            let mut bits = vec![0u64; layer.div_ceil(64)];
-            for (w, chunk) in bits.iter_mut().zip(bottom.chunks(64).zip(top.chunks(64))) {
-                let (b, t) = chunk;
-                for (n, (&b, &t)) in b.iter().zip(t).enumerate() {
-                    *w |= u64::from(k < b || k >= t) << n;
-                }
-            }
-            bits
+            runs.iter()
+                .map(|&([b0, b1, t0, t1], b, t)| {
+                    if k < b0 || k >= t1 {
+                        u64::MAX >> (64 - b.len())
+                    } else if k >= b1 && k < t0 {
+                        0
+                    } else {
+                        b.iter()
+                            .zip(t)
+                            .enumerate()
+                            .fold(0, |w, (n, (&b, &t))| w | u64::from(k < b || k >= t) << n)
+                    }
+                })
+                .collect()
         })
         .collect();
     for (&k, bits) in mixed.iter().zip(&words) {
@@ -437,13 +452,52 @@ impl Lattice {
         Ok(lattice)
     }
 
-    /// Pixel coordinates of corner `(i, j)` (`i ≤ nx`, `j ≤ ny`).
-    #[inline]
-    fn at(&self, i: usize, j: usize) -> [f64; 2] {
+    /// Pixel coordinates of the corners `(0..=nx, j)` into `out` (`j ≤ ny`): bilinear in the
+    /// lattice, as [`Self::interpolate`], with each lattice cell's ends found once per row.
+    fn row(&self, j: usize, out: &mut [[f64; 2]]) {
         if self.stride == 1 {
-            return self.uv[j * self.nodes_x + i];
+            out.copy_from_slice(&self.uv[j * self.nodes_x..(j + 1) * self.nodes_x]);
+            return;
         }
-        self.interpolate(i as f64, j as f64)
+        let nodes_y = self.uv.len() / self.nodes_x;
+        let b = (j / self.stride).min(nodes_y.saturating_sub(2));
+        let b1 = (b + 1).min(nodes_y - 1);
+        let (y0, y1) = (b * self.stride, (b1 * self.stride).min(self.corners[1] - 1));
+        let fv = if y1 > y0 {
+            (j - y0) as f64 / (y1 - y0) as f64
+        } else {
+            0.0
+        };
+        // The lattice's column of nodes `a`, interpolated to this row.
+        let node = |a: usize| {
+            let (p0, p1) = (
+                self.uv[b * self.nodes_x + a],
+                self.uv[b1 * self.nodes_x + a],
+            );
+            [
+                (1.0 - fv) * p0[0] + fv * p1[0],
+                (1.0 - fv) * p0[1] + fv * p1[1],
+            ]
+        };
+        let last_a = self.nodes_x.saturating_sub(2);
+        let mut a = usize::MAX;
+        let (mut x0, mut span, mut p0, mut p1) = (0, 1.0, [0.0; 2], [0.0; 2]);
+        for (i, corner) in out.iter_mut().enumerate() {
+            let segment = (i / self.stride).min(last_a);
+            if segment != a {
+                a = segment;
+                let a1 = (a + 1).min(self.nodes_x - 1);
+                x0 = a * self.stride;
+                let x1 = (a1 * self.stride).min(self.corners[0] - 1);
+                span = if x1 > x0 { (x1 - x0) as f64 } else { 1.0 };
+                (p0, p1) = (node(a), node(a1));
+            }
+            let fu = (i - x0) as f64 / span;
+            *corner = [
+                (1.0 - fu) * p0[0] + fu * p1[0],
+                (1.0 - fu) * p0[1] + fu * p1[1],
+            ];
+        }
     }
 
     /// Pixel coordinates at fractional corner indices, bilinear in the lattice.

@@ -387,3 +387,37 @@ fn terrain_beyond_the_dem_is_an_error() {
         })
     ));
 }
+
+#[test]
+fn column_ground_is_the_exact_range_of_the_surface_over_each_square() {
+    let (dem, frame) = hills();
+    let (res, origin) = (2.5, Point3::new(-180.0, -170.0, 20.0));
+    let grid = VoxelGrid::new([150, 140, 4], res, origin).unwrap();
+    let ground = super::terrain::column_ground(&grid, &frame, &dem).unwrap();
+    let [nx, ny, _] = grid.dims();
+    // The surface rises at most about 0.35 m per metre, so between samples 0.31 m apart it
+    // strays from them by well under 0.15 m.
+    let (steps, tol) = (8, 0.15);
+    for j in (0..ny).step_by(7) {
+        for i in (0..nx).step_by(5) {
+            let [lo, hi] = ground.ranges[(j * nx + i) as usize];
+            let (mut seen_lo, mut seen_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for a in 0..=steps {
+                for b in 0..=steps {
+                    let x = origin.x + (f64::from(i) + f64::from(a) / f64::from(steps)) * res;
+                    let y = origin.y + (f64::from(j) + f64::from(b) / f64::from(steps)) * res;
+                    let g = ground_z(&frame, &dem, x, y).unwrap();
+                    (seen_lo, seen_hi) = (seen_lo.min(g), seen_hi.max(g));
+                }
+            }
+            assert!(
+                lo <= seen_lo + 1e-9 && hi >= seen_hi - 1e-9,
+                "column {i} {j}: [{lo}, {hi}] misses [{seen_lo}, {seen_hi}]"
+            );
+            assert!(
+                lo >= seen_lo - tol && hi <= seen_hi + tol,
+                "column {i} {j}: [{lo}, {hi}] is wider than [{seen_lo}, {seen_hi}]"
+            );
+        }
+    }
+}

@@ -112,7 +112,7 @@ pub fn add_zones(
                 .any(|l| l.reference == VerticalReference::Agl);
             if agl && ground.is_none() {
                 let dem = dem.expect("AGL limits were checked to come with a DEM");
-                ground = Some(column_ground(grid, frame, dem)?);
+                ground = Some(column_ground(grid, frame, dem)?.ranges);
             }
             mark(grid, frame, volume, &runs, ground.as_deref());
         }
