@@ -29,19 +29,32 @@ pub struct LasSummary {
 /// # Errors
 /// As [`for_each_point`], and [`PointCloudError::Units`] for a CRS whose unit is unknown.
 pub fn summary(path: &Path, units: Units) -> Result<LasSummary, PointCloudError> {
+    open_with_summary(path, units).map(|(_, summary)| summary)
+}
+
+/// Opens the LAS file at `path` as [`summary`] does, and keeps the reader at the first point for
+/// [`for_each_point_of`], so a file is opened and its header parsed once.
+///
+/// # Errors
+/// As [`summary`].
+pub fn open_with_summary(
+    path: &Path,
+    units: Units,
+) -> Result<(las::Reader, LasSummary), PointCloudError> {
     let reader = open(path)?;
     let header = reader.header();
     let units = las_units(header, units)?;
     let b = header.bounds();
     let scale = [units.horizontal_m, units.horizontal_m, units.vertical_m];
-    Ok(LasSummary {
+    let summary = LasSummary {
         count: header.number_of_points(),
         bounds_m: (
             [b.min.x * scale[0], b.min.y * scale[1], b.min.z * scale[2]],
             [b.max.x * scale[0], b.max.y * scale[1], b.max.z * scale[2]],
         ),
         units,
-    })
+    };
+    Ok((reader, summary))
 }
 
 /// Opens `path` with the `las` crate after [`check_header_sizes`], and refuses a point count
@@ -79,7 +92,18 @@ pub fn for_each_point(
     metres: [f64; 3],
     visit: &mut dyn FnMut([f64; 3]),
 ) -> Result<(), PointCloudError> {
-    let mut reader = open(path)?;
+    for_each_point_of(open(path)?, metres, visit)
+}
+
+/// [`for_each_point`] on a reader from [`open_with_summary`], from its first point.
+///
+/// # Errors
+/// As [`for_each_point`].
+pub fn for_each_point_of(
+    mut reader: las::Reader,
+    metres: [f64; 3],
+    visit: &mut dyn FnMut([f64; 3]),
+) -> Result<(), PointCloudError> {
     let count = reader.header().number_of_points();
     let mut batch = las::PointDataBuilder::new()
         .for_header(reader.header())

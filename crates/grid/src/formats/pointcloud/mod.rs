@@ -187,10 +187,15 @@ pub fn read_point_cloud(
         options.headroom_m = Some(options.headroom_for(format));
     }
     if format == MapFormat::Las {
-        let summary = las::summary(path, options.units).map_err(wrap)?;
+        let (reader, summary) = las::open_with_summary(path, options.units).map_err(wrap)?;
         let u = &summary.units;
         let metres = [u.horizontal_m, u.horizontal_m, u.vertical_m];
-        let mut source = |visit: &mut dyn FnMut([f64; 3])| las::for_each_point(path, metres, visit);
+        // The first pass reads on from the header already parsed; a second one reopens.
+        let mut opened = Some(reader);
+        let mut source = |visit: &mut dyn FnMut([f64; 3])| match opened.take() {
+            Some(reader) => las::for_each_point_of(reader, metres, visit),
+            None => las::for_each_point(path, metres, visit),
+        };
         let header_bounds = if options.bounds().is_none() {
             let (lo, hi) = summary.bounds_m;
             let headroom = options.headroom_m.unwrap_or(0.0);
