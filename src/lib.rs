@@ -26,6 +26,7 @@
 
 mod error;
 pub mod export;
+pub mod fleet;
 pub mod fly;
 pub mod pipeline;
 pub mod plot;

@@ -1,0 +1,70 @@
+//! Many drones, one sky: timed flights, their conflicts, and an airspace that accepts flights
+//! first come, first served with a proof of separation (`docs/design.md`, decision 20).
+//!
+//! - [`Flight`]: a certified reference (a speed profile along a certified curve), a departure
+//!   time and the UAV radius; its position is known at every absolute time, at rest at its start
+//!   before departure and at its goal after arrival ([`Rest`]: on a pad or hovering, for
+//!   [`FleetConfig::hold_s`]).
+//! - [`Separation`]: a cylinder between vehicle centres, 10 m horizontally and 5 m vertically
+//!   by default.
+//! - [`conflicts`]: every interval in which two flights break the separation, with the closest
+//!   approach. Exact: flights are stored as tracks linear in time, on which the horizontal
+//!   distance is a quadratic and the vertical one linear between sample times, so the conflict
+//!   set is solved for, not sampled; the minima are enlarged by each flight's bound on the
+//!   distance between its track and its true reference ([`Flight::deviation_m`]), which makes
+//!   an empty answer a proof for the references too.
+//! - [`Airspace`]: [`request`](Airspace::request) an [`Intent`] and get a [`Reservation`] or a
+//!   [`Refusal`] saying why. A spatio-temporal index (4D chunk boxes hashed by time bucket and
+//!   horizontal cell) keeps each check to the flights nearby.
+//! - [`simulate`]: flies every reservation with the quadrotor model and the trajectory follower
+//!   and measures the flown separations.
+//!
+//! # Routes
+//!
+//! A route climbs vertically from the start to a cruise altitude above every obstacle, flies
+//! straight, and descends onto the goal; the speed profile comes to rest at both corners. The
+//! cruise altitude is chosen by heading (as many sectors of the compass as altitudes), and the
+//! other altitudes are the alternative routes of an intent whose first route has no free slot.
+//! The path generator's smooth city paths take about 2 s each (`docs/performance.md`), which a
+//! thousand flights cannot afford, while straight legs above the roofs are certified with one
+//! sweep.
+//!
+//! ```
+//! use dastar::fleet::{Airspace, FleetConfig, Intent};
+//! use dastar::prelude::*;
+//!
+//! let grid = Scene::city(&CityConfig { size_m: [600.0, 600.0, 80.0], max_height_m: 40.0, ..CityConfig::default() }, 1)?
+//!     .voxelize(1.0)?;
+//! let mut sky = Airspace::new(&grid, FleetConfig::default())?;
+//! // Two flights along the same street, one second apart.
+//! let a = sky.request(&Intent::new(1, Point3::new(5.0, 5.0, 2.0), Point3::new(595.0, 5.0, 2.0), 0.0))?;
+//! let b = sky.request(&Intent::new(2, Point3::new(5.0, 8.0, 2.0), Point3::new(595.0, 8.0, 2.0), 1.0))?;
+//! assert_eq!(a.delay_s, 0.0);
+//! assert!(b.delay_s > 0.0 || b.retime_factor > 1.0 || b.altitude_m != a.altitude_m);
+//! assert!(dastar::fleet::conflicts(&a.flight, &b.flight, &sky.config().separation).is_empty());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod airspace;
+mod config;
+mod conflict;
+mod error;
+mod flight;
+mod index;
+mod route;
+mod scenario;
+mod simulate;
+mod store;
+
+pub use airspace::{Airspace, End, Intent, Refusal, Reservation};
+pub use config::{FleetConfig, MAX_DELAY_STEPS};
+pub use conflict::{ClosestApproach, ConflictInterval, ConflictKind, conflicts, first_conflict};
+pub use error::{FleetError, Result};
+pub use flight::{Flight, Rest, Separation, TRACK_TOLERANCE_M};
+pub use index::CHUNK_S;
+pub use scenario::{RandomIntents, random_intents};
+pub use simulate::{FleetFlight, FlownApproach, simulate};
+pub use store::{FILE_FORMAT, FILE_VERSION};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,265 @@
+//! The airspace file: versioned JSON lines.
+//!
+//! Line 1 is a header `{"format": "dastar-airspace", "version": 1, "config": {…}}` with the
+//! airspace's settings (the cruise altitudes as used). Every further line is one reservation in
+//! acceptance order: its id, priority, route, limits, delay, re-timing, lengths and its flight's
+//! track (times and positions) with the track's deviation bound. Numbers are written in the
+//! shortest form that reads back to the same `f64` and read with `serde_json`'s
+//! `float_roundtrip`, so a loaded airspace holds every reservation bit for bit.
+
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::Path;
+
+use dastar_grid::VoxelGrid;
+use dastar_nurbs::{LimitNorm, SpeedLimits};
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+
+use super::airspace::{Airspace, Reservation};
+use super::config::FleetConfig;
+use super::error::{FleetError, Result};
+use super::flight::{Flight, Rest, Separation};
+
+/// The `format` field of the header.
+pub const FILE_FORMAT: &str = "dastar-airspace";
+
+/// The file version this build writes and reads.
+pub const FILE_VERSION: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct Header {
+    format: String,
+    version: u32,
+    config: ConfigRecord,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ConfigRecord {
+    separation_h_m: f64,
+    separation_v_m: f64,
+    rest: String,
+    hold_s: f64,
+    uav_radius_m: f64,
+    cruise_altitudes_m: Vec<f64>,
+    delay_step_s: f64,
+    max_delay_s: f64,
+    retime_factors: Vec<f64>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct LimitsRecord {
+    v_max_mps: f64,
+    a_max_mps2: f64,
+    samples: usize,
+    max_spacing_m: Option<f64>,
+    euclidean: bool,
+}
+
+#[derive(Serialize, Deserialize)]
+struct FlightRecord {
+    departure_s: f64,
+    arrival_s: f64,
+    radius_m: f64,
+    rest: String,
+    hold_s: f64,
+    deviation_m: f64,
+    max_speed_mps: f64,
+    t_s: Vec<f64>,
+    position: Vec<[f64; 3]>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ReservationRecord {
+    id: u64,
+    priority: i32,
+    route: Vec<[f64; 3]>,
+    altitude_m: f64,
+    limits: LimitsRecord,
+    delay_s: f64,
+    retime_factor: f64,
+    length_m: f64,
+    solo_length_m: f64,
+    solo_duration_s: f64,
+    attempts: usize,
+    flight: FlightRecord,
+}
+
+fn rest_from(name: &str, line: usize) -> Result<Rest> {
+    match name {
+        "pad" => Ok(Rest::Pad),
+        "hover" => Ok(Rest::Hover),
+        other => Err(FleetError::Format {
+            line,
+            reason: format!("rest must be \"pad\" or \"hover\", got {other:?}"),
+        }),
+    }
+}
+
+fn record(r: &Reservation) -> ReservationRecord {
+    let f = &r.flight;
+    let (t_s, position) = f.track();
+    ReservationRecord {
+        id: r.id,
+        priority: r.priority,
+        route: r.route.iter().map(|p| [p.x, p.y, p.z]).collect(),
+        altitude_m: r.altitude_m,
+        limits: LimitsRecord {
+            v_max_mps: r.limits.v_max_mps,
+            a_max_mps2: r.limits.a_max_mps2,
+            samples: r.limits.samples,
+            max_spacing_m: r.limits.max_spacing_m,
+            euclidean: r.limits.bound == LimitNorm::Euclidean,
+        },
+        delay_s: r.delay_s,
+        retime_factor: r.retime_factor,
+        length_m: r.length_m,
+        solo_length_m: r.solo_length_m,
+        solo_duration_s: r.solo_duration_s,
+        attempts: r.attempts,
+        flight: FlightRecord {
+            departure_s: f.departure_s(),
+            arrival_s: f.arrival_s(),
+            radius_m: f.radius_m(),
+            rest: f.rest().name().to_owned(),
+            hold_s: f.hold_s(),
+            deviation_m: f.deviation_m(),
+            max_speed_mps: f.max_speed_mps(),
+            t_s: t_s.to_vec(),
+            position: position.iter().map(|p| [p.x, p.y, p.z]).collect(),
+        },
+    }
+}
+
+fn reservation(r: ReservationRecord, line: usize) -> Result<Reservation> {
+    let f = r.flight;
+    let flight = Flight::from_parts(
+        f.departure_s,
+        f.arrival_s,
+        f.radius_m,
+        rest_from(&f.rest, line)?,
+        f.hold_s,
+        f.t_s,
+        f.position.into_iter().map(Point3::from).collect(),
+        f.deviation_m,
+        f.max_speed_mps,
+    )?;
+    let limits = SpeedLimits {
+        v_max_mps: r.limits.v_max_mps,
+        a_max_mps2: r.limits.a_max_mps2,
+        samples: r.limits.samples,
+        max_spacing_m: r.limits.max_spacing_m,
+        bound: if r.limits.euclidean {
+            LimitNorm::Euclidean
+        } else {
+            LimitNorm::PerAxis
+        },
+    };
+    Ok(Reservation {
+        id: r.id,
+        priority: r.priority,
+        flight,
+        route: r.route.into_iter().map(Point3::from).collect(),
+        altitude_m: r.altitude_m,
+        limits,
+        delay_s: r.delay_s,
+        retime_factor: r.retime_factor,
+        length_m: r.length_m,
+        solo_length_m: r.solo_length_m,
+        solo_duration_s: r.solo_duration_s,
+        attempts: r.attempts,
+    })
+}
+
+impl Airspace {
+    /// Writes the airspace to `path` (see the [file format](self)).
+    ///
+    /// # Errors
+    /// [`FleetError::Io`] when the file cannot be written.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        let mut out = BufWriter::new(std::fs::File::create(path)?);
+        let c = self.config();
+        let header = Header {
+            format: FILE_FORMAT.to_owned(),
+            version: FILE_VERSION,
+            config: ConfigRecord {
+                separation_h_m: c.separation.horizontal_m,
+                separation_v_m: c.separation.vertical_m,
+                rest: c.rest.name().to_owned(),
+                hold_s: c.hold_s,
+                uav_radius_m: c.uav_radius_m,
+                cruise_altitudes_m: self.cruise_altitudes_m().to_vec(),
+                delay_step_s: c.delay_step_s,
+                max_delay_s: c.max_delay_s,
+                retime_factors: c.retime_factors.clone(),
+            },
+        };
+        let io = |e: serde_json::Error| FleetError::Io(e.into());
+        serde_json::to_writer(&mut out, &header).map_err(io)?;
+        out.write_all(b"\n")?;
+        for r in self.reservations() {
+            serde_json::to_writer(&mut out, &record(r)).map_err(io)?;
+            out.write_all(b"\n")?;
+        }
+        out.flush()?;
+        Ok(())
+    }
+
+    /// Reads an airspace written by [`save`](Self::save) over `grid` (the map it was planned
+    /// on; reservations are not re-planned).
+    ///
+    /// # Errors
+    /// [`FleetError::Io`] when the file cannot be read; [`FleetError::Format`] naming the line
+    /// for a wrong format name or version, malformed JSON or a bad field;
+    /// [`FleetError::DuplicateId`] for an id seen twice; as [`Airspace::new`].
+    pub fn load(path: impl AsRef<Path>, grid: &VoxelGrid) -> Result<Self> {
+        let reader = BufReader::new(std::fs::File::open(path)?);
+        let mut lines = reader.lines();
+        let format = |line: usize, e: &dyn std::fmt::Display| FleetError::Format {
+            line,
+            reason: e.to_string(),
+        };
+        let first = lines
+            .next()
+            .ok_or_else(|| format(1, &"the file is empty"))??;
+        let header: Header = serde_json::from_str(&first).map_err(|e| format(1, &e))?;
+        if header.format != FILE_FORMAT || header.version != FILE_VERSION {
+            return Err(format(
+                1,
+                &format!(
+                    "expected format {FILE_FORMAT:?} version {FILE_VERSION}, got {:?} version {}",
+                    header.format, header.version
+                ),
+            ));
+        }
+        let c = header.config;
+        let config = FleetConfig {
+            separation: Separation {
+                horizontal_m: c.separation_h_m,
+                vertical_m: c.separation_v_m,
+            },
+            rest: rest_from(&c.rest, 1)?,
+            hold_s: c.hold_s,
+            uav_radius_m: c.uav_radius_m,
+            cruise_altitudes_m: c.cruise_altitudes_m,
+            delay_step_s: c.delay_step_s,
+            max_delay_s: c.max_delay_s,
+            retime_factors: c.retime_factors,
+        };
+        let mut airspace = Airspace::new(grid, config)?;
+        for (i, line) in lines.enumerate() {
+            let number = i + 2;
+            let line = line?;
+            if line.trim().is_empty() {
+                continue;
+            }
+            let record: ReservationRecord =
+                serde_json::from_str(&line).map_err(|e| format(number, &e))?;
+            let r = reservation(record, number).map_err(|e| match e {
+                FleetError::Format { .. } => e,
+                other => format(number, &other),
+            })?;
+            airspace.insert_unchecked(r)?;
+        }
+        Ok(airspace)
+    }
+}
