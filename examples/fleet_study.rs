@@ -70,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let clock = Instant::now();
     let (pairs, closest) = dense_check(&accepted, &config);
     println!(
-        "independent dense check every {CHECK_DT_S} s: {pairs} pairs near in time and space, smallest normalised separation {closest:.4} (≥ 1 is separated), {:.2} s",
+        "independent dense check every {CHECK_DT_S} s: {pairs} pairs come within the minima's boxes, smallest normalised separation {closest:.4} (≥ 1 is separated), {:.2} s",
         clock.elapsed().as_secs_f64()
     );
 
@@ -132,52 +132,91 @@ fn print_summary(accepted: &[&Reservation]) {
     );
 }
 
+/// Samples per block of the dense check (10 s).
+const BLOCK: usize = 100;
+
+/// One flight sampled every [`CHECK_DT_S`] on the global grid `k·CHECK_DT_S`, with the
+/// bounding box of each block of [`BLOCK`] grid steps.
+struct Samples {
+    first: usize,
+    points: Vec<[f32; 3]>,
+    /// Per block index `k / BLOCK` from `first / BLOCK`: (min, max) corners.
+    blocks: Vec<([f32; 3], [f32; 3])>,
+}
+
+fn sample(r: &Reservation) -> Samples {
+    let (w0, w1) = r.flight.window_s();
+    let first = (w0 / CHECK_DT_S).ceil().max(0.0) as usize;
+    let last = (w1 / CHECK_DT_S).floor().max(0.0) as usize;
+    let points: Vec<[f32; 3]> = (first..=last)
+        .map(|k| {
+            let p = r.flight.position(k as f64 * CHECK_DT_S);
+            [p.x as f32, p.y as f32, p.z as f32]
+        })
+        .collect();
+    let mut blocks = Vec::new();
+    for b in first / BLOCK..=last / BLOCK {
+        let lo = (b * BLOCK).max(first) - first;
+        let hi = ((b + 1) * BLOCK).min(last + 1) - first;
+        let mut bb = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+        for p in &points[lo..hi.max(lo)] {
+            for (a, &v) in p.iter().enumerate() {
+                bb.0[a] = bb.0[a].min(v);
+                bb.1[a] = bb.1[a].max(v);
+            }
+        }
+        blocks.push(bb);
+    }
+    Samples {
+        first,
+        points,
+        blocks,
+    }
+}
+
 /// The smallest normalised separation `max(horizontal / S_h, vertical / S_v)` over every pair
-/// of tracks sampled every [`CHECK_DT_S`] on their common window, and how many pairs were near
+/// of flights sampled every [`CHECK_DT_S`] on their common window (only through
+/// `Flight::position`, not the airspace's solver or index), and how many pairs were near
 /// enough to sample (windows overlapping, horizontal extents within `S_h`).
 fn dense_check(accepted: &[&Reservation], config: &FleetConfig) -> (usize, f64) {
     let sep = config.separation;
-    let extents: Vec<([f64; 4], (f64, f64))> = accepted
-        .iter()
-        .map(|r| {
-            let (t, p) = r.flight.track();
-            let mut b = [
-                f64::INFINITY,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::NEG_INFINITY,
-            ];
-            for q in p {
-                b = [b[0].min(q.x), b[1].min(q.y), b[2].max(q.x), b[3].max(q.y)];
-            }
-            (b, (t[0], t[t.len() - 1]))
-        })
-        .collect();
+    let samples: Vec<Samples> = accepted.par_iter().map(|r| sample(r)).collect();
+    let (sh, sv) = (sep.horizontal_m as f32, sep.vertical_m as f32);
     let results: Vec<(usize, f64)> = (0..accepted.len())
         .into_par_iter()
         .map(|i| {
-            let (bi, wi) = extents[i];
+            let a = &samples[i];
             let mut pairs = 0;
             let mut worst = f64::INFINITY;
-            for j in i + 1..accepted.len() {
-                let (bj, wj) = extents[j];
-                let (t0, t1) = (wi.0.max(wj.0), wi.1.min(wj.1));
-                let near = bi[0] - sep.horizontal_m <= bj[2]
-                    && bj[0] - sep.horizontal_m <= bi[2]
-                    && bi[1] - sep.horizontal_m <= bj[3]
-                    && bj[1] - sep.horizontal_m <= bi[3];
-                if t0 > t1 || !near {
+            for b in &samples[i + 1..] {
+                let start = a.first.max(b.first);
+                let end = (a.first + a.points.len()).min(b.first + b.points.len());
+                if start >= end {
                     continue;
                 }
-                pairs += 1;
-                let (a, b) = (&accepted[i].flight, &accepted[j].flight);
-                let steps = ((t1 - t0) / CHECK_DT_S).ceil() as usize;
-                for k in 0..=steps {
-                    let t = (t0 + k as f64 * CHECK_DT_S).min(t1);
-                    let d = b.position(t) - a.position(t);
-                    let s = (d.xy().norm() / sep.horizontal_m).max(d.z.abs() / sep.vertical_m);
-                    worst = worst.min(s);
+                let mut near = false;
+                for block in start / BLOCK..=(end - 1) / BLOCK {
+                    let (ba, bb) = (
+                        &a.blocks[block - a.first / BLOCK],
+                        &b.blocks[block - b.first / BLOCK],
+                    );
+                    let close = (0..2).all(|k| ba.0[k] - sh <= bb.1[k] && bb.0[k] - sh <= ba.1[k])
+                        && ba.0[2] - sv <= bb.1[2]
+                        && bb.0[2] - sv <= ba.1[2];
+                    if !close {
+                        continue;
+                    }
+                    near = true;
+                    let lo = (block * BLOCK).max(start);
+                    let hi = ((block + 1) * BLOCK).min(end);
+                    for k in lo..hi {
+                        let (p, q) = (a.points[k - a.first], b.points[k - b.first]);
+                        let dh = f64::from((p[0] - q[0]).hypot(p[1] - q[1]));
+                        let dv = f64::from((p[2] - q[2]).abs());
+                        worst = worst.min((dh / sep.horizontal_m).max(dv / sep.vertical_m));
+                    }
                 }
+                pairs += usize::from(near);
             }
             (pairs, worst)
         })

@@ -303,6 +303,28 @@ impl Airspace {
             .collect()
     }
 
+    /// The flight the intent would fly as asked: its first route, departing at the earliest
+    /// departure, checked against nothing (the solo plan that delays and extra distance are
+    /// measured against).
+    ///
+    /// # Errors
+    /// A [`Refusal`] for an invalid intent or when it has no route.
+    pub fn as_asked(&self, intent: &Intent) -> Result<Flight, Refusal> {
+        let planned = self.plan(intent)?;
+        let cfg = &self.config;
+        Flight::from_trajectory(
+            &planned.routes[0].trajectory,
+            intent.earliest_departure_s,
+            cfg.uav_radius_m,
+            cfg.rest,
+            cfg.hold_s,
+        )
+        .map_err(|source| Refusal::Invalid {
+            id: intent.id,
+            source,
+        })
+    }
+
     /// Removes the reservation with this id and returns it.
     ///
     /// # Errors

@@ -15,6 +15,7 @@ mod alloc;
 mod benchmarks;
 mod cli;
 mod determinism;
+mod fleet;
 mod flight_safety;
 mod fly;
 mod geo;
