@@ -2,13 +2,17 @@
 //! as one batch, then checked pair by pair by dense sampling, independently of the airspace's
 //! own conflict solver.
 //!
-//! `cargo run --release --example fleet_study -- [intents] [seed] [window_min] [sim]`
-//! (defaults 1000 0 30; a fourth argument `sim` also flies every reservation).
+//! `cargo run --release --example fleet_study -- [intents] [seed] [window_min] [flags...]`
+//! (defaults 1000 0 30). Flags: `sim` also flies every reservation (100 Hz, calm); `wind` flies
+//! them in 3 m/s steady wind with 1 m/s RMS gusts; `pipeline=N` times the path generator
+//! (`Pipeline::run`, smooth DA* paths) on the first N intents, for comparison with the cruise
+//! routes the airspace uses.
 
 use std::time::Instant;
 
 use dastar::fleet::{Airspace, FleetConfig, RandomIntents, Refusal, Reservation, random_intents};
 use dastar::prelude::*;
+use dastar::quadsim::WindConfig;
 use rayon::prelude::*;
 
 /// Step of the independent dense check, s: at 5 m/s each, two tracks move at most 1 m
@@ -20,7 +24,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let count: usize = args.next().map_or(Ok(1000), |a| a.parse())?;
     let seed: u64 = args.next().map_or(Ok(0), |a| a.parse())?;
     let window_min: f64 = args.next().map_or(Ok(30.0), |a| a.parse())?;
-    let fly = args.next().is_some_and(|a| a == "sim");
+    let flags: Vec<String> = args.collect();
+    let wind = flags.iter().any(|a| a == "wind");
+    let fly = wind || flags.iter().any(|a| a == "sim");
+    let pipeline_runs: usize = flags
+        .iter()
+        .find_map(|a| a.strip_prefix("pipeline="))
+        .map_or(Ok(0), str::parse)?;
 
     let clock = Instant::now();
     let city = CityConfig {
@@ -50,6 +60,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         t_sky.as_secs_f64()
     );
 
+    if pipeline_runs > 0 {
+        time_path_generator(&grid, &intents[..pipeline_runs.min(intents.len())]);
+    }
     let clock = Instant::now();
     let answers = sky.request_many(&intents);
     let t_batch = clock.elapsed();
@@ -79,6 +92,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let sim = SimConfig {
             dt_s: 0.01,
             log_every: 1,
+            wind: if wind {
+                WindConfig {
+                    steady_mps: nalgebra::Vector3::new(3.0, 0.0, 0.0),
+                    gust_rms_mps: 1.0,
+                    ..WindConfig::default()
+                }
+            } else {
+                WindConfig::default()
+            },
             ..SimConfig::default()
         };
         let report = dastar::fleet::simulate(&sky, &sim)?;
@@ -94,6 +116,40 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     Ok(())
+}
+
+/// Times the path generator (every stage, smooth DA* paths at street level) on `intents`.
+fn time_path_generator(grid: &VoxelGrid, intents: &[dastar::fleet::Intent]) {
+    let clock = Instant::now();
+    let Ok(mut pipeline) =
+        dastar::pipeline::Pipeline::from_grid(grid, dastar::pipeline::PipelineConfig::default())
+    else {
+        println!("path generator: could not be built on this map");
+        return;
+    };
+    println!(
+        "path generator built in {:.2} s",
+        clock.elapsed().as_secs_f64()
+    );
+    for i in intents {
+        let clock = Instant::now();
+        match pipeline.run(i.start, i.goal) {
+            Ok(r) => println!(
+                "path generator, intent {}: {:.2} s ({} form, {:.0} m, flight {:.0} s; search {:.3} s)",
+                i.id,
+                clock.elapsed().as_secs_f64(),
+                r.form.name(),
+                r.curve.arc_length(),
+                r.trajectory.duration_s(),
+                r.timings.plan.as_secs_f64()
+            ),
+            Err(e) => println!(
+                "path generator, intent {}: {:.2} s, {e}",
+                i.id,
+                clock.elapsed().as_secs_f64()
+            ),
+        }
+    }
 }
 
 /// Delays, extra distance and how each reservation was found.
