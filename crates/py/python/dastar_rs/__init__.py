@@ -37,6 +37,10 @@ parameters on a process pool or a Ray cluster (``pip install 'dastar-rs[ray]'``)
 :mod:`dastar_rs.plot` draws runs, speed profiles and studies with matplotlib
 (``pip install 'dastar-rs[plot]'``).
 
+Many drones share one sky through an :class:`Airspace`: ``request`` an :class:`Intent` and get
+a :class:`Reservation` proved separated from every flight accepted before it, or a
+:class:`RefusedError` whose ``reason`` says why.
+
 A planner returns a :class:`PlannedPath`. Its old name ``Path``, which clashes with
 :class:`pathlib.Path`, still works for one release and warns (``DeprecationWarning``).
 """
@@ -45,6 +49,7 @@ import warnings
 from typing import Any
 
 from dastar_rs._dastar_rs import (
+    Airspace,
     BudgetExhaustedError,
     Certificate,
     CertificationError,
@@ -55,6 +60,7 @@ from dastar_rs._dastar_rs import (
     FlyResult,
     GeoFrame,
     GuidanceModel,
+    Intent,
     InvalidInputError,
     Lidar,
     LivePlanner,
@@ -68,6 +74,8 @@ from dastar_rs._dastar_rs import (
     PipelineResult,
     PlannedPath,
     Planner,
+    RefusedError,
+    Reservation,
     Scan,
     Scene,
     SceneGenerationError,
@@ -78,6 +86,7 @@ from dastar_rs._dastar_rs import (
     __version__,
     add_terrain,
     add_zones,
+    conflicts,
     export_mission,
     fly,
     plan_path,
@@ -88,6 +97,7 @@ from dastar_rs._dastar_rs import (
 )
 
 __all__ = [
+    "Airspace",
     "BudgetExhaustedError",
     "Certificate",
     "CertificationError",
@@ -98,6 +108,7 @@ __all__ = [
     "FlyResult",
     "GeoFrame",
     "GuidanceModel",
+    "Intent",
     "InvalidInputError",
     "Lidar",
     "LivePlanner",
@@ -111,6 +122,8 @@ __all__ = [
     "PipelineResult",
     "PlannedPath",
     "Planner",
+    "RefusedError",
+    "Reservation",
     "Scan",
     "Scene",
     "SceneGenerationError",
@@ -121,6 +134,7 @@ __all__ = [
     "__version__",
     "add_terrain",
     "add_zones",
+    "conflicts",
     "export_mission",
     "fly",
     "plan_path",

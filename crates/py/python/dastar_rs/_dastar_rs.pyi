@@ -15,6 +15,7 @@ from typing_extensions import Unpack
 
 __version__: str
 __all__ = [
+    "Airspace",
     "BudgetExhaustedError",
     "Certificate",
     "CertificationError",
@@ -25,6 +26,7 @@ __all__ = [
     "FlyResult",
     "GeoFrame",
     "GuidanceModel",
+    "Intent",
     "InvalidInputError",
     "Lidar",
     "LivePlanner",
@@ -38,6 +40,8 @@ __all__ = [
     "PipelineResult",
     "PlannedPath",
     "Planner",
+    "RefusedError",
+    "Reservation",
     "Scan",
     "Scene",
     "SceneGenerationError",
@@ -48,6 +52,7 @@ __all__ = [
     "__version__",
     "add_terrain",
     "add_zones",
+    "conflicts",
     "export_mission",
     "fly",
     "plan_path",
@@ -1819,6 +1824,198 @@ def export_mission(
             smallest budget that holds the route); ``terrain`` without a DEM.
         CertificationError: a leg between two curve samples touches an obstacle.
     """
+
+@final
+class Intent:
+    """A request for a flight: ``id``, ``start`` and ``goal`` (m), the earliest departure and an
+    optional latest arrival (s, absolute), the vehicle's limits and a priority (carried into the
+    reservation; requests are served in the order they arrive, whatever their priority)."""
+
+    def __new__(
+        cls,
+        id: int,
+        start: Sequence[float],
+        goal: Sequence[float],
+        earliest_departure_s: float,
+        latest_arrival_s: Optional[float] = None,
+        *,
+        v_max_mps: float = 5.0,
+        a_max_mps2: float = 2.0,
+        priority: int = 0,
+    ) -> Intent: ...
+    @property
+    def id(self) -> int:
+        """The intent's id."""
+    @property
+    def start(self) -> tuple[float, float, float]:
+        """The start, m."""
+    @property
+    def goal(self) -> tuple[float, float, float]:
+        """The goal, m."""
+    @property
+    def earliest_departure_s(self) -> float:
+        """The earliest departure, s."""
+    @property
+    def latest_arrival_s(self) -> Optional[float]:
+        """The latest arrival, s, or None (departure at most ``max_delay_s`` late)."""
+    @property
+    def v_max_mps(self) -> float:
+        """The speed limit, m/s."""
+    @property
+    def a_max_mps2(self) -> float:
+        """The acceleration limit, m/s²."""
+    @property
+    def priority(self) -> int:
+        """The priority."""
+
+@final
+class Reservation:
+    """An accepted flight: a timed reference along straight legs (vertical climb, cruise,
+    vertical descent), at rest at its start before departure and at its goal after arrival."""
+
+    @property
+    def id(self) -> int:
+        """The intent's id."""
+    @property
+    def departure_s(self) -> float:
+        """Departure time, s."""
+    @property
+    def arrival_s(self) -> float:
+        """Arrival time, s."""
+    @property
+    def delay_s(self) -> float:
+        """Departure minus the earliest departure asked for, s."""
+    @property
+    def retime_factor(self) -> float:
+        """How many times slower than its time-optimal profile it flies (1: not re-timed)."""
+    @property
+    def altitude_m(self) -> float:
+        """Its cruise altitude, m."""
+    @property
+    def length_m(self) -> float:
+        """Length of its legs, m."""
+    @property
+    def solo_length_m(self) -> float:
+        """Length of the route it would have flown alone, m."""
+    @property
+    def max_speed_mps(self) -> float:
+        """Largest speed of its reference, m/s."""
+    @property
+    def route(self) -> npt.NDArray[np.float64]:
+        """The legs' ends as an ``(M, 3)`` array: start, corners, goal."""
+    def position(self, t_s: Union[float, npt.ArrayLike]) -> npt.NDArray[np.float64]:
+        """Positions at absolute times ``t_s`` (any shape; a last axis of 3 is added): the start
+        before departure and the goal after arrival."""
+    def sample(self, dt_s: float) -> npt.NDArray[np.float64]:
+        """Rows ``t, x, y, z`` every ``dt_s`` from departure, the arrival included: ``(N, 4)``."""
+
+# One conflict interval and its closest approach (the least horizontal distance in it).
+_ConflictDict = TypedDict(
+    "_ConflictDict",
+    {
+        "start_s": float,
+        "end_s": float,
+        "kind": Literal["air", "pad"],
+        "t_s": float,
+        "a": tuple[float, float, float],
+        "b": tuple[float, float, float],
+        "horizontal_m": float,
+        "vertical_m": float,
+    },
+)
+
+def conflicts(a: Reservation, b: Reservation, *, separation_h_m: float = 10.0, separation_v_m: float = 5.0) -> list[_ConflictDict]:
+    """Every interval in which ``a`` and ``b`` are closer than ``separation_h_m`` horizontally
+    and ``separation_v_m`` vertically (minima enlarged by both tracks' deviation bounds). Exact:
+    an empty list proves they keep the separation at every instant."""
+
+@final
+class Airspace:
+    """The shared sky over one map (raw occupancy, no safety zone). Flights are accepted first
+    come, first served, each proved separated from every flight accepted before it. Routes climb
+    vertically to a cruise altitude above the obstacles (chosen by heading; the others are the
+    alternatives), fly straight and descend; the slots tried are: as asked, delayed in
+    ``delay_step_s`` steps up to ``max_delay_s``, re-timed by each of ``retime_factors``, then the
+    other cruise altitudes."""
+
+    def __new__(
+        cls,
+        grid: VoxelGrid,
+        *,
+        separation_h_m: float = 10.0,
+        separation_v_m: float = 5.0,
+        rest: Literal["pad", "hover"] = "pad",
+        hold_s: float = 30.0,
+        uav_radius_m: float = 0.5,
+        cruise_altitudes_m: Optional[Sequence[float]] = None,
+        delay_step_s: float = 10.0,
+        max_delay_s: float = 900.0,
+        retime_factors: Sequence[float] = (1.25, 1.5, 2.0),
+    ) -> Airspace: ...
+    @staticmethod
+    def load(path: Union[str, os.PathLike[str]], grid: VoxelGrid) -> "Airspace":
+        """Reads an airspace written by :meth:`save` (versioned JSON lines), bit for bit."""
+    def save(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the airspace as versioned JSON lines."""
+    def request(self, intent: Intent) -> Reservation:
+        """Accepts the intent's first conflict-free slot.
+
+        Raises:
+            RefusedError: no slot is free (``reason`` ``"no_slot"``, ``"pad_occupied"`` or
+                ``"no_route"``).
+            InvalidInputError: the start or goal is outside the map or in an obstacle, a value
+                is NaN, the id is taken, the limits are invalid.
+        """
+    def request_many(self, intents: Sequence[Intent]) -> list[Union[Reservation, DastarError]]:
+        """:meth:`request` for every intent in order, the routes planned in parallel: per intent
+        its ``Reservation`` or the exception ``request`` would have raised (returned, not
+        raised). Equal to one-by-one calls."""
+    def cancel(self, id: int) -> Reservation:
+        """Removes the reservation with this id and returns it (``InvalidInputError`` for an
+        unknown id)."""
+    def reservations(self) -> list[Reservation]:
+        """The accepted reservations, in acceptance order."""
+    def conflicts_of(self, flight: Union[Reservation, Trajectory], *, departure_s: float = 0.0) -> dict[int, list[_ConflictDict]]:
+        """The accepted flights ``flight`` conflicts with, by id. A ``Trajectory`` departs at
+        ``departure_s`` and rests as this airspace's flights do."""
+    def random_intents(
+        self,
+        count: int,
+        *,
+        seed: int = 0,
+        window_s: float = 1800.0,
+        min_distance_m: float = 500.0,
+        height_m: float = 2.0,
+        clearance_m: float = 2.0,
+    ) -> list[Intent]:
+        """Seeded random intents over this map (ids ``0..count``): origins and destinations at
+        ``height_m``, at least ``min_distance_m`` apart and ``clearance_m`` from any obstacle,
+        earliest departures uniform over ``[0, window_s]``."""
+    def to_frame(self) -> Any:
+        """A pandas ``DataFrame`` of the reservations, one row each in acceptance order."""
+    def simulate(
+        self,
+        *,
+        dt_s: float = 0.01,
+        wind: Sequence[float] = (0.0, 0.0, 0.0),
+        gust_rms_mps: float = 0.0,
+        seed: int = 0,
+    ) -> dict[str, Any]:
+        """Flies every reservation with the quadrotor model and the trajectory follower on the
+        airspace's clock and measures the flown separations: ``flights``, ``reached``,
+        ``span_s``, ``flight_seconds``, ``closest`` (the pair closest horizontally while
+        vertically within the minimum, a dict, or None) and ``losses`` (pairs that lost
+        separation)."""
+    @property
+    def cruise_altitudes_m(self) -> list[float]:
+        """The cruise altitudes routes use, m."""
+    def __len__(self) -> int: ...
+
+class RefusedError(DastarError):
+    """An airspace refused an intent; ``reason`` says why and ``id`` names the intent."""
+
+    reason: Literal["no_slot", "pad_occupied", "no_route"]
+    id: int
 
 class DastarError(Exception):
     """Base class of the errors dastar_rs raises. A wrong argument type raises ``TypeError`` and
