@@ -51,6 +51,7 @@ mod conflict;
 mod error;
 mod flight;
 mod index;
+mod output;
 mod route;
 mod scenario;
 mod simulate;
@@ -62,6 +63,7 @@ pub use conflict::{ClosestApproach, ConflictInterval, ConflictKind, conflicts, f
 pub use error::{FleetError, Result};
 pub use flight::{Flight, Rest, Separation, TRACK_TOLERANCE_M};
 pub use index::CHUNK_S;
+pub use output::{TOPIC_FLEET, plot_top_view, write_mcap};
 pub use scenario::{RandomIntents, random_intents};
 pub use simulate::{FleetFlight, FlownApproach, simulate};
 pub use store::{FILE_FORMAT, FILE_VERSION};

@@ -15,6 +15,8 @@ use dastar::scenarios::{self, ScenarioResult};
 use nalgebra::Point3;
 use serde_json::json;
 
+#[path = "dastar/fleet.rs"]
+mod fleet;
 #[path = "dastar/fly.rs"]
 mod fly;
 #[path = "dastar/geo_args.rs"]
@@ -46,6 +48,9 @@ enum Command {
     /// (`fly`, its name before, still works for one release.)
     #[command(alias = "fly")]
     Compare(FlyArgs),
+    /// Request many flights over one map first come, first served, each proved separated from
+    /// the earlier ones; write reservations.jsonl, summary.json, fleet.mcap and fleet.png.
+    Fleet(fleet::FleetArgs),
 }
 
 /// The triplet follower's settings, shared by `dastar compare` and `dastar reproduce table4`.
@@ -362,6 +367,7 @@ fn main() -> ExitCode {
             what: Reproduction::Table4(args),
         }) => reproduce_table4(&args),
         Command::Compare(args) => fly(&args),
+        Command::Fleet(args) => fleet::fleet(&args),
     };
     match outcome {
         Ok(code) => code,

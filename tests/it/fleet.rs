@@ -119,3 +119,95 @@ fn a_thousand_flights_over_the_2km_city() {
     let worst = sampled_separation(&accepted, sep.horizontal_m, sep.vertical_m, 0.1);
     assert!(worst >= 1.0, "sampled separation {worst}");
 }
+
+/// `dastar fleet` on a box scene and an intents file: the reservations load back, the summary
+/// counts the refusal, and fleet.mcap holds one frame of drones per second.
+#[test]
+fn the_fleet_command_writes_its_four_files() {
+    let dir = std::env::temp_dir().join(format!("dastar-it-fleet-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("block.txt");
+    std::fs::write(&scene, "bounds 0 0 0 300 300 60\n130 130 0 170 170 40\n").unwrap();
+    let intents = dir.join("intents.jsonl");
+    std::fs::write(
+        &intents,
+        concat!(
+            "{\"id\": 1, \"start\": [10, 10, 2], \"goal\": [290, 20, 2], \"earliest_departure_s\": 0}\n",
+            "{\"id\": 2, \"start\": [15, 10, 2], \"goal\": [290, 25, 2], \"earliest_departure_s\": 0, \"v_max_mps\": 4}\n",
+            "{\"id\": 3, \"start\": [-5, 10, 2], \"goal\": [290, 25, 2], \"earliest_departure_s\": 0}\n",
+        ),
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_dastar"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let out_dir = dir.join("out");
+    let out = run(&[
+        "fleet",
+        "--map",
+        scene.to_str().unwrap(),
+        "--resolution",
+        "1",
+        "--intents",
+        intents.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["intents"], 3);
+    assert_eq!(summary["accepted"], 2);
+    assert_eq!(summary["refused"]["invalid"], 1);
+    assert!(
+        summary["delay_s"]["max"].as_f64().unwrap() > 0.0,
+        "{summary}"
+    );
+    let grid = dastar::grid::load_map(
+        &scene,
+        &dastar::grid::MapOptions {
+            resolution: Some(1.0),
+            ..dastar::grid::MapOptions::default()
+        },
+    )
+    .unwrap();
+    let sky = Airspace::load(out_dir.join("reservations.jsonl"), &grid).unwrap();
+    assert_eq!(sky.reservations().map(|r| r.id).collect::<Vec<_>>(), [1, 2]);
+    let bytes = std::fs::read(out_dir.join("fleet.mcap")).unwrap();
+    let frames = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == dastar::fleet::TOPIC_FLEET)
+        .count();
+    let (first, last) = sky
+        .reservations()
+        .map(|r| r.flight.window_s())
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), (lo, hi)| {
+            (a.min(lo), b.max(hi))
+        });
+    assert_eq!(frames, (last - first.max(0.0)).ceil() as usize + 1);
+    assert!(std::fs::metadata(out_dir.join("fleet.png")).unwrap().len() > 1000);
+    // Without intents: one error line, non-zero exit.
+    let out = run(&[
+        "fleet",
+        "--map",
+        scene.to_str().unwrap(),
+        "--resolution",
+        "1",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("error: give the intents") && !err.contains("panicked"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
