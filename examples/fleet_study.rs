@@ -6,7 +6,8 @@
 //! (defaults 1000 0 30). Flags: `sim` also flies every reservation (100 Hz, calm); `wind` flies
 //! them in 3 m/s steady wind with 1 m/s RMS gusts; `pipeline=N` times the path generator
 //! (`Pipeline::run`, smooth DA* paths) on the first N intents, for comparison with the cruise
-//! routes the airspace uses.
+//! routes the airspace uses; `max_delay=S` caps the departure delays tried (default 900 s), so
+//! more intents move to another cruise altitude instead.
 
 use std::time::Instant;
 
@@ -40,7 +41,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let grid = Scene::city(&city, seed)?.voxelize(1.0)?;
     let t_city = clock.elapsed();
     let clock = Instant::now();
-    let config = FleetConfig::default();
+    let mut config = FleetConfig::default();
+    if let Some(s) = flags.iter().find_map(|a| a.strip_prefix("max_delay=")) {
+        config.max_delay_s = s.parse()?;
+    }
     let mut sky = Airspace::new(&grid, config.clone())?;
     let t_sky = clock.elapsed();
     let intents = random_intents(

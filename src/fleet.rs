@@ -25,9 +25,14 @@
 //! straight, and descends onto the goal; the speed profile comes to rest at both corners. The
 //! cruise altitude is chosen by heading (as many sectors of the compass as altitudes), and the
 //! other altitudes are the alternative routes of an intent whose first route has no free slot.
-//! The path generator's smooth city paths take about 2 s each (`docs/performance.md`), which a
-//! thousand flights cannot afford, while straight legs above the roofs are certified with one
-//! sweep.
+//! The path generator ([`crate::pipeline::Pipeline::run`]) takes 0.1–1.5 s per street-level
+//! path across the 2 km city (five measured by `examples/fleet_study.rs`, three of them ending
+//! on straight legs that stop at every corner), which a thousand flights in a minute cannot
+//! afford, while straight legs above the roofs are certified with one sweep and profiled in
+//! closed form.
+//!
+//! A re-timed slot flies the whole route uniformly slower ([`Flight::retimed`]): every limit
+//! still holds, and the track and its deviation bound scale with it.
 //!
 //! ```
 //! use dastar::fleet::{Airspace, FleetConfig, Intent};

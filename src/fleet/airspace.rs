@@ -113,7 +113,8 @@ pub enum Refusal {
     NoSlot {
         /// The intent's id.
         id: u64,
-        /// The latest arrival allowed, s.
+        /// The latest arrival allowed, s: the intent's, or without one the latest departure
+        /// tried plus the duration of the first route.
         latest_arrival_s: f64,
         /// Slots tried.
         attempts: usize,
@@ -203,7 +204,8 @@ impl Airspace {
     /// against its occupied cells merged into boxes ([`ObstacleWorld::from_grid`]).
     ///
     /// # Errors
-    /// As [`FleetConfig::validate`]; [`FleetError::Invalid`] (`cruise_altitudes_m`) when no
+    /// As [`FleetConfig::validate`]; [`FleetError::Invalid`] (`cruise_altitudes_m`) for a given
+    /// altitude closer than the UAV radius to the map's floor or top or outside them, or when no
     /// cruise altitude fits above the obstacles and below the map's top.
     pub fn new(grid: &VoxelGrid, config: FleetConfig) -> Result<Self> {
         config.validate()?;
@@ -214,6 +216,18 @@ impl Airspace {
         } else {
             config.cruise_altitudes_m.clone()
         };
+        let (floor, ceiling) = (
+            bounds.0.z + config.uav_radius_m,
+            bounds.1.z - config.uav_radius_m,
+        );
+        if let Some(h) = altitudes.iter().find(|h| !(floor..=ceiling).contains(*h)) {
+            return Err(FleetError::Invalid {
+                field: "cruise_altitudes_m",
+                reason: format!(
+                    "{h} m is outside the map's heights less the UAV radius, [{floor}, {ceiling}] m"
+                ),
+            });
+        }
         if altitudes.is_empty() {
             return Err(FleetError::Invalid {
                 field: "cruise_altitudes_m",

@@ -402,7 +402,7 @@ pub(crate) fn interpolate(t_s: &[f64], position: &[Point3<f64>], t: f64) -> Poin
 /// The samples to keep so that the track through them stays within [`TRACK_TOLERANCE_M`] of
 /// the track through all of them, and the largest distance left. Both tracks are linear between
 /// samples, so their distance is largest at a sample: checking the dropped samples is exact.
-fn thin(t: &[f64], p: &[Point3<f64>]) -> (Vec<usize>, f64) {
+pub(crate) fn thin(t: &[f64], p: &[Point3<f64>]) -> (Vec<usize>, f64) {
     let n = t.len();
     let mut keep = vec![0];
     let mut worst = 0.0_f64;

@@ -7,8 +7,10 @@
 //! corners and is the exact time-optimal one on each straight leg (accelerate at `a_max`,
 //! coast at `v_max`, brake at `a_max`), so its limits hold along the whole route: what the
 //! path generator's straight-legs profile ([`crate::pipeline::speed_profile`] on a degree-1
-//! curve) discretises, in closed form. The airspace offers one such route per cruise altitude; the alternative
-//! routes of a refused slot are the other altitudes (see `docs/design.md`, decision 20).
+//! curve) discretises, in closed form.
+//!
+//! The airspace offers one such route per cruise altitude; the alternative routes of an intent
+//! whose first route has no free slot are the other altitudes.
 
 use dastar_grid::{Certificate, ObstacleWorld};
 use dastar_nurbs::{SpeedLimits, Trajectory};

@@ -33,6 +33,10 @@ pub struct FlownApproach {
     pub horizontal_m: f64,
     /// Their vertical distance then, m.
     pub vertical_m: f64,
+    /// How far the two flown tracks may be from their logged states' interpolation together,
+    /// m (the thinning; at most twice [`super::TRACK_TOLERANCE_M`]). Distances are the tracks';
+    /// a pair counts as a loss when it comes within the minima plus this.
+    pub thinning_m: f64,
 }
 
 /// What [`simulate`] measured.
@@ -47,11 +51,13 @@ pub struct FleetFlight {
     /// Simulated seconds summed over flights.
     pub flight_seconds: f64,
     /// Per pair that came within twice the horizontal minimum while vertically closer than the
-    /// vertical minimum, the closest approach; in (a, b) acceptance order.
+    /// vertical minimum (plus the pair's thinning), the closest approach; in (a, b) acceptance
+    /// order.
     pub near: Vec<FlownApproach>,
     /// The closest of `near`.
     pub closest: Option<FlownApproach>,
-    /// The pairs of `near` that lost separation (horizontal below the minimum).
+    /// The pairs of `near` that lost separation (horizontal below the minimum plus their
+    /// thinning, while vertically within the vertical minimum plus it).
     pub losses: Vec<FlownApproach>,
 }
 
@@ -86,9 +92,10 @@ pub fn simulate(airspace: &Airspace, config: &SimConfig) -> Result<FleetFlight> 
             let mut out = Vec::new();
             for &j in candidates.iter().filter(|&&j| j as usize > i) {
                 let (tb, pb) = flown[j as usize].0.track();
+                let grow = flown[i].0.deviation_m() + flown[j as usize].0.deviation_m();
                 let mut best: Option<FlownApproach> = None;
                 let _: ControlFlow<()> =
-                    sweep(ta, pa, tb, pb, reach_h, sep.vertical_m, |_, _, c| {
+                    sweep(ta, pa, tb, pb, reach_h, sep.vertical_m + grow, |_, _, c| {
                         if best.is_none_or(|b| c.horizontal_m < b.horizontal_m) {
                             best = Some(FlownApproach {
                                 a: reservations[i].id,
@@ -98,6 +105,7 @@ pub fn simulate(airspace: &Airspace, config: &SimConfig) -> Result<FleetFlight> 
                                 at_b: c.b,
                                 horizontal_m: c.horizontal_m,
                                 vertical_m: c.vertical_m,
+                                thinning_m: grow,
                             });
                         }
                         ControlFlow::Continue(())
@@ -115,7 +123,7 @@ pub fn simulate(airspace: &Airspace, config: &SimConfig) -> Result<FleetFlight> 
     let losses = near
         .iter()
         .copied()
-        .filter(|n| n.horizontal_m < sep.horizontal_m)
+        .filter(|n| n.horizontal_m < sep.horizontal_m + n.thinning_m)
         .collect();
     let first = flown
         .iter()

@@ -576,6 +576,16 @@ fn bad_configurations_and_trajectories_are_typed_errors() {
             ..
         }
     ));
+    assert!(matches!(
+        bad(FleetConfig {
+            cruise_altitudes_m: vec![80.0],
+            ..FleetConfig::default()
+        }),
+        FleetError::Invalid {
+            field: "cruise_altitudes_m",
+            ..
+        }
+    ));
     let empty = Trajectory::default();
     assert!(matches!(
         Flight::from_trajectory(&empty, 0.0, 0.5, Rest::Pad, 0.0),

@@ -604,6 +604,7 @@ impl PyAirspace {
             d.set_item("at_b", tuple3(n.at_b))?;
             d.set_item("horizontal_m", n.horizontal_m)?;
             d.set_item("vertical_m", n.vertical_m)?;
+            d.set_item("thinning_m", n.thinning_m)?;
             Ok(d)
         };
         let out = PyDict::new(py);
