@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::airspace::{Airspace, Reservation};
 use super::conflict::sweep;
 use super::error::Result;
-use super::flight::{Flight, Rest};
+use super::flight::{Flight, Rest, thin};
 use super::index::SpaceTimeIndex;
 use super::route::legs_trajectory;
 
@@ -192,6 +192,11 @@ fn fly(r: &Reservation, config: &SimConfig) -> Result<(Flight, bool, f64)> {
         t_s.push(departure + 1e-9);
         position.push(position[0]);
     }
+    // The logged states thinned within `TRACK_TOLERANCE_M` of their own interpolation: a
+    // 100 Hz log of a 300 s flight is mostly straight, and 10,000 of them must fit in memory.
+    let (kept, thinning) = thin(&t_s, &position);
+    let t_s: Vec<f64> = kept.iter().map(|&i| t_s[i]).collect();
+    let position: Vec<Point3<f64>> = kept.iter().map(|&i| position[i]).collect();
     let end = t_s[t_s.len() - 1];
     let track = Flight::from_parts(
         departure,
@@ -201,7 +206,7 @@ fn fly(r: &Reservation, config: &SimConfig) -> Result<(Flight, bool, f64)> {
         0.0,
         t_s,
         position,
-        0.0,
+        thinning,
         0.0,
     )?;
     Ok((track, flight.outcome == Outcome::Reached, end - departure))
