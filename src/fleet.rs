@@ -70,7 +70,7 @@ pub use flight::{Flight, Rest, Separation, TRACK_TOLERANCE_M};
 pub use index::CHUNK_S;
 pub use output::{TOPIC_FLEET, plot_top_view, write_mcap};
 pub use scenario::{RandomIntents, random_intents};
-pub use simulate::{FleetFlight, FlownApproach, simulate};
+pub use simulate::{FLOWN_TOLERANCE_M, FleetFlight, FlownApproach, simulate};
 pub use store::{FILE_FORMAT, FILE_VERSION};
 
 #[cfg(test)]

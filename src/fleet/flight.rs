@@ -181,7 +181,7 @@ impl Flight {
             };
             deviation = deviation.max(geometric + timing);
         }
-        let (keep, thinning) = thin(t, p);
+        let (keep, thinning) = thin(t, p, TRACK_TOLERANCE_M);
         let mut times = Vec::with_capacity(keep.len() + 2);
         let mut points = Vec::with_capacity(keep.len() + 2);
         if hold_s > 0.0 {
@@ -399,10 +399,10 @@ pub(crate) fn interpolate(t_s: &[f64], position: &[Point3<f64>], t: f64) -> Poin
     position[lo] + (position[hi] - position[lo]) * w
 }
 
-/// The samples to keep so that the track through them stays within [`TRACK_TOLERANCE_M`] of
-/// the track through all of them, and the largest distance left. Both tracks are linear between
+/// The samples to keep so that the track through them stays within `tolerance_m` of the track
+/// through all of them, and the largest distance left. Both tracks are linear between
 /// samples, so their distance is largest at a sample: checking the dropped samples is exact.
-pub(crate) fn thin(t: &[f64], p: &[Point3<f64>]) -> (Vec<usize>, f64) {
+pub(crate) fn thin(t: &[f64], p: &[Point3<f64>], tolerance_m: f64) -> (Vec<usize>, f64) {
     let n = t.len();
     let mut keep = vec![0];
     let mut worst = 0.0_f64;
@@ -418,7 +418,7 @@ pub(crate) fn thin(t: &[f64], p: &[Point3<f64>]) -> (Vec<usize>, f64) {
                     (p[anchor] + (p[j] - p[anchor]) * w - p[k]).norm()
                 })
                 .fold(0.0, f64::max);
-            if error > TRACK_TOLERANCE_M {
+            if error > tolerance_m {
                 break;
             }
             best = j;

@@ -15,6 +15,9 @@ use super::flight::{Flight, Rest, thin};
 use super::index::SpaceTimeIndex;
 use super::route::legs_trajectory;
 
+/// How far a flown track may be thinned from its logged states' interpolation, m.
+pub const FLOWN_TOLERANCE_M: f64 = 1e-3;
+
 /// The closest two flown flights came, vertically within the vertical minimum.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlownApproach {
@@ -34,7 +37,7 @@ pub struct FlownApproach {
     /// Their vertical distance then, m.
     pub vertical_m: f64,
     /// How far the two flown tracks may be from their logged states' interpolation together,
-    /// m (the thinning; at most twice [`super::TRACK_TOLERANCE_M`]). Distances are the tracks';
+    /// m (the thinning; at most twice [`FLOWN_TOLERANCE_M`]). Distances are the tracks';
     /// a pair counts as a loss when it comes within the minima plus this.
     pub thinning_m: f64,
 }
@@ -192,9 +195,9 @@ fn fly(r: &Reservation, config: &SimConfig) -> Result<(Flight, bool, f64)> {
         t_s.push(departure + 1e-9);
         position.push(position[0]);
     }
-    // The logged states thinned within `TRACK_TOLERANCE_M` of their own interpolation: a
-    // 100 Hz log of a 300 s flight is mostly straight, and 10,000 of them must fit in memory.
-    let (kept, thinning) = thin(&t_s, &position);
+    // The logged states thinned within a millimetre of their own interpolation: a 100 Hz log
+    // of a 300 s flight is mostly straight, and 10,000 of them must fit in memory.
+    let (kept, thinning) = thin(&t_s, &position, FLOWN_TOLERANCE_M);
     let t_s: Vec<f64> = kept.iter().map(|&i| t_s[i]).collect();
     let position: Vec<Point3<f64>> = kept.iter().map(|&i| position[i]).collect();
     let end = t_s[t_s.len() - 1];
