@@ -27,6 +27,7 @@
 mod error;
 pub mod export;
 pub mod fly;
+pub mod online;
 pub mod pipeline;
 pub mod plot;
 pub mod reproduce;

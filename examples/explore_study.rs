@@ -1,0 +1,173 @@
+//! Explores seeded 1 km cities with the default 16-beam `LiDAR` at 10 Hz and prints each run and
+//! the distributions: reach rate, clearance to the true world, distance flown against the
+//! known-map optimum, replan latency (sense to commit) and the real-time factor.
+//!
+//! ```sh
+//! cargo run --release --example explore_study -- [CITIES] [MOVERS] [SIZE_M]
+//! ```
+//! Defaults: 20 cities, no movers, 1000 m. Start and goal are street crossings at least 800 m
+//! apart, each at an altitude drawn in 20–40 m; movers (2 m boxes at 0.2–1 m/s) fly in the same
+//! 20–40 m band.
+
+use dastar::grid::{CityConfig, MoverConfig, Scene};
+use dastar::nalgebra::Point3;
+use dastar::nurbs::SpeedLimits;
+use dastar::online::{ExploreConfig, ExploreOutcome, ExploreSensor, TrueWorld, explore};
+
+/// splitmix64: a small seeded stream for the endpoints.
+struct Stream(u64);
+
+impl Stream {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    fn uniform(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[i]
+}
+
+fn summary(name: &str, mut v: Vec<f64>) {
+    v.sort_by(f64::total_cmp);
+    println!(
+        "{name:<28} n {:>6}  min {:>9.3}  p50 {:>9.3}  p90 {:>9.3}  p99 {:>9.3}  max {:>9.3}  mean {:>9.3}",
+        v.len(),
+        quantile(&v, 0.0),
+        quantile(&v, 0.5),
+        quantile(&v, 0.9),
+        quantile(&v, 0.99),
+        quantile(&v, 1.0),
+        v.iter().sum::<f64>() / v.len() as f64
+    );
+}
+
+#[expect(clippy::too_many_lines, reason = "one study, read top to bottom")]
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let cities: u64 = args.get(1).map_or(Ok(20), |s| s.parse())?;
+    let movers: usize = args.get(2).map_or(Ok(0), |s| s.parse())?;
+    let size: f64 = args.get(3).map_or(Ok(1000.0), |s| s.parse())?;
+    let city_config = CityConfig {
+        size_m: [size, size, 150.0],
+        ..CityConfig::default()
+    };
+    let pitch = city_config.block_m + city_config.street_m;
+    let crossings = (size / pitch).floor() as u64;
+    let sensor = ExploreSensor::default_lidar()?;
+    let limits = SpeedLimits::default();
+    let config = ExploreConfig::default();
+    let (mut reached, mut ratios, mut clearances, mut mover_min) = (0, vec![], vec![], vec![]);
+    let (mut total_ms, mut stage_ms, mut rtf) =
+        (vec![], [vec![], vec![], vec![], vec![], vec![]], vec![]);
+    println!(
+        "city outcome        dist_m  optimum_m  ratio  min_clear_m  min_mover_m  flight_s  wall_s  rtf  replans"
+    );
+    for seed in 0..cities {
+        let mut scene = Scene::city(&city_config, seed)?;
+        if movers > 0 {
+            scene = scene.with_random_movers(&MoverConfig {
+                count: movers,
+                altitude_m: [20.0, 40.0],
+                seed,
+                ..MoverConfig::default()
+            })?;
+        }
+        let world = TrueWorld::from_scene(&scene, 1.0)?;
+        let mut stream = Stream(seed);
+        let crossing = |s: &mut Stream| {
+            let i = 1 + (s.uniform() * (crossings - 1) as f64) as u64;
+            let j = 1 + (s.uniform() * (crossings - 1) as f64) as u64;
+            let z = 20.0 + (s.uniform() * 20.0).floor();
+            Point3::new(i as f64 * pitch + 0.5, j as f64 * pitch + 0.5, z + 0.5)
+        };
+        let (start, goal) = loop {
+            let (a, b) = (crossing(&mut stream), crossing(&mut stream));
+            if (a.xy() - b.xy()).norm() >= 0.8 * size {
+                break (a, b);
+            }
+        };
+        if std::env::var_os("EXPLORE_ENDS").is_some() {
+            println!("     start {start:?} goal {goal:?}");
+        }
+        let result = explore(&world, start, goal, &sensor, &limits, &config)?;
+        let m = &result.metrics;
+        if result.outcome == ExploreOutcome::Reached {
+            reached += 1;
+            if let Some(r) = m.distance_ratio() {
+                ratios.push(r);
+            }
+        }
+        clearances.push(m.min_clearance_m);
+        let nearest_mover = m
+            .min_mover_distance_m
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        if movers > 0 {
+            mover_min.push(nearest_mover);
+        }
+        for r in &result.replans {
+            total_ms.push(r.latency.total().as_secs_f64() * 1e3);
+            let l = &r.latency;
+            for (v, d) in stage_ms.iter_mut().zip([
+                l.sense,
+                l.map_update,
+                l.layer_update,
+                l.global_search,
+                l.path_generator,
+            ]) {
+                v.push(d.as_secs_f64() * 1e3);
+            }
+        }
+        rtf.push(m.real_time_factor());
+        let outcome = match result.outcome {
+            ExploreOutcome::Held(reason) => format!("held: {}", reason.name()),
+            other => other.name().to_owned(),
+        };
+        println!(
+            "{seed:>4} {outcome:<13} {:>7.1} {:>10.1} {:>6.3} {:>12.3} {:>12.3} {:>9.1} {:>7.1} {:>4.1} {:>8}",
+            m.distance_m,
+            m.optimum_length_m.unwrap_or(f64::NAN),
+            m.distance_ratio().unwrap_or(f64::NAN),
+            m.min_clearance_m,
+            nearest_mover,
+            m.flight_time_s,
+            m.wall_s,
+            m.real_time_factor(),
+            result.replans.len()
+        );
+    }
+    println!("\nreached {reached} / {cities}");
+    summary("distance / optimum (reached)", ratios);
+    summary("min clearance, m", clearances);
+    if movers > 0 {
+        summary("min distance to a mover, m", mover_min);
+    }
+    summary("replan sense→commit, ms", total_ms);
+    for (name, v) in [
+        "  sense, ms",
+        "  map update, ms",
+        "  layer update, ms",
+        "  global search, ms",
+        "  path generator, ms",
+    ]
+    .iter()
+    .zip(stage_ms)
+    {
+        summary(name, v);
+    }
+    summary("real-time factor", rtf);
+    Ok(())
+}

@@ -1,0 +1,124 @@
+//! [`TrueWorld`]: what is really there, for the sensor and for the ground-truth metrics.
+
+use nalgebra::{Point3, Vector3};
+
+use crate::Result;
+use crate::grid::{Aabb, Mover, ObstacleWorld, Scene, VoxelGrid};
+use crate::quadsim::RayWorld;
+use crate::sensing::{IndexedGrid, first_mover_hit};
+
+/// The true world of an exploration: the static obstacles as a voxel grid (what the sensor
+/// casts through, indexed by [`IndexedGrid`]) and as boxes (for exact clearances), plus the
+/// moving obstacles.
+#[derive(Debug)]
+pub struct TrueWorld {
+    grid: VoxelGrid,
+    boxes: ObstacleWorld,
+    movers: Vec<Mover>,
+}
+
+impl TrueWorld {
+    /// A scene voxelized at `resolution_m` (the belief map's cells); clearances are measured to
+    /// the scene's boxes themselves, and its movers move.
+    ///
+    /// # Errors
+    /// As [`Scene::voxelize`] and [`ObstacleWorld::from_boxes`].
+    pub fn from_scene(scene: &Scene, resolution_m: f64) -> Result<Self> {
+        Ok(Self {
+            grid: scene.voxelize(resolution_m)?,
+            boxes: ObstacleWorld::from_boxes(scene.obstacles())?,
+            movers: scene.movers().to_vec(),
+        })
+    }
+
+    /// A voxel grid of occupied cells (no movers); clearances are measured to its cells.
+    ///
+    /// # Errors
+    /// As [`ObstacleWorld::from_grid`].
+    pub fn from_grid(grid: &VoxelGrid) -> Result<Self> {
+        Ok(Self {
+            grid: grid.clone(),
+            boxes: ObstacleWorld::from_grid(grid)?,
+            movers: Vec::new(),
+        })
+    }
+
+    /// The same world with `movers` added.
+    #[must_use]
+    pub fn with_movers(mut self, movers: Vec<Mover>) -> Self {
+        self.movers.extend(movers);
+        self
+    }
+
+    /// The static obstacles as cells.
+    pub fn grid(&self) -> &VoxelGrid {
+        &self.grid
+    }
+
+    /// The static obstacles as boxes.
+    pub fn boxes(&self) -> &ObstacleWorld {
+        &self.boxes
+    }
+
+    /// The moving obstacles.
+    pub fn movers(&self) -> &[Mover] {
+        &self.movers
+    }
+
+    /// The distance from `p` to the nearest static obstacle (infinite when there is none).
+    pub fn static_distance_m(&self, p: &Point3<f64>) -> f64 {
+        self.boxes
+            .distance_to_nearest(p)
+            .map_or(f64::INFINITY, |(d, _)| d)
+    }
+
+    /// The distance from `p` to each mover at time `t_s`.
+    ///
+    /// # Errors
+    /// As [`Mover::aabb_at`] (a time that is not finite).
+    pub fn mover_distances_m(&self, p: &Point3<f64>, t_s: f64) -> Result<Vec<f64>> {
+        self.movers
+            .iter()
+            .map(|m| Ok(m.aabb_at(t_s)?.distance_to(p)))
+            .collect()
+    }
+
+    /// The movers' boxes at `t_s`.
+    ///
+    /// # Errors
+    /// As [`Mover::aabb_at`].
+    pub fn movers_at(&self, t_s: f64) -> Result<Vec<Aabb>> {
+        Ok(self
+            .movers
+            .iter()
+            .map(|m| m.aabb_at(t_s))
+            .collect::<std::result::Result<_, _>>()?)
+    }
+}
+
+/// The true world as a sensor sees it: the indexed grid, then the movers where they are at the
+/// scan's time.
+pub(super) struct SensedTruth<'a> {
+    pub index: IndexedGrid<'a>,
+    pub movers: &'a [Mover],
+}
+
+impl RayWorld for SensedTruth<'_> {
+    fn first_hit(
+        &self,
+        origin: &Point3<f64>,
+        direction: &Vector3<f64>,
+        max_range_m: f64,
+        t_s: f64,
+    ) -> Option<f64> {
+        let still = self.index.first_hit(origin, direction, max_range_m);
+        let moving = first_mover_hit(
+            self.movers,
+            t_s,
+            origin,
+            direction,
+            still.unwrap_or(max_range_m),
+        );
+        moving.or(still)
+    }
+}
