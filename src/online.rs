@@ -92,6 +92,9 @@ use safety::{Belief, MoverReturn};
 /// Log-odds at or below which a cell counts as seen free again and again: `logit(0.2)`.
 const STRONGLY_FREE_LOG_ODDS: f32 = -1.386_294_4;
 
+/// How far a return is moved along its ray before it is keyed to a cell, m.
+const HIT_NUDGE_M: f64 = 1e-6;
+
 /// Speed under which the vehicle counts as at rest, m/s.
 const REST_SPEED_MPS: f64 = 0.5;
 
@@ -450,7 +453,10 @@ fn insert_scan(
         let dir = rotation * d;
         let r = scan.ranges_m[i];
         let hit = scan.hit[i] && r <= range;
-        let end = origin + dir * r.min(range);
+        // A return lies on the surface it met, often exactly on a cell face; nudged along the
+        // ray it is keyed to the cell behind the face, the obstacle's, not to the free one
+        // before it.
+        let end = origin + dir * (r.min(range) + if hit { HIT_NUDGE_M } else { 0.0 });
         let Some(cell) = map.cell_of(end) else {
             // Past the map's bounds: the ray is clipped to them, so it stays in the box of its
             // origin and its end clamped to the map.

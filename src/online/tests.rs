@@ -55,7 +55,8 @@ fn city_debug() {
     .unwrap();
     let world = TrueWorld::from_scene(&scene, 1.0).unwrap();
     let config = ExploreConfig {
-        max_time_s: 10.0,
+        max_time_s: 80.0,
+        compute_optimum: false,
         ..ExploreConfig::default()
     };
     let r = explore_observed(
@@ -66,24 +67,29 @@ fn city_debug() {
         &SpeedLimits::default(),
         &config,
         |rec, belief| {
-            if rec.t_s < 0.05 {
-                let p = Point3::new(900.5, 200.5, 20.5);
-                for dx in 0..12 {
-                    let q = p + nalgebra::Vector3::new(-(dx as f64), dx as f64, 0.0);
-                    eprintln!("{dx} {:?}", belief.ball_is_free(q, 0.9));
+            if rec.t_s > 52.45 && rec.t_s < 52.85 {
+                let p = rec.committed.position[0];
+                eprintln!(
+                    "ball {:?} {:?}",
+                    belief.ball_is_free(p, 0.91),
+                    belief.check(&rec.committed, rec.t_s)
+                );
+                for m in belief.movers {
+                    eprintln!("mover {:?}", m);
                 }
+                eprintln!(
+                    "{:.1} {:?} {:?} {:?} p0 {:?} end {:?} route {:.1}",
+                    rec.t_s,
+                    rec.reason,
+                    rec.commit,
+                    rec.hold,
+                    rec.committed.position[0],
+                    rec.committed.position.last(),
+                    rec.route_length_m
+                );
             }
         },
     )
     .unwrap();
-    for rec in r.replans.iter().take(5) {
-        eprintln!(
-            "{:.1} {:?} {:?} {:?} {:?}",
-            rec.t_s,
-            rec.reason,
-            rec.commit,
-            rec.hold,
-            rec.committed.position.last()
-        );
-    }
+    eprintln!("{:?}", r.outcome);
 }
