@@ -23,8 +23,8 @@
 //!    from the current speed to rest, and the dense certificate: every ball of the keep-out
 //!    distance ([`ExploreConfig::keep_out_m`]) along it reaches only known-free cells,
 //!    including its stop at the end, and it keeps a margin growing at
-//!    [`ExploreConfig::mover_speed_mps`] from every mover's return. Nearer route points are
-//!    tried when one fails.
+//!    [`ExploreConfig::mover_speed_mps`] (for at most [`ExploreConfig::mover_horizon_s`]) from
+//!    every mover's return. Nearer route points are tried when one fails.
 //! 7. When nothing passes, the committed trajectory flies on to its stop (or, when it was
 //!    invalidated, a stop as soon as the limits allow along it), and once the drone rests there
 //!    the loop holds with the reason ([`HoldReason`]).
@@ -234,6 +234,7 @@ pub fn explore_observed(
             movers: &movers,
             keep_out_m: config.keep_out_m(),
             mover_speed_mps: config.mover_speed_mps,
+            mover_horizon_s: config.mover_horizon_s,
         };
         let invalid = belief.check(&committed, t).is_err();
         if invalid || t + 1e-9 >= next_replan_s {

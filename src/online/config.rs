@@ -87,13 +87,20 @@ pub struct ExploreConfig {
     pub map_range_m: f64,
     /// The assumed top speed of anything that moves, m/s: a return in a cell the map had seen
     /// free is a moving obstacle, and the committed trajectory keeps
-    /// `uav_radius_m + tracking_margin_m + mover_speed_mps · (t − t_seen)` from it at every time
-    /// `t` it passes. Default 1.
+    /// `uav_radius_m + tracking_margin_m + mover_speed_mps · min(t − t_seen, mover_horizon_s)`
+    /// from it at every time `t` it passes. Default 1.
     pub mover_speed_mps: f64,
     /// How long a moving obstacle's return is kept, s. Default 3.
     pub mover_memory_s: f64,
+    /// The margin around a mover's return grows for at most this long after it was seen, s.
+    /// Past it the loop relies on seeing the mover again: every tick re-checks the committed
+    /// trajectory and, when it is invalidated and nothing new passes, stops along it as soon as
+    /// the limits allow. Default 3 (a tick plus the time to stop from 5 m/s at the tangential
+    /// limit, 3.5 s, rounded down: a margin growing over a whole trajectory of 10 s or more
+    /// leaves no room in a street with traffic).
+    pub mover_horizon_s: f64,
     /// The loop ends with a hold when no extension has been found for this long while the drone
-    /// is at rest at its committed stop (at once when the goal is enclosed). Default 5.
+    /// is at rest at its committed stop (at once when the goal is enclosed). Default 10.
     pub hold_patience_s: f64,
     /// The simulated time limit. Default 1200.
     pub max_time_s: f64,
@@ -132,7 +139,8 @@ impl Default for ExploreConfig {
             map_range_m: 50.0,
             mover_speed_mps: 1.0,
             mover_memory_s: 3.0,
-            hold_patience_s: 5.0,
+            mover_horizon_s: 3.0,
+            hold_patience_s: 10.0,
             max_time_s: 1200.0,
             goal_tolerance_m: 0.5,
             planner: PlannerConfig {
@@ -168,6 +176,7 @@ impl ExploreConfig {
             ("map_range_m", self.map_range_m),
             ("mover_speed_mps", self.mover_speed_mps),
             ("mover_memory_s", self.mover_memory_s),
+            ("mover_horizon_s", self.mover_horizon_s),
             ("hold_patience_s", self.hold_patience_s),
             ("max_time_s", self.max_time_s),
             ("goal_tolerance_m", self.goal_tolerance_m),

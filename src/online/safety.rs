@@ -53,6 +53,8 @@ pub struct Belief<'a> {
     pub keep_out_m: f64,
     /// The assumed top speed of a mover, m/s.
     pub mover_speed_mps: f64,
+    /// How long a mover's margin grows after its return was seen, s.
+    pub mover_horizon_s: f64,
 }
 
 impl Belief<'_> {
@@ -103,7 +105,8 @@ impl Belief<'_> {
 
     /// Checks `reference` from time `from_s` on, densely: the ball of the keep-out distance
     /// grown by half of each step between samples around each step's midpoint, and the growing
-    /// margin from every mover's return at the step's later time.
+    /// margin from every mover's return at the step's later time (grown for at most
+    /// `mover_horizon_s`).
     ///
     /// # Errors
     /// The first [`Violation`] along the trajectory.
@@ -123,7 +126,8 @@ impl Belief<'_> {
             self.ball_is_free(mid, self.keep_out_m + half)?;
             let t = reference.t_s[k + 1];
             for m in self.movers {
-                let margin = self.keep_out_m + half + self.mover_speed_mps * (t - m.t_s).max(0.0);
+                let grown = (t - m.t_s).clamp(0.0, self.mover_horizon_s);
+                let margin = self.keep_out_m + half + self.mover_speed_mps * grown;
                 if (mid - m.point).norm_squared() < margin * margin {
                     return Err(Violation::NearMover { point: mid, t_s: t });
                 }

@@ -1,95 +1,186 @@
-use nalgebra::Point3;
+use approx::assert_relative_eq;
+use nalgebra::{Point3, Vector3};
 
+use super::profile::profile;
 use super::*;
 use crate::grid::{Aabb, Scene};
 
-fn street() -> TrueWorld {
-    let bounds = Aabb::new(Point3::origin(), Point3::new(40.0, 20.0, 6.0)).unwrap();
-    let wall = Aabb::new(Point3::new(20.0, 0.0, 0.0), Point3::new(21.0, 12.0, 6.0)).unwrap();
-    TrueWorld::from_scene(&Scene::new(bounds, vec![wall]).unwrap(), 1.0).unwrap()
+fn aabb(min: [f64; 3], max: [f64; 3]) -> Aabb {
+    Aabb::new(Point3::from(min), Point3::from(max)).expect("valid box")
 }
 
-#[test]
-fn smoke() {
-    let world = street();
-    let config = ExploreConfig {
+/// A 40 × 20 × 6 m street with a full-height wall across most of it.
+fn street() -> TrueWorld {
+    let bounds = aabb([0.0; 3], [40.0, 20.0, 6.0]);
+    let wall = aabb([20.0, 0.0, 0.0], [21.0, 12.0, 6.0]);
+    TrueWorld::from_scene(&Scene::new(bounds, vec![wall]).expect("scene"), 1.0).expect("world")
+}
+
+fn small_config() -> ExploreConfig {
+    ExploreConfig {
         horizon_m: 12.0,
         max_time_s: 60.0,
         ..ExploreConfig::default()
-    };
-    let r = explore(
-        &world,
-        Point3::new(5.5, 5.5, 3.5),
-        Point3::new(35.5, 5.5, 3.5),
-        &ExploreSensor::default_lidar().unwrap(),
-        &SpeedLimits::default(),
-        &config,
-    )
-    .unwrap();
-    for rec in r.replans.iter().take(30) {
-        eprintln!(
-            "{:.1} {:?} {:?} {:?} end {:?} route {:.1} {:?}",
-            rec.t_s,
-            rec.reason,
-            rec.commit,
-            rec.hold,
-            rec.committed.position.last(),
-            rec.route_length_m,
-            rec.latency.total()
-        );
     }
-    eprintln!("{:?} {:?}", r.outcome, r.metrics);
+}
+
+fn lidar() -> ExploreSensor {
+    ExploreSensor::default_lidar().expect("default lidar")
 }
 
 #[test]
-#[ignore = "debugging"]
-fn city_debug() {
-    use crate::grid::CityConfig;
-    let scene = Scene::city(
-        &CityConfig {
-            size_m: [1000.0, 1000.0, 150.0],
-            ..CityConfig::default()
-        },
-        0,
-    )
-    .unwrap();
-    let world = TrueWorld::from_scene(&scene, 1.0).unwrap();
-    let config = ExploreConfig {
-        max_time_s: 80.0,
-        compute_optimum: false,
-        ..ExploreConfig::default()
+fn a_profile_starts_at_the_given_speed_and_ends_at_rest_within_the_limits() {
+    let points: Vec<Point3<f64>> = (0..=100)
+        .map(|i| Point3::new(0.2 * f64::from(i), 0.0, 1.0))
+        .collect();
+    let limits = SpeedLimits::default();
+    let r = profile(&points, 3.0, 7.0, &limits).expect("20 m suffice to stop from 3 m/s");
+    assert_relative_eq!(r.t_s[0], 7.0);
+    assert_relative_eq!(r.velocity[0], Vector3::new(3.0, 0.0, 0.0), epsilon = 1e-12);
+    assert_eq!(r.velocity[r.velocity.len() - 1], Vector3::zeros());
+    assert!(
+        r.velocity
+            .iter()
+            .all(|v| v.norm() <= limits.v_max_mps + 1e-12)
+    );
+    // Bang-coast-bang along a line at a_max/√2: the samples' speeds obey v² ≤ v0² + 2as.
+    let a = std::f64::consts::FRAC_1_SQRT_2 * limits.a_max_mps2;
+    for (k, v) in r.velocity.iter().enumerate() {
+        let s = 0.2 * k as f64;
+        assert!(v.norm_squared() <= 9.0 + 2.0 * a * s + 1e-9);
+        assert!(v.norm_squared() <= 2.0 * a * (20.0 - s) + 1e-9);
+    }
+    // 2 m are too short to stop from 3 m/s at 1.41 m/s².
+    assert!(profile(&points[..11], 3.0, 0.0, &limits).is_none());
+}
+
+#[test]
+fn a_bad_setting_is_refused_with_its_name() {
+    let world = street();
+    let (start, goal) = (Point3::new(5.5, 5.5, 3.5), Point3::new(35.5, 5.5, 3.5));
+    let bad = ExploreConfig {
+        replan_rate_hz: 0.0,
+        ..small_config()
     };
-    let r = explore_observed(
+    let err = explore(&world, start, goal, &lidar(), &SpeedLimits::default(), &bad)
+        .expect_err("a zero replan rate");
+    assert!(
+        matches!(
+            err,
+            Error::InvalidConfig {
+                field: "replan_rate_hz",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let outside = Point3::new(50.0, 5.5, 3.5);
+    let err = explore(
         &world,
-        Point3::new(900.5, 200.5, 20.5),
-        Point3::new(100.5, 800.5, 28.5),
-        &ExploreSensor::default_lidar().unwrap(),
+        outside,
+        goal,
+        &lidar(),
         &SpeedLimits::default(),
-        &config,
-        |rec, belief| {
-            if rec.t_s > 52.45 && rec.t_s < 52.85 {
-                let p = rec.committed.position[0];
-                eprintln!(
-                    "ball {:?} {:?}",
-                    belief.ball_is_free(p, 0.91),
-                    belief.check(&rec.committed, rec.t_s)
-                );
-                for m in belief.movers {
-                    eprintln!("mover {:?}", m);
-                }
-                eprintln!(
-                    "{:.1} {:?} {:?} {:?} p0 {:?} end {:?} route {:.1}",
-                    rec.t_s,
-                    rec.reason,
-                    rec.commit,
-                    rec.hold,
-                    rec.committed.position[0],
-                    rec.committed.position.last(),
-                    rec.route_length_m
-                );
+        &small_config(),
+    )
+    .expect_err("a start outside the world");
+    assert!(
+        matches!(err, Error::InvalidConfig { field: "start", .. }),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_first_replan_on_an_empty_map_and_the_last_at_the_goal() {
+    let world = street();
+    let (start, goal) = (Point3::new(5.5, 5.5, 3.5), Point3::new(35.5, 5.5, 3.5));
+    let mut first_observed = None;
+    let result = explore_observed(
+        &world,
+        start,
+        goal,
+        &lidar(),
+        &SpeedLimits::default(),
+        &small_config(),
+        |record, belief| {
+            if first_observed.is_none() {
+                first_observed = Some((record.t_s, belief.map.observed_cells()));
             }
         },
     )
-    .unwrap();
-    eprintln!("{:?}", r.outcome);
+    .expect("explores");
+    assert_eq!(result.outcome, ExploreOutcome::Reached);
+    // The first replan plans on the map of one scan, from rest at the start.
+    let first = &result.replans[0];
+    assert!(first.t_s.abs() < 1e-12);
+    assert_eq!(first.commit, Commit::Extended);
+    assert_eq!(first.committed.position[0], start);
+    assert_eq!(first.committed.velocity[0], Vector3::zeros());
+    let (t, observed) = first_observed.expect("observed");
+    assert!(t.abs() < 1e-12);
+    assert!(observed > 0 && observed < result.belief.observed_cells());
+    // The last extension ends at rest exactly at the goal, and the drone got there.
+    let last = result
+        .replans
+        .iter()
+        .rev()
+        .find(|r| r.commit == Commit::Extended)
+        .expect("an extension");
+    assert_eq!(*last.committed.position.last().expect("samples"), goal);
+    assert_eq!(
+        *last.committed.velocity.last().expect("samples"),
+        Vector3::zeros()
+    );
+    let end = result.flight.position(result.flight.len() - 1);
+    assert!((end - goal).norm() <= small_config().goal_tolerance_m);
+    assert!(result.metrics.min_clearance_m > 0.5);
+    // Round the wall: longer than the straight line, not far from the known-map optimum.
+    let ratio = result.metrics.distance_ratio().expect("optimum computed");
+    assert!(
+        result.metrics.distance_m > 30.0 && ratio < 1.3,
+        "ratio {ratio}"
+    );
+}
+
+#[test]
+fn a_goal_in_a_closed_courtyard_is_held_as_enclosed() {
+    // Four full-height walls around [24, 34] × [4, 14] in a 40 × 20 × 6 m map.
+    let bounds = aabb([0.0; 3], [40.0, 20.0, 6.0]);
+    let walls = vec![
+        aabb([24.0, 4.0, 0.0], [34.0, 5.0, 6.0]),
+        aabb([24.0, 13.0, 0.0], [34.0, 14.0, 6.0]),
+        aabb([24.0, 4.0, 0.0], [25.0, 14.0, 6.0]),
+        aabb([33.0, 4.0, 0.0], [34.0, 14.0, 6.0]),
+    ];
+    let world =
+        TrueWorld::from_scene(&Scene::new(bounds, walls).expect("scene"), 1.0).expect("world");
+    let config = ExploreConfig {
+        max_time_s: 120.0,
+        ..small_config()
+    };
+    let result = explore(
+        &world,
+        Point3::new(5.5, 9.5, 3.5),
+        Point3::new(29.5, 9.5, 3.5),
+        &lidar(),
+        &SpeedLimits::default(),
+        &config,
+    )
+    .expect("explores");
+    assert_eq!(
+        result.outcome,
+        ExploreOutcome::Held(HoldReason::GoalEnclosed)
+    );
+    // Unknown space was free at first: it flew toward the goal until it had seen every wall.
+    assert_eq!(result.replans[0].hold, None);
+    assert!(result.metrics.distance_m > 5.0);
+    assert!(result.metrics.flight_time_s < config.max_time_s);
+    assert!(result.metrics.min_clearance_m > 0.5);
+    let last = result.replans.last().expect("replans");
+    assert_eq!(last.hold, Some(HoldReason::GoalEnclosed));
+    // It holds at rest at its committed stop.
+    let n = result.flight.len();
+    assert!(result.flight.velocity(n - 1).norm() < 0.5);
+    let stop = *last.committed.position.last().expect("samples");
+    assert!((result.flight.position(n - 1) - stop).norm() < 0.5);
 }

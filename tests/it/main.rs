@@ -19,6 +19,7 @@ mod flight_safety;
 mod fly;
 mod geo;
 mod maps;
+mod online;
 mod path_generator;
 mod pipeline;
 mod profile_limits;
