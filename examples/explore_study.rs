@@ -3,14 +3,17 @@
 //! known-map optimum, replan latency (sense to commit) and the real-time factor.
 //!
 //! ```sh
-//! cargo run --release --example explore_study -- [CITIES] [MOVERS] [SIZE_M]
+//! cargo run --release --example explore_study -- [CITIES] [MOVERS] [SIZE_M] [random|line]
 //! ```
-//! Defaults: 20 cities, no movers, 1000 m. Start and goal are street crossings at least 800 m
-//! apart, each at an altitude drawn in 20–40 m; movers (2 m boxes at 0.2–1 m/s) fly in the same
-//! 20–40 m band.
+//! Defaults: 20 cities, no movers, 1000 m, random. Start and goal are street crossings at least
+//! 800 m apart, each at an altitude drawn in 20–40 m. `random` movers (2 m boxes at 0.2–1 m/s,
+//! `Scene::with_random_movers`) fly anywhere in the same 20–40 m band; `line` movers patrol
+//! 6 m legs across the straight line from start to goal at its altitude, at 1 m/s, evenly
+//! spaced along it, so the drone meets them (those whose legs come within 1.5 m of a building
+//! are left out).
 
-use dastar::grid::{CityConfig, MoverConfig, Scene};
-use dastar::nalgebra::Point3;
+use dastar::grid::{CityConfig, Mover, MoverConfig, Scene};
+use dastar::nalgebra::{Point3, Vector3};
 use dastar::nurbs::SpeedLimits;
 use dastar::online::{ExploreConfig, ExploreOutcome, ExploreSensor, TrueWorld, explore};
 
@@ -29,6 +32,42 @@ impl Stream {
     fn uniform(&mut self) -> f64 {
         (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
+}
+
+/// `count` movers patrolling 6 m legs across the segment from `start` to `goal`, evenly spaced
+/// along it, at 1 m/s; those whose legs come within 1.5 m of a building are left out.
+fn line_movers(
+    scene: &Scene,
+    start: Point3<f64>,
+    goal: Point3<f64>,
+    count: usize,
+) -> Result<Vec<Mover>, Box<dyn std::error::Error>> {
+    let along = goal - start;
+    let across = Vector3::new(-along.y, along.x, 0.0).normalize();
+    let mut movers = Vec::new();
+    for k in 0..count {
+        let f = (k + 1) as f64 / (count + 1) as f64;
+        let centre = start + along * f;
+        let (a, b) = (centre - across * 3.0, centre + across * 3.0);
+        let clear = (0..=6).all(|i| {
+            let p = a + (b - a) * (f64::from(i) / 6.0);
+            scene
+                .obstacles()
+                .iter()
+                .all(|o| o.distance_to(&p) > 1.5 + 1.0)
+        });
+        if !clear {
+            continue;
+        }
+        let phase = 1.5 * k as f64;
+        let knots = vec![
+            [phase, a.x, a.y, a.z],
+            [phase + 6.0, b.x, b.y, b.z],
+            [phase + 12.0, a.x, a.y, a.z],
+        ];
+        movers.push(Mover::looped(Vector3::new(2.0, 2.0, 2.0), knots)?);
+    }
+    Ok(movers)
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -59,6 +98,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cities: u64 = args.get(1).map_or(Ok(20), |s| s.parse())?;
     let movers: usize = args.get(2).map_or(Ok(0), |s| s.parse())?;
     let size: f64 = args.get(3).map_or(Ok(1000.0), |s| s.parse())?;
+    let on_line = args.get(4).is_some_and(|s| s == "line");
     let city_config = CityConfig {
         size_m: [size, size, 150.0],
         ..CityConfig::default()
@@ -76,15 +116,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for seed in 0..cities {
         let mut scene = Scene::city(&city_config, seed)?;
-        if movers > 0 {
-            scene = scene.with_random_movers(&MoverConfig {
-                count: movers,
-                altitude_m: [20.0, 40.0],
-                seed,
-                ..MoverConfig::default()
-            })?;
-        }
-        let world = TrueWorld::from_scene(&scene, 1.0)?;
         let mut stream = Stream(seed);
         let crossing = |s: &mut Stream| {
             let i = 1 + (s.uniform() * (crossings - 1) as f64) as u64;
@@ -98,6 +129,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 break (a, b);
             }
         };
+        if movers > 0 && !on_line {
+            scene = scene.with_random_movers(&MoverConfig {
+                count: movers,
+                altitude_m: [20.0, 40.0],
+                seed,
+                ..MoverConfig::default()
+            })?;
+        }
+        let mut world = TrueWorld::from_scene(&scene, 1.0)?;
+        if movers > 0 && on_line {
+            world = world.with_movers(line_movers(&scene, start, goal, movers)?);
+        }
         if std::env::var_os("EXPLORE_ENDS").is_some() {
             println!("     start {start:?} goal {goal:?}");
         }
@@ -137,7 +180,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             other => other.name().to_owned(),
         };
         println!(
-            "{seed:>4} {outcome:<13} {:>7.1} {:>10.1} {:>6.3} {:>12.3} {:>12.3} {:>9.1} {:>7.1} {:>4.1} {:>8}",
+            "{seed:>4} {outcome:<13} {:>7.1} {:>10.1} {:>6.3} {:>12.3} {:>12.3} {:>9.1} {:>7.1} {:>4.1} {:>8} {:>7}",
             m.distance_m,
             m.optimum_length_m.unwrap_or(f64::NAN),
             m.distance_ratio().unwrap_or(f64::NAN),
@@ -146,10 +189,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             m.flight_time_s,
             m.wall_s,
             m.real_time_factor(),
-            result.replans.len()
+            result.replans.len(),
+            m.min_mover_distance_m.len()
         );
     }
     println!("\nreached {reached} / {cities}");
+    println!(
+        "movers: {} per city",
+        if on_line {
+            format!("up to {movers} across the line")
+        } else {
+            format!("{movers} random")
+        }
+    );
     summary("distance / optimum (reached)", ratios);
     summary("min clearance, m", clearances);
     if movers > 0 {

@@ -169,3 +169,26 @@ pub struct ExploreResult {
     /// Measures.
     pub metrics: ExploreMetrics,
 }
+
+impl ExploreResult {
+    /// The reference the vehicle was given, as it was flown: each replan's committed
+    /// trajectory from its time up to the next replan's, sample positions in time order.
+    pub fn flown_reference(&self) -> Vec<nalgebra::Point3<f64>> {
+        let mut points = Vec::new();
+        for (i, record) in self.replans.iter().enumerate() {
+            let until = self
+                .replans
+                .get(i + 1)
+                .map_or(f64::INFINITY, |next| next.t_s);
+            let c = &record.committed;
+            points.extend(
+                c.t_s
+                    .iter()
+                    .zip(&c.position)
+                    .filter(|(t, _)| **t >= record.t_s && **t < until)
+                    .map(|(_, p)| *p),
+            );
+        }
+        points
+    }
+}

@@ -15,6 +15,7 @@
 //! - [`sim`]: `GuidanceModel` (MATLAB's, NED), the `Flight` and the simulation settings.
 //! - [`simulate`]: `simulate`, which flies a waypoint array, a curve or a trajectory.
 //! - [`fly`]: `fly` and its `FlyResult`, `write_mcap`.
+//! - [`explore`]: `explore`, the online loop, and its `ExploreResult`.
 //! - [`reproduce`]: the statistics of the paper's tables, for `dastar_rs.sweep`.
 //! - [`geoframe`]: `GeoFrame`, `Dem` and `add_terrain` (terrain and height rules).
 //! - [`zones`]: `Zones` and `add_zones` (geographical zones as blocked cells).
@@ -28,6 +29,7 @@
 
 mod convert;
 pub mod errors;
+pub mod explore;
 pub mod fly;
 pub mod geo;
 pub mod geoframe;
@@ -97,6 +99,8 @@ fn _dastar_rs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<fly::PyFlyResult>()?;
     m.add_function(wrap_pyfunction!(simulate::py_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fly::fly, m)?)?;
+    m.add_class::<explore::PyExploreResult>()?;
+    m.add_function(wrap_pyfunction!(explore::explore, m)?)?;
     m.add_function(wrap_pyfunction!(fly::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(geo::project_lonlat, m)?)?;
     m.add_class::<geoframe::PyGeoFrame>()?;

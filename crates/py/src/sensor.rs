@@ -77,7 +77,7 @@ fn degrees_text(deg: f64) -> f64 {
 #[pyclass(name = "Lidar", module = "dastar_rs", frozen)]
 #[derive(Clone, Debug)]
 pub struct PyLidar {
-    inner: Lidar,
+    pub(crate) inner: Lidar,
 }
 
 #[pymethods]
@@ -208,7 +208,7 @@ impl PyLidar {
 #[pyclass(name = "DepthCamera", module = "dastar_rs", frozen)]
 #[derive(Clone, Debug)]
 pub struct PyDepthCamera {
-    inner: DepthCamera,
+    pub(crate) inner: DepthCamera,
 }
 
 #[pymethods]

@@ -21,6 +21,7 @@ __all__ = [
     "DastarError",
     "Dem",
     "DepthCamera",
+    "ExploreResult",
     "Flight",
     "FlyResult",
     "GeoFrame",
@@ -48,6 +49,7 @@ __all__ = [
     "__version__",
     "add_terrain",
     "add_zones",
+    "explore",
     "export_mission",
     "fly",
     "plan_path",
@@ -2216,3 +2218,71 @@ class DepthCamera:
     @property
     def ray_count(self) -> int:
         """Rays per scan, ``width * height``."""
+
+@final
+class ExploreResult:
+    """An online flight (:func:`explore`): how it ended, the vehicle's states, every replan and
+    the final belief map."""
+
+    @property
+    def outcome(self) -> Literal["reached", "held", "timed_out"]:
+        """How the flight ended."""
+
+    @property
+    def reason(self) -> Optional[Literal["goal enclosed", "no route within budget", "no safe extension"]]:
+        """Why the drone holds; None unless ``outcome == "held"``."""
+
+    @property
+    def flight(self) -> Flight:
+        """The true vehicle's states; its metrics measure tracking against the committed
+        trajectories as flown and clearance to the true world."""
+
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """``distance_m``, ``optimum_length_m``, ``distance_ratio``, ``min_clearance_m`` (to the
+        true world, dense between states), ``min_mover_distance_m`` (one per mover),
+        ``holding_s``, ``flight_time_s``, ``wall_s``, ``real_time_factor``."""
+
+    @property
+    def belief(self) -> OccupancyMap:
+        """The belief map at the end."""
+
+    def replans_frame(self) -> Any:
+        """One row per replan as a pandas DataFrame: ``t_s``, ``reason``, ``commit``, ``hold``,
+        the latencies ``sense_s``, ``map_update_s``, ``layer_update_s``, ``global_search_s``,
+        ``path_generator_s``, ``total_s`` (wall seconds), ``committed_duration_s``,
+        ``committed_length_m``, ``route_length_m``, ``observed_cells``."""
+
+    def __len__(self) -> int: ...
+
+def explore(
+    world: Union[Scene, VoxelGrid],
+    start: _Point,
+    goal: _Point,
+    *,
+    sensor: Optional[Union[Lidar, DepthCamera]] = None,
+    resolution_m: float = 1.0,
+    replan_rate_hz: float = 10.0,
+    horizon_m: float = 30.0,
+    uav_radius_m: float = 0.5,
+    tracking_margin_m: float = 0.3,
+    map_range_m: float = 50.0,
+    mover_speed_mps: float = 1.0,
+    mover_horizon_s: float = 3.0,
+    hold_patience_s: float = 10.0,
+    max_time_s: float = 1200.0,
+    goal_tolerance_m: float = 0.5,
+    v_max_mps: float = 5.0,
+    a_max_mps2: float = 2.0,
+    compute_optimum: bool = True,
+) -> ExploreResult:
+    """Flies from ``start`` to ``goal`` through ``world`` seeing it only through ``sensor``
+    (``None``: the default 16-beam :class:`Lidar`): at every scan the belief map and the
+    planner's layers are updated, a global route is planned on the belief with unknown space
+    free, and a trajectory ending at rest in known-free space (unknown space occupied) is
+    committed. A :class:`Scene` is voxelized at ``resolution_m`` and its movers move.
+
+    Raises:
+        InvalidInputError: a bad point or setting (the message names it).
+        TypeError: a world or sensor of another type.
+    """
