@@ -15,7 +15,9 @@
 use dastar::grid::{CityConfig, Mover, MoverConfig, Scene};
 use dastar::nalgebra::{Point3, Vector3};
 use dastar::nurbs::SpeedLimits;
-use dastar::online::{ExploreConfig, ExploreOutcome, ExploreSensor, TrueWorld, explore};
+use dastar::online::{
+    Commit, ExploreConfig, ExploreOutcome, ExploreSensor, ReplanReason, TrueWorld, explore,
+};
 
 /// splitmix64: a small seeded stream for the endpoints.
 struct Stream(u64);
@@ -109,6 +111,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let limits = SpeedLimits::default();
     let config = ExploreConfig::default();
     let (mut reached, mut ratios, mut clearances, mut mover_min) = (0, vec![], vec![], vec![]);
+    let (mut invalidated, mut braked, mut unsafe_commits) = (0, 0, 0);
     let (mut total_ms, mut stage_ms, mut rtf) =
         (vec![], [vec![], vec![], vec![], vec![], vec![]], vec![]);
     println!(
@@ -175,6 +178,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         rtf.push(m.real_time_factor());
+        invalidated += result
+            .replans
+            .iter()
+            .filter(|r| r.reason == ReplanReason::Invalidated)
+            .count();
+        braked += result
+            .replans
+            .iter()
+            .filter(|r| r.commit == Commit::Braked)
+            .count();
+        unsafe_commits += result
+            .replans
+            .iter()
+            .filter(|r| r.commit == Commit::Unsafe)
+            .count();
         let outcome = match result.outcome {
             ExploreOutcome::Held(reason) => format!("held: {}", reason.name()),
             other => other.name().to_owned(),
@@ -201,6 +219,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } else {
             format!("{movers} random")
         }
+    );
+    println!(
+        "replans invalidated {invalidated}, braked {braked}, flown on unsafe (nothing known safe) {unsafe_commits}"
     );
     summary("distance / optimum (reached)", ratios);
     summary("min clearance, m", clearances);

@@ -15,6 +15,8 @@ use dastar::scenarios::{self, ScenarioResult};
 use nalgebra::Point3;
 use serde_json::json;
 
+#[path = "dastar/explore.rs"]
+mod explore;
 #[path = "dastar/fly.rs"]
 mod fly;
 #[path = "dastar/geo_args.rs"]
@@ -46,6 +48,9 @@ enum Command {
     /// (`fly`, its name before, still works for one release.)
     #[command(alias = "fly")]
     Compare(FlyArgs),
+    /// Fly a seeded city seeing it only through a lidar or depth camera, replanning as the map
+    /// fills in and committing only to known-free space; print a summary, write replans.csv.
+    Explore(explore::ExploreArgs),
 }
 
 /// The triplet follower's settings, shared by `dastar compare` and `dastar reproduce table4`.
@@ -362,6 +367,7 @@ fn main() -> ExitCode {
             what: Reproduction::Table4(args),
         }) => reproduce_table4(&args),
         Command::Compare(args) => fly(&args),
+        Command::Explore(args) => explore::run(&args),
     };
     match outcome {
         Ok(code) => code,

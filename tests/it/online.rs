@@ -222,3 +222,56 @@ fn city_flights_keep_the_radius_from_movers_crossing_their_street() {
     // It passed them (within 10 m), never within the radius.
     assert!(mover > 0.5 && mover < 10.0, "mover distance {mover}");
 }
+
+#[test]
+fn the_cli_explores_a_city_and_writes_the_replans() {
+    let dir = std::env::temp_dir().join(format!("dastar-explore-cli-{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dastar"))
+        .args([
+            "explore",
+            "--size",
+            "200",
+            "--city",
+            "1",
+            "--start",
+            "100.5,60.5,12.5",
+        ])
+        .args(["--goal", "100.5,140.5,12.5", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("outcome               reached"), "{stdout}");
+    let csv = std::fs::read_to_string(dir.join("replans.csv")).expect("replans.csv");
+    let mut lines = csv.lines();
+    assert!(
+        lines
+            .next()
+            .expect("header")
+            .starts_with("t_s,reason,commit,hold,sense_s")
+    );
+    assert!(lines.count() > 10);
+    std::fs::remove_dir_all(&dir).expect("clean up");
+    // A start outside the city: one line naming it, and a failure code.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dastar"))
+        .args([
+            "explore",
+            "--size",
+            "200",
+            "--start",
+            "500,5,5",
+            "--goal",
+            "100.5,140.5,12.5",
+        ])
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("start"), "{stderr}");
+}
