@@ -4,10 +4,13 @@
 //! [`explore`] flies a simulated quadrotor from a start to a goal through a [`TrueWorld`] it
 //! does not know. At every tick of the sensor (and at least at [`ExploreConfig::replan_rate_hz`]):
 //!
-//! 1. **Sense** from the simulated vehicle's true pose (so tracking error matters), at the
-//!    scan's time (movers where they are then).
+//! 1. **Sense** from the simulated vehicle's true position (so tracking error matters), at the
+//!    scan's time (movers where they are then), looking along the committed trajectory's
+//!    velocity (toward the goal at rest), as on a yaw gimbal: a depth camera sees where the
+//!    drone is going.
 //! 2. **Map**: the returns go into an [`OccupancyMap`] (OctoMap's rules, `docs/design.md`,
-//!    decision 17) up to [`ExploreConfig::map_range_m`], one ray per end cell (OctoMap's
+//!    decision 17) up to [`ExploreConfig::map_range_m`] (or the sensor's range, if shorter:
+//!    a ray without a return clears up to it), one ray per end cell (OctoMap's
 //!    `discretize`). A return in a cell the map had seen free four times or more in a row
 //!    (log-odds at most `logit(0.2)`) is a moving obstacle's ([`safety::MoverReturn`]).
 //! 3. **Layers**: a [`LivePlanner`] on the belief with unknown space free takes the scanned box
@@ -153,8 +156,11 @@ pub fn explore_observed(
         }
     }
     let res = truth_grid.resolution_m();
+    // A ray without a return clears up to the sensor's range and no further: the map's range
+    // is the smaller of the two (just under the sensor's, so a ray with no return, inserted at
+    // the sensor's range, clears without marking).
     let model = SensorModel {
-        max_range_m: Some(config.map_range_m),
+        max_range_m: Some(config.map_range_m.min(sensor.range_m() * (1.0 - 1e-6))),
         ..SensorModel::default()
     };
     let mut map = OccupancyMap::new(truth_grid.origin(), truth_grid.max_corner(), res, model)?;
@@ -204,7 +210,7 @@ pub fn explore_observed(
         let mut latency = ReplanLatency::default();
 
         let clock = Instant::now();
-        let pose = SensorPose::new(p).with_yaw(state.yaw_rad);
+        let pose = SensorPose::new(p).with_yaw(view_yaw(&committed, t, p, goal));
         let scan = sensor.scan(&truth, &pose, t)?;
         latency.sense = clock.elapsed();
 
@@ -340,6 +346,14 @@ pub fn explore_observed(
         belief: map,
         metrics,
     })
+}
+
+/// Where the sensor looks (a yaw gimbal): along the committed trajectory's velocity at `t_s`,
+/// or toward the goal while it is at rest.
+fn view_yaw(committed: &TimedReference, t_s: f64, p: Point3<f64>, goal: Point3<f64>) -> f64 {
+    let v = committed.sample(t_s, &mut 0).velocity;
+    let d = if v.xy().norm() > 0.1 { v } else { goal - p };
+    d.y.atan2(d.x)
 }
 
 /// The global route from `p0` to `goal` on the belief with unknown space free, as world points;

@@ -184,3 +184,39 @@ fn a_goal_in_a_closed_courtyard_is_held_as_enclosed() {
     let stop = *last.committed.position.last().expect("samples");
     assert!((result.flight.position(n - 1) - stop).norm() < 0.5);
 }
+
+#[test]
+fn a_depth_camera_finds_its_way_round_the_wall_and_clears_no_further_than_it_sees() {
+    use crate::quadsim::{DepthCamera, DepthCameraConfig};
+    let world = street();
+    let camera =
+        ExploreSensor::Depth(DepthCamera::new(DepthCameraConfig::default()).expect("camera"));
+    let start = Point3::new(5.5, 5.5, 3.5);
+    let mut first_free = None;
+    let result = explore_observed(
+        &world,
+        start,
+        Point3::new(35.5, 5.5, 3.5),
+        &camera,
+        &SpeedLimits::default(),
+        &small_config(),
+        |record, belief| {
+            if first_free.is_none() {
+                // The camera sees 10 m: nothing farther is known after the first scan.
+                let mut farthest: f64 = 0.0;
+                belief.map.for_each_observed(|cell, _| {
+                    farthest = farthest.max((belief.map.cell_center(cell) - start).norm());
+                });
+                first_free = Some(farthest);
+            }
+        },
+    )
+    .expect("explores");
+    assert_eq!(result.outcome, ExploreOutcome::Reached);
+    assert!(result.metrics.min_clearance_m > 0.5);
+    let farthest = first_free.expect("a first replan");
+    assert!(
+        farthest > 8.0 && farthest < 10.0 + 0.87,
+        "farthest observed cell {farthest} m"
+    );
+}
