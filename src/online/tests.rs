@@ -200,7 +200,7 @@ fn a_depth_camera_finds_its_way_round_the_wall_and_clears_no_further_than_it_see
         &camera,
         &SpeedLimits::default(),
         &small_config(),
-        |record, belief| {
+        |_, belief| {
             if first_free.is_none() {
                 // The camera sees 10 m: nothing farther is known after the first scan.
                 let mut farthest: f64 = 0.0;
