@@ -106,7 +106,7 @@ const REST_SPEED_MPS: f64 = 0.5;
 ///
 /// # Errors
 /// As [`ExploreConfig::validate`]; [`Error::InvalidConfig`] when `start` or `goal` is not
-/// finite or not inside the world's grid; then the sensor's, map's, planner's and simulation's
+/// finite or not inside the world's grid, or `start` lies in an occupied cell of it; then the sensor's, map's, planner's and simulation's
 /// errors (none for valid input).
 pub fn explore(
     world: &TrueWorld,
@@ -154,6 +154,18 @@ pub fn explore_observed(
                 ),
             });
         }
+    }
+    if truth_grid
+        .world_to_cell(start)
+        .is_ok_and(|c| truth_grid.is_occupied(c))
+    {
+        return Err(Error::InvalidConfig {
+            field: "start",
+            reason: format!(
+                "({}, {}, {}) m lies in an obstacle of the true world",
+                start.x, start.y, start.z
+            ),
+        });
     }
     let res = truth_grid.resolution_m();
     // A ray without a return clears up to the sensor's range and no further: the map's range
