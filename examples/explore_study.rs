@@ -117,7 +117,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "city outcome        dist_m  optimum_m  ratio  min_clear_m  min_mover_m  flight_s  wall_s  rtf  replans"
     );
-    for seed in 0..cities {
+    // `EXPLORE_SEEDS=5,7` runs only those cities.
+    let only: Option<Vec<u64>> = std::env::var("EXPLORE_SEEDS")
+        .ok()
+        .map(|v| v.split(',').filter_map(|s| s.trim().parse().ok()).collect());
+    for seed in (0..cities).filter(|s| only.as_ref().is_none_or(|o| o.contains(s))) {
         let mut scene = Scene::city(&city_config, seed)?;
         let mut stream = Stream(seed);
         let crossing = |s: &mut Stream| {

@@ -90,9 +90,38 @@ pub(super) fn extend(
             raw.set(l, false)?;
         }
     }
+    // The search goes round the movers by as much as their margin can grow, so the paths it
+    // offers the certificate do not run into it.
+    let reach_m = belief.mover_speed_mps * belief.mover_horizon_s;
+    let res = map.resolution_m();
+    let cells = (reach_m / res).ceil() as i64;
     for m in belief.movers {
-        if let Some(l) = map.cell_of(m.point).and_then(to_local) {
-            raw.set(l, true)?;
+        let Some(centre) = map.cell_of(m.point) else {
+            continue;
+        };
+        let c = centre.to_array().map(i64::from);
+        for dk in -cells..=cells {
+            for dj in -cells..=cells {
+                for di in -cells..=cells {
+                    let d = [di, dj, dk];
+                    if d.iter()
+                        .map(|v| (v.abs() - 1).max(0) as f64 * res)
+                        .map(|v| v * v)
+                        .sum::<f64>()
+                        > reach_m * reach_m
+                    {
+                        continue;
+                    }
+                    let n = [0, 1, 2].map(|a| c[a] + d[a]);
+                    if n.iter().any(|&v| v < 0 || v > i64::from(u32::MAX)) {
+                        continue;
+                    }
+                    let cell = GridIndex::new(n[0] as u32, n[1] as u32, n[2] as u32);
+                    if let Some(l) = to_local(cell) {
+                        raw.set(l, true)?;
+                    }
+                }
+            }
         }
     }
     let mut grid = raw.inflate(config.keep_out_m())?;
