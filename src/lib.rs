@@ -28,6 +28,7 @@ mod error;
 pub mod export;
 pub mod fleet;
 pub mod fly;
+pub mod online;
 pub mod pipeline;
 pub mod plot;
 pub mod reproduce;

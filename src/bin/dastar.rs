@@ -15,6 +15,8 @@ use dastar::scenarios::{self, ScenarioResult};
 use nalgebra::Point3;
 use serde_json::json;
 
+#[path = "dastar/explore.rs"]
+mod explore;
 #[path = "dastar/fleet.rs"]
 mod fleet;
 #[path = "dastar/fly.rs"]
@@ -51,6 +53,9 @@ enum Command {
     /// Request many flights over one map first come, first served, each proved separated from
     /// the earlier ones; write reservations.jsonl, summary.json, fleet.mcap and fleet.png.
     Fleet(fleet::FleetArgs),
+    /// Fly a seeded city seeing it only through a lidar or depth camera, replanning as the map
+    /// fills in and committing only to known-free space; print a summary, write replans.csv.
+    Explore(explore::ExploreArgs),
 }
 
 /// The triplet follower's settings, shared by `dastar compare` and `dastar reproduce table4`.
@@ -368,6 +373,7 @@ fn main() -> ExitCode {
         }) => reproduce_table4(&args),
         Command::Compare(args) => fly(&args),
         Command::Fleet(args) => fleet::fleet(&args),
+        Command::Explore(args) => explore::run(&args),
     };
     match outcome {
         Ok(code) => code,
