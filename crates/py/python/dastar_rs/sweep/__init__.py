@@ -8,7 +8,10 @@
 
 ``task`` is ``"plan"`` (the search alone), ``"plan_path"`` (search plus the path generator:
 simplification, NURBS fit, certification and speed profile) or ``"fly"`` (the whole pipeline and
-the simulated flight, :func:`dastar_rs.fly`). ``params`` maps the names of :data:`PARAMS` (and
+the simulated flight, :func:`dastar_rs.fly`), ``"fleet"`` (seeded random intents asking one
+:class:`dastar_rs.Airspace` over a procedural city for reservations: acceptance, refusal reasons,
+delays and detours) or ``"explore"`` (one flight across a procedural city that the drone only
+knows through its sensor, :func:`dastar_rs.explore`). ``params`` maps the names of :data:`PARAMS` (and
 ``variant``, see :data:`VARIANTS`) to lists of values and is taken as a Cartesian product; a name
 left out keeps the library's default and gets no column.
 
@@ -33,6 +36,7 @@ separated by ``,`` (``--param 'wind_mps=3,0,0;0,0,0'``).
 
 The package's modules, one job each: :mod:`~dastar_rs.sweep.params` (tasks, parameters,
 variants and their checks), :mod:`~dastar_rs.sweep.tasks` (the rows, run in the workers),
+:mod:`~dastar_rs.sweep.cities` (the fleet and explore rows),
 :mod:`~dastar_rs.sweep.rows` (rows as DataFrames), :mod:`~dastar_rs.sweep.store` (the parquet
 directory), :mod:`~dastar_rs.sweep.backends` (process pool and Ray), :mod:`~dastar_rs.sweep.study`
 (:func:`run`), :mod:`~dastar_rs.sweep.stats` (confidence intervals and summaries),

@@ -11,8 +11,14 @@ from typing import Any, Union
 
 import numpy as np
 
-TASKS = ("plan", "plan_path", "fly")
+TASKS = ("plan", "plan_path", "fly", "fleet", "explore")
 """The tasks :func:`run` knows."""
+
+_ROUTE_TASKS = ("plan", "plan_path", "fly")
+"""The tasks that plan one route through a random urban scene or a map."""
+
+_CITY_TASKS = ("fleet", "explore")
+"""The tasks on a procedural city (:meth:`dastar_rs.Scene.city`, seeded by the row's seed)."""
 
 
 @dataclass(frozen=True)
@@ -40,7 +46,11 @@ class Param:
 
 
 def _every(*targets: str) -> dict[str, tuple[str, ...]]:
-    return {task: targets for task in TASKS}
+    return {task: targets for task in _ROUTE_TASKS}
+
+
+def _only(task: str, *targets: str) -> dict[str, tuple[str, ...]]:
+    return {task: targets}
 
 
 def _smoothed(*targets: str) -> dict[str, tuple[str, ...]]:
@@ -54,7 +64,13 @@ def _flown(*targets: str) -> dict[str, tuple[str, ...]]:
 PARAMS: tuple[Param, ...] = (
     # The scene.
     Param("obstacles", int, _every("obstacles"), "buildings in the random urban scene", scene=True),
-    Param("size_m", str, _every(), "scene size 'XxYxZ' in metres (goal at the far corner)", scene=True),
+    Param(
+        "size_m",
+        str,
+        {**_every(), **{task: () for task in _CITY_TASKS}},
+        "scene size 'XxYxZ' in metres (goal at the far corner; the city's size for fleet and explore)",
+        scene=True,
+    ),
     Param("map", str, _every(), "a .3dmap file instead of the random scene; the seed picks start and goal", scene=True),
     # The planner.
     Param("heuristic", str, _every("heuristic"), "the search heuristic"),
@@ -66,18 +82,43 @@ PARAMS: tuple[Param, ...] = (
     ),
     Param("weight", float, _every("weight"), "weighted A*: the cost found is at most weight x the optimum (>= 1)"),
     # The path generator (the safety zone also inflates the bare search's grid).
-    Param("uav_radius_m", float, {"plan": (), **_smoothed("uav_radius_m")}, "UAV radius: safety zone and certified sphere, m"),
+    Param(
+        "uav_radius_m",
+        float,
+        {"plan": (), **_smoothed("uav_radius_m"), "explore": ("uav_radius_m",)},
+        "UAV radius: safety zone and certified sphere, m",
+    ),
     Param("alpha", float, _smoothed("alpha"), "first mobility setting of the NURBS fit"),
     Param("epsilon", float, _smoothed("eps"), "Eq. 8's epsilon"),
     Param("angle_deg", float, _smoothed("angle_threshold_deg"), "simplification's turning-angle threshold, degrees"),
-    Param("a_max_mps2", float, _smoothed("a_max"), "speed profile's acceleration limit, m/s^2"),
+    Param(
+        "a_max_mps2",
+        float,
+        {**_smoothed("a_max"), "fleet": ("a_max_mps2",), "explore": ("a_max_mps2",)},
+        "speed profile's acceleration limit, m/s^2",
+    ),
     # The flight; the speed limit bounds the speed profile and, flying, the follower.
-    Param("v_max_mps", float, {"plan_path": ("v_max",), "fly": ("v_max", "v_max_mps")}, "speed limit, m/s"),
+    Param(
+        "v_max_mps",
+        float,
+        {"plan_path": ("v_max",), "fly": ("v_max", "v_max_mps"), "fleet": ("v_max_mps",), "explore": ("v_max_mps",)},
+        "speed limit, m/s",
+    ),
     Param("follower", str, _flown("follower"), "'triplet' or 'trajectory'"),
     Param("smooth", bool, _flown("smooth"), "fly the certified curve (True) or the raw nodes"),
     Param("wind_mps", str, _flown("wind_mps"), "steady wind 'wx,wy,wz' (ENU, m/s, where the air moves to)", vector=True),
     Param("gust_rms_mps", float, _flown("gust_rms_mps"), "Dryden gusts' RMS per axis, m/s"),
     Param("wind_seed", int, _flown("wind_seed"), "seed of the gusts"),
+    # A fleet sharing the city's airspace.
+    Param("fleet_size", int, _only("fleet"), "intents requested, first come first served"),
+    Param("separation_h_m", float, _only("fleet", "separation_h_m"), "horizontal separation minimum, m"),
+    Param("separation_v_m", float, _only("fleet", "separation_v_m"), "vertical separation minimum, m"),
+    Param("window_min", float, _only("fleet"), "departures uniform over this many minutes"),
+    # A flight into the unknown city.
+    Param("sensor", str, _only("explore"), "'lidar' (16 beams) or 'depth' (a forward depth camera)"),
+    Param("resolution_m", float, _only("explore", "resolution_m"), "the belief map's cells, m"),
+    Param("replan_rate_hz", float, _only("explore", "replan_rate_hz"), "replans per second"),
+    Param("movers", int, _only("explore"), "moving obstacles in the city (up to 1 m/s)", scene=True),
 )
 """Every parameter :func:`run` sweeps, in column order."""
 
@@ -101,6 +142,8 @@ VARIANTS: dict[str, dict[str, dict[str, Any]]] = {
         "dastar_triplet": {"heuristic": "density", "follower": "triplet"},
         "dastar_trajectory": {"heuristic": "density", "follower": "trajectory"},
     },
+    "fleet": {},
+    "explore": {},
 }
 """Per task, the named variants ``params["variant"]`` selects and the parameters each sets (a
 parameter a variant sets cannot be swept beside it)."""

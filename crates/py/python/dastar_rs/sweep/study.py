@@ -59,7 +59,7 @@ def run(
     """Runs ``task`` for every combination of ``params`` and every seed; one row each.
 
     Args:
-        task: ``"plan"``, ``"plan_path"`` or ``"fly"``.
+        task: ``"plan"``, ``"plan_path"``, ``"fly"``, ``"fleet"`` or ``"explore"``.
         params: parameter name → list of values (a single value is a list of one), taken as a
             Cartesian product. Names: :data:`PARAMS` and ``variant`` (:data:`VARIANTS`).
         seeds: the scene seeds, an iterable of ints (``n`` means ``range(n)``).

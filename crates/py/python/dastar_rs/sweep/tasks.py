@@ -14,6 +14,7 @@ import numpy as np
 
 import dastar_rs as ds
 
+from . import cities
 from .params import _CORNER_INSET_M, _START, _effective, _kwargs
 from .rows import _FLOAT_METRICS
 
@@ -148,6 +149,11 @@ _ROWS: dict[str, Callable[[Mapping[str, Any], Any, Any, Any], dict[str, Any]]] =
     "fly": _row_fly,
 }
 
+_CITY_ROWS: dict[str, tuple[Callable[[Mapping[str, Any], Any, int], dict[str, Any]], str]] = {
+    "fleet": (cities.row_fleet, cities.FLEET_CITY_M),
+    "explore": (cities.row_explore, cities.EXPLORE_CITY_M),
+}
+
 # Failures that are results (the row records them); anything else is a mistake and raises. An
 # InvalidInputError is the library refusing the combination (JPS with a weight, a heuristic it
 # does not know, an endpoint inside an obstacle): the row records it as refused.
@@ -168,8 +174,12 @@ def _run_chunk(task: str, settings: dict[str, Any], seeds: list[int], map_source
         clock = time.perf_counter()
         row: dict[str, Any] = {"task": task, **settings, "seed": seed}
         try:
-            world, start, goal = _world(task, effective, seed, map_source)
-            row.update(_ROWS[task](effective, world, start, goal))
+            if task in _CITY_ROWS:
+                row_of, default_size = _CITY_ROWS[task]
+                row.update(row_of(effective, cities.city(effective, seed, default_size), seed))
+            else:
+                world, start, goal = _world(task, effective, seed, map_source)
+                row.update(_ROWS[task](effective, world, start, goal))
             row["error"] = None
         except _ROW_ERRORS as err:
             row["error_type"] = type(err).__name__
