@@ -30,9 +30,10 @@ fn flat_tile(dir: &Path) -> PathBuf {
     path
 }
 
-#[test]
-fn fly_over_a_dem_exports_a_waypoint_file_within_the_rules() {
-    let dir = temp_dir("geo-fly");
+/// `dastar compare` over the towers map and a flat 100 m DEM, the origin given by `origin`,
+/// exporting the DA* route as a waypoint file: its text, or the command's stderr on failure.
+fn export_over_a_dem(name: &str, origin: &[&str]) -> Result<String, String> {
+    let dir = temp_dir(name);
     let dem = flat_tile(&dir);
     let map = dir.join("towers.txt");
     std::fs::write(
@@ -41,8 +42,7 @@ fn fly_over_a_dem_exports_a_waypoint_file_within_the_rules() {
     )
     .expect("write");
     let route = dir.join("route.waypoints");
-    // The origin sits 90 m AMSL on ground at 100 m: the ground is local z = 10.
-    let out = dastar(&[
+    let mut args = vec![
         "compare",
         "--map",
         text(&map),
@@ -52,10 +52,6 @@ fn fly_over_a_dem_exports_a_waypoint_file_within_the_rules() {
         "2.5,2.5,12.5",
         "--goal",
         "27.5,17.5,12.5",
-        "--origin-lonlat",
-        "0.5,0.5",
-        "--origin-alt",
-        "90",
         "--dem",
         text(&dem),
         "--max-agl",
@@ -66,11 +62,28 @@ fn fly_over_a_dem_exports_a_waypoint_file_within_the_rules() {
         "terrain",
         "--out",
         text(&dir),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
-    assert!(err.contains("items of 500"), "{err}");
-    let wpl = std::fs::read_to_string(&route).expect("exported");
+    ];
+    args.extend_from_slice(origin);
+    let out = dastar(&args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let result = if out.status.success() {
+        assert!(err.contains("items of 500"), "{err}");
+        Ok(std::fs::read_to_string(&route).expect("exported"))
+    } else {
+        Err(err)
+    };
+    std::fs::remove_dir_all(&dir).ok();
+    result
+}
+
+#[test]
+fn fly_over_a_dem_exports_a_waypoint_file_within_the_rules() {
+    // The origin sits 90 m AMSL on ground at 100 m: the ground is local z = 10.
+    let wpl = export_over_a_dem(
+        "geo-fly",
+        &["--origin-lonlat", "0.5,0.5", "--origin-alt", "90"],
+    )
+    .expect("the export succeeds");
     let mut lines = wpl.lines();
     assert_eq!(lines.next(), Some("QGC WPL 110"));
     for line in lines.skip(1) {
@@ -83,7 +96,18 @@ fn fly_over_a_dem_exports_a_waypoint_file_within_the_rules() {
             assert!(agl > 0.0 && agl <= 20.0, "{line}");
         }
     }
-    std::fs::remove_dir_all(&dir).ok();
+    // The altitude may come with the longitude and latitude instead.
+    let same = export_over_a_dem("geo-fly-alt", &["--origin-lonlat", "0.5,0.5,90"]);
+    assert_eq!(same.as_deref(), Ok(wpl.as_str()));
+    let twice = export_over_a_dem(
+        "geo-fly-twice",
+        &["--origin-lonlat", "0.5,0.5,90", "--origin-alt", "90"],
+    )
+    .expect_err("the altitude given twice is refused");
+    assert!(
+        twice.contains("given twice") && twice.lines().count() == 1,
+        "{twice}"
+    );
 }
 
 #[test]

@@ -430,6 +430,33 @@ impl PyVoxelGrid {
         grid_array(py, self.inner.dims(), bools)
     }
 
+    /// A copy with the ground of `dem` occupied and the height rules above it blocked, the grid
+    /// being in local metres of `frame`: `add_terrain`'s grid without its report.
+    #[pyo3(signature = (dem, frame, *, max_agl=None, min_agl=None, exempt=None, exempt_radius=20.0))]
+    #[expect(clippy::too_many_arguments, reason = "keyword-only rule settings")]
+    fn with_terrain<'py>(
+        &self,
+        py: Python<'py>,
+        dem: &crate::geoframe::PyDem,
+        frame: &crate::geoframe::PyGeoFrame,
+        max_agl: Option<f64>,
+        min_agl: Option<f64>,
+        exempt: Option<&Bound<'py, PyAny>>,
+        exempt_radius: f64,
+    ) -> PyResult<Self> {
+        crate::geoframe::add_terrain(
+            py,
+            self,
+            dem,
+            frame,
+            max_agl,
+            min_agl,
+            exempt,
+            exempt_radius,
+        )
+        .map(|(grid, _)| grid)
+    }
+
     /// The grid grown by a safety zone of `radius_m` metres.
     fn inflate(&self, py: Python<'_>, radius_m: f64) -> PyResult<Self> {
         detach(py, || self.inner.inflate(radius_m)).map(Self::from)

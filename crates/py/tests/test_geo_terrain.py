@@ -170,6 +170,8 @@ def test_rules_hold_on_free_cells_and_along_a_planned_curve(tmp_path: Path) -> N
     terrain, report = dastar_rs.add_terrain(grid, dem, frame, max_agl=60.0, min_agl=15.0, exempt=[start, goal], exempt_radius=30.0)
     assert report["ground_cells"] > 0 and report["ceiling_cells"] > 0 and report["floor_cells"] > 0
     occ = terrain.occupancy
+    same = grid.with_terrain(dem, frame, max_agl=60.0, min_agl=15.0, exempt=[start, goal], exempt_radius=30.0)
+    assert np.array_equal(same.occupancy, occ)
     # Dense check of free cells: 3 x 3 points over each sampled column's square.
     rng = np.random.default_rng(1)
     for i, j in zip(rng.integers(0, 120, 300), rng.integers(0, 100, 300)):

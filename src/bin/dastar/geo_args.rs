@@ -13,9 +13,10 @@ use nalgebra::Point3;
 
 #[derive(Args)]
 pub(crate) struct GeoArgs {
-    /// Altitude of the --origin-lonlat origin, metres above mean sea level (local z = 0).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    origin_alt: f64,
+    /// Altitude of the --origin-lonlat origin, metres above mean sea level (local z = 0);
+    /// default 0, or the ALT of --origin-lonlat LON,LAT,ALT.
+    #[arg(long, allow_hyphen_values = true)]
+    origin_alt: Option<f64>,
     /// A DEM (single-band GeoTIFF in WGS84 or a UTM zone, or an SRTM .hgt tile) whose ground is
     /// built into the --map grid, with --max-agl and --min-agl; needs --origin-lonlat.
     #[arg(long)]
@@ -76,11 +77,24 @@ impl GeoArgs {
     /// without an origin.
     pub(crate) fn open(
         &self,
-        origin_lonlat: Option<[f64; 2]>,
+        origin_lonlat: Option<[f64; 3]>,
     ) -> Result<Geo, Box<dyn std::error::Error>> {
-        let frame = origin_lonlat
-            .map(|[lon, lat]| GeoFrame::new(lon, lat, self.origin_alt))
-            .transpose()?;
+        let frame = match origin_lonlat {
+            Some([_, _, alt]) if !alt.is_nan() && self.origin_alt.is_some() => {
+                return Err(
+                    "the origin's altitude is given twice: in --origin-lonlat LON,LAT,ALT and in --origin-alt".into(),
+                );
+            }
+            Some([lon, lat, alt]) => {
+                let alt = if alt.is_nan() {
+                    self.origin_alt.unwrap_or(0.0)
+                } else {
+                    alt
+                };
+                Some(GeoFrame::new(lon, lat, alt)?)
+            }
+            None => None,
+        };
         if frame.is_none() && (self.dem.is_some() || self.zones.is_some() || self.export.is_some())
         {
             return Err(

@@ -25,9 +25,10 @@ pub(crate) struct MapArgs {
     /// Meshes: fill closed meshes (auto), only the surface, or always solid.
     #[arg(long, value_enum, default_value = "auto")]
     fill: FillArg,
-    /// Footprints in lon/lat: the local origin, LON,LAT in degrees (WGS84).
+    /// Footprints in lon/lat, and the geographic options: the local origin, LON,LAT in degrees
+    /// (WGS84), optionally ,ALT in metres above mean sea level (local z = 0).
     #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
-    pub(crate) origin_lonlat: Option<[f64; 2]>,
+    pub(crate) origin_lonlat: Option<[f64; 3]>,
     /// Footprints: the height in metres of a building with neither a height nor
     /// building:levels (without it such a building is skipped).
     #[arg(long)]
@@ -140,7 +141,7 @@ impl MapArgs {
                 FillArg::Surface => MeshFill::Surface,
                 FillArg::Solid => MeshFill::Solid,
             },
-            origin_lonlat: self.origin_lonlat.map(|[lon, lat]| (lon, lat)),
+            origin_lonlat: self.origin_lonlat.map(|[lon, lat, _]| (lon, lat)),
             default_height_m: self.default_height,
             height_key: self.height_key.clone(),
             levels_height_m: self.levels_height,
@@ -234,16 +235,18 @@ fn parse_bounds(s: &str) -> Result<[f64; 6], String> {
     }
 }
 
-fn parse_lonlat(s: &str) -> Result<[f64; 2], String> {
+/// `LON,LAT` or `LON,LAT,ALT`; a missing altitude is NaN (then `--origin-alt` gives it).
+fn parse_lonlat(s: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let [lon, lat] = parts.as_slice() else {
+    if !(2..=3).contains(&parts.len()) {
         return Err(format!(
-            "expected LON,LAT in degrees like 13.4,52.5, got {s:?}"
+            "expected LON,LAT[,ALT] (degrees, and metres above mean sea level) like 13.4,52.5,34, got {s:?}"
         ));
-    };
+    }
     let num = |v: &str| {
         v.parse::<f64>()
             .map_err(|_| format!("{v:?} is not a number"))
     };
-    Ok([num(lon)?, num(lat)?])
+    let alt = parts.get(2).map_or(Ok(f64::NAN), |v| num(v))?;
+    Ok([num(parts[0])?, num(parts[1])?, alt])
 }

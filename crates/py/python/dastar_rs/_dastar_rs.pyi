@@ -270,6 +270,18 @@ class VoxelGrid:
         """A new ``(nx, ny, nz)`` bool array (Fortran-ordered) of the occupancy; ``True`` =
         occupied. Changing it does not change the grid."""
 
+    def with_terrain(
+        self,
+        dem: Dem,
+        frame: GeoFrame,
+        *,
+        max_agl: Optional[float] = None,
+        min_agl: Optional[float] = None,
+        exempt: Optional[npt.ArrayLike] = None,
+        exempt_radius: float = 20.0,
+    ) -> VoxelGrid:
+        """A copy with the ground of ``dem`` occupied and the height rules above it blocked, this
+        grid being in local metres of ``frame``: :func:`add_terrain`'s grid without its report."""
     def inflate(self, radius_m: float) -> VoxelGrid:
         """The grid grown by a safety zone of ``radius_m`` metres: every cell whose centre lies
         within ``radius_m`` (inclusive) of an occupied cell's cube becomes occupied. At

@@ -45,7 +45,7 @@ def row_fleet(settings: Mapping[str, Any], scene: Any, seed: int) -> dict[str, A
     accepted = [a for a in answers if isinstance(a, ds.Reservation)]
     reasons: dict[str, int] = {}
     for a in answers:
-        if not isinstance(a, ds.Reservation):
+        if isinstance(a, ds.RefusedError):
             reasons[a.reason] = reasons.get(a.reason, 0) + 1
     delays = np.array([r.delay_s for r in accepted], dtype=float)
     extra = np.array([r.length_m / r.solo_length_m - 1.0 for r in accepted if r.solo_length_m > 0], dtype=float)
