@@ -41,6 +41,8 @@ impl Default for RandomIntents {
 
 /// At most this many draws per intent before giving up (a map with no free street).
 const MAX_DRAWS_PER_INTENT: usize = 10_000;
+/// The most intents [`random_intents`] draws in one call (refused before allocating).
+pub const MAX_RANDOM_INTENTS: usize = 1_000_000;
 
 /// Random intents with ids `0..count` over `airspace`'s map: origin and destination drawn
 /// uniformly at `height_m` among points at least `clearance_m` from every obstacle and at least
@@ -48,9 +50,19 @@ const MAX_DRAWS_PER_INTENT: usize = 10_000;
 /// limits. The same parameters give the same intents on every machine.
 ///
 /// # Errors
-/// [`FleetError::Invalid`] for a non-finite or negative parameter, or when free points cannot
+/// [`FleetError::Invalid`] for more than [`MAX_RANDOM_INTENTS`] intents, a non-finite or negative
+/// parameter, or when free points cannot
 /// be found ([`MAX_DRAWS_PER_INTENT`] draws per intent).
 pub fn random_intents(airspace: &Airspace, params: &RandomIntents) -> Result<Vec<Intent>> {
+    if params.count > MAX_RANDOM_INTENTS {
+        return Err(FleetError::Invalid {
+            field: "count",
+            reason: format!(
+                "at most {MAX_RANDOM_INTENTS} intents are drawn at once, got {}",
+                params.count
+            ),
+        });
+    }
     for (field, v) in [
         ("window_s", params.window_s),
         ("min_distance_m", params.min_distance_m),

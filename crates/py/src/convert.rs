@@ -226,6 +226,21 @@ pub fn whole<T: TryFrom<i128>>(py: Python<'_>, name: &str, value: impl Into<Int>
     })
 }
 
+/// An integer argument `name` as `T` (negative values allowed), or `InvalidInputError` saying
+/// its range and value.
+pub fn integer<T: TryFrom<i128>>(py: Python<'_>, name: &str, value: impl Into<Int>) -> PyResult<T> {
+    let value = value.into();
+    value.to::<T>().ok_or_else(|| {
+        invalid_input(
+            py,
+            format!(
+                "{name} must be a whole number in the range of {}, got {value}",
+                std::any::type_name::<T>()
+            ),
+        )
+    })
+}
+
 /// A `(nx, ny, nz)` numpy array over per-cell `values` in the grid's flat order (`i` fastest),
 /// without copying: the array is Fortran-ordered and owns the `Vec`.
 pub fn grid_array<T: Element>(

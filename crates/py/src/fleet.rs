@@ -14,7 +14,9 @@ use pyo3::create_exception;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::{Xyz, float_array, point3, points_array, shaped_array, tuple3};
+use crate::convert::{
+    Int, Xyz, float_array, integer, point3, points_array, shaped_array, tuple3, whole,
+};
 use crate::errors::{DastarError, PyDastarError, invalid_input};
 use crate::grid::PyVoxelGrid;
 use crate::nurbs::PyTrajectory;
@@ -70,21 +72,26 @@ pub struct PyIntent {
 #[pymethods]
 impl PyIntent {
     #[new]
-    #[pyo3(signature = (id, start, goal, earliest_departure_s, latest_arrival_s = None, *, v_max_mps = 5.0, a_max_mps2 = 2.0, priority = 0))]
+    #[pyo3(
+        signature = (id, start, goal, earliest_departure_s, latest_arrival_s = None, *, v_max_mps = 5.0, a_max_mps2 = 2.0, priority = Int::Fits(0)),
+        text_signature = "(id, start, goal, earliest_departure_s, latest_arrival_s=None, *, v_max_mps=5.0, a_max_mps2=2.0, priority=0)"
+    )]
     #[expect(clippy::too_many_arguments, reason = "one argument per intent field")]
     fn new(
-        id: u64,
+        py: Python<'_>,
+        id: Int,
         start: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
         earliest_departure_s: f64,
         latest_arrival_s: Option<f64>,
         v_max_mps: f64,
         a_max_mps2: f64,
-        priority: i32,
+        priority: Int,
     ) -> PyResult<Self> {
+        let priority = integer(py, "priority", priority)?;
         Ok(Self {
             inner: Intent {
-                id,
+                id: whole(py, "id", id)?,
                 start: point3(start, "start")?,
                 goal: point3(goal, "goal")?,
                 earliest_departure_s,
@@ -442,9 +449,9 @@ impl PyAirspace {
     }
 
     /// Removes the reservation with this id and returns it.
-    fn cancel(&mut self, py: Python<'_>, id: u64) -> PyResult<PyReservation> {
+    fn cancel(&mut self, py: Python<'_>, id: Int) -> PyResult<PyReservation> {
         self.inner
-            .cancel(id)
+            .cancel(whole(py, "id", id)?)
             .map(|inner| PyReservation { inner })
             .map_err(|e| fleet_err(py, e))
     }
@@ -495,7 +502,10 @@ impl PyAirspace {
     /// Seeded random intents over this map (ids `0..count`): street-level origins and
     /// destinations at least `min_distance_m` apart and `clearance_m` from every obstacle,
     /// earliest departures uniform over `[0, window_s]`.
-    #[pyo3(signature = (count, *, seed = 0, window_s = 1800.0, min_distance_m = 500.0, height_m = 2.0, clearance_m = 2.0))]
+    #[pyo3(
+        signature = (count, *, seed = Int::Fits(0), window_s = 1800.0, min_distance_m = 500.0, height_m = 2.0, clearance_m = 2.0),
+        text_signature = "($self, count, *, seed=0, window_s=1800.0, min_distance_m=500.0, height_m=2.0, clearance_m=2.0)"
+    )]
     #[expect(
         clippy::too_many_arguments,
         reason = "one keyword per RandomIntents field"
@@ -503,16 +513,16 @@ impl PyAirspace {
     fn random_intents(
         &self,
         py: Python<'_>,
-        count: usize,
-        seed: u64,
+        count: Int,
+        seed: Int,
         window_s: f64,
         min_distance_m: f64,
         height_m: f64,
         clearance_m: f64,
     ) -> PyResult<Vec<PyIntent>> {
         let params = RandomIntents {
-            count,
-            seed,
+            count: whole(py, "count", count)?,
+            seed: whole(py, "seed", seed)?,
             window_s,
             min_distance_m,
             height_m,
@@ -570,7 +580,7 @@ impl PyAirspace {
     /// (the pair that came closest horizontally while vertically within the minimum, or None)
     /// and `losses` (pairs that lost separation), each pair a dict.
     #[pyo3(
-        signature = (*, dt_s = 0.01, wind = Xyz::new([0.0, 0.0, 0.0]), gust_rms_mps = 0.0, seed = 0),
+        signature = (*, dt_s = 0.01, wind = Xyz::new([0.0, 0.0, 0.0]), gust_rms_mps = 0.0, seed = Int::Fits(0)),
         text_signature = "($self, *, dt_s=0.01, wind=(0.0, 0.0, 0.0), gust_rms_mps=0.0, seed=0)"
     )]
     fn simulate<'py>(
@@ -579,8 +589,9 @@ impl PyAirspace {
         dt_s: f64,
         wind: Xyz,
         gust_rms_mps: f64,
-        seed: u64,
+        seed: Int,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let seed = whole(py, "seed", seed)?;
         let config = SimConfig {
             dt_s,
             log_every: 1,

@@ -145,6 +145,14 @@ def objects() -> dict[str, Any]:
             }
         )
     )
+    # A 60 × 60 × 30 m block with one building: flights cruise above it.
+    block = ds.Scene((0, 0, 0, 60, 60, 30), [(20, 20, 0, 30, 30, 10)]).voxelize(1.0)
+    intents = [
+        ds.Intent(1, (5.5, 5.5, 2.0), (50.5, 50.5, 2.0), 0.0),
+        ds.Intent(2, (50.5, 5.5, 2.0), (5.5, 50.5, 2.0), 5.0, 400.0, v_max_mps=3.0, a_max_mps2=1.0, priority=2),
+    ]
+    sky = ds.Airspace(block)
+    booked = [sky.request(i) for i in intents]
     return {
         "VoxelGrid": [grid, inflated, tiny, full],
         "Scene": [scene, empty_scene, moving_scene],
@@ -169,6 +177,10 @@ def objects() -> dict[str, Any]:
         "GeoFrame": [geo_frame, ds.GeoFrame(-120.0, 60.0)],
         "Dem": [ds.Dem.load(hgt)],
         "Zones": [ds.Zones.load(zones_file)],
+        "Intent": intents,
+        "Airspace": [sky, ds.Airspace(block, rest="hover", cruise_altitudes_m=[20.5], separation_h_m=30.0)],
+        "Reservation": booked,
+        "ExploreResult": [ds.explore(empty_scene, (0.5, 0.5, 1.5), (3.5, 3.5, 1.5), max_time_s=5.0)],
         "scratch": scratch,
     }
 
@@ -867,8 +879,103 @@ FUZZ: dict[str, Spec] = {
     ),
 }
 
+INTENT_PARAMS: dict[str, st.SearchStrategy[Any]] = {
+    "id": either(st.one_of(st.integers(0, 100), st.sampled_from(EDGE_INTS))),
+    "start": point(-5, 65),
+    "goal": point(-5, 65),
+    "earliest_departure_s": either(num(0, 1000)),
+    "latest_arrival_s": either(st.one_of(st.none(), num(0, 2000))),
+    "v_max_mps": either(num(0.5, 10)),
+    "a_max_mps2": either(num(0.5, 5)),
+    "priority": either(st.integers(-3, 3)),
+}
+SEPARATION = {"separation_h_m": either(num(0, 50)), "separation_v_m": either(num(0, 20))}
+
 FUZZ.update(
     {
+        "Intent.__new__": Spec(INTENT_PARAMS),
+        "Airspace.__new__": Spec(
+            {
+                "grid": either(instances("VoxelGrid")),
+                **SEPARATION,
+                "rest": names("pad", "hover"),
+                "hold_s": either(num(0, 100)),
+                "uav_radius_m": either(num(0, 2)),
+                "cruise_altitudes_m": either(st.one_of(st.none(), st.lists(num(0, 40), max_size=4))),
+                "delay_step_s": either(num(0, 60)),
+                "max_delay_s": either(num(0, 900)),
+                "retime_factors": either(st.lists(num(0.5, 3), max_size=3)),
+            }
+        ),
+        "Airspace.load": Spec({"path": map_path(), "grid": either(instances("VoxelGrid"))}, paths=True),
+        "Airspace.save": Spec({"path": out_path()}, receiver="Airspace", paths=True),
+        "Airspace.request": Spec({"intent": either(instances("Intent"))}, receiver="Airspace"),
+        "Airspace.request_many": Spec({"intents": either(st.lists(instances("Intent"), max_size=3))}, receiver="Airspace"),
+        "Airspace.cancel": Spec({"id": either(st.one_of(st.integers(0, 3), st.sampled_from(EDGE_INTS)))}, receiver="Airspace"),
+        "Airspace.reservations": Spec(receiver="Airspace"),
+        "Airspace.conflicts_of": Spec(
+            {
+                "flight": either(st.one_of(instances("Reservation"), instances("Trajectory"))),
+                "departure_s": either(num(0, 1000)),
+            },
+            receiver="Airspace",
+        ),
+        "Airspace.random_intents": Spec(
+            {
+                "count": either(st.one_of(st.integers(0, 5), st.sampled_from(EDGE_INTS))),
+                "seed": either(st.integers(0, 10)),
+                "window_s": either(num(0, 1000)),
+                "min_distance_m": either(num(0, 80)),
+                "height_m": either(num(0, 30)),
+                "clearance_m": either(num(0, 5)),
+            },
+            receiver="Airspace",
+        ),
+        "Airspace.to_frame": Spec(receiver="Airspace"),
+        "Airspace.simulate": Spec(
+            {
+                "dt_s": either(num(0.01, 0.1)),
+                "wind": either(vector(3, -5, 5)),
+                "gust_rms_mps": either(num(0, 2)),
+                "seed": either(st.integers(0, 10)),
+            },
+            receiver="Airspace",
+            required=("dt_s",),
+        ),
+        "Reservation.position": Spec({"t_s": either(st.one_of(num(-10, 500), float_array(4, lo=-10, hi=500)))}, receiver="Reservation"),
+        "Reservation.sample": Spec({"dt_s": either(num(0.5, 50))}, receiver="Reservation", required=("dt_s",)),
+        "conflicts": Spec(
+            {"a": either(instances("Reservation")), "b": either(instances("Reservation")), **SEPARATION}
+        ),
+        "explore": Spec(
+            {
+                "world": either(st.one_of(instances("Scene"), instances("VoxelGrid"))),
+                "start": point(),
+                "goal": point(),
+                "sensor": either(st.one_of(st.none(), instances("Lidar"), instances("DepthCamera"))),
+                "resolution_m": either(num(0.5, 2)),
+                "replan_rate_hz": either(num(1, 20)),
+                "horizon_m": either(num(1, 20)),
+                "uav_radius_m": either(num(0, 1)),
+                "max_time_s": num(0, 3),
+                "v_max_mps": either(num(0.5, 5)),
+                "a_max_mps2": either(num(0.5, 5)),
+                "compute_optimum": either(st.booleans()),
+            },
+            required=("max_time_s",),
+        ),
+        "ExploreResult.replans_frame": Spec(receiver="ExploreResult"),
+        "VoxelGrid.with_terrain": Spec(
+            {
+                "dem": either(instances("Dem")),
+                "frame": either(instances("GeoFrame")),
+                "max_agl": either(st.one_of(st.none(), num(0, 200))),
+                "min_agl": either(st.one_of(st.none(), num(0, 50))),
+                "exempt": either(st.one_of(st.none(), float_array(3, st.just(2)))),
+                "exempt_radius": either(num(0, 50)),
+            },
+            receiver="VoxelGrid",
+        ),
         "GeoFrame.__new__": Spec({"lon": num(-180, 180), "lat": num(-90, 90), "alt": num(-500, 9000)}),
         "GeoFrame.to_local": Spec({"lonlatalt": either(float_array(6))}, receiver="GeoFrame"),
         "GeoFrame.to_geodetic": Spec({"points": either(float_array(6))}, receiver="GeoFrame"),
@@ -939,6 +1046,8 @@ for _name in (
     "FlyResult",
     "Dem",
     "Zones",
+    "Reservation",
+    "ExploreResult",
 ):
     FUZZ[f"{_name}.__new__"] = Spec(positional=3)
 FUZZ["Scan.__new__"] = Spec(positional=3)
