@@ -944,9 +944,7 @@ FUZZ.update(
         ),
         "Reservation.position": Spec({"t_s": either(st.one_of(num(-10, 500), float_array(4, lo=-10, hi=500)))}, receiver="Reservation"),
         "Reservation.sample": Spec({"dt_s": either(num(0.5, 50))}, receiver="Reservation", required=("dt_s",)),
-        "conflicts": Spec(
-            {"a": either(instances("Reservation")), "b": either(instances("Reservation")), **SEPARATION}
-        ),
+        "conflicts": Spec({"a": either(instances("Reservation")), "b": either(instances("Reservation")), **SEPARATION}),
         "explore": Spec(
             {
                 "world": either(st.one_of(instances("Scene"), instances("VoxelGrid"))),
