@@ -61,6 +61,7 @@
 
 mod config;
 mod local;
+mod log;
 mod metrics;
 mod profile;
 mod result;
@@ -77,6 +78,9 @@ use std::time::Instant;
 use nalgebra::{Point3, Vector3};
 
 pub use config::{ExploreConfig, ExploreSensor};
+pub use log::{
+    ExploreLog, ExploreLogOptions, TOPIC_COMMITTED, TOPIC_ROUTE, TOPIC_SCAN, plot_explore,
+};
 pub use result::{
     Commit, ExploreMetrics, ExploreOutcome, ExploreResult, HoldReason, ReplanLatency, ReplanReason,
     ReplanRecord,
@@ -124,10 +128,6 @@ pub fn explore(
 ///
 /// # Errors
 /// As [`explore`].
-#[expect(
-    clippy::too_many_lines,
-    reason = "the loop, one tick read top to bottom"
-)]
 pub fn explore_observed(
     world: &TrueWorld,
     start: Point3<f64>,
@@ -136,6 +136,60 @@ pub fn explore_observed(
     limits: &SpeedLimits,
     config: &ExploreConfig,
     mut observe: impl FnMut(&ReplanRecord, &Belief<'_>),
+) -> Result<ExploreResult> {
+    explore_watched(world, start, goal, sensor, limits, config, |o| {
+        observe(o.record, o.belief);
+    })
+}
+
+/// What [`explore_watched`] shows its observer after every replan: the record, the belief it
+/// was planned on, the global route and the scan of that tick.
+pub struct Observation<'a> {
+    /// The replan.
+    pub record: &'a ReplanRecord,
+    /// The belief it was planned on.
+    pub belief: &'a Belief<'a>,
+    /// The global route on the belief (unknown space free), world points; empty without one.
+    pub route: &'a [Point3<f64>],
+    /// The sensor's pose for the scan.
+    pub pose: &'a SensorPose,
+    /// The scan of this tick.
+    pub scan: &'a Scan,
+    /// The sensor that cast it.
+    pub sensor: &'a ExploreSensor,
+}
+
+impl Observation<'_> {
+    /// The scan's returns as world points (rays without a return left out).
+    pub fn scan_hits(&self) -> Vec<Point3<f64>> {
+        let rotation = self.pose.world_from_sensor();
+        self.sensor
+            .directions()
+            .iter()
+            .zip(self.scan.ranges_m.iter().zip(&self.scan.hit))
+            .filter(|(_, (_, hit))| **hit)
+            .map(|(d, (r, _))| self.pose.position + rotation * d * *r)
+            .collect()
+    }
+}
+
+/// [`explore`], calling `observe` after every replan with an [`Observation`] (for logs such as
+/// [`ExploreLog`]).
+///
+/// # Errors
+/// As [`explore`].
+#[expect(
+    clippy::too_many_lines,
+    reason = "the loop, one tick read top to bottom"
+)]
+pub fn explore_watched(
+    world: &TrueWorld,
+    start: Point3<f64>,
+    goal: Point3<f64>,
+    sensor: &ExploreSensor,
+    limits: &SpeedLimits,
+    config: &ExploreConfig,
+    mut observe: impl FnMut(&Observation<'_>),
 ) -> Result<ExploreResult> {
     let wall = Instant::now();
     config.validate(limits)?;
@@ -316,7 +370,14 @@ pub fn explore_observed(
                 route_length_m: route.windows(2).map(|w| (w[1] - w[0]).norm()).sum(),
                 observed_cells: map.observed_cells(),
             };
-            observe(&record, &belief);
+            observe(&Observation {
+                record: &record,
+                belief: &belief,
+                route: &route,
+                pose: &pose,
+                scan: &scan,
+                sensor,
+            });
             replans.push(record);
         }
 
@@ -341,13 +402,14 @@ pub fn explore_observed(
     vehicle.finish();
     let flight_time_s = vehicle.time_s();
     let optimum = if config.compute_optimum {
-        metrics::optimum_length(world, start, goal, config)
+        metrics::optimum(world, start, goal, config)
     } else {
         None
     };
     let flight = metrics::flight(&vehicle, outcome);
     let mut metrics = metrics::measure(world, &flight)?;
-    metrics.optimum_length_m = optimum;
+    let (optimum_length_m, optimum_path) = optimum.unzip();
+    metrics.optimum_length_m = optimum_length_m;
     metrics.holding_s = holding_s;
     metrics.flight_time_s = flight_time_s;
     metrics.wall_s = wall.elapsed().as_secs_f64();
@@ -357,6 +419,7 @@ pub fn explore_observed(
         replans,
         belief: map,
         metrics,
+        optimum_path: optimum_path.unwrap_or_default(),
     })
 }
 

@@ -53,8 +53,9 @@ enum Command {
     /// Request many flights over one map first come, first served, each proved separated from
     /// the earlier ones; write reservations.jsonl, summary.json, fleet.mcap and fleet.png.
     Fleet(fleet::FleetArgs),
-    /// Fly a seeded city seeing it only through a lidar or depth camera, replanning as the map
-    /// fills in and committing only to known-free space; print a summary, write replans.csv.
+    /// Fly a seeded city or a map seeing it only through a lidar or depth camera, replanning as the map
+    /// fills in and committing only to known-free space; print a summary, write replans.csv,
+    /// explore.mcap and explore.png.
     Explore(explore::ExploreArgs),
 }
 

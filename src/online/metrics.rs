@@ -58,14 +58,14 @@ pub(super) fn measure(world: &TrueWorld, flight: &Flight) -> Result<ExploreMetri
     Ok(metrics)
 }
 
-/// The length of the path generator's curve from `start` to `goal` on the true world's grid, or
-/// `None` when it finds none.
-pub(super) fn optimum_length(
+/// The path generator's certified curve from `start` to `goal` on the true world's grid, as
+/// its length and its samples, or `None` when it finds none.
+pub(super) fn optimum(
     world: &TrueWorld,
     start: nalgebra::Point3<f64>,
     goal: nalgebra::Point3<f64>,
     config: &ExploreConfig,
-) -> Option<f64> {
+) -> Option<(f64, Vec<nalgebra::Point3<f64>>)> {
     let pipeline_config = PipelineConfig {
         uav_radius_m: config.keep_out_m(),
         resolution_m: world.grid().resolution_m(),
@@ -74,5 +74,5 @@ pub(super) fn optimum_length(
     };
     let mut pipeline = Pipeline::from_grid(world.grid(), pipeline_config).ok()?;
     let path = pipeline.run_without_speed_profile(start, goal).ok()?;
-    Some(path.curve.arc_length())
+    Some((path.curve.arc_length(), path.samples))
 }

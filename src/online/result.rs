@@ -168,6 +168,9 @@ pub struct ExploreResult {
     pub belief: OccupancyMap,
     /// Measures.
     pub metrics: ExploreMetrics,
+    /// The known-map optimum ([`ExploreMetrics::optimum_length_m`]) as points along its curve;
+    /// empty when it was not computed or not found.
+    pub optimum_path: Vec<nalgebra::Point3<f64>>,
 }
 
 impl ExploreResult {

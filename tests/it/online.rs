@@ -236,7 +236,8 @@ fn the_cli_explores_a_city_and_writes_the_replans() {
             "--start",
             "100.5,60.5,12.5",
         ])
-        .args(["--goal", "100.5,140.5,12.5", "--out"])
+        .args(["--goal", "100.5,140.5,12.5", "--movers", "3"])
+        .args(["--wind", "1,0.5,0", "--gusts", "0.3", "--out"])
         .arg(&dir)
         .output()
         .expect("runs");
@@ -256,6 +257,26 @@ fn the_cli_explores_a_city_and_writes_the_replans() {
             .starts_with("t_s,reason,commit,hold,sense_s")
     );
     assert!(lines.count() > 10);
+    let (counts, _) = read_mcap(&dir.join("explore.mcap"));
+    for topic in [
+        dastar::quadsim::TOPIC_OCCUPIED_CELLS,
+        dastar::online::TOPIC_SCAN,
+        dastar::online::TOPIC_COMMITTED,
+        dastar::online::TOPIC_ROUTE,
+        dastar::quadsim::TOPIC_MOVERS,
+        dastar::quadsim::TOPIC_UAV_POSE,
+    ] {
+        assert!(
+            counts.get(topic).is_some_and(|&n| n > 1),
+            "{topic}: {counts:?}"
+        );
+    }
+    assert!(
+        std::fs::metadata(dir.join("explore.png"))
+            .expect("explore.png")
+            .len()
+            > 10_000
+    );
     std::fs::remove_dir_all(&dir).expect("clean up");
     // A start outside the city: one line naming it, and a failure code.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_dastar"))
@@ -274,4 +295,160 @@ fn the_cli_explores_a_city_and_writes_the_replans() {
     assert!(!out.status.success());
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(stderr.contains("start"), "{stderr}");
+}
+
+#[test]
+fn the_cli_explores_a_map_file_and_refuses_bad_values_in_one_line() {
+    let dir = std::env::temp_dir().join(format!("dastar-explore-map-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let map = dir.join("block.txt");
+    std::fs::write(&map, "bounds 0 0 0 60 30 10\n25 0 0 30 20 10\n").expect("map");
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_dastar"))
+            .args(["explore", "--map"])
+            .arg(&map)
+            .args(["--resolution", "1", "--start", "5.5,5.5,4.5"])
+            .args(["--goal", "54.5,5.5,4.5"])
+            .args(extra)
+            .output()
+            .expect("runs")
+    };
+    let out = run(&["--movers", "2"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("outcome               reached"), "{stdout}");
+    assert!(stdout.contains("min distance to mover"), "{stdout}");
+    // Bad values: an error naming the value, and a failure code. The loop's own checks print
+    // one line; clap's parse errors put theirs first.
+    for (args, says, one_line) in [
+        (&["--gusts", "-1"][..], "gust_rms_mps", true),
+        (&["--movers", "5000"][..], "--movers", true),
+        (&["--wind", "1,2"][..], "--wind", false),
+        (&["--wind", "nan,0,0"][..], "finite", false),
+        (&["--sensor", "radar"][..], "radar", false),
+        (&["--city", "3"][..], "--city", false),
+    ] {
+        let out = run(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        let first = stderr.lines().next().unwrap_or("");
+        assert!(
+            first.starts_with("error: ") && first.contains(says),
+            "{args:?}: {stderr}"
+        );
+        if one_line {
+            assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        }
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dastar"))
+        .args(["explore", "--map"])
+        .arg(dir.join("missing.txt"))
+        .args(["--start", "1,1,1", "--goal", "2,2,2"])
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("missing.txt"), "{stderr}");
+    std::fs::remove_dir_all(&dir).expect("clean up");
+}
+
+/// Topic → number of messages, and the size in bytes of every occupied-cells snapshot in order
+/// (one cube, about 70 bytes, per occupied cell).
+fn read_mcap(path: &std::path::Path) -> (std::collections::BTreeMap<String, usize>, Vec<usize>) {
+    let bytes = std::fs::read(path).expect("explore.mcap");
+    let mut counts = std::collections::BTreeMap::new();
+    let mut snapshots = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).expect("an MCAP file") {
+        let m = m.expect("a message");
+        *counts.entry(m.channel.topic.clone()).or_insert(0) += 1;
+        if m.channel.topic == dastar::quadsim::TOPIC_OCCUPIED_CELLS {
+            snapshots.push(m.data.len());
+        }
+    }
+    (counts, snapshots)
+}
+
+#[test]
+fn the_log_shows_the_map_filling_in_the_scans_plans_movers_and_drone() {
+    use dastar::online::{ExploreLog, ExploreLogOptions, explore_watched, plot_explore};
+    let bounds = aabb([0.0, 0.0, 0.0], [40.0, 20.0, 6.0]);
+    let wall = aabb([20.0, 0.0, 0.0], [21.0, 12.0, 6.0]);
+    // Behind the wall, hidden from the start.
+    let hidden = aabb([28.0, 0.0, 0.0], [30.0, 4.0, 6.0]);
+    // A box patrolling the far end of the street, out of the drone's way.
+    let mover = Mover::looped(
+        Vector3::new(1.0, 1.0, 1.0),
+        vec![
+            [0.0, 36.0, 17.0, 4.0],
+            [5.0, 38.0, 17.0, 4.0],
+            [10.0, 36.0, 17.0, 4.0],
+        ],
+    )
+    .expect("mover");
+    let world = TrueWorld::from_scene(&Scene::new(bounds, vec![wall, hidden]).expect("scene"), 1.0)
+        .expect("world")
+        .with_movers(vec![mover]);
+    let dir = std::env::temp_dir().join(format!("dastar-explore-log-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let mut log = ExploreLog::create(
+        dir.join("explore.mcap"),
+        &world,
+        ExploreLogOptions::default(),
+    )
+    .expect("log");
+    let config = ExploreConfig {
+        horizon_m: 12.0,
+        ..ExploreConfig::default()
+    };
+    let result = explore_watched(
+        &world,
+        Point3::new(5.5, 5.5, 3.5),
+        Point3::new(35.5, 5.5, 3.5),
+        &ExploreSensor::default_lidar().expect("lidar"),
+        &SpeedLimits::default(),
+        &config,
+        |o| log.observe(o),
+    )
+    .expect("explores");
+    assert_eq!(result.outcome, ExploreOutcome::Reached);
+    let mcap = log.finish(&world, &result).expect("written");
+    let (counts, snapshots) = read_mcap(&mcap);
+    let flight_s = result.metrics.flight_time_s;
+    for (topic, least) in [
+        (dastar::quadsim::TOPIC_OBSTACLES, 1),
+        (
+            dastar::quadsim::TOPIC_OCCUPIED_CELLS,
+            flight_s.floor() as usize,
+        ),
+        (dastar::online::TOPIC_SCAN, flight_s.floor() as usize),
+        (dastar::online::TOPIC_COMMITTED, result.replans.len()),
+        (dastar::online::TOPIC_ROUTE, result.replans.len()),
+        (dastar::quadsim::TOPIC_MOVERS, (flight_s / 0.1) as usize),
+        (dastar::quadsim::TOPIC_UAV_POSE, (flight_s / 0.02) as usize),
+        (dastar::quadsim::TOPIC_METRICS, 1),
+    ] {
+        let n = counts.get(topic).copied().unwrap_or(0);
+        assert!(
+            n >= least,
+            "{topic}: {n} messages, expected {least} or more"
+        );
+    }
+    // The belief fills in: the hidden box's cells appear once the drone is round the wall.
+    let (first, last) = (snapshots[0], snapshots[snapshots.len() - 1]);
+    assert!(last > first + 40 * 50, "{snapshots:?}");
+
+    let png = dir.join("explore.png");
+    plot_explore(&world, &result, &png).expect("drawn");
+    let bytes = std::fs::read(&png).expect("explore.png");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let width = u32::from_be_bytes(bytes[16..20].try_into().expect("4 bytes"));
+    let height = u32::from_be_bytes(bytes[20..24].try_into().expect("4 bytes"));
+    assert_eq!((width, height), (1600, 800), "the world's 2:1 footprint");
+    assert!(bytes.len() > 10_000, "a drawn view, not a blank one");
+    std::fs::remove_dir_all(&dir).expect("clean up");
 }

@@ -1,19 +1,21 @@
-//! `dastar explore`: the online loop on a seeded city, a summary table, and the replans as CSV.
+//! `dastar explore`: the online loop on a seeded city or a map file, a summary table, and the
+//! replans as CSV, a Foxglove log and a top view.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
-use dastar::grid::{CityConfig, MoverConfig, Scene};
+use dastar::grid::{Aabb, CityConfig, MoverConfig, Scene};
 use dastar::nurbs::SpeedLimits;
 use dastar::online::{
-    ExploreConfig, ExploreOutcome, ExploreResult, ExploreSensor, TrueWorld, explore,
+    ExploreConfig, ExploreLog, ExploreLogOptions, ExploreOutcome, ExploreResult, ExploreSensor,
+    TrueWorld, explore_watched, plot_explore,
 };
 use dastar::quadsim::{DepthCamera, DepthCameraConfig};
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
 
-use crate::{CliResult, parse_triple};
+use crate::{CliResult, MapArgs, parse_triple};
 
 /// The sensor the drone maps with.
 #[derive(Clone, Copy, ValueEnum)]
@@ -27,6 +29,11 @@ pub(crate) enum SensorArg {
 /// `dastar explore`'s arguments.
 #[derive(Args)]
 pub(crate) struct ExploreArgs {
+    /// The true world: any file `load_map` reads (see the map options) instead of the city.
+    #[arg(long, conflicts_with_all = ["city", "size"])]
+    map: Option<PathBuf>,
+    #[command(flatten)]
+    map_options: MapArgs,
     /// The seed of the procedural city (`Scene::city`) flown through.
     #[arg(long, default_value_t = 0)]
     city: u64,
@@ -42,41 +49,104 @@ pub(crate) struct ExploreArgs {
     /// The sensor.
     #[arg(long, value_enum, default_value_t = SensorArg::Lidar)]
     sensor: SensorArg,
-    /// Seeded random movers (2 m boxes, 0.2–1 m/s) flying at 20–40 m.
+    /// Seeded random movers (2 m boxes, 0.2–1 m/s) flying at 20–40 m over the city, in the
+    /// middle half of the height of a map file (seed: the city's).
     #[arg(long, default_value_t = 0)]
     movers: usize,
-    /// Where replans.csv goes (created if missing).
+    /// Steady wind in m/s, ENU (the direction the air moves toward), WX,WY,WZ.
+    #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
+    wind: Option<[f64; 3]>,
+    /// RMS of the Dryden-style gusts on each axis, m/s (seeded by the city's seed).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    gusts: f64,
+    /// Where replans.csv, explore.mcap and explore.png go (created if missing).
     #[arg(long)]
     out: Option<PathBuf>,
 }
 
+/// The most random movers `--movers` takes (each is checked against every obstacle when placed
+/// and against every ray of every scan).
+const MAX_MOVERS: usize = 1000;
+
+/// The true world of `args`: the city or the map file, with the random movers.
+fn true_world(args: &ExploreArgs) -> Result<TrueWorld, Box<dyn std::error::Error>> {
+    if args.movers > MAX_MOVERS {
+        return Err(format!("--movers must be at most {MAX_MOVERS}, got {}", args.movers).into());
+    }
+    let movers = MoverConfig {
+        count: args.movers,
+        altitude_m: [20.0, 40.0],
+        seed: args.city,
+        ..MoverConfig::default()
+    };
+    let Some(path) = &args.map else {
+        let city = CityConfig {
+            size_m: [args.size, args.size, 150.0],
+            ..CityConfig::default()
+        };
+        let mut scene = Scene::city(&city, args.city)?;
+        if args.movers > 0 {
+            scene = scene.with_random_movers(&movers)?;
+        }
+        return Ok(TrueWorld::from_scene(&scene, 1.0)?);
+    };
+    let ends = [args.start, args.goal].map(|p| Some(Point3::from(p)));
+    let world = TrueWorld::from_grid(&args.map_options.load(path, ends)?)?;
+    if args.movers == 0 {
+        return Ok(world);
+    }
+    // The movers keep clear of the map's obstacles, taken as boxes.
+    let grid = world.grid();
+    let (lo, hi) = (grid.origin().z, grid.max_corner().z);
+    let movers = MoverConfig {
+        altitude_m: [lo + 0.25 * (hi - lo), lo + 0.75 * (hi - lo)],
+        ..movers
+    };
+    let scene = Scene::new(
+        Aabb::new(grid.origin(), grid.max_corner())?,
+        world.boxes().boxes().to_vec(),
+    )?
+    .with_random_movers(&movers)?;
+    Ok(world.with_movers(scene.movers().to_vec()))
+}
+
 /// Runs `dastar explore`.
 pub(crate) fn run(args: &ExploreArgs) -> CliResult {
-    let city = CityConfig {
-        size_m: [args.size, args.size, 150.0],
-        ..CityConfig::default()
-    };
-    let mut scene = Scene::city(&city, args.city)?;
-    if args.movers > 0 {
-        scene = scene.with_random_movers(&MoverConfig {
-            count: args.movers,
-            altitude_m: [20.0, 40.0],
-            seed: args.city,
-            ..MoverConfig::default()
-        })?;
-    }
-    let world = TrueWorld::from_scene(&scene, 1.0)?;
+    let world = true_world(args)?;
     let sensor = match args.sensor {
         SensorArg::Lidar => ExploreSensor::default_lidar()?,
         SensorArg::Depth => ExploreSensor::Depth(DepthCamera::new(DepthCameraConfig::default())?),
     };
-    let result = explore(
+    let mut config = ExploreConfig::default();
+    config.wind.steady_mps = args.wind.map_or_else(Vector3::zeros, Vector3::from);
+    config.wind.gust_rms_mps = args.gusts;
+    config.wind.seed = args.city;
+    // Checked before the flight, so a bad value fails at once.
+    config.validate(&SpeedLimits::default())?;
+    let (start, goal) = (Point3::from(args.start), Point3::from(args.goal));
+    let mut log = match &args.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)?;
+            Some(ExploreLog::create(
+                dir.join("explore.mcap"),
+                &world,
+                ExploreLogOptions::default(),
+            )?)
+        }
+        None => None,
+    };
+    let result = explore_watched(
         &world,
-        Point3::from(args.start),
-        Point3::from(args.goal),
+        start,
+        goal,
         &sensor,
         &SpeedLimits::default(),
-        &ExploreConfig::default(),
+        &config,
+        |o| {
+            if let Some(log) = log.as_mut() {
+                log.observe(o);
+            }
+        },
     )?;
     let m = &result.metrics;
     let outcome = match result.outcome {
@@ -121,8 +191,12 @@ pub(crate) fn run(args: &ExploreArgs) -> CliResult {
         quantile(0.5).unwrap_or(f64::NAN),
         quantile(0.99).unwrap_or(f64::NAN)
     );
-    if let Some(dir) = &args.out {
+    if let (Some(dir), Some(log)) = (&args.out, log) {
         write_replans(&result, dir)?;
+        let mcap = log.finish(&world, &result)?;
+        let png = dir.join("explore.png");
+        plot_explore(&world, &result, &png)?;
+        println!("wrote {} and {}", mcap.display(), png.display());
     }
     Ok(if result.outcome == ExploreOutcome::TimedOut {
         ExitCode::FAILURE

@@ -5,12 +5,13 @@
 use std::collections::BTreeMap;
 
 use foxglove::messages::{
-    CubePrimitive, PackedElementField, PointCloud, SceneEntity, SceneUpdate, packed_element_field,
+    CubePrimitive, LinePrimitive, PackedElementField, PointCloud, SceneEntity, SceneUpdate,
+    line_primitive, packed_element_field,
 };
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 
-use super::messages::{foxglove_schema, pose, timestamp, vector3};
-use super::style::{Box3, Rgba};
+use super::messages::{foxglove_schema, point3, pose, timestamp, vector3};
+use super::style::{Box3, LineStyle, Rgba};
 use super::topics::{TOPICS, WORLD_FRAME};
 use super::writer::McapLog;
 use crate::{Result, SimError};
@@ -171,6 +172,52 @@ impl McapLog {
         };
         let id = self.timed_channel(topic, TimedSchema::PointCloud)?;
         self.write_timed(topic, id, log_time, &cloud)
+    }
+
+    /// Logs a line strip through `points` (world frame, metres) at time `t_s` on `topic` as one
+    /// scene entity named after the topic. A later message on the same topic replaces it, so a
+    /// plan logged at every replan shows the plan changing. An empty slice clears the entity.
+    ///
+    /// # Errors
+    /// As [`McapLog::write_boxes_at`] for the topic and time; [`SimError::InvalidInput`] for a
+    /// bad style; [`SimError::NonFinite`] naming the first NaN or infinite point. Nothing is
+    /// written then. [`SimError::Io`] / [`SimError::Mcap`] when writing fails.
+    pub fn write_line_at(
+        &mut self,
+        topic: &str,
+        t_s: f64,
+        points: &[Point3<f64>],
+        style: &LineStyle,
+    ) -> Result<()> {
+        style.validate()?;
+        check_finite_points("points", points)?;
+        let log_time = self.log_time(t_s)?;
+        let lines = if points.is_empty() {
+            Vec::new()
+        } else {
+            vec![LinePrimitive {
+                r#type: line_primitive::Type::LineStrip as i32,
+                pose: Some(pose(&Point3::origin(), &UnitQuaternion::identity())),
+                thickness: style.thickness_m,
+                scale_invariant: false,
+                points: points.iter().map(point3).collect(),
+                color: Some(style.color.to_foxglove()),
+                colors: Vec::new(),
+                indices: Vec::new(),
+            }]
+        };
+        let update = SceneUpdate {
+            deletions: Vec::new(),
+            entities: vec![SceneEntity {
+                timestamp: Some(timestamp(log_time)),
+                frame_id: WORLD_FRAME.to_owned(),
+                id: topic.to_owned(),
+                lines,
+                ..SceneEntity::default()
+            }],
+        };
+        let id = self.timed_channel(topic, TimedSchema::SceneUpdate)?;
+        self.write_timed(topic, id, log_time, &update)
     }
 
     fn write_cubes(&mut self, topic: &str, log_time: u64, cubes: Vec<CubePrimitive>) -> Result<()> {

@@ -203,3 +203,41 @@ fn bad_topics_times_and_values_are_refused_before_writing() {
     let topics: Vec<String> = read(&written).into_iter().map(|m| m.0).collect();
     assert_eq!(topics, ["/scan"], "only the one valid message was written");
 }
+
+#[test]
+fn timed_line_strips_read_back_and_bad_ones_are_refused() {
+    let file = TempFile::new("lines");
+    let mut log = McapLog::create(&file.0).unwrap();
+    let style = crate::LineStyle {
+        color: MOVER_COLOR,
+        thickness_m: 0.2,
+    };
+    let plan = [p(0.0, 0.0, 1.0), p(3.0, 4.0, 1.0), p(6.0, 4.0, 2.5)];
+    log.write_line_at("/plan", 0.5, &plan, &style).unwrap();
+    log.write_line_at("/plan", 1.5, &[], &style).unwrap();
+    let nan = [p(0.0, f64::NAN, 0.0)];
+    assert!(matches!(
+        log.write_line_at("/plan", 2.0, &nan, &style),
+        Err(SimError::NonFinite { index: 0, .. })
+    ));
+    let thin = crate::LineStyle {
+        thickness_m: -1.0,
+        ..style
+    };
+    assert!(log.write_line_at("/plan", 2.0, &plan, &thin).is_err());
+    assert!(
+        log.write_line_at(TOPIC_OBSTACLES, 2.0, &plan, &style)
+            .is_err()
+    );
+    let written = log.finish().unwrap();
+    let messages = read(&written);
+    assert_eq!(messages.len(), 2, "the refused lines wrote nothing");
+    assert_eq!(messages[0].2, 500_000_000);
+    let update = SceneUpdate::decode(&messages[0].3[..]).unwrap();
+    let line = &update.entities[0].lines[0];
+    let xs: Vec<f64> = line.points.iter().map(|q| q.x).collect();
+    assert_eq!(xs, [0.0, 3.0, 6.0]);
+    assert_eq!(line.thickness, 0.2);
+    let cleared = SceneUpdate::decode(&messages[1].3[..]).unwrap();
+    assert!(cleared.entities[0].lines.is_empty());
+}
