@@ -150,9 +150,12 @@ pub(super) fn extend(
     let Some(start) = local_cell(&grid, from) else {
         return Ok(None);
     };
-    // The dense check decides safety; the search only needs a way out of its own cell.
+    // The dense check decides safety; the search only needs a way out of its own cell. It may
+    // cut corners: a sensor that sees only a cone ahead (a depth camera) leaves the cells beside
+    // the vehicle unknown, closed by inflation, so that without cutting no diagonal step leaves
+    // the start toward the cone's inside. The certificate still checks every ball of the curve.
     grid.set(start, false)?;
-    let mut planner = Planner::new(&grid, config.planner)?;
+    let mut planner = Planner::new(&grid, config.planner.with_corner_cutting(true))?;
 
     let mut subgoals: Vec<(Point3<f64>, bool)> = Vec::new();
     if let Some(c) = local_cell(&grid, goal)

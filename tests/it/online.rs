@@ -452,3 +452,33 @@ fn the_log_shows_the_map_filling_in_the_scans_plans_movers_and_drone() {
     assert!(bytes.len() > 10_000, "a drawn view, not a blank one");
     std::fs::remove_dir_all(&dir).expect("clean up");
 }
+
+#[test]
+fn a_depth_camera_takes_off_diagonally_and_reaches_round_a_wall() {
+    use dastar::quadsim::{DepthCamera, DepthCameraConfig};
+    // Heading at 45°, the camera's 90° cone has the cells along x and y beside the drone on its
+    // edges: unknown at take-off, so the search has to step diagonally out of the start.
+    let bounds = aabb([0.0, 0.0, 0.0], [30.0, 30.0, 8.0]);
+    let wall = aabb([15.0, 0.0, 0.0], [16.0, 20.0, 8.0]);
+    let world =
+        TrueWorld::from_scene(&Scene::new(bounds, vec![wall]).expect("scene"), 1.0).expect("world");
+    let camera = DepthCamera::new(DepthCameraConfig::default()).expect("camera");
+    let config = ExploreConfig {
+        horizon_m: 12.0,
+        max_time_s: 120.0,
+        ..ExploreConfig::default()
+    };
+    let result = explore_observed(
+        &world,
+        Point3::new(3.5, 3.5, 4.5),
+        Point3::new(26.5, 26.5, 4.5),
+        &ExploreSensor::Depth(camera),
+        &SpeedLimits::default(),
+        &config,
+        |_, _| {},
+    )
+    .expect("explores");
+    assert_eq!(result.outcome, ExploreOutcome::Reached);
+    assert!(result.metrics.min_clearance_m > 0.5, "{:?}", result.metrics);
+    assert!(result.metrics.distance_m > 32.0, "{:?}", result.metrics);
+}
