@@ -31,8 +31,11 @@
 //! afford, while straight legs above the roofs are certified with one sweep and profiled in
 //! closed form.
 //!
-//! A re-timed slot flies the whole route uniformly slower ([`Flight::retimed`]): every limit
-//! still holds, and the track and its deviation bound scale with it.
+//! A slot re-timed over stretches keeps the route and the departure and flies at
+//! [`SLOW_FRACTION`] of `v_max` over arc-length stretches before its conflicts, time-optimal
+//! within the limits elsewhere ([`Reservation::slowed_m`]). A slot re-timed uniformly flies the
+//! whole route slower ([`Flight::retimed`]): every limit still holds, and the track and its
+//! deviation bound scale with it.
 //!
 //! ```
 //! use dastar::fleet::{Airspace, FleetConfig, Intent};
@@ -45,7 +48,7 @@
 //! let a = sky.request(&Intent::new(1, Point3::new(5.0, 5.0, 2.0), Point3::new(595.0, 5.0, 2.0), 0.0))?;
 //! let b = sky.request(&Intent::new(2, Point3::new(5.0, 8.0, 2.0), Point3::new(595.0, 8.0, 2.0), 1.0))?;
 //! assert_eq!(a.delay_s, 0.0);
-//! assert!(b.delay_s > 0.0 || b.retime_factor > 1.0 || b.altitude_m != a.altitude_m);
+//! assert!(b.delay_s > 0.0 || b.retime() != "none" || b.altitude_m != a.altitude_m);
 //! assert!(dastar::fleet::conflicts(&a.flight, &b.flight, &sky.config().separation).is_empty());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -57,6 +60,7 @@ mod error;
 mod flight;
 mod index;
 mod output;
+mod retime;
 mod route;
 mod scenario;
 mod simulate;
@@ -69,6 +73,7 @@ pub use error::{FleetError, Result};
 pub use flight::{Flight, Rest, Separation, TRACK_TOLERANCE_M};
 pub use index::CHUNK_S;
 pub use output::{TOPIC_FLEET, plot_top_view, write_mcap};
+pub use retime::{MAX_RETIME_STEPS, SLOW_FRACTION};
 pub use scenario::{RandomIntents, random_intents};
 pub use simulate::{FLOWN_TOLERANCE_M, FleetFlight, FlownApproach, simulate};
 pub use store::{FILE_FORMAT, FILE_VERSION};

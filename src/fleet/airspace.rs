@@ -12,6 +12,9 @@ use super::conflict::{ConflictInterval, ConflictKind, conflicts, first_conflict}
 use super::error::{FleetError, Result, finite, finite_point};
 use super::flight::Flight;
 use super::index::SpaceTimeIndex;
+use super::retime::{
+    MAX_RETIME_STEPS, SLOW_FRACTION, arc_length_at, slow_before, slowed_legs_trajectory,
+};
 use super::route::{Route, altitude_order, certified_route, cruise_legs};
 
 /// A request for a flight.
@@ -68,8 +71,14 @@ pub struct Reservation {
     pub limits: SpeedLimits,
     /// Departure minus the earliest departure asked for, s.
     pub delay_s: f64,
-    /// How many times slower than its time-optimal profile it flies (1: not re-timed).
+    /// How many times slower than its time-optimal profile it flies uniformly (1: not).
     pub retime_factor: f64,
+    /// The arc-length intervals (m from the start, sorted, disjoint) flown at
+    /// [`SLOW_FRACTION`] of `v_max`, the rest of the profile time-optimal (empty: none).
+    pub slowed_m: Vec<[f64; 2]>,
+    /// How much longer it flies than the time-optimal profile of its route, s: 0 unless
+    /// re-timed, uniformly or over stretches.
+    pub added_time_s: f64,
     /// Length of its legs, m.
     pub length_m: f64,
     /// Length of the route it would have flown alone (the first route tried), m.
@@ -89,6 +98,18 @@ impl Reservation {
     /// Arrival time, s.
     pub fn arrival_s(&self) -> f64 {
         self.flight.arrival_s()
+    }
+
+    /// How it was re-timed: `"none"`, `"stretch"` (slower over [`slowed_m`](Self::slowed_m)
+    /// only) or `"uniform"` (the whole flight [`retime_factor`](Self::retime_factor) slower).
+    pub fn retime(&self) -> &'static str {
+        if !self.slowed_m.is_empty() {
+            "stretch"
+        } else if self.retime_factor > 1.0 {
+            "uniform"
+        } else {
+            "none"
+        }
     }
 }
 
@@ -292,9 +313,11 @@ impl Airspace {
     }
 
     /// Plans the intent's routes, then accepts the first conflict-free slot: as asked; then
-    /// departures delayed by [`FleetConfig::delay_step_s`] steps; then the route flown slower
-    /// by each of [`FleetConfig::retime_factors`]; then the other cruise altitudes, each as
-    /// asked and delayed. A slot must arrive by the latest arrival. Every accepted reservation
+    /// departures delayed by [`FleetConfig::delay_step_s`] steps; then the route from the
+    /// earliest departure flown at [`SLOW_FRACTION`] of `v_max` over stretches before its
+    /// conflicts, time-optimal elsewhere (up to [`MAX_RETIME_STEPS`] conflicts); then the route
+    /// flown uniformly slower by each of [`FleetConfig::retime_factors`]; then the other cruise
+    /// altitudes, each as asked and delayed. A slot must arrive by the latest arrival. Every accepted reservation
     /// is conflict-free against every earlier one ([`conflicts`] is empty for each pair).
     ///
     /// # Errors
@@ -492,86 +515,184 @@ impl Airspace {
         // The configuration bounds the count (`MAX_DELAY_STEPS`).
         let steps = (cfg.max_delay_s / cfg.delay_step_s).floor() as usize;
         let delays: Vec<f64> = (0..=steps).map(|k| k as f64 * cfg.delay_step_s).collect();
-        // (route, delay, factor) in the order of the documentation.
-        let mut slots: Vec<(usize, f64, f64)> = delays.iter().map(|&d| (0, d, 1.0)).collect();
-        slots.extend(cfg.retime_factors.iter().map(|&k| (0, 0.0, k)));
+        // In the order of the documentation.
+        let mut slots: Vec<Slot> = delays.iter().map(|&d| Slot::Shift(0, d, 1.0)).collect();
+        slots.push(Slot::Stretch);
+        slots.extend(cfg.retime_factors.iter().map(|&k| Slot::Shift(0, 0.0, k)));
         for r in 1..planned.routes.len() {
-            slots.extend(delays.iter().map(|&d| (r, d, 1.0)));
+            slots.extend(delays.iter().map(|&d| Slot::Shift(r, d, 1.0)));
         }
         let (rest, hold, radius) = (cfg.rest, cfg.hold_s, cfg.uav_radius_m);
+        let invalid = |source: FleetError| Refusal::Invalid { id, source };
         let mut base: Vec<Option<Flight>> = vec![None; planned.routes.len()];
-        let mut attempts = 0;
-        let mut blocking = Vec::new();
-        let mut pad_blocks: [(usize, Option<u64>); 2] = [(0, None), (0, None)];
-        for (r, delay, factor) in slots {
-            let route = &planned.routes[r];
-            let departure = earliest + delay;
-            if departure + route.trajectory.duration_s() * factor > latest_arrival {
-                continue;
-            }
-            if base[r].is_none() {
-                base[r] = Some(
-                    Flight::from_trajectory(&route.trajectory, 0.0, radius, rest, hold)
-                        .map_err(|source| Refusal::Invalid { id, source })?,
-                );
-            }
-            let Some(template) = base[r].as_ref() else {
-                continue;
-            };
-            let flight = template
-                .retimed(departure, factor)
-                .map_err(|source| Refusal::Invalid { id, source })?;
-            match self.first_conflict_of(&flight) {
-                None => {
-                    let reservation = Reservation {
-                        id,
-                        priority: intent.priority,
-                        flight,
-                        route: route.vertices.clone(),
-                        altitude_m: route.altitude_m,
-                        limits: intent.limits,
-                        delay_s: delay,
-                        retime_factor: factor,
-                        length_m: route.length_m,
-                        solo_length_m: solo_length,
-                        solo_duration_s: solo_duration,
-                        attempts,
-                    };
-                    self.insert_unchecked(reservation.clone())
-                        .map_err(|source| Refusal::Invalid { id, source })?;
-                    return Ok(reservation);
-                }
-                Some((other, c)) => {
-                    attempts += 1;
-                    blocking.push(other);
-                    if c.kind == ConflictKind::Pad {
-                        let end = usize::from(
-                            (c.closest.a - intent.start).norm()
-                                > (c.closest.a - intent.goal).norm(),
-                        );
-                        pad_blocks[end].0 += 1;
-                        pad_blocks[end].1 = Some(other);
+        let mut tally = Tally::default();
+        // The conflict of the first route as asked, where the stretch re-timing starts.
+        let mut as_asked: Option<ConflictInterval> = None;
+        for slot in slots {
+            let (r, delay, factor, slowed, flight) = match slot {
+                Slot::Shift(r, delay, factor) => {
+                    let route = &planned.routes[r];
+                    let departure = earliest + delay;
+                    if departure + route.trajectory.duration_s() * factor > latest_arrival {
+                        continue;
                     }
+                    if base[r].is_none() {
+                        base[r] = Some(
+                            Flight::from_trajectory(&route.trajectory, 0.0, radius, rest, hold)
+                                .map_err(invalid)?,
+                        );
+                    }
+                    let Some(template) = base[r].as_ref() else {
+                        continue;
+                    };
+                    let flight = template.retimed(departure, factor).map_err(invalid)?;
+                    if let Some((other, c)) = self.first_conflict_of(&flight) {
+                        tally.note(other, &c, intent);
+                        if (r, delay, factor) == (0, 0.0, 1.0) {
+                            as_asked = Some(c);
+                        }
+                        continue;
+                    }
+                    (r, delay, factor, Vec::new(), flight)
+                }
+                Slot::Stretch => {
+                    let Some(c) = as_asked else { continue };
+                    let found = self
+                        .slow_stretches(intent, &planned.routes[0], c, latest_arrival, &mut tally)
+                        .map_err(invalid)?;
+                    let Some((slowed, flight)) = found else {
+                        continue;
+                    };
+                    (0, 0.0, 1.0, slowed, flight)
+                }
+            };
+            let route = &planned.routes[r];
+            let reservation = Reservation {
+                id,
+                priority: intent.priority,
+                added_time_s: flight.duration_s() - route.trajectory.duration_s(),
+                flight,
+                route: route.vertices.clone(),
+                altitude_m: route.altitude_m,
+                limits: intent.limits,
+                delay_s: delay,
+                retime_factor: factor,
+                slowed_m: slowed,
+                length_m: route.length_m,
+                solo_length_m: solo_length,
+                solo_duration_s: solo_duration,
+                attempts: tally.attempts,
+            };
+            self.insert_unchecked(reservation.clone())
+                .map_err(invalid)?;
+            return Ok(reservation);
+        }
+        Err(tally.refusal(id, latest_arrival.min(latest_departure + solo_duration)))
+    }
+
+    /// The route flown from the earliest departure, slower over stretches before each conflict
+    /// met (starting from `first`, the conflict as asked), up to [`MAX_RETIME_STEPS`] conflicts:
+    /// the stretches and the conflict-free flight, or `None` when a pad is in the way, the
+    /// arrival would be late or the budget runs out.
+    fn slow_stretches(
+        &mut self,
+        intent: &Intent,
+        route: &Route,
+        first: ConflictInterval,
+        latest_arrival: f64,
+        tally: &mut Tally,
+    ) -> Result<Option<(Vec<[f64; 2]>, Flight)>> {
+        let cfg = &self.config;
+        let (rest, hold, radius) = (cfg.rest, cfg.hold_s, cfg.uav_radius_m);
+        let departure = intent.earliest_departure_s;
+        let v_max = intent.limits.v_max_mps;
+        let mut slowed: Vec<[f64; 2]> = Vec::new();
+        let mut conflict = first;
+        let mut trajectory = route.trajectory.clone();
+        for _ in 0..MAX_RETIME_STEPS {
+            if conflict.kind == ConflictKind::Pad || conflict.end_s <= departure {
+                return Ok(None);
+            }
+            // Half speed over `τ·v_max` metres gains about `τ` seconds (`SLOW_FRACTION` = ½).
+            let gain_s = (conflict.end_s - conflict.start_s).max(0.5);
+            let per_metre = (1.0 / SLOW_FRACTION - 1.0) / v_max;
+            let end_m = arc_length_at(&trajectory, conflict.start_s - departure);
+            if !slow_before(&mut slowed, end_m, gain_s / per_metre, route.length_m) {
+                return Ok(None);
+            }
+            trajectory = slowed_legs_trajectory(&route.vertices, &intent.limits, &slowed);
+            if departure + trajectory.duration_s() > latest_arrival {
+                return Ok(None);
+            }
+            let flight = Flight::from_trajectory(&trajectory, departure, radius, rest, hold)?;
+            match self.first_conflict_of(&flight) {
+                None => return Ok(Some((slowed, flight))),
+                Some((other, c)) => {
+                    tally.note(other, &c, intent);
+                    conflict = c;
                 }
             }
         }
+        Ok(None)
+    }
+}
+
+/// One candidate slot of an intent.
+enum Slot {
+    /// Route index, departure delay, uniform slow-down factor.
+    Shift(usize, f64, f64),
+    /// The first route from the earliest departure, slowed over stretches before conflicts.
+    Stretch,
+}
+
+/// What the slots tried met.
+#[derive(Default)]
+struct Tally {
+    attempts: usize,
+    /// The flights that blocked them.
+    blocking: Vec<u64>,
+    /// Per end (start, goal): how many were blocked by a pad there, and whose.
+    pad_blocks: [(usize, Option<u64>); 2],
+}
+
+impl Tally {
+    /// The refusal once every slot is tried: the pad in the way of all of them, or no slot
+    /// before `latest_arrival_s`.
+    fn refusal(self, id: u64, latest_arrival_s: f64) -> Refusal {
+        let Tally {
+            attempts,
+            mut blocking,
+            pad_blocks,
+        } = self;
         for (end, (count, by)) in pad_blocks.into_iter().enumerate() {
             if attempts > 0
                 && count == attempts
                 && let Some(by) = by
             {
                 let end = if end == 0 { End::Start } else { End::Goal };
-                return Err(Refusal::PadOccupied { id, end, by });
+                return Refusal::PadOccupied { id, end, by };
             }
         }
         blocking.sort_unstable();
         blocking.dedup();
-        Err(Refusal::NoSlot {
+        Refusal::NoSlot {
             id,
-            latest_arrival_s: latest_arrival.min(latest_departure + solo_duration),
+            latest_arrival_s,
             attempts,
             blocking,
-        })
+        }
+    }
+
+    fn note(&mut self, other: u64, c: &ConflictInterval, intent: &Intent) {
+        self.attempts += 1;
+        self.blocking.push(other);
+        if c.kind == ConflictKind::Pad {
+            let end = usize::from(
+                (c.closest.a - intent.start).norm() > (c.closest.a - intent.goal).norm(),
+            );
+            self.pad_blocks[end].0 += 1;
+            self.pad_blocks[end].1 = Some(other);
+        }
     }
 }
 

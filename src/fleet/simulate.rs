@@ -13,6 +13,7 @@ use super::conflict::sweep;
 use super::error::Result;
 use super::flight::{Flight, Rest, thin};
 use super::index::SpaceTimeIndex;
+use super::retime::slowed_legs_trajectory;
 use super::route::legs_trajectory;
 
 /// How far a flown track may be thinned from its logged states' interpolation, m.
@@ -149,7 +150,11 @@ pub fn simulate(airspace: &Airspace, config: &SimConfig) -> Result<FleetFlight> 
 
 /// The reservation's reference as the speed profile along its legs, re-timed.
 pub(crate) fn reference_of(r: &Reservation) -> Trajectory {
-    let mut trajectory = legs_trajectory(&r.route, &r.limits);
+    let mut trajectory = if r.slowed_m.is_empty() {
+        legs_trajectory(&r.route, &r.limits)
+    } else {
+        slowed_legs_trajectory(&r.route, &r.limits, &r.slowed_m)
+    };
     let k = r.retime_factor;
     for t in &mut trajectory.t_s {
         *t *= k;

@@ -1,8 +1,9 @@
 //! The airspace file: versioned JSON lines.
 //!
-//! Line 1 is a header `{"format": "dastar-airspace", "version": 1, "config": {…}}` with the
+//! Line 1 is a header `{"format": "dastar-airspace", "version": 2, "config": {…}}` with the
 //! airspace's settings (the cruise altitudes as used). Every further line is one reservation in
-//! acceptance order: its id, priority, route, limits, delay, re-timing, lengths and its flight's
+//! acceptance order: its id, priority, route, limits, delay, re-timing (uniform factor, slowed
+//! stretches and added time), lengths and its flight's
 //! track (times and positions) with the track's deviation bound. Numbers are written in the
 //! shortest form that reads back to the same `f64` and read with `serde_json`'s
 //! `float_roundtrip`, so a loaded airspace holds every reservation bit for bit.
@@ -24,7 +25,7 @@ use super::flight::{Flight, Rest, Separation};
 pub const FILE_FORMAT: &str = "dastar-airspace";
 
 /// The file version this build writes and reads.
-pub const FILE_VERSION: u32 = 1;
+pub const FILE_VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct Header {
@@ -77,6 +78,8 @@ struct ReservationRecord {
     limits: LimitsRecord,
     delay_s: f64,
     retime_factor: f64,
+    slowed_m: Vec<[f64; 2]>,
+    added_time_s: f64,
     length_m: f64,
     solo_length_m: f64,
     solo_duration_s: f64,
@@ -112,6 +115,8 @@ fn record(r: &Reservation) -> ReservationRecord {
         },
         delay_s: r.delay_s,
         retime_factor: r.retime_factor,
+        slowed_m: r.slowed_m.clone(),
+        added_time_s: r.added_time_s,
         length_m: r.length_m,
         solo_length_m: r.solo_length_m,
         solo_duration_s: r.solo_duration_s,
@@ -163,6 +168,8 @@ fn reservation(r: ReservationRecord, line: usize) -> Result<Reservation> {
         limits,
         delay_s: r.delay_s,
         retime_factor: r.retime_factor,
+        slowed_m: r.slowed_m,
+        added_time_s: r.added_time_s,
         length_m: r.length_m,
         solo_length_m: r.solo_length_m,
         solo_duration_s: r.solo_duration_s,

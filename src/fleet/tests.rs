@@ -641,7 +641,7 @@ fn save_and_load_are_exact() {
     let text =
         std::fs::read_to_string(&path)
             .unwrap()
-            .replacen("\"version\":1", "\"version\":9", 1);
+            .replacen("\"version\":2", "\"version\":9", 1);
     std::fs::write(&path, text).unwrap();
     assert!(matches!(
         Airspace::load(&path, &grid),
