@@ -7,7 +7,8 @@
 //! them in 3 m/s steady wind with 1 m/s RMS gusts; `pipeline=N` times the path generator
 //! (`Pipeline::run`, smooth DA* paths) on the first N intents, for comparison with the cruise
 //! routes the airspace uses; `max_delay=S` caps the departure delays tried (default 900 s), so
-//! more intents move to another cruise altitude instead.
+//! more intents move to another cruise altitude instead; `no_uniform` leaves out the uniform
+//! slow-downs, to measure what they add after the re-timing over stretches.
 
 use std::time::Instant;
 
@@ -44,6 +45,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut config = FleetConfig::default();
     if let Some(s) = flags.iter().find_map(|a| a.strip_prefix("max_delay=")) {
         config.max_delay_s = s.parse()?;
+    }
+    if flags.iter().any(|a| a == "no_uniform") {
+        config.retime_factors.clear();
     }
     let mut sky = Airspace::new(&grid, config.clone())?;
     let t_sky = clock.elapsed();
@@ -179,7 +183,21 @@ fn print_summary(accepted: &[&Reservation]) {
         max(&extra_s),
     );
     let as_asked = accepted.iter().filter(|r| r.attempts == 0).count();
-    let retimed = accepted.iter().filter(|r| r.retime_factor > 1.0).count();
+    let kind =
+        |k: &str| -> Vec<&&Reservation> { accepted.iter().filter(|r| r.retime() == k).collect() };
+    let (stretch, uniform) = (kind("stretch"), kind("uniform"));
+    let retimed = stretch.len() + uniform.len();
+    let added = |v: &[&&Reservation]| {
+        let m = v.iter().map(|r| r.added_time_s).sum::<f64>() / v.len().max(1) as f64;
+        (m, v.iter().map(|r| r.added_time_s).fold(0.0, f64::max))
+    };
+    let ((sm, sx), (um, ux)) = (added(&stretch), added(&uniform));
+    println!(
+        "re-timed over stretches {} (added mean {sm:.1} s max {ux_s:.1} s), uniformly {} (added mean {um:.1} s max {ux:.1} s)",
+        stretch.len(),
+        uniform.len(),
+        ux_s = sx,
+    );
     let rerouted = accepted
         .iter()
         .filter(|r| (r.length_m - r.solo_length_m).abs() > 1e-9)

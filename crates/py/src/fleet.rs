@@ -193,10 +193,29 @@ impl PyReservation {
         self.inner.delay_s
     }
 
-    /// How many times slower than its time-optimal profile it flies.
+    /// How many times slower than its time-optimal profile it flies uniformly.
     #[getter]
     fn retime_factor(&self) -> f64 {
         self.inner.retime_factor
+    }
+
+    /// How it was re-timed: `"none"`, `"stretch"` (slower over `slowed_m` only, departure and
+    /// route kept) or `"uniform"` (the whole flight `retime_factor` slower).
+    #[getter]
+    fn retime(&self) -> &'static str {
+        self.inner.retime()
+    }
+
+    /// The arc-length intervals `(from_m, to_m)` flown at half `v_max`, sorted.
+    #[getter]
+    fn slowed_m(&self) -> Vec<(f64, f64)> {
+        self.inner.slowed_m.iter().map(|c| (c[0], c[1])).collect()
+    }
+
+    /// How much longer it flies than its route's time-optimal profile, s.
+    #[getter]
+    fn added_time_s(&self) -> f64 {
+        self.inner.added_time_s
     }
 
     /// Its cruise altitude, m.
@@ -271,13 +290,14 @@ impl PyReservation {
     fn __repr__(&self) -> String {
         let r = &self.inner;
         format!(
-            "Reservation(id={}, departure_s={:.3}, arrival_s={:.3}, delay_s={}, altitude_m={}, retime_factor={})",
+            "Reservation(id={}, departure_s={:.3}, arrival_s={:.3}, delay_s={}, altitude_m={}, retime={:?}, added_time_s={:.3})",
             r.id,
             r.departure_s(),
             r.arrival_s(),
             r.delay_s,
             r.altitude_m,
-            r.retime_factor
+            r.retime(),
+            r.added_time_s
         )
     }
 }
@@ -538,11 +558,12 @@ impl PyAirspace {
         let priorities: Vec<i32> = rs.iter().map(|r| r.priority).collect();
         d.set_item("priority", PyArray1::from_vec(py, priorities))?;
         let attempts: Vec<u64> = rs.iter().map(|r| r.attempts as u64).collect();
-        let floats: [Column<'_>; 16] = [
+        let floats: [Column<'_>; 17] = [
             ("departure_s", &|r| r.departure_s()),
             ("arrival_s", &|r| r.arrival_s()),
             ("delay_s", &|r| r.delay_s),
             ("retime_factor", &|r| r.retime_factor),
+            ("added_time_s", &|r| r.added_time_s),
             ("altitude_m", &|r| r.altitude_m),
             ("length_m", &|r| r.length_m),
             ("solo_length_m", &|r| r.solo_length_m),

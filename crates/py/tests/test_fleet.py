@@ -136,7 +136,28 @@ def test_save_and_load_are_exact(grid: ds.VoxelGrid, tmp_path: Path) -> None:
     assert {"departure_s", "arrival_s", "delay_s", "altitude_m", "length_m", "solo_length_m"} <= set(frame.columns)
     assert frame.equals(loaded)
     header = path.read_text().splitlines()[0]
-    assert '"format":"dastar-airspace"' in header and '"version":1' in header
+    assert '"format":"dastar-airspace"' in header and '"version":2' in header
+
+
+def test_a_crossing_is_slowed_over_a_stretch_with_the_departure_kept(grid: ds.VoxelGrid, tmp_path: Path) -> None:
+    sky = ds.Airspace(grid, cruise_altitudes_m=[50.0], max_delay_s=0.0)
+    first = sky.request(ds.Intent(1, (10.0, 150.0, 2.0), (290.0, 150.0, 2.0), 0.0))
+    intent = ds.Intent(2, (150.0, 10.0, 2.0), (150.0, 290.0, 2.0), 0.0)
+    second = sky.request(intent)
+    assert second.retime == "stretch" and first.retime == "none"
+    assert second.departure_s == 0.0 and second.delay_s == 0.0 and second.retime_factor == 1.0
+    assert second.slowed_m and all(a < b for a, b in second.slowed_m)
+    assert 0.0 < second.added_time_s < 0.1 * (second.arrival_s - second.departure_s)
+    assert ds.conflicts(first, second) == []
+    assert dense_breaks(first, second, 10.0, 5.0, dt=0.02).size == 0
+    # Speeds by finite differences of the sampled track stay within v_max.
+    rows = second.sample(0.05)
+    speed = np.linalg.norm(np.diff(rows[:, 1:], axis=0), axis=1) / np.diff(rows[:, 0])
+    assert speed.max() <= intent.v_max_mps * (1 + 1e-6)
+    path = tmp_path / "sky.jsonl"
+    sky.save(path)
+    back = {r.id: r for r in ds.Airspace.load(path, grid).reservations()}[2]
+    assert (back.retime, back.slowed_m, back.added_time_s) == (second.retime, second.slowed_m, second.added_time_s)
 
 
 def test_refusals_carry_their_reason(grid: ds.VoxelGrid) -> None:

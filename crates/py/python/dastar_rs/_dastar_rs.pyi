@@ -1901,7 +1901,17 @@ class Reservation:
         """Departure minus the earliest departure asked for, s."""
     @property
     def retime_factor(self) -> float:
-        """How many times slower than its time-optimal profile it flies (1: not re-timed)."""
+        """How many times slower than its time-optimal profile it flies uniformly (1: not)."""
+    @property
+    def retime(self) -> Literal["none", "stretch", "uniform"]:
+        """How it was re-timed: ``"stretch"`` flies at half ``v_max`` over ``slowed_m`` only,
+        departure and route kept; ``"uniform"`` flies the whole route ``retime_factor`` slower."""
+    @property
+    def slowed_m(self) -> list[tuple[float, float]]:
+        """The arc-length intervals ``(from_m, to_m)`` flown at half ``v_max``, sorted."""
+    @property
+    def added_time_s(self) -> float:
+        """How much longer it flies than its route's time-optimal profile, s."""
     @property
     def altitude_m(self) -> float:
         """Its cruise altitude, m."""
@@ -1949,8 +1959,9 @@ class Airspace:
     come, first served, each proved separated from every flight accepted before it. Routes climb
     vertically to a cruise altitude above the obstacles (chosen by heading; the others are the
     alternatives), fly straight and descend; the slots tried are: as asked, delayed in
-    ``delay_step_s`` steps up to ``max_delay_s``, re-timed by each of ``retime_factors``, then the
-    other cruise altitudes."""
+    ``delay_step_s`` steps up to ``max_delay_s``, from the earliest departure at half ``v_max``
+    over stretches before its conflicts (time-optimal elsewhere), re-timed uniformly by each of
+    ``retime_factors``, then the other cruise altitudes."""
 
     def __new__(
         cls,
