@@ -317,8 +317,9 @@ impl Airspace {
     /// earliest departure flown at [`SLOW_FRACTION`] of `v_max` over stretches before its
     /// conflicts, time-optimal elsewhere (up to [`MAX_RETIME_STEPS`] conflicts); then the route
     /// flown uniformly slower by each of [`FleetConfig::retime_factors`]; then the other cruise
-    /// altitudes, each as asked and delayed. A slot must arrive by the latest arrival. Every accepted reservation
-    /// is conflict-free against every earlier one ([`conflicts`] is empty for each pair).
+    /// altitudes, each as asked and delayed. A slot must arrive by the latest arrival. Every
+    /// accepted reservation is conflict-free against every earlier one ([`conflicts`] is empty
+    /// for each pair).
     ///
     /// # Errors
     /// A [`Refusal`] saying why.
@@ -570,7 +571,11 @@ impl Airspace {
             let reservation = Reservation {
                 id,
                 priority: intent.priority,
-                added_time_s: flight.duration_s() - route.trajectory.duration_s(),
+                added_time_s: if slowed.is_empty() && factor <= 1.0 {
+                    0.0
+                } else {
+                    flight.duration_s() - route.trajectory.duration_s()
+                },
                 flight,
                 route: route.vertices.clone(),
                 altitude_m: route.altitude_m,
