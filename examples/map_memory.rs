@@ -3,7 +3,7 @@
 //! street of the 1 km `Scene::city` (seed 0), at 10 m altitude; then the whole belief, unknown as
 //! free, becomes a planning grid and a `LivePlanner` with the 0.5 m safety zone.
 //!
-//! `cargo run --release --workspace --example map_memory -- [resolution_m]`
+//! `cargo run --release --example map_memory -- [resolution_m]`
 //!
 //! Prints the resident memory (`VmRSS`, and the peak `VmHWM`) after each step. The true city is
 //! voxelised at 1 m for the scans and stays in memory, so the map's and the planner's share is
