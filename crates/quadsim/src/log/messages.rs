@@ -46,3 +46,20 @@ pub(super) fn pose(position: &Point3<f64>, orientation: &UnitQuaternion<f64>) ->
         orientation: Some(quaternion(orientation)),
     }
 }
+
+/// A line strip through `points` (world frame) in `style`'s colour and thickness.
+pub(super) fn line_strip(
+    points: &[Point3<f64>],
+    style: &super::style::LineStyle,
+) -> foxglove::messages::LinePrimitive {
+    foxglove::messages::LinePrimitive {
+        r#type: foxglove::messages::line_primitive::Type::LineStrip as i32,
+        pose: Some(pose(&Point3::origin(), &UnitQuaternion::identity())),
+        thickness: style.thickness_m,
+        scale_invariant: false,
+        points: points.iter().map(point3).collect(),
+        color: Some(style.color.to_foxglove()),
+        colors: Vec::new(),
+        indices: Vec::new(),
+    }
+}

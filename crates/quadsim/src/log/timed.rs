@@ -5,12 +5,11 @@
 use std::collections::BTreeMap;
 
 use foxglove::messages::{
-    CubePrimitive, LinePrimitive, PackedElementField, PointCloud, SceneEntity, SceneUpdate,
-    line_primitive, packed_element_field,
+    CubePrimitive, PackedElementField, PointCloud, SceneEntity, SceneUpdate, packed_element_field,
 };
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 
-use super::messages::{foxglove_schema, point3, pose, timestamp, vector3};
+use super::messages::{foxglove_schema, line_strip, pose, timestamp, vector3};
 use super::style::{Box3, LineStyle, Rgba};
 use super::topics::{TOPICS, WORLD_FRAME};
 use super::writer::McapLog;
@@ -195,40 +194,39 @@ impl McapLog {
         let lines = if points.is_empty() {
             Vec::new()
         } else {
-            vec![LinePrimitive {
-                r#type: line_primitive::Type::LineStrip as i32,
-                pose: Some(pose(&Point3::origin(), &UnitQuaternion::identity())),
-                thickness: style.thickness_m,
-                scale_invariant: false,
-                points: points.iter().map(point3).collect(),
-                color: Some(style.color.to_foxglove()),
-                colors: Vec::new(),
-                indices: Vec::new(),
-            }]
+            vec![line_strip(points, style)]
         };
-        let update = SceneUpdate {
-            deletions: Vec::new(),
-            entities: vec![SceneEntity {
-                timestamp: Some(timestamp(log_time)),
-                frame_id: WORLD_FRAME.to_owned(),
-                id: topic.to_owned(),
+        self.write_entity(
+            topic,
+            log_time,
+            SceneEntity {
                 lines,
                 ..SceneEntity::default()
-            }],
-        };
-        let id = self.timed_channel(topic, TimedSchema::SceneUpdate)?;
-        self.write_timed(topic, id, log_time, &update)
+            },
+        )
     }
 
     fn write_cubes(&mut self, topic: &str, log_time: u64, cubes: Vec<CubePrimitive>) -> Result<()> {
+        self.write_entity(
+            topic,
+            log_time,
+            SceneEntity {
+                cubes,
+                ..SceneEntity::default()
+            },
+        )
+    }
+
+    /// Writes `entity` (its primitives) as the one entity of a scene update on `topic`, stamped
+    /// `log_time` in the world frame, with the topic as its id so a later update replaces it.
+    fn write_entity(&mut self, topic: &str, log_time: u64, entity: SceneEntity) -> Result<()> {
         let update = SceneUpdate {
             deletions: Vec::new(),
             entities: vec![SceneEntity {
                 timestamp: Some(timestamp(log_time)),
                 frame_id: WORLD_FRAME.to_owned(),
                 id: topic.to_owned(),
-                cubes,
-                ..SceneEntity::default()
+                ..entity
             }],
         };
         let id = self.timed_channel(topic, TimedSchema::SceneUpdate)?;

@@ -8,12 +8,11 @@ use std::path::{Path, PathBuf};
 use dastar_atomic::PendingFile;
 use foxglove::Encode;
 use foxglove::messages::{
-    CubePrimitive, FrameTransform, LinePrimitive, PosesInFrame, SceneEntity, SceneUpdate,
-    SpherePrimitive, line_primitive,
+    CubePrimitive, FrameTransform, PosesInFrame, SceneEntity, SceneUpdate, SpherePrimitive,
 };
 use nalgebra::{Point3, UnitQuaternion};
 
-use super::messages::{foxglove_schema, point3, pose, quaternion, timestamp, vector3};
+use super::messages::{foxglove_schema, line_strip, pose, quaternion, timestamp, vector3};
 use super::style::{Box3, LineStyle, Rgba};
 use super::timed::TimedChannels;
 use super::topics::{
@@ -358,16 +357,7 @@ impl McapLog {
         check_points("points", points)?;
         let t0 = self.options.base_time_ns;
         let color = style.color.to_foxglove();
-        let line = LinePrimitive {
-            r#type: line_primitive::Type::LineStrip as i32,
-            pose: Some(pose(&Point3::origin(), &UnitQuaternion::identity())),
-            thickness: style.thickness_m,
-            scale_invariant: false,
-            points: points.iter().map(point3).collect(),
-            color: Some(color),
-            colors: Vec::new(),
-            indices: Vec::new(),
-        };
+        let line = line_strip(points, style);
         let spheres = if topic == PathTopic::Waypoints {
             let diameter = 3.75 * style.thickness_m;
             points
