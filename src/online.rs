@@ -10,8 +10,10 @@
 //!    drone is going.
 //! 2. **Map**: the returns go into an [`OccupancyMap`] (OctoMap's rules, `docs/design.md`,
 //!    decision 17) up to [`ExploreConfig::map_range_m`] (or the sensor's range, if shorter:
-//!    a ray without a return clears up to it), one ray per end cell (OctoMap's
-//!    `discretize`). A return in a cell the map had seen free four times or more in a row
+//!    a ray without a return clears up to it), every ray traversed and each cell updated once
+//!    per scan (OctoMap's `insertPointCloud` without `discretize`: one ray per end cell would
+//!    leave the cells around the sensor unknown when most rays end on a few cells close
+//!    ahead, and the vehicle could not move off). A return in a cell the map had seen free four times or more in a row
 //!    (log-odds at most `logit(0.2)`) is a moving obstacle's ([`safety::MoverReturn`]).
 //! 3. **Layers**: a [`LivePlanner`] on the belief with unknown space free takes the scanned box
 //!    (`docs/design.md`, decision 19).
@@ -99,8 +101,8 @@ use safety::{Belief, MoverReturn};
 /// Log-odds at or below which a cell counts as seen free again and again: `logit(0.2)`.
 const STRONGLY_FREE_LOG_ODDS: f32 = -1.386_294_4;
 
-/// How far a return is moved along its ray before it is keyed to a cell, m.
-const HIT_NUDGE_M: f64 = 1e-6;
+/// How close to a cell face a return counts as lying on it, m.
+const FACE_TOLERANCE_M: f64 = 1e-6;
 
 /// Speed under which the vehicle counts as at rest, m/s.
 const REST_SPEED_MPS: f64 = 0.5;
@@ -508,8 +510,57 @@ fn ball_cells(map: &OccupancyMap, p: Point3<f64>, radius_m: f64) -> Vec<GridInde
     cells
 }
 
-/// Inserts `scan` into `map` (one ray per end cell, returns beyond the map's range clearing up
-/// to it), records movers' returns, and returns the box of cells the rays crossed.
+/// The cell a return belongs to.
+#[derive(Debug, PartialEq)]
+enum ReturnCell {
+    /// This cell of the map.
+    Inside(GridIndex),
+    /// Past the map's bounds.
+    Outside,
+    /// On a cell edge or corner, or on a face the ray runs along: any of the cells meeting there
+    /// may be the one the ray met.
+    OnEdge,
+}
+
+/// The cell a return at `point`, met along `direction`, belongs to: the one holding it, or, when
+/// it lies on a cell face (as returns from voxel worlds do), the one across the face in the
+/// ray's direction, the obstacle's and not the free one the ray came through.
+fn return_cell(map: &OccupancyMap, point: &Point3<f64>, direction: &Vector3<f64>) -> ReturnCell {
+    let (origin, res, dims) = (map.origin(), map.resolution_m(), map.dims());
+    let mut cell = [0u32; 3];
+    let mut on_face = false;
+    for a in 0..3 {
+        let u = (point[a] - origin[a]) / res;
+        let face = u.round();
+        let index = if ((u - face) * res).abs() < FACE_TOLERANCE_M {
+            if on_face || direction[a] == 0.0 {
+                return ReturnCell::OnEdge;
+            }
+            on_face = true;
+            if direction[a] > 0.0 { face } else { face - 1.0 }
+        } else {
+            u.floor()
+        };
+        if !(0.0..f64::from(dims[a])).contains(&index) {
+            return ReturnCell::Outside;
+        }
+        cell[a] = index as u32;
+    }
+    ReturnCell::Inside(GridIndex::from(cell))
+}
+
+/// `point` moved into `cell` across a face it lies on, by at most twice the face tolerance, so
+/// the map keys it to that cell.
+fn into_cell(map: &OccupancyMap, cell: GridIndex, point: Point3<f64>) -> Point3<f64> {
+    let (origin, res, cell) = (map.origin(), map.resolution_m(), cell.to_array());
+    Point3::from(std::array::from_fn::<f64, 3, _>(|a| {
+        let lo = origin[a] + f64::from(cell[a]) * res;
+        point[a].clamp(lo + FACE_TOLERANCE_M, lo + res - FACE_TOLERANCE_M)
+    }))
+}
+
+/// Inserts `scan` into `map` (returns beyond the map's range clearing up to it), records movers'
+/// returns (one per cell), and returns the box of cells the rays crossed.
 #[expect(clippy::too_many_arguments, reason = "buffers reused across scans")]
 fn insert_scan(
     map: &mut OccupancyMap,
@@ -543,11 +594,19 @@ fn insert_scan(
         let dir = rotation * d;
         let r = scan.ranges_m[i];
         let hit = scan.hit[i] && r <= range;
-        // A return lies on the surface it met, often exactly on a cell face; nudged along the
-        // ray it is keyed to the cell behind the face, the obstacle's, not to the free one
-        // before it.
-        let end = origin + dir * (r.min(range) + if hit { HIT_NUDGE_M } else { 0.0 });
-        let Some(cell) = map.cell_of(end) else {
+        let end = origin + dir * r.min(range);
+        let cell = if hit {
+            match return_cell(map, &end, &dir) {
+                ReturnCell::Inside(c) => Some(c),
+                ReturnCell::Outside => None,
+                // Which cell the ray met is unknown: its return is left out rather than
+                // marking a free cell occupied.
+                ReturnCell::OnEdge => continue,
+            }
+        } else {
+            map.cell_of(end)
+        };
+        let Some(cell) = cell else {
             // Past the map's bounds: the ray is clipped to them, so it stays in the box of its
             // origin and its end clamped to the map.
             rays.push(if hit {
@@ -562,21 +621,19 @@ fn insert_scan(
             grow(GridIndex::from(c));
             continue;
         };
-        let flat = (u64::from(cell.k) * u64::from(dims[1]) + u64::from(cell.j))
-            * u64::from(dims[0])
-            + u64::from(cell.i);
-        if !keys.insert(flat * 2 + u64::from(hit)) {
-            continue;
-        }
         grow(cell);
         if hit {
+            let flat = (u64::from(cell.k) * u64::from(dims[1]) + u64::from(cell.j))
+                * u64::from(dims[0])
+                + u64::from(cell.i);
             if map
                 .log_odds(cell)
                 .is_some_and(|l| l <= STRONGLY_FREE_LOG_ODDS)
+                && keys.insert(flat)
             {
                 movers.push(MoverReturn { point: end, t_s });
             }
-            rays.push(end);
+            rays.push(into_cell(map, cell, end));
         } else {
             rays.push(origin + dir * (range * 1.01));
         }

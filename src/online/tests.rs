@@ -220,3 +220,45 @@ fn a_depth_camera_finds_its_way_round_the_wall_and_clears_no_further_than_it_see
         "farthest observed cell {farthest} m"
     );
 }
+
+#[test]
+fn a_return_on_a_face_belongs_to_the_cell_across_it_and_one_on_an_edge_to_none() {
+    let map = OccupancyMap::new(
+        Point3::origin(),
+        Point3::new(4.0, 4.0, 4.0),
+        1.0,
+        SensorModel::default(),
+    )
+    .expect("map");
+    let east = Vector3::new(1.0, 0.2, 0.1).normalize();
+    let west = -east;
+    let at = |x, y, z| Point3::new(x, y, z);
+    let cell = |i, j, k| ReturnCell::Inside(GridIndex::new(i, j, k));
+    assert_eq!(return_cell(&map, &at(1.5, 1.5, 1.5), &east), cell(1, 1, 1));
+    // On the face x = 2, from either side: the cell the ray enters.
+    assert_eq!(return_cell(&map, &at(2.0, 1.5, 1.5), &east), cell(2, 1, 1));
+    assert_eq!(
+        return_cell(&map, &at(2.0 - 1e-9, 1.5, 1.5), &west),
+        cell(1, 1, 1)
+    );
+    // On the edge x = 2, y = 2 the ray may have met any of four cells.
+    assert_eq!(
+        return_cell(&map, &at(2.0, 2.0, 1.5), &east),
+        ReturnCell::OnEdge
+    );
+    // Along the face it lies on.
+    let along = Vector3::new(0.0, 1.0, 0.0);
+    assert_eq!(
+        return_cell(&map, &at(2.0, 1.5, 1.5), &along),
+        ReturnCell::OnEdge
+    );
+    // On the map's far face, met from inside, and past it.
+    assert_eq!(
+        return_cell(&map, &at(4.0, 1.5, 1.5), &east),
+        ReturnCell::Outside
+    );
+    assert_eq!(return_cell(&map, &at(4.0, 1.5, 1.5), &west), cell(3, 1, 1));
+    let inside = into_cell(&map, GridIndex::new(1, 1, 1), at(2.0, 1.5, 1.5));
+    assert_eq!(map.cell_of(inside), Some(GridIndex::new(1, 1, 1)));
+    assert!((inside - at(2.0, 1.5, 1.5)).norm() < 2.0 * FACE_TOLERANCE_M);
+}

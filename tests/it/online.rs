@@ -106,49 +106,91 @@ fn clearances(
     (wall, mover)
 }
 
+/// Flies across a 30 × 20 × 6 m map holding `pillars` (`x, y, width, depth`) and checks that
+/// every committed trajectory, its stop included, keeps the keep-out distance from every cell its
+/// own belief did not know free.
+fn check_known_free(
+    pillars: &[(f64, f64, f64, f64)],
+    start_y: f64,
+    goal_y: f64,
+) -> std::result::Result<(), TestCaseError> {
+    let boxes: Vec<Aabb> = pillars
+        .iter()
+        .map(|&(x, y, w, d)| aabb([x + 2.0, y, 0.0], [x + 2.0 + w, (y + d).min(20.0), 6.0]))
+        .collect();
+    let scene = Scene::new(aabb([0.0; 3], [30.0, 20.0, 6.0]), boxes.clone()).expect("scene");
+    let world = TrueWorld::from_scene(&scene, 1.0).expect("world");
+    let start = Point3::new(1.5, start_y.floor() + 0.5, 3.5);
+    let goal = Point3::new(28.5, goal_y.floor() + 0.5, 3.5);
+    prop_assume!(
+        boxes
+            .iter()
+            .all(|b| b.distance_to(&start) > 1.5 && b.distance_to(&goal) > 1.5)
+    );
+    let config = ExploreConfig {
+        horizon_m: 10.0,
+        max_time_s: 40.0,
+        compute_optimum: false,
+        ..ExploreConfig::default()
+    };
+    let radius = config.keep_out_m();
+    let mut checked = 0;
+    let mut failures = Vec::new();
+    let result = explore_observed(
+        &world,
+        start,
+        goal,
+        &ExploreSensor::default_lidar().expect("lidar"),
+        &SpeedLimits::default(),
+        &config,
+        |record, belief| {
+            if matches!(record.commit, Commit::Extended | Commit::Braked) {
+                checked += 1;
+                if let Some(p) = outside_known_free(belief, &record.committed, radius) {
+                    failures.push((record.t_s, p));
+                }
+                let last = record.committed.velocity[record.committed.velocity.len() - 1];
+                assert_eq!(last, Vector3::zeros(), "ends at rest");
+            }
+        },
+    )
+    .expect("explores");
+    prop_assert!(checked > 0, "nothing committed: {:?}", result.outcome);
+    prop_assert!(
+        failures.is_empty(),
+        "outside known-free space: {failures:?}"
+    );
+    let (wall, _) = clearances(&result, &boxes, &[]);
+    prop_assert!(wall > config.uav_radius_m, "clearance {wall}");
+    prop_assert!(result.outcome != ExploreOutcome::TimedOut || result.metrics.holding_s == 0.0);
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(6))]
 
-    /// Random pillars in a 30 × 20 × 6 m map: every committed trajectory, its stop included,
-    /// keeps the keep-out distance from every cell its own belief did not know free.
+    /// Random pillars: every committed trajectory lies in known-free space.
     #[test]
     fn every_committed_trajectory_lies_in_known_free_space(
         pillars in prop::collection::vec((3.0..25.0f64, 0.0..18.0f64, 0.5..3.0f64, 0.5..3.0f64), 0..6),
         start_y in 2.0..17.0f64,
         goal_y in 2.0..17.0f64,
     ) {
-        let boxes: Vec<Aabb> = pillars
-            .iter()
-            .map(|&(x, y, w, d)| aabb([x + 2.0, y, 0.0], [x + 2.0 + w, (y + d).min(20.0), 6.0]))
-            .collect();
-        let scene = Scene::new(aabb([0.0; 3], [30.0, 20.0, 6.0]), boxes.clone()).expect("scene");
-        let world = TrueWorld::from_scene(&scene, 1.0).expect("world");
-        let start = Point3::new(1.5, start_y.floor() + 0.5, 3.5);
-        let goal = Point3::new(28.5, goal_y.floor() + 0.5, 3.5);
-        prop_assume!(boxes.iter().all(|b| b.distance_to(&start) > 1.5 && b.distance_to(&goal) > 1.5));
-        let config = ExploreConfig { horizon_m: 10.0, max_time_s: 40.0, compute_optimum: false, ..ExploreConfig::default() };
-        let radius = config.keep_out_m();
-        let mut checked = 0;
-        let mut failures = Vec::new();
-        let result = explore_observed(
-            &world, start, goal, &ExploreSensor::default_lidar().expect("lidar"), &SpeedLimits::default(), &config,
-            |record, belief| {
-                if matches!(record.commit, Commit::Extended | Commit::Braked) {
-                    checked += 1;
-                    if let Some(p) = outside_known_free(belief, &record.committed, radius) {
-                        failures.push((record.t_s, p));
-                    }
-                    let last = record.committed.velocity[record.committed.velocity.len() - 1];
-                    assert_eq!(last, Vector3::zeros(), "ends at rest");
-                }
-            },
-        ).expect("explores");
-        prop_assert!(checked > 0);
-        prop_assert!(failures.is_empty(), "outside known-free space: {failures:?}");
-        let (wall, _) = clearances(&result, &boxes, &[]);
-        prop_assert!(wall > config.uav_radius_m, "clearance {wall}");
-        prop_assert!(result.outcome != ExploreOutcome::TimedOut || result.metrics.holding_s == 0.0);
+        check_known_free(&pillars, start_y, goal_y)?;
     }
+}
+
+/// Diagonal rays from a cell centre graze the lattice's edges exactly; a return on an edge beside
+/// the goal must not mark the free cell across it occupied and shut the goal in.
+#[test]
+fn edge_returns_beside_the_goal_leave_it_open() {
+    let pillars = [(
+        21.658_867_550_961_66,
+        6.478_499_620_104_452,
+        2.535_172_588_861_929_6,
+        0.575_568_584_843_027_6,
+    )];
+    check_known_free(&pillars, 16.175_501_871_080_3, 7.625_861_084_473_209).expect("flies");
 }
 
 /// A 200 m city at 1 m, its buildings up to 30 m, flown across at 12 m.
@@ -481,4 +523,17 @@ fn a_depth_camera_takes_off_diagonally_and_reaches_round_a_wall() {
     assert_eq!(result.outcome, ExploreOutcome::Reached);
     assert!(result.metrics.min_clearance_m > 0.5, "{:?}", result.metrics);
     assert!(result.metrics.distance_m > 32.0, "{:?}", result.metrics);
+}
+
+/// A thin pillar close ahead catches most rays; the cells around the sensor must still become
+/// known, or the vehicle cannot move off.
+#[test]
+fn a_pillar_close_ahead_leaves_room_to_move_off() {
+    let pillars = [(
+        4.419_173_390_680_337,
+        0.400_657_707_588_063_46,
+        0.5,
+        2.937_362_748_746_572,
+    )];
+    check_known_free(&pillars, 2.0, 2.0).expect("flies");
 }
