@@ -1,15 +1,18 @@
 //! `explore`: the online loop (`dastar::online`) from Python, and its `ExploreResult`.
 
+use std::path::PathBuf;
+
 use dastar::nurbs::SpeedLimits;
 use dastar::online::{
-    ExploreConfig, ExploreOutcome, ExploreResult, ExploreSensor, HoldReason, ReplanReason,
-    ReplanRecord, TrueWorld,
+    ExploreConfig, ExploreLog, ExploreLogOptions, ExploreOutcome, ExploreResult, ExploreSensor,
+    HoldReason, ReplanReason, ReplanRecord, TrueWorld, explore_watched,
 };
 use dastar::quadsim::FlightMetrics;
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::point3;
+use crate::convert::{point3, rows_array};
 use crate::detach;
 use crate::errors::invalid_input;
 use crate::grid::{PyScene, PyVoxelGrid};
@@ -69,6 +72,19 @@ impl PyExploreResult {
         d.set_item("wall_s", m.wall_s)?;
         d.set_item("real_time_factor", m.real_time_factor())?;
         Ok(d)
+    }
+
+    /// The known-map optimum as `(N, 3)` points (the path generator's curve on the true map),
+    /// empty when it was not computed (`compute_optimum=False`) or no path exists.
+    #[getter]
+    fn optimum_path<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows: Vec<[f64; 3]> = self
+            .result
+            .optimum_path
+            .iter()
+            .map(|p| p.coords.into())
+            .collect();
+        rows_array::<f64, 3>(py, &rows)
     }
 
     /// The final belief map.
@@ -186,6 +202,9 @@ enum World {
 ///     `goal_tolerance_m`: as `dastar::online::ExploreConfig`.
 ///     `v_max_mps`, `a_max_mps2`: the speed limits.
 ///     `compute_optimum`: also plan on the true map for `metrics["distance_ratio"]`.
+///     mcap: a path: the flight is also logged there as an MCAP file for Foxglove (the true
+///         buildings, the belief filling in, the scans, the committed trajectory and the global
+///         route at every replan, the movers and the drone), as `dastar explore --out` writes it.
 ///
 /// Returns:
 ///     `ExploreResult`.
@@ -193,6 +212,7 @@ enum World {
 /// Raises:
 ///     `InvalidInputError`: a bad point or setting (the message names it).
 ///     `TypeError`: a world or sensor of the wrong type.
+///     `OSError`: the MCAP file cannot be created.
 #[pyfunction]
 #[pyo3(
     signature = (
@@ -200,13 +220,13 @@ enum World {
         replan_rate_hz = 10.0, horizon_m = 30.0, uav_radius_m = 0.5, tracking_margin_m = 0.3,
         map_range_m = 50.0, mover_speed_mps = 1.0, mover_horizon_s = 3.0,
         hold_patience_s = 10.0, max_time_s = 1200.0, goal_tolerance_m = 0.5,
-        v_max_mps = 5.0, a_max_mps2 = 2.0, compute_optimum = true,
+        v_max_mps = 5.0, a_max_mps2 = 2.0, compute_optimum = true, mcap = None,
     ),
     text_signature = "(world, start, goal, *, sensor=None, resolution_m=1.0, \
         replan_rate_hz=10.0, horizon_m=30.0, uav_radius_m=0.5, tracking_margin_m=0.3, \
         map_range_m=50.0, mover_speed_mps=1.0, mover_horizon_s=3.0, hold_patience_s=10.0, \
         max_time_s=1200.0, goal_tolerance_m=0.5, v_max_mps=5.0, a_max_mps2=2.0, \
-        compute_optimum=True)"
+        compute_optimum=True, mcap=None)"
 )]
 #[expect(clippy::too_many_arguments, reason = "Python keyword arguments")]
 pub fn explore(
@@ -229,6 +249,7 @@ pub fn explore(
     v_max_mps: f64,
     a_max_mps2: f64,
     compute_optimum: bool,
+    mcap: Option<PathBuf>,
 ) -> PyResult<PyExploreResult> {
     let start = point3(start, "start")?;
     let goal = point3(goal, "goal")?;
@@ -285,7 +306,17 @@ pub fn explore(
             World::Scene(scene) => TrueWorld::from_scene(scene, resolution_m)?,
             World::Grid(grid) => TrueWorld::from_grid(grid)?,
         };
-        let result = dastar::online::explore(&truth, start, goal, &sensor, &limits, &config)?;
+        let mut log = mcap
+            .map(|path| ExploreLog::create(path, &truth, ExploreLogOptions::default()))
+            .transpose()?;
+        let result = explore_watched(&truth, start, goal, &sensor, &limits, &config, |o| {
+            if let Some(log) = log.as_mut() {
+                log.observe(o);
+            }
+        })?;
+        if let Some(log) = log {
+            log.finish(&truth, &result)?;
+        }
         let reference = result.flown_reference();
         let clearance = |p| truth.static_distance_m(&p);
         let flight_metrics = FlightMetrics::compute_with_radius(

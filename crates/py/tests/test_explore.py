@@ -54,3 +54,27 @@ def test_bad_input_raises_dastar_errors():
         ds.explore(street(), (50.0, 5.5, 3.5), (35.5, 5.5, 3.5))
     with pytest.raises(TypeError):
         ds.explore(street(), (5.5, 5.5, 3.5), (35.5, 5.5, 3.5), sensor="lidar")
+
+
+def test_the_optimum_and_the_mcap_log_come_back_from_python(tmp_path) -> None:
+    from mcap.reader import make_reader
+
+    out = tmp_path / "explore.mcap"
+    result = ds.explore(street(), (5.5, 5.5, 3.5), (35.5, 5.5, 3.5), horizon_m=12.0, max_time_s=60.0, mcap=out)
+    optimum = result.optimum_path
+    assert optimum.shape[1] == 3 and len(optimum) > 10
+    # The points are samples of the known-map optimum: their polyline is as long as it.
+    length = np.linalg.norm(np.diff(optimum, axis=0), axis=1).sum()
+    assert length == pytest.approx(result.metrics["optimum_length_m"], rel=0.01)
+    assert box_distance(optimum, (20, 0, 0, 21, 12, 6)).min() > 0.5
+    with out.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    counts = {summary.channels[k].topic: n for k, n in summary.statistics.channel_message_counts.items()}
+    for topic in ("/map/occupied", "/explore/scan", "/explore/committed", "/explore/route", "/uav/pose"):
+        assert counts.get(topic, 0) > 0, topic
+    assert counts["/explore/committed"] >= (result.replans_frame()["commit"] == "extended").sum() > 0
+    without = ds.explore(street(), (5.5, 5.5, 3.5), (35.5, 5.5, 3.5), horizon_m=12.0, max_time_s=60.0, compute_optimum=False)
+    assert without.optimum_path.shape == (0, 3)
+    with pytest.raises(OSError):
+        ds.explore(street(), (5.5, 5.5, 3.5), (35.5, 5.5, 3.5), max_time_s=1.0, mcap=tmp_path / "no-such-dir" / "x.mcap")

@@ -959,8 +959,10 @@ FUZZ.update(
                 "v_max_mps": either(num(0.5, 5)),
                 "a_max_mps2": either(num(0.5, 5)),
                 "compute_optimum": either(st.booleans()),
+                "mcap": either(st.one_of(st.none(), out_path())),
             },
             required=("max_time_s",),
+            paths=True,
         ),
         "ExploreResult.replans_frame": Spec(receiver="ExploreResult"),
         "VoxelGrid.with_terrain": Spec(

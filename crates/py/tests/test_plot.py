@@ -72,6 +72,29 @@ def test_run_without_scene_draws_the_planning_grid_and_accepts_axes(scene: ds.Sc
         plot.run("not a run")
 
 
+def test_explore_draws_what_the_drone_saw_its_track_and_the_latencies(tmp_path: Path) -> None:
+    street = ds.Scene((0, 0, 0, 40, 20, 6), [(20, 0, 0, 21, 12, 6)])
+    result = ds.explore(street, (5.5, 5.5, 3.5), (35.5, 5.5, 3.5), horizon_m=12.0, max_time_s=60.0)
+    fig = plot.explore(result, world=street, title="street")
+    top, latency = fig.axes
+    lines = {line.get_label(): line for line in top.get_lines()}
+    np.testing.assert_array_equal(lines["flown"].get_xydata(), result.flight.states[:, :2])
+    np.testing.assert_array_equal(lines["known-map optimum"].get_xydata(), result.optimum_path[:, :2])
+    assert len(top.patches) == 1
+    # The columns image: the wall's columns were seen occupied, the street before it free.
+    seen = top.get_images()[0].get_array()
+    assert seen[5, 20] == 2 and seen[5, 10] == 1
+    # One stacked band per latency stage, as high as each replan's total.
+    assert len(latency.collections) == 5
+    frame = result.replans_frame()
+    top_edge = latency.collections[-1].get_paths()[0].vertices[:, 1].max()
+    assert top_edge == pytest.approx(frame["total_s"].max() * 1e3, rel=1e-6)
+    image = png(fig, tmp_path / "explore.png")
+    assert image[..., :3].std() > 0.05
+    with pytest.raises(TypeError, match="expected an ExploreResult"):
+        plot.explore(ds.fly(street, (5.5, 5.5, 3.5), (35.5, 5.5, 3.5)))
+
+
 def test_profile_draws_speed_and_acceleration_with_limits(flown: ds.FlyResult, tmp_path: Path) -> None:
     trajectory = flown.trajectory
     assert trajectory is not None

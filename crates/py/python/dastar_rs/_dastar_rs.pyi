@@ -2464,6 +2464,10 @@ class ExploreResult:
         ``holding_s``, ``flight_time_s``, ``wall_s``, ``real_time_factor``."""
 
     @property
+    def optimum_path(self) -> npt.NDArray[np.float64]:
+        """The known-map optimum as ``(N, 3)`` points; empty when not computed."""
+
+    @property
     def belief(self) -> OccupancyMap:
         """The belief map at the end."""
 
@@ -2495,14 +2499,18 @@ def explore(
     v_max_mps: float = 5.0,
     a_max_mps2: float = 2.0,
     compute_optimum: bool = True,
+    mcap: Optional[Union[str, os.PathLike[str]]] = None,
 ) -> ExploreResult:
     """Flies from ``start`` to ``goal`` through ``world`` seeing it only through ``sensor``
     (``None``: the default 16-beam :class:`Lidar`): at every scan the belief map and the
     planner's layers are updated, a global route is planned on the belief with unknown space
     free, and a trajectory ending at rest in known-free space (unknown space occupied) is
-    committed. A :class:`Scene` is voxelized at ``resolution_m`` and its movers move.
+    committed. A :class:`Scene` is voxelized at ``resolution_m`` and its movers move. With
+    ``mcap``, the flight is also logged to that file for Foxglove, as ``dastar explore --out``
+    writes it.
 
     Raises:
         InvalidInputError: a bad point or setting (the message names it).
         TypeError: a world or sensor of another type.
+        OSError: the MCAP file cannot be created.
     """

@@ -1,4 +1,5 @@
-"""Static figures with matplotlib: a run's top and side views, a speed profile, a study's metric.
+"""Static figures with matplotlib: a run's top and side views, a speed profile, an online flight,
+a study's metric.
 
 Every function returns the :class:`matplotlib.figure.Figure` it drew on, never calls ``show()``
 and works under the non-interactive Agg backend, so the figures can be restyled in Jupyter or
@@ -34,7 +35,7 @@ except ImportError as _err:  # pragma: no cover - exercised in the wheel smoke t
 
 import dastar_rs as ds
 
-__all__ = ["profile", "run", "sweep"]
+__all__ = ["explore", "profile", "run", "sweep"]
 
 _OBSTACLE = "#9a9a9a"
 _ZONE = "#d8d8d8"
@@ -280,4 +281,97 @@ def sweep(
     axis.grid(alpha=0.3)
     if hue is not None:
         axis.legend(fontsize="small")
+    return fig
+
+
+_STAGES = (
+    ("sense_s", "sense"),
+    ("map_update_s", "map update"),
+    ("layer_update_s", "layer update"),
+    ("global_search_s", "global search"),
+    ("path_generator_s", "path generator"),
+)
+
+
+def explore(
+    result: ds.ExploreResult,
+    ax: Optional[Sequence[Axes]] = None,
+    *,
+    world: Optional[Union[ds.Scene, ds.ObstacleWorld, ds.VoxelGrid]] = None,
+    title: Optional[str] = None,
+) -> Figure:
+    """An online flight (:func:`dastar_rs.explore`), like ``dastar explore``'s ``explore.png``:
+    the top view of the columns the drone saw (free only, or holding an occupied cell), the true
+    obstacles when ``world`` is given, the known-map optimum and the flown track; below it, each
+    replan's latency by stage over the flight.
+
+    Args:
+        result: the flight.
+        ax: two Axes (top view, latencies) to draw into; None makes a new figure.
+        world: the true obstacles (a Scene, ObstacleWorld or VoxelGrid), drawn as footprints.
+        title: the figure's title.
+
+    Returns:
+        The Figure drawn on.
+    """
+    if not isinstance(result, ds.ExploreResult):
+        raise TypeError(f"result: expected an ExploreResult, got {type(result).__name__}")
+    if ax is None:
+        fig = Figure(figsize=(9, 9), layout="constrained")
+        top, lat = fig.subplots(2, 1, height_ratios=(3, 1))
+    else:
+        axes = list(ax)
+        if len(axes) != 2:
+            raise ValueError(f"ax: expected two Axes, got {len(axes)}")
+        top, lat = axes
+        figure = top.get_figure()
+        if not isinstance(figure, Figure):
+            raise ValueError("ax: the Axes belong to no figure")
+        fig = figure
+
+    belief = result.belief
+    (ox, oy, _), r, (nx, ny, _) = belief.origin, belief.resolution, belief.shape
+    centres, codes = belief.observed()
+    # Per column: 0 unseen, 1 seen free only, 2 something occupied.
+    seen = np.zeros((ny, nx), dtype=np.int8)
+    i = np.clip(((centres[:, 0] - ox) / r).astype(np.int64), 0, nx - 1)
+    j = np.clip(((centres[:, 1] - oy) / r).astype(np.int64), 0, ny - 1)
+    np.maximum.at(seen, (j, i), (codes + 1).astype(np.int8))
+    from matplotlib.colors import ListedColormap
+
+    extent = (ox, ox + nx * r, oy, oy + ny * r)
+    top.imshow(seen, origin="lower", extent=extent, cmap=ListedColormap(["#ffffff", "#cfe3f5", "#3b5b7a"]),
+               vmin=0, vmax=2, interpolation="nearest")  # fmt: skip
+    if world is not None:
+        boxes, label = _obstacle_boxes(world)
+        for n, b in enumerate(boxes):
+            top.add_patch(
+                Rectangle((b[0], b[1]), b[3] - b[0], b[4] - b[1], facecolor="none", edgecolor=_OBSTACLE,
+                          lw=0.5, label="true " + label if n == 0 else None)
+            )  # fmt: skip
+    optimum = result.optimum_path
+    if len(optimum):
+        top.plot(optimum[:, 0], optimum[:, 1], color="#e69628", lw=1.2, ls="--", label="known-map optimum")
+    flown = result.flight.states[:, :3]
+    top.plot(flown[:, 0], flown[:, 1], color="#c81e1e", lw=1.5, label="flown")
+    top.plot(*flown[0, :2], marker="o", color="#14963c", ls="none", label="start")
+    top.plot(*flown[-1, :2], marker="s", color="#c81e1e", ls="none", label=f"end ({result.outcome})")
+    top.set_xlim(extent[0], extent[1])
+    top.set_ylim(extent[2], extent[3])
+    top.set_aspect("equal", adjustable="box")
+    top.set_xlabel("x (m)")
+    top.set_ylabel("y (m)")
+    top.set_title("top view: light columns seen free, dark ones hold an occupied cell", fontsize="medium")
+    top.legend(loc="upper left", fontsize="small", framealpha=0.9)
+
+    frame = result.replans_frame()
+    if len(frame):
+        t = frame["t_s"].to_numpy()
+        lat.stackplot(t, *[frame[col].to_numpy() * 1e3 for col, _ in _STAGES], labels=[name for _, name in _STAGES])
+        lat.legend(loc="upper right", fontsize="small", ncol=3)
+    lat.set_xlabel("t (s)")
+    lat.set_ylabel("replan latency (ms)")
+    lat.grid(alpha=0.3)
+    if title is not None:
+        fig.suptitle(title)
     return fig
