@@ -13,8 +13,9 @@
 //!    a ray without a return clears up to it), every ray traversed and each cell updated once
 //!    per scan (OctoMap's `insertPointCloud` without `discretize`: one ray per end cell would
 //!    leave the cells around the sensor unknown when most rays end on a few cells close
-//!    ahead, and the vehicle could not move off). A return in a cell the map had seen free four times or more in a row
-//!    (log-odds at most `logit(0.2)`) is a moving obstacle's ([`safety::MoverReturn`]).
+//!    ahead, and the vehicle could not move off). A return in a cell the map had seen free
+//!    four times or more in a row (log-odds at most `logit(0.2)`) is a moving obstacle's
+//!    ([`safety::MoverReturn`]).
 //! 3. **Layers**: a [`LivePlanner`] on the belief with unknown space free takes the scanned box
 //!    (`docs/design.md`, decision 19).
 //! 4. **Check**: the committed trajectory is checked against the new belief
