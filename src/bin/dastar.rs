@@ -268,6 +268,8 @@ struct PlanArgs {
     map: Option<PathBuf>,
     #[command(flatten)]
     map_options: MapArgs,
+    #[command(flatten)]
+    geo: Box<geo_args::GeoArgs>,
     /// Random scene size in metres, x,y,z.
     #[arg(long, value_parser = parse_triple, default_value = "60,50,20")]
     size: [f64; 3],
@@ -415,9 +417,17 @@ fn plan(args: &PlanArgs) -> CliResult {
         .unwrap_or_else(|| PlannerConfig::default_weight(config.heuristic, config.penalty));
     config.validate()?;
 
+    let geo = args.geo.open(args.map_options.origin_lonlat)?;
+    if args.geo.has_dem() && args.map.is_none() {
+        return Err("--dem and --zones build into a --map grid".into());
+    }
     let (raw, source, default_ends, radius) = if let Some(map) = &args.map {
         let ends = [args.start, args.goal].map(|p| p.map(Point3::from));
-        let grid = args.map_options.load(map, ends)?;
+        let mut grid = args.map_options.load(map, ends)?;
+        if let [Some(start), Some(goal)] = ends {
+            args.geo.add_terrain(&geo, &mut grid, [start, goal])?;
+            args.geo.add_zones(&geo, &mut grid)?;
+        }
         (
             grid,
             format!("map {}", map.display()),
@@ -460,6 +470,14 @@ fn plan(args: &PlanArgs) -> CliResult {
     let searched = raw.inflate(radius)?;
     let mut planner = Planner::new(&searched, config)?;
     let path = planner.plan_world(start, goal)?;
+    if args.geo.exports() {
+        let pipeline = dastar::pipeline::PipelineConfig {
+            uav_radius_m: radius,
+            planner: *planner.config(),
+            ..dastar::pipeline::PipelineConfig::default()
+        };
+        args.geo.export_planned(&geo, &raw, &path, pipeline)?;
+    }
 
     if args.json {
         let out = json!({

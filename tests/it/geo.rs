@@ -1,4 +1,5 @@
-//! `dastar compare` over a DEM with height rules, exporting the DA* route as a mission.
+//! `dastar compare` and `dastar plan` over a DEM, height rules and zones, exporting the DA* route
+//! as a mission.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -205,5 +206,201 @@ fn fly_keeps_out_of_zones_unless_authorised() {
     let lon = centre[1].as_f64().expect("lon");
     assert!((lat - (0.5 + 5.0 / 110_574.0)).abs() < 1e-9, "{centre}");
     assert!((lon - (0.5 + 15.0 / 111_301.0)).abs() < 1e-9, "{centre}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The towers map of these tests, written to `dir`.
+fn towers_map(dir: &Path) -> PathBuf {
+    let map = dir.join("towers.txt");
+    std::fs::write(
+        &map,
+        "bounds 0 0 0 30 20 40\n8 0 0 12 12 25\n18 8 0 22 20 25\n",
+    )
+    .expect("write");
+    map
+}
+
+/// `dastar plan` on the towers map from (2.5, 2.5, 12.5) to (27.5, 17.5, 12.5) m with the origin
+/// at (0.5°, 0.5°), then `extra`.
+fn plan_on_towers(map: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "plan",
+        "--map",
+        text(map),
+        "--resolution",
+        "1",
+        "--start",
+        "2.5,2.5,12.5",
+        "--goal",
+        "27.5,17.5,12.5",
+        "--origin-lonlat",
+        "0.5,0.5",
+    ];
+    args.extend_from_slice(extra);
+    dastar(&args)
+}
+
+/// Local metres of a `[lat, lon]` near (0.5°, 0.5°), as [`zones_file`] places its circles.
+fn local_xy(lat: f64, lon: f64) -> [f64; 2] {
+    [(lon - 0.5) * 111_301.0, (lat - 0.5) * 110_574.0]
+}
+
+#[test]
+fn plan_over_a_dem_and_zones_exports_a_qgroundcontrol_plan() {
+    let dir = temp_dir("geo-plan");
+    let (map, dem, zones) = (towers_map(&dir), flat_tile(&dir), zones_file(&dir));
+    let route = dir.join("route.plan");
+    // The origin sits 90 m AMSL on ground at 100 m: the ground is local z = 10.
+    let out = plan_on_towers(
+        &map,
+        &[
+            "--origin-alt",
+            "90",
+            "--dem",
+            text(&dem),
+            "--max-agl",
+            "20",
+            "--zones",
+            text(&zones),
+            "--authorised",
+            "AUTH-1",
+            "--export",
+            text(&route),
+            "--alt-frame",
+            "amsl",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("1 blocking the map (NO-FLY)"), "{err}");
+    assert!(err.contains("items of 500"), "{err}");
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&route).expect("exported")).expect("JSON");
+    assert_eq!(plan["fileType"], "Plan");
+    assert_eq!(plan["mission"]["version"], 2);
+    let items = plan["mission"]["items"].as_array().expect("items");
+    let commands: Vec<u64> = items
+        .iter()
+        .map(|i| i["command"].as_u64().expect("command"))
+        .collect();
+    // MAV_CMD_NAV_TAKEOFF first, MAV_CMD_NAV_LOITER_UNLIM last, waypoints between.
+    assert_eq!(commands.first(), Some(&22), "{commands:?}");
+    assert_eq!(commands.last(), Some(&17), "{commands:?}");
+    let waypoints: Vec<[f64; 3]> = items
+        .iter()
+        .filter(|i| i["command"] == 16)
+        .map(|i| {
+            assert_eq!(i["frame"], 0, "AMSL items are in MAV_FRAME_GLOBAL");
+            let p = |n: usize| i["params"][n].as_f64().expect("param");
+            [p(4), p(5), p(6)]
+        })
+        .collect();
+    assert!(waypoints.len() >= 2, "{waypoints:?}");
+    for &[lat, lon, alt] in &waypoints {
+        // Above the 100 m ground and within the 20 m ceiling; clear of the prohibited circle
+        // of 3 m around (15, 5) m by the 0.5 m UAV radius (less the degree scale's error).
+        assert!(alt > 100.0 && alt <= 120.0, "{alt}");
+        let [x, y] = local_xy(lat, lon);
+        assert!(
+            (x - 15.0).hypot(y - 5.0) > 3.4,
+            "waypoint ({x}, {y}) in the zone"
+        );
+    }
+    let last = waypoints[waypoints.len() - 1];
+    let [x, y] = local_xy(last[0], last[1]);
+    assert!((x - 27.5).hypot(y - 17.5) < 0.1, "ends at ({x}, {y})");
+    assert_eq!(
+        plan["geoFence"]["circles"].as_array().map(Vec::len),
+        Some(1)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn plan_refuses_bad_geographic_values_in_one_line() {
+    let dir = temp_dir("geo-plan-bad");
+    let (map, dem) = (towers_map(&dir), flat_tile(&dir));
+    let (missing, csv) = (dir.join("missing.hgt"), dir.join("route.csv"));
+    let cases: [&[&str]; 5] = [
+        &["--export", text(&csv)],
+        &["--dem", text(&missing)],
+        &["--window", "2026-06-01T12:00:00Z,2026-06-01T11:00:00Z"],
+        &["--window", "2026-06-01T12:00:00Z"],
+        &["--dem", text(&dem), "--origin-alt", "90", "--max-agl", "1"],
+    ];
+    for extra in cases {
+        let out = plan_on_towers(&map, extra);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{extra:?}: {err}");
+        let errors = err.lines().filter(|l| l.starts_with("error:")).count();
+        assert_eq!(errors, 1, "{extra:?}: {err}");
+        assert!(!err.contains("panicked"), "{extra:?}: {err}");
+    }
+    // Without --map there is no grid to build a DEM into.
+    let out = dastar(&["plan", "--origin-lonlat", "0.5,0.5", "--dem", text(&dem)]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("--map"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// An ED-269 file with one prohibited circle of 3 m around the towers map's goal, active only
+/// on 2026-06-01 from 10:00 to 11:00 UTC.
+fn timed_zone_file(dir: &Path) -> PathBuf {
+    let path = dir.join("timed.json");
+    let body = format!(
+        r#"{{"features": [{{"identifier": "TIMED", "restriction": "PROHIBITED",
+          "applicability": {{"startDateTime": "2026-06-01T10:00:00Z", "endDateTime": "2026-06-01T11:00:00Z"}},
+          "geometry": [{{"uomDimensions": "M", "lowerLimit": 0, "lowerVerticalReference": "AMSL",
+            "upperLimit": 1000, "upperVerticalReference": "AMSL",
+            "horizontalProjection": {{"type": "Circle", "center": [{}, {}], "radius": 3}}}}]}}]}}"#,
+        0.5 + 27.5 / 111_301.0,
+        0.5 + 17.5 / 110_574.0
+    );
+    std::fs::write(&path, body).expect("write");
+    path
+}
+
+#[test]
+fn a_zone_blocks_only_when_its_applicability_meets_the_window() {
+    let dir = temp_dir("geo-window");
+    let (map, zones) = (towers_map(&dir), timed_zone_file(&dir));
+    let run = |window: Option<&str>| {
+        let mut extra = vec!["--zones", text(&zones)];
+        if let Some(w) = window {
+            extra.extend(["--window", w]);
+        }
+        let out = plan_on_towers(&map, &extra);
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    // The goal lies in the zone: it blocks without a window and in windows that meet its hour.
+    for window in [
+        None,
+        Some("2026-06-01T10:30:00Z,2026-06-01T12:00:00Z"),
+        Some("2026-06-01T12:30:00+02:00,2026-06-01T12:40:00+02:00"),
+        // 2026-06-01T10:59:00Z and 11:30:00Z in seconds since the epoch.
+        Some("1780311540,1780313400"),
+    ] {
+        let (ok, err) = run(window);
+        assert!(!ok, "{window:?}: {err}");
+        assert!(
+            err.contains("1 blocking the map (TIMED)"),
+            "{window:?}: {err}"
+        );
+    }
+    for window in [
+        "2026-06-01T11:00:01Z,2026-06-01T12:00:00Z",
+        "2026-06-01T08:00:00Z,2026-06-01T09:59:59Z",
+        "1780313400,1780317000",
+    ] {
+        let (ok, err) = run(Some(window));
+        assert!(ok, "{window}: {err}");
+        assert!(
+            err.contains("0 blocking the map (), 1 not blocking"),
+            "{window}: {err}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

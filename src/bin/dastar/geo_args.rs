@@ -1,5 +1,5 @@
-//! Geographic options of `dastar compare`: a DEM with height rules and geographical zones built
-//! into the map, and the mission export of the DA* result.
+//! Geographic options of `dastar compare` and `dastar plan`: a DEM with height rules and
+//! geographical zones built into the map, and the mission export of the certified DA* route.
 
 use std::path::{Path, PathBuf};
 
@@ -7,8 +7,12 @@ use clap::{Args, ValueEnum};
 use dastar::export::{AltitudeFrame, Mission, MissionConfig, MissionEnd};
 use dastar::grid::geo::{
     AltitudeRules, Dem, DemOptions, GeoFrame, ZoneOptions, Zones, add_terrain, add_zones,
+    parse_datetime,
 };
 use dastar::grid::{ObstacleWorld, VoxelGrid};
+use dastar::nurbs::{NurbsCurve, Trajectory};
+use dastar::pipeline::{Pipeline, PipelineConfig};
+use dastar::planner::PlannedPath;
 use nalgebra::Point3;
 
 #[derive(Args)]
@@ -33,10 +37,15 @@ pub(crate) struct GeoArgs {
     min_agl: Option<f64>,
     /// Geographical zones (ED-269 JSON, or GeoJSON polygons with lower and upper heights in
     /// metres) built into the --map grid as blocked cells: prohibited zones, and zones needing
-    /// an authorisation not given in --authorised; every time-limited zone applies. Needs
-    /// --origin-lonlat (and --dem for AGL limits).
+    /// an authorisation not given in --authorised; a time-limited zone applies when it is active
+    /// during --window (every one without it). Needs --origin-lonlat (and --dem for AGL limits).
     #[arg(long)]
     zones: Option<PathBuf>,
+    /// The flight's time window, START,END: ISO 8601 (2026-06-01T10:00:00Z, or with an offset
+    /// ±HH:MM) or seconds since the Unix epoch. A time-limited zone whose applicability misses
+    /// it does not block.
+    #[arg(long, value_parser = parse_window)]
+    window: Option<[f64; 2]>,
     /// Identifiers of the zones needing an authorisation that the flight holds, comma-separated.
     #[arg(long, value_delimiter = ',')]
     authorised: Vec<String>,
@@ -157,7 +166,7 @@ impl GeoArgs {
         };
         let options = ZoneOptions {
             authorised: self.authorised.clone(),
-            window: None,
+            window: self.window,
         };
         let report = add_zones(grid, frame, zones, &options, geo.dem.as_ref())?;
         eprintln!(
@@ -178,6 +187,11 @@ impl GeoArgs {
         self.dem.is_some() || self.zones.is_some()
     }
 
+    /// Whether --export is given.
+    pub(crate) fn exports(&self) -> bool {
+        self.export.is_some()
+    }
+
     /// Writes the DA* result as a mission when --export is given; prints the items used and the
     /// largest deviation.
     pub(crate) fn export(
@@ -187,11 +201,52 @@ impl GeoArgs {
         world: &ObstacleWorld,
         uav_radius_m: f64,
     ) -> Result<(), Box<dyn std::error::Error>> {
-        let (Some(path), Some(frame)) = (&self.export, &geo.frame) else {
+        if self.export.is_none() || geo.frame.is_none() {
             return Ok(());
-        };
+        }
         let Some(result) = result else {
             return Err("no DA* route to export: the DA* variant failed".into());
+        };
+        self.write_mission(geo, &result.curve, &result.trajectory, world, uav_radius_m)
+    }
+
+    /// Writes a path planned on the safety zone of `raw` as a mission when --export is given:
+    /// the path is simplified, fitted and certified against `raw` by the same pipeline `dastar
+    /// compare` flies (`config` with `config.planner` the search that found it), and its speed
+    /// profile sets the mission's speeds.
+    pub(crate) fn export_planned(
+        &self,
+        geo: &Geo,
+        raw: &VoxelGrid,
+        path: &PlannedPath,
+        config: PipelineConfig,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        if self.export.is_none() || geo.frame.is_none() {
+            return Ok(());
+        }
+        let pipeline = Pipeline::from_grid(raw, config)?;
+        let certified = pipeline.smooth_path(path.clone())?;
+        let trajectory = pipeline.speed_profile(&certified.curve)?;
+        self.write_mission(
+            geo,
+            &certified.curve,
+            &trajectory,
+            pipeline.world(),
+            config.uav_radius_m,
+        )
+    }
+
+    /// Builds the mission of a certified `curve` and writes it to --export.
+    fn write_mission(
+        &self,
+        geo: &Geo,
+        curve: &NurbsCurve,
+        trajectory: &Trajectory,
+        world: &ObstacleWorld,
+        uav_radius_m: f64,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let (Some(path), Some(frame)) = (&self.export, &geo.frame) else {
+            return Ok(());
         };
         let config = MissionConfig {
             max_items: self.max_items,
@@ -209,8 +264,8 @@ impl GeoArgs {
             ..MissionConfig::default()
         };
         let mission = Mission::new(
-            &result.curve,
-            Some(&result.trajectory),
+            curve,
+            Some(trajectory),
             world,
             uav_radius_m,
             frame,
@@ -218,7 +273,7 @@ impl GeoArgs {
             &config,
         )?;
         let mission = match &geo.zones {
-            Some(zones) => mission.with_geofence(zones.blocking(&self.authorised, None)),
+            Some(zones) => mission.with_geofence(zones.blocking(&self.authorised, self.window)),
             None => mission,
         };
         mission.write(Path::new(path))?;
@@ -232,4 +287,24 @@ impl GeoArgs {
         );
         Ok(())
     }
+}
+
+/// `--window START,END`: each end ISO 8601 or seconds since the Unix epoch, START ≤ END.
+fn parse_window(s: &str) -> Result<[f64; 2], String> {
+    let Some((start, end)) = s.split_once(',') else {
+        return Err("expected START,END (ISO 8601 or seconds since the Unix epoch)".to_owned());
+    };
+    let instant = |v: &str| -> Result<f64, String> {
+        let v = v.trim();
+        match v.parse::<f64>() {
+            Ok(t) if t.is_finite() => Ok(t),
+            Ok(_) => Err(format!("{v:?} is not a finite number of seconds")),
+            Err(_) => parse_datetime(v).map_err(|e| e.to_string()),
+        }
+    };
+    let (start, end) = (instant(start)?, instant(end)?);
+    if start > end {
+        return Err("the window ends before it starts".to_owned());
+    }
+    Ok([start, end])
 }
