@@ -12,9 +12,11 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::point3;
+use crate::convert::{Int, point3};
 use crate::detach;
 use crate::errors::{PyDastarError, invalid_input};
+use crate::geoframe::{PyDem, PyGeoFrame};
+use crate::mission::ExportKeywords;
 use crate::nurbs::{PyNurbsCurve, PyTrajectory};
 use crate::pipeline::{PyPipeline, PyPipelineResult};
 use crate::planner::{PyPath, PyWaypoints};
@@ -24,6 +26,7 @@ use crate::sim::{
     sim_config,
 };
 use crate::world::PyCertificate;
+use crate::zones::PyZones;
 
 /// A planned and flown run: the stages of `plan_path` (None where `smooth=False` skipped them)
 /// plus the `Flight`.
@@ -83,6 +86,56 @@ impl PyFlyResult {
     #[getter]
     fn flight(&self, py: Python<'_>) -> Py<PyFlight> {
         self.flight.clone_ref(py)
+    }
+
+    /// Writes the certified curve as a mission, as `self.pipeline.export(path, frame, ...)`; an
+    /// error when `smooth=False` left no certified curve.
+    #[pyo3(signature = (path, frame, *, dem=None, max_items=Int::Fits(500), tolerance=1.0,
+        acceptance_radius=1.0, speed_step=0.5, alt_frame="relative", end="hold", zones=None,
+        authorised=Vec::new(), window=None),
+        text_signature = "($self, path, frame, *, dem=None, max_items=500, tolerance=1.0, \
+        acceptance_radius=1.0, speed_step=0.5, alt_frame='relative', end='hold', zones=None, \
+        authorised=(), window=None)")]
+    #[expect(clippy::too_many_arguments, reason = "keyword-only export settings")]
+    #[expect(
+        clippy::needless_pass_by_value,
+        reason = "pyo3 converts the path argument to an owned PathBuf"
+    )]
+    fn export<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+        frame: &PyGeoFrame,
+        dem: Option<&PyDem>,
+        max_items: Int,
+        tolerance: f64,
+        acceptance_radius: f64,
+        speed_step: f64,
+        alt_frame: &str,
+        end: &str,
+        zones: Option<&PyZones>,
+        authorised: Vec<String>,
+        window: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let Some(stages) = &self.stages else {
+            return Err(invalid_input(
+                py,
+                "a run with smooth=False has no certified curve to export",
+            ));
+        };
+        let keywords = ExportKeywords {
+            dem,
+            max_items,
+            tolerance,
+            acceptance_radius,
+            speed_step,
+            alt_frame,
+            end,
+            zones,
+            authorised,
+            window,
+        };
+        stages.get().export_with(py, &path, frame, keywords)
     }
 
     fn __repr__(&self) -> String {
@@ -253,7 +306,8 @@ pub fn fly(
     let pipeline = py
         .get_type::<PyPipeline>()
         .call((scene_or_grid,), Some(&pipeline_kwargs))?;
-    let pipeline = pipeline.cast::<PyPipeline>()?.get();
+    let pipeline_object = pipeline.cast::<PyPipeline>()?;
+    let pipeline = pipeline_object.get();
     let (start, goal) = (point3(start, "start")?, point3(goal, "goal")?);
     let follower = if trajectory {
         dastar::fly::Follower::Trajectory
@@ -278,7 +332,11 @@ pub fn fly(
     Ok(PyFlyResult {
         raw: Py::new(py, PyPath::new(raw, grid.clone()))?,
         stages: path
-            .map(|path| Py::new(py, PyPipelineResult::new(py, path, grid)?))
+            .map(|path| {
+                let result =
+                    PyPipelineResult::new(py, path, grid, pipeline_object.clone().unbind())?;
+                Py::new(py, result)
+            })
             .transpose()?,
         flight: Py::new(py, PyFlight { flight, metrics })?,
         obstacles,

@@ -1,6 +1,7 @@
 //! `Pipeline`, `plan_path` and the `PipelineResult` holding every stage's output: the facade's
 //! end-to-end path generator (plan → simplify → fit → certify → speed profile).
 
+use std::path::PathBuf;
 use std::sync::Mutex;
 
 use dastar::grid::VoxelGrid;
@@ -16,12 +17,15 @@ use pyo3::types::PyDict;
 use crate::convert::{Int, point3, points_array, whole};
 use crate::detach;
 use crate::errors::PyDastarError;
+use crate::geoframe::{PyDem, PyGeoFrame};
 use crate::grid::{PyScene, PyVoxelGrid};
+use crate::mission::ExportKeywords;
 use crate::nurbs::{PyNurbsCurve, PyTrajectory, knots_name, lookup_knots, norm_name, speed_limits};
 use crate::planner::{
     HEURISTICS, OUTSIDE, PENALTIES, PyPath, PyWaypoints, name_of, planner_config,
 };
 use crate::world::{PyCertificate, PyObstacleWorld};
+use crate::zones::PyZones;
 
 /// The path generator on one map, reused for many queries: scene or raw grid → safety zone →
 /// Density-A* → simplification → NURBS → certification → time-optimal speed profile. Every
@@ -213,17 +217,18 @@ impl PyPipeline {
 
     /// Every stage from the cell holding world point `start` to the one holding `goal`.
     pub(crate) fn run(
-        &self,
-        py: Python<'_>,
+        slf: &Bound<'_, Self>,
         start: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
     ) -> PyResult<PyPipelineResult> {
+        let py = slf.py();
+        let this = slf.get();
         let (start, goal) = (point3(start, "start")?, point3(goal, "goal")?);
         let result = detach(py, || {
-            let mut pipeline = self.pipeline.lock().map_err(|_| PyDastarError::Poisoned)?;
+            let mut pipeline = this.pipeline.lock().map_err(|_| PyDastarError::Poisoned)?;
             pipeline.run(start, goal).map_err(PyDastarError::from)
         })?;
-        PyPipelineResult::new(py, result, self.grid.clone())
+        PyPipelineResult::new(py, result, this.grid.clone(), slf.clone().unbind())
     }
 
     /// The inflated grid the planner searches.
@@ -284,11 +289,19 @@ pub struct PyPipelineResult {
     refinements: usize,
     /// Wall time per stage.
     timings: StageTimings,
+    /// The pipeline that ran it: its obstacles and UAV radius certify an exported mission.
+    pipeline: Py<PyPipeline>,
 }
 
 impl PyPipelineResult {
-    /// The Python objects of a result; `grid` is the grid the raw path was planned on.
-    pub(crate) fn new(py: Python<'_>, result: PipelineResult, grid: VoxelGrid) -> PyResult<Self> {
+    /// The Python objects of a result of `pipeline`; `grid` is the grid the raw path was
+    /// planned on.
+    pub(crate) fn new(
+        py: Python<'_>,
+        result: PipelineResult,
+        grid: VoxelGrid,
+        pipeline: Py<PyPipeline>,
+    ) -> PyResult<Self> {
         let PipelineResult {
             raw,
             waypoints,
@@ -314,6 +327,7 @@ impl PyPipelineResult {
             alpha_used,
             refinements,
             timings,
+            pipeline,
         })
     }
 }
@@ -327,6 +341,17 @@ impl PyPipelineResult {
     /// The certified curve's length, metres.
     pub(crate) fn curve_length_m(&self) -> f64 {
         self.curve.get().inner.arc_length()
+    }
+
+    /// Writes this result as a mission with the pipeline that ran it.
+    pub(crate) fn export_with<'py>(
+        &self,
+        py: Python<'py>,
+        path: &std::path::Path,
+        frame: &PyGeoFrame,
+        keywords: ExportKeywords<'_, 'py>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        crate::mission::export(py, path, self.pipeline.get(), self, frame, keywords)
     }
 }
 
@@ -412,6 +437,50 @@ impl PyPipelineResult {
         Ok(out)
     }
 
+    /// Writes the certified curve as a mission, as `export_mission(path, pipeline, self, frame,
+    /// ...)` with the pipeline that ran this result.
+    #[pyo3(signature = (path, frame, *, dem=None, max_items=Int::Fits(500), tolerance=1.0,
+        acceptance_radius=1.0, speed_step=0.5, alt_frame="relative", end="hold", zones=None,
+        authorised=Vec::new(), window=None),
+        text_signature = "($self, path, frame, *, dem=None, max_items=500, tolerance=1.0, \
+        acceptance_radius=1.0, speed_step=0.5, alt_frame='relative', end='hold', zones=None, \
+        authorised=(), window=None)")]
+    #[expect(clippy::too_many_arguments, reason = "keyword-only export settings")]
+    #[expect(
+        clippy::needless_pass_by_value,
+        reason = "pyo3 converts the path argument to an owned PathBuf"
+    )]
+    fn export<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+        frame: &PyGeoFrame,
+        dem: Option<&PyDem>,
+        max_items: Int,
+        tolerance: f64,
+        acceptance_radius: f64,
+        speed_step: f64,
+        alt_frame: &str,
+        end: &str,
+        zones: Option<&PyZones>,
+        authorised: Vec<String>,
+        window: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let keywords = ExportKeywords {
+            dem,
+            max_items,
+            tolerance,
+            acceptance_radius,
+            speed_step,
+            alt_frame,
+            end,
+            zones,
+            authorised,
+            window,
+        };
+        self.export_with(py, &path, frame, keywords)
+    }
+
     fn __repr__(&self) -> String {
         let raw = self.raw.get().path().len();
         let waypoints = self.waypoints.get().inner.len();
@@ -475,5 +544,5 @@ pub fn plan_path(
         .get_type::<PyPipeline>()
         .call((scene_or_grid,), Some(&kwargs))?;
     let pipeline = pipeline.cast::<PyPipeline>()?;
-    pipeline.get().run(py, start, goal)
+    PyPipeline::run(pipeline, start, goal)
 }

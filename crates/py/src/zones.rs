@@ -86,6 +86,24 @@ fn instant(value: &Bound<'_, PyAny>) -> PyResult<f64> {
     })
 }
 
+/// A time window `(start, end)` as seconds since the Unix epoch; each end is seconds or an ISO
+/// 8601 string.
+pub(crate) fn window_seconds(
+    window: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
+) -> PyResult<Option<[f64; 2]>> {
+    let Some((start, end)) = window else {
+        return Ok(None);
+    };
+    let window = [instant(&start)?, instant(&end)?];
+    if !(window[0].is_finite() && window[1].is_finite() && window[0] <= window[1]) {
+        return Err(geo_err(GeoError::BadTime {
+            value: format!("{window:?}"),
+            reason: "a window needs finite start ≤ end, seconds since the Unix epoch",
+        }));
+    }
+    Ok(Some(window))
+}
+
 /// A copy of `grid` (local metres of `frame`) with the zones that block flight built in as
 /// occupied cells, and a report dict.
 #[pyfunction]
@@ -100,10 +118,7 @@ pub fn add_zones<'py>(
     window: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
     dem: Option<&PyDem>,
 ) -> PyResult<(PyVoxelGrid, Bound<'py, PyDict>)> {
-    let window = match window {
-        Some((a, b)) => Some([instant(&a)?, instant(&b)?]),
-        None => None,
-    };
+    let window = window_seconds(window)?;
     let options = ZoneOptions { authorised, window };
     let (mut out, zones, frame) = (grid.inner.clone(), Arc::clone(&zones.inner), frame.inner);
     let dem = dem.map(|d| d.inner.clone());

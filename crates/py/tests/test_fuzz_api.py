@@ -890,6 +890,15 @@ INTENT_PARAMS: dict[str, st.SearchStrategy[Any]] = {
     "priority": either(st.integers(-3, 3)),
 }
 SEPARATION = {"separation_h_m": either(num(0, 50)), "separation_v_m": either(num(0, 20))}
+# A flight's time window, as `add_zones` and the mission exports take it.
+WINDOW = either(
+    st.one_of(
+        st.none(),
+        st.tuples(num(0, 2e9), num(0, 2e9)),
+        st.just(("2026-01-01T00:00:00Z", "2026-01-02")),
+        st.just(("yesterday", 0.0)),
+    )
+)
 
 FUZZ.update(
     {
@@ -1000,14 +1009,7 @@ FUZZ.update(
                 "zones": either(instances("Zones")),
                 "frame": either(instances("GeoFrame")),
                 "authorised": either(st.lists(st.sampled_from(["A", "P", "", "x"]), max_size=3)),
-                "window": either(
-                    st.one_of(
-                        st.none(),
-                        st.tuples(num(0, 2e9), num(0, 2e9)),
-                        st.just(("2026-01-01T00:00:00Z", "2026-01-02")),
-                        st.just(("yesterday", 0.0)),
-                    )
-                ),
+                "window": WINDOW,
                 "dem": either(st.one_of(st.none(), instances("Dem"))),
             }
         ),
@@ -1026,9 +1028,29 @@ FUZZ.update(
                 "end": names("hold", "land"),
                 "zones": either(st.one_of(st.none(), instances("Zones"))),
                 "authorised": either(st.lists(st.sampled_from(["A", "P", ""]), max_size=2)),
+                "window": WINDOW,
             },
             paths=True,
         ),
+        **{
+            f"{cls}.export": Spec(
+                {
+                    "path": either(st.sampled_from(["m.plan", "m.waypoints", "m.kml", "m.geojson", "m.gpx"])),
+                    "frame": either(instances("GeoFrame")),
+                    "dem": either(st.one_of(st.none(), instances("Dem"))),
+                    "max_items": either(st.one_of(st.integers(0, 600), st.sampled_from(EDGE_INTS))),
+                    "tolerance": either(num(0.01, 2.0)),
+                    "alt_frame": names("relative", "amsl", "terrain"),
+                    "end": names("hold", "land"),
+                    "zones": either(st.one_of(st.none(), instances("Zones"))),
+                    "authorised": either(st.lists(st.sampled_from(["A", "P", ""]), max_size=2)),
+                    "window": WINDOW,
+                },
+                receiver=cls,
+                paths=True,
+            )
+            for cls in ("PipelineResult", "FlyResult")
+        },
     }
 )
 

@@ -49,6 +49,13 @@ def test_plan_validates_and_waypoints_load_in_pymavlink_with_the_same_items(tmp_
     jsonschema.validate(plan, SCHEMA)
     items = plan["mission"]["items"]
     assert len(items) == report["items"]
+    assert_pymavlink_loads_the_same_items(plan, wpl_path)
+
+
+def assert_pymavlink_loads_the_same_items(plan: dict, wpl_path: Path) -> None:
+    """The .plan's items are a takeoff, waypoints and speed changes, and a hold; pymavlink loads
+    the waypoint file with the same items after home."""
+    items = plan["mission"]["items"]
     assert items[0]["command"] == mavutil.mavlink.MAV_CMD_NAV_TAKEOFF
     assert items[-1]["command"] == mavutil.mavlink.MAV_CMD_NAV_LOITER_UNLIM
     assert {i["command"] for i in items[1:-1]} <= {mavutil.mavlink.MAV_CMD_NAV_WAYPOINT, mavutil.mavlink.MAV_CMD_DO_CHANGE_SPEED}
@@ -155,3 +162,67 @@ def test_blocking_zones_become_exclusion_geofences(tmp_path: Path, run) -> None:
     assert fence["circles"] == [{"circle": {"center": [47.3769, 8.5409], "radius": 12.5}, "inclusion": False, "version": 1}]
     dastar_rs.export_mission(path, pipeline, result, frame)
     assert json.loads(path.read_text())["geoFence"] == {"version": 2, "circles": [], "polygons": []}
+
+
+def test_result_export_is_export_mission_with_its_pipeline(tmp_path: Path, run) -> None:
+    pipeline, result = run
+    frame = dastar_rs.GeoFrame(*ORIGIN)
+    plan_path, wpl_path = tmp_path / "route.plan", tmp_path / "route.waypoints"
+    report = result.export(plan_path, frame, tolerance=0.3, alt_frame="amsl")
+    assert result.export(wpl_path, frame, tolerance=0.3, alt_frame="amsl") == report
+    plan = json.loads(plan_path.read_text())
+    jsonschema.validate(plan, SCHEMA)
+    assert len(plan["mission"]["items"]) == report["items"]
+    assert_pymavlink_loads_the_same_items(plan, wpl_path)
+    same = tmp_path / "same.plan"
+    assert dastar_rs.export_mission(same, pipeline, result, frame, tolerance=0.3, alt_frame="amsl") == report
+    assert same.read_text() == plan_path.read_text()
+    with pytest.raises(dastar_rs.InvalidInputError, match="alt_frame"):
+        result.export(tmp_path / "bad.plan", frame, alt_frame="agl")
+
+
+def test_fly_result_exports_its_certified_curve(tmp_path: Path) -> None:
+    scene = dastar_rs.Scene.random_urban(obstacles=10, seed=7)
+    flown = dastar_rs.fly(scene, START, GOAL)
+    frame = dastar_rs.GeoFrame(*ORIGIN)
+    plan_path, wpl_path = tmp_path / "flown.plan", tmp_path / "flown.waypoints"
+    report = flown.export(plan_path, frame, end="land")
+    flown.export(wpl_path, frame, end="land")
+    plan = json.loads(plan_path.read_text())
+    jsonschema.validate(plan, SCHEMA)
+    assert plan["mission"]["items"][-1]["command"] == mavutil.mavlink.MAV_CMD_NAV_LAND
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(wpl_path)) == report["items"] + 1
+    # The legs start and end where the flown run's certified curve does.
+    coords = np.array([[i["params"][4], i["params"][5]] for i in plan["mission"]["items"] if i["command"] == mavutil.mavlink.MAV_CMD_NAV_WAYPOINT])
+    x, y = TO_LOCAL.transform(coords[:, 1], coords[:, 0])
+    np.testing.assert_allclose([x[-1], y[-1]], GOAL[:2], atol=0.01)
+    raw_only = dastar_rs.fly(scene, START, GOAL, smooth=False)
+    with pytest.raises(dastar_rs.InvalidInputError, match="smooth=False"):
+        raw_only.export(tmp_path / "raw.plan", frame)
+
+
+def test_the_geofence_holds_the_zones_active_during_the_window(tmp_path: Path, run) -> None:
+    _, result = run
+    frame = dastar_rs.GeoFrame(*ORIGIN)
+    zone = {
+        "identifier": "T",
+        "restriction": "PROHIBITED",
+        "applicability": {"startDateTime": "2026-06-01T10:00:00Z", "endDateTime": "2026-06-01T11:00:00Z"},
+        "geometry": [{"uomDimensions": "M", "horizontalProjection": {"type": "Circle", "center": [8.5409, 47.3769], "radius": 5.0}}],
+    }
+    (tmp_path / "zones.json").write_text(json.dumps({"features": [zone]}))
+    zones = dastar_rs.Zones.load(tmp_path / "zones.json")
+    path = tmp_path / "route.plan"
+
+    def circles(window) -> int:
+        result.export(path, frame, zones=zones, window=window)
+        return len(json.loads(path.read_text())["geoFence"]["circles"])
+
+    assert circles(None) == 1
+    assert circles(("2026-06-01T10:30:00Z", "2026-06-01T12:00:00Z")) == 1
+    assert circles(("2026-06-01T11:00:01Z", "2026-06-01T12:00:00Z")) == 0
+    # 2026-06-01T08:00:00Z to 09:00:00Z in seconds since the epoch.
+    assert circles((1780300800, 1780304400)) == 0
+    with pytest.raises(dastar_rs.DastarError, match="window"):
+        circles(("2026-06-01T12:00:00Z", "2026-06-01T11:00:00Z"))

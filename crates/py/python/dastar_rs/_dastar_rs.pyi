@@ -1368,6 +1368,25 @@ class PipelineResult:
         """Wall time per stage, seconds: ``plan``, ``simplify``, ``fit``, ``certify``,
         ``speed``."""
 
+    def export(
+        self,
+        path: Union[str, os.PathLike[str]],
+        frame: GeoFrame,
+        *,
+        dem: Optional[Dem] = None,
+        max_items: int = 500,
+        tolerance: float = 1.0,
+        acceptance_radius: float = 1.0,
+        speed_step: float = 0.5,
+        alt_frame: Literal["relative", "amsl", "terrain"] = "relative",
+        end: Literal["hold", "land"] = "hold",
+        zones: Optional[Zones] = None,
+        authorised: Sequence[str] = (),
+        window: Optional[tuple[Union[float, str], Union[float, str]]] = None,
+    ) -> dict[str, Any]:
+        """Writes the certified curve as a mission: :func:`export_mission` with the
+        :class:`Pipeline` that ran this result, the same keywords and the same report."""
+
 def plan_path(
     scene_or_grid: Union[Scene, VoxelGrid],
     start: _Point,
@@ -1506,6 +1525,30 @@ class FlyResult:
     @property
     def flight(self) -> Flight:
         """The simulated flight; its ``min_clearance_m`` is to the planning obstacles."""
+
+    def export(
+        self,
+        path: Union[str, os.PathLike[str]],
+        frame: GeoFrame,
+        *,
+        dem: Optional[Dem] = None,
+        max_items: int = 500,
+        tolerance: float = 1.0,
+        acceptance_radius: float = 1.0,
+        speed_step: float = 0.5,
+        alt_frame: Literal["relative", "amsl", "terrain"] = "relative",
+        end: Literal["hold", "land"] = "hold",
+        zones: Optional[Zones] = None,
+        authorised: Sequence[str] = (),
+        window: Optional[tuple[Union[float, str], Union[float, str]]] = None,
+    ) -> dict[str, Any]:
+        """Writes the certified curve as a mission: :meth:`PipelineResult.export` of
+        :attr:`pipeline`.
+
+        Raises:
+            InvalidInputError: a run with ``smooth=False``, which has no certified curve; then
+                as :func:`export_mission`.
+        """
 
 _SimSettings = TypedDict(
     "_SimSettings",
@@ -1816,6 +1859,7 @@ def export_mission(
     end: Literal["hold", "land"] = "hold",
     zones: Optional[Zones] = None,
     authorised: Sequence[str] = (),
+    window: Optional[tuple[Union[float, str], Union[float, str]]] = None,
 ) -> dict[str, Any]:
     """Writes ``result`` (a run of ``pipeline``, local metres of ``frame``) as a mission in the
     format of ``path``'s extension: ``.plan`` (QGroundControl), ``.waypoints`` or ``.txt``
@@ -1829,7 +1873,7 @@ def export_mission(
     (``amsl``) or above the DEM's terrain (``terrain``, needs ``dem``). With ``zones``, the
     zones that block flight (``PROHIBITED``, and ``REQ_AUTHORISATION`` unless in ``authorised``)
     are written as exclusion geofences of a ``.plan``: circles as circles, polygons by their outer
-    ring.
+    ring; with a ``window`` (as :func:`add_zones`) only the zones active during it.
 
     Returns ``items``, ``waypoints``, ``max_deviation``, ``min_clearance`` and ``tight_turns``.
 
