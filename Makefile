@@ -18,7 +18,7 @@ PY_CORE = "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.
 # ...and the other implementations the tests check ours against.
 PY_ORACLES = "scipy>=1.13" "pyoctomap==1.2.2" "plyfile>=1.1" "pypcd4>=1.5" "laspy>=2.7" "lazrs>=0.6" "trimesh>=4,<6" \
 	"rtree>=1" "mapbox-earcut>=1" "shapely>=2,<3" "pyproj>=3" \
-	"rasterio>=1.4" "pymavlink>=2.4" "jsonschema>=4"
+	"rasterio>=1.4" "pymavlink>=2.4" "jsonschema>=4" "mavsdk>=4.1,<5"
 # What ruff lints and format-checks.
 PY_SOURCES = crates/py/python crates/py/tests crates/py/benchmarks
 # The slow suites, which `make test` runs last: every benchmark map, and the Ray cluster.

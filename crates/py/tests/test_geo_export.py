@@ -193,8 +193,10 @@ def test_fly_result_exports_its_certified_curve(tmp_path: Path) -> None:
     assert plan["mission"]["items"][-1]["command"] == mavutil.mavlink.MAV_CMD_NAV_LAND
     loader = mavwp.MAVWPLoader()
     assert loader.load(str(wpl_path)) == report["items"] + 1
-    # The legs start and end where the flown run's certified curve does.
-    coords = np.array([[i["params"][4], i["params"][5]] for i in plan["mission"]["items"] if i["command"] == mavutil.mavlink.MAV_CMD_NAV_WAYPOINT])
+    # The last waypoint is the goal, where the flown run's certified curve ends.
+    coords = np.array(
+        [[i["params"][4], i["params"][5]] for i in plan["mission"]["items"] if i["command"] == mavutil.mavlink.MAV_CMD_NAV_WAYPOINT]
+    )
     x, y = TO_LOCAL.transform(coords[:, 1], coords[:, 0])
     np.testing.assert_allclose([x[-1], y[-1]], GOAL[:2], atol=0.01)
     raw_only = dastar_rs.fly(scene, START, GOAL, smooth=False)
