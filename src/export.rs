@@ -230,6 +230,43 @@ pub struct Mission {
     fence: Vec<Shape>,
 }
 
+/// The file formats a [`Mission`] is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MissionFormat {
+    /// A QGroundControl plan (`.plan`).
+    Plan,
+    /// A "QGC WPL 110" waypoint file (`.waypoints` or `.txt`).
+    Wpl,
+    /// A KML `LineString` (`.kml`).
+    Kml,
+    /// A `GeoJSON` `LineString` (`.geojson` or `.json`).
+    GeoJson,
+}
+
+impl MissionFormat {
+    /// The format named by `path`'s extension (any case), so a caller can refuse a path before
+    /// planning the route it is for.
+    ///
+    /// # Errors
+    /// [`ExportError::UnknownFormat`] for another extension or none.
+    pub fn of_path(path: &Path) -> Result<Self> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("plan") => Ok(Self::Plan),
+            Some("waypoints" | "txt") => Ok(Self::Wpl),
+            Some("kml") => Ok(Self::Kml),
+            Some("geojson" | "json") => Ok(Self::GeoJson),
+            _ => Err(ExportError::UnknownFormat {
+                path: path.display().to_string(),
+            }
+            .into()),
+        }
+    }
+}
+
 impl Mission {
     /// The mission of a pipeline run: `result.curve` reduced to legs certified against the
     /// pipeline's obstacles with its UAV radius, speeds from `result.trajectory`.
@@ -417,27 +454,16 @@ impl Mission {
         self.altitude_frame
     }
 
-    /// Writes the mission in the format of `path`'s extension: `.plan`, `.waypoints` or `.txt`,
-    /// `.kml`, `.geojson` or `.json`.
+    /// Writes the mission in the format of `path`'s extension ([`MissionFormat::of_path`]).
     ///
     /// # Errors
     /// [`ExportError::UnknownFormat`] for another extension; [`Error::Io`] when writing fails.
     pub fn write(&self, path: &Path) -> Result<()> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        let text = match ext.as_deref() {
-            Some("plan") => self.to_plan_json(),
-            Some("waypoints" | "txt") => self.to_wpl(),
-            Some("kml") => self.to_kml(),
-            Some("geojson" | "json") => self.to_geojson(),
-            _ => {
-                return Err(ExportError::UnknownFormat {
-                    path: path.display().to_string(),
-                }
-                .into());
-            }
+        let text = match MissionFormat::of_path(path)? {
+            MissionFormat::Plan => self.to_plan_json(),
+            MissionFormat::Wpl => self.to_wpl(),
+            MissionFormat::Kml => self.to_kml(),
+            MissionFormat::GeoJson => self.to_geojson(),
         };
         dastar_grid::write_atomically(path, |w| w.write_all(text.as_bytes())).map_err(|source| {
             Error::Io {

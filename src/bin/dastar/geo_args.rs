@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use dastar::export::{AltitudeFrame, Mission, MissionConfig, MissionEnd};
+use dastar::export::{AltitudeFrame, Mission, MissionConfig, MissionEnd, MissionFormat};
 use dastar::grid::geo::{
     AltitudeRules, Dem, DemOptions, GeoFrame, ZoneOptions, Zones, add_terrain, add_zones,
     parse_datetime,
@@ -110,6 +110,9 @@ impl GeoArgs {
                 "--dem, --zones and --export need --origin-lonlat LON,LAT (and --origin-alt)"
                     .into(),
             );
+        }
+        if let Some(path) = &self.export {
+            MissionFormat::of_path(path)?;
         }
         let options = DemOptions {
             void_fill_m: self.void_fill,
