@@ -38,7 +38,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Plan one path on a random urban scene (the paper's defaults) or on a .3dmap file.
+    /// Plan one path on a random urban scene (the paper's defaults) or a map file; with --export,
+    /// certify it and write it as a mission.
     Plan(PlanArgs),
     /// Solve a MovingAI .3dscen file and compare each cost with the listed optimum.
     Scen(ScenArgs),
