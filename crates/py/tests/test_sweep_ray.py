@@ -6,19 +6,17 @@ import contextlib
 import json
 import os
 import secrets
-import shutil
-import signal
 import socket
 import subprocess
 import sys
 import tempfile
 import textwrap
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from netns import in_namespace, loopback_namespace
 
 from dastar_rs import sweep
 
@@ -39,42 +37,6 @@ ENV = {
 
 def without_walls(df: pd.DataFrame) -> pd.DataFrame:
     return df.drop(columns=[c for c in df.columns if c.endswith("_wall_s")])
-
-
-def _ip(*args: str, check: bool = True) -> subprocess.CompletedProcess:
-    return subprocess.run(["ip", *args], capture_output=True, text=True, check=check)
-
-
-@contextlib.contextmanager
-def loopback_namespace() -> Iterator[str]:
-    """A fresh network namespace with only `lo`, up; on exit every process still in it is killed
-    (they are this test's: nothing else runs in a namespace it just made) and it is deleted."""
-    if shutil.which("ip") is None:
-        pytest.skip("ip netns unavailable: the `ip` command (iproute2) is not installed")
-    name = f"dastar-ray-{os.getpid()}-{time.monotonic_ns() % 10**6}"
-    made = _ip("netns", "add", name, check=False)
-    if made.returncode != 0:
-        pytest.skip(f"ip netns unavailable: `ip netns add` failed ({made.stderr.strip()}); not falling back to the machine's address")
-    try:
-        _ip("netns", "exec", name, "ip", "link", "set", "lo", "up")
-        links = _ip("netns", "exec", name, "ip", "-o", "link").stdout
-        assert [line.split(":")[1].strip() for line in links.splitlines()] == ["lo"], links
-        yield name
-    finally:
-        for sig in (signal.SIGTERM, signal.SIGKILL):
-            pids = [int(p) for p in _ip("netns", "pids", name, check=False).stdout.split()]
-            for pid in pids:
-                with contextlib.suppress(ProcessLookupError):
-                    os.kill(pid, sig)
-            deadline = time.monotonic() + 10
-            while pids and time.monotonic() < deadline:
-                pids = [int(p) for p in _ip("netns", "pids", name, check=False).stdout.split()]
-                time.sleep(0.2)
-        _ip("netns", "delete", name, check=False)
-
-
-def in_namespace(name: str, *cmd: str) -> list[str]:
-    return ["ip", "netns", "exec", name, *cmd]
 
 
 DRIVER = textwrap.dedent(
@@ -116,7 +78,7 @@ def free_port() -> int:
 
 
 def test_two_node_loopback_cluster_gives_the_local_rows(local_rows: pd.DataFrame) -> None:
-    with tempfile.TemporaryDirectory(prefix="dsr") as tmp_name, loopback_namespace() as ns:
+    with tempfile.TemporaryDirectory(prefix="dsr") as tmp_name, loopback_namespace("ray") as ns:
         tmp = Path(tmp_name)
         # The namespace has its own port space, so any port is free there; pick one anyway.
         port = free_port()
@@ -167,7 +129,7 @@ def _nodes_line(ns: str, address: str) -> str:
 
 
 def test_ray_started_by_the_sweep_gives_the_local_rows(local_rows: pd.DataFrame, tmp_path: Path) -> None:
-    with loopback_namespace() as ns:
+    with loopback_namespace("ray") as ns:
         info = run_driver(ns, "local", tmp_path / "study.parquet", tmp_path)
     assert info == {"nodes": 1, "ips": ["127.0.0.1"], "rows": len(local_rows)}
     remote = sweep.run("plan_path", params=PARAMS, seeds=SEEDS, out=tmp_path / "study.parquet", progress=False)
@@ -180,7 +142,7 @@ def test_ray_turns_refused_cells_into_the_local_rows_and_resumes_past_them(tmp_p
     local = sweep.run("plan", params=params, seeds=SEEDS, workers=1, progress=False)
     assert (local.error_type == "InvalidInputError").sum() == len(SEEDS)
     out = tmp_path / "study.parquet"
-    with loopback_namespace() as ns:
+    with loopback_namespace("ray") as ns:
         info = run_driver(ns, "local", out, tmp_path, task="plan", params=params)
     assert info == {"nodes": 1, "ips": ["127.0.0.1"], "rows": len(local)}
     parts = sorted(out.iterdir())
