@@ -109,6 +109,82 @@ fn plan_on_an_octomap_reports_its_grid() {
     assert_eq!(v["resolution_m"], serde_json::json!(0.5));
 }
 
+/// `dastar plan --map FILE --json` with `extra` flags: its stderr and the JSON grid report.
+fn plan_json(name: &str, extra: &[&str]) -> (String, serde_json::Value) {
+    let path = examples().join(name);
+    let mut args = vec!["plan", "--map", path.to_str().expect("utf-8"), "--json"];
+    args.extend(extra);
+    let out = dastar(&args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{name}: {err}");
+    (err, serde_json::from_slice(&out.stdout).expect("JSON"))
+}
+
+/// Without `--resolution`, a map without a cell size of its own gets one from the data and one
+/// stderr line saying which and why; `--resolution` with that size gives the same grid.
+#[test]
+fn maps_without_a_resolution_say_the_cell_size_they_chose() {
+    let ends = ["--start", "1.5,1.5,2.5", "--goal", "18.5,14.5,2.5"];
+    let campus = ["--start", "2,2,3", "--goal", "58,38,3"];
+    let cases = [
+        ("block.ply", &ends, "from the point spacing"),
+        ("block.pcd", &ends, "from the point spacing"),
+        ("block.las", &ends, "from the mean point spacing"),
+        ("campus.obj", &campus, "from the mesh's longest side"),
+        ("campus.geojson", &campus, "the default for this format"),
+    ];
+    for (name, ends, basis) in cases {
+        let (err, v) = plan_json(name, &ends[..]);
+        let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("map: ")).collect();
+        assert_eq!(lines.len(), 1, "{name}: {err}");
+        let line = lines[0];
+        assert!(
+            line.ends_with("; --resolution to change") && line.contains(basis),
+            "{name}: {line}"
+        );
+        let size: f64 = line
+            .strip_prefix("map: cell size ")
+            .and_then(|rest| rest.split(' ').next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("{name}: no size in {line}"));
+        assert_eq!(v["resolution_m"].as_f64(), Some(size), "{name}");
+        let given = size.to_string();
+        let (again_err, again) = plan_json(name, &[&ends[..], &["--resolution", &given]].concat());
+        assert_eq!(again["dims"], v["dims"], "{name}");
+        assert!(!again_err.contains("map: "), "{name}: {again_err}");
+    }
+    // A file with its own cell size prints no such line.
+    let (err, _) = plan_json("block.bt", &ends);
+    assert!(!err.contains("map: "), "{err}");
+}
+
+/// Footprints in lon/lat fly without `--origin-lonlat`: one note names the origin chosen (the
+/// data's centre) and the flag that gives the same grid.
+#[test]
+fn lonlat_footprints_say_the_origin_they_chose() {
+    // Local metres about the campus's centre.
+    let campus = [
+        "--start",
+        "-28,-18,3",
+        "--goal",
+        "28,18,3",
+        "--resolution",
+        "0.5",
+    ];
+    let (err, v) = plan_json("campus_lonlat.geojson", &campus);
+    let notes: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("--origin-lonlat"))
+        .collect();
+    assert_eq!(notes.len(), 1, "{err}");
+    let rest = notes[0].split("--origin-lonlat ").nth(1).expect("the flag");
+    let flag = rest.split(',').take(2).collect::<Vec<_>>().join(",");
+    let given = [&campus[..], &["--origin-lonlat", &flag]].concat();
+    let (again_err, again) = plan_json("campus_lonlat.geojson", &given);
+    assert_eq!(again["dims"], v["dims"]);
+    assert!(!again_err.contains("--origin-lonlat"), "{again_err}");
+}
+
 #[test]
 fn bad_maps_and_map_options_are_one_line_errors() {
     let dir = std::env::temp_dir().join(format!("dastar-badmaps-{}", std::process::id()));
@@ -122,7 +198,6 @@ fn bad_maps_and_map_options_are_one_line_errors() {
     };
     let ply = examples().join("block.ply");
     let ply = ply.to_str().expect("utf-8");
-    assert_one_line_failure(&run(ply, &[]), "needs a resolution");
     assert_one_line_failure(
         &run(ply, &["--resolution", "1", "--min-points", "0"]),
         "min_points",

@@ -12,8 +12,10 @@ use nalgebra::Point3;
 #[derive(Args)]
 #[command(allow_negative_numbers = true)]
 pub(crate) struct MapArgs {
-    /// Cell size in metres: needed by maps without one of their own (point clouds, meshes,
-    /// footprints, box scenes); on `plan` without --map, that of the random scene [default: 1].
+    /// Cell size in metres, for maps without one of their own (point clouds, meshes,
+    /// footprints, box scenes) [default: from the data: the point spacing, a mesh's longest
+    /// side / 1000, 1 m for footprints; on the 1-2-5 series, coarsened to stay under 2e8
+    /// cells]; on `plan` without --map, that of the random scene [default: 1].
     #[arg(long)]
     pub(crate) resolution: Option<f64>,
     /// What unknown OctoMap cells become (occupied: only fly where a sensor saw free space).
@@ -167,14 +169,18 @@ impl MapArgs {
     }
 
     /// Loads `path` and refuses a start or goal inside its filled ground, noting on stderr the
-    /// points a point cloud skipped, the features a footprint file skipped and what the reader
-    /// decided (a unit conversion, an up axis).
+    /// cell size chosen from the data, the points a point cloud skipped, the features a
+    /// footprint file skipped and what the reader decided (a unit conversion, the lon/lat
+    /// origin).
     pub(crate) fn load(
         &self,
         path: &Path,
         ends: [Option<Point3<f64>>; 2],
     ) -> Result<VoxelGrid, Box<dyn std::error::Error>> {
         let loaded = grid::load_map_with_report(path, &self.options()?)?;
+        if let Some(chosen) = &loaded.cell_size {
+            eprintln!("map: {chosen}; --resolution to change");
+        }
         for note in &loaded.notes {
             eprintln!("note: {note}");
         }

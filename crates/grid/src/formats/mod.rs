@@ -35,12 +35,14 @@ use nalgebra::Point3;
 
 use crate::{GridError, VoxelGrid};
 
+pub use cell_size::{CellSize, CellSizeBasis, DEFAULT_CELL_CAP};
 pub use ground::GroundSurface;
 pub use options::{
     AIRBORNE_HEADROOM_M, Ground, MapOptions, MeshFill, Units, UnknownSpace, Unobserved, UpAxis,
 };
 pub use scalar::Scalar;
 
+pub mod cell_size;
 #[cfg(feature = "footprints")]
 pub mod footprints;
 mod ground;
@@ -92,7 +94,8 @@ impl MapFormat {
         }
     }
 
-    /// Whether the format needs [`MapOptions::resolution`] (it has no cell size of its own).
+    /// Whether the format has no cell size of its own, so [`load_map`] chooses one from the
+    /// data when [`MapOptions::resolution`] is `None` ([`cell_size`]).
     pub fn needs_resolution(self) -> bool {
         !matches!(self, Self::Octomap | Self::MovingAi)
     }
@@ -180,9 +183,10 @@ pub enum MapError {
         /// The feature to enable.
         feature: &'static str,
     },
-    /// The format has no cell size of its own and none was given.
+    /// The caller's bounds (origin and shape, which count cells) were given without a cell
+    /// size, for a format that has none of its own.
     #[error(
-        "{path}: a {format} map needs a resolution (cell size in metres): give --resolution or resolution="
+        "{path}: a {format} map with the caller's bounds needs a resolution (cell size in metres): give --resolution or resolution="
     )]
     NeedsResolution {
         /// The file.
@@ -279,8 +283,8 @@ impl MapError {
 ///
 /// # Errors
 /// [`MapError::InvalidOption`] when `options` fail [`MapOptions::validate`] or contradict the
-/// file, [`MapError::NeedsResolution`] for a format without a cell size of its own and no
-/// [`MapOptions::resolution`], [`MapError::UnknownFormat`], [`MapError::MissingFeature`], and
+/// file, [`MapError::NeedsResolution`] for `origin` and `shape` without a resolution, for a
+/// format without a cell size of its own, [`MapError::UnknownFormat`], [`MapError::MissingFeature`], and
 /// each reader's own errors (a malformed file names what is wrong and where).
 pub fn load_map(path: impl AsRef<Path>, options: &MapOptions) -> Result<VoxelGrid, MapError> {
     load_map_with_report(path, options).map(|loaded| loaded.grid)
@@ -301,8 +305,12 @@ pub struct LoadedMap {
     pub footprints: Option<footprints::FootprintReport>,
     /// The ground filled under a point cloud or mesh, if any ([`MapOptions::ground`]).
     pub ground: Option<GroundSurface>,
+    /// The cell size chosen from the data when [`MapOptions::resolution`] was `None` (not for
+    /// formats with a cell size of their own), and why.
+    pub cell_size: Option<CellSize>,
     /// One line for the user per thing the reader decided on the file's behalf (a unit
-    /// conversion).
+    /// conversion, the lon/lat origin of footprints); the cell size is in
+    /// [`LoadedMap::cell_size`].
     pub notes: Vec<String>,
     /// One line per kind of data the reader skipped (footprint features that cannot be used).
     pub warnings: Vec<String>,
@@ -332,7 +340,7 @@ pub fn load_map_with_report(
     let path = path.as_ref();
     options.validate()?;
     let format = MapFormat::detect(path)?;
-    if format.needs_resolution() && options.resolution.is_none() {
+    if format.needs_resolution() && options.resolution.is_none() && options.bounds().is_some() {
         return Err(MapError::NeedsResolution {
             path: path.to_path_buf(),
             format: format.name(),
@@ -343,6 +351,7 @@ pub fn load_map_with_report(
     #[cfg(feature = "footprints")]
     let mut footprint_report = None;
     let (mut notes, mut warnings) = (Vec::new(), Vec::new());
+    let mut cell_size = None;
     let mut grid = match format {
         MapFormat::Octomap => read_octomap_file(path, options)?,
         MapFormat::PlyPoints | MapFormat::Pcd | MapFormat::Las => {
@@ -359,17 +368,24 @@ pub fn load_map_with_report(
                         units.description
                     ));
                 }
+                cell_size = read.cell_size;
                 read.grid
             }
             #[cfg(not(feature = "pointcloud"))]
             return Err(missing(path, format, "pointcloud"));
         }
-        MapFormat::Mesh => read_mesh_file(path, options)?,
+        MapFormat::Mesh => {
+            let (grid, chosen) = read_mesh_file(path, options)?;
+            cell_size = chosen;
+            grid
+        }
         MapFormat::Footprints => {
             #[cfg(feature = "footprints")]
             {
-                let (grid, report) = footprints::read_footprints(path, options)?;
+                let (grid, report, chosen) = footprints::read_footprints_sized(path, options)?;
                 warnings = report.warnings(&path.display().to_string());
+                notes.extend(report.origin_note(&path.display().to_string()));
+                cell_size = chosen;
                 footprint_report = Some(report);
                 grid
             }
@@ -394,8 +410,13 @@ pub fn load_map_with_report(
                 });
             }
             let scene = crate::read_scene(path)?;
-            // `needs_resolution` was checked above.
-            let resolution = options.resolution.unwrap_or(1.0);
+            if options.resolution.is_none() {
+                cell_size = Some(scene_cell_size(&scene));
+            }
+            let resolution = options
+                .resolution
+                .or(cell_size.map(|c| c.resolution_m))
+                .unwrap_or(cell_size::SCENE_CELL_M);
             scene.voxelize(resolution)?
         }
     };
@@ -413,9 +434,17 @@ pub fn load_map_with_report(
         #[cfg(feature = "footprints")]
         footprints: footprint_report,
         ground,
+        cell_size,
         notes,
         warnings,
     })
+}
+
+/// The default cell size of a box scene: [`cell_size::SCENE_CELL_M`], coarser past the cap.
+fn scene_cell_size(scene: &crate::Scene) -> CellSize {
+    let b = scene.bounds();
+    let (lo, hi) = (b.min.into(), b.max.into());
+    CellSize::choose(cell_size::SCENE_CELL_M, CellSizeBasis::Scene, lo, hi, 0.0)
 }
 
 /// Refuses a [`MapOptions::resolution`] other than the file's own `file_resolution`.
@@ -469,12 +498,18 @@ fn read_octomap_file(path: &Path, _options: &MapOptions) -> Result<VoxelGrid, Ma
 }
 
 #[cfg(feature = "mesh")]
-fn read_mesh_file(path: &Path, options: &MapOptions) -> Result<VoxelGrid, MapError> {
-    crate::formats::mesh::read_mesh(path, options).map_err(MapError::from)
+fn read_mesh_file(
+    path: &Path,
+    options: &MapOptions,
+) -> Result<(VoxelGrid, Option<CellSize>), MapError> {
+    crate::formats::mesh::read_mesh_sized(path, options).map_err(MapError::from)
 }
 
 #[cfg(not(feature = "mesh"))]
-fn read_mesh_file(path: &Path, _options: &MapOptions) -> Result<VoxelGrid, MapError> {
+fn read_mesh_file(
+    path: &Path,
+    _options: &MapOptions,
+) -> Result<(VoxelGrid, Option<CellSize>), MapError> {
     Err(missing(path, MapFormat::Mesh, "mesh"))
 }
 

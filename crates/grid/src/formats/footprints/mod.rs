@@ -8,9 +8,13 @@
 //! A feature that cannot be used (not a polygon, a degenerate or self-intersecting ring, a
 //! height that is zero, negative or not a number, no height and no default) is skipped and
 //! counted in a [`FootprintReport`], by kind with the first such feature named, unless
-//! [`MapOptions::strict`] is set: then it is an error, as is malformed JSON in any case. Coordinates are local metres (x east, y north),
-//! or WGS84 longitude/latitude when the caller gives an origin: they are then projected to
-//! metres by a transverse Mercator centred on the origin ([`TransverseMercator`]).
+//! [`MapOptions::strict`] is set: then it is an error, as is malformed JSON in any case.
+//!
+//! Coordinates are local metres (x east, y north), or WGS84 longitude/latitude, projected to
+//! metres by a transverse Mercator centred on an origin ([`TransverseMercator`]): the caller's
+//! [`MapOptions::origin_lonlat`], else, for a file whose coordinates can only be degrees (it
+//! spans less than a unit inside the longitude/latitude ranges), the centre of their box,
+//! reported in [`FootprintReport::chosen_origin_lonlat`].
 //!
 //! Every cell whose open box meets a prism's interior is occupied: a ring edge passing through
 //! the cell's square, or the cell's centre inside the polygon, marks it (see `raster`), and a
@@ -44,6 +48,7 @@ use std::path::Path;
 pub use tmerc::TransverseMercator;
 
 use crate::formats::MapOptions;
+use crate::formats::cell_size::{CellSize, CellSizeBasis, SCENE_CELL_M};
 use crate::{GridError, Result, VoxelGrid};
 
 /// Height of one storey, metres, for `building:levels`: the default of
@@ -101,6 +106,9 @@ pub struct FootprintReport {
     pub used: u64,
     /// Features skipped, one entry per reason, in [`SkipReason`] order.
     pub skipped: Vec<Skipped>,
+    /// `(longitude, latitude)`, degrees: the local origin the reader chose, the centre of the
+    /// footprints' box, for a file in degrees read without [`MapOptions::origin_lonlat`].
+    pub chosen_origin_lonlat: Option<(f64, f64)>,
 }
 
 impl FootprintReport {
@@ -110,6 +118,16 @@ impl FootprintReport {
         self.lines()
             .map(|line| format!("{path}: {line}; strict refuses them"))
             .collect()
+    }
+
+    /// The line saying which lon/lat origin the reader chose and how to give it, for a user of
+    /// the file `path`; `None` when the caller gave it, or the file is in metres.
+    pub fn origin_note(&self, path: &str) -> Option<String> {
+        self.chosen_origin_lonlat.map(|(lon, lat)| {
+            format!(
+                "{path}: coordinates in longitude/latitude; local origin at their centre, ({lon:.7}, {lat:.7}) (--origin-lonlat {lon:.7},{lat:.7}, Python origin_lonlat=, gives the same)"
+            )
+        })
     }
 
     fn lines(&self) -> impl Iterator<Item = String> + '_ {
@@ -230,29 +248,11 @@ pub enum FootprintError {
         /// Empty, or why the features there were skipped: `"; skipped ..."`.
         skipped: String,
     },
-    /// No resolution was given; footprints have none of their own.
-    #[error("{path}: footprints need a resolution (metres per cell)")]
+    /// The caller's origin and shape (which count cells) came without a resolution.
+    #[error("{path}: footprints with origin and shape need a resolution (metres per cell)")]
     NoResolution {
         /// The file.
         path: String,
-    },
-    /// No `origin_lonlat` was given, yet the whole file spans less than a unit on each axis
-    /// inside the longitude/latitude ranges: degrees (`GeoJSON`'s own convention, as every
-    /// OpenStreetMap export has them), which read as metres would make a city one cell.
-    #[error(
-        "{path}: the footprints span {span_x:.2e} × {span_y:.2e} units around ({lon:.7}, {lat:.7}): longitude/latitude degrees, not metres; give origin_lonlat (--origin-lonlat {lon:.7},{lat:.7}, their centre)"
-    )]
-    LooksLikeLonLat {
-        /// The file.
-        path: String,
-        /// The longitude of the footprints' centre, degrees.
-        lon: f64,
-        /// The latitude of the footprints' centre, degrees.
-        lat: f64,
-        /// Their extent along the first coordinate.
-        span_x: f64,
-        /// Their extent along the second coordinate.
-        span_y: f64,
     },
 }
 
@@ -260,7 +260,7 @@ impl FootprintError {
     /// Whether the error is in the data (the file's content), not in the caller's settings.
     pub fn is_format_error(&self) -> bool {
         match self {
-            Self::NoResolution { .. } | Self::LooksLikeLonLat { .. } => false,
+            Self::NoResolution { .. } => false,
             Self::BadHeight { feature, .. } => feature != "default",
             Self::LonLatOutOfRange { what, .. } => what != "origin_lonlat",
             _ => true,
@@ -387,19 +387,31 @@ fn height_cells(lo: f64, hi: f64, nz: u32) -> Option<(u32, u32)> {
 /// `Feature`) and rasterises its footprints with `opts.resolution`, `opts.origin`,
 /// `opts.shape`, `opts.headroom_m`, `opts.origin_lonlat`, `opts.height_key`,
 /// `opts.default_height_m`, `opts.levels_height_m` and `opts.strict`, and says what it skipped.
+/// Without a resolution the cells are [`SCENE_CELL_M`] (coarser if the grid would pass the
+/// cell cap; see [`read_footprints_sized`]).
 ///
 /// # Errors
-/// [`FootprintError::NoResolution`], [`FootprintError::Json`], [`FootprintError::NotPolygon`],
-/// [`FootprintError::BadRing`], [`FootprintError::SelfIntersecting`],
-/// [`FootprintError::MissingHeight`], [`FootprintError::BadHeight`],
-/// [`FootprintError::LonLatOutOfRange`], [`FootprintError::LooksLikeLonLat`] (no
-/// `origin_lonlat` for a file in degrees), and as [`rasterize_footprints`]; [`GridError::Io`]
-/// when the file cannot be read.
+/// [`FootprintError::NoResolution`] (origin and shape without a resolution),
+/// [`FootprintError::Json`], [`FootprintError::NotPolygon`], [`FootprintError::BadRing`],
+/// [`FootprintError::SelfIntersecting`], [`FootprintError::MissingHeight`],
+/// [`FootprintError::BadHeight`], [`FootprintError::LonLatOutOfRange`], and as
+/// [`rasterize_footprints`]; [`GridError::Io`] when the file cannot be read.
 pub fn read_footprints(path: &Path, opts: &MapOptions) -> Result<(VoxelGrid, FootprintReport)> {
+    read_footprints_sized(path, opts).map(|(grid, report, _)| (grid, report))
+}
+
+/// [`read_footprints`], also returning the cell size chosen when `opts.resolution` is `None`.
+///
+/// # Errors
+/// As [`read_footprints`].
+pub fn read_footprints_sized(
+    path: &Path,
+    opts: &MapOptions,
+) -> Result<(VoxelGrid, FootprintReport, Option<CellSize>)> {
     let name = path.display().to_string();
-    let Some(resolution) = opts.resolution else {
+    if opts.resolution.is_none() && opts.bounds().is_some() {
         return Err(FootprintError::NoResolution { path: name }.into());
-    };
+    }
     let (footprints, report) = load_footprints(path, opts)?;
     if footprints.is_empty() && opts.bounds().is_none() && !report.skipped.is_empty() {
         return Err(FootprintError::NoFootprints {
@@ -410,8 +422,22 @@ pub fn read_footprints(path: &Path, opts: &MapOptions) -> Result<(VoxelGrid, Foo
     }
     let (origin, shape) = (opts.origin.map(Into::into), opts.shape);
     let headroom = opts.headroom_m.unwrap_or(0.0);
+    let chosen = opts.resolution.is_none().then(|| {
+        let (lo, hi) = extent(&footprints);
+        let (lo, hi) = ([lo[0], lo[1], 0.0], [hi[0], hi[1], tallest(&footprints)]);
+        CellSize::choose(SCENE_CELL_M, CellSizeBasis::Scene, lo, hi, headroom)
+    });
+    let resolution = opts
+        .resolution
+        .or(chosen.map(|c| c.resolution_m))
+        .unwrap_or(SCENE_CELL_M);
     let grid = rasterize_in(&name, &footprints, resolution, origin, shape, headroom)?;
-    Ok((grid, report))
+    Ok((grid, report, chosen))
+}
+
+/// The tallest footprint's height, metres (0 for none).
+fn tallest(footprints: &[Footprint]) -> f64 {
+    footprints.iter().map(|f| f.height_m).fold(0.0, f64::max)
 }
 
 /// The checked footprints of the `GeoJSON` file `path`, in local metres, and what was skipped
@@ -423,6 +449,26 @@ pub fn load_footprints(
     path: &Path,
     opts: &MapOptions,
 ) -> Result<(Vec<Footprint>, FootprintReport)> {
+    let (footprints, report) = load_footprints_as(path, opts)?;
+    if opts.origin_lonlat.is_some() {
+        return Ok((footprints, report));
+    }
+    let Some(centre) = lonlat_centre(&footprints) else {
+        return Ok((footprints, report));
+    };
+    // In degrees: read again, projected about their centre, exactly as with that origin given.
+    let centred = MapOptions {
+        origin_lonlat: Some(centre),
+        ..opts.clone()
+    };
+    let (footprints, mut report) = load_footprints_as(path, &centred)?;
+    report.chosen_origin_lonlat = Some(centre);
+    Ok((footprints, report))
+}
+
+/// [`load_footprints`] with `opts.origin_lonlat` as given: without it, coordinates are taken
+/// as they are.
+fn load_footprints_as(path: &Path, opts: &MapOptions) -> Result<(Vec<Footprint>, FootprintReport)> {
     let name = path.display().to_string();
     let mut ctx = Context::new(&name, opts)?;
     let json = |e: geojson::Error| FootprintError::Json {
@@ -467,16 +513,26 @@ pub fn load_footprints(
         }
         None => {}
     }
-    if opts.origin_lonlat.is_none() {
-        refuse_degrees_as_metres(&name, &out)?;
-    }
     Ok((out, ctx.report))
 }
 
-/// [`FootprintError::LooksLikeLonLat`] when `footprints` (read as local metres) all fit in less
-/// than a unit on each axis inside the longitude/latitude ranges: no real map of buildings is
-/// under a metre across, and a city in degrees is.
-fn refuse_degrees_as_metres(path: &str, footprints: &[Footprint]) -> Result<()> {
+/// The centre of `footprints`' box, `(lon, lat)`, when they (read as local metres) all fit in
+/// less than a unit on each axis inside the longitude/latitude ranges: degrees, `GeoJSON`'s own
+/// convention and every OpenStreetMap export's. No real map of buildings is under a metre
+/// across, and a city in degrees is.
+fn lonlat_centre(footprints: &[Footprint]) -> Option<(f64, f64)> {
+    if footprints.is_empty() {
+        return None;
+    }
+    let (lo, hi) = extent(footprints);
+    let (span_x, span_y) = (hi[0] - lo[0], hi[1] - lo[1]);
+    let in_range = lo[0] >= -180.0 && hi[0] <= 180.0 && lo[1] >= -90.0 && hi[1] <= 90.0;
+    (in_range && span_x < 1.0 && span_y < 1.0)
+        .then(|| (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])))
+}
+
+/// The min and max corners of every ring point of `footprints`.
+fn extent(footprints: &[Footprint]) -> ([f64; 2], [f64; 2]) {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in footprints.iter().flat_map(|f| f.rings.iter().flatten()) {
         for axis in 0..2 {
@@ -484,22 +540,7 @@ fn refuse_degrees_as_metres(path: &str, footprints: &[Footprint]) -> Result<()> 
             hi[axis] = hi[axis].max(p[axis]);
         }
     }
-    if footprints.is_empty() {
-        return Ok(());
-    }
-    let (span_x, span_y) = (hi[0] - lo[0], hi[1] - lo[1]);
-    let in_range = lo[0] >= -180.0 && hi[0] <= 180.0 && lo[1] >= -90.0 && hi[1] <= 90.0;
-    if in_range && span_x < 1.0 && span_y < 1.0 {
-        return Err(FootprintError::LooksLikeLonLat {
-            path: path.to_owned(),
-            lon: 0.5 * (lo[0] + hi[0]),
-            lat: 0.5 * (lo[1] + hi[1]),
-            span_x,
-            span_y,
-        }
-        .into());
-    }
-    Ok(())
+    (lo, hi)
 }
 
 /// How features become footprints.

@@ -141,7 +141,13 @@ fn bad_features_are_typed_errors() {
         ),
         "{err}"
     );
-    let err = grid_of(&write("ok2.geojson", SQUARE), &MapOptions::default()).unwrap_err();
+    // Bounds count cells, so they need a cell size.
+    let counted = MapOptions {
+        origin: Some(nalgebra::Point3::origin()),
+        shape: Some([4, 4, 4]),
+        ..MapOptions::default()
+    };
+    let err = grid_of(&write("ok2.geojson", SQUARE), &counted).unwrap_err();
     assert!(
         matches!(
             err,
@@ -149,6 +155,41 @@ fn bad_features_are_typed_errors() {
         ),
         "{err}"
     );
+}
+
+#[test]
+#[expect(
+    clippy::float_cmp,
+    reason = "cell sizes on the 1-2-5 series are exact, and the grid keeps the one it is given"
+)]
+fn without_a_resolution_footprints_get_metre_cells_coarsened_under_the_cap() {
+    let path = write("hut3.geojson", &collection(&[(SQUARE, r#"{"height": 3}"#)]));
+    let (grid, _, chosen) = read_footprints_sized(&path, &MapOptions::default()).unwrap();
+    assert_eq!(grid.resolution_m(), 1.0);
+    assert_eq!(grid.dims(), [4, 4, 3]);
+    let chosen = chosen.expect("a chosen size");
+    assert_eq!(chosen.coarsened_from_m, None);
+    // Two huts 12 km apart, 30 m tall: 4.3·10⁹ cells at 1 m and 5.4·10⁸ at 2 m, over the cap;
+    // 5 m fits.
+    let far = r#"{"type":"Polygon","coordinates":[[[12000,12000],[12004,12000],[12004,12004],[12000,12004],[12000,12000]]]}"#;
+    let path = write(
+        "far.geojson",
+        &collection(&[(SQUARE, r#"{"height": 30}"#), (far, r#"{"height": 30}"#)]),
+    );
+    let (grid, _, chosen) = read_footprints_sized(&path, &MapOptions::default()).unwrap();
+    let chosen = chosen.expect("a chosen size");
+    assert!(grid.cell_count() as u64 <= crate::formats::DEFAULT_CELL_CAP);
+    assert_eq!(chosen.coarsened_from_m, Some(1.0));
+    assert_eq!(grid.resolution_m(), chosen.resolution_m);
+    assert_eq!(chosen.resolution_m, 5.0);
+    // The size before it would not have fitted.
+    let finer = [1.0, 2.0, 5.0, 10.0, 20.0]
+        .into_iter()
+        .take_while(|&r| r < chosen.resolution_m)
+        .last()
+        .expect("a finer size");
+    let cells = (12004.0 / finer).ceil().powi(2) * (30.0 / finer).ceil();
+    assert!(cells > crate::formats::DEFAULT_CELL_CAP as f64, "{cells}");
 }
 
 #[test]
@@ -219,21 +260,29 @@ fn unusable_features_are_skipped_and_counted_by_reason() {
 }
 
 /// An OpenStreetMap export is in degrees: read as metres without `origin_lonlat`, a city would
-/// be one cell, so the reader refuses it and names the option with the data's centre.
+/// be one cell, so the reader projects it about the data's centre and says so, with the origin
+/// that gives the same grid.
 #[test]
-fn degrees_without_an_origin_are_refused_with_the_origin_to_give() {
+fn degrees_without_an_origin_are_projected_about_their_centre() {
     let block = r#"{"type":"Polygon","coordinates":[[[12.4801,41.9020],[12.4809,41.9020],[12.4809,41.9027],[12.4801,41.9027],[12.4801,41.9020]]]}"#;
     let path = write("rome.geojson", &collection(&[(block, r#"{"height": 12}"#)]));
-    let err = grid_of(&path, &opts(1.0)).unwrap_err();
-    let text = err.to_string();
+    let (grid, report) = read_footprints(&path, &opts(1.0)).unwrap();
+    let (lon, lat) = report.chosen_origin_lonlat.expect("a chosen origin");
+    assert!((lon - 12.4805).abs() < 1e-12 && (lat - 41.90235).abs() < 1e-12);
+    let note = report.origin_note("rome.geojson").expect("a note");
     assert!(
-        text.contains("--origin-lonlat 12.4805000,41.9023500"),
-        "{text}"
+        note.contains("--origin-lonlat 12.4805000,41.9023500"),
+        "{note}"
     );
-    assert!(matches!(
-        err,
-        GridError::Footprint(FootprintError::LooksLikeLonLat { .. })
-    ));
+    let given = MapOptions {
+        origin_lonlat: Some((12.4805, 41.90235)),
+        ..opts(1.0)
+    };
+    let (same, given_report) = read_footprints(&path, &given).unwrap();
+    assert_eq!(same, grid);
+    assert_eq!(same.origin(), grid.origin());
+    assert_eq!(given_report.chosen_origin_lonlat, None);
+    assert_eq!(given_report.origin_note("rome.geojson"), None);
     // With the origin the block is about 66 × 78 m.
     let lonlat = MapOptions {
         origin_lonlat: Some((12.4805, 41.90235)),

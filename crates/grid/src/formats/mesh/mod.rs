@@ -10,7 +10,8 @@
 //! outside contains a surface point.
 //!
 //! The grid covers the mesh's bounding box from its min corner, or the caller's `origin` and
-//! `shape`; triangles outside the grid are cut off. A mesh needs a resolution.
+//! `shape`; triangles outside the grid are cut off. Without a resolution a file is read at its
+//! longest side over 1000 ([`read_mesh_sized`]).
 //!
 //! ```
 //! use dastar_grid::formats::MeshFill;
@@ -36,6 +37,7 @@ use std::path::Path;
 
 pub use voxelize::triangle_box_overlap;
 
+use crate::formats::cell_size::{CellSize, CellSizeBasis};
 use crate::formats::{MapOptions, MeshFill, UpAxis};
 use crate::{GridError, Result, VoxelGrid};
 
@@ -108,8 +110,8 @@ pub enum MeshError {
         /// The file, or `<memory>`.
         path: String,
     },
-    /// No resolution was given; a mesh has none of its own.
-    #[error("{path}: a mesh needs a resolution (metres per cell)")]
+    /// The caller's origin and shape (which count cells) came without a resolution.
+    #[error("{path}: a mesh with origin and shape needs a resolution (metres per cell)")]
     NoResolution {
         /// The file.
         path: String,
@@ -316,20 +318,31 @@ fn format_of(path: &Path) -> Option<Format> {
 
 /// Reads the mesh file `path` (`.obj`, `.stl` ascii or binary, `.gltf`/`.glb`, `.ply` with
 /// faces) and voxelizes it with `opts.resolution`, `opts.origin`, `opts.shape`,
-/// `opts.headroom_m`, `opts.up_axis` and `opts.fill` (see [`voxelize_mesh`]).
+/// `opts.headroom_m`, `opts.up_axis` and `opts.fill` (see [`voxelize_mesh`]); without a
+/// resolution, at the mesh's longest side over 1000 ([`read_mesh_sized`]).
 ///
 /// Only the vertices and triangles are kept in memory, never the whole file (except a glTF
 /// buffer, which is the triangles).
 ///
 /// # Errors
-/// [`MeshError::NoResolution`], [`MeshError::UnknownFormat`], [`MeshError::Malformed`] (naming
-/// the file and what was wrong), and as [`voxelize_mesh`]; [`GridError::Io`] when the file
-/// cannot be read.
+/// [`MeshError::NoResolution`] for `origin` and `shape` without a resolution,
+/// [`MeshError::UnknownFormat`], [`MeshError::Malformed`] (naming the file and what was wrong),
+/// and as [`voxelize_mesh`]; [`GridError::Io`] when the file cannot be read.
 pub fn read_mesh(path: &Path, opts: &MapOptions) -> Result<VoxelGrid> {
+    read_mesh_sized(path, opts).map(|(grid, _)| grid)
+}
+
+/// [`read_mesh`], also returning the cell size chosen when `opts.resolution` is `None`: the
+/// longest side of the mesh's bounding box over 1000, on the 1-2-5 series
+/// ([`crate::formats::cell_size`]).
+///
+/// # Errors
+/// As [`read_mesh`].
+pub fn read_mesh_sized(path: &Path, opts: &MapOptions) -> Result<(VoxelGrid, Option<CellSize>)> {
     let name = path.display().to_string();
-    let Some(resolution) = opts.resolution else {
+    if opts.resolution.is_none() && opts.bounds().is_some() {
         return Err(MeshError::NoResolution { path: name }.into());
-    };
+    }
     let format = format_of(path).ok_or(MeshError::UnknownFormat { path: name.clone() })?;
     let mut mesh = load_mesh(path)?;
     check_mesh(&name, &mesh.vertices, &mesh.faces)?;
@@ -349,14 +362,44 @@ pub fn read_mesh(path: &Path, opts: &MapOptions) -> Result<VoxelGrid> {
         shape: opts.shape,
         headroom_m: opts.headroom_m.unwrap_or(0.0),
     };
-    voxelize_checked(
+    let chosen = match opts.resolution {
+        Some(_) => None,
+        None => Some(extent_cell_size(&mesh, bounds.headroom_m)),
+    };
+    let resolution = opts
+        .resolution
+        .or(chosen.map(|c| c.resolution_m))
+        .unwrap_or(1.0);
+    let grid = voxelize_checked(
         &name,
         &mesh.vertices,
         &mesh.faces,
         resolution,
         bounds,
         opts.fill,
-    )
+    )?;
+    Ok((grid, chosen))
+}
+
+/// The default cell size of `mesh`: its triangles' longest side over 1000, with `headroom_m`
+/// above counted against the cell cap. A mesh without triangles gets the finest size; it is
+/// refused afterwards for having no extent.
+fn extent_cell_size(mesh: &TriangleMesh, headroom_m: f64) -> CellSize {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for v in mesh.faces.iter().flatten() {
+        let p = mesh.vertices[*v as usize];
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    if mesh.faces.is_empty() {
+        (lo, hi) = ([0.0; 3], [0.0; 3]);
+    }
+    let longest_side_m = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
+    let basis = CellSizeBasis::MeshExtent { longest_side_m };
+    CellSize::choose(longest_side_m / 1000.0, basis, lo, hi, headroom_m)
 }
 
 /// The vertices and triangles of the mesh file `path`, not yet checked.

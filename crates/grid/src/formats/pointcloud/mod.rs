@@ -16,7 +16,8 @@
 //! all, the file is read again for the true bounds).
 //!
 //! With the cloud's own bounds, [`MapOptions::headroom_m`] of free space is added above its
-//! highest point (20 m for LAS/LAZ by default).
+//! highest point (20 m for LAS/LAZ by default). Without [`MapOptions::resolution`] the cell size
+//! comes from the point spacing ([`super::cell_size`]) at no extra pass.
 
 pub mod crs;
 pub mod las;
@@ -29,6 +30,7 @@ use std::path::Path;
 
 use nalgebra::Point3;
 
+use crate::formats::cell_size::{self, CellSize, CellSizeBasis, PointSample};
 use crate::formats::{MapError, MapFormat, MapOptions};
 use crate::{GridError, VoxelGrid, checked_cell_count};
 
@@ -144,7 +146,8 @@ pub use crate::formats::Scalar;
 /// order. It may be called twice (bounds, then cells).
 pub type PointSource<'s> = dyn FnMut(&mut dyn FnMut([f64; 3])) -> Result<(), PointCloudError> + 's;
 
-/// A point cloud read from a file: the grid, the report, and for LAS the coordinates' units.
+/// A point cloud read from a file: the grid, the report, for LAS the coordinates' units, and
+/// the cell size chosen when the caller gave none.
 #[derive(Clone, Debug)]
 pub struct ReadCloud {
     /// The occupancy grid.
@@ -153,26 +156,30 @@ pub struct ReadCloud {
     pub report: PointCloudReport,
     /// For LAS/LAZ, the units the coordinates were read in (converted to metres).
     pub units: Option<crs::LasUnits>,
+    /// The cell size taken from the points, when [`MapOptions::resolution`] was `None`.
+    pub cell_size: Option<CellSize>,
 }
 
 /// Reads the point cloud at `path` (of `format`, one of the point formats) into a grid; see the
-/// [module docs](self).
+/// [module docs](self). Without [`MapOptions::resolution`] the cell size comes from the point
+/// spacing ([`super::cell_size`]): for LAS/LAZ from the header, for the others from a sample
+/// taken in the pass that finds the bounds, so no extra pass is made.
 ///
 /// # Errors
-/// [`MapError::NeedsResolution`] without [`MapOptions::resolution`], [`MapError::PointCloud`]
-/// for a malformed file (or LAS units this reader cannot tell), [`MapError::Io`] when it cannot
-/// be opened.
+/// [`MapError::NeedsResolution`] for `origin` and `shape` without a resolution (they count
+/// cells), [`MapError::PointCloud`] for a malformed file (or LAS units this reader cannot
+/// tell), [`MapError::Io`] when it cannot be opened.
 pub fn read_point_cloud(
     path: &Path,
     format: MapFormat,
     options: &MapOptions,
 ) -> Result<ReadCloud, MapError> {
-    let Some(resolution) = options.resolution else {
+    if options.resolution.is_none() && options.bounds().is_some() {
         return Err(MapError::NeedsResolution {
             path: path.to_path_buf(),
             format: format.name(),
         });
-    };
+    }
     // Open once up front so a missing file is an `Io` error with its errno.
     std::fs::File::open(path).map_err(|source| MapError::Io {
         path: path.to_path_buf(),
@@ -187,55 +194,97 @@ pub fn read_point_cloud(
         options.headroom_m = Some(options.headroom_for(format));
     }
     if format == MapFormat::Las {
-        let (reader, summary) = las::open_with_summary(path, options.units).map_err(wrap)?;
-        let u = &summary.units;
-        let metres = [u.horizontal_m, u.horizontal_m, u.vertical_m];
-        // The first pass reads on from the header already parsed; a second one reopens.
-        let mut opened = Some(reader);
-        let mut source = |visit: &mut dyn FnMut([f64; 3])| match opened.take() {
-            Some(reader) => las::for_each_point_of(reader, metres, visit),
-            None => las::for_each_point(path, metres, visit),
-        };
-        let header_bounds = if options.bounds().is_none() {
-            let (lo, hi) = summary.bounds_m;
-            let headroom = options.headroom_m.unwrap_or(0.0);
-            bounds_from_extent(lo, hi, resolution, headroom).ok()
-        } else {
-            None
-        };
-        let (grid, report) = match header_bounds {
-            Some((origin, shape)) => {
-                let within = MapOptions {
-                    origin: Some(origin),
-                    shape: Some(shape),
-                    headroom_m: None,
-                    ..options.clone()
-                };
-                let (grid, report) = bin_points(&mut source, resolution, &within).map_err(wrap)?;
-                if report.outside == 0 {
-                    (grid, report)
-                } else {
-                    // The header's bounds are wrong: take the cloud's own.
-                    bin_points(&mut source, resolution, &options).map_err(wrap)?
-                }
-            }
-            None => bin_points(&mut source, resolution, &options).map_err(wrap)?,
-        };
-        return Ok(ReadCloud {
-            grid,
-            report,
-            units: Some(summary.units),
-        });
+        return read_las(path, &options).map_err(wrap);
     }
     let mut source = |visit: &mut dyn FnMut([f64; 3])| match format {
         MapFormat::Pcd => pcd::for_each_point(path, visit),
         _ => ply::for_each_point(path, visit),
+    };
+    let Some(resolution) = options.resolution else {
+        // The bounds pass also samples the points for their spacing.
+        let headroom = options.headroom_m.unwrap_or(0.0);
+        let survey = survey(&mut source, true).map_err(wrap)?;
+        let (spacing_m, sample) = survey.sample.spacing().unwrap_or((0.0, 1));
+        let basis = CellSizeBasis::NeighbourSpacing { spacing_m, sample };
+        let chosen = CellSize::choose(spacing_m, basis, survey.lo, survey.hi, headroom);
+        let resolution = chosen.resolution_m;
+        let (origin, shape) =
+            bounds_from_extent(survey.lo, survey.hi, resolution, headroom).map_err(wrap)?;
+        let within = MapOptions {
+            origin: Some(origin),
+            shape: Some(shape),
+            headroom_m: None,
+            ..options
+        };
+        let (grid, report) = bin_points(&mut source, resolution, &within).map_err(wrap)?;
+        return Ok(ReadCloud {
+            grid,
+            report,
+            units: None,
+            cell_size: Some(chosen),
+        });
     };
     let (grid, report) = bin_points(&mut source, resolution, &options).map_err(wrap)?;
     Ok(ReadCloud {
         grid,
         report,
         units: None,
+        cell_size: None,
+    })
+}
+
+/// [`read_point_cloud`] of a LAS/LAZ file, read once within its header's bounds (again with
+/// the cloud's own when a point lies outside them); without a resolution, the cell size is
+/// the header's mean point spacing.
+fn read_las(path: &Path, options: &MapOptions) -> Result<ReadCloud, PointCloudError> {
+    let (reader, summary) = las::open_with_summary(path, options.units)?;
+    let u = &summary.units;
+    let metres = [u.horizontal_m, u.horizontal_m, u.vertical_m];
+    // The first pass reads on from the header already parsed; a second one reopens.
+    let mut opened = Some(reader);
+    let mut source = |visit: &mut dyn FnMut([f64; 3])| match opened.take() {
+        Some(reader) => las::for_each_point_of(reader, metres, visit),
+        None => las::for_each_point(path, metres, visit),
+    };
+    let (lo, hi) = summary.bounds_m;
+    let headroom = options.headroom_m.unwrap_or(0.0);
+    let cell_size = options.resolution.is_none().then(|| {
+        let spacing_m = cell_size::aerial_spacing(lo, hi, summary.count);
+        let basis = CellSizeBasis::AerialSpacing { spacing_m };
+        CellSize::choose(spacing_m, basis, lo, hi, headroom)
+    });
+    let resolution = options
+        .resolution
+        .or(cell_size.map(|c| c.resolution_m))
+        .unwrap_or(1.0);
+    let header_bounds = if options.bounds().is_none() {
+        bounds_from_extent(lo, hi, resolution, headroom).ok()
+    } else {
+        None
+    };
+    let (grid, report) = match header_bounds {
+        Some((origin, shape)) => {
+            let within = MapOptions {
+                origin: Some(origin),
+                shape: Some(shape),
+                headroom_m: None,
+                ..options.clone()
+            };
+            let (grid, report) = bin_points(&mut source, resolution, &within)?;
+            if report.outside == 0 {
+                (grid, report)
+            } else {
+                // The header's bounds are wrong: take the cloud's own.
+                bin_points(&mut source, resolution, options)?
+            }
+        }
+        None => bin_points(&mut source, resolution, options)?,
+    };
+    Ok(ReadCloud {
+        grid,
+        report,
+        units: Some(summary.units),
+        cell_size,
     })
 }
 
@@ -330,9 +379,32 @@ fn cloud_bounds(
     resolution: f64,
     headroom_m: f64,
 ) -> Result<(Point3<f64>, [u32; 3]), PointCloudError> {
+    let survey = survey(source, false)?;
+    bounds_from_extent(survey.lo, survey.hi, resolution, headroom_m)
+}
+
+/// What one pass over a cloud finds: its finite points' min and max corners and, when asked
+/// for, a sample of them for their spacing.
+struct Survey {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    sample: PointSample,
+}
+
+/// One pass over `source` for [`Survey`].
+///
+/// # Errors
+/// [`PointCloudError::InfiniteCoordinate`], [`PointCloudError::NoPoints`], and whatever
+/// `source` returns.
+fn survey(source: &mut PointSource<'_>, sample: bool) -> Result<Survey, PointCloudError> {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     let (mut points, mut non_finite) = (0u64, 0u64);
     let mut infinite = None;
+    let mut kept = if sample {
+        PointSample::new()
+    } else {
+        PointSample::default()
+    };
     source(&mut |p| {
         points += 1;
         if p.iter().any(|v| v.is_nan()) {
@@ -344,6 +416,9 @@ fn cloud_bounds(
                 lo[a] = lo[a].min(p[a]);
                 hi[a] = hi[a].max(p[a]);
             }
+            if sample {
+                kept.offer(p);
+            }
         }
     })?;
     if let Some((index, [x, y, z])) = infinite {
@@ -352,7 +427,11 @@ fn cloud_bounds(
     if lo[0] > hi[0] {
         return Err(PointCloudError::NoPoints { points, non_finite });
     }
-    bounds_from_extent(lo, hi, resolution, headroom_m)
+    Ok(Survey {
+        lo,
+        hi,
+        sample: kept,
+    })
 }
 
 /// The grid over points from `lo` to `hi` (finite, `lo ≤ hi`): origin at `lo` rounded down to
