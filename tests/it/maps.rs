@@ -178,8 +178,8 @@ fn lonlat_footprints_say_the_origin_they_chose() {
         .collect();
     assert_eq!(notes.len(), 1, "{err}");
     let rest = notes[0].split("--origin-lonlat ").nth(1).expect("the flag");
-    let flag = rest.split(',').take(2).collect::<Vec<_>>().join(",");
-    let given = [&campus[..], &["--origin-lonlat", &flag]].concat();
+    let flag = rest.split_whitespace().next().expect("LON,LAT");
+    let given = [&campus[..], &["--origin-lonlat", flag]].concat();
     let (again_err, again) = plan_json("campus_lonlat.geojson", &given);
     assert_eq!(again["dims"], v["dims"]);
     assert!(!again_err.contains("--origin-lonlat"), "{again_err}");

@@ -1,11 +1,10 @@
 //! Real maps as people have them, flown with `dastar compare --map FILE --start A --goal B` and no
-//! other flag than a map needs (`--resolution` for all but OctoMap files; `--default-height` and
-//! `--origin-lonlat` for footprints in longitude/latitude): robot OctoMap scans, airborne lidar,
-//! a terrestrial scan, a Kinect frame, a city mesh and OpenStreetMap footprint exports. None of
-//! the files is part of the repository; they are read from `DASTAR_REAL_MAPS` (default
-//! `../realdata` beside it) and a missing file skips its check with one line. `docs/maps.md`
-//! lists the files and where they come from; `make verify-real-maps` runs these checks on a
-//! release build.
+//! other flag than a map needs (`--default-height` for footprints without heights; the cell size
+//! and a lon/lat origin come from the data): robot OctoMap scans, airborne lidar, a terrestrial
+//! scan, a Kinect frame, a city mesh and OpenStreetMap footprint exports. None of the files is
+//! part of the repository; they are read from `DASTAR_REAL_MAPS` (default `../realdata` beside
+//! it) and a missing file skips its check with one line. `docs/maps.md` lists the files and where
+//! they come from; `make verify-real-maps` runs these checks on a release build.
 //!
 //! Start and goal are the two far ends of the largest free component of the grid inflated by the
 //! UAV radius, as the planner sees it: the pair a double breadth-first sweep over face
@@ -15,7 +14,7 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use dastar::grid::{GridIndex, MapOptions, VoxelGrid, load_map};
+use dastar::grid::{GridIndex, MapOptions, VoxelGrid, load_map, load_map_with_report};
 use nalgebra::Point3;
 use serde_json::Value;
 
@@ -172,14 +171,6 @@ fn fly_far_ends(name: &str, opts: &MapOptions, flags: &[&str]) -> Option<String>
     Some(table)
 }
 
-/// The map options `dastar compare` builds from `--resolution R` alone.
-fn at_resolution(resolution: f64) -> MapOptions {
-    MapOptions {
-        resolution: Some(resolution),
-        ..MapOptions::default()
-    }
-}
-
 /// The middle of the longitude/latitude box of a GeoJSON file's coordinates.
 fn lonlat_centre(path: &Path) -> (f64, f64) {
     fn walk(v: &Value, lo: &mut [f64; 2], hi: &mut [f64; 2]) {
@@ -249,10 +240,10 @@ fn real_octomap_new_college() {
     octomap("new_college.bt");
 }
 
-/// An airborne lidar tile at 1 m cells: feet become metres, the ground is filled under the
-/// lowest return and 20 m of headroom is kept above the highest.
+/// An airborne lidar tile at the cell size of its point spacing: feet become metres, the ground
+/// is filled under the lowest return and 20 m of headroom is kept above the highest.
 fn airborne(name: &str) {
-    fly_far_ends(name, &at_resolution(1.0), &["--resolution", "1"]);
+    fly_far_ends(name, &MapOptions::default(), &[]);
 }
 
 #[test]
@@ -276,11 +267,7 @@ fn real_lidar_hexbin_crop_las() {
 #[test]
 #[ignore = "real files, release build: make verify-real-maps"]
 fn real_terrestrial_scan_csite1_pcd() {
-    fly_far_ends(
-        "CSite1_red1-utm.pcd",
-        &at_resolution(1.0),
-        &["--resolution", "1"],
-    );
+    fly_far_ends("CSite1_red1-utm.pcd", &MapOptions::default(), &[]);
 }
 
 #[test]
@@ -288,48 +275,44 @@ fn real_terrestrial_scan_csite1_pcd() {
 fn real_city_mesh_lyon_obj() {
     fly_far_ends(
         "lyon_ensemble_de_batiments_1.obj",
-        &at_resolution(0.5),
-        &["--resolution", "0.5"],
+        &MapOptions::default(),
+        &[],
     );
 }
 
-/// An OpenStreetMap export in longitude/latitude at `resolution` m cells, projected about its
-/// own centre, 10 m given to buildings that carry neither a height nor a level count.
-fn footprints(name: &str, resolution: &str) {
+/// An OpenStreetMap export in longitude/latitude, projected about its own centre (chosen by
+/// the reader, checked here against the centre of its coordinates' box), at the default cell
+/// size, 10 m given to buildings that carry neither a height nor a level count.
+fn footprints(name: &str) {
     let Some(path) = real_file(name) else { return };
-    let (lon, lat) = lonlat_centre(&path);
     let opts = MapOptions {
-        resolution: Some(resolution.parse().expect("a number")),
-        origin_lonlat: Some((lon, lat)),
         default_height_m: Some(10.0),
         ..MapOptions::default()
     };
-    let origin = format!("{lon},{lat}");
-    fly_far_ends(
-        name,
-        &opts,
-        &[
-            "--resolution",
-            resolution,
-            "--default-height",
-            "10",
-            "--origin-lonlat",
-            &origin,
-        ],
+    let loaded = load_map_with_report(&path, &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let chosen = loaded
+        .footprints
+        .and_then(|r| r.chosen_origin_lonlat)
+        .unwrap_or_else(|| panic!("{name}: no lon/lat origin chosen"));
+    let (lon, lat) = lonlat_centre(&path);
+    assert!(
+        (chosen.0 - lon).abs() < 1e-9 && (chosen.1 - lat).abs() < 1e-9,
+        "{name}: {chosen:?} against ({lon}, {lat})"
     );
+    fly_far_ends(name, &opts, &["--default-height", "10"]);
 }
 
 #[test]
 #[ignore = "real files, release build: make verify-real-maps"]
 fn real_footprints_osm_rome_corso() {
-    footprints("osm_rome_corso.geojson", "1");
+    footprints("osm_rome_corso.geojson");
 }
 
 #[test]
 #[ignore = "real files, release build: make verify-real-maps"]
 fn real_footprints_osm_bavaria() {
-    // 10.3 × 6.7 km: 2 m cells keep the grid near 90 M cells.
-    footprints("osm_bavaria_sternsinger.geojson", "2");
+    // 10.3 × 6.7 km: 1 m cells would make 697 M, so the default coarsens to 2 m.
+    footprints("osm_bavaria_sternsinger.geojson");
 }
 
 #[test]
@@ -338,8 +321,8 @@ fn real_kinect_frame_region_growing_pcd() {
     // A 3 × 2 × 3 m room scanned by a Kinect, as PCL writes it (`binary_compressed`).
     fly_far_ends(
         "region_growing_rgb_tutorial.pcd",
-        &at_resolution(0.05),
-        &["--resolution", "0.05"],
+        &MapOptions::default(),
+        &[],
     );
 }
 

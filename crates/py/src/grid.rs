@@ -264,8 +264,10 @@ impl PyVoxelGrid {
 
     /// Loads a map file of any format `dastar_grid::load_map` reads (OctoMap `.bt`, PLY / PCD /
     /// LAS point clouds, meshes, GeoJSON footprints, `.3dmap`, box scenes), with the GIL
-    /// released. With `return_report=True` returns `(grid, report)`, the report a dict of point
-    /// counts for point clouds and `None` otherwise.
+    /// released. Without `resolution`, formats without a cell size of their own get one from
+    /// the data. With `return_report=True` returns `(grid, report)`, the report a dict (point
+    /// counts for point clouds, features for footprints, and the `cell_size` chosen for every
+    /// format without one of its own), or `None` for `.bt` and `.3dmap`.
     #[staticmethod]
     #[pyo3(signature = (
         path, *, resolution = None, origin = None, shape = None, unknown = "occupied",

@@ -125,12 +125,14 @@ pub fn warn_loaded(py: Python<'_>, loaded: &LoadedMap) -> PyResult<()> {
 }
 
 /// The report of a load: for point clouds [`report_dict`]; for footprints `{"features",
-/// "used", "skipped"}`, `skipped` a dict from reason to count; otherwise `None`.
+/// "used", "skipped"}`, `skipped` a dict from reason to count, and `origin_lonlat` when the
+/// reader chose the origin of a file in degrees; for meshes and box scenes a dict; for `.bt`
+/// and `.3dmap` `None`. A dict has `cell_size`, `{"resolution_m", "reason"}`, when the size
+/// was chosen from the data.
 pub fn loaded_report(py: Python<'_>, loaded: &LoadedMap) -> PyResult<Py<PyAny>> {
-    if let Some(r) = &loaded.points {
-        return Ok(report_dict(py, r)?.into_any().unbind());
-    }
-    if let Some(r) = &loaded.footprints {
+    let dict = if let Some(r) = &loaded.points {
+        report_dict(py, r)?
+    } else if let Some(r) = &loaded.footprints {
         let dict = PyDict::new(py);
         dict.set_item("features", r.features)?;
         dict.set_item("used", r.used)?;
@@ -139,9 +141,22 @@ pub fn loaded_report(py: Python<'_>, loaded: &LoadedMap) -> PyResult<Py<PyAny>> 
             skipped.set_item(skip_name(s.reason), s.count)?;
         }
         dict.set_item("skipped", skipped)?;
-        return Ok(dict.into_any().unbind());
+        if let Some(origin) = r.chosen_origin_lonlat {
+            dict.set_item("origin_lonlat", origin)?;
+        }
+        dict
+    } else if loaded.format.needs_resolution() {
+        PyDict::new(py)
+    } else {
+        return Ok(py.None());
+    };
+    if let Some(c) = &loaded.cell_size {
+        let d = PyDict::new(py);
+        d.set_item("resolution_m", c.resolution_m)?;
+        d.set_item("reason", c.to_string())?;
+        dict.set_item("cell_size", d)?;
     }
-    Ok(py.None())
+    Ok(dict.into_any().unbind())
 }
 
 /// The report key of a skip reason.

@@ -447,7 +447,7 @@ def test_bad_point_clouds(tmp_path: Path) -> None:
 
 def test_bad_arguments() -> None:
     with pytest.raises(InvalidInputError, match="needs a resolution"):
-        VoxelGrid.load("whatever.pcd")
+        VoxelGrid.load("whatever.pcd", origin=(0.0, 0.0, 0.0), shape=(2, 2, 2))
     with pytest.raises(InvalidInputError, match="origin_lonlat"):
         VoxelGrid.load("whatever.geojson", resolution=1.0, origin_lonlat=(13.4, 91.0))
     with pytest.raises(InvalidInputError, match="origin_lonlat"):

@@ -99,13 +99,14 @@ impl fmt::Display for CellSize {
     }
 }
 
-/// `0.21 m`: three significant digits.
+/// `0.213 m`: three significant digits.
 fn metres(v: f64) -> String {
-    if v >= 100.0 {
-        format!("{v:.0} m")
-    } else {
-        format!("{} m", format!("{v:.3}").parse::<f64>().unwrap_or(v))
+    if !(v.is_finite() && v > 0.0) {
+        return format!("{v} m");
     }
+    let decimals = (2 - v.log10().floor() as i32).max(0) as usize;
+    let rounded = format!("{v:.decimals$}");
+    format!("{} m", rounded.parse::<f64>().unwrap_or(v))
 }
 
 impl CellSize {

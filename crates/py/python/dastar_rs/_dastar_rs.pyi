@@ -147,14 +147,20 @@ class VoxelGrid:
         ``.obj`` / ``.stl`` / ``.gltf`` / ``.glb``, GeoJSON footprints, MovingAI ``.3dmap`` and
         box scenes ``.scene`` / ``.txt``. Releases the GIL.
 
-        ``resolution`` (metres) is needed by formats without a cell size of their own (all but
-        ``.bt`` and ``.3dmap``, which refuse a different one). ``origin`` and ``shape`` give the
-        grid's bounds instead of the data's. ``unknown`` is what OctoMap cells no sensor saw
+        ``resolution`` (metres) is the cell size of formats without one of their own (all but
+        ``.bt`` and ``.3dmap``, which refuse a different one). ``None`` takes it from the data:
+        the point spacing (LAS/LAZ: ``sqrt(area / points)`` from the header; other clouds: the
+        median nearest-neighbour distance of a sample), a mesh's longest side / 1000, 1 m for
+        footprints and box scenes; rounded up to 1, 2 or 5 × 10^k m, at least 0.05 m, coarsened
+        until the grid has at most 2·10⁸ cells. ``origin`` and ``shape`` give the grid's bounds
+        instead of the data's (they count cells, so they need a ``resolution``). ``unknown`` is what OctoMap cells no sensor saw
         become: ``"occupied"`` by default, so paths only cross space seen free. A point-cloud
         cell is occupied with at least ``min_points`` (1-255) points; NaN points and points
         outside ``origin``/``shape`` are skipped and counted. ``fill``, ``origin_lonlat``,
         ``height_key``, ``default_height_m`` and ``levels_height_m`` (metres per storey of
-        ``building:levels``) are for meshes and footprints.
+        ``building:levels``) are for meshes and footprints. Footprints in longitude/latitude
+        without ``origin_lonlat`` are projected about the centre of their box, with a
+        ``UserWarning`` naming it.
 
         A footprint feature that cannot be used (not a polygon, a degenerate ring, a height or
         ``building:levels`` that is not positive, no height and no default) is skipped, with one
@@ -176,8 +182,11 @@ class VoxelGrid:
 
         Returns the grid, or ``(grid, report)`` with ``return_report=True``: for point clouds
         a dict ``{"points", "binned", "non_finite", "outside"}``, for footprints
-        ``{"features", "used", "skipped"}`` (``skipped`` maps a reason to a count), otherwise
-        ``None``.
+        ``{"features", "used", "skipped"}`` (``skipped`` maps a reason to a count) and
+        ``"origin_lonlat"`` when the origin of a file in degrees was chosen, for meshes and box
+        scenes a dict, for ``.bt`` and ``.3dmap`` ``None``. A dict has ``"cell_size"``,
+        ``{"resolution_m", "reason"}``, when the size came from the data (``reason`` like
+        ``"cell size 0.5 m from the point spacing 0.21 m"``).
 
         Raises:
             FileNotFoundError: the file does not exist (other ``OSError`` subclasses likewise).

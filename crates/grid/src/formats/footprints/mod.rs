@@ -125,7 +125,7 @@ impl FootprintReport {
     pub fn origin_note(&self, path: &str) -> Option<String> {
         self.chosen_origin_lonlat.map(|(lon, lat)| {
             format!(
-                "{path}: coordinates in longitude/latitude; local origin at their centre, ({lon:.7}, {lat:.7}) (--origin-lonlat {lon:.7},{lat:.7}, Python origin_lonlat=, gives the same)"
+                "{path}: coordinates in longitude/latitude, local origin at their centre; --origin-lonlat {lon:.7},{lat:.7} (Python origin_lonlat=) gives the same"
             )
         })
     }
