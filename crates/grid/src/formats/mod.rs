@@ -283,9 +283,11 @@ impl MapError {
 ///
 /// # Errors
 /// [`MapError::InvalidOption`] when `options` fail [`MapOptions::validate`] or contradict the
-/// file, [`MapError::NeedsResolution`] for `origin` and `shape` without a resolution, for a
-/// format without a cell size of its own, [`MapError::UnknownFormat`], [`MapError::MissingFeature`], and
-/// each reader's own errors (a malformed file names what is wrong and where).
+/// file, [`MapError::NeedsResolution`] for `origin` and `shape` without a resolution (for a
+/// format without a cell size of its own), [`MapError::UnknownFormat`],
+/// [`MapError::MissingFeature`], and each reader's own errors (a malformed file names what is
+/// wrong and where). Without a resolution, such a format gets one from its data
+/// ([`cell_size`]), reported in [`LoadedMap::cell_size`].
 pub fn load_map(path: impl AsRef<Path>, options: &MapOptions) -> Result<VoxelGrid, MapError> {
     load_map_with_report(path, options).map(|loaded| loaded.grid)
 }
