@@ -54,7 +54,8 @@ fn fly_on_example(name: &str, extra: &[&str], out_dir: &std::path::Path) {
 fn fly_on_the_example_map_of_every_format() {
     let out_dir = std::env::temp_dir().join(format!("dastar-maps-{}", std::process::id()));
     let block = ["--start", "1.5,1.5,2.5", "--goal", "18.5,14.5,2.5"];
-    // The OctoMap has its own cell size; the point clouds need one.
+    // The OctoMap has its own cell size; the point clouds fly at 1 m here (their spacing gives
+    // 0.5 m by default).
     fly_on_example("block.bt", &block, &out_dir);
     for name in ["block.ply", "block.pcd", "block.las", "block.laz"] {
         fly_on_example(

@@ -234,3 +234,19 @@ fn a_cloud_past_the_cap_is_coarsened() {
     // Both the lattice and the far point are occupied.
     assert_eq!(loaded.grid.occupied_count(), 2);
 }
+
+/// A box scene without a resolution is voxelised at 1 m, and says so.
+#[test]
+#[expect(clippy::float_cmp, reason = "1 m is exact")]
+fn a_box_scene_defaults_to_metre_cells() {
+    let dir = std::env::temp_dir().join(format!("dastar-scene-default-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("two.scene");
+    std::fs::write(&path, "bounds 0 0 0 20 10 8\n2 2 0 5 5 6\n").expect("write");
+    let loaded = load_map_with_report(&path, &MapOptions::default()).expect("loads");
+    let chosen = loaded.cell_size.expect("chosen");
+    assert_eq!(chosen.basis, CellSizeBasis::Scene);
+    assert_eq!(loaded.grid.resolution_m(), 1.0);
+    assert_eq!(loaded.grid.dims(), [20, 10, 8]);
+    assert_eq!(loaded.grid.occupied_count(), 3 * 3 * 6);
+}
