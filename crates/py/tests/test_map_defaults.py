@@ -108,10 +108,7 @@ def test_a_mesh_takes_its_longest_side_over_a_thousand(tmp_path: Path) -> None:
 
 
 def _collection(polygons: list, height: float) -> str:
-    features = [
-        {"type": "Feature", "properties": {"height": height}, "geometry": shapely.geometry.mapping(p)}
-        for p in polygons
-    ]
+    features = [{"type": "Feature", "properties": {"height": height}, "geometry": shapely.geometry.mapping(p)} for p in polygons]
     return json.dumps({"type": "FeatureCollection", "features": features})
 
 
