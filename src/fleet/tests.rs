@@ -7,7 +7,7 @@ use crate::grid::{Aabb, Scene, VoxelGrid};
 use crate::nurbs::SpeedLimits;
 
 /// A 300 × 300 × 60 m map with one 40 m building in the middle, at 1 m.
-fn small_map() -> VoxelGrid {
+pub(super) fn small_map() -> VoxelGrid {
     Scene::new(
         Aabb {
             min: Point3::origin(),

@@ -8,27 +8,10 @@ use proptest::prelude::*;
 
 use super::super::route::legs_trajectory;
 use super::super::simulate::reference_of;
+use super::super::tests::small_map;
 use super::super::*;
 use super::{SLOW_FRACTION, slow_before, slowed_legs_trajectory};
-use crate::grid::{Aabb, Scene, VoxelGrid};
 use crate::nurbs::{SpeedLimits, Trajectory};
-
-/// A 300 × 300 × 60 m map with one 40 m building in the middle, at 1 m.
-fn small_map() -> VoxelGrid {
-    Scene::new(
-        Aabb {
-            min: Point3::origin(),
-            max: Point3::new(300.0, 300.0, 60.0),
-        },
-        vec![Aabb {
-            min: Point3::new(130.0, 130.0, 0.0),
-            max: Point3::new(170.0, 170.0, 40.0),
-        }],
-    )
-    .unwrap()
-    .voxelize(1.0)
-    .unwrap()
-}
 
 /// Checks the profile between its samples, every 1/50 of each interval: the positions are the
 /// legs' points at the samples' arc lengths, the arc length advances as a constant
