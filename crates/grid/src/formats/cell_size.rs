@@ -232,15 +232,29 @@ impl PointSample {
     /// points.
     pub(crate) fn spacing(&self) -> Option<(f64, usize)> {
         let mut pts: Vec<[f64; 3]> = self.kept.iter().map(|&(_, p)| p).collect();
+        // Swept along the widest axis: a scan of a wall or floor is flat across one axis, and a
+        // sweep across that one would compare every pair.
+        let extent = |a: usize| {
+            let (lo, hi) = pts
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[a]), hi.max(p[a]))
+                });
+            hi - lo
+        };
+        let axis = (0..3)
+            .max_by(|&a, &b| extent(a).total_cmp(&extent(b)))
+            .unwrap_or(0);
+        let order = [axis, (axis + 1) % 3, (axis + 2) % 3];
         pts.sort_by(|a, b| {
-            (a[0].total_cmp(&b[0]))
-                .then(a[1].total_cmp(&b[1]))
-                .then(a[2].total_cmp(&b[2]))
+            (a[order[0]].total_cmp(&b[order[0]]))
+                .then(a[order[1]].total_cmp(&b[order[1]]))
+                .then(a[order[2]].total_cmp(&b[order[2]]))
         });
         // Repeated points (a sensor's "no return" at the origin, say) are one point.
         pts.dedup();
         let mut nearest: Vec<f64> = (0..pts.len())
-            .filter_map(|i| nearest_distinct(&pts, i))
+            .filter_map(|i| nearest_distinct(&pts, i, axis))
             .collect();
         if nearest.is_empty() {
             return None;
@@ -252,15 +266,15 @@ impl PointSample {
     }
 }
 
-/// The distance from `pts[i]` to its nearest point at a positive distance, in `pts` sorted by x:
-/// a sweep out from `i` each way, stopped once x alone is farther than the best.
-fn nearest_distinct(pts: &[[f64; 3]], i: usize) -> Option<f64> {
+/// The distance from `pts[i]` to its nearest point at a positive distance, in `pts` sorted along
+/// `axis`: a sweep out from `i` each way, stopped once that axis alone is farther than the best.
+fn nearest_distinct(pts: &[[f64; 3]], i: usize, axis: usize) -> Option<f64> {
     let p = pts[i];
     let mut best = f64::INFINITY;
     // Walks one side outwards; returns once x alone is at least the best distance.
     let mut walk = |side: &mut dyn Iterator<Item = &[f64; 3]>| {
         for q in side {
-            if (q[0] - p[0]).powi(2) >= best {
+            if (q[axis] - p[axis]).powi(2) >= best {
                 return;
             }
             let d2 = (0..3).map(|a| (q[a] - p[a]).powi(2)).sum::<f64>();

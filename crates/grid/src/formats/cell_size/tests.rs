@@ -107,6 +107,23 @@ fn a_small_cloud_gives_its_exact_neighbour_spacing() {
 }
 
 #[test]
+fn a_flat_wall_at_one_x_gives_its_spacing_by_every_axis_order() {
+    // All points share x, so the sweep runs along another axis; the lattice's own spacing
+    // comes back whichever way the wall faces.
+    for turn in 0..3 {
+        let mut sample = PointSample::new();
+        for i in 0..120 * 120 {
+            let (u, v) = ((i % 120) as f64 * 0.05, (i / 120) as f64 * 0.05);
+            let p = [2.0, u, v];
+            sample.offer([p[turn % 3], p[(turn + 1) % 3], p[(turn + 2) % 3]]);
+        }
+        let (spacing, kept) = sample.spacing().expect("spacing");
+        assert_eq!(kept, 120 * 120);
+        assert!((spacing - 0.05).abs() < 1e-9, "{turn}: {spacing}");
+    }
+}
+
+#[test]
 fn a_big_cloud_is_sampled_and_scaled_to_its_spacing() {
     // 600² = 360,000 points: about a tenth is kept; the scaled median of a random thinning of
     // a lattice is about half its pitch (a thinned lattice's neighbours are Poisson-like).
