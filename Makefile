@@ -13,7 +13,7 @@ DASTAR_DATA ?= ../shared/data
 export DASTAR_DATA
 
 # The virtualenv's packages: what dastar_rs, its build, its extras and its lints need...
-PY_CORE = "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5" \
+PY_CORE = "maturin>=1.16,<2" "numpy>=2,<3" "pytest>=8" "pytest-xdist>=3.6,<4" "hypothesis>=6" "mcap>=1.2,<2" "mcap-protobuf-support>=0.5" \
 	"pandas>=2" "pyarrow>=14" "tqdm>=4.60" "ray>=2.40" "matplotlib>=3.8" "mypy>=1.10" "ruff>=0.8"
 # ...and the other implementations the tests check ours against.
 PY_ORACLES = "scipy>=1.13" "pyoctomap==1.2.2" "plyfile>=1.1" "pypcd4>=1.5" "laspy>=2.7" "lazrs>=0.6" "trimesh>=4,<6" \
@@ -63,8 +63,11 @@ python: $(VENV)/.core ## Build dastar_rs (release) into the local virtualenv (.v
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
 		$(VENV)/bin/maturin develop --quiet --release -m crates/py/Cargo.toml
 
+# The Python tests are independent of each other, so they share the cores (pytest-xdist).
+PYTEST_WORKERS ?= auto
+
 test-python: python $(VENV)/.oracles ## Python tests of dastar_rs (pytest + hypothesis; but the slow suites and the real files)
-	$(PY) -m pytest crates/py/tests -q -rs --ignore=$(SLOW_PYTHON) --ignore=$(REAL_PYTHON)
+	$(PY) -m pytest crates/py/tests -q -rs -n $(PYTEST_WORKERS) --ignore=$(SLOW_PYTHON) --ignore=$(REAL_PYTHON)
 
 test-stubs: python ## The .pyi stubs against the built module (mypy stubtest)
 	$(PY) -m mypy.stubtest dastar_rs
