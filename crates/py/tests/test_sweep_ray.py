@@ -55,11 +55,13 @@ DRIVER = textwrap.dedent(
 )
 
 
-def run_driver(ns: str, address: str, out: Path, tmp: Path, task: str = "plan_path", params: dict = PARAMS) -> dict:
+def run_driver(
+    ns: str, address: str, out: Path, tmp: Path, task: str = "plan_path", params: dict = PARAMS, seeds: int = len(SEEDS)
+) -> dict:
     script = tmp / "driver.py"
     script.write_text(DRIVER)
     done = subprocess.run(
-        in_namespace(ns, sys.executable, str(script), address, json.dumps(params), str(len(SEEDS)), str(out), task),
+        in_namespace(ns, sys.executable, str(script), address, json.dumps(params), str(seeds), str(out), task),
         capture_output=True, text=True, env=ENV, timeout=240, cwd=tmp,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
@@ -149,3 +151,17 @@ def test_ray_turns_refused_cells_into_the_local_rows_and_resumes_past_them(tmp_p
     remote = sweep.run("plan", params=params, seeds=SEEDS, out=out, progress=False)  # read back: nothing left to run
     assert sorted(out.iterdir()) == parts
     pd.testing.assert_frame_equal(without_walls(remote), without_walls(local))
+
+
+def test_ray_explore_rows_equal_the_local_rows(tmp_path: Path) -> None:
+    # Flights into a city the drone senses as it goes; only the timings may differ between backends.
+    params = {"size_m": ["100x100x40"], "sensor": ["lidar"]}
+    timings = ["real_time_factor", "replan_p50_s", "replan_p99_s"]
+    local = sweep.run("explore", params=params, seeds=range(2), workers=2, progress=False)
+    assert local.reached.all() and local.error.isna().all(), local.error.tolist()
+    out = tmp_path / "study.parquet"
+    with loopback_namespace("ray") as ns:
+        info = run_driver(ns, "local", out, tmp_path, task="explore", params=params, seeds=2)
+    assert info == {"nodes": 1, "ips": ["127.0.0.1"], "rows": len(local)}
+    remote = sweep.run("explore", params=params, seeds=range(2), out=out, progress=False)  # read back: nothing left to run
+    pd.testing.assert_frame_equal(without_walls(remote).drop(columns=timings), without_walls(local).drop(columns=timings))
