@@ -44,6 +44,8 @@
 //! # Ok::<(), dastar_grid::GridError>(())
 //! ```
 
+use std::ops::ControlFlow;
+
 use nalgebra::Point3;
 
 use crate::voxel::check_finite;
@@ -68,6 +70,9 @@ pub struct VoxelRay {
     cell: [i64; 3],
     /// Time of the next boundary crossing per axis, `f64::INFINITY` for none.
     t_next: [f64; 3],
+    /// Time of the crossing after that per axis: computed one step ahead, so the division is
+    /// not on the path from one step's choice of axis to the next.
+    t_after: [f64; 3],
     /// Time at which the current cell was entered.
     t_cell: f64,
     /// Time at which the segment enters the lattice.
@@ -147,6 +152,7 @@ impl VoxelRay {
             step,
             cell: [0; 3],
             t_next: [f64::INFINITY; 3],
+            t_after: [f64::INFINITY; 3],
             t_cell: 0.0,
             t_enter: 0.0,
             dims,
@@ -172,7 +178,7 @@ impl VoxelRay {
         }
         for a in 0..3 {
             ray.cell[a] = ray.cell_at(a, t_enter);
-            ray.t_next[a] = ray.next_crossing(a);
+            ray.set_crossings(a);
         }
         ray.t_cell = t_enter;
         ray.t_enter = t_enter;
@@ -186,14 +192,21 @@ impl VoxelRay {
         (boundary as f64 - self.start[axis]) / self.dir[axis]
     }
 
-    /// Time of the next crossing on `axis` out of the current cell.
+    /// Time of the `n`-th crossing (1 or 2) on `axis` from the current cell.
     #[inline]
-    fn next_crossing(&self, axis: usize) -> f64 {
+    fn nth_crossing(&self, axis: usize, n: i64) -> f64 {
         match self.step[axis] {
-            1 => self.crossing(axis, self.cell[axis] + 1),
-            -1 => self.crossing(axis, self.cell[axis]),
+            1 => self.crossing(axis, self.cell[axis] + n),
+            -1 => self.crossing(axis, self.cell[axis] + 1 - n),
             _ => f64::INFINITY,
         }
+    }
+
+    /// Sets the next two crossing times on `axis` from the current cell.
+    #[inline]
+    fn set_crossings(&mut self, axis: usize) {
+        self.t_next[axis] = self.nth_crossing(axis, 1);
+        self.t_after[axis] = self.nth_crossing(axis, 2);
     }
 
     /// The cell along `axis` at time `t ≥ 0`, by the crossing times themselves so it agrees
@@ -234,11 +247,13 @@ impl VoxelRay {
 
     #[inline]
     fn inside(&self) -> bool {
-        (0..3).all(|a| self.cell[a] >= 0 && self.cell[a] < self.dims[a])
+        // One unsigned compare per axis: a negative cell wraps past every dimension.
+        (0..3).all(|a| (self.cell[a] as u64) < self.dims[a] as u64)
     }
 
+    /// The current cell (inside the lattice once listed).
     #[inline]
-    fn index(&self) -> GridIndex {
+    pub(crate) fn index(&self) -> GridIndex {
         GridIndex::new(
             self.cell[0] as u32,
             self.cell[1] as u32,
@@ -256,8 +271,46 @@ impl VoxelRay {
         clippy::float_cmp,
         reason = "crossing times are computed afresh, so simultaneous crossings are equal floats"
     )]
-    #[inline]
+    #[expect(
+        clippy::inline_always,
+        reason = "the traversal step is the inner loop of every ray; left out of line it costs a call per cell"
+    )]
+    #[inline(always)]
     fn advance(&mut self) -> bool {
+        let [tx, ty, tz] = self.t_next;
+        // The common case first: one axis crosses strictly before the others.
+        let single = if tx < ty && tx < tz {
+            Some(0)
+        } else if ty < tx && ty < tz {
+            Some(1)
+        } else if tz < tx && tz < ty {
+            Some(2)
+        } else {
+            None
+        };
+        if let Some(a) = single {
+            let t = self.t_next[a];
+            let s = self.step[a];
+            // A `−` crossing at the very end is not made (see below).
+            if t > 1.0 || (t == 1.0 && s < 0) {
+                return false;
+            }
+            self.cell[a] += s;
+            self.t_next[a] = self.t_after[a];
+            self.t_after[a] = self.nth_crossing(a, 2);
+            self.t_cell = t;
+            return true;
+        }
+        self.advance_tied()
+    }
+
+    /// [`VoxelRay::advance`] when two or three axes cross at the same time.
+    #[expect(
+        clippy::float_cmp,
+        reason = "crossing times are computed afresh, so simultaneous crossings are equal floats"
+    )]
+    #[cold]
+    fn advance_tied(&mut self) -> bool {
         let t = self.t_next[0].min(self.t_next[1]).min(self.t_next[2]);
         // Written to end the traversal on a NaN crossing time too.
         if t > 1.0 || t.is_nan() {
@@ -273,7 +326,7 @@ impl VoxelRay {
         for a in 0..3 {
             if self.t_next[a] == t && self.step[a] == sign {
                 self.cell[a] += sign;
-                self.t_next[a] = self.next_crossing(a);
+                self.set_crossings(a);
             }
         }
         self.t_cell = t;
@@ -295,9 +348,31 @@ impl VoxelRay {
             return false;
         }
         self.cell[0] = target;
-        self.t_next[0] = self.next_crossing(0);
+        self.set_crossings(0);
         self.t_cell = entry;
         true
+    }
+}
+
+impl VoxelRay {
+    /// Visits the cells still to be listed, in order, until `visit` breaks (returning its
+    /// value) or the segment is over (`None`): the iterator's cells in one tight loop. `visit`
+    /// reads the cell with [`VoxelRay::index`] and may jump ahead with [`VoxelRay::skip_x_to`].
+    #[inline]
+    pub(crate) fn walk<B>(
+        &mut self,
+        mut visit: impl FnMut(&mut Self) -> ControlFlow<B>,
+    ) -> Option<B> {
+        self.next()?;
+        loop {
+            if let ControlFlow::Break(b) = visit(self) {
+                return Some(b);
+            }
+            if !self.advance() || !self.inside() {
+                self.phase = Phase::Done;
+                return None;
+            }
+        }
     }
 }
 
@@ -354,17 +429,12 @@ impl VoxelGrid {
         let mut ray = VoxelRay::through(self, from, to)?;
         let words = self.words();
         let nx = i64::from(self.nx());
-        while let Some(cell) = ray.next() {
+        let hit = ray.walk(|ray| {
+            let cell = ray.index();
             let flat = self.flat_index_unchecked(cell);
             let word = words[flat >> 6];
             if word >> (flat & 63) & 1 == 1 {
-                let t = ray.entry_fraction();
-                let point = from + (to - from) * t;
-                return Ok(Some(RayHit {
-                    cell,
-                    point,
-                    distance_m: (point - from).norm(),
-                }));
+                return ControlFlow::Break(cell);
             }
             if word == 0 {
                 // The word's cells in this row are all free: jump to its last one the segment
@@ -378,8 +448,16 @@ impl VoxelGrid {
                 };
                 ray.skip_x_to(target);
             }
-        }
-        Ok(None)
+            ControlFlow::Continue(())
+        });
+        Ok(hit.map(|cell| {
+            let point = from + (to - from) * ray.entry_fraction();
+            RayHit {
+                cell,
+                point,
+                distance_m: (point - from).norm(),
+            }
+        }))
     }
 }
 

@@ -61,6 +61,8 @@ mod store;
 
 pub use model::{CellState, SensorModel};
 
+use std::ops::ControlFlow;
+
 use nalgebra::Point3;
 
 use crate::voxel::check_finite;
@@ -273,12 +275,16 @@ impl OccupancyMap {
         if in_range && end_inside {
             self.store.mark(GridIndex::from(end_index), true);
         }
-        if let Some(ray) = VoxelRay::in_cell_units(self.dims, start, end) {
-            for cell in ray {
-                if !(end_inside && cell.to_array() == end_index) {
-                    self.store.mark(cell, false);
+        if let Some(mut ray) = VoxelRay::in_cell_units(self.dims, start, end) {
+            let end_cell = GridIndex::from(end_index);
+            let store = &mut self.store;
+            ray.walk(|ray| {
+                let cell = ray.index();
+                if !(end_inside && cell == end_cell) {
+                    store.mark(cell, false);
                 }
-            }
+                ControlFlow::<()>::Continue(())
+            });
         }
     }
 

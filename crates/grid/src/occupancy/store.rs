@@ -95,21 +95,16 @@ impl Store {
     }
 
     /// Marks `cell` (inside the map) hit or free in the scan being inserted.
-    #[inline]
+    #[expect(
+        clippy::inline_always,
+        reason = "marking is the inner loop of a scan update; left out of line it costs a call per cell"
+    )]
+    #[inline(always)]
     pub fn mark(&mut self, cell: GridIndex, hit: bool) {
         let slot = self.slot(cell.to_array().map(|c| c >> SHIFT));
         let id = match self.last {
             Some((s, id)) if s == slot => id,
-            _ => {
-                let (id, block) = self.block_mut(cell);
-                let first = !block.touched;
-                block.touched = true;
-                if first {
-                    self.touched.push(id);
-                }
-                self.last = Some((slot, id));
-                id
-            }
+            _ => self.touch(cell, slot),
         };
         let block = &mut self.blocks[id as usize];
         let l = local(cell);
@@ -119,6 +114,20 @@ impl Store {
             &mut block.free_mark
         };
         marks[l >> 6] |= 1 << (l & 63);
+    }
+
+    /// The block of `cell` (table slot `slot`), allocated on first use and listed as touched
+    /// in this scan: the step off the hot path of [`Store::mark`].
+    #[inline(never)]
+    fn touch(&mut self, cell: GridIndex, slot: usize) -> u32 {
+        let (id, block) = self.block_mut(cell);
+        let first = !block.touched;
+        block.touched = true;
+        if first {
+            self.touched.push(id);
+        }
+        self.last = Some((slot, id));
+        id
     }
 
     /// Updates every marked cell once (hit over free) and clears the marks.
