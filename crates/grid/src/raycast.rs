@@ -55,6 +55,13 @@ use crate::{GridError, GridIndex, Result, VoxelGrid};
 /// integers; clamping to it keeps the index arithmetic in range.
 const FAR: i64 = 1 << 52;
 
+/// `v.floor() as i64` (saturating, 0 for NaN) without a call to the C library's `floor`.
+#[inline]
+fn floor_cell(v: f64) -> i64 {
+    let i = v as i64;
+    i.saturating_sub(i64::from(i as f64 > v))
+}
+
 /// The cells a segment passes through, in order from its start; see the [module docs](self).
 ///
 /// An iterator of [`GridIndex`]; it allocates nothing.
@@ -213,12 +220,12 @@ impl VoxelRay {
     /// with the stepping: a `+` crossing at `t` has happened, a `−` crossing at `t` has not.
     fn cell_at(&self, axis: usize, t: f64) -> i64 {
         let (s, d) = (self.start[axis], self.dir[axis]);
-        let first = (s.floor() as i64).clamp(-FAR, FAR);
+        let first = floor_cell(s).clamp(-FAR, FAR);
         // At time 0 the segment is in its start's own cell.
         if d == 0.0 || t <= 0.0 {
             return first;
         }
-        let guess = ((s + t * d).floor() as i64).clamp(-FAR, FAR);
+        let guess = floor_cell(s + t * d).clamp(-FAR, FAR);
         let mut c = if d > 0.0 {
             guess.max(first)
         } else {
