@@ -358,11 +358,20 @@ impl OccupancyMap {
         let origin = self.origin + nalgebra::Vector3::from(f.map(f64::from)) * self.resolution_m;
         let mut grid = VoxelGrid::new(dims, self.resolution_m, origin)?;
         let unknown_occupied = unknown == UnknownSpace::Occupied;
+        let decay = self.model.decay_per_s;
+        if !unknown_occupied && decay <= 0.0 {
+            // Only occupied cells are set: whole rows of a block at once.
+            self.store
+                .for_each_occupied_row(first, dims, self.logs.threshold, |row, mask| {
+                    let local = [0, 1, 2].map(|a| row.to_array()[a] - f[a]);
+                    grid.or_bits_at(grid.flat_index_unchecked(GridIndex::from(local)), mask);
+                });
+            return Ok(grid);
+        }
         if unknown_occupied {
             let cells = grid.cell_count();
             grid.fill_flat_range(0, cells, true);
         }
-        let decay = self.model.decay_per_s;
         self.store.for_each_known(first, dims, |cell, l| {
             let l = self.logs.decayed(l.0, l.1, decay, self.now_s);
             let state = self.logs.state(l);

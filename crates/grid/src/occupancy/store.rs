@@ -245,6 +245,62 @@ impl Store {
         }
     }
 
+    /// Calls `visit(row_start, mask)` for every row of the `dims` cells from `first` that holds a
+    /// known cell whose stored log-odds is above `threshold` (decay not applied): `row_start` is
+    /// the row's first cell inside the box along x, and bit `b` of `mask` is the cell `b` further
+    /// along x. A row lies in one block, so its mask has at most 16 bits.
+    pub fn for_each_occupied_row(
+        &self,
+        first: GridIndex,
+        dims: [u32; 3],
+        threshold: f32,
+        mut visit: impl FnMut(GridIndex, u64),
+    ) {
+        const EDGE: u32 = 1 << SHIFT;
+        let lo = first.to_array();
+        let hi = [0, 1, 2].map(|a| lo[a] + dims[a]);
+        if (0..3).any(|a| dims[a] == 0) {
+            return;
+        }
+        let (blo, bhi) = (lo.map(|c| c >> SHIFT), hi.map(|c| (c - 1) >> SHIFT));
+        for bz in blo[2]..=bhi[2] {
+            for by in blo[1]..=bhi[1] {
+                for bx in blo[0]..=bhi[0] {
+                    let id = self.table[self.slot([bx, by, bz])];
+                    if id == 0 {
+                        continue;
+                    }
+                    let block = &self.blocks[id as usize - 1];
+                    let base = [bx, by, bz].map(|b| b << SHIFT);
+                    // The block's x cells inside the box, as a shift and a 16-bit window.
+                    let x0 = lo[0].saturating_sub(base[0]);
+                    let x1 = (hi[0] - base[0]).min(EDGE);
+                    let window = ((1u64 << x1) - 1) & !((1u64 << x0) - 1);
+                    let (y0, y1) = (lo[1].saturating_sub(base[1]), (hi[1] - base[1]).min(EDGE));
+                    let (z0, z1) = (lo[2].saturating_sub(base[2]), (hi[2] - base[2]).min(EDGE));
+                    for z in z0..z1 {
+                        for y in y0..y1 {
+                            let row = ((z << SHIFT | y) << SHIFT) as usize;
+                            let known = (block.known[row / 64] >> (row % 64)) & window;
+                            if known == 0 {
+                                continue;
+                            }
+                            let logs = &block.log_odds[row..row + EDGE as usize];
+                            let mut mask = 0u64;
+                            for (x, &l) in logs.iter().enumerate() {
+                                mask |= u64::from(l > threshold) << x;
+                            }
+                            let mask = (mask & known) >> x0;
+                            if mask != 0 {
+                                visit(GridIndex::new(base[0] + x0, base[1] + y, base[2] + z), mask);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// Bytes of the table, the blocks and the scratch list.
     pub fn memory_bytes(&self) -> usize {
         let per_block = std::mem::size_of::<Block>()

@@ -270,6 +270,52 @@ fn snapshots_follow_the_unknown_policy() {
     assert!(free.is_occupied(c) && blocked.is_occupied(c));
 }
 
+#[test]
+fn a_snapshot_of_any_box_holds_exactly_the_occupied_cells() {
+    use rand::{RngExt, SeedableRng};
+    // Scans from a few origins onto random points, many ending inside the map: blocks partly
+    // known, partly occupied, and boxes cutting them anywhere.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut m = map(0.25, SensorModel::default());
+    for _ in 0..6 {
+        let origin = p(
+            rng.random_range(-9.0..9.0),
+            rng.random_range(-9.0..9.0),
+            0.1,
+        );
+        let points: Vec<_> = (0..400)
+            .map(|_| {
+                p(
+                    rng.random_range(-12.0..12.0),
+                    rng.random_range(-12.0..12.0),
+                    rng.random_range(-5.0..5.0),
+                )
+            })
+            .collect();
+        m.insert_scan(origin, &points).expect("scan");
+    }
+    let dims = m.dims();
+    let whole = m.to_voxel_grid(UnknownSpace::Free).expect("grid");
+    assert!(whole.occupied_count() > 100, "{}", whole.occupied_count());
+    for _ in 0..40 {
+        let first = [0, 1, 2].map(|a| rng.random_range(0..dims[a]));
+        let size = [0, 1, 2].map(|a| rng.random_range(1..=dims[a] - first[a]));
+        let first = GridIndex::from(first);
+        let snap = m
+            .to_voxel_grid_in(first, size, UnknownSpace::Free)
+            .expect("box");
+        for flat in 0..snap.cell_count() {
+            let local = snap.cell_of_flat(flat).to_array();
+            let cell = GridIndex::from([0, 1, 2].map(|a| local[a] + first.to_array()[a]));
+            assert_eq!(
+                snap.is_occupied_flat(flat),
+                m.state(cell) == CellState::Occupied,
+                "cell {cell:?} of the box from {first:?}, {size:?}"
+            );
+        }
+    }
+}
+
 #[cfg(feature = "octomap")]
 #[test]
 fn octomap_files_round_trip_the_three_states() {
