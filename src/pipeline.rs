@@ -76,7 +76,9 @@ use std::time::{Duration, Instant};
 
 use dastar_grid::{Certificate, ObstacleWorld, Scene, VoxelGrid};
 use dastar_nurbs::{NurbsCurve, SmoothingConfig, SpeedLimits, Trajectory, time_optimal};
-use dastar_planner::{PlannedPath, Planner, Waypoints, simplify};
+use dastar_planner::{
+    PenaltyLayer, PlannedPath, Planner, Waypoints, simplify, simplify_with_penalty,
+};
 use nalgebra::Point3;
 
 use crate::{Error, Result};
@@ -296,6 +298,22 @@ impl Pipeline {
         })
     }
 
+    /// The pipeline with the cells of `penalty` (on the raw grid's cells, for example
+    /// conditional zones) costing extra without blocking: the layer is inflated by the UAV
+    /// radius like the obstacles, the search costs it (A*, [`Planner::with_penalty`]) and the
+    /// simplification keeps shortcuts out of it where the search kept out
+    /// ([`simplify_with_penalty`]). The fitted curve is certified against the obstacles only:
+    /// a penalty is a cost, not a bound, so the curve may round a detour's corner into the
+    /// inflated layer by as much as it departs from the polyline.
+    ///
+    /// # Errors
+    /// [`Error::Plan`] as [`Planner::with_penalty`], or when inflating the layer fails.
+    pub fn with_penalty(mut self, penalty: &PenaltyLayer) -> Result<Self> {
+        let inflated = penalty.inflate(self.config.uav_radius_m)?;
+        self.planner = Planner::with_penalty(self.planner.grid(), self.config.planner, inflated)?;
+        Ok(self)
+    }
+
     /// The configuration.
     pub fn config(&self) -> &PipelineConfig {
         &self.config
@@ -371,7 +389,10 @@ impl Pipeline {
         }
         let mut timings = StageTimings::default();
         let clock = Instant::now();
-        let mut waypoints = simplify(&raw, self.grid(), &self.config.simplify)?;
+        let mut waypoints = match self.planner.penalty() {
+            Some(layer) => simplify_with_penalty(&raw, self.grid(), layer, &self.config.simplify)?,
+            None => simplify(&raw, self.grid(), &self.config.simplify)?,
+        };
         timings.simplify = clock.elapsed();
         let simplified = waypoints.clone();
 

@@ -12,6 +12,8 @@
 //! - Maps that change: [`Planner::update`] and [`LivePlanner`] bring the safety zone, the
 //!   free-space components and the jump layouts in step with a changed box of cells at the cost
 //!   of the change, equal to a fresh build.
+//! - Cells that cost extra without blocking ([`PenaltyLayer`], [`Planner::with_penalty`]), for
+//!   zones where flight is allowed under conditions.
 //! - Weighted A* with a stated bound ([`PlannerConfig::weight`]), and batches of queries on
 //!   several threads ([`Planner::plan_many`]), one workspace per thread.
 //!
@@ -37,6 +39,7 @@ mod jps;
 mod live;
 mod moves;
 mod path;
+mod penalty;
 mod planner;
 mod reach;
 mod simplify;
@@ -48,10 +51,11 @@ pub use config::{
 pub use error::{Endpoint, PlanError, Result};
 pub use live::LivePlanner;
 pub use path::{PlannedPath, SearchStats};
+pub use penalty::PenaltyLayer;
 pub use planner::Planner;
 pub use simplify::{
     SUPERCOVER_TOLERANCE_CELLS, SimplifyConfig, Waypoints, segment_is_free, simplify,
-    simplify_into, supercover_cells,
+    simplify_into, simplify_with_penalty, supercover_cells,
 };
 
 pub use dastar_grid as grid;

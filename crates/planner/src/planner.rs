@@ -8,6 +8,7 @@ use nalgebra::Point3;
 
 use crate::jps::Jps;
 use crate::moves::{DIRECTIONS, Move, Neighbourhood, moves};
+use crate::penalty::PenaltyLayer;
 use crate::reach::Reachability;
 use crate::workspace::{
     CLOSED, NO_PARENT, NOT_OPEN, ON_STACK, OpenEntry, UNKNOWN_DENSITY, Workspace,
@@ -59,6 +60,8 @@ pub struct Planner {
     workspace: Workspace,
     /// Jump point search, when the configuration runs it.
     jps: Option<Jps>,
+    /// Cells that cost extra to fly through ([`Planner::with_penalty`]).
+    penalty: Option<PenaltyLayer>,
     /// The planners of the extra threads of [`Planner::plan_many`], kept for later batches: each
     /// shares the grid and components and owns its workspace.
     helpers: Vec<Planner>,
@@ -75,11 +78,50 @@ impl Planner {
     /// [`PlanError::MapTooLarge`] when the search structures for this grid's shape would not be
     /// addressable or would need an absurd allocation (checked before allocating).
     pub fn new(grid: &VoxelGrid, config: PlannerConfig) -> Result<Self> {
+        Self::build(grid, config, None)
+    }
+
+    /// A planner for `grid` whose steps cost extra in the cells of `penalty` (see
+    /// [`PenaltyLayer`]); the penalised cells do not block. `penalty` must lie on the grid's
+    /// cells (for a grid with the safety zone added, inflate the layer by the same radius,
+    /// [`PenaltyLayer::inflate`]).
+    ///
+    /// Jump point search assumes every step costs its length, so a penalised planner runs A*:
+    /// [`Algorithm::Auto`] picks it, and [`Algorithm::Jps`] is refused. A layer of weight 0
+    /// changes no cost and is dropped, leaving the planner of [`Planner::new`].
+    ///
+    /// # Errors
+    /// As [`Planner::new`]; [`PlanError::InvalidConfig`] (field `penalty`) for a layer of
+    /// another shape, resolution or origin than `grid`, and (field `algorithm`) for
+    /// [`Algorithm::Jps`] with a weight above 0.
+    pub fn with_penalty(
+        grid: &VoxelGrid,
+        config: PlannerConfig,
+        penalty: PenaltyLayer,
+    ) -> Result<Self> {
+        penalty.check_fits(grid)?;
+        if penalty.weight_per_m() == 0.0 {
+            return Self::build(grid, config, None);
+        }
+        if config.algorithm == Algorithm::Jps {
+            return Err(PlanError::InvalidConfig {
+                field: "algorithm",
+                reason: "jump point search needs every step to cost its length; a penalty layer needs A* (AStar or Auto)".to_owned(),
+            });
+        }
+        Self::build(grid, config, Some(penalty))
+    }
+
+    fn build(
+        grid: &VoxelGrid,
+        config: PlannerConfig,
+        penalty: Option<PenaltyLayer>,
+    ) -> Result<Self> {
         config.validate()?;
         Workspace::check_dims(grid.dims())?;
         Reachability::check_dims(grid.dims())?;
         let max_axes = config.connectivity.max_axes();
-        let jps = if config.resolved_algorithm() == Algorithm::Jps {
+        let jps = if penalty.is_none() && config.resolved_algorithm() == Algorithm::Jps {
             Jps::check_dims(grid.dims())?;
             Some(Jps::new(grid, max_axes, config.corner_cutting))
         } else {
@@ -92,6 +134,7 @@ impl Planner {
             reach: Arc::new(Reachability::new(grid, max_axes, config.corner_cutting)),
             workspace: Workspace::new(grid.dims()),
             jps,
+            penalty,
             helpers: Vec::new(),
         })
     }
@@ -165,6 +208,11 @@ impl Planner {
         } else {
             Algorithm::AStar
         }
+    }
+
+    /// The penalty layer the search costs, if any ([`Planner::with_penalty`]).
+    pub fn penalty(&self) -> Option<&PenaltyLayer> {
+        self.penalty.as_ref()
     }
 
     /// The grid searched.
@@ -280,7 +328,12 @@ impl Planner {
             jps.trace(&self.workspace, goal_node, &mut path.cells);
             self.describe(path);
         } else {
-            let goal_node = self.search(start, goal, path)?;
+            // Monomorphised apart, so a search without a layer runs no penalty code at all.
+            let goal_node = if self.penalty.is_some() {
+                self.search::<true>(start, goal, path)?
+            } else {
+                self.search::<false>(start, goal, path)?
+            };
             self.trace(goal_node, path);
         }
         path.stats.elapsed = clock.elapsed();
@@ -300,9 +353,14 @@ impl Planner {
             .ok_or(PlanError::Blocked { which, cell })
     }
 
-    /// Runs A*; returns the goal's node.
+    /// Runs A*, with the penalty layer's step costs when `PENALISED`; returns the goal's node.
     #[expect(clippy::too_many_lines, reason = "the A* loop reads best in one piece")]
-    fn search(&mut self, start: GridIndex, goal: GridIndex, path: &mut PlannedPath) -> Result<u32> {
+    fn search<const PENALISED: bool>(
+        &mut self,
+        start: GridIndex,
+        goal: GridIndex,
+        path: &mut PlannedPath,
+    ) -> Result<u32> {
         let cfg = self.config;
         let res = self.grid.resolution_m();
         let goal = goal.to_array();
@@ -316,6 +374,11 @@ impl Planner {
         let check_closed = !cfg.is_admissible();
         let use_tie_stack = cfg.is_admissible();
         let estimate = Estimator::new(&cfg, res, goal);
+        let penalty = self.penalty.as_ref();
+        let [nx, ny, _] = self.grid.dims().map(|n| n as usize);
+        let flat = |c: [u32; 3]| c[0] as usize + nx * (c[1] as usize + ny * c[2] as usize);
+        // Half a step's length times the weight, per penalised end of the step.
+        let half_weight = 0.5 * penalty.map_or(0.0, PenaltyLayer::weight_per_m);
 
         let ws = &mut self.workspace;
         ws.reset();
@@ -367,6 +430,8 @@ impl Planner {
             path.stats.expanded += 1;
             let hood = Neighbourhood::read(&self.grid, cell);
             let interior = Workspace::is_page_interior(node);
+            let here_penalised =
+                PENALISED && penalty.is_some_and(|p| p.is_penalised_flat(flat(cell)));
             for mv in &self.moves {
                 if hood.occupied & mv.required != 0 {
                     continue;
@@ -400,6 +465,11 @@ impl Planner {
                     if edge_penalties {
                         step += mv.climb_m * cfg.w_alt + cfg.w_obs * d_next;
                     }
+                }
+                if PENALISED && let Some(p) = penalty {
+                    let ends =
+                        u32::from(here_penalised) + u32::from(p.is_penalised_flat(flat(next)));
+                    step += mv.length_m * half_weight * f64::from(ends);
                 }
                 let ng = g + step;
                 // An improvement must beat rounding: without the slack, closed nodes (whose flag
@@ -594,5 +664,7 @@ fn octile(d: [f64; 3]) -> f64 {
 }
 
 mod batch;
+#[cfg(test)]
+mod penalty_tests;
 #[cfg(test)]
 mod tests;

@@ -33,7 +33,7 @@
 use dastar_grid::VoxelGrid;
 use nalgebra::{Point3, Vector3};
 
-use crate::{PlanError, PlannedPath, Result};
+use crate::{PenaltyLayer, PlanError, PlannedPath, Result};
 
 mod supercover;
 
@@ -255,6 +255,39 @@ pub fn simplify_into(
     config: &SimplifyConfig,
     out: &mut Waypoints,
 ) -> Result<()> {
+    simplify_penalised(path, grid, None, config, out)
+}
+
+/// As [`simplify`] for a path searched with a penalty layer ([`crate::Planner::with_penalty`],
+/// `penalty` on the searched grid's cells): a shortcut may not enter penalised cells unless
+/// the stretch of path it replaces already has a node in one, so the simplification keeps the
+/// detours the search made around them. With `check_line_of_sight` off, no leg is traced and
+/// the penalty is not looked at either.
+///
+/// # Errors
+/// As [`simplify`], and [`PlanError::InvalidConfig`] (field `penalty`) for a layer of another
+/// shape, resolution or origin than `grid`.
+pub fn simplify_with_penalty(
+    path: &PlannedPath,
+    grid: &VoxelGrid,
+    penalty: &PenaltyLayer,
+    config: &SimplifyConfig,
+) -> Result<Waypoints> {
+    penalty.check_fits(grid)?;
+    let mut out = Waypoints::default();
+    simplify_penalised(path, grid, Some(penalty), config, &mut out)?;
+    Ok(out)
+}
+
+/// [`simplify_into`], with shortcuts kept out of `penalty`'s cells as
+/// [`simplify_with_penalty`] says.
+fn simplify_penalised(
+    path: &PlannedPath,
+    grid: &VoxelGrid,
+    penalty: Option<&PenaltyLayer>,
+    config: &SimplifyConfig,
+    out: &mut Waypoints,
+) -> Result<()> {
     out.clear();
     config.validate()?;
     check_path(path)?;
@@ -268,6 +301,23 @@ pub fn simplify_into(
 
     let points = &path.points;
     let n = points.len();
+    // Penalised nodes before each node: a stretch a..=b has one when the counts differ.
+    let penalised_before: Vec<u32> = match penalty {
+        Some(layer) => std::iter::once(0)
+            .chain(points.iter().scan(0, |count, &p| {
+                *count += u32::from(layer.contains_point(p));
+                Some(*count)
+            }))
+            .collect(),
+        None => Vec::new(),
+    };
+    let shortcut_allowed = |a: usize, b: usize| match penalty {
+        None => true,
+        Some(layer) => {
+            penalised_before[b + 1] > penalised_before[a]
+                || segment_is_free(layer.cells(), points[a], points[b])
+        }
+    };
     let indices = &mut out.source_index;
     indices.push(0);
     let mut stack: Vec<(usize, usize)> = Vec::new();
@@ -281,7 +331,9 @@ pub fn simplify_into(
             // left half is processed first, so indices come out increasing.
             stack.push((from, i));
             while let Some((a, b)) = stack.pop() {
-                if b == a + 1 || segment_is_free(check_grid, points[a], points[b]) {
+                if b == a + 1
+                    || (segment_is_free(check_grid, points[a], points[b]) && shortcut_allowed(a, b))
+                {
                     indices.push(b);
                 } else {
                     let k = split_node(points, a, b);

@@ -26,6 +26,7 @@ impl Planner {
             workspace: Workspace::new(self.grid.dims()),
             helpers: Vec::new(),
             jps: self.jps.as_ref().map(Jps::for_another_thread),
+            penalty: self.penalty.clone(),
         }
     }
 
@@ -147,6 +148,7 @@ impl Planner {
             workspace: std::mem::replace(own, Workspace::new([1, 1, 1])),
             helpers: Vec::new(),
             jps: own_jps.take(),
+            penalty: self.penalty.clone(),
         };
         pool.in_place_scope(|scope| {
             for planner in helpers.iter_mut().take(threads - 1) {

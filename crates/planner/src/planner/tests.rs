@@ -13,7 +13,7 @@ use crate::{
 
 /// Whether a step from `a` by `d` is legal, written from the rule's definition rather than from
 /// the planner's tables.
-fn legal(grid: &VoxelGrid, a: GridIndex, d: [i32; 3], cfg: &PlannerConfig) -> bool {
+pub(super) fn legal(grid: &VoxelGrid, a: GridIndex, d: [i32; 3], cfg: &PlannerConfig) -> bool {
     let axes = d.iter().filter(|&&v| v != 0).count() as u32;
     if axes == 0 {
         return false;
