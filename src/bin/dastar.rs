@@ -418,16 +418,15 @@ fn plan(args: &PlanArgs) -> CliResult {
         .unwrap_or_else(|| PlannerConfig::default_weight(config.heuristic, config.penalty));
     config.validate()?;
 
-    let geo = args.geo.open(args.map_options.origin_lonlat)?;
-    if args.geo.has_dem() && args.map.is_none() {
-        return Err("--dem and --zones build into a --map grid".into());
-    }
+    let mut geo = args.geo.open(args.map_options.origin_lonlat)?;
+    args.geo.check_map(&mut geo, args.map.is_some())?;
     let (raw, source, default_ends, radius) = if let Some(map) = &args.map {
         let ends = [args.start, args.goal].map(|p| p.map(Point3::from));
-        let mut grid = args.map_options.load(map, ends)?;
+        let (mut grid, lonlat) = args.map_options.load_lonlat(map, ends)?;
+        args.geo.settle_frame(&mut geo, lonlat)?;
         if let [Some(start), Some(goal)] = ends {
             args.geo.add_terrain(&geo, &mut grid, [start, goal])?;
-            args.geo.add_zones(&geo, &mut grid)?;
+            args.geo.add_zones(&mut geo, &mut grid)?;
         }
         (
             grid,
@@ -469,8 +468,9 @@ fn plan(args: &PlanArgs) -> CliResult {
         _ => return Err("--start and --goal are required with --map".into()),
     };
     let searched = raw.inflate(radius)?;
-    let mut planner = Planner::new(&searched, config)?;
+    let mut planner = geo_args::GeoArgs::planner(&geo, &searched, radius, config)?;
     let path = planner.plan_world(start, goal)?;
+    let penalty_m = geo_args::GeoArgs::penalty_m(&planner, &path);
     if args.geo.exports() {
         let pipeline = dastar::pipeline::PipelineConfig {
             uav_radius_m: radius,
@@ -496,10 +496,14 @@ fn plan(args: &PlanArgs) -> CliResult {
             "generated": path.stats.generated,
             "elapsed_us": path.stats.elapsed.as_micros() as u64,
             "algorithm": format!("{:?}", planner.algorithm()),
+            "conditional_penalty": penalty_m,
         });
         println!("{out}");
     } else {
         print_summary(&source, &raw, &searched, radius, &planner, &path);
+        if let Some(penalty) = penalty_m {
+            println!("  conditional {penalty:.3} of the cost for flying inside conditional zones");
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -404,3 +404,238 @@ fn a_zone_blocks_only_when_its_applicability_meets_the_window() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `dastar plan` over the example's footprints, DEM and zones, exporting a `.plan` to `route`,
+/// the origin given by `origin` (none: the footprints' centre): the command's stderr.
+fn plan_example_footprints(route: &Path, origin: &[&str]) -> String {
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/geo");
+    let [map, dem, zones] =
+        ["buildings.geojson", "dem.tif", "zones.json"].map(|name| examples.join(name));
+    let mut args = vec![
+        "plan",
+        "--map",
+        text(&map),
+        "--origin-alt",
+        "400",
+        "--resolution",
+        "2",
+        "--bounds",
+        "-140,-90,0,140,90,100",
+        "--start",
+        "-125,-75,20",
+        "--goal",
+        "125,75,40",
+        "--dem",
+        text(&dem),
+        "--max-agl",
+        "120",
+        "--min-agl",
+        "10",
+        "--zones",
+        text(&zones),
+        "--export",
+        text(route),
+    ];
+    args.extend_from_slice(origin);
+    let out = dastar(&args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{err}");
+    err
+}
+
+/// Footprints in lon/lat bring their own origin: without --origin-lonlat the DEM, the zones and
+/// the export use the footprints' centre, and the flag the note prints gives the same mission.
+#[test]
+fn lonlat_footprints_give_the_geographic_frame_without_an_origin() {
+    let dir = temp_dir("geo-map-origin");
+    let (chosen, given) = (dir.join("chosen.plan"), dir.join("given.plan"));
+    let err = plan_example_footprints(&chosen, &[]);
+    assert!(
+        err.contains("2 blocking the map (EX-HELIPAD, EX-AUTH)"),
+        "{err}"
+    );
+    let flag = err
+        .split("--origin-lonlat ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .expect("the note names the origin");
+    let again = plan_example_footprints(&given, &["--origin-lonlat", flag]);
+    assert!(!again.contains("local origin at their centre"), "{again}");
+    let read = |p: &Path| std::fs::read_to_string(p).expect("exported");
+    assert_eq!(read(&chosen), read(&given));
+    // The export is placed at that centre: home is the start, about (-125, -75) m from it.
+    let plan: serde_json::Value = serde_json::from_str(&read(&chosen)).expect("JSON");
+    let home = &plan["mission"]["plannedHomePosition"];
+    let (lat, lon) = (
+        home[0].as_f64().expect("lat"),
+        home[1].as_f64().expect("lon"),
+    );
+    let (lon0, lat0) = flag.split_once(',').expect("LON,LAT");
+    let (lon0, lat0): (f64, f64) = (lon0.parse().expect("lon"), lat0.parse().expect("lat"));
+    let dx = (lon - lon0) * 111_320.0 * lat0.to_radians().cos();
+    let dy = (lat - lat0) * 111_132.0;
+    assert!(
+        (dx + 125.0).abs() < 2.0 && (dy + 75.0).abs() < 2.0,
+        "home at ({dx}, {dy}) m"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A map in metres has no geographic origin: the zones still need --origin-lonlat.
+#[test]
+fn a_map_in_metres_without_an_origin_refuses_zones_in_one_line() {
+    let dir = temp_dir("geo-metres-no-origin");
+    let (map, zones) = (towers_map(&dir), zones_file(&dir));
+    let out = dastar(&[
+        "plan",
+        "--map",
+        text(&map),
+        "--resolution",
+        "1",
+        "--start",
+        "2.5,2.5,12.5",
+        "--goal",
+        "27.5,17.5,12.5",
+        "--zones",
+        text(&zones),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--origin-lonlat") && err.lines().count() == 1 && !err.contains("panicked"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A 60 × 20 × 10 m map with no obstacles at (0.5°, 0.5°), and a zones file with one
+/// CONDITIONAL circle of 6 m around (30, 10) m, 0–1000 m AMSL, across the straight line from
+/// (2.5, 10.5) to (57.5, 10.5) m.
+fn conditional_map(dir: &Path) -> (PathBuf, PathBuf) {
+    let map = dir.join("open.txt");
+    std::fs::write(&map, "bounds 0 0 0 60 20 10\n").expect("write");
+    let zones = dir.join("conditional.json");
+    let [lon, lat] = [0.5 + 30.0 / 111_301.0, 0.5 + 10.0 / 110_574.0];
+    std::fs::write(
+        &zones,
+        format!(
+            r#"{{"features": [{{"identifier": "PARK", "restriction": "CONDITIONAL", "geometry": [{{"uomDimensions": "M",
+              "lowerLimit": 0, "lowerVerticalReference": "AMSL", "upperLimit": 1000, "upperVerticalReference": "AMSL",
+              "horizontalProjection": {{"type": "Circle", "center": [{lon}, {lat}], "radius": 6}}}}]}}]}}"#
+        ),
+    )
+    .expect("write");
+    (map, zones)
+}
+
+/// `dastar plan --json` across [`conditional_map`] from `start`, then `extra`: stderr and JSON.
+fn plan_conditional(dir: &Path, start: &str, extra: &[&str]) -> (String, serde_json::Value) {
+    let (map, zones) = conditional_map(dir);
+    let mut args = vec![
+        "plan",
+        "--map",
+        text(&map),
+        "--resolution",
+        "1",
+        "--start",
+        start,
+        "--goal",
+        "57.5,10.5,5.5",
+        "--origin-lonlat",
+        "0.5,0.5",
+        "--zones",
+        text(&zones),
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let out = dastar(&args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{err}");
+    (err, serde_json::from_slice(&out.stdout).expect("JSON"))
+}
+
+/// The closest a planned path's nodes come to the circle's centre (30, 10) m, horizontally.
+fn closest_to_centre(v: &serde_json::Value) -> f64 {
+    v["path"]
+        .as_array()
+        .expect("path")
+        .iter()
+        .map(|row| {
+            let p = |a: usize| row[a].as_f64().expect("coordinate");
+            (p(0) - 30.0).hypot(p(1) - 10.0)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A conditional zone is a cost: a heavy weight goes around it, a light one crosses it and pays
+/// for the metres inside, and a start inside it still plans.
+#[test]
+fn conditional_zones_cost_without_blocking() {
+    let dir = temp_dir("geo-conditional");
+    let start = "2.5,10.5,5.5";
+    let (err, around) = plan_conditional(&dir, start, &["--conditional-weight", "20"]);
+    assert!(err.contains("1 conditional zones (PARK)"), "{err}");
+    assert!(err.contains("0 blocking the map"), "{err}");
+    assert_eq!(around["algorithm"], "AStar", "a penalty runs A*");
+    // Clear of the circle and the 0.5 m UAV radius.
+    assert!(
+        closest_to_centre(&around) > 6.5,
+        "{}",
+        closest_to_centre(&around)
+    );
+    let cost = |v: &serde_json::Value, k: &str| v[k].as_f64().expect(k);
+    assert!(cost(&around, "conditional_penalty") < 1e-9);
+
+    let (_, straight) = plan_conditional(&dir, start, &["--conditional-weight", "0"]);
+    assert!(closest_to_centre(&straight) < 1.0);
+    assert!(straight["conditional_penalty"].is_null());
+    assert!((cost(&straight, "cost") - 55.0).abs() < 1e-9);
+    assert!(cost(&around, "length_m") > 55.0);
+
+    // Cheap enough to cross: the cost is the length plus the penalty on the metres inside
+    // (the circle and the UAV radius, some 13-15 m).
+    let (_, light) = plan_conditional(&dir, start, &["--conditional-weight", "0.05"]);
+    assert!(closest_to_centre(&light) < 1.0);
+    let penalty = cost(&light, "conditional_penalty");
+    assert!((0.05 * 12.0..=0.05 * 16.0).contains(&penalty), "{penalty}");
+    assert!((cost(&light, "cost") - cost(&light, "length_m") - penalty).abs() < 1e-9);
+
+    // The zone never blocks: a start at its centre plans.
+    let (_, inside) = plan_conditional(&dir, "30.5,10.5,5.5", &["--conditional-weight", "20"]);
+    assert!(cost(&inside, "conditional_penalty") > 0.0);
+    assert!(
+        plan_conditional_fails(&dir, &["--conditional-weight", "-1"])
+            .contains("--conditional-weight")
+    );
+    assert!(
+        plan_conditional_fails(&dir, &["--conditional-weight", "1", "--algorithm", "jps"])
+            .contains("jump point search")
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The one-line error of a failing [`plan_conditional`].
+fn plan_conditional_fails(dir: &Path, extra: &[&str]) -> String {
+    let (map, zones) = conditional_map(dir);
+    let mut args = vec![
+        "plan",
+        "--map",
+        text(&map),
+        "--resolution",
+        "1",
+        "--start",
+        "2.5,10.5,5.5",
+        "--goal",
+        "57.5,10.5,5.5",
+        "--origin-lonlat",
+        "0.5,0.5",
+        "--zones",
+        text(&zones),
+    ];
+    args.extend_from_slice(extra);
+    let out = dastar(&args);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    err
+}

@@ -22,6 +22,18 @@ pub struct PyGeoFrame {
     pub inner: GeoFrame,
 }
 
+impl PyGeoFrame {
+    /// The frame at altitude 0 over a map whose geographic origin is `lonlat`, if it has one.
+    ///
+    /// # Errors
+    /// A `dastar_rs` error for an origin out of range.
+    pub fn of_lonlat(lonlat: Option<(f64, f64)>) -> PyResult<Option<Self>> {
+        lonlat
+            .map(|(lon, lat)| Self::new(lon, lat, 0.0))
+            .transpose()
+    }
+}
+
 #[pymethods]
 impl PyGeoFrame {
     #[new]
@@ -48,6 +60,11 @@ impl PyGeoFrame {
     #[getter]
     fn alt(&self) -> f64 {
         self.inner.alt_m()
+    }
+
+    /// The same longitude and latitude at another altitude `alt`, metres.
+    fn with_alt(&self, alt: f64) -> PyResult<Self> {
+        Self::new(self.inner.lon_deg(), self.inner.lat_deg(), alt)
     }
 
     /// Local points `(N, 3)` of `(N, 3)` rows `(lon, lat, alt)`.

@@ -125,8 +125,9 @@ pub fn warn_loaded(py: Python<'_>, loaded: &LoadedMap) -> PyResult<()> {
 }
 
 /// The report of a load: for point clouds [`report_dict`]; for footprints `{"features",
-/// "used", "skipped"}`, `skipped` a dict from reason to count, and `origin_lonlat` when the
-/// reader chose the origin of a file in degrees; for meshes and box scenes a dict; for `.bt`
+/// "used", "skipped"}`, `skipped` a dict from reason to count, `origin_lonlat` when the
+/// reader chose the origin of a file in degrees, and `frame`, the `GeoFrame` (altitude 0) of
+/// the grid's local metres, for a file in degrees; for meshes and box scenes a dict; for `.bt`
 /// and `.3dmap` `None`. A dict has `cell_size`, `{"resolution_m", "reason"}`, when the size
 /// was chosen from the data.
 pub fn loaded_report(py: Python<'_>, loaded: &LoadedMap) -> PyResult<Py<PyAny>> {
@@ -143,6 +144,9 @@ pub fn loaded_report(py: Python<'_>, loaded: &LoadedMap) -> PyResult<Py<PyAny>> 
         dict.set_item("skipped", skipped)?;
         if let Some(origin) = r.chosen_origin_lonlat {
             dict.set_item("origin_lonlat", origin)?;
+        }
+        if let Some(frame) = crate::geoframe::PyGeoFrame::of_lonlat(r.origin_lonlat)? {
+            dict.set_item("frame", frame)?;
         }
         dict
     } else if loaded.format.needs_resolution() {

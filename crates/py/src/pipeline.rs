@@ -101,6 +101,8 @@ impl PyPipeline {
             max_refinements = Int::from(PipelineConfig::default().max_refinements as i128),
             bound_curvature = PipelineConfig::default().bound_curvature,
             straight_legs = PipelineConfig::default().straight_legs,
+            conditional = None,
+            conditional_weight = dastar::grid::geo::DEFAULT_CONDITIONAL_WEIGHT,
         ),
         text_signature = "(scene_or_grid, *, uav_radius_m=0.5, resolution_m=1.0, \
             heuristic='density', connectivity=26, corner_cutting=False, w_alt=1.2, w_obs=3.0, \
@@ -109,7 +111,8 @@ impl PyPipeline {
             alpha=0.5, w_low=0.5, w_high=10.0, eps=0.001, knots='chord_length', v_max=5.0, \
             a_max=2.0, samples=80, max_spacing_m=0.75, norm='euclidean', certify_spacing_m=0.1, \
             alpha_step=0.1, \
-            max_alpha=1.0, max_refinements=8, bound_curvature=True, straight_legs=True)"
+            max_alpha=1.0, max_refinements=8, bound_curvature=True, straight_legs=True, \
+            conditional=None, conditional_weight=1.0)"
     )]
     #[expect(
         clippy::fn_params_excessive_bools,
@@ -154,6 +157,8 @@ impl PyPipeline {
         max_refinements: Int,
         bound_curvature: bool,
         straight_legs: bool,
+        conditional: Option<&PyVoxelGrid>,
+        conditional_weight: f64,
     ) -> PyResult<Self> {
         let config = PipelineConfig {
             uav_radius_m,
@@ -206,6 +211,15 @@ impl PyPipeline {
             return Err(PyTypeError::new_err(format!(
                 "scene_or_grid must be a Scene or a VoxelGrid, got {type_name}"
             )));
+        };
+        let pipeline = match conditional {
+            Some(cells) => {
+                let layer =
+                    dastar::planner::PenaltyLayer::new(cells.inner.clone(), conditional_weight)
+                        .map_err(PyDastarError::from)?;
+                detach(py, || pipeline.with_penalty(&layer))?
+            }
+            None => pipeline,
         };
         let grid = pipeline.grid().clone();
         Ok(Self {

@@ -105,7 +105,9 @@ pub(crate) fn window_seconds(
 }
 
 /// A copy of `grid` (local metres of `frame`) with the zones that block flight built in as
-/// occupied cells, and a report dict.
+/// occupied cells, and a report dict; the report's `conditional` is a grid of `grid`'s shape
+/// whose occupied cells meet an active `CONDITIONAL` zone (`conditional_zones` names them),
+/// for `Pipeline(..., conditional=...)`.
 #[pyfunction]
 #[pyo3(signature = (grid, zones, frame, *, authorised=Vec::new(), window=None, dem=None),
     text_signature = "(grid, zones, frame, *, authorised=(), window=None, dem=None)")]
@@ -123,13 +125,17 @@ pub fn add_zones<'py>(
     let (mut out, zones, frame) = (grid.inner.clone(), Arc::clone(&zones.inner), frame.inner);
     let dem = dem.map(|d| d.inner.clone());
     let (out, report) = detach(py, move || {
+        let conditional = geo::conditional_cells(&out, &frame, &zones, &options, dem.as_ref())?;
         geo::add_zones(&mut out, &frame, &zones, &options, dem.as_ref())
-            .map(|r| (out, r))
+            .map(|r| (out, (r, conditional)))
             .map_err(GridError::from)
     })?;
+    let (report, conditional) = report;
     let d = PyDict::new(py);
     d.set_item("blocking", report.blocking)?;
     d.set_item("not_blocking", report.not_blocking)?;
     d.set_item("cells", report.cells)?;
+    d.set_item("conditional", PyVoxelGrid::from(conditional.cells))?;
+    d.set_item("conditional_zones", conditional.zones)?;
     Ok((PyVoxelGrid::from(out), d))
 }

@@ -219,3 +219,66 @@ def test_planned_curve_never_enters_a_prohibited_zone(tmp_path: Path) -> None:
     assert d.min() >= 0.5 - 1e-6, f"the curve comes within {d.min()} m of the zone"
     # The direct line would have crossed it.
     assert shapely.intersects(shapely.LineString([(-20, 0), (20, 0)]), zone)
+
+
+def conditional(identifier: str, projection: dict[str, Any]) -> dict[str, Any]:
+    return {"identifier": identifier, "restriction": "CONDITIONAL", "geometry": [volume(projection)]}
+
+
+SQUARE = [(-8, -8), (8, -8), (8, 8), (-8, 8), (-8, -8)]
+
+
+def conditional_route(tmp_path: Path, weight: float, start: tuple[float, float, float]) -> tuple[Any, list[tuple[float, float]]]:
+    """A route across a conditional square of 16 m around the origin, from ``start`` to
+    (25, 0.5, 2.5), exported as a .plan: the pipeline's result and the exported (x, y) points
+    (the takeoff, then the waypoints), back in local metres through pyproj."""
+    zones = write_zones(tmp_path / "c.json", [conditional("C", {"type": "Polygon", "coordinates": [lonlat(SQUARE)]})])
+    g, report = dastar_rs.add_zones(grid(60, 1.0, nz=6), zones, FRAME)
+    assert report["blocking"] == [] and report["cells"] == 0, "a conditional zone never blocks"
+    assert report["conditional_zones"] == ["C"]
+    pipeline = dastar_rs.Pipeline(g, conditional=report["conditional"], conditional_weight=weight)
+    result = pipeline.run(start, (25.0, 0.5, 2.5))
+    out = tmp_path / f"route-{weight}.plan"
+    result.export(out, FRAME)
+    items = json.loads(out.read_text())["mission"]["items"]
+    lat_lon = [(i["params"][4], i["params"][5]) for i in items if i["command"] in (22, 16)]
+    x, y = TO_LOCAL.transform([p[1] for p in lat_lon], [p[0] for p in lat_lon])
+    return result, list(zip(x, y))
+
+
+def test_conditional_cells_are_those_meeting_the_zone(tmp_path: Path) -> None:
+    zones = write_zones(tmp_path / "c.json", [conditional("C", {"type": "Polygon", "coordinates": [lonlat(SQUARE)]})])
+    _, report = dastar_rs.add_zones(grid(60, 1.0, nz=2), zones, FRAME)
+    layer = report["conditional"]
+    zone = local_polygon([lonlat(SQUARE)])
+    cells = layer.occupancy[:, :, 0]
+    assert np.array_equal(cells, layer.occupancy[:, :, 1])
+    assert not np.any(cells & ~meets(cell_boxes(layer, -TOL_M), zone))
+    assert not np.any(meets(cell_boxes(layer, TOL_M), zone) & ~cells)
+
+
+def test_a_heavy_conditional_weight_keeps_the_exported_legs_out(tmp_path: Path) -> None:
+    zone = local_polygon([lonlat(SQUARE)])
+    around, legs = conditional_route(tmp_path, 20.0, (-25.0, 0.5, 2.5))
+    assert not shapely.intersects(shapely.LineString(legs), zone), legs
+    pts = around.curve.sample_by_arc_length(5000)
+    assert shapely.distance(shapely.points(pts[:, 0], pts[:, 1]), zone).min() > 0.0
+    # With no weight the route flies straight through, and the cost is the length.
+    straight, legs = conditional_route(tmp_path, 0.0, (-25.0, 0.5, 2.5))
+    assert shapely.intersects(shapely.LineString(legs), zone)
+    assert straight.curve.length() < around.curve.length()
+
+
+def test_a_start_inside_a_conditional_zone_plans(tmp_path: Path) -> None:
+    result, legs = conditional_route(tmp_path, 20.0, (0.5, 0.5, 2.5))
+    assert np.hypot(legs[0][0] - 0.5, legs[0][1] - 0.5) < 0.1
+    assert result.curve.length() > 24.0
+
+
+def test_bad_conditional_weights_raise(tmp_path: Path) -> None:
+    g = grid(20, 1.0)
+    for w in (-1.0, float("nan")):
+        with pytest.raises(dastar_rs.InvalidInputError, match="penalty_weight"):
+            dastar_rs.Pipeline(g, conditional=g, conditional_weight=w)
+    with pytest.raises(dastar_rs.InvalidInputError, match="penalty"):
+        dastar_rs.Pipeline(g, conditional=grid(10, 1.0))

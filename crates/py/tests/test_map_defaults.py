@@ -121,9 +121,12 @@ def test_lonlat_footprints_take_the_centre_of_their_bounds(tmp_path: Path) -> No
     path.write_text(_collection(blocks, 12.0))
     lo_lon, lo_lat, hi_lon, hi_lat = shapely.geometry.MultiPolygon(blocks).bounds
     centre = ((lo_lon + hi_lon) / 2, (lo_lat + hi_lat) / 2)
-    with pytest.warns(UserWarning, match=r"--origin-lonlat 8\.54160+,47\.37700+"):
+    with pytest.warns(UserWarning, match=r"--origin-lonlat \S+") as caught:
         grid, report = VoxelGrid.load(path, return_report=True)
     assert report["origin_lonlat"] == pytest.approx(centre, abs=1e-12)
+    # The note names the origin in full: the flag's value is the report's, to the last bit.
+    flag = str(caught[0].message).split("--origin-lonlat ")[1].split()[0]
+    assert tuple(float(v) for v in flag.split(",")) == report["origin_lonlat"]
     assert report["cell_size"]["resolution_m"] == 1.0
     given = VoxelGrid.load(path, resolution=1.0, origin_lonlat=report["origin_lonlat"])
     assert given == grid

@@ -182,10 +182,9 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
     config.sim.noise.seed = args.noise_seed;
     config.triplet_reach = args.triplet.reach();
     config.validate()?;
-    let geo = args.geo.open(args.map_options.origin_lonlat)?;
-    if args.geo.has_dem() && !matches!(map, FlyMap::Map { .. }) {
-        return Err("--dem and --zones build into a --map grid".into());
-    }
+    let mut geo = args.geo.open(args.map_options.origin_lonlat)?;
+    args.geo
+        .check_map(&mut geo, matches!(map, FlyMap::Map { .. }))?;
     let (comparison, title) = match map {
         FlyMap::Paper {
             seed,
@@ -213,9 +212,13 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
             (comparison, title)
         }
         FlyMap::Map { path, start, goal } => {
-            let mut grid = args.map_options.load(&path, [Some(start), Some(goal)])?;
+            let (mut grid, lonlat) = args
+                .map_options
+                .load_lonlat(&path, [Some(start), Some(goal)])?;
+            args.geo.settle_frame(&mut geo, lonlat)?;
             args.geo.add_terrain(&geo, &mut grid, [start, goal])?;
-            args.geo.add_zones(&geo, &mut grid)?;
+            args.geo.add_zones(&mut geo, &mut grid)?;
+            super::geo_args::GeoArgs::note_conditional_uncosted(&geo);
             let comparison = dastar::fly::fly_comparison_on_grid(&grid, start, goal, &config)?;
             let [nx, ny, nz] = grid.dims();
             let title = format!(

@@ -6,23 +6,25 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use dastar::export::{AltitudeFrame, Mission, MissionConfig, MissionEnd, MissionFormat};
 use dastar::grid::geo::{
-    AltitudeRules, Dem, DemOptions, GeoFrame, ZoneOptions, Zones, add_terrain, add_zones,
-    parse_datetime,
+    AltitudeRules, DEFAULT_CONDITIONAL_WEIGHT, Dem, DemOptions, GeoFrame, ZoneOptions, Zones,
+    add_terrain, add_zones, conditional_cells, parse_datetime,
 };
 use dastar::grid::{ObstacleWorld, VoxelGrid};
 use dastar::nurbs::{NurbsCurve, Trajectory};
 use dastar::pipeline::{Pipeline, PipelineConfig};
-use dastar::planner::PlannedPath;
+use dastar::planner::{PenaltyLayer, PlannedPath, Planner, PlannerConfig};
 use nalgebra::Point3;
 
 #[derive(Args)]
 pub(crate) struct GeoArgs {
-    /// Altitude of the --origin-lonlat origin, metres above mean sea level (local z = 0);
-    /// default 0, or the ALT of --origin-lonlat LON,LAT,ALT.
+    /// Altitude of the geographic origin (--origin-lonlat, or the centre of a --map in lon/lat),
+    /// metres above mean sea level (local z = 0); default 0, or the ALT of --origin-lonlat
+    /// LON,LAT,ALT.
     #[arg(long, allow_hyphen_values = true)]
     origin_alt: Option<f64>,
     /// A DEM (single-band GeoTIFF in WGS84 or a UTM zone, or an SRTM .hgt tile) whose ground is
-    /// built into the --map grid, with --max-agl and --min-agl; needs --origin-lonlat.
+    /// built into the --map grid, with --max-agl and --min-agl; needs a geographic origin
+    /// (--origin-lonlat, or a --map in lon/lat).
     #[arg(long)]
     dem: Option<PathBuf>,
     /// The height of a DEM void, metres (without it a void under the map is an error).
@@ -38,7 +40,8 @@ pub(crate) struct GeoArgs {
     /// Geographical zones (ED-269 JSON, or GeoJSON polygons with lower and upper heights in
     /// metres) built into the --map grid as blocked cells: prohibited zones, and zones needing
     /// an authorisation not given in --authorised; a time-limited zone applies when it is active
-    /// during --window (every one without it). Needs --origin-lonlat (and --dem for AGL limits).
+    /// during --window (every one without it). Needs a geographic origin (as --dem), and --dem for
+    /// AGL limits.
     #[arg(long)]
     zones: Option<PathBuf>,
     /// The flight's time window, START,END: ISO 8601 (2026-06-01T10:00:00Z, or with an offset
@@ -46,11 +49,16 @@ pub(crate) struct GeoArgs {
     /// it does not block.
     #[arg(long, value_parser = parse_window)]
     window: Option<[f64; 2]>,
+    /// The extra cost of a metre flown inside a CONDITIONAL zone of --zones, metres: the route
+    /// goes around one when the detour adds less than W times the length inside; 0 ignores
+    /// them. The zones never block. `dastar plan` only.
+    #[arg(long, default_value_t = DEFAULT_CONDITIONAL_WEIGHT)]
+    conditional_weight: f64,
     /// Identifiers of the zones needing an authorisation that the flight holds, comma-separated.
     #[arg(long, value_delimiter = ',')]
     authorised: Vec<String>,
     /// Write the DA* route as a mission: .plan (QGroundControl), .waypoints (QGC WPL 110), .kml
-    /// or .geojson; needs --origin-lonlat.
+    /// or .geojson; needs a geographic origin (as --dem).
     #[arg(long)]
     export: Option<PathBuf>,
     /// Altitudes of the exported items: above home, above mean sea level, or above the DEM.
@@ -79,11 +87,13 @@ pub(crate) struct Geo {
     frame: Option<GeoFrame>,
     dem: Option<Dem>,
     zones: Option<Zones>,
+    /// The cells of the CONDITIONAL zones on the raw grid, with --conditional-weight.
+    conditional: Option<PenaltyLayer>,
 }
 
 impl GeoArgs {
-    /// The frame of `origin_lonlat` and the DEM, if given; an error for geographic options
-    /// without an origin.
+    /// The frame of `origin_lonlat` and the DEM and zones, if given. Without `origin_lonlat`
+    /// the frame comes from the map ([`GeoArgs::settle_frame`]).
     pub(crate) fn open(
         &self,
         origin_lonlat: Option<[f64; 3]>,
@@ -104,15 +114,15 @@ impl GeoArgs {
             }
             None => None,
         };
-        if frame.is_none() && (self.dem.is_some() || self.zones.is_some() || self.export.is_some())
-        {
-            return Err(
-                "--dem, --zones and --export need --origin-lonlat LON,LAT (and --origin-alt)"
-                    .into(),
-            );
-        }
         if let Some(path) = &self.export {
             MissionFormat::of_path(path)?;
+        }
+        if !(self.conditional_weight.is_finite() && self.conditional_weight >= 0.0) {
+            return Err(format!(
+                "--conditional-weight must be a finite number ≥ 0, got {}",
+                self.conditional_weight
+            )
+            .into());
         }
         let options = DemOptions {
             void_fill_m: self.void_fill,
@@ -123,7 +133,37 @@ impl GeoArgs {
             .map(|p| Dem::read(p, &options))
             .transpose()?;
         let zones = self.zones.as_deref().map(Zones::load).transpose()?;
-        Ok(Geo { frame, dem, zones })
+        Ok(Geo {
+            frame,
+            dem,
+            zones,
+            conditional: None,
+        })
+    }
+
+    /// Settles the frame once the map is loaded: without --origin-lonlat, the map's own
+    /// geographic origin `map_lonlat` (footprints in lon/lat are projected about their centre)
+    /// at --origin-alt. An error when --dem, --zones or --export are given and neither names an
+    /// origin (a map in metres, or no map).
+    pub(crate) fn settle_frame(
+        &self,
+        geo: &mut Geo,
+        map_lonlat: Option<(f64, f64)>,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        if geo.frame.is_none()
+            && let Some((lon, lat)) = map_lonlat
+        {
+            geo.frame = Some(GeoFrame::new(lon, lat, self.origin_alt.unwrap_or(0.0))?);
+        }
+        if geo.frame.is_none()
+            && (self.dem.is_some() || self.zones.is_some() || self.export.is_some())
+        {
+            return Err(
+                "--dem, --zones and --export need a geographic origin: --origin-lonlat LON,LAT (and --origin-alt), or a --map in longitude/latitude"
+                    .into(),
+            );
+        }
+        Ok(())
     }
 
     /// Builds the DEM's ground and the height rules into `grid`, the start and goal exempt from
@@ -158,10 +198,11 @@ impl GeoArgs {
         Ok(())
     }
 
-    /// Builds the blocking zones into `grid`; prints which zones and how many cells.
+    /// Builds the blocking zones into `grid`, and keeps the cells of the conditional zones as
+    /// a penalty layer ([`GeoArgs::planner`]); prints which zones and how many cells.
     pub(crate) fn add_zones(
         &self,
-        geo: &Geo,
+        geo: &mut Geo,
         grid: &mut VoxelGrid,
     ) -> Result<(), Box<dyn std::error::Error>> {
         let (Some(zones), Some(frame)) = (&geo.zones, &geo.frame) else {
@@ -171,6 +212,20 @@ impl GeoArgs {
             authorised: self.authorised.clone(),
             window: self.window,
         };
+        let conditional = conditional_cells(grid, frame, zones, &options, geo.dem.as_ref())?;
+        if !conditional.zones.is_empty() {
+            eprintln!(
+                "note: {} conditional zones ({}) over {} cells, a cost of {} per metre inside (--conditional-weight)",
+                conditional.zones.len(),
+                conditional.zones.join(", "),
+                conditional.cells.occupied_count(),
+                self.conditional_weight
+            );
+            geo.conditional = Some(PenaltyLayer::new(
+                conditional.cells,
+                self.conditional_weight,
+            )?);
+        }
         let report = add_zones(grid, frame, zones, &options, geo.dem.as_ref())?;
         eprintln!(
             "note: zones from {}: {} blocking the map ({}), {} not blocking, {} cells blocked",
@@ -185,9 +240,49 @@ impl GeoArgs {
         Ok(())
     }
 
-    /// Whether --dem or --zones is given (they build into a --map grid).
-    pub(crate) fn has_dem(&self) -> bool {
-        self.dem.is_some() || self.zones.is_some()
+    /// The planner for `searched` (the raw grid inflated by `uav_radius_m`), costing the
+    /// conditional zones, inflated by the same radius, when there are any.
+    pub(crate) fn planner(
+        geo: &Geo,
+        searched: &VoxelGrid,
+        uav_radius_m: f64,
+        config: PlannerConfig,
+    ) -> Result<Planner, Box<dyn std::error::Error>> {
+        Ok(match &geo.conditional {
+            Some(layer) => Planner::with_penalty(searched, config, layer.inflate(uav_radius_m)?)?,
+            None => Planner::new(searched, config)?,
+        })
+    }
+
+    /// The extra cost the conditional zones add to `path`, searched by [`GeoArgs::planner`].
+    pub(crate) fn penalty_m(planner: &Planner, path: &PlannedPath) -> Option<f64> {
+        planner.penalty().map(|p| p.path_penalty_m(&path.cells))
+    }
+
+    /// Notes that `dastar compare` flies through conditional zones without costing them.
+    pub(crate) fn note_conditional_uncosted(geo: &Geo) {
+        if geo.conditional.is_some() {
+            eprintln!(
+                "note: dastar compare does not cost conditional zones (they never block); dastar plan does"
+            );
+        }
+    }
+
+    /// Refuses --dem and --zones without a --map grid to build into; without a map, settles
+    /// the frame at once ([`GeoArgs::settle_frame`]), so --export without an origin fails before
+    /// any planning.
+    pub(crate) fn check_map(
+        &self,
+        geo: &mut Geo,
+        has_map: bool,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        if has_map {
+            return Ok(());
+        }
+        if self.dem.is_some() || self.zones.is_some() {
+            return Err("--dem and --zones build into a --map grid".into());
+        }
+        self.settle_frame(geo, None)
     }
 
     /// Whether --export is given.
@@ -227,7 +322,10 @@ impl GeoArgs {
         if self.export.is_none() || geo.frame.is_none() {
             return Ok(());
         }
-        let pipeline = Pipeline::from_grid(raw, config)?;
+        let pipeline = match &geo.conditional {
+            Some(layer) => Pipeline::from_grid(raw, config)?.with_penalty(layer)?,
+            None => Pipeline::from_grid(raw, config)?,
+        };
         let certified = pipeline.smooth_path(path.clone())?;
         let trajectory = pipeline.speed_profile(&certified.curve)?;
         self.write_mission(

@@ -8,6 +8,9 @@ use dastar::grid::{
 };
 use nalgebra::Point3;
 
+/// Longitude and latitude, degrees.
+pub(crate) type LonLat = (f64, f64);
+
 /// How `--map` files become grids (see `dastar_grid::MapOptions`).
 #[derive(Args)]
 #[command(allow_negative_numbers = true)]
@@ -177,6 +180,16 @@ impl MapArgs {
         path: &Path,
         ends: [Option<Point3<f64>>; 2],
     ) -> Result<VoxelGrid, Box<dyn std::error::Error>> {
+        self.load_lonlat(path, ends).map(|(grid, _)| grid)
+    }
+
+    /// As [`MapArgs::load`], also returning the map's geographic origin, `(lon, lat)` degrees,
+    /// when it has one (footprints in lon/lat).
+    pub(crate) fn load_lonlat(
+        &self,
+        path: &Path,
+        ends: [Option<Point3<f64>>; 2],
+    ) -> Result<(VoxelGrid, Option<LonLat>), Box<dyn std::error::Error>> {
         let loaded = grid::load_map_with_report(path, &self.options()?)?;
         if let Some(chosen) = &loaded.cell_size {
             eprintln!("map: {chosen}; --resolution to change");
@@ -204,7 +217,8 @@ impl MapArgs {
                 r.outside
             );
         }
-        Ok(loaded.grid)
+        let origin = loaded.origin_lonlat();
+        Ok((loaded.grid, origin))
     }
 }
 

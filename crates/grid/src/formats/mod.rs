@@ -319,6 +319,17 @@ pub struct LoadedMap {
 }
 
 impl LoadedMap {
+    /// `(longitude, latitude)`, degrees: the geographic origin of the grid's local metres, for
+    /// footprints in longitude and latitude (given in [`MapOptions::origin_lonlat`] or chosen
+    /// at the data's centre); `None` for a map in metres. The origin of a
+    /// geographic frame (`geo::GeoFrame`) over the grid.
+    pub fn origin_lonlat(&self) -> Option<(f64, f64)> {
+        #[cfg(feature = "footprints")]
+        return self.footprints.as_ref().and_then(|r| r.origin_lonlat);
+        #[cfg(not(feature = "footprints"))]
+        None
+    }
+
     /// Refuses a start or goal (`which`) inside the filled ground.
     ///
     /// # Errors

@@ -189,7 +189,8 @@ fn lonlat_footprints_load_without_an_origin() {
     let report = loaded.footprints.as_ref().expect("a footprint report");
     let (lon, lat) = report.chosen_origin_lonlat.expect("an origin");
     assert_eq!(loaded.notes.len(), 1, "{:?}", loaded.notes);
-    let given = format!("--origin-lonlat {lon:.7},{lat:.7}");
+    assert_eq!(loaded.origin_lonlat(), Some((lon, lat)));
+    let given = format!("--origin-lonlat {lon},{lat} ");
     assert!(loaded.notes[0].contains(&given), "{}", loaded.notes[0]);
     let with_origin = MapOptions {
         origin_lonlat: Some((lon, lat)),
@@ -198,6 +199,7 @@ fn lonlat_footprints_load_without_an_origin() {
     let again = load_map_with_report(&path, &with_origin).expect("loads");
     assert_eq!(again.grid, loaded.grid);
     assert!(again.notes.is_empty());
+    assert_eq!(again.origin_lonlat(), Some((lon, lat)));
 }
 
 /// A cloud whose own spacing would make too many cells is read at a coarser size, not refused.

@@ -38,6 +38,7 @@ pub use geotiff::read_geotiff;
 pub use hgt::read_hgt;
 pub use terrain::{AltitudeRules, TerrainReport, add_terrain, ground_z};
 pub use zones::{
-    Limit, MAX_ZONE_FILE_BYTES, MAX_ZONE_VERTICES, Restriction, Shape, VerticalReference, Volume,
-    Zone, ZoneOptions, Zones, ZonesReport, add_zones, parse_datetime,
+    ConditionalCells, DEFAULT_CONDITIONAL_WEIGHT, Limit, MAX_ZONE_FILE_BYTES, MAX_ZONE_VERTICES,
+    Restriction, Shape, VerticalReference, Volume, Zone, ZoneOptions, Zones, ZonesReport,
+    add_zones, conditional_cells, parse_datetime,
 };

@@ -183,7 +183,9 @@ class VoxelGrid:
         Returns the grid, or ``(grid, report)`` with ``return_report=True``: for point clouds
         a dict ``{"points", "binned", "non_finite", "outside"}``, for footprints
         ``{"features", "used", "skipped"}`` (``skipped`` maps a reason to a count) and
-        ``"origin_lonlat"`` when the origin of a file in degrees was chosen, for meshes and box
+        ``"origin_lonlat"`` when the origin of a file in degrees was chosen, and ``"frame"``, the
+        ``GeoFrame`` (altitude 0; ``frame.with_alt(alt)`` for another) of the grid's local metres
+        for a file in degrees, to pass to ``add_zones``, ``add_terrain`` and the exports; for meshes and box
         scenes a dict, for ``.bt`` and ``.3dmap`` ``None``. A dict has ``"cell_size"``,
         ``{"resolution_m", "reason"}``, when the size came from the data (``reason`` like
         ``"cell size 0.5 m from the point spacing 0.21 m"``).
@@ -1257,6 +1259,8 @@ class Pipeline:
         max_refinements: int = 8,
         bound_curvature: bool = True,
         straight_legs: bool = True,
+        conditional: Optional[VoxelGrid] = None,
+        conditional_weight: float = 1.0,
     ) -> Pipeline:
         """A pipeline on a :class:`Scene` (voxelized at ``resolution_m``, curves certified
         against its boxes) or a raw :class:`VoxelGrid` without safety zone (curves certified
@@ -1290,6 +1294,13 @@ class Pipeline:
                 sway), fly the certified straight legs between the waypoints, at rest at every
                 corner (:attr:`PipelineResult.form` says which one flies); ``False`` raises
                 :class:`CertificationError` instead.
+            conditional: cells (occupied) that cost extra without blocking, on the grid's
+                cells: ``add_zones``'s ``report["conditional"]``, the ``CONDITIONAL`` zones. They
+                are inflated by ``uav_radius_m``; the search (A*: jump point search assumes
+                uniform step costs) charges ``conditional_weight`` extra metres per metre flown
+                inside, and the simplification's shortcuts keep out of them where the path did.
+                The curve is certified against the obstacles only.
+            conditional_weight: that extra cost per metre, ≥ 0 (0 ignores the cells).
 
         Raises:
             TypeError: ``scene_or_grid`` is neither a Scene nor a VoxelGrid.
@@ -1770,6 +1781,8 @@ class GeoFrame:
     @property
     def alt(self) -> float:
         """The origin's altitude, metres."""
+    def with_alt(self, alt: float) -> "GeoFrame":
+        """The same longitude and latitude at another altitude ``alt``, metres."""
     def to_local(self, lonlatalt: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Local ``(N, 3)`` points of ``(N, 3)`` rows ``(lon, lat, alt)``."""
     def to_geodetic(self, points: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -1851,7 +1864,10 @@ def add_zones(
     ``window`` ``(start, end)`` (seconds since the Unix epoch or ISO 8601 strings) a time-limited
     zone blocks only if its applicability overlaps it; without one every zone applies. AGL limits
     need ``dem``. The dict reports ``blocking`` (identifiers of the blocking zones that reach the
-    grid), ``not_blocking`` (a count) and ``cells`` (cells newly blocked)."""
+    grid), ``not_blocking`` (a count), ``cells`` (cells newly blocked), ``conditional`` (a
+    :class:`VoxelGrid` of ``grid``'s shape whose occupied cells meet an active ``CONDITIONAL``
+    zone, conservatively like the blocking ones: pass it to ``Pipeline(..., conditional=...)`` to
+    cost them) and ``conditional_zones`` (their identifiers)."""
 
 def export_mission(
     path: Union[str, os.PathLike[str]],

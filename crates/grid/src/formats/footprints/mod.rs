@@ -109,6 +109,9 @@ pub struct FootprintReport {
     /// `(longitude, latitude)`, degrees: the local origin the reader chose, the centre of the
     /// footprints' box, for a file in degrees read without [`MapOptions::origin_lonlat`].
     pub chosen_origin_lonlat: Option<(f64, f64)>,
+    /// `(longitude, latitude)`, degrees: the origin the footprints were projected about,
+    /// given ([`MapOptions::origin_lonlat`]) or chosen; `None` for a file in metres.
+    pub origin_lonlat: Option<(f64, f64)>,
 }
 
 impl FootprintReport {
@@ -125,7 +128,7 @@ impl FootprintReport {
     pub fn origin_note(&self, path: &str) -> Option<String> {
         self.chosen_origin_lonlat.map(|(lon, lat)| {
             format!(
-                "{path}: coordinates in longitude/latitude, local origin at their centre; --origin-lonlat {lon:.7},{lat:.7} (Python origin_lonlat=) gives the same"
+                "{path}: coordinates in longitude/latitude, local origin at their centre; --origin-lonlat {lon},{lat} (Python origin_lonlat=) gives the same"
             )
         })
     }
@@ -449,8 +452,9 @@ pub fn load_footprints(
     path: &Path,
     opts: &MapOptions,
 ) -> Result<(Vec<Footprint>, FootprintReport)> {
-    let (footprints, report) = load_footprints_as(path, opts)?;
+    let (footprints, mut report) = load_footprints_as(path, opts)?;
     if opts.origin_lonlat.is_some() {
+        report.origin_lonlat = opts.origin_lonlat;
         return Ok((footprints, report));
     }
     let Some(centre) = lonlat_centre(&footprints) else {
@@ -463,6 +467,7 @@ pub fn load_footprints(
     };
     let (footprints, mut report) = load_footprints_as(path, &centred)?;
     report.chosen_origin_lonlat = Some(centre);
+    report.origin_lonlat = Some(centre);
     Ok((footprints, report))
 }
 

@@ -270,8 +270,9 @@ fn degrees_without_an_origin_are_projected_about_their_centre() {
     let (lon, lat) = report.chosen_origin_lonlat.expect("a chosen origin");
     assert!((lon - 12.4805).abs() < 1e-12 && (lat - 41.90235).abs() < 1e-12);
     let note = report.origin_note("rome.geojson").expect("a note");
+    // Printed in full, so the flag reproduces the origin to the last bit.
     assert!(
-        note.contains("--origin-lonlat 12.4805000,41.9023500"),
+        note.contains(&format!("--origin-lonlat {lon},{lat} ")),
         "{note}"
     );
     let given = MapOptions {
@@ -282,6 +283,8 @@ fn degrees_without_an_origin_are_projected_about_their_centre() {
     assert_eq!(same, grid);
     assert_eq!(same.origin(), grid.origin());
     assert_eq!(given_report.chosen_origin_lonlat, None);
+    assert_eq!(given_report.origin_lonlat, Some((12.4805, 41.90235)));
+    assert_eq!(report.origin_lonlat, Some((lon, lat)));
     assert_eq!(given_report.origin_note("rome.geojson"), None);
     // With the origin the block is about 66 × 78 m.
     let lonlat = MapOptions {

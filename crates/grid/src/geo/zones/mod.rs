@@ -1,5 +1,7 @@
 //! Geographical zones: ED-269 UAS zones and plain GeoJSON polygons with height limits, read
-//! from JSON ([`Zones`]) and built into a voxel grid as blocked cells ([`add_zones`]).
+//! from JSON ([`Zones`]) and built into a voxel grid as blocked cells ([`add_zones`]), or, for
+//! zones that allow flight under conditions, into a layer of cells to cost
+//! ([`conditional_cells`]).
 //!
 //! Two file forms are read, told apart by their features:
 //! - ED-269 (EUROCAE's UAS geographical zone format): a top-level object whose `features` are
@@ -28,7 +30,7 @@ mod time;
 
 use std::path::Path;
 
-pub use raster::{ZoneOptions, ZonesReport, add_zones};
+pub use raster::{ConditionalCells, ZoneOptions, ZonesReport, add_zones, conditional_cells};
 pub use time::parse_datetime;
 
 use super::{GeoError, Result};
@@ -38,6 +40,11 @@ pub const MAX_ZONE_FILE_BYTES: u64 = 64 << 20;
 /// The most vertices a zones file may hold, over all its zones.
 pub const MAX_ZONE_VERTICES: u64 = 4_000_000;
 
+/// The default extra cost of a metre flown inside a `CONDITIONAL` zone, metres: a metre
+/// inside counts as two outside, so a route goes around when the detour adds less than the
+/// length it would fly inside (`docs/design.md`, decision 23).
+pub const DEFAULT_CONDITIONAL_WEIGHT: f64 = 1.0;
+
 /// What a zone restricts, in ED-269's terms.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Restriction {
@@ -45,7 +52,7 @@ pub enum Restriction {
     Prohibited,
     /// Flight needs an authorisation: blocked unless the caller holds one for the zone.
     ReqAuthorisation,
-    /// Flight under conditions: not blocked.
+    /// Flight under conditions: not blocked; a cost ([`conditional_cells`]).
     Conditional,
     /// No restriction: not blocked.
     NoRestriction,
@@ -142,6 +149,12 @@ impl Zone {
             return true;
         };
         self.windows.is_empty() || self.windows.iter().any(|w| w[0] <= end && start <= w[1])
+    }
+
+    /// Whether the zone is `CONDITIONAL` (flight allowed under conditions: a cost, not a block)
+    /// and active during `window`.
+    pub fn is_conditional(&self, window: Option<[f64; 2]>) -> bool {
+        self.restriction == Restriction::Conditional && self.active_during(window)
     }
 
     /// Whether the zone blocks flight: `PROHIBITED`, or `REQ_AUTHORISATION` without an

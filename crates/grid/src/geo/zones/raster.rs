@@ -73,29 +73,83 @@ pub fn add_zones(
     options: &ZoneOptions,
     dem: Option<&Dem>,
 ) -> Result<ZonesReport> {
-    if let Some(w) = options.window
-        && !(w[0].is_finite() && w[1].is_finite() && w[0] <= w[1])
-    {
-        return Err(GeoError::BadTime {
-            value: format!("{w:?}"),
-            reason: "a window needs finite start ≤ end, seconds since the Unix epoch",
-        });
-    }
+    check_window(options.window)?;
     let blocking: Vec<&Zone> = zones
         .blocking(&options.authorised, options.window)
         .collect();
-    for zone in &blocking {
+    let before = grid.occupied_count();
+    let reached = mark_zones(grid, frame, &blocking, dem)?;
+    Ok(ZonesReport {
+        blocking: reached,
+        not_blocking: zones.len() - blocking.len(),
+        cells: (grid.occupied_count() - before) as u64,
+    })
+}
+
+/// The cells of the `CONDITIONAL` zones of `zones` that are active during `options.window`
+/// (see [`Zone::is_conditional`]): flight there is allowed under conditions, so they are not
+/// blocked but may be a cost (a planner's penalty layer).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConditionalCells {
+    /// A grid of `grid`'s shape whose occupied cells meet a conditional zone.
+    pub cells: VoxelGrid,
+    /// Identifiers of the conditional zones that reach the grid.
+    pub zones: Vec<String>,
+}
+
+/// The cells of `grid` (in `frame`'s local metres) that meet an active `CONDITIONAL` zone of
+/// `zones`, marked as [`add_zones`] marks blocking zones: conservatively, every cell whose open
+/// box meets the zone's prism. `options.authorised` is not used.
+///
+/// # Errors
+/// As [`add_zones`], for the conditional zones.
+pub fn conditional_cells(
+    grid: &VoxelGrid,
+    frame: &GeoFrame,
+    zones: &Zones,
+    options: &ZoneOptions,
+    dem: Option<&Dem>,
+) -> Result<ConditionalCells> {
+    check_window(options.window)?;
+    let conditional: Vec<&Zone> = zones
+        .zones
+        .iter()
+        .filter(|z| z.is_conditional(options.window))
+        .collect();
+    let mut cells = grid.empty_like();
+    let zones = mark_zones(&mut cells, frame, &conditional, dem)?;
+    Ok(ConditionalCells { cells, zones })
+}
+
+/// [`GeoError::BadTime`] for a window that is not finite or ends before it starts.
+fn check_window(window: Option<[f64; 2]>) -> Result<()> {
+    match window {
+        Some(w) if !(w[0].is_finite() && w[1].is_finite() && w[0] <= w[1]) => {
+            Err(GeoError::BadTime {
+                value: format!("{w:?}"),
+                reason: "a window needs finite start ≤ end, seconds since the Unix epoch",
+            })
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Marks the volumes of `selected` into `grid` as occupied; returns the identifiers of the
+/// zones that reach it.
+fn mark_zones(
+    grid: &mut VoxelGrid,
+    frame: &GeoFrame,
+    selected: &[&Zone],
+    dem: Option<&Dem>,
+) -> Result<Vec<String>> {
+    for zone in selected {
         check_limits(zone, frame, dem.is_some())?;
     }
-    let mut report = ZonesReport {
-        not_blocking: zones.len() - blocking.len(),
-        ..ZonesReport::default()
-    };
-    let before = grid.occupied_count();
+    let mut reached_zones = Vec::new();
     let view = GridView::new(grid, frame)?;
     let mut ground: Option<Vec<[f64; 2]>> = None;
     let mut budget = 0u64;
-    for zone in blocking {
+    for &zone in selected {
         let mut reached = false;
         for volume in &zone.volumes {
             if !view.may_reach(&volume.shape) {
@@ -117,11 +171,10 @@ pub fn add_zones(
             mark(grid, frame, volume, &runs, ground.as_deref());
         }
         if reached {
-            report.blocking.push(zone.identifier.clone());
+            reached_zones.push(zone.identifier.clone());
         }
     }
-    report.cells = (grid.occupied_count() - before) as u64;
-    Ok(report)
+    Ok(reached_zones)
 }
 
 /// Refuses AGL limits without a DEM and limits in another vertical datum than the frame's.
