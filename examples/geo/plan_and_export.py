@@ -6,6 +6,7 @@ The buildings (footprints in lon/lat) are rasterised at 2 m in the local frame o
 the DEM's ground is built in with the EU open category's 120 m ceiling and a 10 m floor away from
 take-off and landing, and the zones that block during the flight's window are built in too: the
 helipad, the works site (no authorisation is held) and the event, which is active at 10:30 UTC.
+The park is a conditional zone: flying a metre inside costs as much as two outside.
 The certified DA* route is written to OUT_DIR (default: examples/geo/out) as route.plan
 (QGroundControl, AMSL altitudes for PX4, the blocking zones as geofences), route.waypoints
 (QGC WPL 110), route.kml and route.geojson. The command line does the same:
@@ -53,9 +54,10 @@ def main(out: Path) -> None:
         f"terrain: ground {terrain['ground_min']:.1f}..{terrain['ground_max']:.1f} m local"
     )
     print(
-        f"zones: blocking {', '.join(blocked['blocking'])}; {blocked['not_blocking']} not blocking"
+        f"zones: blocking {', '.join(blocked['blocking'])}; {blocked['not_blocking']} not blocking;"
+        f" conditional {', '.join(blocked['conditional_zones'])}"
     )
-    result = ds.Pipeline(grid).run(start, goal)
+    result = ds.Pipeline(grid, conditional=blocked["conditional"]).run(start, goal)
     print(
         f"route: {result.curve.length():.0f} m, {result.trajectory.duration_s:.0f} s, {result.form}"
     )

@@ -61,7 +61,5 @@ def test_a_map_in_metres_has_no_frame(tmp_path: Path) -> None:
     maps = Path(__file__).resolve().parents[3] / "examples" / "maps"
     _, report = ds.VoxelGrid.load(maps / "campus.geojson", resolution=1.0, return_report=True)
     assert "frame" not in report
-    _, report = ds.VoxelGrid.load(
-        maps / "campus_lonlat.geojson", resolution=1.0, origin_lonlat=(8.5417, 47.3769), return_report=True
-    )
+    _, report = ds.VoxelGrid.load(maps / "campus_lonlat.geojson", resolution=1.0, origin_lonlat=(8.5417, 47.3769), return_report=True)
     assert (report["frame"].lon, report["frame"].lat, report["frame"].alt) == (8.5417, 47.3769, 0.0)
