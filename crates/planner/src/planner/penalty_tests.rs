@@ -137,7 +137,7 @@ fn a_penalised_start_still_plans() {
 
 #[test]
 fn jump_point_search_is_refused_and_auto_runs_a_star() {
-    let (grid, zone, s, g) = block();
+    let (grid, zone, _, _) = block();
     let jps = PlannerConfig {
         algorithm: Algorithm::Jps,
         ..PlannerConfig::default()
@@ -170,7 +170,6 @@ fn jump_point_search_is_refused_and_auto_runs_a_star() {
     // JPS with a zero weight is the plain JPS planner.
     let plain = Planner::with_penalty(&grid, jps, PenaltyLayer::new(zone, 0.0).unwrap()).unwrap();
     assert_eq!(plain.algorithm(), Algorithm::Jps);
-    let _ = (s, g);
 }
 
 #[test]
