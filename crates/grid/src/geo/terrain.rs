@@ -113,9 +113,10 @@ impl AltitudeRules {
 /// What [`add_terrain`] did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TerrainReport {
-    /// The lowest ground over the grid's columns, local `z` metres.
+    /// The lowest ground over the grid's columns, local `z` metres (to within 10⁻¹¹ of the
+    /// heights' size: evaluated, as the cells are not).
     pub ground_min_m: f64,
-    /// The highest ground over the grid's columns, local `z` metres.
+    /// The highest ground over the grid's columns, local `z` metres (as `ground_min_m`).
     pub ground_max_m: f64,
     /// Cells at or below the ground.
     pub ground_cells: u64,

@@ -20,6 +20,11 @@ const BAND_COLUMNS: usize = 64 * 256;
 pub(super) struct Levels<'a> {
     origin: [f64; 3],
     resolution_m: f64,
+    /// `1 / resolution_m`.
+    inverse: f64,
+    /// A bound, in levels, on the rounding of a level's arithmetic where it matters (levels
+    /// within two of the grid), with a thousandfold margin.
+    slack: f64,
     nz: u32,
     rules: &'a AltitudeRules,
 }
@@ -27,11 +32,15 @@ pub(super) struct Levels<'a> {
 impl<'a> Levels<'a> {
     /// The levels of `grid`'s columns under `rules`.
     pub(super) fn new(grid: &VoxelGrid, rules: &'a AltitudeRules) -> Self {
-        let o = grid.origin();
+        let (o, resolution_m, nz) = (grid.origin(), grid.resolution_m(), grid.nz());
+        let inverse = 1.0 / resolution_m;
+        let offsets = o.z.abs() + rules.min_agl_m.unwrap_or(0.0) + rules.max_agl_m.unwrap_or(0.0);
         Self {
             origin: [o.x, o.y, o.z],
-            resolution_m: grid.resolution_m(),
-            nz: grid.nz(),
+            resolution_m,
+            inverse,
+            slack: 1e-12 * (1.0 + offsets * inverse + f64::from(nz)),
+            nz,
             rules,
         }
     }
@@ -53,6 +62,47 @@ impl<'a> Levels<'a> {
         // A cell whose top is above the ceiling: k + 1 > level(ceiling).
         let top = self.rules.max_agl_m.map_or(self.nz, |c| down(lo + c));
         [ground, bottom, top]
+    }
+
+    /// [`Self::column`] for a column whose ground is known only to within `pad` metres of
+    /// `[lo, hi]`: the levels if every ground in that reach (and the rounding of the levels'
+    /// own arithmetic) gives the same, `None` otherwise.
+    #[inline]
+    pub(super) fn column_within(
+        &self,
+        i: usize,
+        j: usize,
+        [lo, hi]: [f64; 2],
+        pad: f64,
+    ) -> Option<[u32; 3]> {
+        // The reach of the level `(z − z0) / resolution` (± tolerance) over `z ± pad`, widened by
+        // the rounding of the division, the additions and the product. Far from the grid, both
+        // ends clamp alike whatever the rounding.
+        let d = pad * self.inverse + self.slack;
+        let reach = |z: f64, shift: f64| {
+            let x = (z - self.origin[2]) * self.inverse + shift;
+            [x - d, x + d]
+        };
+        let up = |z: f64| {
+            let [a, b] = reach(z, -BOUNDARY_TOLERANCE);
+            let k = ceil_within(a, self.nz);
+            (k == ceil_within(b, self.nz)).then_some(k)
+        };
+        let down = |z: f64| {
+            let [a, b] = reach(z, BOUNDARY_TOLERANCE);
+            let k = floor_within(a, self.nz);
+            (k == floor_within(b, self.nz)).then_some(k)
+        };
+        let ground = up(hi)?;
+        let bottom = match self.rules.min_agl_m {
+            Some(floor) if !self.exempt(i, j) => up(hi + floor)?.max(ground),
+            _ => ground,
+        };
+        let top = match self.rules.max_agl_m {
+            Some(c) => down(lo + c)?,
+            None => self.nz,
+        };
+        Some([ground, bottom, top])
     }
 
     /// Whether column `(i, j)`'s square comes within the exemption radius of a take-off or
@@ -91,8 +141,6 @@ pub(super) fn floor_within(x: f64, n: u32) -> u32 {
 #[derive(Default)]
 struct Scratch {
     corners: Corners,
-    /// One row segment's ground.
-    ground: Vec<[f64; 2]>,
     /// `bottom` and `top` per column of the band.
     bottom: Vec<u32>,
     top: Vec<u32>,
@@ -186,7 +234,6 @@ fn band(
     };
     let Scratch {
         corners,
-        ground,
         bottom,
         top,
         runs,
@@ -197,10 +244,7 @@ fn band(
     while c < columns.end {
         let (j, i0) = (c / nx, c % nx);
         let i1 = nx.min(i0 + columns.end - c);
-        ground.resize(i1 - i0, [0.0; 2]);
-        pass.row(j, i0, corners, ground)?;
-        for (i, &g) in (i0..i1).zip(ground.iter()) {
-            let [kg, b, t] = levels.column(i, j, g);
+        pass.row_levels(j, i0..i1, corners, levels, |g, [kg, b, t]| {
             report.ground_min_m = report.ground_min_m.min(g[0]);
             report.ground_max_m = report.ground_max_m.max(g[1]);
             report.ground_cells += u64::from(kg);
@@ -208,7 +252,7 @@ fn band(
             report.ceiling_cells += u64::from(nz - t.max(b));
             bottom.push(b);
             top.push(t);
-        }
+        })?;
         c += i1 - i0;
     }
     runs.clear();
@@ -217,9 +261,30 @@ fn band(
         [b0, b1, t0, t1]
     }));
     // Layers from the band's highest bottom to its lowest top are free in every column.
+    let mut edges = Vec::new();
+    let whole_words = columns.start.is_multiple_of(64)
+        && columns.len().is_multiple_of(64)
+        && layer.is_multiple_of(64);
+    if whole_words {
+        // Every run is one word the band owns in every layer: run by run, only its blocked
+        // layers are visited, and the run's words stay in cache from one run to the next
+        // seven that share their cache lines.
+        for (n, (&run, (b, t))) in runs
+            .iter()
+            .zip(bottom.chunks(64).zip(top.chunks(64)))
+            .enumerate()
+        {
+            let [_, b1, t0, _] = run;
+            let free = if b1 < t0 { b1..t0 } else { nz..nz };
+            for k in (0..free.start).chain(free.end..nz) {
+                own[k as usize][n] |= run_bits(k, run, b, t);
+            }
+        }
+        return Ok(BandOut { report, edges });
+    }
+    // Layers from the band's highest bottom to its lowest top are free in every column.
     let free =
         runs.iter().map(|r| r[1]).max().unwrap_or(0)..runs.iter().map(|r| r[2]).min().unwrap_or(nz);
-    let mut edges = Vec::new();
     for (k, piece) in (0..nz).zip(own.iter_mut()) {
         if free.contains(&k) {
             continue;
@@ -239,21 +304,12 @@ fn band(
         };
         // Run `n`'s bits land at bit `shift` of word `w0 + n` and spill into the next word.
         let mut spill = 0;
-        for (n, (&[b0, b1, t0, t1], (b, t))) in runs
+        for (n, (&run, (b, t))) in runs
             .iter()
             .zip(bottom.chunks(64).zip(top.chunks(64)))
             .enumerate()
         {
-            let bits = if k < b0 || k >= t1 {
-                u64::MAX >> (64 - b.len())
-            } else if k >= b1 && k < t0 {
-                0
-            } else {
-                b.iter()
-                    .zip(t)
-                    .enumerate()
-                    .fold(0, |w, (n, (&b, &t))| w | u64::from(k < b || k >= t) << n)
-            };
+            let bits = run_bits(k, run, b, t);
             if shift == 0 {
                 put(w0 + n, bits);
             } else {
@@ -266,6 +322,24 @@ fn band(
         }
     }
     Ok(BandOut { report, edges })
+}
+
+/// The bits of layer `k` in a run of columns with `bottom` and `top` (bit `n` for column `n`), and
+/// `[b0, b1, t0, t1]` their smallest and largest `bottom` and `top`: most runs are blocked in
+/// all or none of their columns, which the ranges tell without looking at each.
+#[inline]
+fn run_bits(k: u32, [b0, b1, t0, t1]: [u32; 4], bottom: &[u32], top: &[u32]) -> u64 {
+    if k < b0 || k >= t1 {
+        u64::MAX >> (64 - bottom.len())
+    } else if k >= b1 && k < t0 {
+        0
+    } else {
+        bottom
+            .iter()
+            .zip(top)
+            .enumerate()
+            .fold(0, |w, (n, (&b, &t))| w | u64::from(k < b || k >= t) << n)
+    }
 }
 
 /// The smallest and largest of `values` (`(u32::MAX, 0)` when empty).

@@ -142,7 +142,19 @@ fn assert_same_build(grid: &VoxelGrid, frame: &GeoFrame, dem: &Dem, rules: &Alti
     let want = reference(&mut slow, frame, dem, rules);
     match (got, want) {
         (Ok(got), Ok(want)) => {
-            assert_eq!(got, want, "reports");
+            // The ground's extremes are evaluated, not taken exactly: the same to rounding.
+            for (g, w) in [
+                (got.ground_min_m, want.ground_min_m),
+                (got.ground_max_m, want.ground_max_m),
+            ] {
+                assert!((g - w).abs() <= 1e-9, "{got:?} vs {want:?}");
+            }
+            let exact = TerrainReport {
+                ground_min_m: want.ground_min_m,
+                ground_max_m: want.ground_max_m,
+                ..got
+            };
+            assert_eq!(exact, want, "reports");
             assert!(fast.words() == slow.words(), "grids differ");
             assert!(want.ground_cells > 0, "{want:?}");
         }
@@ -297,4 +309,30 @@ fn build_equals_the_reference_around_and_on_voids() {
     // A grid reaching past the DEM's south edge.
     let past = VoxelGrid::new([40, 300, 10], 2.0, Point3::new(0.0, -200.0, 0.0)).unwrap();
     assert_same_build(&past, &frame, &dem_with_void(1, 1), &rules);
+}
+
+#[test]
+fn build_equals_the_reference_on_flat_ground_at_a_cell_boundary() {
+    // The ground is exactly on the boundary between two layers in every column, and the floor
+    // and the ceiling too: where rounding decides, the build must decide as the reference does.
+    let (w, h) = (12, 10);
+    let crs = DemCrs::Utm {
+        zone: 32,
+        north: true,
+    };
+    let north_west = [460_000.0, 5_260_000.0];
+    let dem =
+        Dem::from_heights(w, h, vec![420.0; 120], crs, north_west, [20.0, 20.0], true).unwrap();
+    let frame = utm_frame(460_020.0, 5_260_000.0 - 170.0, 400.0);
+    // Cell boundaries are taken 10⁻⁹ of a cell early (`BOUNDARY_TOLERANCE`): at that offset the
+    // ground's level rounds either way.
+    let z0 = -super::BOUNDARY_TOLERANCE;
+    let grid = VoxelGrid::new([70, 60, 50], 1.0, Point3::new(0.0, 0.0, z0)).unwrap();
+    let rules = AltitudeRules {
+        max_agl_m: Some(25.0),
+        min_agl_m: Some(3.0),
+        exempt_xy_m: vec![[10.0, 10.0]],
+        exempt_radius_m: 5.0,
+    };
+    assert_same_build(&grid, &frame, &dem, &rules);
 }
