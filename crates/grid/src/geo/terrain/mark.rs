@@ -83,15 +83,17 @@ impl<'a> Levels<'a> {
             let x = (z - self.origin[2]) * self.inverse + shift;
             [x - d, x + d]
         };
+        // Both ends give the same level `k` when the upper one does not pass `k`'s boundary or
+        // `k` is the clamp's top.
         let up = |z: f64| {
             let [a, b] = reach(z, -BOUNDARY_TOLERANCE);
             let k = ceil_within(a, self.nz);
-            (k == ceil_within(b, self.nz)).then_some(k)
+            (b <= f64::from(k) || k == self.nz).then_some(k)
         };
         let down = |z: f64| {
             let [a, b] = reach(z, BOUNDARY_TOLERANCE);
             let k = floor_within(a, self.nz);
-            (k == floor_within(b, self.nz)).then_some(k)
+            (b < f64::from(k) + 1.0 || k == self.nz).then_some(k)
         };
         let ground = up(hi)?;
         let bottom = match self.rules.min_agl_m {
