@@ -1,7 +1,9 @@
 //! Terrain builds side by side with the flat city they add to: the procedural 2 km × 2 km ×
 //! 200 m city at 1 m (`Scene::city`, seed 0) voxelised flat, the same city with the ground of a
 //! 30 m DEM and a 120 m ceiling above it, and a 10 km × 10 km DEM at 30 m built into a 30 m
-//! grid. DEMs are synthetic hills in UTM zone 32 north, built in memory before timing.
+//! grid. DEMs are synthetic hills in UTM zone 32 north, built in memory before timing. The city
+//! with terrain builds the same city into the same grid first, so the terrain's cost is the
+//! difference between the two.
 //!
 //! Run with `cargo bench --bench geo`.
 
