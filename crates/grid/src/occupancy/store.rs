@@ -203,6 +203,22 @@ impl Store {
         n
     }
 
+    /// Calls `visit(block)` on every allocated block that holds a cell of the box `lo..hi`
+    /// (cell coordinates, end exclusive, every side at least one cell).
+    fn for_each_block_in(&self, lo: [u32; 3], hi: [u32; 3], mut visit: impl FnMut(&Block)) {
+        let (blo, bhi) = (lo.map(|c| c >> SHIFT), hi.map(|c| (c - 1) >> SHIFT));
+        for bz in blo[2]..=bhi[2] {
+            for by in blo[1]..=bhi[1] {
+                for bx in blo[0]..=bhi[0] {
+                    let id = self.table[self.slot([bx, by, bz])];
+                    if id != 0 {
+                        visit(&self.blocks[id as usize - 1]);
+                    }
+                }
+            }
+        }
+    }
+
     /// Calls `visit(cell, (log_odds, stamp_s))` on every known cell in the `dims` cells from
     /// `first`, as stored (decay not applied), block by block.
     pub fn for_each_known(
@@ -216,33 +232,22 @@ impl Store {
         if (0..3).any(|a| dims[a] == 0) {
             return;
         }
-        let (blo, bhi) = (lo.map(|c| c >> SHIFT), hi.map(|c| (c - 1) >> SHIFT));
-        for bz in blo[2]..=bhi[2] {
-            for by in blo[1]..=bhi[1] {
-                for bx in blo[0]..=bhi[0] {
-                    let id = self.table[self.slot([bx, by, bz])];
-                    if id == 0 {
-                        continue;
-                    }
-                    let block = &self.blocks[id as usize - 1];
-                    for (w, &word) in block.known.iter().enumerate() {
-                        let mut bits = word;
-                        while bits != 0 {
-                            let i = w * 64 + bits.trailing_zeros() as usize;
-                            bits &= bits - 1;
-                            let m = (1 << SHIFT) - 1;
-                            let c = [0, 1, 2].map(|a| {
-                                (block.key[a] << SHIFT) + ((i as u32 >> (a as u32 * SHIFT)) & m)
-                            });
-                            if (0..3).all(|a| c[a] >= lo[a] && c[a] < hi[a]) {
-                                let stamp = block.stamp_s.get(i).copied().unwrap_or(0.0);
-                                visit(GridIndex::from(c), (block.log_odds[i], stamp));
-                            }
-                        }
+        self.for_each_block_in(lo, hi, |block| {
+            for (w, &word) in block.known.iter().enumerate() {
+                let mut bits = word;
+                while bits != 0 {
+                    let i = w * 64 + bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let m = (1 << SHIFT) - 1;
+                    let c = [0, 1, 2]
+                        .map(|a| (block.key[a] << SHIFT) + ((i as u32 >> (a as u32 * SHIFT)) & m));
+                    if (0..3).all(|a| c[a] >= lo[a] && c[a] < hi[a]) {
+                        let stamp = block.stamp_s.get(i).copied().unwrap_or(0.0);
+                        visit(GridIndex::from(c), (block.log_odds[i], stamp));
                     }
                 }
             }
-        }
+        });
     }
 
     /// Calls `visit(row_start, mask)` for every row of the `dims` cells from `first` that holds a
@@ -262,43 +267,31 @@ impl Store {
         if (0..3).any(|a| dims[a] == 0) {
             return;
         }
-        let (blo, bhi) = (lo.map(|c| c >> SHIFT), hi.map(|c| (c - 1) >> SHIFT));
-        for bz in blo[2]..=bhi[2] {
-            for by in blo[1]..=bhi[1] {
-                for bx in blo[0]..=bhi[0] {
-                    let id = self.table[self.slot([bx, by, bz])];
-                    if id == 0 {
+        self.for_each_block_in(lo, hi, |block| {
+            let base = block.key.map(|b| b << SHIFT);
+            // The block's cells inside the box along each axis; along x as a 16-bit window.
+            let (x0, x1) = (lo[0].saturating_sub(base[0]), (hi[0] - base[0]).min(EDGE));
+            let window = ((1u64 << x1) - 1) & !((1u64 << x0) - 1);
+            let (y0, y1) = (lo[1].saturating_sub(base[1]), (hi[1] - base[1]).min(EDGE));
+            let (z0, z1) = (lo[2].saturating_sub(base[2]), (hi[2] - base[2]).min(EDGE));
+            for z in z0..z1 {
+                for y in y0..y1 {
+                    let row = ((z << SHIFT | y) << SHIFT) as usize;
+                    let known = (block.known[row / 64] >> (row % 64)) & window;
+                    if known == 0 {
                         continue;
                     }
-                    let block = &self.blocks[id as usize - 1];
-                    let base = [bx, by, bz].map(|b| b << SHIFT);
-                    // The block's x cells inside the box, as a shift and a 16-bit window.
-                    let x0 = lo[0].saturating_sub(base[0]);
-                    let x1 = (hi[0] - base[0]).min(EDGE);
-                    let window = ((1u64 << x1) - 1) & !((1u64 << x0) - 1);
-                    let (y0, y1) = (lo[1].saturating_sub(base[1]), (hi[1] - base[1]).min(EDGE));
-                    let (z0, z1) = (lo[2].saturating_sub(base[2]), (hi[2] - base[2]).min(EDGE));
-                    for z in z0..z1 {
-                        for y in y0..y1 {
-                            let row = ((z << SHIFT | y) << SHIFT) as usize;
-                            let known = (block.known[row / 64] >> (row % 64)) & window;
-                            if known == 0 {
-                                continue;
-                            }
-                            let logs = &block.log_odds[row..row + EDGE as usize];
-                            let mut mask = 0u64;
-                            for (x, &l) in logs.iter().enumerate() {
-                                mask |= u64::from(l > threshold) << x;
-                            }
-                            let mask = (mask & known) >> x0;
-                            if mask != 0 {
-                                visit(GridIndex::new(base[0] + x0, base[1] + y, base[2] + z), mask);
-                            }
-                        }
+                    let mut mask = 0u64;
+                    for (x, &l) in block.log_odds[row..row + EDGE as usize].iter().enumerate() {
+                        mask |= u64::from(l > threshold) << x;
+                    }
+                    let mask = (mask & known) >> x0;
+                    if mask != 0 {
+                        visit(GridIndex::new(base[0] + x0, base[1] + y, base[2] + z), mask);
                     }
                 }
             }
-        }
+        });
     }
 
     /// Bytes of the table, the blocks and the scratch list.

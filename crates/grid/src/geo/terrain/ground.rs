@@ -74,15 +74,7 @@ impl<'a> GroundPass<'a> {
         out: &mut [[f64; 2]],
     ) -> Result<()> {
         let n = out.len() + 1;
-        if corners.north_at == Some((j, i0)) && corners.north.len() == n {
-            std::mem::swap(&mut corners.south, &mut corners.north);
-        } else {
-            corners.south.resize(n, [0.0; 2]);
-            self.lattice.row(j, i0, &mut corners.south);
-        }
-        corners.north.resize(n, [0.0; 2]);
-        self.lattice.row(j + 1, i0, &mut corners.north);
-        corners.north_at = Some((j + 1, i0));
+        self.corner_rows(j, i0, n, corners);
         let (south, north) = (&corners.south, &corners.north);
         for (m, cell) in out.iter_mut().enumerate() {
             let c = [south[m], south[m + 1], north[m], north[m + 1]];
@@ -97,6 +89,20 @@ impl<'a> GroundPass<'a> {
             *cell = [lo - self.alt_m, hi - self.alt_m];
         }
         Ok(())
+    }
+
+    /// Fills `corners` with the `n` lattice corners from column `i0` on grid lines `j` (south)
+    /// and `j + 1` (north), reusing the previous call's north row when it was line `j`.
+    fn corner_rows(&self, j: usize, i0: usize, n: usize, corners: &mut Corners) {
+        if corners.north_at == Some((j, i0)) && corners.north.len() == n {
+            std::mem::swap(&mut corners.south, &mut corners.north);
+        } else {
+            corners.south.resize(n, [0.0; 2]);
+            self.lattice.row(j, i0, &mut corners.south);
+        }
+        corners.north.resize(n, [0.0; 2]);
+        self.lattice.row(j + 1, i0, &mut corners.north);
+        corners.north_at = Some((j + 1, i0));
     }
 
     /// The levels ([`Levels::column`]) of columns `(i, j)` for `i` in `columns`, passed to
@@ -122,15 +128,7 @@ impl<'a> GroundPass<'a> {
     ) -> Result<()> {
         let i0 = columns.start;
         let n = columns.len() + 1;
-        if corners.north_at == Some((j, i0)) && corners.north.len() == n {
-            std::mem::swap(&mut corners.south, &mut corners.north);
-        } else {
-            corners.south.resize(n, [0.0; 2]);
-            self.lattice.row(j, i0, &mut corners.south);
-        }
-        corners.north.resize(n, [0.0; 2]);
-        self.lattice.row(j + 1, i0, &mut corners.north);
-        corners.north_at = Some((j + 1, i0));
+        self.corner_rows(j, i0, n, corners);
         let (south, north) = (&corners.south, &corners.north);
         let mut patches = PatchCache::default();
         let alt_pad = ROUNDING * self.alt_m.abs();
