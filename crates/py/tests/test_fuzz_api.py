@@ -988,6 +988,7 @@ FUZZ.update(
         "GeoFrame.__new__": Spec({"lon": num(-180, 180), "lat": num(-90, 90), "alt": num(-500, 9000)}),
         "GeoFrame.to_local": Spec({"lonlatalt": either(float_array(6))}, receiver="GeoFrame"),
         "GeoFrame.to_geodetic": Spec({"points": either(float_array(6))}, receiver="GeoFrame"),
+        "GeoFrame.with_alt": Spec({"alt": num(-500, 9000)}, receiver="GeoFrame"),
         "Dem.load": Spec({"path": map_path(), "void_fill": either(st.one_of(st.none(), num(-100, 100)))}, paths=True),
         "Dem.heights_at": Spec({"lonlat": either(float_array(6, st.just(2), lo=-1.0, hi=2.0))}, receiver="Dem"),
         "Dem.ground_z": Spec(
