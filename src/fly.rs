@@ -61,9 +61,9 @@ mod once;
 pub(crate) mod report;
 
 pub use compare::{
-    CHORD_TOLERANCE_M, REFERENCE_STEP_M, fly_comparison, fly_comparison_on_grid, measure_flight,
-    reference_duration_s, resample_polyline, resample_polyline_within, trajectory_reference,
-    trajectory_reference_along,
+    CHORD_TOLERANCE_M, REFERENCE_STEP_M, fly_comparison, fly_comparison_on_grid,
+    fly_comparison_with, measure_flight, reference_duration_s, resample_polyline,
+    resample_polyline_within, trajectory_reference, trajectory_reference_along,
 };
 pub use config::{FlyConfig, SlackSpeed, TripletReach};
 pub use once::{Follower, OneFlight, fly_once};

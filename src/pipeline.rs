@@ -77,7 +77,7 @@ use std::time::{Duration, Instant};
 use dastar_grid::{Certificate, ObstacleWorld, Scene, VoxelGrid};
 use dastar_nurbs::{NurbsCurve, SmoothingConfig, SpeedLimits, Trajectory, time_optimal};
 use dastar_planner::{
-    PenaltyLayer, PlannedPath, Planner, Waypoints, simplify, simplify_with_penalty,
+    PenaltyLayer, PlannedPath, Planner, PlannerConfig, Waypoints, simplify, simplify_with_penalty,
 };
 use nalgebra::Point3;
 
@@ -312,6 +312,30 @@ impl Pipeline {
         let inflated = penalty.inflate(self.config.uav_radius_m)?;
         self.planner = Planner::with_penalty(self.planner.grid(), self.config.planner, inflated)?;
         Ok(self)
+    }
+
+    /// The search alone: the path from the cell holding `start` to the cell holding `goal`
+    /// (world points, metres) by the pipeline's planner, which costs the penalty layer of
+    /// [`with_penalty`](Self::with_penalty) when there is one.
+    ///
+    /// # Errors
+    /// [`Error::Plan`] as [`Planner::plan_world`].
+    pub fn plan(&mut self, start: Point3<f64>, goal: Point3<f64>) -> Result<PlannedPath> {
+        Ok(self.planner.plan_world(start, goal)?)
+    }
+
+    /// A planner on the pipeline's grid with another search `config`, costing the pipeline's
+    /// penalty layer when it has one: a second search to compare with the pipeline's own on the
+    /// same terms.
+    ///
+    /// # Errors
+    /// [`Error::Plan`] as [`Planner::new`] and [`Planner::with_penalty`] (a penalty layer with
+    /// `Algorithm::Jps`).
+    pub fn planner_like(&self, config: PlannerConfig) -> Result<Planner> {
+        Ok(match self.planner.penalty() {
+            Some(layer) => Planner::with_penalty(self.grid(), config, layer.clone())?,
+            None => Planner::new(self.grid(), config)?,
+        })
     }
 
     /// The configuration.

@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use dastar_grid::{Aabb, ObstacleWorld, Scene, VoxelGrid};
 use dastar_nurbs::{NurbsCurve, Trajectory};
-use dastar_planner::{Heuristic, PlannedPath, Planner, PlannerConfig};
+use dastar_planner::{Heuristic, PlannedPath, PlannerConfig};
 use dastar_quadsim::{Flight, FlightMetrics, Reference, SimConfig, TimedReference, simulate};
 use nalgebra::Point3;
 
@@ -342,8 +342,26 @@ pub fn fly_comparison_on_grid(
     config: &FlyConfig,
 ) -> Result<Comparison> {
     config.validate()?;
-    let bounds = Aabb::new(grid.origin(), grid.max_corner())?;
     let pipeline = Pipeline::from_grid(grid, config.pipeline)?;
+    fly_comparison_with(pipeline, start, goal, config)
+}
+
+/// As [`fly_comparison_on_grid`], with a pipeline the caller built: for example one with a
+/// penalty layer ([`Pipeline::with_penalty`], conditional airspace zones), which every row's
+/// search then costs, the A\* rows' as well as DA\*'s. `config.pipeline` is not used (the
+/// pipeline has its own); the bounds drawn are the pipeline's grid's.
+///
+/// # Errors
+/// As [`fly_comparison`].
+pub fn fly_comparison_with(
+    pipeline: Pipeline,
+    start: Point3<f64>,
+    goal: Point3<f64>,
+    config: &FlyConfig,
+) -> Result<Comparison> {
+    config.validate()?;
+    let grid = pipeline.grid();
+    let bounds = Aabb::new(grid.origin(), grid.max_corner())?;
     compare(pipeline, bounds, start, goal, config)
 }
 
@@ -365,9 +383,11 @@ fn compare(
         heuristic: Heuristic::Euclidean,
         // Exact, whatever weight the DA* rows search with.
         weight: 1.0,
-        ..config.pipeline.planner
+        ..pipeline.config().planner
     };
-    let astar_raw = Planner::new(pipeline.grid(), astar_config)?.plan_world(start, goal)?;
+    let astar_raw = pipeline
+        .planner_like(astar_config)?
+        .plan_world(start, goal)?;
 
     // Rows 3–4: the full DA* pipeline.
     let dastar = pipeline.run(start, goal);
@@ -377,8 +397,9 @@ fn compare(
     // pipeline with the octile planner, without inflating and merging the map again.
     let astar_smoothed = (|| {
         let clock = Instant::now();
-        let octile_raw =
-            Planner::new(pipeline.grid(), PlannerConfig::default())?.plan_world(start, goal)?;
+        let octile_raw = pipeline
+            .planner_like(PlannerConfig::default())?
+            .plan_world(start, goal)?;
         let octile_plan = clock.elapsed();
         let mut smoothed = pipeline.smooth_path(octile_raw)?;
         smoothed.timings.plan = octile_plan;

@@ -1,7 +1,7 @@
 //! One flight: plan, turn the plan into a reference, fly it and measure it ([`fly_once`], what
 //! Python's `dastar_rs.fly` runs).
 
-use dastar_planner::{PlannedPath, Planner};
+use dastar_planner::PlannedPath;
 use dastar_quadsim::{Flight, FlightMetrics, Reference, simulate};
 use nalgebra::Point3;
 
@@ -40,8 +40,8 @@ pub struct OneFlight {
 
 /// Plans from `start` to `goal` with `pipeline` and flies the result once: with `smooth`, the
 /// certified curve ([`Pipeline::run`]) under `follower`; without, every node of the search path
-/// as a triplet waypoint (the paper's "Original A\*" flight, on the pipeline's own planner
-/// settings). `config` gives the simulation, the triplet follower's waypoint spacing and reach,
+/// as a triplet waypoint (the paper's "Original A\*" flight, by the pipeline's own planner,
+/// [`Pipeline::plan`]). `config` gives the simulation, the triplet follower's waypoint spacing and reach,
 /// and the time limit; its `pipeline` field is not used (the pipeline has its own).
 ///
 /// ```
@@ -100,8 +100,7 @@ pub fn fly_once(
                     .to_owned(),
             });
         }
-        let raw =
-            Planner::new(pipeline.grid(), pipeline.config().planner)?.plan_world(start, goal)?;
+        let raw = pipeline.plan(start, goal)?;
         let reference = reach.reference(raw.points.clone(), pipeline.world(), radius, r_reach);
         let polyline = raw.points.clone();
         (raw, None, reference, polyline)

@@ -614,6 +614,62 @@ fn conditional_zones_cost_without_blocking() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `dastar compare` costs a conditional zone in every row's search: a heavy weight takes all
+/// three searches around it, paying nothing, and a light one takes them across it, paying for
+/// the metres inside.
+#[test]
+fn compare_costs_conditional_zones_in_every_search() {
+    let dir = temp_dir("geo-compare-conditional");
+    let (map, zones) = conditional_map(&dir);
+    let paid = |weight: &str| -> Vec<f64> {
+        let out = dastar(&[
+            "compare",
+            "--map",
+            text(&map),
+            "--resolution",
+            "1",
+            "--start",
+            "2.5,10.5,5.5",
+            "--goal",
+            "57.5,10.5,5.5",
+            "--origin-lonlat",
+            "0.5,0.5",
+            "--zones",
+            text(&zones),
+            "--conditional-weight",
+            weight,
+            "--out",
+            text(&dir),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        let line = err
+            .lines()
+            .find(|l| l.contains("paid for flying inside conditional zones"))
+            .unwrap_or_else(|| panic!("no note of the penalty paid: {err}"));
+        let (_, rows) = line.split_once("zones: ").expect("rows");
+        let labels = ["A*", "A* + smoothing", "DA*"];
+        let rows: Vec<_> = rows
+            .split(", ")
+            .map(|r| r.rsplit_once(' ').expect(r))
+            .collect();
+        assert_eq!(
+            rows.iter().map(|r| r.0).collect::<Vec<_>>(),
+            labels,
+            "{line}"
+        );
+        rows.iter()
+            .map(|(_, v)| v.parse().unwrap_or_else(|_| panic!("{v} in {line}")))
+            .collect()
+    };
+    assert_eq!(paid("20"), [0.0; 3], "a heavy weight goes around");
+    for p in paid("0.05") {
+        // The circle and the UAV radius, some 13-15 m, at 0.05 a metre.
+        assert!((0.05 * 12.0..=0.05 * 16.0).contains(&p), "{p}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The one-line error of a failing [`plan_conditional`].
 fn plan_conditional_fails(dir: &Path, extra: &[&str]) -> String {
     let (map, zones) = conditional_map(dir);

@@ -269,6 +269,25 @@ def test_a_heavy_conditional_weight_keeps_the_exported_legs_out(tmp_path: Path) 
     assert straight.curve.length() < around.curve.length()
 
 
+@pytest.mark.parametrize("smooth", [True, False])
+def test_fly_costs_conditional_zones(tmp_path: Path, smooth: bool) -> None:
+    zones = write_zones(tmp_path / "c.json", [conditional("C", {"type": "Polygon", "coordinates": [lonlat(SQUARE)]})])
+    g, report = dastar_rs.add_zones(grid(60, 1.0, nz=6), zones, FRAME)
+    zone = local_polygon([lonlat(SQUARE)])
+    start, goal = (-25.0, 0.5, 2.5), (25.0, 0.5, 2.5)
+
+    def flown(weight: float) -> np.ndarray:
+        run = dastar_rs.fly(g, start, goal, smooth=smooth, conditional=report["conditional"], conditional_weight=weight)
+        assert run.flight.outcome == "reached"
+        return run.raw.points
+
+    # The raw search path's nodes, the UAV radius (0.5 m) and a cell's diagonal clear of the zone.
+    around = flown(20.0)
+    assert shapely.distance(shapely.points(around[:, 0], around[:, 1]), zone).min() > 0.5
+    straight = flown(0.0)
+    assert shapely.intersects(shapely.LineString(straight[:, :2]), zone)
+
+
 def test_a_start_inside_a_conditional_zone_plans(tmp_path: Path) -> None:
     result, legs = conditional_route(tmp_path, 20.0, (0.5, 0.5, 2.5))
     assert np.hypot(legs[0][0] - 0.5, legs[0][1] - 0.5) < 0.1

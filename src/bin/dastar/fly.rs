@@ -159,8 +159,8 @@ fn fmt_point(p: &Point3<f64>) -> String {
     format!("({}, {}, {})", p.x, p.y, p.z)
 }
 
-pub(crate) fn fly(args: &FlyArgs) -> CliResult {
-    let map = args.map()?;
+/// The flights' configuration from the command line.
+fn fly_config(args: &FlyArgs) -> Result<dastar::fly::FlyConfig, Box<dyn std::error::Error>> {
     let mut config = match args.penalty {
         PenaltyArg::EdgeCost => dastar::fly::FlyConfig::default(),
         PenaltyArg::Heuristic => dastar::fly::FlyConfig::paper(),
@@ -182,6 +182,12 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
     config.sim.noise.seed = args.noise_seed;
     config.triplet_reach = args.triplet.reach();
     config.validate()?;
+    Ok(config)
+}
+
+pub(crate) fn fly(args: &FlyArgs) -> CliResult {
+    let map = args.map()?;
+    let config = fly_config(args)?;
     let mut geo = args.geo.open(args.map_options.origin_lonlat)?;
     args.geo
         .check_map(&mut geo, matches!(map, FlyMap::Map { .. }))?;
@@ -218,8 +224,9 @@ pub(crate) fn fly(args: &FlyArgs) -> CliResult {
             args.geo.settle_frame(&mut geo, lonlat)?;
             args.geo.add_terrain(&geo, &mut grid, [start, goal])?;
             args.geo.add_zones(&mut geo, &mut grid)?;
-            super::geo_args::GeoArgs::note_conditional_uncosted(&geo);
-            let comparison = dastar::fly::fly_comparison_on_grid(&grid, start, goal, &config)?;
+            let pipeline = super::geo_args::GeoArgs::pipeline(&geo, &grid, config.pipeline)?;
+            let comparison = dastar::fly::fly_comparison_with(pipeline, start, goal, &config)?;
+            super::geo_args::GeoArgs::note_conditional_paid(&geo, &comparison, args.uav_radius)?;
             let [nx, ny, nz] = grid.dims();
             let title = format!(
                 "Flights on map {} ({nx}×{ny}×{nz} cells of {} m, {} occupied, merged into {} boxes), from {} to {} m:",

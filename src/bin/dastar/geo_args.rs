@@ -51,7 +51,7 @@ pub(crate) struct GeoArgs {
     window: Option<[f64; 2]>,
     /// The extra cost of a metre flown inside a CONDITIONAL zone of --zones, metres: the route
     /// goes around one when the detour adds less than W times the length inside; 0 ignores
-    /// them. The zones never block. `dastar plan` only.
+    /// them. The zones never block.
     #[arg(long, default_value_t = DEFAULT_CONDITIONAL_WEIGHT)]
     conditional_weight: f64,
     /// Identifiers of the zones needing an authorisation that the flight holds, comma-separated.
@@ -259,13 +259,43 @@ impl GeoArgs {
         planner.penalty().map(|p| p.path_penalty_m(&path.cells))
     }
 
-    /// Notes that `dastar compare` flies through conditional zones without costing them.
-    pub(crate) fn note_conditional_uncosted(geo: &Geo) {
-        if geo.conditional.is_some() {
-            eprintln!(
-                "note: dastar compare does not cost conditional zones (they never block); dastar plan does"
-            );
-        }
+    /// The pipeline on the raw grid `raw`, costing the conditional zones when there are any.
+    pub(crate) fn pipeline(
+        geo: &Geo,
+        raw: &VoxelGrid,
+        config: PipelineConfig,
+    ) -> Result<Pipeline, Box<dyn std::error::Error>> {
+        let pipeline = Pipeline::from_grid(raw, config)?;
+        Ok(match &geo.conditional {
+            Some(layer) => pipeline.with_penalty(layer)?,
+            None => pipeline,
+        })
+    }
+
+    /// Notes what each search of `comparison` paid for the metres inside the conditional zones
+    /// (inflated by `uav_radius_m`, as the searches costed them), when there are any.
+    pub(crate) fn note_conditional_paid(
+        geo: &Geo,
+        comparison: &dastar::fly::Comparison,
+        uav_radius_m: f64,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let Some(layer) = &geo.conditional else {
+            return Ok(());
+        };
+        let inflated = layer.inflate(uav_radius_m)?;
+        let paid = |path: Option<&PlannedPath>| {
+            path.map_or_else(
+                || "—".to_owned(),
+                |p| format!("{:.3}", inflated.path_penalty_m(&p.cells)),
+            )
+        };
+        eprintln!(
+            "note: the searches paid for flying inside conditional zones: A* {}, A* + smoothing {}, DA* {}",
+            paid(Some(&comparison.astar_raw)),
+            paid(comparison.astar_smoothed.as_ref().map(|p| &p.raw)),
+            paid(comparison.dastar.as_ref().map(|p| &p.raw)),
+        );
+        Ok(())
     }
 
     /// Refuses --dem and --zones without a --map grid to build into; without a map, settles
@@ -322,10 +352,7 @@ impl GeoArgs {
         if self.export.is_none() || geo.frame.is_none() {
             return Ok(());
         }
-        let pipeline = match &geo.conditional {
-            Some(layer) => Pipeline::from_grid(raw, config)?.with_penalty(layer)?,
-            None => Pipeline::from_grid(raw, config)?,
-        };
+        let pipeline = Self::pipeline(geo, raw, config)?;
         let certified = pipeline.smooth_path(path.clone())?;
         let trajectory = pipeline.speed_profile(&certified.curve)?;
         self.write_mission(
