@@ -17,6 +17,12 @@
 //! point near the collision and the ladder starts again from the configured α, up to
 //! [`PipelineConfig::max_refinements`] times. An uncertified curve is never returned.
 //!
+//! Only the top of the ladder needs to know where its curve collides. Below it, once a fit has
+//! collided, the samples are certified in chunks as they are taken, with the chord margin of
+//! the samples so far (never above the final one): a chunk that collides proves the curve
+//! collides, and the rest of a long curve is not sampled. A curve that certifies is sampled
+//! and certified whole, so every answer is the one full sampling gives.
+//!
 //! # When smoothing is hard
 //!
 //! Where the inflated free space is thin (a real scan's free space grown by the radius can be a
@@ -261,6 +267,21 @@ struct Attempt {
     radius_m: f64,
 }
 
+/// How much of a fitted curve's certification the loop needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Need {
+    /// Whether it certifies, and its certificate when it does: sampling may stop at the first
+    /// collision. Any rung but the top of the ladder, whose collision nobody reads.
+    Verdict,
+    /// The certificate of the whole curve: at the top of the ladder the first collision says
+    /// where refinement inserts a control point.
+    Certificate,
+}
+
+/// Samples taken between two early collision checks in [`Need::Verdict`]: enough that a check
+/// costs little next to the sampling, few enough that a collision near the start stops it soon.
+const VERDICT_CHUNK: usize = 128;
+
 impl Pipeline {
     /// A pipeline on a scene of box obstacles: the scene is voxelized at `resolution_m`, the grid
     /// inflated by `uav_radius_m` for the search, and the curve certified against the scene's
@@ -400,11 +421,24 @@ impl Pipeline {
         let mut refinements = 0;
         loop {
             let mut last = None;
-            for &alpha in &ladder {
-                let attempt = self.fit(&waypoints, alpha, &mut timings)?;
-                let clock = Instant::now();
-                let certificate = self.world.certify(&attempt.samples, attempt.radius_m)?;
-                timings.certify += clock.elapsed();
+            // The waypoints are fixed for the whole ladder, and so is their clearance bound.
+            let clock = Instant::now();
+            let bound = self.curvature_limit(&waypoints)?;
+            timings.fit += clock.elapsed();
+            for (rung, &alpha) in ladder.iter().enumerate() {
+                // The first fit of a query usually certifies, and an early check would only
+                // repeat the final sweep; once a fit has collided, the next ones often do too.
+                let need = if rung + 1 == ladder.len() || (rung == 0 && refinements == 0) {
+                    Need::Certificate
+                } else {
+                    Need::Verdict
+                };
+                let curve = self.fit(&waypoints, bound, alpha, &mut timings)?;
+                let Some((attempt, certificate)) =
+                    self.sample_and_certify(curve, need, &mut timings)?
+                else {
+                    continue;
+                };
                 match certificate {
                     Certificate::Clear { .. } => {
                         return Ok(CertifiedPath {
@@ -521,28 +555,57 @@ impl Pipeline {
         speed_profile(curve, &self.config.speed)
     }
 
-    /// Fits the curve through `waypoints` at `alpha` and samples it for certification.
+    /// The curvature bound for fits through `waypoints`: the configured one and, with
+    /// [`PipelineConfig::bound_curvature`], the clearance bound, whichever is tighter.
+    fn curvature_limit(&self, waypoints: &Waypoints) -> Result<Option<f64>> {
+        let given = self.config.smoothing.max_curvature_per_m;
+        if !self.config.bound_curvature {
+            return Ok(given);
+        }
+        Ok(match self.clearance_bound(&waypoints.points)? {
+            Some(bound) => Some(given.map_or(bound, |given| given.min(bound))),
+            None => given,
+        })
+    }
+
+    /// Fits the curve through `waypoints` at `alpha` under the curvature bound `bound` (of
+    /// [`curvature_limit`](Self::curvature_limit)).
     fn fit(
         &self,
         waypoints: &Waypoints,
+        bound: Option<f64>,
         alpha: f64,
         timings: &mut StageTimings,
-    ) -> Result<Attempt> {
+    ) -> Result<NurbsCurve> {
         let clock = Instant::now();
-        let mut smoothing = SmoothingConfig {
+        let smoothing = SmoothingConfig {
             alpha,
+            max_curvature_per_m: bound,
             ..self.config.smoothing
         };
-        if self.config.bound_curvature
-            && let Some(bound) = self.clearance_bound(&waypoints.points)?
-        {
-            smoothing.max_curvature_per_m = Some(
-                smoothing
-                    .max_curvature_per_m
-                    .map_or(bound, |given| given.min(bound)),
-            );
-        }
         let curve = NurbsCurve::from_waypoints(&waypoints.points, &waypoints.d_obs, &smoothing)?;
+        timings.fit += clock.elapsed();
+        Ok(curve)
+    }
+
+    /// Samples `curve` evenly in arc length and certifies the samples with the UAV radius plus
+    /// the chord margin (see [`CertifiedPath::certified_radius_m`]): the samples and the
+    /// certificate of all of them (clear, or the first collision), or `None` when a prefix
+    /// already collides ([`Need::Verdict`]) and the rest was not sampled.
+    ///
+    /// With [`Need::Verdict`] the samples are certified in chunks as they are taken, each with
+    /// the margin of the samples so far: that radius is never above the final one, and a sphere
+    /// that touches touches when grown, so a chunk that collides proves the whole curve
+    /// collides and sampling stops there. Every sample taken is the one full sampling gives,
+    /// and a curve that gets this far is certified whole, so the answer is the one full
+    /// sampling gives.
+    fn sample_and_certify(
+        &self,
+        curve: NurbsCurve,
+        need: Need,
+        timings: &mut StageTimings,
+    ) -> Result<Option<(Attempt, Certificate)>> {
+        let mut clock = Instant::now();
         let length = curve.arc_length();
         let wanted = (length / self.config.certify_spacing_m).ceil();
         let count = if wanted.is_finite() {
@@ -552,27 +615,59 @@ impl Pipeline {
         } else {
             MAX_CERTIFY_SAMPLES
         };
-        let params = curve.parameters_by_arc_length(count)?;
-        let mut samples = vec![Point3::origin(); count];
-        curve.evaluate_into(&params, &mut samples)?;
         let spacing = length / (count - 1) as f64 * (1.0 + ARC_LENGTH_SLACK);
         // The ellipsoid bound (see `certified_radius_m`): exact for any curve, no curvature
         // assumption.
-        let margin = samples
-            .windows(2)
-            .map(|w| {
-                0.5 * (spacing * spacing - (w[1] - w[0]).norm_squared())
-                    .max(0.0)
-                    .sqrt()
-            })
-            .fold(0.0, f64::max);
+        let chord_margin = |a: &Point3<f64>, b: &Point3<f64>| {
+            0.5 * (spacing * spacing - (b - a).norm_squared()).max(0.0).sqrt()
+        };
+        let mut stream = curve.arc_length_parameters(count)?;
+        let chunk = match need {
+            Need::Verdict => VERDICT_CHUNK,
+            Need::Certificate => count,
+        };
+        let mut params = Vec::with_capacity(count);
+        let mut samples: Vec<Point3<f64>> = Vec::with_capacity(count);
+        let mut margin = 0.0_f64;
+        loop {
+            let from = params.len();
+            params.extend(stream.by_ref().take(chunk));
+            samples.resize(params.len(), Point3::origin());
+            curve.evaluate_into(&params[from..], &mut samples[from..])?;
+            margin = samples[from.saturating_sub(1)..]
+                .windows(2)
+                .map(|w| chord_margin(&w[0], &w[1]))
+                .fold(margin, f64::max);
+            if params.len() == count {
+                break;
+            }
+            let elapsed = clock.elapsed();
+            timings.fit += elapsed;
+            clock = Instant::now();
+            let touches = self.world.sweep_touches(
+                &samples[from.saturating_sub(1)..],
+                self.config.uav_radius_m + margin,
+            )?;
+            timings.certify += clock.elapsed();
+            clock = Instant::now();
+            if touches {
+                return Ok(None);
+            }
+        }
         timings.fit += clock.elapsed();
-        Ok(Attempt {
-            curve,
-            params,
-            samples,
-            radius_m: self.config.uav_radius_m + margin,
-        })
+        let radius_m = self.config.uav_radius_m + margin;
+        let clock = Instant::now();
+        let certificate = self.world.certify(&samples, radius_m)?;
+        timings.certify += clock.elapsed();
+        Ok(Some((
+            Attempt {
+                curve,
+                params,
+                samples,
+                radius_m,
+            },
+            certificate,
+        )))
     }
 }
 

@@ -134,3 +134,68 @@ fn a_one_node_path_is_start_is_goal() {
     assert!(matches!(err, Error::StartIsGoal { .. }), "{err:?}");
     assert!(err.to_string().contains("same cell"), "{err}");
 }
+
+/// Random curves through random waypoints over one of the paper's scenes: some clear, most
+/// crossing a building somewhere along their length.
+fn random_curves(seed: u64, count: usize) -> Vec<NurbsCurve> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            let n = rng.random_range(2..12);
+            let points: Vec<Point3<f64>> = (0..n)
+                .map(|_| {
+                    Point3::new(
+                        rng.random_range(1.0..59.0),
+                        rng.random_range(1.0..49.0),
+                        rng.random_range(0.5..19.0),
+                    )
+                })
+                .collect();
+            let d_obs: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..1.0)).collect();
+            let smoothing = SmoothingConfig {
+                alpha: rng.random_range(0.0..1.0),
+                ..SmoothingConfig::default()
+            };
+            NurbsCurve::from_waypoints(&points, &d_obs, &smoothing).unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn an_early_verdict_is_the_answer_of_the_whole_certificate() {
+    // Stopping at the first chunk that collides may only skip work: a curve it calls clear is
+    // certified with the same samples, radius and certificate as full sampling gives, and one
+    // it calls colliding collides there too.
+    let (mut clear, mut early) = (0, 0);
+    for seed in 0..4 {
+        let scene = dastar_grid::paper_scene(10, seed).unwrap();
+        let pipeline = Pipeline::from_scene(&scene, PipelineConfig::default()).unwrap();
+        for curve in random_curves(seed, 40) {
+            let mut timings = StageTimings::default();
+            let (full, certificate) = pipeline
+                .sample_and_certify(curve.clone(), Need::Certificate, &mut timings)
+                .unwrap()
+                .expect("the whole certificate is always computed");
+            assert_eq!(full.samples.len(), full.params.len());
+            let verdict = pipeline
+                .sample_and_certify(curve, Need::Verdict, &mut timings)
+                .unwrap();
+            if let Some((verdict, verdict_certificate)) = verdict {
+                assert_eq!(verdict.params, full.params);
+                assert_eq!(verdict.samples, full.samples);
+                assert_eq!(verdict.radius_m.to_bits(), full.radius_m.to_bits());
+                assert_eq!(verdict_certificate, certificate);
+                clear += usize::from(certificate.is_clear());
+            } else {
+                assert!(!certificate.is_clear(), "{certificate:?}");
+                early += 1;
+            }
+        }
+    }
+    // Both branches ran.
+    assert!(
+        clear > 0 && early > 0,
+        "{clear} clear, {early} stopped early"
+    );
+}

@@ -57,7 +57,10 @@ mod speed;
 mod weights;
 
 pub use curvature_bound::CURVATURE_TOLERANCE;
-pub use curve::{ARC_LENGTH_TOLERANCE, MAX_ARC_LENGTH_SAMPLES, MAX_DERIVATIVE_ORDER, NurbsCurve};
+pub use curve::{
+    ARC_LENGTH_TOLERANCE, ArcLengthParameters, MAX_ARC_LENGTH_SAMPLES, MAX_DERIVATIVE_ORDER,
+    NurbsCurve,
+};
 pub use error::{NurbsError, Result};
 pub use knots::{
     KnotKind, MAX_DEGREE, chord_length_knots, chord_length_parameters, clamped_uniform_knots,

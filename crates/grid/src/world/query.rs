@@ -50,17 +50,7 @@ impl ObstacleWorld {
     ///
     /// [`MAX_COORDINATE_M`]: super::MAX_COORDINATE_M
     pub fn certify(&self, samples: &[Point3<f64>], radius_m: f64) -> Result<Certificate> {
-        if samples.is_empty() {
-            return Err(GridError::NoSamples);
-        }
-        if !(radius_m.is_finite() && radius_m >= 0.0) {
-            return Err(GridError::InvalidSweepRadius { value: radius_m });
-        }
-        within_range(|| "sweep radius".to_owned(), [&radius_m])?;
-        crate::error::check_finite_samples(samples)?;
-        for (index, p) in samples.iter().enumerate() {
-            within_range(|| format!("sample {index}"), p.iter())?;
-        }
+        check_sweep(samples, radius_m)?;
         if self.is_empty() {
             return Ok(Certificate::Clear {
                 min_clearance_m: f64::INFINITY,
@@ -76,17 +66,8 @@ impl ObstacleWorld {
         if samples.len() == 1 {
             return Ok(self.point_certificate(&samples[0], reach_sq));
         }
-        let ball = Ball::new(radius_m);
-        for (segment_index, pair) in samples.windows(2).enumerate() {
-            if let Some((parameter, obstacle)) = self.sweep(&pair[0], &pair[1], ball, reach) {
-                let point = pair[0] + (pair[1] - pair[0]) * parameter;
-                return Ok(Certificate::Collision {
-                    segment_index,
-                    parameter,
-                    point,
-                    obstacle,
-                });
-            }
+        if let Some(collision) = self.first_sweep_contact(samples, radius_m) {
+            return Ok(collision);
         }
 
         // Clear: the exact minimum distance along every segment.
@@ -121,6 +102,48 @@ impl ObstacleWorld {
             point,
             nearest_obstacle: Some(obstacle),
         })
+    }
+
+    /// Whether the sphere of `radius_m` swept along the polyline through `samples` touches a
+    /// box: the sweep of [`certify`](Self::certify) alone, without the clearance a clear
+    /// certificate reports, so much cheaper when nothing touches. When this is true,
+    /// [`certify`](Self::certify) reports a collision with this radius or any larger one (a
+    /// sphere that touches touches when grown); when false, it may still report one found by
+    /// its distance check, which rounds differently.
+    ///
+    /// # Errors
+    /// As [`certify`](Self::certify).
+    pub fn sweep_touches(&self, samples: &[Point3<f64>], radius_m: f64) -> Result<bool> {
+        check_sweep(samples, radius_m)?;
+        if self.is_empty() {
+            return Ok(false);
+        }
+        if samples.len() == 1 {
+            let reach = radius_m + TOUCH_TOLERANCE_M;
+            return Ok(!self
+                .point_certificate(&samples[0], reach * reach)
+                .is_clear());
+        }
+        Ok(self.first_sweep_contact(samples, radius_m).is_some())
+    }
+
+    /// The first contact of the sphere swept along two or more samples, as a collision
+    /// certificate.
+    fn first_sweep_contact(&self, samples: &[Point3<f64>], radius_m: f64) -> Option<Certificate> {
+        let reach = radius_m + TOUCH_TOLERANCE_M;
+        let ball = Ball::new(radius_m);
+        samples
+            .windows(2)
+            .enumerate()
+            .find_map(|(segment_index, pair)| {
+                let (parameter, obstacle) = self.sweep(&pair[0], &pair[1], ball, reach)?;
+                Some(Certificate::Collision {
+                    segment_index,
+                    parameter,
+                    point: pair[0] + (pair[1] - pair[0]) * parameter,
+                    obstacle,
+                })
+            })
     }
 
     fn point_certificate(&self, p: &Point3<f64>, reach_sq: f64) -> Certificate {
@@ -251,4 +274,20 @@ impl ObstacleWorld {
         }
         best
     }
+}
+
+/// The input checks of [`ObstacleWorld::certify`], before any work.
+fn check_sweep(samples: &[Point3<f64>], radius_m: f64) -> Result<()> {
+    if samples.is_empty() {
+        return Err(GridError::NoSamples);
+    }
+    if !(radius_m.is_finite() && radius_m >= 0.0) {
+        return Err(GridError::InvalidSweepRadius { value: radius_m });
+    }
+    within_range(|| "sweep radius".to_owned(), [&radius_m])?;
+    crate::error::check_finite_samples(samples)?;
+    for (index, p) in samples.iter().enumerate() {
+        within_range(|| format!("sample {index}"), p.iter())?;
+    }
+    Ok(())
 }

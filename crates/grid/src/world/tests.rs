@@ -548,6 +548,33 @@ proptest! {
     }
 
     #[test]
+    fn the_sweep_alone_touches_exactly_when_the_certificate_collides_at_its_first_contact(
+        boxes in prop::collection::vec(arb_box(), 0..6),
+        samples in prop::collection::vec(arb_point(), 1..6),
+        radius in 0.0..1.5_f64,
+        grown in 0.0..0.2_f64,
+    ) {
+        let world = ObstacleWorld::from_boxes(&boxes).unwrap();
+        let touches = world.sweep_touches(&samples, radius).unwrap();
+        let certificate = world.certify(&samples, radius).unwrap();
+        // Touching is a collision, at this radius and at any larger one.
+        if touches {
+            prop_assert!(!certificate.is_clear());
+            prop_assert!(!world.certify(&samples, radius + grown).unwrap().is_clear());
+        }
+        // A clear certificate had no contact; a collision the sweep misses is one only the
+        // distance check found, within rounding of the touching distance.
+        match certificate {
+            Certificate::Clear { .. } => prop_assert!(!touches),
+            Certificate::Collision { point, .. } if !touches => {
+                let d = brute_distance(&boxes, &point);
+                prop_assert!((d - radius).abs() <= 1e-6, "{d} vs {radius}");
+            }
+            Certificate::Collision { .. } => {}
+        }
+    }
+
+    #[test]
     fn segment_box_distance_matches_golden_section_and_dense_sampling(
         b in arb_box(),
         a in arb_point(),

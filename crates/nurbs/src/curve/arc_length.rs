@@ -198,6 +198,33 @@ impl NurbsCurve {
     /// [`NurbsError::TooFewSamples`] for `n < 2`, [`NurbsError::TooManySamples`] above
     /// [`MAX_ARC_LENGTH_SAMPLES`] (refused before allocating).
     pub fn parameters_by_arc_length(&self, n: usize) -> Result<Vec<f64>> {
+        Ok(self.arc_length_parameters(n)?.collect())
+    }
+
+    /// The parameters of [`parameters_by_arc_length`](Self::parameters_by_arc_length), one at a
+    /// time and in order, without collecting them: a caller that stops early (at the first
+    /// sample that fails a test) pays only for the samples it took. Each parameter is exactly
+    /// the one the collected vector holds.
+    ///
+    /// # Errors
+    /// As [`parameters_by_arc_length`](Self::parameters_by_arc_length).
+    ///
+    /// # Example
+    /// ```
+    /// use dastar_nurbs::NurbsCurve;
+    /// use nalgebra::Point3;
+    ///
+    /// let curve = NurbsCurve::new(
+    ///     2,
+    ///     vec![Point3::origin(), Point3::new(1.0, 2.0, 0.0), Point3::new(3.0, 0.0, 1.0)],
+    ///     vec![1.0, 2.0, 1.0],
+    ///     vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0],
+    /// )?;
+    /// let first: Vec<f64> = curve.arc_length_parameters(50)?.take(10).collect();
+    /// assert_eq!(first, curve.parameters_by_arc_length(50)?[..10]);
+    /// # Ok::<(), dastar_nurbs::NurbsError>(())
+    /// ```
+    pub fn arc_length_parameters(&self, n: usize) -> Result<ArcLengthParameters<'_>> {
         if n < 2 {
             return Err(NurbsError::TooFewSamples { count: n });
         }
@@ -207,19 +234,13 @@ impl NurbsCurve {
                 max: MAX_ARC_LENGTH_SAMPLES,
             });
         }
-        let total = self.arc_length();
-        let (min, max) = self.domain();
-        let mut params = Vec::with_capacity(n);
-        params.push(min);
-        // The lengths increase, so each inversion starts from the last point whose length it
-        // knows: a short quadrature and a close first guess instead of a search from the
-        // panel's start.
-        let mut known = None;
-        for k in 1..n - 1 {
-            params.push(self.invert_after(total * k as f64 / (n - 1) as f64, &mut known));
-        }
-        params.push(max);
-        Ok(params)
+        Ok(ArcLengthParameters {
+            curve: self,
+            total: self.arc_length(),
+            count: n,
+            next: 0,
+            known: None,
+        })
     }
 
     /// `n ≥ 2` points evenly spaced in arc length along the curve, the first and last being the
@@ -249,6 +270,55 @@ struct KnownPoint {
     s: f64,
     speed: f64,
 }
+
+/// The parameters of `count` points evenly spaced in arc length, in order (see
+/// [`NurbsCurve::arc_length_parameters`]).
+#[derive(Debug, Clone)]
+pub struct ArcLengthParameters<'a> {
+    curve: &'a NurbsCurve,
+    total: f64,
+    count: usize,
+    next: usize,
+    /// The lengths increase, so each inversion starts from the last point whose length it
+    /// knows: a short quadrature and a close first guess instead of a search from the panel's
+    /// start.
+    known: Option<KnownPoint>,
+}
+
+impl ArcLengthParameters<'_> {
+    /// The curve's length, which sets the spacing `length / (count − 1)`.
+    pub fn total_length(&self) -> f64 {
+        self.total
+    }
+}
+
+impl Iterator for ArcLengthParameters<'_> {
+    type Item = f64;
+
+    fn next(&mut self) -> Option<f64> {
+        let k = self.next;
+        if k >= self.count {
+            return None;
+        }
+        self.next += 1;
+        let (min, max) = self.curve.domain();
+        Some(if k == 0 {
+            min
+        } else if k + 1 == self.count {
+            max
+        } else {
+            let s = self.total * k as f64 / (self.count - 1) as f64;
+            self.curve.invert_after(s, &mut self.known)
+        })
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = self.count - self.next;
+        (left, Some(left))
+    }
+}
+
+impl ExactSizeIterator for ArcLengthParameters<'_> {}
 
 impl NurbsCurve {
     /// The parameter at arc length `s ∈ [0, total]`, starting from `known`, the last point whose
