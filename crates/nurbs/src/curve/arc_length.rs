@@ -1,9 +1,15 @@
 //! Arc length of a [`NurbsCurve`]: adaptive Gauss–Legendre quadrature per knot span, a cached
 //! table of panels, its inverse (the parameter at a given length) and sampling evenly in length.
+//!
+//! The integrand `|C'(u)|` is evaluated from each span's homogeneous Bézier control points by
+//! de Casteljau's algorithm, converted once with the table: no divisions but one per point,
+//! where the basis-function recurrence has one per basis function and level. Sampling a long
+//! curve evenly in length is almost all integrand evaluations.
 
 use nalgebra::Point3;
 
-use crate::{NurbsCurve, NurbsError, Result};
+use crate::knots::MAX_DEGREE;
+use crate::{NurbsCurve, NurbsError, Result, curvature_bound};
 
 /// The relative tolerance of [`NurbsCurve::arc_length`] and friends: each adaptive
 /// Gauss–Legendre panel is accepted when refining it changes it by less than this fraction,
@@ -19,11 +25,78 @@ pub const MAX_ARC_LENGTH_SAMPLES: usize = 1 << 26;
 /// of any parameter that matters, and it bounds the work at a cusp.
 const MAX_QUADRATURE_DEPTH: u32 = 40;
 
-impl NurbsCurve {
-    /// Speed `|C'(u)|` in a known span: the arc-length integrand.
+/// The homogeneous Bézier control points `(w x, w y, w z, w)` of every knot span, for the
+/// arc-length integrand.
+#[derive(Debug, Clone)]
+struct SpeedPieces {
+    degree: usize,
+    /// `degree + 1` points per span, spans `degree ..= n` in order (zeros for an empty span,
+    /// which no panel lies in).
+    points: Vec<[f64; 4]>,
+    /// The first knot of each span.
+    origin: Vec<f64>,
+    /// `1 / (knot width)` of each span (0 for an empty span).
+    inv_width: Vec<f64>,
+}
+
+impl SpeedPieces {
+    fn new(curve: &NurbsCurve) -> Self {
+        let p = curve.degree;
+        let n = curve.control_points.len() - 1;
+        let spans = n + 1 - p;
+        let mut points = Vec::with_capacity(spans * (p + 1));
+        let mut origin = Vec::with_capacity(spans);
+        let mut inv_width = Vec::with_capacity(spans);
+        for span in p..=n {
+            let (a, b) = (curve.knots[span], curve.knots[span + 1]);
+            origin.push(a);
+            if a < b {
+                let piece = curvature_bound::bezier_piece(
+                    &curve.homogeneous,
+                    &curve.knots,
+                    p,
+                    span,
+                    (a, b),
+                );
+                points.extend_from_slice(&piece[..=p]);
+                inv_width.push(1.0 / (b - a));
+            } else {
+                points.extend(std::iter::repeat_n([0.0; 4], p + 1));
+                inv_width.push(0.0);
+            }
+        }
+        Self {
+            degree: p,
+            points,
+            origin,
+            inv_width,
+        }
+    }
+
+    /// Speed `|C'(u)|` in a known non-empty span: the arc-length integrand. De Casteljau's
+    /// algorithm down to the last two points `D₀`, `D₁` of the homogeneous curve `H = (A, w)` at
+    /// `t`, so `H = (1 − t) D₀ + t D₁` and `H' = p (D₁ − D₀) / width`, and
+    /// `C' = (A' w − A w') / w²`.
     #[inline]
-    fn speed_in_span(&self, span: usize, u: f64) -> f64 {
-        self.derivatives_in_span(span, u, 1)[1].norm()
+    fn speed(&self, span: usize, u: f64) -> f64 {
+        let p = self.degree;
+        let k = span - p;
+        let inv_width = self.inv_width[k];
+        let t = (u - self.origin[k]) * inv_width;
+        let scale = p as f64 * inv_width;
+        let q = &self.points[k * (p + 1)..=k * (p + 1) + p];
+        // The default cubic at a fixed size, so the recurrence unrolls.
+        if let Ok(d) = <[[f64; 4]; 4]>::try_from(q) {
+            return fixed_speed(d, t, scale);
+        }
+        let mut d = [[0.0; 4]; MAX_DEGREE + 1];
+        d[..=p].copy_from_slice(q);
+        for r in 1..p {
+            for j in 0..=p - r {
+                d[j] = lerp(d[j], d[j + 1], t);
+            }
+        }
+        last_two_speed(d[0], d[1], t, scale)
     }
 
     /// 7-point Gauss–Legendre rule for `∫_a^b |C'|` inside one knot span (exact for polynomials
@@ -53,11 +126,43 @@ impl NurbsCurve {
         let sum: f64 = NODES
             .iter()
             .zip(WEIGHTS)
-            .map(|(&x, w)| w * self.speed_in_span(span, centre + half * x))
+            .map(|(&x, w)| w * self.speed(span, centre + half * x))
             .sum();
         half * sum
     }
+}
 
+/// `|C'|` at `t` from the `N` homogeneous Bézier points `d` of one span, `scale` being
+/// `degree / width`: de Casteljau's algorithm down to the last two points.
+#[inline]
+fn fixed_speed<const N: usize>(mut d: [[f64; 4]; N], t: f64, scale: f64) -> f64 {
+    for r in 1..N - 1 {
+        for j in 0..N - r {
+            d[j] = lerp(d[j], d[j + 1], t);
+        }
+    }
+    last_two_speed(d[0], d[1], t, scale)
+}
+
+/// `|C'|` from the last two de Casteljau points `D₀`, `D₁` of the homogeneous curve
+/// `H = (A, w)`: `H = D₀ + t (D₁ − D₀)`, `H' = scale · (D₁ − D₀)`, `C' = (A' w − A w') / w²`.
+#[inline]
+fn last_two_speed(d0: [f64; 4], d1: [f64; 4], t: f64, scale: f64) -> f64 {
+    let h = lerp(d0, d1, t);
+    let dh: [f64; 4] = std::array::from_fn(|c| scale * (d1[c] - d0[c]));
+    let (w, dw) = (h[3], dh[3]);
+    let x = dh[0] * w - h[0] * dw;
+    let y = dh[1] * w - h[1] * dw;
+    let z = dh[2] * w - h[2] * dw;
+    (x * x + y * y + z * z).sqrt() / (w * w)
+}
+
+#[inline]
+fn lerp(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
+    std::array::from_fn(|c| a[c] + t * (b[c] - a[c]))
+}
+
+impl NurbsCurve {
     /// Adaptive bisection of `[a, b]` (one knot span, where `|C'|` is smooth): a panel whose two
     /// halves agree with it to [`ARC_LENGTH_TOLERANCE`] relative is accepted, and its halves
     /// are pushed as `(a, b, length)`. Because `|C'| ≥ 0`, local relative errors add up to the
@@ -68,7 +173,7 @@ impl NurbsCurve {
     /// agreement never comes and the bisection would otherwise run to the depth limit in every
     /// branch.
     fn collect_panels(
-        &self,
+        pieces: &SpeedPieces,
         span: usize,
         (a, b): (f64, f64),
         whole: f64,
@@ -77,8 +182,8 @@ impl NurbsCurve {
         out: &mut Vec<(f64, f64, f64)>,
     ) {
         let mid = 0.5 * (a + b);
-        let left = self.gauss_legendre(span, a, mid);
-        let right = self.gauss_legendre(span, mid, b);
+        let left = pieces.gauss_legendre(span, a, mid);
+        let right = pieces.gauss_legendre(span, mid, b);
         let halves = left + right;
         if (halves - whole).abs() <= ARC_LENGTH_TOLERANCE * halves + floor_m
             || depth >= MAX_QUADRATURE_DEPTH
@@ -86,8 +191,8 @@ impl NurbsCurve {
             out.push((a, mid, left));
             out.push((mid, b, right));
         } else {
-            self.collect_panels(span, (a, mid), left, depth + 1, floor_m, out);
-            self.collect_panels(span, (mid, b), right, depth + 1, floor_m, out);
+            Self::collect_panels(pieces, span, (a, mid), left, depth + 1, floor_m, out);
+            Self::collect_panels(pieces, span, (mid, b), right, depth + 1, floor_m, out);
         }
     }
 
@@ -95,6 +200,7 @@ impl NurbsCurve {
     fn table(&self) -> &ArcTable {
         self.arc.get_or_init(|| {
             let n = self.control_points.len() - 1;
+            let pieces = SpeedPieces::new(self);
             let mut panels = Vec::new();
             let mut scratch = Vec::new();
             let mut total = 0.0;
@@ -110,8 +216,8 @@ impl NurbsCurve {
                     continue;
                 }
                 scratch.clear();
-                let whole = self.gauss_legendre(span, a, b);
-                self.collect_panels(span, (a, b), whole, 0, floor_m, &mut scratch);
+                let whole = pieces.gauss_legendre(span, a, b);
+                Self::collect_panels(&pieces, span, (a, b), whole, 0, floor_m, &mut scratch);
                 for &(a, b, length) in &scratch {
                     panels.push(Panel {
                         span,
@@ -123,7 +229,11 @@ impl NurbsCurve {
                     total += length;
                 }
             }
-            ArcTable { panels, total }
+            ArcTable {
+                panels,
+                total,
+                pieces,
+            }
         })
     }
 
@@ -138,7 +248,10 @@ impl NurbsCurve {
     fn cumulative_length(&self, u: f64) -> f64 {
         let table = self.table();
         let panel = Self::panel_of(table, u);
-        panel.start + self.gauss_legendre(panel.span, panel.a, u.min(panel.b))
+        panel.start
+            + table
+                .pieces
+                .gauss_legendre(panel.span, panel.a, u.min(panel.b))
     }
 
     /// The curve's length in metres: adaptive 7-point Gauss–Legendre over each knot span, to
@@ -369,9 +482,9 @@ impl NurbsCurve {
             u = 0.5 * (lo + hi);
         }
         for _ in 0..100 {
-            let s_u = from_s + self.gauss_legendre(e.span, from_u, u);
+            let s_u = from_s + table.pieces.gauss_legendre(e.span, from_u, u);
             let f = s_u - target;
-            let speed = self.speed_in_span(e.span, u);
+            let speed = table.pieces.speed(e.span, u);
             *known = Some(KnownPoint {
                 panel: k,
                 u,
@@ -411,6 +524,7 @@ impl NurbsCurve {
 pub(super) struct ArcTable {
     panels: Vec<Panel>,
     total: f64,
+    pieces: SpeedPieces,
 }
 
 /// One quadrature panel `[a, b]` inside knot span `span`: its arc length and the length before it.

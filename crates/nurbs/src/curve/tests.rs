@@ -845,3 +845,75 @@ fn arc_length_sampling_agrees_with_single_inversions() {
         }
     }
 }
+
+/// `∫_{u0}^{u1} |C'|` by the composite 3-point Gauss–Legendre rule over every knot span (its
+/// nodes are interior, so a kink at a knot is never evaluated on the wrong side), `|C'|` from
+/// [`NurbsCurve::derivatives`] (the basis-function recurrence, not the arc-length integrand).
+fn composite_length(c: &NurbsCurve, u0: f64, u1: f64) -> f64 {
+    let mut cuts: Vec<f64> = c
+        .knots()
+        .iter()
+        .copied()
+        .filter(|&k| k > u0 && k < u1)
+        .collect();
+    cuts.insert(0, u0);
+    cuts.push(u1);
+    cuts.dedup();
+    let speed = |u: f64| c.derivatives(u, 1).unwrap()[1].norm();
+    let node = (0.6f64).sqrt();
+    cuts.windows(2)
+        .map(|w| {
+            let m = 2000;
+            let h = (w[1] - w[0]) / f64::from(m);
+            (0..m)
+                .map(|j| {
+                    let centre = w[0] + h * (f64::from(j) + 0.5);
+                    let half = 0.5 * h;
+                    half * (5.0 * speed(centre - half * node)
+                        + 8.0 * speed(centre)
+                        + 5.0 * speed(centre + half * node))
+                        / 9.0
+                })
+                .sum::<f64>()
+        })
+        .sum()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn arc_length_agrees_with_a_composite_rule_on_the_basis_derivatives(
+        degree in 1usize..=5,
+        seed_points in prop::collection::vec((-5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64), 6..12),
+        weight_logs in prop::collection::vec(-1.5..1.5f64, 12),
+        gaps in prop::collection::vec(0.0..1.0f64, 12),
+        (a, b) in (0.0..1.0f64, 0.0..1.0f64),
+    ) {
+        // Rational, with uneven and sometimes repeated interior knots.
+        let n = seed_points.len();
+        let points: Vec<Point3<f64>> = seed_points.iter().map(|&(x, y, z)| Point3::new(x, y, z)).collect();
+        let weights: Vec<f64> = weight_logs[..n].iter().map(|l| l.exp()).collect();
+        let mut knots = vec![0.0; degree + 1];
+        let (mut last, mut run) = (0.0, 0);
+        for &g in &gaps[..n - degree - 1] {
+            // A small gap repeats the previous knot, up to multiplicity `degree`.
+            if g < 0.15 && run > 0 && run < degree {
+                run += 1;
+            } else {
+                last += 0.05 + g;
+                run = 1;
+            }
+            knots.push(last);
+        }
+        knots.extend(std::iter::repeat_n(last + 0.05 + gaps[11], degree + 1));
+        let c = NurbsCurve::new(degree, points, weights, knots).unwrap();
+        let (min, max) = c.domain();
+        let (u0, u1) = (min + (max - min) * a.min(b), min + (max - min) * a.max(b));
+        let expected = composite_length(&c, u0, u1);
+        let got = c.arc_length_between(u0, u1).unwrap();
+        prop_assert!((got - expected).abs() <= 1e-8 * (1.0 + c.arc_length()), "{got} vs {expected}");
+        let total = composite_length(&c, min, max);
+        prop_assert!((c.arc_length() - total).abs() <= 1e-8 * (1.0 + total), "{} vs {total}", c.arc_length());
+    }
+}
