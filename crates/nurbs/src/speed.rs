@@ -22,12 +22,14 @@
 //! (Per axis they hold at the grid points; between them the Euclidean norm of the same bound
 //! applies.) To fly a profile, resample it along the path ([`Trajectory::resample_along`]).
 //!
-//! - [`time_optimal`] solves the convex second-order-cone program of Verscheure et al. (2009,
-//!   "Time-optimal path tracking for robots: a convex optimization approach") in the form of
-//!   Lipp & Boyd (2014, "Minimum-time speed optimisation over a fixed path") with clarabel.
+//! - [`time_optimal`] solves the convex program of Verscheure et al. (2009, "Time-optimal path
+//!   tracking for robots: a convex optimization approach") in the form of Lipp & Boyd (2014,
+//!   "Minimum-time speed optimisation over a fixed path"), by a barrier method with tridiagonal
+//!   Newton systems, and as a second-order-cone program with clarabel where that fails.
 //! - [`trapezoidal`] is the classic curvature-limited forward/backward pass, kept feasible for
 //!   the same constraints, so it is an upper bound on the optimum's duration.
 
+mod barrier;
 mod grid;
 mod limits;
 mod path;

@@ -7,6 +7,7 @@ use clarabel::solver::{
 };
 use nalgebra::Vector3;
 
+use super::barrier;
 use super::grid::Grid;
 use super::trapezoid::trapezoid_speeds;
 use super::{ArcLengthPath, LimitNorm, SpeedLimits, Trajectory};
@@ -14,8 +15,14 @@ use crate::error::{NurbsError, Result};
 
 /// Minimum-time traversal of `path`, at rest at both ends, under `limits`.
 ///
-/// The convex program of Verscheure et al. (2009) and Lipp & Boyd (2014) over `b_k = ṡ²(s_k)`,
-/// solved as a second-order-cone program with clarabel:
+/// The convex program of Verscheure et al. (2009) and Lipp & Boyd (2014) over `b_k = ṡ²(s_k)`:
+/// minimise the duration `Σ 2Δs / (√b_k + √b_{k+1})` under the velocity and interval-end
+/// acceleration limits below. It is solved first over `b` alone by a log-barrier
+/// interior-point method whose Newton systems are tridiagonal (`O(N)` a step; the module
+/// `speed::barrier`), from the [`trapezoidal`] profile scaled into the interior, to a
+/// duality-gap bound of `1e-7` of the duration; its iterates stay strictly inside the limits.
+/// Should it decline or not converge, clarabel solves the same program as a second-order-cone
+/// program:
 ///
 /// ```text
 /// minimise    Σ_k 2 Δs d_k                       (= Σ 2Δs / (√b_k + √b_{k+1}) at the optimum)
@@ -35,7 +42,7 @@ use crate::error::{NurbsError, Result};
 /// limit is 1; the path data (`Δs`, curvature) are scaled by the same length, which balances
 /// them for ordinary paths (a near-corner's curvature stays large).
 ///
-/// clarabel runs with duality-gap and feasibility tolerances of `1e-6` (a duration needs no
+/// clarabel, when it runs, does so with duality-gap and feasibility tolerances of `1e-6` (a duration needs no
 /// more), without its equilibration (the units above already balance the data, and it costs
 /// iterations here) and without iterative refinement; should that attempt not reach `Solved`
 /// or `AlmostSolved`, it solves again with clarabel's defaults. The solution is then made to
@@ -49,8 +56,8 @@ use crate::error::{NurbsError, Result};
 /// - [`NurbsError::InvalidInput`] for invalid `limits` (see [`SpeedLimits::validate`]), a path
 ///   length that is not finite and positive, a non-finite frame, or an interval whose largest
 ///   curvature is NaN or unbounded (a cusp; the error names the arc lengths).
-/// - [`NurbsError::SolverFailed`] when clarabel reaches neither `Solved` nor `AlmostSolved`
-///   with either settings.
+/// - [`NurbsError::SolverFailed`] when the barrier method fails and clarabel reaches neither
+///   `Solved` nor `AlmostSolved` with either settings.
 ///
 /// # Example
 /// ```
@@ -78,30 +85,48 @@ use crate::error::{NurbsError, Result};
 /// [`trapezoidal`]: crate::trapezoidal
 pub fn time_optimal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<Trajectory> {
     let grid = Grid::new(path, limits)?;
-    let layout = Layout {
-        n_int: grid.intervals(),
-    };
     let units = Units::of(limits);
-    let program = Program::build(&grid, limits, layout, units);
-    let (x, status) = program.solve(layout.n_var())?;
+    let trapezoid = trapezoid_speeds(&grid, limits);
+    let (mut b, status) = if let Some(b) = barrier::solve(&grid, limits, units, &trapezoid) {
+        (b, "the barrier method converged".to_owned())
+    } else {
+        let (b, status) = clarabel_speeds(&grid, limits, units, &clarabel_attempts())?;
+        (b, format!("{status:?}"))
+    };
 
     // Interior-point round-off: into [0, cap] for the velocity, then back within a_max.
-    let mut b = vec![0.0; layout.n_int + 1];
-    for (k, bk) in b.iter_mut().enumerate() {
-        if let Some(j) = layout.b(k) {
-            *bk = (x[j] * units.b).clamp(0.0, grid.b_cap[k]);
-        }
+    for (bk, cap) in b.iter_mut().zip(&grid.b_cap) {
+        *bk = bk.clamp(0.0, *cap);
     }
     grid.enforce_acceleration(&mut b, limits);
-    let trapezoid = trapezoid_speeds(&grid, limits);
     // Also when the solution is not a number: the trapezoid is always feasible.
     let optimum = grid.duration_s(&b);
     if optimum.is_nan() || optimum > grid.duration_s(&trapezoid) {
         b = trapezoid;
     }
     grid.trajectory(&b).ok_or_else(|| NurbsError::SolverFailed {
-        status: format!("{status:?}, but with zero speed over a whole interval"),
+        status: format!("{status}, but with zero speed over a whole interval"),
     })
+}
+
+/// The squared speeds `b_k` in m²/s² (ends 0, not yet clamped to the limits) of clarabel's
+/// solution of the second-order-cone program, and its status: the first of `attempts` that
+/// reaches `Solved` or `AlmostSolved`.
+pub(super) fn clarabel_speeds(
+    grid: &Grid,
+    limits: &SpeedLimits,
+    units: Units,
+    attempts: &[DefaultSettings<f64>],
+) -> Result<(Vec<f64>, SolverStatus)> {
+    let layout = Layout {
+        n_int: grid.intervals(),
+    };
+    let program = Program::build(grid, limits, layout, units);
+    let (x, status) = program.solve(layout.n_var(), attempts)?;
+    let b = (0..=layout.n_int)
+        .map(|k| layout.b(k).map_or(0.0, |j| x[j] * units.b))
+        .collect();
+    Ok((b, status))
 }
 
 /// The units [`time_optimal`]'s program is stated in: speeds in `v_max` and accelerations in
@@ -109,9 +134,9 @@ pub fn time_optimal<P: ArcLengthPath>(path: &P, limits: &SpeedLimits) -> Result<
 #[derive(Clone, Copy)]
 pub(super) struct Units {
     /// `v_max²`: the program's `b` times this is `ṡ²` in m²/s².
-    b: f64,
+    pub(super) b: f64,
     /// `Λ` in metres.
-    length_m: f64,
+    pub(super) length_m: f64,
 }
 
 impl Units {
@@ -172,7 +197,7 @@ pub(super) struct Program {
 /// Over 1080 solves (those paths, 3 to 400 samples, both norms, `v_max` 0.1–20 m/s, `a_max`
 /// 0.1–10 m/s²) every one reached `Solved`, with durations within a relative `1.4e-6` of the
 /// same program with 4-row acceleration cones, stated in metres, under clarabel's defaults.
-fn fast_settings() -> DefaultSettings<f64> {
+pub(super) fn fast_settings() -> DefaultSettings<f64> {
     DefaultSettings {
         verbose: false,
         tol_gap_abs: 1e-6,
@@ -182,6 +207,15 @@ fn fast_settings() -> DefaultSettings<f64> {
         iterative_refinement_enable: false,
         ..DefaultSettings::default()
     }
+}
+
+/// The attempts [`time_optimal`] gives clarabel: [`fast_settings`], then clarabel's defaults.
+fn clarabel_attempts() -> [DefaultSettings<f64>; 2] {
+    let robust = DefaultSettings {
+        verbose: false,
+        ..DefaultSettings::default()
+    };
+    [fast_settings(), robust]
 }
 
 impl Program {
@@ -223,23 +257,29 @@ impl Program {
         program
     }
 
-    /// Solves with [`fast_settings`], then with clarabel's defaults if that fails; returns `x`
-    /// and the status.
-    fn solve(self, n_var: usize) -> Result<(Vec<f64>, SolverStatus)> {
+    /// Solves with each of `attempts` in turn until one reaches `Solved` or `AlmostSolved`;
+    /// returns `x` and the status.
+    fn solve(
+        self,
+        n_var: usize,
+        attempts: &[DefaultSettings<f64>],
+    ) -> Result<(Vec<f64>, SolverStatus)> {
         let a_mat =
             CscMatrix::new_from_triplets(self.rhs.len(), n_var, self.rows, self.cols, self.vals);
         let p_mat = CscMatrix::zeros((n_var, n_var));
-        let robust = DefaultSettings {
-            verbose: false,
-            ..DefaultSettings::default()
-        };
         let mut status = SolverStatus::Unsolved;
-        for settings in [fast_settings(), robust] {
-            let mut solver =
-                DefaultSolver::new(&p_mat, &self.q, &a_mat, &self.rhs, &self.cones, settings)
-                    .map_err(|e| NurbsError::SolverFailed {
-                        status: format!("setup failed: {e}"),
-                    })?;
+        for settings in attempts {
+            let mut solver = DefaultSolver::new(
+                &p_mat,
+                &self.q,
+                &a_mat,
+                &self.rhs,
+                &self.cones,
+                settings.clone(),
+            )
+            .map_err(|e| NurbsError::SolverFailed {
+                status: format!("setup failed: {e}"),
+            })?;
             solver.solve();
             status = solver.solution.status;
             if matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
