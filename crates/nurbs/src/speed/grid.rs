@@ -3,6 +3,7 @@
 
 use nalgebra::{Point3, Vector3};
 
+use super::path::grid_lengths;
 use super::{ArcLengthPath, LimitNorm, SpeedLimits, Trajectory};
 use crate::error::{NurbsError, Result};
 
@@ -41,9 +42,16 @@ impl Grid {
             b_cap: Vec::with_capacity(n),
         };
         let v2 = limits.v_max_mps * limits.v_max_mps;
-        for k in 0..n {
-            let s = if k + 1 == n { length } else { k as f64 * ds };
-            let (p, d1, d2) = path.frame_at(s);
+        let s = grid_lengths(length, n);
+        let mut frames = Vec::with_capacity(n);
+        let mut interval = Vec::with_capacity(n - 1);
+        path.sample_grid(n, &mut frames, &mut interval);
+        debug_assert!(
+            frames.len() == n && interval.len() == n - 1,
+            "one frame per point"
+        );
+        for (k, &(p, d1, d2)) in frames.iter().enumerate() {
+            let s = s(k);
             if !(p.coords.iter().chain(d1.iter()).chain(d2.iter())).all(|x| x.is_finite()) {
                 return Err(NurbsError::InvalidInput {
                     name: "path",
@@ -62,12 +70,12 @@ impl Grid {
             grid.d1.push(d1);
             grid.d2.push(d2);
         }
-        grid.include_interval_curvature(path)?;
+        grid.include_interval_curvature(&interval)?;
         Ok(grid)
     }
 
     /// Raises each grid point's curvature vector to the largest curvature found on the curve
-    /// over its two neighbouring intervals ([`ArcLengthPath::max_curvature_over`]), where
+    /// over its two neighbouring intervals (`interval`, from [`ArcLengthPath::sample_grid`]), where
     /// that is larger, keeping its direction (so it bounds the point value in every norm);
     /// where the point curvature vanishes it points perpendicular to the tangent, along the
     /// turn over the window (or any perpendicular).
@@ -84,11 +92,9 @@ impl Grid {
     /// # Errors
     /// [`NurbsError::InvalidInput`] naming `path` when an interval's curvature is NaN or
     /// infinite (a cusp).
-    fn include_interval_curvature<P: ArcLengthPath>(&mut self, path: &P) -> Result<()> {
+    fn include_interval_curvature(&mut self, interval: &[f64]) -> Result<()> {
         let n = self.s.len();
-        let mut interval = Vec::with_capacity(n - 1);
-        for k in 0..n - 1 {
-            let kappa = path.max_curvature_over(self.s[k], self.s[k + 1]);
+        for (k, &kappa) in interval.iter().enumerate() {
             if kappa.is_nan() {
                 return Err(NurbsError::InvalidInput {
                     name: "path",
@@ -111,7 +117,6 @@ impl Grid {
                     ),
                 });
             }
-            interval.push(kappa);
         }
         let raised: Vec<Vector3<f64>> = (0..n)
             .map(|k| {

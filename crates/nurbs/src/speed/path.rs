@@ -5,12 +5,14 @@ use nalgebra::{Point3, Vector3};
 
 /// A geometric path parameterised by arc length `s ∈ [0, length]`.
 ///
-/// [`time_optimal`] and [`trapezoidal`] only ever call [`frame_at`](Self::frame_at) at
-/// [`SpeedLimits::samples`] evenly spaced values of `s`, `0` and `length` included.
+/// [`time_optimal`] and [`trapezoidal`] sample a path through
+/// [`sample_grid`](Self::sample_grid), at [`SpeedLimits::samples`] (or more, see
+/// [`SpeedLimits::max_spacing_m`]) evenly spaced values of `s`, `0` and `length` included.
 ///
 /// [`time_optimal`]: crate::time_optimal
 /// [`trapezoidal`]: crate::trapezoidal
 /// [`SpeedLimits::samples`]: crate::SpeedLimits::samples
+/// [`SpeedLimits::max_spacing_m`]: crate::SpeedLimits::max_spacing_m
 pub trait ArcLengthPath {
     /// Total arc length in metres; must be finite and positive.
     fn length(&self) -> f64;
@@ -29,23 +31,58 @@ pub trait ArcLengthPath {
     /// [`NurbsCurve`](crate::NurbsCurve) bounds its curvature, knot span by knot span) should
     /// say so here.
     fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
-        let kappa = |s: f64| self.frame_at(s).2.norm();
-        let n = INTERVAL_SAMPLES;
-        let h = (s1 - s0) / n as f64;
-        let at = |j: usize| if j == n { s1 } else { s0 + h * j as f64 };
-        let (mut best, mut best_j) = (f64::NEG_INFINITY, 0);
-        for j in 0..=n {
-            let k = kappa(at(j));
-            if k.is_nan() {
-                return k;
-            }
-            if k > best {
-                (best, best_j) = (k, j);
-            }
-        }
-        let (lo, hi) = (at(best_j.saturating_sub(1)), at((best_j + 1).min(n)));
-        best.max(golden_max(kappa, lo, hi))
+        default_max_curvature_over(self, s0, s1)
     }
+
+    /// The frames ([`frame_at`](Self::frame_at)) at the `n ≥ 2` evenly spaced arc lengths
+    /// `s_k = k·length/(n − 1)` (the last exactly `length`) and the largest curvature
+    /// ([`max_curvature_over`](Self::max_curvature_over)) on each of the `n − 1` intervals
+    /// between them, appended to `frames` and `curvatures`: what both speed profiles sample.
+    ///
+    /// The provided method calls those two methods; a path that can share work between
+    /// neighbouring points should say so here (a [`NurbsCurve`](crate::NurbsCurve) inverts
+    /// each arc length once, starting from the one before).
+    fn sample_grid(
+        &self,
+        n: usize,
+        frames: &mut Vec<(Point3<f64>, Vector3<f64>, Vector3<f64>)>,
+        curvatures: &mut Vec<f64>,
+    ) {
+        let s = grid_lengths(self.length(), n);
+        frames.extend((0..n).map(|k| self.frame_at(s(k))));
+        curvatures
+            .extend((0..n.saturating_sub(1)).map(|k| self.max_curvature_over(s(k), s(k + 1))));
+    }
+}
+
+/// Position, unit tangent and `d²p/ds²` at one arc length ([`ArcLengthPath::frame_at`]).
+type Frame = (Point3<f64>, Vector3<f64>, Vector3<f64>);
+
+/// The arc length of grid point `k` of `n` on a path of `length`: `k·length/(n − 1)`, and
+/// exactly `length` for the last.
+pub(super) fn grid_lengths(length: f64, n: usize) -> impl Fn(usize) -> f64 {
+    let ds = length / (n.max(2) - 1) as f64;
+    move |k| if k + 1 >= n { length } else { k as f64 * ds }
+}
+
+/// [`ArcLengthPath::max_curvature_over`]'s provided search.
+fn default_max_curvature_over<P: ArcLengthPath + ?Sized>(path: &P, s0: f64, s1: f64) -> f64 {
+    let kappa = |s: f64| path.frame_at(s).2.norm();
+    let n = INTERVAL_SAMPLES;
+    let h = (s1 - s0) / n as f64;
+    let at = |j: usize| if j == n { s1 } else { s0 + h * j as f64 };
+    let (mut best, mut best_j) = (f64::NEG_INFINITY, 0);
+    for j in 0..=n {
+        let k = kappa(at(j));
+        if k.is_nan() {
+            return k;
+        }
+        if k > best {
+            (best, best_j) = (k, j);
+        }
+    }
+    let (lo, hi) = (at(best_j.saturating_sub(1)), at((best_j + 1).min(n)));
+    best.max(golden_max(kappa, lo, hi))
 }
 
 /// Samples per interval in the provided [`ArcLengthPath::max_curvature_over`].
@@ -102,6 +139,15 @@ impl<P: ArcLengthPath + ?Sized> ArcLengthPath for &P {
     fn max_curvature_over(&self, s0: f64, s1: f64) -> f64 {
         (**self).max_curvature_over(s0, s1)
     }
+
+    fn sample_grid(
+        &self,
+        n: usize,
+        frames: &mut Vec<(Point3<f64>, Vector3<f64>, Vector3<f64>)>,
+        curvatures: &mut Vec<f64>,
+    ) {
+        (**self).sample_grid(n, frames, curvatures);
+    }
 }
 
 /// A NURBS curve as a path in arc length, for [`time_optimal`] and [`trapezoidal`].
@@ -119,21 +165,8 @@ impl ArcLengthPath for crate::NurbsCurve {
     }
 
     fn frame_at(&self, s: f64) -> (Point3<f64>, Vector3<f64>, Vector3<f64>) {
-        let nan = Vector3::repeat(f64::NAN);
         let s = s.clamp(0.0, self.arc_length());
-        let Ok(u) = self.parameter_at_length(s) else {
-            return (Point3::from(nan), nan, nan);
-        };
-        let Ok([c, d1, d2]) = self.derivatives(u, 2) else {
-            return (Point3::from(nan), nan, nan);
-        };
-        let speed = d1.norm();
-        if !(speed > 0.0 && speed.is_finite()) {
-            return (Point3::from(c), nan, nan);
-        }
-        let tangent = d1 / speed;
-        let normal_part = d2 - tangent * d2.dot(&tangent);
-        (Point3::from(c), tangent, normal_part / (speed * speed))
+        frame_at_parameter(self, self.parameter_at_length(s).unwrap_or(f64::NAN))
     }
 
     /// An upper bound on the curvature between the two arc lengths, certified knot span by knot
@@ -148,6 +181,44 @@ impl ArcLengthPath for crate::NurbsCurve {
         };
         crate::NurbsCurve::max_curvature_between(self, u0, u1).map_or(f64::NAN, |(kappa, _)| kappa)
     }
+
+    /// The parameters of all grid points at once
+    /// ([`NurbsCurve::parameters_by_arc_length`](crate::NurbsCurve::parameters_by_arc_length),
+    /// each inversion starting from the last), then the frames and certified interval
+    /// curvatures there: one inversion per point instead of three.
+    fn sample_grid(
+        &self,
+        n: usize,
+        frames: &mut Vec<(Point3<f64>, Vector3<f64>, Vector3<f64>)>,
+        curvatures: &mut Vec<f64>,
+    ) {
+        let Ok(params) = self.parameters_by_arc_length(n) else {
+            let nan = Vector3::repeat(f64::NAN);
+            frames.extend((0..n).map(|_| (Point3::from(nan), nan, nan)));
+            curvatures.extend((1..n).map(|_| f64::NAN));
+            return;
+        };
+        frames.extend(params.iter().map(|&u| frame_at_parameter(self, u)));
+        curvatures.extend(params.windows(2).map(|w| {
+            crate::NurbsCurve::max_curvature_between(self, w[0], w[1])
+                .map_or(f64::NAN, |(kappa, _)| kappa)
+        }));
+    }
+}
+
+/// [`ArcLengthPath::frame_at`] of a NURBS curve at parameter `u` (NaN for a NaN `u`).
+fn frame_at_parameter(curve: &crate::NurbsCurve, u: f64) -> Frame {
+    let nan = Vector3::repeat(f64::NAN);
+    let Ok([c, d1, d2]) = curve.derivatives(u, 2) else {
+        return (Point3::from(nan), nan, nan);
+    };
+    let speed = d1.norm();
+    if !(speed > 0.0 && speed.is_finite()) {
+        return (Point3::from(c), nan, nan);
+    }
+    let tangent = d1 / speed;
+    let normal_part = d2 - tangent * d2.dot(&tangent);
+    (Point3::from(c), tangent, normal_part / (speed * speed))
 }
 
 #[cfg(test)]
