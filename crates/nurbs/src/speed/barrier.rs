@@ -376,7 +376,8 @@ pub(super) fn solve(
         .map(|x| START_SCALE * x / units.b)
         .collect();
     let mut trial = b.clone();
-    let mut derivatives = Derivatives::zeroed(n);
+    // The derivatives at `b` and at the trial point: an accepted trial's are the next step's.
+    let (mut derivatives, mut at_trial) = (Derivatives::zeroed(n), Derivatives::zeroed(n));
     let (mut pivots, mut step) = (vec![0.0; n], vec![0.0; n]);
     let m = chain.barrier_terms() as f64;
 
@@ -384,8 +385,8 @@ pub(super) fn solve(
     let mut t = m / duration;
     let mut steps = 0;
     loop {
+        let (mut duration, mut value) = chain.evaluate(&b, t, Some(&mut derivatives))?;
         for _ in 0..CENTERING_STEPS {
-            let (duration, value) = chain.evaluate(&b, t, Some(&mut derivatives))?;
             newton_step(&derivatives, &mut pivots, &mut step)?;
             let slope: f64 = (1..n - 1).map(|k| derivatives.grad[k] * step[k]).sum();
             steps += 1;
@@ -404,9 +405,10 @@ pub(super) fn solve(
                 for k in 1..n - 1 {
                     trial[k] = b[k] + alpha * step[k];
                 }
-                if let Some((_, next)) = chain.evaluate(&trial, t, None)
+                if let Some((next_duration, next)) = chain.evaluate(&trial, t, Some(&mut at_trial))
                     && next <= value + 0.25 * alpha * slope
                 {
+                    (duration, value) = (next_duration, next);
                     moved = true;
                     break;
                 }
@@ -418,11 +420,11 @@ pub(super) fn solve(
                 break;
             }
             std::mem::swap(&mut b, &mut trial);
+            std::mem::swap(&mut derivatives, &mut at_trial);
         }
         if steps > TOTAL_STEPS {
             return None;
         }
-        let (duration, _) = chain.evaluate(&b, t, None)?;
         if m / t <= GAP * duration {
             break;
         }
