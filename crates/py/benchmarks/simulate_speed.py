@@ -17,7 +17,8 @@ resampled along it, its waypoints and metric samples), so after the warm-up ever
 flies a curve already seen, as a study of one plan in several winds does. The parts are also
 timed on their own (``--parts``), so where the time goes is visible: the call alone (simulation
 + metrics, returning the Flight), then ``metrics``, ``states`` and ``t``, and the first flight of
-a curve (this plan's and another's flown in turn, so each call solves and resamples afresh).
+a curve (this plan's and another's flown in turn, so each call solves and resamples afresh),
+and ``time_optimal(curve)`` alone, the profile such a first flight solves.
 Not part of the test suite.
 
 Run from the repository root after ``make python``::
@@ -71,10 +72,12 @@ def case(curve: Any, other: Any, settings: dict[str, Any], label: str, repeat: i
         states = best_of(repeat, lambda: flight.states)
         times = best_of(repeat, lambda: flight.t)
         turns = best_of(repeat, lambda: (ds.simulate(curve, **settings), ds.simulate(other, **settings)))
+        both = duration + float(ds.simulate(other, **settings).t[-1])
         print(
             f"|  parts: simulate() {call * 1e3:.1f} ms, .metrics {metrics * 1e3:.3f} ms, "
             f".states {states * 1e3:.3f} ms, .t {times * 1e3:.3f} ms, "
-            f"two curves in turn {turns * 1e3:.1f} ms for both | | | | | |"
+            f"two curves in turn {turns * 1e3:.1f} ms for both (first flights, "
+            f"{both / turns:,.0f}× real time) | | | | | |"
         )
 
 
@@ -91,7 +94,12 @@ def main() -> None:
     curve = ds.plan_path(scene, (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)).curve
     # Another plan, so flights can alternate between two curves (a first flight each time).
     other = ds.plan_path(ds.Scene.random_urban(obstacles=10, seed=1), (2.5, 2.5, 1.5), (57.5, 47.5, 1.5)).curve
-    print(f"paper scene, seed 0: DA* curve of {curve.length():.1f} m\n")
+    print(f"paper scene, seed 0: DA* curve of {curve.length():.1f} m")
+    if args.parts:
+        # The profile a first flight of the trajectory follower solves, on its own.
+        profile = best_of(args.repeat, lambda: ds.time_optimal(curve))
+        print(f"time_optimal(curve) alone: {profile * 1e3:.2f} ms")
+    print()
     print(f"| follower | wind | log | flight (s) | {'CPU' if args.cpu else 'wall'} (ms) | × real time |")
     print("|---|---|---|---:|---:|---:|")
     for follower in ("triplet", "trajectory"):

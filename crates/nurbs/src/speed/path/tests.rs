@@ -141,3 +141,42 @@ fn smoothed_waypoints_time_parameterise() {
     assert_relative_eq!(traj.position[traj.len() - 1], points[3], epsilon = 1e-6);
     assert!(traj.velocity[0].norm() < 1e-6 && traj.velocity[traj.len() - 1].norm() < 1e-6);
 }
+
+/// A NURBS curve's one-pass grid sampling gives the frames and certified interval curvatures
+/// of `frame_at` and `max_curvature_over` at the same evenly spaced arc lengths.
+#[test]
+fn nurbs_grid_sampling_matches_the_pointwise_methods() {
+    let points = [
+        [0.0, 0.0, 0.0],
+        [4.0, 3.0, 1.0],
+        [9.0, -1.0, 2.0],
+        [12.0, 6.0, 0.5],
+        [18.0, 2.0, 3.0],
+    ];
+    let curve = fuzzed_curve(&points, &[0.0, 0.3, 0.8, 0.2, 0.0], 0.5);
+    let n = 57;
+    let (mut frames, mut curvatures) = (Vec::new(), Vec::new());
+    curve.sample_grid(n, &mut frames, &mut curvatures);
+    assert_eq!((frames.len(), curvatures.len()), (n, n - 1));
+    let length = curve.length();
+    let s = |k: usize| {
+        if k + 1 == n {
+            length
+        } else {
+            k as f64 * length / (n - 1) as f64
+        }
+    };
+    for (k, (p, d1, d2)) in frames.iter().enumerate() {
+        let (q, e1, e2) = curve.frame_at(s(k));
+        assert!((p - q).norm() <= 1e-9, "point {k}");
+        assert!((d1 - e1).norm() <= 1e-9, "tangent {k}");
+        assert!(
+            (d2 - e2).norm() <= 1e-9 * (1.0 + e2.norm()),
+            "curvature vector {k}"
+        );
+    }
+    for (k, kappa) in curvatures.iter().enumerate() {
+        let expected = curve.max_curvature_over(s(k), s(k + 1));
+        assert_relative_eq!(*kappa, expected, max_relative = 1e-9);
+    }
+}
