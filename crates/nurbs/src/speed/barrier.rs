@@ -31,7 +31,7 @@ const GROWTH: f64 = 50.0;
 
 /// Most Newton steps per centring; a centring that has not converged by then goes on with
 /// the next `t` (its point is still strictly feasible).
-const CENTERING_STEPS: usize = 50;
+const CENTRING_STEPS: usize = 50;
 
 /// Most Newton steps in all; beyond this the method gives up (and clarabel takes over).
 const TOTAL_STEPS: usize = 400;
@@ -118,8 +118,8 @@ impl Derivatives {
         self.off.fill(0.0);
     }
 
-    /// Adds `value · c cᵀ` and `gradient · c` for a term of `(b_k, b_{k+1})` with coefficient
-    /// vector `c = (c0, c1)` (a rank-one term).
+    /// Adds `gradient · c` to the gradient and `curvature · c cᵀ` to the Hessian for a term of
+    /// `(b_k, b_{k+1})` with coefficient vector `c = (c0, c1)` (a rank-one term).
     fn add_pair(&mut self, k: usize, c: [f64; 2], gradient: f64, curvature: f64) {
         self.grad[k] += gradient * c[0];
         self.grad[k + 1] += gradient * c[1];
@@ -386,7 +386,7 @@ pub(super) fn solve(
     let mut steps = 0;
     loop {
         let (mut duration, mut value) = chain.evaluate(&b, t, Some(&mut derivatives))?;
-        for _ in 0..CENTERING_STEPS {
+        for _ in 0..CENTRING_STEPS {
             newton_step(&derivatives, &mut pivots, &mut step)?;
             let slope: f64 = (1..n - 1).map(|k| derivatives.grad[k] * step[k]).sum();
             steps += 1;
