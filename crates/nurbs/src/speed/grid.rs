@@ -75,8 +75,8 @@ impl Grid {
     }
 
     /// Raises each grid point's curvature vector to the largest curvature found on the curve
-    /// over its two neighbouring intervals (`interval`, from [`ArcLengthPath::sample_grid`]), where
-    /// that is larger, keeping its direction (so it bounds the point value in every norm);
+    /// over its two neighbouring intervals (`interval`, from [`ArcLengthPath::sample_grid`]),
+    /// where that is larger, keeping its direction (so it bounds the point value in every norm);
     /// where the point curvature vanishes it points perpendicular to the tangent, along the
     /// turn over the window (or any perpendicular).
     ///
