@@ -8,7 +8,7 @@
 use rayon::prelude::*;
 
 use super::super::Result;
-use super::ground::{Corners, GroundPass};
+use super::ground::{GroundPass, RowBuffers};
 use super::{AltitudeRules, BOUNDARY_TOLERANCE, TerrainReport};
 use crate::VoxelGrid;
 
@@ -107,6 +107,58 @@ impl<'a> Levels<'a> {
         Some([ground, bottom, top])
     }
 
+    /// The levels shared by columns `(i, j)` for `i` in `columns` whose ground is known only to
+    /// be within `pad` metres of `[lo, hi]` (each column's lowest and highest ground both lie
+    /// in that reach): the levels if every such ground gives the same (as
+    /// [`Self::column_within`] decides), `None` otherwise.
+    pub(super) fn run_within(
+        &self,
+        columns: std::ops::Range<usize>,
+        j: usize,
+        [lo, hi]: [f64; 2],
+        pad: f64,
+    ) -> Option<[u32; 3]> {
+        // The reach of the level from `z_lo − pad` to `z_hi + pad`, as `column_within` widens it.
+        let d = pad * self.inverse + self.slack;
+        let reach = |z_lo: f64, z_hi: f64, shift: f64| {
+            let x = |z: f64| (z - self.origin[2]) * self.inverse + shift;
+            [x(z_lo) - d, x(z_hi) + d]
+        };
+        let up = |z_lo: f64, z_hi: f64| {
+            let [a, b] = reach(z_lo, z_hi, -BOUNDARY_TOLERANCE);
+            let k = ceil_within(a, self.nz);
+            (b <= f64::from(k) || k == self.nz).then_some(k)
+        };
+        let down = |z_lo: f64, z_hi: f64| {
+            let [a, b] = reach(z_lo, z_hi, BOUNDARY_TOLERANCE);
+            let k = floor_within(a, self.nz);
+            (b < f64::from(k) + 1.0 || k == self.nz).then_some(k)
+        };
+        let ground = up(lo, hi)?;
+        let bottom = match self.rules.min_agl_m {
+            Some(floor) => {
+                // The floor's exemption is per column: the run shares levels only if it is
+                // exempt throughout or nowhere.
+                let exempt = self.exempt(columns.start, j);
+                if self.rules.exempt_xy_m.is_empty() {
+                    up(lo + floor, hi + floor)?.max(ground)
+                } else if columns.clone().any(|i| self.exempt(i, j) != exempt) {
+                    return None;
+                } else if exempt {
+                    ground
+                } else {
+                    up(lo + floor, hi + floor)?.max(ground)
+                }
+            }
+            None => ground,
+        };
+        let top = match self.rules.max_agl_m {
+            Some(c) => down(lo + c, hi + c)?,
+            None => self.nz,
+        };
+        Some([ground, bottom, top])
+    }
+
     /// Whether column `(i, j)`'s square comes within the exemption radius of a take-off or
     /// landing point.
     fn exempt(&self, i: usize, j: usize) -> bool {
@@ -139,13 +191,71 @@ pub(super) fn floor_within(x: f64, n: u32) -> u32 {
     x.clamp(0.0, f64::from(n)) as u32
 }
 
+/// The levels of a band's columns in order, and the extremes of their ground.
+pub(super) struct RowOut {
+    /// `ground`, `bottom` and `top` ([`Levels::column`]) per column.
+    pub(super) ground: Vec<u32>,
+    pub(super) bottom: Vec<u32>,
+    pub(super) top: Vec<u32>,
+    /// The lowest and highest ground pushed or passed to [`Self::extremes`], local `z` metres.
+    pub(super) ground_min_m: f64,
+    pub(super) ground_max_m: f64,
+}
+
+impl Default for RowOut {
+    fn default() -> Self {
+        Self {
+            ground: Vec::new(),
+            bottom: Vec::new(),
+            top: Vec::new(),
+            ground_min_m: f64::INFINITY,
+            ground_max_m: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl RowOut {
+    /// Empties the levels and resets the extremes.
+    fn clear(&mut self) {
+        self.ground.clear();
+        self.bottom.clear();
+        self.top.clear();
+        self.ground_min_m = f64::INFINITY;
+        self.ground_max_m = f64::NEG_INFINITY;
+    }
+
+    /// One column's levels, with its `[lowest, highest]` ground.
+    #[inline]
+    pub(super) fn push(&mut self, g: [f64; 2], [ground, bottom, top]: [u32; 3]) {
+        self.extremes(g);
+        self.ground.push(ground);
+        self.bottom.push(bottom);
+        self.top.push(top);
+    }
+
+    /// `n` columns with the same levels.
+    #[inline]
+    pub(super) fn fill(&mut self, [ground, bottom, top]: [u32; 3], n: usize) {
+        let len = self.ground.len() + n;
+        self.ground.resize(len, ground);
+        self.bottom.resize(len, bottom);
+        self.top.resize(len, top);
+    }
+
+    /// Takes a column's `[lowest, highest]` ground into the extremes.
+    #[inline]
+    pub(super) fn extremes(&mut self, [lo, hi]: [f64; 2]) {
+        self.ground_min_m = self.ground_min_m.min(lo);
+        self.ground_max_m = self.ground_max_m.max(hi);
+    }
+}
+
 /// Per-band buffers, reused from band to band.
 #[derive(Default)]
 struct Scratch {
-    corners: Corners,
-    /// `bottom` and `top` per column of the band.
-    bottom: Vec<u32>,
-    top: Vec<u32>,
+    buffers: RowBuffers,
+    /// The band's levels.
+    out: RowOut,
     /// Per 64 columns of the band: the smallest and largest `bottom`, smallest and largest `top`.
     runs: Vec<[u32; 4]>,
 }
@@ -229,33 +339,23 @@ fn band(
     mut own: Vec<&mut [u64]>,
 ) -> Result<BandOut> {
     let nz = levels.nz;
-    let mut report = TerrainReport {
-        ground_min_m: f64::INFINITY,
-        ground_max_m: f64::NEG_INFINITY,
-        ..TerrainReport::default()
-    };
-    let Scratch {
-        corners,
-        bottom,
-        top,
-        runs,
-    } = scratch;
-    bottom.clear();
-    top.clear();
+    let mut report = TerrainReport::default();
+    let Scratch { buffers, out, runs } = scratch;
+    out.clear();
     let mut c = columns.start;
     while c < columns.end {
         let (j, i0) = (c / nx, c % nx);
         let i1 = nx.min(i0 + columns.end - c);
-        pass.row_levels(j, i0..i1, corners, levels, |g, [kg, b, t]| {
-            report.ground_min_m = report.ground_min_m.min(g[0]);
-            report.ground_max_m = report.ground_max_m.max(g[1]);
-            report.ground_cells += u64::from(kg);
-            report.floor_cells += u64::from(b - kg);
-            report.ceiling_cells += u64::from(nz - t.max(b));
-            bottom.push(b);
-            top.push(t);
-        })?;
+        pass.row_levels(j, i0..i1, buffers, levels, out)?;
         c += i1 - i0;
+    }
+    report.ground_min_m = out.ground_min_m;
+    report.ground_max_m = out.ground_max_m;
+    let (bottom, top) = (&out.bottom, &out.top);
+    for ((&kg, &b), &t) in out.ground.iter().zip(bottom).zip(top) {
+        report.ground_cells += u64::from(kg);
+        report.floor_cells += u64::from(b - kg);
+        report.ceiling_cells += u64::from(nz - t.max(b));
     }
     runs.clear();
     runs.extend(bottom.chunks(64).zip(top.chunks(64)).map(|(b, t)| {

@@ -5,6 +5,8 @@ use super::lattice::Lattice;
 use super::mark::{ceil_within, floor_within};
 use crate::VoxelGrid;
 
+mod rows;
+
 /// A brute-force build to compare with: every column's ground into one array, then per-column
 /// `bottom` and `top` arrays from the rules, then every cell of every layer set one at a time.
 /// It projects each column's square and takes the surface's range over its pixel box the way
