@@ -5,6 +5,10 @@
 //! with terrain builds the same city into the same grid first, so the terrain's cost is the
 //! difference between the two.
 //!
+//! The `terrain` group times wall-clock; `terrain_cpu` times the same two city builds in the
+//! process's CPU time (every thread's, from `/proc/self/task/*/schedstat`), which other work on a
+//! shared machine moves less.
+//!
 //! Run with `cargo bench --bench geo`.
 
 use std::hint::black_box;
@@ -99,5 +103,50 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// The CPU time of every thread of this process so far (Linux; zero elsewhere).
+fn cpu_time() -> Duration {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return Duration::ZERO;
+    };
+    let ns: u64 = tasks
+        .filter_map(|t| std::fs::read_to_string(t.ok()?.path().join("schedstat")).ok())
+        .filter_map(|s| s.split_whitespace().next()?.parse::<u64>().ok())
+        .sum();
+    Duration::from_nanos(ns)
+}
+
+/// `routine`'s CPU time over `iters` runs.
+fn cpu_iters<T>(iters: u64, mut routine: impl FnMut() -> T) -> Duration {
+    let start = cpu_time();
+    for _ in 0..iters {
+        black_box(routine());
+    }
+    cpu_time().saturating_sub(start)
+}
+
+fn bench_cpu(c: &mut Criterion) {
+    let mut group = c.benchmark_group("terrain_cpu");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(20));
+    group.bench_function("flat_city_2km_1m", |b| {
+        b.iter_custom(|iters| cpu_iters(iters, city));
+    });
+    let dem = hills(2300.0, 30.0);
+    let city_frame = frame(2300.0, 100.0);
+    let rules = AltitudeRules::eu();
+    group.bench_function("city_2km_1m_with_terrain_dem_30m", |b| {
+        b.iter_custom(|iters| {
+            cpu_iters(iters, || {
+                let mut grid = city();
+                add_terrain(&mut grid, &city_frame, &dem, &rules).expect("inside the DEM");
+                grid
+            })
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_cpu);
 criterion_main!(benches);
