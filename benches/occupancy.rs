@@ -1,5 +1,7 @@
 //! Occupancy-map scan updates: one 64 × 1024 lidar scan (50 m range) inserted into a fresh
-//! `OccupancyMap` at 0.2 m and at 0.5 m. The scan is cast with `VoxelGrid::cast_ray` from a
+//! `OccupancyMap` at 0.2 m and at 0.5 m, and the online loop's scan: the default 16 × 1024
+//! `LiDAR` (100 m) at 30 m over a 1 km `Scene::city` at 1 m, integrated up to 50 m into a map
+//! that has already taken the scan once (so its blocks exist, as along a flight). The scan is cast with `VoxelGrid::cast_ray` from a
 //! street crossing of a 300 m × 300 m × 80 m `Scene::city` (buildings up to 70 m) voxelised at 0.2 m; rays with no
 //! return end 60 m out, so they clear up to the range and mark nothing. Compare with OctoMap
 //! through `crates/py/benchmarks/occupancy_vs_octomap.py`.
@@ -11,6 +13,8 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 use dastar::grid::occupancy::{OccupancyMap, SensorModel};
 use dastar::grid::{CityConfig, Scene};
 use dastar::nalgebra::Point3;
+use dastar::quadsim::{Lidar, LidarConfig, SensorPose};
+use dastar::sensing::SensedWorld;
 
 #[path = "common/scan.rs"]
 mod scan;
@@ -68,5 +72,63 @@ fn scan_update(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, scan_update);
+/// The online loop's scan: the default lidar from a street crossing of the 1 km city at 1 m,
+/// each return just inside the cell it hit, each ray without one ending past the map's range.
+fn online_scan() -> (OccupancyMap, Point3<f64>, Vec<Point3<f64>>) {
+    let config = CityConfig {
+        size_m: [1000.0, 1000.0, 150.0],
+        ..CityConfig::default()
+    };
+    let scene = Scene::city(&config, 0).expect("valid city");
+    let grid = scene.voxelize(1.0).expect("grid fits");
+    let pitch = config.block_m + config.street_m;
+    let origin = Point3::new(4.0 * pitch + 0.5, 5.0 * pitch + 0.5, 30.5);
+    let lidar = Lidar::new(LidarConfig::default()).expect("default lidar");
+    let scan = lidar
+        .scan(&SensedWorld::from(&grid), &SensorPose::new(origin), 0.0)
+        .expect("finite scan");
+    let range = 50.0;
+    let points = lidar
+        .directions()
+        .iter()
+        .zip(scan.ranges_m.iter().zip(&scan.hit))
+        .map(|(d, (&r, &hit))| {
+            if hit && r <= range {
+                origin + d * (r + 0.01)
+            } else {
+                origin + d * (range * 1.01)
+            }
+        })
+        .collect();
+    let model = SensorModel {
+        max_range_m: Some(range),
+        ..SensorModel::default()
+    };
+    let map = OccupancyMap::new(grid.origin(), grid.max_corner(), 1.0, model).expect("valid map");
+    (map, origin, points)
+}
+
+fn online_update(c: &mut Criterion) {
+    let (mut map, origin, points) = online_scan();
+    map.insert_scan(origin, &points).expect("finite scan");
+    let mut group = c.benchmark_group("occupancy_online_scan_16x1024_1m");
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(5));
+    group.throughput(Throughput::Elements(points.len() as u64));
+    group.bench_function("insert", |b| {
+        b.iter_batched(
+            || map.clone(),
+            |mut map| {
+                map.insert_scan(origin, black_box(&points))
+                    .expect("finite scan");
+                map
+            },
+            BatchSize::LargeInput,
+        );
+    });
+    group.finish();
+}
+
+criterion_group!(benches, scan_update, online_update);
 criterion_main!(benches);

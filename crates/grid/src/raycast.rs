@@ -383,6 +383,68 @@ impl VoxelRay {
     }
 }
 
+impl VoxelRay {
+    /// Visits every cell still to be listed, in order, as the iterator lists them: the
+    /// traversal state kept in locals, each single-axis step written for its own axis (so the
+    /// crossing times stay in registers) and the bounds checked on that axis only. For visitors
+    /// that neither stop early nor skip; the occupancy update's inner loop.
+    #[expect(
+        clippy::float_cmp,
+        reason = "crossing times are computed afresh, so simultaneous crossings are equal floats"
+    )]
+    #[inline]
+    pub(crate) fn walk_cells(mut self, mut visit: impl FnMut(GridIndex)) {
+        if self.next().is_none() {
+            return;
+        }
+        let (start, dir, step, dims) = (self.start, self.dir, self.step, self.dims);
+        // Boundary of the crossing after next, relative to the current cell, per axis.
+        let ahead = step.map(|s| if s > 0 { 2 } else { -1 });
+        let mut cell = self.cell;
+        let mut t_next = self.t_next;
+        let mut t_after = self.t_after;
+        // One step on `axis` when it crosses strictly first; false when the segment ends or
+        // leaves the lattice there.
+        macro_rules! single {
+            ($a:literal) => {{
+                let t = t_next[$a];
+                let s = step[$a];
+                // A `−` crossing at the very end is not made (see `advance`).
+                if t > 1.0 || (t == 1.0 && s < 0) {
+                    return;
+                }
+                cell[$a] += s;
+                if (cell[$a] as u64) >= dims[$a] as u64 {
+                    return;
+                }
+                t_next[$a] = t_after[$a];
+                t_after[$a] = ((cell[$a] + ahead[$a]) as f64 - start[$a]) / dir[$a];
+            }};
+        }
+        loop {
+            visit(GridIndex::new(
+                cell[0] as u32,
+                cell[1] as u32,
+                cell[2] as u32,
+            ));
+            let [tx, ty, tz] = t_next;
+            if tx < ty && tx < tz {
+                single!(0);
+            } else if ty < tx && ty < tz {
+                single!(1);
+            } else if tz < tx && tz < ty {
+                single!(2);
+            } else {
+                (self.cell, self.t_next, self.t_after) = (cell, t_next, t_after);
+                if !self.advance_tied() || !self.inside() {
+                    return;
+                }
+                (cell, t_next, t_after) = (self.cell, self.t_next, self.t_after);
+            }
+        }
+    }
+}
+
 impl Iterator for VoxelRay {
     type Item = GridIndex;
 

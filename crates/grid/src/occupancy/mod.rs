@@ -54,6 +54,7 @@
 //! # Ok::<(), dastar_grid::GridError>(())
 //! ```
 
+mod marks;
 mod model;
 #[cfg(feature = "octomap")]
 mod octomap;
@@ -61,14 +62,28 @@ mod store;
 
 pub use model::{CellState, SensorModel};
 
-use std::ops::ControlFlow;
-
 use nalgebra::Point3;
+use rayon::prelude::*;
 
 use crate::voxel::check_finite;
 use crate::{GridError, GridIndex, Result, UnknownSpace, VoxelGrid, VoxelRay};
+use marks::BoxMarks;
 use model::LogOdds;
 use store::{BLOCK_CELLS, Store};
+
+/// The most cells of a scan's box whose free marks are kept as one dense bit set (16 MiB);
+/// larger scans mark the blocks directly.
+const MAX_BOX_CELLS: u64 = 1 << 27;
+
+/// A scan's box of cells is marked densely when it holds at most this many cells per cell its
+/// rays may cross: clearing and draining the box costs a word per 64 cells, a mark about a word.
+const BOX_CELLS_PER_RAY_CELL: u64 = 16;
+
+/// The most parts a scan's rays are walked in at once (each part has its own bit set).
+const MAX_RAY_PARTS: usize = 4;
+
+/// The fewest rays in a part: smaller scans are walked on one thread.
+const MIN_RAYS_PER_PART: usize = 2048;
 
 /// The most blocks of 16³ cells a map's table may address (a 256 MiB table): about
 /// 2.7 · 10¹¹ cells.
@@ -83,6 +98,9 @@ pub struct OccupancyMap {
     model: SensorModel,
     logs: LogOdds,
     store: Store,
+    /// The free marks of the scan being inserted, one bit set per part of its rays, when its
+    /// box is small enough.
+    marks: Vec<BoxMarks>,
     /// Time of the latest scan, seconds.
     now_s: f64,
 }
@@ -156,6 +174,7 @@ impl OccupancyMap {
             logs: LogOdds::of(&model),
             model,
             store: Store::new(dims, model.decay_per_s > 0.0),
+            marks: Vec::new(),
             now_s: 0.0,
         })
     }
@@ -198,7 +217,9 @@ impl OccupancyMap {
 
     /// Bytes the map holds: its block table and the blocks allocated so far.
     pub fn memory_bytes(&self) -> usize {
-        std::mem::size_of::<Self>() + self.store.memory_bytes()
+        std::mem::size_of::<Self>()
+            + self.store.memory_bytes()
+            + self.marks.iter().map(BoxMarks::memory_bytes).sum::<usize>()
     }
 
     /// [`OccupancyMap::insert_scan_at`] at the time of the latest scan (no decay elapses).
@@ -249,17 +270,113 @@ impl OccupancyMap {
             )?;
         }
         self.now_s = time_s;
-        for &p in points {
-            self.mark_ray(origin, start, p);
+        if self.begin_box_marks(origin, start, points) {
+            self.mark_rays_in_box(origin, start, points);
+        } else {
+            for &p in points {
+                self.mark_ray(origin, start, p);
+            }
         }
         self.store
             .apply_marks(&self.logs, self.model.decay_per_s, self.now_s);
         Ok(())
     }
 
-    /// Marks the cells of one ray: free before the end cell, the end cell occupied when in
-    /// range.
-    fn mark_ray(&mut self, origin: Point3<f64>, start: [f64; 3], p: Point3<f64>) {
+    /// Sizes the dense free marks to the box of cells the rays may cross (from the sensor's cell
+    /// to each ray's clipped end, clamped to the map), when that box is small against the cells
+    /// the rays may cross; returns whether the marks go there.
+    fn begin_box_marks(
+        &mut self,
+        origin: Point3<f64>,
+        start: [f64; 3],
+        points: &[Point3<f64>],
+    ) -> bool {
+        let max = self.dims.map(|d| i64::from(d) - 1);
+        let clamp = |v: f64, a: usize| floor_cell(v).clamp(0, max[a]);
+        let mut lo = [0, 1, 2].map(|a| clamp(start[a], a));
+        let mut hi = lo;
+        let mut ray_cells = 0.0;
+        for &p in points {
+            let (end, _) = self.ray_end(origin, p);
+            for a in 0..3 {
+                let c = clamp(end[a], a);
+                lo[a] = lo[a].min(c);
+                hi[a] = hi[a].max(c);
+                ray_cells += (end[a] - start[a]).abs();
+            }
+            ray_cells += 1.0;
+        }
+        let lo = lo.map(|c| c as u32);
+        let hi = hi.map(|c| c as u32 + 1);
+        let cells = BoxMarks::cells_of(lo, hi);
+        let dense =
+            cells <= MAX_BOX_CELLS && cells as f64 <= BOX_CELLS_PER_RAY_CELL as f64 * ray_cells;
+        if dense {
+            let parts = rayon::current_num_threads()
+                .min(MAX_RAY_PARTS)
+                .min(points.len().div_ceil(MIN_RAYS_PER_PART))
+                .max(1);
+            self.marks.resize_with(parts, BoxMarks::default);
+            for m in &mut self.marks {
+                m.begin(lo, hi);
+            }
+        }
+        dense
+    }
+
+    /// Marks the rays to `points` with the free marks in the box ([`Self::begin_box_marks`]):
+    /// the end cells in the blocks, then the rays walked in parts on the thread pool, each part
+    /// into its own bit set, merged and moved into the blocks' marks.
+    fn mark_rays_in_box(&mut self, origin: Point3<f64>, start: [f64; 3], points: &[Point3<f64>]) {
+        for &p in points {
+            let (end, in_range) = self.ray_end(origin, p);
+            if in_range && let Some(cell) = self.cell_of_units(end) {
+                self.store.mark(cell, true);
+            }
+        }
+        let mut marks = std::mem::take(&mut self.marks);
+        let part = points.len().div_ceil(marks.len()).max(1);
+        let this = &*self;
+        marks
+            .par_iter_mut()
+            .zip(points.par_chunks(part))
+            .for_each(|(m, points)| {
+                for &p in points {
+                    let (end, _) = this.ray_end(origin, p);
+                    let end_cell = this.cell_of_units(end);
+                    if let Some(ray) = VoxelRay::in_cell_units(this.dims, start, end) {
+                        ray.walk_cells(|cell| {
+                            if Some(cell) != end_cell {
+                                m.mark_or_stray(cell);
+                            }
+                        });
+                    }
+                }
+            });
+        let (first, rest) = marks.split_first_mut().expect("at least one part");
+        for other in rest {
+            first.absorb(other);
+        }
+        for &cell in &first.stray {
+            self.store.mark(cell, false);
+        }
+        let store = &mut self.store;
+        first.drain_rows(|row, bits| store.mark_free_row(row, bits));
+        self.marks = marks;
+    }
+
+    /// The map's cell holding a point given in cell units, `None` outside.
+    #[inline]
+    fn cell_of_units(&self, u: [f64; 3]) -> Option<GridIndex> {
+        let c = u.map(floor_cell);
+        (0..3)
+            .all(|a| c[a] >= 0 && c[a] < i64::from(self.dims[a]))
+            .then(|| GridIndex::new(c[0] as u32, c[1] as u32, c[2] as u32))
+    }
+
+    /// The end of the ray to `p` in cell units, clipped to the range, and whether `p` is in
+    /// range (its cell is marked occupied).
+    fn ray_end(&self, origin: Point3<f64>, p: Point3<f64>) -> ([f64; 3], bool) {
         let offset = p - origin;
         let (end, in_range) = match self.model.max_range_m {
             Some(range) if offset.norm() > range => {
@@ -267,36 +384,41 @@ impl OccupancyMap {
             }
             _ => (p, true),
         };
-        let end = self.to_cell_units(end);
-        let end_cell = end.map(f64::floor);
-        let end_inside =
-            (0..3).all(|a| end_cell[a] >= 0.0 && end_cell[a] < f64::from(self.dims[a]));
-        let end_index = end_cell.map(|v| v as u32);
-        if in_range && end_inside {
-            self.store.mark(GridIndex::from(end_index), true);
+        (self.to_cell_units(end), in_range)
+    }
+
+    /// Marks the cells of one ray in the blocks: free before the end cell, the end cell occupied
+    /// when in range.
+    fn mark_ray(&mut self, origin: Point3<f64>, start: [f64; 3], p: Point3<f64>) {
+        let (end, in_range) = self.ray_end(origin, p);
+        let end_cell = self.cell_of_units(end);
+        if in_range && let Some(cell) = end_cell {
+            self.store.mark(cell, true);
         }
-        if let Some(mut ray) = VoxelRay::in_cell_units(self.dims, start, end) {
-            let end_cell = GridIndex::from(end_index);
+        if let Some(ray) = VoxelRay::in_cell_units(self.dims, start, end) {
             let store = &mut self.store;
-            ray.walk(|ray| {
-                let cell = ray.index();
-                if !(end_inside && cell == end_cell) {
+            ray.walk_cells(|cell| {
+                if Some(cell) != end_cell {
                     store.mark(cell, false);
                 }
-                ControlFlow::<()>::Continue(())
             });
         }
     }
 
+    #[inline]
     fn to_cell_units(&self, p: Point3<f64>) -> [f64; 3] {
         [0, 1, 2].map(|a| (p[a] - self.origin[a]) / self.resolution_m)
     }
 
     /// The cell holding world point `p`, or `None` outside the map or for a non-finite point.
     pub fn cell_of(&self, p: Point3<f64>) -> Option<GridIndex> {
-        let c = self.to_cell_units(p).map(f64::floor);
+        let u = self.to_cell_units(p);
+        if !u.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let c = u.map(floor_cell);
         (0..3)
-            .all(|a| c[a] >= 0.0 && c[a] < f64::from(self.dims[a]))
+            .all(|a| c[a] >= 0 && c[a] < i64::from(self.dims[a]))
             .then(|| GridIndex::new(c[0] as u32, c[1] as u32, c[2] as u32))
     }
 
@@ -421,6 +543,13 @@ impl OccupancyMap {
             });
         (lo[0] != u32::MAX).then(|| (GridIndex::from(lo), [0, 1, 2].map(|a| hi[a] - lo[a])))
     }
+}
+
+/// `v.floor()` as an integer (saturating) without a call to the C library's `floor`.
+#[inline]
+fn floor_cell(v: f64) -> i64 {
+    let i = v as i64;
+    i.saturating_sub(i64::from(i as f64 > v))
 }
 
 #[cfg(test)]

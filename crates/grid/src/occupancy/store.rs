@@ -116,6 +116,18 @@ impl Store {
         marks[l >> 6] |= 1 << (l & 63);
     }
 
+    /// Marks free the cells of one block row given as `bits` from `row_start` (its first cell
+    /// along x, at a multiple of the block edge) in the scan being inserted.
+    pub fn mark_free_row(&mut self, row_start: GridIndex, bits: u16) {
+        let slot = self.slot(row_start.to_array().map(|c| c >> SHIFT));
+        let id = match self.last {
+            Some((s, id)) if s == slot => id,
+            _ => self.touch(row_start, slot),
+        };
+        let l = local(row_start);
+        self.blocks[id as usize].free_mark[l >> 6] |= u64::from(bits) << (l & 63);
+    }
+
     /// The block of `cell` (table slot `slot`), allocated on first use and listed as touched
     /// in this scan: the step off the hot path of [`Store::mark`].
     #[inline(never)]

@@ -394,3 +394,51 @@ fn bounds_whose_cell_coordinates_overflow_are_refused() {
         "got {err:?}"
     );
 }
+
+/// Every known cell's log-odds, in cell order.
+fn cells_of(m: &OccupancyMap) -> Vec<(GridIndex, f32)> {
+    let mut cells = Vec::new();
+    m.for_each_observed(|c, _| cells.push((c, m.log_odds(c).expect("observed"))));
+    cells.sort_by_key(|(c, _)| c.to_array());
+    cells
+}
+
+#[test]
+fn box_marks_walked_in_parts_update_the_cells_the_block_marks_do() {
+    use rand::{RngExt, SeedableRng};
+    // Scans of 6000 rays (walked in parts on the thread pool) from inside and from outside the
+    // map, with returns inside, beyond the range, on cell faces and outside the map.
+    let model = SensorModel {
+        max_range_m: Some(9.0),
+        ..SensorModel::default()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut by_box = map(0.5, model);
+    let mut by_blocks = map(0.5, model);
+    for (scan, origin) in [p(0.3, -1.2, 0.7), p(2.0, 3.0, -1.0), p(-14.0, 0.2, 0.1)]
+        .into_iter()
+        .enumerate()
+    {
+        let points: Vec<Point3<f64>> = (0..6000)
+            .map(|i| {
+                let q = p(
+                    rng.random_range(-13.0..13.0),
+                    rng.random_range(-13.0..13.0),
+                    rng.random_range(-6.0..6.0),
+                );
+                if i % 7 == 0 { q.map(|v| v.round()) } else { q }
+            })
+            .collect();
+        let t = scan as f64;
+        by_box.insert_scan_at(t, origin, &points).expect("scan");
+        assert_eq!(by_box.marks.len(), rayon::current_num_threads().clamp(1, 3));
+        let start = by_blocks.to_cell_units(origin);
+        by_blocks.now_s = t;
+        for &q in &points {
+            by_blocks.mark_ray(origin, start, q);
+        }
+        by_blocks.store.apply_marks(&by_blocks.logs, 0.0, t);
+        assert_eq!(by_box.observed_cells(), by_blocks.observed_cells());
+        assert_eq!(cells_of(&by_box), cells_of(&by_blocks));
+    }
+}
