@@ -532,7 +532,10 @@ fn return_cell(map: &OccupancyMap, point: &Point3<f64>, direction: &Vector3<f64>
     let mut on_face = false;
     for a in 0..3 {
         let u = (point[a] - origin[a]) / res;
-        let face = u.round();
+        if !u.is_finite() {
+            return ReturnCell::Outside;
+        }
+        let face = round_half_away(u);
         let index = if ((u - face) * res).abs() < FACE_TOLERANCE_M {
             if on_face || direction[a] == 0.0 {
                 return ReturnCell::OnEdge;
@@ -540,7 +543,7 @@ fn return_cell(map: &OccupancyMap, point: &Point3<f64>, direction: &Vector3<f64>
             on_face = true;
             if direction[a] > 0.0 { face } else { face - 1.0 }
         } else {
-            u.floor()
+            floor(u)
         };
         if !(0.0..f64::from(dims[a])).contains(&index) {
             return ReturnCell::Outside;
@@ -548,6 +551,29 @@ fn return_cell(map: &OccupancyMap, point: &Point3<f64>, direction: &Vector3<f64>
         cell[a] = index as u32;
     }
     ReturnCell::Inside(GridIndex::from(cell))
+}
+
+/// `v.floor()` for a finite `v`, without a call to the C library's `floor`.
+#[inline]
+fn floor(v: f64) -> f64 {
+    if v.abs() >= 4_503_599_627_370_496.0 {
+        // 2^52 and beyond: already a whole number.
+        return v;
+    }
+    let i = v as i64 as f64;
+    if i > v { i - 1.0 } else { i }
+}
+
+/// `v.round()` (halves away from zero) for a finite `v`, without a call to the C library's
+/// `round`: for `v ≥ 0`, `v − floor(v)` is exact (Sterbenz), so the comparison with one half is
+/// too; negative values by symmetry.
+#[inline]
+fn round_half_away(v: f64) -> f64 {
+    if v < 0.0 {
+        return -round_half_away(-v);
+    }
+    let f = floor(v);
+    if v - f >= 0.5 { f + 1.0 } else { f }
 }
 
 /// `point` moved into `cell` across a face it lies on, by at most twice the face tolerance, so

@@ -262,3 +262,34 @@ fn a_return_on_a_face_belongs_to_the_cell_across_it_and_one_on_an_edge_to_none()
     assert_eq!(map.cell_of(inside), Some(GridIndex::new(1, 1, 1)));
     assert!((inside - at(2.0, 1.5, 1.5)).norm() < 2.0 * FACE_TOLERANCE_M);
 }
+
+#[test]
+fn the_return_cells_floor_and_round_are_the_standard_librarys() {
+    let mut values = vec![
+        0.0,
+        -0.0,
+        0.5,
+        -0.5,
+        1.5,
+        -1.5,
+        2.5,
+        -2.5,
+        0.499_999_999_999_999_94,
+        -0.499_999_999_999_999_94,
+        1e-300,
+        -1e-300,
+        4_503_599_627_370_495.5,
+        -4_503_599_627_370_495.5,
+        9.1e15,
+        -9.1e15,
+        1e19,
+        -1e19,
+        1e300,
+        -1e300,
+    ];
+    values.extend((-400..400).map(|i| f64::from(i) * 0.125 + 1e-9 * f64::from(i % 3)));
+    for v in values {
+        assert_eq!(floor(v), v.floor(), "floor({v})");
+        assert_eq!(round_half_away(v), v.round(), "round({v})");
+    }
+}
