@@ -264,6 +264,10 @@ fn a_return_on_a_face_belongs_to_the_cell_across_it_and_one_on_an_edge_to_none()
 }
 
 #[test]
+#[expect(
+    clippy::float_cmp,
+    reason = "the replacements must give the standard library's values exactly"
+)]
 fn the_return_cells_floor_and_round_are_the_standard_librarys() {
     let mut values = vec![
         0.0,

@@ -426,7 +426,7 @@ fn box_marks_walked_in_parts_update_the_cells_the_block_marks_do() {
                     rng.random_range(-13.0..13.0),
                     rng.random_range(-6.0..6.0),
                 );
-                if i % 7 == 0 { q.map(|v| v.round()) } else { q }
+                if i % 7 == 0 { q.map(f64::round) } else { q }
             })
             .collect();
         let t = scan as f64;
