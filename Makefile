@@ -40,19 +40,7 @@ check: ## Quick feedback, no Python: rustfmt, clippy and the unit and integratio
 	$(CARGO) clippy --all-targets -- -D warnings
 	$(CARGO) test --lib --bins --tests
 
-test: ## Every Rust and Python test, the slow suites last (installs what it needs)
-	@# The virtualenv installs in the background while the Rust tests build and run: pip waits
-	@# mostly on the disk and the network, cargo on the cores. pip's output follows cargo's.
-	@mkdir -p target
-	@$(MAKE) --no-print-directory $(VENV)/.oracles > $(VENV_LOG) 2>&1 & venv=$$!; \
-	$(MAKE) --no-print-directory test-rust; rust=$$?; \
-	wait $$venv; installed=$$?; cat $(VENV_LOG); \
-	if [ $$installed -ne 0 ]; then echo "make test: installing $(VENV) failed (pip's output above)"; exit $$installed; fi; \
-	exit $$rust
-	@$(MAKE) --no-print-directory test-python test-stubs test-wheel test-slow
-
-# Where `make test` writes the background install's output.
-VENV_LOG = target/venv-install.log
+test: test-rust test-python test-stubs test-wheel test-slow ## Every Rust and Python test, the slow suites last (installs what it needs)
 
 # The tests build in release with the whole workspace's features, which are exactly those of the
 # Python module's build: the dependencies compile once for both (Cargo.toml says how).
