@@ -528,13 +528,17 @@ fn conditional_map(dir: &Path) -> (PathBuf, PathBuf) {
     (map, zones)
 }
 
-/// `dastar plan --json` across [`conditional_map`] from `start`, then `extra`: stderr and JSON.
-fn plan_conditional(dir: &Path, start: &str, extra: &[&str]) -> (String, serde_json::Value) {
-    let (map, zones) = conditional_map(dir);
-    let mut args = vec![
-        "plan",
+/// `command` across [`conditional_map`]'s `map` and `zones` from `start` to (57.5, 10.5, 5.5) m.
+fn conditional_args<'a>(
+    command: &'a str,
+    map: &'a Path,
+    zones: &'a Path,
+    start: &'a str,
+) -> Vec<&'a str> {
+    vec![
+        command,
         "--map",
-        text(&map),
+        text(map),
         "--resolution",
         "1",
         "--start",
@@ -544,9 +548,15 @@ fn plan_conditional(dir: &Path, start: &str, extra: &[&str]) -> (String, serde_j
         "--origin-lonlat",
         "0.5,0.5",
         "--zones",
-        text(&zones),
-        "--json",
-    ];
+        text(zones),
+    ]
+}
+
+/// `dastar plan --json` across [`conditional_map`] from `start`, then `extra`: stderr and JSON.
+fn plan_conditional(dir: &Path, start: &str, extra: &[&str]) -> (String, serde_json::Value) {
+    let (map, zones) = conditional_map(dir);
+    let mut args = conditional_args("plan", &map, &zones, start);
+    args.push("--json");
     args.extend_from_slice(extra);
     let out = dastar(&args);
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
@@ -622,25 +632,9 @@ fn compare_costs_conditional_zones_in_every_search() {
     let dir = temp_dir("geo-compare-conditional");
     let (map, zones) = conditional_map(&dir);
     let paid = |weight: &str| -> Vec<f64> {
-        let out = dastar(&[
-            "compare",
-            "--map",
-            text(&map),
-            "--resolution",
-            "1",
-            "--start",
-            "2.5,10.5,5.5",
-            "--goal",
-            "57.5,10.5,5.5",
-            "--origin-lonlat",
-            "0.5,0.5",
-            "--zones",
-            text(&zones),
-            "--conditional-weight",
-            weight,
-            "--out",
-            text(&dir),
-        ]);
+        let mut args = conditional_args("compare", &map, &zones, "2.5,10.5,5.5");
+        args.extend_from_slice(&["--conditional-weight", weight, "--out", text(&dir)]);
+        let out = dastar(&args);
         let err = String::from_utf8_lossy(&out.stderr).into_owned();
         assert!(out.status.success(), "{err}");
         let line = err
@@ -673,21 +667,7 @@ fn compare_costs_conditional_zones_in_every_search() {
 /// The one-line error of a failing [`plan_conditional`].
 fn plan_conditional_fails(dir: &Path, extra: &[&str]) -> String {
     let (map, zones) = conditional_map(dir);
-    let mut args = vec![
-        "plan",
-        "--map",
-        text(&map),
-        "--resolution",
-        "1",
-        "--start",
-        "2.5,10.5,5.5",
-        "--goal",
-        "57.5,10.5,5.5",
-        "--origin-lonlat",
-        "0.5,0.5",
-        "--zones",
-        text(&zones),
-    ];
+    let mut args = conditional_args("plan", &map, &zones, "2.5,10.5,5.5");
     args.extend_from_slice(extra);
     let out = dastar(&args);
     assert!(!out.status.success());
