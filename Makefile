@@ -49,19 +49,25 @@ CARGO_TEST = $(CARGO) test --release --workspace
 test-rust: ## Rust unit, property, integration and doc tests (but the slow suites)
 	$(CARGO_TEST) -- --skip $(SLOW_RUST)
 
+# uv installs the virtualenv's packages: it downloads and unpacks in parallel and leaves the
+# bytecode to the first import, several times faster than pip on a fresh machine. pip itself
+# installs only uv.
+UV := $(VENV)/bin/uv
+UV_PIP := $(UV) pip install --quiet --python $(PY)
+
 $(VENV)/.core: crates/py/pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet $(PY_CORE)
+	$(PY) -m pip install --quiet --disable-pip-version-check "uv>=0.9,<1"
+	$(UV_PIP) $(PY_CORE)
 	touch $@
 
 $(VENV)/.oracles: $(VENV)/.core
-	$(PY) -m pip install --quiet $(PY_ORACLES)
+	$(UV_PIP) $(PY_ORACLES)
 	touch $@
 
 python: $(VENV)/.core ## Build dastar_rs (release) into the local virtualenv (.venv)
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
-		$(VENV)/bin/maturin develop --quiet --release -m crates/py/Cargo.toml
+		$(VENV)/bin/maturin develop --quiet --uv --release -m crates/py/Cargo.toml
 
 # The Python tests are independent of each other, so they share the cores (pytest-xdist).
 PYTEST_WORKERS ?= auto
