@@ -39,29 +39,42 @@ def without_walls(df: pd.DataFrame) -> pd.DataFrame:
     return df.drop(columns=[c for c in df.columns if c.endswith("_wall_s")])
 
 
+# Runs the studies it is given, one after another, on one Ray connection: the cluster at the
+# address once it has the nodes asked for, or one that the first study starts ("local"). Prints
+# the cluster it saw and each study's row count.
 DRIVER = textwrap.dedent(
     """
-    import json, sys
+    import json, sys, time
     import ray
     from dastar_rs import sweep
     address = None if sys.argv[1] == "local" else sys.argv[1]
-    df = sweep.run(sys.argv[5], params=json.loads(sys.argv[2]), seeds=range(int(sys.argv[3])),
-                   backend="ray", address=address, workers=2, out=sys.argv[4], progress=False,
-                   chunk_size=2)
+    if address is not None:
+        ray.init(address=address, log_to_driver=False)
+        deadline = time.monotonic() + 90
+        while sum(n["Alive"] for n in ray.nodes()) < int(sys.argv[3]):
+            if time.monotonic() > deadline:
+                sys.exit(f"the cluster did not reach {sys.argv[3]} nodes in 90 s")
+            time.sleep(0.5)
+    rows = [len(sweep.run(s["task"], params=s["params"], seeds=range(s["seeds"]), backend="ray",
+                          address=address, workers=2, out=s["out"], progress=False, chunk_size=2))
+            for s in json.loads(sys.argv[2])]
     nodes = [n for n in ray.nodes() if n["Alive"]]
     print(json.dumps({"nodes": len(nodes), "ips": sorted({n["NodeManagerAddress"] for n in nodes}),
-                      "rows": len(df)}))
+                      "rows": rows}))
     """
 )
 
 
-def run_driver(
-    ns: str, address: str, out: Path, tmp: Path, task: str = "plan_path", params: dict = PARAMS, seeds: int = len(SEEDS)
-) -> dict:
+def study(task: str, params: dict, seeds: int, out: Path) -> dict:
+    """One study for the driver: `sweep.run(task, params, range(seeds))` into `out`."""
+    return {"task": task, "params": params, "seeds": seeds, "out": str(out)}
+
+
+def run_driver(ns: str, address: str, studies: list[dict], tmp: Path, nodes: int = 1) -> dict:
     script = tmp / "driver.py"
     script.write_text(DRIVER)
     done = subprocess.run(
-        in_namespace(ns, sys.executable, str(script), address, json.dumps(params), str(seeds), str(out), task),
+        in_namespace(ns, sys.executable, str(script), address, json.dumps(studies), str(nodes)),
         capture_output=True, text=True, env=ENV, timeout=240, cwd=tmp,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
@@ -106,13 +119,9 @@ def test_two_node_loopback_cluster_gives_the_local_rows(local_rows: pd.DataFrame
                     env=ENV,
                 )  # fmt: skip
             )
-            deadline = time.monotonic() + 90
-            while "2 node" not in _nodes_line(ns, address) and time.monotonic() < deadline:
-                assert nodes[1].poll() is None, "the second Ray node exited"
-                time.sleep(1)
             out = tmp / "study.parquet"
-            info = run_driver(ns, address, out, tmp)
-            assert info == {"nodes": 2, "ips": ["127.0.0.1"], "rows": len(local_rows)}
+            info = run_driver(ns, address, [study("plan_path", PARAMS, len(SEEDS), out)], tmp, nodes=2)
+            assert info == {"nodes": 2, "ips": ["127.0.0.1"], "rows": [len(local_rows)]}
             remote = sweep.run("plan_path", params=PARAMS, seeds=SEEDS, out=out, progress=False)  # read back: nothing left to run
             pd.testing.assert_frame_equal(without_walls(remote), without_walls(local_rows))
         finally:
@@ -123,45 +132,57 @@ def test_two_node_loopback_cluster_gives_the_local_rows(local_rows: pd.DataFrame
                     p.wait(timeout=20)
 
 
-def _nodes_line(ns: str, address: str) -> str:
-    """`2 nodes` once both nodes are in the cluster, from `ray.nodes()` in the namespace."""
-    code = f"import ray; ray.init(address='{address}', log_to_driver=False); print(sum(n['Alive'] for n in ray.nodes()), 'nodes')"
-    done = subprocess.run(in_namespace(ns, sys.executable, "-c", code), capture_output=True, text=True, env=ENV)
-    return done.stdout
+# The studies on a Ray cluster that the sweep starts itself, all on one cluster (starting Ray
+# takes longer than the studies): the plan study, a plan study with refused cells, and flights
+# into a city the drone senses as it goes.
+REFUSING = {"algorithm": ["jps"], "weight": [1.0, 2.0]}
+EXPLORE = {"size_m": ["100x100x40"], "sensor": ["lidar"]}
+EXPLORE_SEEDS = 2
 
 
-def test_ray_started_by_the_sweep_gives_the_local_rows(local_rows: pd.DataFrame, tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def ray_started_by_the_sweep(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, dict[str, Path], dict[str, list]]:
+    """The driver's report, each study's output and each output's files right after the run."""
+    tmp = tmp_path_factory.mktemp("ray-local")
+    outs = {name: tmp / f"{name}.parquet" for name in ("plan_path", "refusing", "explore")}
+    studies = [
+        study("plan_path", PARAMS, len(SEEDS), outs["plan_path"]),
+        study("plan", REFUSING, len(SEEDS), outs["refusing"]),
+        study("explore", EXPLORE, EXPLORE_SEEDS, outs["explore"]),
+    ]
     with loopback_namespace("ray") as ns:
-        info = run_driver(ns, "local", tmp_path / "study.parquet", tmp_path)
-    assert info == {"nodes": 1, "ips": ["127.0.0.1"], "rows": len(local_rows)}
-    remote = sweep.run("plan_path", params=PARAMS, seeds=SEEDS, out=tmp_path / "study.parquet", progress=False)
+        info = run_driver(ns, "local", studies, tmp)
+    files = {name: sorted(out.iterdir()) for name, out in outs.items()}
+    return info, outs, files
+
+
+def test_ray_started_by_the_sweep_gives_the_local_rows(local_rows: pd.DataFrame, ray_started_by_the_sweep) -> None:
+    info, outs, _ = ray_started_by_the_sweep
+    assert {k: info[k] for k in ("nodes", "ips")} == {"nodes": 1, "ips": ["127.0.0.1"]}
+    assert info["rows"][0] == len(local_rows)
+    remote = sweep.run("plan_path", params=PARAMS, seeds=SEEDS, out=outs["plan_path"], progress=False)  # read back: nothing left to run
     pd.testing.assert_frame_equal(without_walls(remote), without_walls(local_rows))
 
 
-def test_ray_turns_refused_cells_into_the_local_rows_and_resumes_past_them(tmp_path: Path) -> None:
+def test_ray_turns_refused_cells_into_the_local_rows_and_resumes_past_them(ray_started_by_the_sweep) -> None:
     # JPS refuses a weight: the weight-2 cell is refused rows on Ray as it is locally.
-    params = {"algorithm": ["jps"], "weight": [1.0, 2.0]}
-    local = sweep.run("plan", params=params, seeds=SEEDS, workers=1, progress=False)
+    info, outs, files = ray_started_by_the_sweep
+    local = sweep.run("plan", params=REFUSING, seeds=SEEDS, workers=1, progress=False)
     assert (local.error_type == "InvalidInputError").sum() == len(SEEDS)
-    out = tmp_path / "study.parquet"
-    with loopback_namespace("ray") as ns:
-        info = run_driver(ns, "local", out, tmp_path, task="plan", params=params)
-    assert info == {"nodes": 1, "ips": ["127.0.0.1"], "rows": len(local)}
-    parts = sorted(out.iterdir())
-    remote = sweep.run("plan", params=params, seeds=SEEDS, out=out, progress=False)  # read back: nothing left to run
-    assert sorted(out.iterdir()) == parts
+    assert info["rows"][1] == len(local)
+    remote = sweep.run("plan", params=REFUSING, seeds=SEEDS, out=outs["refusing"], progress=False)  # read back: nothing left to run
+    assert sorted(outs["refusing"].iterdir()) == files["refusing"]
     pd.testing.assert_frame_equal(without_walls(remote), without_walls(local))
 
 
-def test_ray_explore_rows_equal_the_local_rows(tmp_path: Path) -> None:
-    # Flights into a city the drone senses as it goes; only the timings may differ between backends.
-    params = {"size_m": ["100x100x40"], "sensor": ["lidar"]}
+def test_ray_explore_rows_equal_the_local_rows(ray_started_by_the_sweep) -> None:
+    # Only the timings may differ between backends.
+    info, outs, _ = ray_started_by_the_sweep
     timings = ["real_time_factor", "replan_p50_s", "replan_p99_s"]
-    local = sweep.run("explore", params=params, seeds=range(2), workers=2, progress=False)
+    local = sweep.run("explore", params=EXPLORE, seeds=range(EXPLORE_SEEDS), workers=2, progress=False)
     assert local.reached.all() and local.error.isna().all(), local.error.tolist()
-    out = tmp_path / "study.parquet"
-    with loopback_namespace("ray") as ns:
-        info = run_driver(ns, "local", out, tmp_path, task="explore", params=params, seeds=2)
-    assert info == {"nodes": 1, "ips": ["127.0.0.1"], "rows": len(local)}
-    remote = sweep.run("explore", params=params, seeds=range(2), out=out, progress=False)  # read back: nothing left to run
+    assert info["rows"][2] == len(local)
+    remote = sweep.run(
+        "explore", params=EXPLORE, seeds=range(EXPLORE_SEEDS), out=outs["explore"], progress=False
+    )  # read back: nothing left to run
     pd.testing.assert_frame_equal(without_walls(remote).drop(columns=timings), without_walls(local).drop(columns=timings))
