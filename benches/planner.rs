@@ -42,7 +42,7 @@ const LISTED_TOLERANCE: f64 = 1e-6;
 /// The MovingAI voxel benchmark files, next to the repository.
 const DATA_DIR: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/voxel-benchmarks/"
+    "/../../shared/data/voxel-benchmarks/"
 );
 
 /// One start→goal query on one grid.
