@@ -189,8 +189,16 @@ fn a_goal_in_a_closed_courtyard_is_held_as_enclosed() {
 fn a_depth_camera_finds_its_way_round_the_wall_and_clears_no_further_than_it_sees() {
     use crate::quadsim::{DepthCamera, DepthCameraConfig};
     let world = street();
-    let camera =
-        ExploreSensor::Depth(DepthCamera::new(DepthCameraConfig::default()).expect("camera"));
+    // A quarter of the default pixels: what the camera sees and where it flies do not depend on
+    // how finely the cone is sampled, and the flight costs a quarter of the rays.
+    let camera = ExploreSensor::Depth(
+        DepthCamera::new(DepthCameraConfig {
+            width_px: 160,
+            height_px: 120,
+            ..DepthCameraConfig::default()
+        })
+        .expect("camera"),
+    );
     let start = Point3::new(5.5, 5.5, 3.5);
     let mut first_free = None;
     let result = explore_observed(

@@ -204,6 +204,17 @@ fn small_city(seed: u64) -> Scene {
     Scene::city(&config, seed).expect("city")
 }
 
+/// The default 16-beam lidar with half its horizontal samples (0.7° apart): a facade 20 m away
+/// still gets a return every 0.25 m, and a flight casts half the rays.
+fn city_lidar() -> ExploreSensor {
+    use dastar::quadsim::{Lidar, LidarConfig};
+    let config = LidarConfig {
+        horizontal_samples: 512,
+        ..LidarConfig::default()
+    };
+    ExploreSensor::Lidar(Lidar::new(config).expect("lidar"))
+}
+
 fn fly_city(scene: &Scene, movers: &[Mover]) -> (ExploreOutcome, f64, f64) {
     let world = TrueWorld::from_scene(scene, 1.0)
         .expect("world")
@@ -221,7 +232,7 @@ fn fly_city(scene: &Scene, movers: &[Mover]) -> (ExploreOutcome, f64, f64) {
         &world,
         start,
         goal,
-        &ExploreSensor::default_lidar().expect("lidar"),
+        &city_lidar(),
         &SpeedLimits::default(),
         &config,
         |_, _| {},
@@ -504,7 +515,14 @@ fn a_depth_camera_takes_off_diagonally_and_reaches_round_a_wall() {
     let wall = aabb([15.0, 0.0, 0.0], [16.0, 20.0, 8.0]);
     let world =
         TrueWorld::from_scene(&Scene::new(bounds, vec![wall]).expect("scene"), 1.0).expect("world");
-    let camera = DepthCamera::new(DepthCameraConfig::default()).expect("camera");
+    // A quarter of the default pixels: the cone's edges, not its sampling, make the diagonal
+    // start, and the flight costs a quarter of the rays.
+    let camera = DepthCamera::new(DepthCameraConfig {
+        width_px: 160,
+        height_px: 120,
+        ..DepthCameraConfig::default()
+    })
+    .expect("camera");
     let config = ExploreConfig {
         horizon_m: 12.0,
         max_time_s: 120.0,
