@@ -70,10 +70,14 @@ impl ObstacleWorld {
             return Ok(collision);
         }
 
-        // Clear: the exact minimum distance along every segment.
+        // Clear: the exact minimum distance along every segment. Each search is pruned at the
+        // best distance so far: only a strictly nearer segment replaces it, and the search
+        // finds that segment's nearest box exactly as an unpruned one would (the first in its
+        // order, every box nearer than the bound being visited).
         let mut best = (f64::INFINITY, 0, 0.0, 0);
         for (segment, pair) in samples.windows(2).enumerate() {
-            if let Some((d2, t, obstacle)) = self.nearest_to_segment_sq(&pair[0], &pair[1])
+            if let Some((d2, t, obstacle)) =
+                self.nearest_to_segment_sq(&pair[0], &pair[1], best.0.min(f64::MAX))
                 && d2 < best.0
             {
                 best = (d2, segment, t, obstacle);
@@ -192,13 +196,19 @@ impl ObstacleWorld {
     }
 
     /// The squared distance from the segment `a`–`b` to the nearest box, the first segment
-    /// parameter where it is attained, and the box's index (best-first search; a node's cost is
-    /// the exact segment distance to its bounding box, a lower bound for its leaves).
-    fn nearest_to_segment_sq(&self, a: &Point3<f64>, b: &Point3<f64>) -> Option<(f64, f64, usize)> {
+    /// parameter where it is attained, and the box's index, when that distance is below
+    /// `below_sq` (branch and bound; a node's cost is the exact segment distance to its
+    /// bounding box, a lower bound for its leaves, and nodes at `below_sq` or beyond are pruned).
+    fn nearest_to_segment_sq(
+        &self,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+        below_sq: f64,
+    ) -> Option<(f64, f64, usize)> {
         let start = [a.x, a.y, a.z];
         let delta = [b.x - a.x, b.y - a.y, b.z - a.z];
         let (leaf, d2) = self.bvh.find_best(
-            f64::MAX,
+            below_sq,
             |node: &BvhNode, _| {
                 segment_box_distance_sq(
                     &start,
