@@ -28,9 +28,12 @@
 //! middle. A cusp is never bounded, and its bound is infinite.
 
 use std::collections::BinaryHeap;
-use std::sync::OnceLock;
 
 use crate::knots::MAX_DEGREE;
+
+mod bernstein;
+
+use bernstein::{Poly, at_half, product, sum_of_squares};
 
 /// [`NurbsCurve::max_curvature_between`](crate::NurbsCurve::max_curvature_between) returns a
 /// curvature bound at most this much (relative) above a curvature it evaluated on the curve.
@@ -268,29 +271,51 @@ impl Polynomials {
                 f64::INFINITY
             };
         }
-        let h = blossom(&self.h, p, t0, t1);
-        let h1 = blossom(&self.h1, p - 1, t0, t1);
-        let h2 = blossom(&self.h2, p - 2, t0, t1);
+        // Buffers sized for the degree (the same arithmetic in either): zeroing and copying
+        // buffers sized for `MAX_DEGREE` would cost the cubic more than its products.
+        if p <= 3 {
+            self.bound_sized::<4, 6, 12, { 12 * 3 - 5 }>(t0, t1, enough)
+        } else {
+            self.bound_sized::<{ MAX_DEGREE + 1 }, { 2 * MAX_DEGREE }, { 4 * MAX_DEGREE }, PQ_MAX>(
+                t0, t1, enough,
+            )
+        }
+    }
+
+    /// [`bound`](Self::bound) for a degree of 2 or more with buffers of `C ≥ degree + 1`
+    /// control points, `NL ≥ 2·degree` coefficients of `N`, `XL ≥ 4·degree` of `N × N′` and
+    /// `PL ≥ 12·degree − 5` of `P` and `Q`.
+    fn bound_sized<const C: usize, const NL: usize, const XL: usize, const PL: usize>(
+        &self,
+        t0: f64,
+        t1: f64,
+        enough: f64,
+    ) -> f64 {
+        let p = self.degree;
+        debug_assert!(p >= 2 && p < C && 2 * p <= NL && 4 * p <= XL && 12 * p - 5 <= PL);
+        let h = blossom::<C>(&self.h, p, t0, t1);
+        let h1 = blossom::<C>(&self.h1, p - 1, t0, t1);
+        let h2 = blossom::<C>(&self.h2, p - 2, t0, t1);
         let origin = [0, 1, 2].map(|c| h[0][c] / h[0][3]);
         let w_max = h[..=p].iter().map(|c| c[3]).fold(0.0, f64::max);
-        let weight = |q: &Piece| q.map(|c| c[3] / w_max);
+        let weight = |q: &[[f64; 4]; C]| q.map(|c| c[3] / w_max);
         let (w, w1, w2) = (weight(&h), weight(&h1), weight(&h2));
         let (w, w1, w2) = (&w[..=p], &w1[..p], &w2[..p - 1]);
         let n_len = 2 * p;
-        let mut n = [[0.0; 2 * MAX_DEGREE]; 3];
-        let mut n_prime = [[0.0; 2 * MAX_DEGREE]; 3];
-        let mut scratch = [0.0; 2 * MAX_DEGREE];
+        let mut n = [[0.0; NL]; 3];
+        let mut n_prime = [[0.0; NL]; 3];
+        let mut scratch = [0.0; NL];
         for c in 0..3 {
-            let coord = |q: &Piece| q.map(|v| (v[c] - origin[c] * v[3]) / w_max);
+            let coord = |q: &[[f64; 4]; C]| q.map(|v| (v[c] - origin[c] * v[3]) / w_max);
             let (a, a1, a2) = (coord(&h), coord(&h1), coord(&h2));
             let (a, a1, a2) = (&a[..=p], &a1[..p], &a2[..p - 1]);
-            product(a1, w, &mut n[c][..n_len]);
-            product(a, w1, &mut scratch[..n_len]);
+            product::<NL>(a1, w, &mut n[c][..n_len]);
+            product::<NL>(a, w1, &mut scratch[..n_len]);
             for (x, s) in n[c][..n_len].iter_mut().zip(&scratch) {
                 *x -= s;
             }
-            product(a2, w, &mut n_prime[c][..n_len - 1]);
-            product(a, w2, &mut scratch[..n_len - 1]);
+            product::<NL>(a2, w, &mut n_prime[c][..n_len - 1]);
+            product::<NL>(a, w2, &mut scratch[..n_len - 1]);
             for (x, s) in n_prime[c][..n_len - 1].iter_mut().zip(&scratch) {
                 *x -= s;
             }
@@ -304,12 +329,12 @@ impl Polynomials {
         };
         // X = N × N′ (degree 4p − 3), then P = |X|² w⁴ and Q = (N · N)³.
         let x_len = 4 * p - 2;
-        let mut x = [[0.0; 4 * MAX_DEGREE]; 3];
-        let mut term = [0.0; 4 * MAX_DEGREE];
+        let mut x = [[0.0; XL]; 3];
+        let mut term = [0.0; XL];
         for (c, xc) in x.iter_mut().enumerate() {
             let (i, j) = ((c + 1) % 3, (c + 2) % 3);
-            product(&n[i][..n_len], &n_prime[j][..n_len - 1], &mut xc[..x_len]);
-            product(&n[j][..n_len], &n_prime[i][..n_len - 1], &mut term[..x_len]);
+            product::<NL>(&n[i][..n_len], &n_prime[j][..n_len - 1], &mut xc[..x_len]);
+            product::<NL>(&n[j][..n_len], &n_prime[i][..n_len - 1], &mut term[..x_len]);
             for (v, t) in xc[..x_len].iter_mut().zip(&term) {
                 *v -= t;
             }
@@ -333,9 +358,9 @@ impl Polynomials {
         if quick <= enough {
             return quick;
         }
-        let xx = sum_of_squares(x.each_ref().map(|c| &c[..x_len]));
-        let nn = sum_of_squares(n.each_ref().map(|c| &c[..n_len]));
-        let w_2 = Poly::from(w).times(&Poly::from(w));
+        let xx = sum_of_squares::<PL>(x.each_ref().map(|c| &c[..x_len]));
+        let nn = sum_of_squares::<PL>(n.each_ref().map(|c| &c[..n_len]));
+        let w_2 = Poly::<PL>::from(w).times(&Poly::from(w));
         let big_p = xx.times(&w_2.times(&w_2));
         let big_q = nn.times(&nn).times(&nn);
         let (big_p, big_q) = (big_p.coefficients(), big_q.coefficients());
@@ -360,12 +385,13 @@ impl Polynomials {
 }
 
 /// The Bernstein coefficients on `[t0, t1]` of the degree-`degree` polynomial with coefficients
-/// `q` on `[0, 1]`: blossom values `b(t0, …, t0, t1, …, t1)`.
-fn blossom(q: &Piece, degree: usize, t0: f64, t1: f64) -> Piece {
+/// `q` on `[0, 1]` (`degree < C`): blossom values `b(t0, …, t0, t1, …, t1)`.
+fn blossom<const C: usize>(q: &Piece, degree: usize, t0: f64, t1: f64) -> [[f64; 4]; C] {
     let p = degree;
-    let mut out = [[0.0; 4]; MAX_DEGREE + 1];
+    let mut out = [[0.0; 4]; C];
     for (k, o) in out[..=p].iter_mut().enumerate() {
-        let mut d = *q;
+        let mut d = [[0.0; 4]; C];
+        d[..=p].copy_from_slice(&q[..=p]);
         for r in 1..=p {
             let t = if r <= p - k { t0 } else { t1 };
             for j in 0..=p - r {
@@ -426,8 +452,8 @@ fn evaluate(q: &Piece, degree: usize, t: f64) -> [f64; 4] {
 /// direction `d` of `N(½)` is at least its smallest coefficient, which must exceed
 /// [`STOP_FRACTION`] plus [`ROUNDING`] of the largest coefficient's norm. Also that norm (`N`'s
 /// scale).
-fn smallest_speed(n: &[[f64; 2 * MAX_DEGREE]; 3], n_len: usize) -> (Option<f64>, f64) {
-    let mid = [0, 1, 2].map(|c| at_half(&n[c][..n_len]));
+fn smallest_speed<const NL: usize>(n: &[[f64; NL]; 3], n_len: usize) -> (Option<f64>, f64) {
+    let mid = [0, 1, 2].map(|c| at_half::<NL>(&n[c][..n_len]));
     let norm = mid.iter().map(|v| v * v).sum::<f64>().sqrt();
     let scale = (0..n_len)
         .map(|k| (0..3).map(|c| n[c][k] * n[c][k]).sum::<f64>().sqrt())
@@ -440,100 +466,6 @@ fn smallest_speed(n: &[[f64; 2 * MAX_DEGREE]; 3], n_len: usize) -> (Option<f64>,
         .fold(f64::INFINITY, f64::min);
     let stopped = smallest.is_nan() || smallest <= (STOP_FRACTION + ROUNDING) * scale;
     (if stopped { None } else { Some(smallest) }, scale)
-}
-
-/// `Σ_c a_c²` of vector components in Bernstein form.
-fn sum_of_squares(components: [&[f64]; 3]) -> Poly {
-    let mut sum = Poly::from(components[0]).times(&Poly::from(components[0]));
-    for c in &components[1..] {
-        let square = Poly::from(c).times(&Poly::from(c));
-        for (s, t) in sum.c.iter_mut().zip(square.coefficients()) {
-            *s += t;
-        }
-    }
-    sum
-}
-
-/// A polynomial in Bernstein form on the stack: its first `len` coefficients.
-struct Poly {
-    c: [f64; PQ_MAX],
-    len: usize,
-}
-
-impl Poly {
-    fn from(c: &[f64]) -> Self {
-        let mut out = [0.0; PQ_MAX];
-        out[..c.len()].copy_from_slice(c);
-        Self {
-            c: out,
-            len: c.len(),
-        }
-    }
-
-    fn coefficients(&self) -> &[f64] {
-        &self.c[..self.len]
-    }
-
-    /// The product (degrees add).
-    fn times(&self, other: &Self) -> Self {
-        let len = self.len + other.len - 1;
-        let mut out = [0.0; PQ_MAX];
-        product(self.coefficients(), other.coefficients(), &mut out[..len]);
-        Self { c: out, len }
-    }
-}
-
-/// The product of two polynomials in Bernstein form into `out` (of length
-/// `a.len() + b.len() − 1`, overwritten):
-/// `c_k = Σ_{i+j=k} C(m,i) C(n,j) / C(m+n,k) a_i b_j`.
-fn product(a: &[f64], b: &[f64], out: &mut [f64]) {
-    let (m, n) = (a.len() - 1, b.len() - 1);
-    out.fill(0.0);
-    let (ca, cb, cc) = (binomials(m), binomials(n), binomials(m + n));
-    // The binomials factor out of the inner loop: scale b once, divide each sum once.
-    let mut scaled_b = [0.0; PQ_MAX];
-    for (s, (&bj, &c)) in scaled_b.iter_mut().zip(b.iter().zip(cb)) {
-        *s = bj * c;
-    }
-    for (i, &ai) in a.iter().enumerate() {
-        let ai = ai * ca[i];
-        for (o, &bj) in out[i..=i + n].iter_mut().zip(&scaled_b[..=n]) {
-            *o += ai * bj;
-        }
-    }
-    for (o, &c) in out.iter_mut().zip(cc) {
-        *o /= c;
-    }
-}
-
-/// Row `n` of Pascal's triangle as floats (`n` up to `12 · MAX_DEGREE − 6`), built once.
-fn binomials(n: usize) -> &'static [f64; PQ_MAX] {
-    static TABLE: OnceLock<Vec<[f64; PQ_MAX]>> = OnceLock::new();
-    &TABLE.get_or_init(|| {
-        (0..PQ_MAX)
-            .map(|n| {
-                let mut row = [0.0; PQ_MAX];
-                row[0] = 1.0;
-                for k in 1..=n {
-                    row[k] = row[k - 1] * (n + 1 - k) as f64 / k as f64;
-                }
-                row
-            })
-            .collect()
-    })[n]
-}
-
-/// The polynomial with Bernstein coefficients `c` at `t = ½`.
-fn at_half(c: &[f64]) -> f64 {
-    let mut work = [0.0; PQ_MAX];
-    let len = c.len();
-    work[..len].copy_from_slice(c);
-    for r in 1..len {
-        for j in 0..len - r {
-            work[j] = 0.5 * (work[j] + work[j + 1]);
-        }
-    }
-    work[0]
 }
 
 #[cfg(test)]
