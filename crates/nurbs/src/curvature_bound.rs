@@ -360,7 +360,7 @@ impl Polynomials {
         }
         let xx = sum_of_squares::<PL>(x.each_ref().map(|c| &c[..x_len]));
         let nn = sum_of_squares::<PL>(n.each_ref().map(|c| &c[..n_len]));
-        let w_2 = Poly::<PL>::from(w).times(&Poly::from(w));
+        let w_2 = Poly::<PL>::of_product(w, w);
         let big_p = xx.times(&w_2.times(&w_2));
         let big_q = nn.times(&nn).times(&nn);
         let (big_p, big_q) = (big_p.coefficients(), big_q.coefficients());
@@ -439,7 +439,18 @@ fn lerp(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
 
 /// The degree-`degree` polynomial with Bernstein coefficients `q` at `t` (de Casteljau).
 fn evaluate(q: &Piece, degree: usize, t: f64) -> [f64; 4] {
-    let mut d = *q;
+    // A cubic's work on four points, not on room for `MAX_DEGREE` (the same arithmetic).
+    if degree < 4 {
+        de_casteljau::<4>(q, degree, t)
+    } else {
+        de_casteljau::<{ MAX_DEGREE + 1 }>(q, degree, t)
+    }
+}
+
+/// [`evaluate`] in a buffer of `C > degree` points.
+fn de_casteljau<const C: usize>(q: &Piece, degree: usize, t: f64) -> [f64; 4] {
+    let mut d = [[0.0; 4]; C];
+    d[..=degree].copy_from_slice(&q[..=degree]);
     for r in 1..=degree {
         for j in 0..=degree - r {
             d[j] = lerp(d[j], d[j + 1], t);

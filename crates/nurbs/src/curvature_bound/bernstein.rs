@@ -14,14 +14,13 @@ pub(super) struct Poly<const L: usize> {
 }
 
 impl<const L: usize> Poly<L> {
-    /// The polynomial with coefficients `c` (at most `L`).
-    pub(super) fn from(c: &[f64]) -> Self {
+    /// The product of the polynomials with coefficients `a` and `b` (degrees add; the result
+    /// must fit in `L`).
+    pub(super) fn of_product(a: &[f64], b: &[f64]) -> Self {
+        let len = a.len() + b.len() - 1;
         let mut out = [0.0; L];
-        out[..c.len()].copy_from_slice(c);
-        Self {
-            c: out,
-            len: c.len(),
-        }
+        product::<L>(a, b, &mut out[..len]);
+        Self { c: out, len }
     }
 
     pub(super) fn coefficients(&self) -> &[f64] {
@@ -30,19 +29,18 @@ impl<const L: usize> Poly<L> {
 
     /// The product (degrees add; the result must fit in `L`).
     pub(super) fn times(&self, other: &Self) -> Self {
-        let len = self.len + other.len - 1;
-        let mut out = [0.0; L];
-        product::<L>(self.coefficients(), other.coefficients(), &mut out[..len]);
-        Self { c: out, len }
+        Self::of_product(self.coefficients(), other.coefficients())
     }
 }
 
-/// `Σ_c a_c²` of vector components in Bernstein form.
+/// `Σ_c a_c²` of vector components in Bernstein form (all of one length).
 pub(super) fn sum_of_squares<const L: usize>(components: [&[f64]; 3]) -> Poly<L> {
-    let mut sum = Poly::<L>::from(components[0]).times(&Poly::from(components[0]));
+    let mut sum = Poly::<L>::of_product(components[0], components[0]);
+    let mut square = [0.0; L];
     for c in &components[1..] {
-        let square = Poly::<L>::from(c).times(&Poly::from(c));
-        for (s, t) in sum.c.iter_mut().zip(square.coefficients()) {
+        let square = &mut square[..sum.len];
+        product::<L>(c, c, square);
+        for (s, t) in sum.c.iter_mut().zip(square.iter()) {
             *s += t;
         }
     }
