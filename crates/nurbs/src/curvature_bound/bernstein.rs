@@ -51,6 +51,20 @@ pub(super) fn sum_of_squares<const L: usize>(components: [&[f64]; 3]) -> Poly<L>
 /// `a.len() + b.len() − 1`, overwritten), `b` having at most `L` coefficients:
 /// `c_k = Σ_{i+j=k} C(m,i) C(n,j) / C(m+n,k) a_i b_j`.
 pub(super) fn product<const L: usize>(a: &[f64], b: &[f64], out: &mut [f64]) {
+    // The lengths of a cubic's products at a fixed length, so the inner loop unrolls (the
+    // same arithmetic in the same order as the loop below).
+    match b.len() {
+        2 => return fixed_product::<2>(a, b, out),
+        3 => return fixed_product::<3>(a, b, out),
+        4 => return fixed_product::<4>(a, b, out),
+        5 => return fixed_product::<5>(a, b, out),
+        6 => return fixed_product::<6>(a, b, out),
+        7 => return fixed_product::<7>(a, b, out),
+        10 => return fixed_product::<10>(a, b, out),
+        11 => return fixed_product::<11>(a, b, out),
+        13 => return fixed_product::<13>(a, b, out),
+        _ => {}
+    }
     let (m, n) = (a.len() - 1, b.len() - 1);
     out.fill(0.0);
     let (ca, cb, cc) = (binomials(m), binomials(n), binomials(m + n));
@@ -62,6 +76,23 @@ pub(super) fn product<const L: usize>(a: &[f64], b: &[f64], out: &mut [f64]) {
     for (i, &ai) in a.iter().enumerate() {
         let ai = ai * ca[i];
         for (o, &bj) in out[i..=i + n].iter_mut().zip(&scaled_b[..=n]) {
+            *o += ai * bj;
+        }
+    }
+    for (o, &c) in out.iter_mut().zip(cc) {
+        *o /= c;
+    }
+}
+
+/// [`product`] for `b` of `N` coefficients.
+fn fixed_product<const N: usize>(a: &[f64], b: &[f64], out: &mut [f64]) {
+    let m = a.len() - 1;
+    out.fill(0.0);
+    let (ca, cb, cc) = (binomials(m), binomials(N - 1), binomials(m + N - 1));
+    let scaled_b: [f64; N] = std::array::from_fn(|j| b[j] * cb[j]);
+    for (i, &ai) in a.iter().enumerate() {
+        let ai = ai * ca[i];
+        for (o, &bj) in out[i..i + N].iter_mut().zip(&scaled_b) {
             *o += ai * bj;
         }
     }
