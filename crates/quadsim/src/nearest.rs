@@ -87,6 +87,13 @@ impl<'a> Polyline<'a> {
     }
 
     fn segment_distance(&self, p: Point3<f64>, i: usize) -> f64 {
+        self.segment_distance_sq(p, i).sqrt()
+    }
+
+    /// The square of [`segment_distance`](Self::segment_distance): the square root is
+    /// monotonic and correctly rounded, so the root of a minimum of these is exactly the
+    /// minimum of the distances, for one root instead of one per segment.
+    fn segment_distance_sq(&self, p: Point3<f64>, i: usize) -> f64 {
         let a = self.points[i];
         let ab = self.points[i + 1] - a;
         let len_sq = ab.norm_squared();
@@ -95,7 +102,7 @@ impl<'a> Polyline<'a> {
         } else {
             0.0
         };
-        (a + ab * t - p).norm()
+        (a + ab * t - p).norm_squared()
     }
 
     /// The segments around segment `centre` that are searched first, `[lo, hi)`.
@@ -225,24 +232,27 @@ impl<'a> Tracker<'a> {
         if let Some((q, outside)) = self.last {
             let bound = outside - (p - q).norm();
             let (lo, hi) = polyline.window(self.nearest);
-            let mut near = [f64::INFINITY; 2 * WINDOW + 1];
-            let (mut best, mut nearest) = (f64::INFINITY, self.nearest);
-            for (d, i) in near.iter_mut().zip(lo..hi) {
-                *d = polyline.segment_distance(p, i);
-                if *d < best {
-                    (best, nearest) = (*d, i);
+            // Squared distances: one square root for the window's minimum, one for the
+            // segments that leave it.
+            let mut near_sq = [f64::INFINITY; 2 * WINDOW + 1];
+            let (mut best_sq, mut nearest) = (f64::INFINITY, self.nearest);
+            for (d_sq, i) in near_sq.iter_mut().zip(lo..hi) {
+                *d_sq = polyline.segment_distance_sq(p, i);
+                if *d_sq < best_sq {
+                    (best_sq, nearest) = (*d_sq, i);
                 }
             }
+            let best = best_sq.sqrt();
             if best <= bound {
                 // Exact. Segments that leave the window join the outside, at their distances.
                 let (new_lo, new_hi) = polyline.window(nearest);
-                let leaving = near
+                let leaving_sq = near_sq
                     .iter()
                     .zip(lo..hi)
                     .filter(|&(_, i)| i < new_lo || i >= new_hi)
-                    .fold(bound, |m, (&d, _)| m.min(d));
+                    .fold(f64::INFINITY, |m, (&d_sq, _)| m.min(d_sq));
                 self.nearest = nearest;
-                self.last = Some((p, leaving));
+                self.last = Some((p, bound.min(leaving_sq.sqrt())));
                 return best;
             }
         }
