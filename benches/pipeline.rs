@@ -17,33 +17,17 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
-use dastar::grid::{CityConfig, Scene, UrbanSceneConfig, paper_scene};
+use dastar::grid::{CityConfig, Scene};
 use dastar::nalgebra::Point3;
 use dastar::pipeline::{Pipeline, PipelineConfig};
 use dastar::planner::PlannedPath;
 
-/// Scenes, seeds `0..SCENES`.
-const SCENES: u64 = 10;
-/// Buildings per scene.
-const OBSTACLES: usize = 10;
+#[path = "common/paper_paths.rs"]
+mod paper_paths;
+use paper_paths::{SCENES, scenes};
+
 /// Points evaluated in the NURBS benchmark.
 const POINTS: usize = 10_000;
-
-/// The ten pipelines with their planned (raw) paths.
-fn scenes() -> Vec<(Pipeline, PlannedPath)> {
-    let ends = UrbanSceneConfig::default();
-    (0..SCENES)
-        .map(|seed| {
-            let scene = paper_scene(OBSTACLES, seed).expect("the paper's scene generates");
-            let mut pipeline = Pipeline::from_scene(&scene, PipelineConfig::default())
-                .expect("the default pipeline builds");
-            let path = pipeline
-                .run_without_speed_profile(ends.start, ends.goal)
-                .expect("every benchmark scene certifies");
-            (pipeline, path.raw)
-        })
-        .collect()
-}
 
 fn path_generator(c: &mut Criterion) {
     let scenes = scenes();

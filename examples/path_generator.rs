@@ -19,26 +19,13 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use dastar::grid::{UrbanSceneConfig, paper_scene};
 use dastar::nurbs::NurbsCurve;
-use dastar::pipeline::{Pipeline, PipelineConfig};
+use dastar::pipeline::Pipeline;
 use dastar::planner::PlannedPath;
 
-/// The ten pipelines with their planned paths.
-fn scenes() -> Vec<(Pipeline, PlannedPath)> {
-    let ends = UrbanSceneConfig::default();
-    (0..10)
-        .map(|seed| {
-            let scene = paper_scene(10, seed).expect("the paper's scene generates");
-            let mut pipeline = Pipeline::from_scene(&scene, PipelineConfig::default())
-                .expect("the default pipeline builds");
-            let path = pipeline
-                .run_without_speed_profile(ends.start, ends.goal)
-                .expect("every benchmark scene certifies");
-            (pipeline, path.raw)
-        })
-        .collect()
-}
+#[path = "../benches/common/paper_paths.rs"]
+mod paper_paths;
+use paper_paths::scenes;
 
 fn main() {
     let mut args = std::env::args().skip(1);

@@ -1,3 +1,4 @@
-//! Inputs shared by benchmarks and examples (`scan.rs` is included by path where only it is needed).
+//! Inputs shared by benchmarks and examples (`scan.rs` and `paper_paths.rs` are included by path
+//! where only they are needed).
 
 pub mod city;
