@@ -43,8 +43,8 @@ pub enum Error {
     },
     /// No smoothed curve could be certified collision-free, and the straight-legs fallback was
     /// off ([`crate::pipeline::PipelineConfig::straight_legs`]): raising the mobility setting up
-    /// to `alpha_tried` and inserting `refinements` control points left the swept UAV sphere
-    /// touching an obstacle. Fields describe the last collision found.
+    /// to `alpha_tried` and `refinements` rounds of inserting control points left the swept UAV
+    /// sphere touching an obstacle. Fields describe the last collision found.
     #[error(
         "no collision-free smooth curve: after raising alpha to {alpha_tried} and {}, the UAV sphere still touches obstacle {obstacle} at ({:.3}, {:.3}, {:.3}) m (sample segment {segment_index}); try the straight-legs fallback (on unless turned off: --no-straight-legs, straight_legs=False), a larger max_refinements, a finer resolution or a smaller UAV radius",
         refinement_story(*refinements, *budget_spent), point.x, point.y, point.z
@@ -52,7 +52,7 @@ pub enum Error {
     Uncertifiable {
         /// The highest mobility setting tried on the final waypoints.
         alpha_tried: f64,
-        /// Control points inserted before giving up.
+        /// Refinement rounds run before giving up.
         refinements: usize,
         /// Whether the refinement budget (`max_refinements`) ran out; `false` when no span near
         /// the collision had a dropped path node left to put back.
@@ -109,14 +109,19 @@ impl From<dastar_grid::geo::GeoError> for Error {
 
 /// What refinement did, for [`Error::Uncertifiable`]'s message.
 fn refinement_story(refinements: usize, budget_spent: bool) -> String {
+    let rounds = if refinements == 1 { "round" } else { "rounds" };
     match (refinements, budget_spent) {
         (0, false) => "finding no dropped path node near the collision to put back".to_owned(),
         (n, false) => format!(
-            "putting back {n} path nodes as control points, until none was left near the collision"
+            "{n} {rounds} of putting back path nodes as control points, until none was left \
+             near the collision"
         ),
         (0, true) => "with refinement off (max_refinements = 0)".to_owned(),
         (n, true) => {
-            format!("putting back {n} path nodes as control points (all max_refinements allows)")
+            format!(
+                "{n} {rounds} of putting back path nodes as control points (all \
+                 max_refinements allows)"
+            )
         }
     }
 }

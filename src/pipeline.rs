@@ -11,17 +11,18 @@
 //!
 //! The smoothed curve is sampled evenly in arc length ([`PipelineConfig::certify_spacing_m`]) and
 //! the UAV sphere is swept along the samples through the raw obstacles
-//! ([`ObstacleWorld::certify`]). On a collision the mobility setting α is raised step by step
-//! ([`PipelineConfig::alpha_step`], up to [`PipelineConfig::max_alpha`]) and the curve re-fitted;
-//! if it still collides at the top of that ladder, one dropped path node is put back as a control
-//! point near the collision and the ladder starts again from the configured α, up to
-//! [`PipelineConfig::max_refinements`] times. An uncertified curve is never returned.
+//! ([`ObstacleWorld::certify`]). On a collision the curve is re-fitted at the top of the ladder
+//! of mobility settings α ([`PipelineConfig::alpha_step`] up to [`PipelineConfig::max_alpha`]):
+//! if that curve is clear, the lowest α whose curve certifies is kept; if it still touches,
+//! every place where it touches gets a dropped path node back as a control point, and the round
+//! starts again at the top, up to [`PipelineConfig::max_refinements`] rounds. An uncertified
+//! curve is never returned.
 //!
-//! Only the top of the ladder needs to know where its curve collides. Below it, once a fit has
-//! collided, the samples are certified in chunks as they are taken, with the chord margin of
-//! the samples so far (never above the final one): a chunk that collides proves the curve
-//! collides, and the rest of a long curve is not sampled. A curve that certifies is sampled
-//! and certified whole, so every answer is the one full sampling gives.
+//! The top of the ladder is swept whole, since its contacts place the control points. Below it,
+//! the samples are swept in chunks as they are taken, with the chord margin of the samples so
+//! far (never above the final one): a chunk that touches proves the curve collides, and the rest
+//! of a long curve is not sampled. A curve that certifies is sampled and certified whole, so
+//! every answer is the one full sampling gives.
 //!
 //! # When smoothing is hard
 //!
@@ -181,7 +182,8 @@ pub struct CertifiedPath {
     /// The mobility setting of the certified curve (for straight legs, the last one tried
     /// before falling back).
     pub alpha_used: f64,
-    /// How many control points were inserted (for straight legs, before falling back).
+    /// How many refinement rounds ran, each inserting a control point at every place where the
+    /// top mobility setting's curve touched (for straight legs, before falling back).
     pub refinements: usize,
     /// Wall time per stage (`speed` is zero).
     pub timings: StageTimings,
@@ -209,7 +211,7 @@ pub struct PipelineResult {
     pub trajectory: Trajectory,
     /// The mobility setting of the certified curve.
     pub alpha_used: f64,
-    /// How many control points were inserted.
+    /// How many refinement rounds ran (see [`CertifiedPath::refinements`]).
     pub refinements: usize,
     /// Wall time per stage.
     pub timings: StageTimings,
@@ -267,15 +269,48 @@ struct Attempt {
     radius_m: f64,
 }
 
-/// How much of a fitted curve's certification the loop needs.
+/// What one round of the mobility ladder gave.
+enum Round {
+    /// A curve that certifies, at mobility setting `alpha`.
+    Certified {
+        attempt: Attempt,
+        certificate: Certificate,
+        alpha: f64,
+    },
+    /// The top of the ladder touches: `collision` is its first contact.
+    Touches {
+        attempt: Attempt,
+        collision: Certificate,
+    },
+}
+
+impl Round {
+    /// A certified round when `certificate` is clear, else the attempt's collision.
+    fn new(attempt: Attempt, certificate: Certificate, alpha: f64) -> Self {
+        if certificate.is_clear() {
+            Round::Certified {
+                attempt,
+                certificate,
+                alpha,
+            }
+        } else {
+            Round::Touches {
+                attempt,
+                collision: certificate,
+            }
+        }
+    }
+}
+
+/// How much of a fitted curve the loop samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Need {
-    /// Whether it certifies, and its certificate when it does: sampling may stop at the first
-    /// collision. Any rung but the top of the ladder, whose collision nobody reads.
+    /// Whether it certifies: sampling stops at the first chunk that touches an obstacle. The
+    /// settings between the configured one and the top of the ladder.
     Verdict,
-    /// The certificate of the whole curve: at the top of the ladder the first collision says
-    /// where refinement inserts a control point.
-    Certificate,
+    /// All of it: a curve that usually certifies, or the top of the ladder, whose contacts say
+    /// where refinement inserts control points.
+    Whole,
 }
 
 /// Samples taken between two early collision checks in [`Need::Verdict`]: enough that a check
@@ -409,15 +444,18 @@ impl Pipeline {
     /// Simplify, fit and certify a path planned on [`grid`](Self::grid) (normally by this
     /// pipeline; `timings.plan` is left zero).
     ///
-    /// Fits the curve at each α of [`PipelineConfig::alpha_ladder`] until one certifies. When
-    /// the top of the ladder still collides, the node of `raw` halfway between the two waypoints
-    /// around the collision is inserted as a control point (the nearest span, within the curve's
-    /// degree of it, that has a dropped node; on a grid path those nodes lie on the straight leg
-    /// between the waypoints, so the curve is pulled onto the collision-free polyline) and the
-    /// ladder starts again from the configured α. When no α certifies after `max_refinements`
-    /// insertions, or earlier when no span near the collision has a node left to insert, the
-    /// straight legs between the simplified waypoints are certified instead
-    /// ([`PathForm::StraightLegs`]; see the [module documentation](self)).
+    /// Fits the curve at the configured α and certifies it. When it collides, the top of
+    /// [`PipelineConfig::alpha_ladder`] is fitted: if that curve certifies, the lowest α of the
+    /// ladder whose curve certifies is kept. If even the top collides (a curve held closer to
+    /// its waypoints rarely does better lower down), every place along it where the swept
+    /// sphere touches gets a control point: the node of `raw` nearest the contact, in the
+    /// waypoint span that holds it (by the control points' Greville abscissae) or the nearest
+    /// span within the curve's degree of it that has a dropped node. On a grid path those nodes
+    /// lie on the straight legs between the waypoints, so the curve is pulled onto the
+    /// collision-free polyline, and the round starts again with the top of the ladder. When no
+    /// α certifies after `max_refinements` rounds, or earlier when no span near a collision has
+    /// a node left to insert, the straight legs between the simplified waypoints are certified
+    /// instead ([`PathForm::StraightLegs`]; see the [module documentation](self)).
     ///
     /// # Errors
     /// - [`Error::StartIsGoal`] for a path of one node.
@@ -444,27 +482,13 @@ impl Pipeline {
         let ladder = self.config.alpha_ladder();
         let mut refinements = 0;
         loop {
-            let mut last = None;
-            // The waypoints are fixed for the whole ladder, and so is their clearance bound.
-            let clock = Instant::now();
-            let bound = self.curvature_limit(&waypoints)?;
-            timings.fit += clock.elapsed();
-            for (rung, &alpha) in ladder.iter().enumerate() {
-                // The first fit of a query usually certifies, and an early check would only
-                // repeat the final sweep; once a fit has collided, the next ones often do too.
-                let need = if rung + 1 == ladder.len() || (rung == 0 && refinements == 0) {
-                    Need::Certificate
-                } else {
-                    Need::Verdict
-                };
-                let curve = self.fit(&waypoints, bound, alpha, &mut timings)?;
-                let Some((attempt, certificate)) =
-                    self.sample_and_certify(curve, need, &mut timings)?
-                else {
-                    continue;
-                };
-                match certificate {
-                    Certificate::Clear { .. } => {
+            let (attempt, collision) =
+                match self.ladder_round(&waypoints, &ladder, refinements == 0, &mut timings)? {
+                    Round::Certified {
+                        attempt,
+                        certificate,
+                        alpha,
+                    } => {
                         return Ok(CertifiedPath {
                             raw,
                             waypoints,
@@ -478,30 +502,26 @@ impl Pipeline {
                             timings,
                         });
                     }
-                    Certificate::Collision {
-                        segment_index,
-                        parameter,
-                        point,
-                        obstacle,
-                    } => last = Some((attempt, alpha, segment_index, parameter, point, obstacle)),
-                }
-            }
-            let Some((attempt, alpha, segment_index, parameter, point, obstacle)) = last else {
-                debug_assert!(false, "the alpha ladder always holds the configured alpha");
-                return Err(Error::InvalidConfig {
-                    field: "max_alpha",
-                    reason: "no mobility setting to try".to_owned(),
-                });
+                    Round::Touches { attempt, collision } => (attempt, collision),
+                };
+            let alpha = ladder[ladder.len() - 1];
+            let Certificate::Collision {
+                segment_index,
+                parameter,
+                point,
+                obstacle,
+            } = collision
+            else {
+                unreachable!("a certificate that is not clear is a collision");
             };
             let inserted = refinements < self.config.max_refinements && {
                 let clock = Instant::now();
-                // The curve parameter of the first contact, between the two samples around it.
-                let (u0, u1) = (
-                    attempt.params[segment_index],
-                    attempt.params[(segment_index + 1).min(attempt.params.len() - 1)],
-                );
-                let u = u0 + (u1 - u0) * parameter;
-                let inserted = insert_control_point(&mut waypoints, &raw, &attempt.curve, u);
+                let contacts = self.contacts_to_mend(&attempt, segment_index, parameter, point)?;
+                // Latest first, so the spans of the earlier contacts keep their indices.
+                let mut inserted = false;
+                for &(u, at) in contacts.iter().rev() {
+                    inserted |= insert_control_point(&mut waypoints, &raw, &attempt.curve, u, &at);
+                }
                 timings.fit += clock.elapsed();
                 inserted
             };
@@ -524,6 +544,52 @@ impl Pipeline {
             path.refinements = refinements;
             return Ok(path);
         }
+    }
+
+    /// One round of the mobility ladder on fixed waypoints (see
+    /// [`smooth_path`](Self::smooth_path)): the first round starts at the configured α; every
+    /// round then fits the top of the ladder, and when that curve does not touch, the lowest α
+    /// whose curve certifies.
+    fn ladder_round(
+        &self,
+        waypoints: &Waypoints,
+        ladder: &[f64],
+        first: bool,
+        timings: &mut StageTimings,
+    ) -> Result<Round> {
+        // The waypoints are fixed for the whole ladder, and so is their clearance bound.
+        let clock = Instant::now();
+        let bound = self.curvature_limit(waypoints)?;
+        timings.fit += clock.elapsed();
+        let top = ladder.len() - 1;
+        // A query starts at the configured α, which usually certifies.
+        if first {
+            let attempt = self.fit_and_sample(waypoints, bound, ladder[0], timings)?;
+            let certificate = self.certify(&attempt, timings)?;
+            if certificate.is_clear() || top == 0 {
+                return Ok(Round::new(attempt, certificate, ladder[0]));
+            }
+        }
+        // Then the top of the ladder, whose curve keeps closest to the waypoints: when even it
+        // touches, the settings below it touch too as a rule, and the contacts are mended at
+        // once; when it does not, the lowest setting that certifies is kept.
+        let attempt = self.fit_and_sample(waypoints, bound, ladder[top], timings)?;
+        if let Some(collision) = self.first_contact(&attempt, timings)? {
+            return Ok(Round::Touches { attempt, collision });
+        }
+        for &alpha in ladder.iter().take(top).skip(usize::from(first)) {
+            let curve = self.fit(waypoints, bound, alpha, timings)?;
+            if let Some(tried) = self.sample(curve, Need::Verdict, timings)? {
+                let certificate = self.certify(&tried, timings)?;
+                if certificate.is_clear() {
+                    return Ok(Round::new(tried, certificate, alpha));
+                }
+            }
+        }
+        // The sweep found no contact; the certificate's distance check may still find one by
+        // rounding.
+        let certificate = self.certify(&attempt, timings)?;
+        Ok(Round::new(attempt, certificate, ladder[top]))
     }
 
     /// The straight legs through `waypoints`, certified ([`PathForm::StraightLegs`]).
@@ -612,23 +678,35 @@ impl Pipeline {
         Ok(curve)
     }
 
-    /// Samples `curve` evenly in arc length and certifies the samples with the UAV radius plus
-    /// the chord margin (see [`CertifiedPath::certified_radius_m`]): the samples and the
-    /// certificate of all of them (clear, or the first collision), or `None` when a prefix
-    /// already collides ([`Need::Verdict`]) and the rest was not sampled.
+    /// Fits the curve through `waypoints` at `alpha` and samples the whole of it.
+    fn fit_and_sample(
+        &self,
+        waypoints: &Waypoints,
+        bound: Option<f64>,
+        alpha: f64,
+        timings: &mut StageTimings,
+    ) -> Result<Attempt> {
+        let curve = self.fit(waypoints, bound, alpha, timings)?;
+        Ok(self
+            .sample(curve, Need::Whole, timings)?
+            .expect("whole sampling always answers"))
+    }
+
+    /// Samples `curve` evenly in arc length, with the radius its samples are certified with:
+    /// the UAV radius plus the chord margin (see [`CertifiedPath::certified_radius_m`]). `None`
+    /// when a prefix already collides ([`Need::Verdict`]) and the rest was not sampled.
     ///
-    /// With [`Need::Verdict`] the samples are certified in chunks as they are taken, each with
-    /// the margin of the samples so far: that radius is never above the final one, and a sphere
+    /// With [`Need::Verdict`] the samples are swept in chunks as they are taken, each with the
+    /// margin of the samples so far: that radius is never above the final one, and a sphere
     /// that touches touches when grown, so a chunk that collides proves the whole curve
-    /// collides and sampling stops there. Every sample taken is the one full sampling gives,
-    /// and a curve that gets this far is certified whole, so the answer is the one full
-    /// sampling gives.
-    fn sample_and_certify(
+    /// collides and sampling stops there. Every sample taken is the one full sampling gives, so
+    /// a curve that gets this far is the one [`Need::Whole`] gives.
+    fn sample(
         &self,
         curve: NurbsCurve,
         need: Need,
         timings: &mut StageTimings,
-    ) -> Result<Option<(Attempt, Certificate)>> {
+    ) -> Result<Option<Attempt>> {
         let mut clock = Instant::now();
         let length = curve.arc_length();
         let wanted = (length / self.config.certify_spacing_m).ceil();
@@ -648,7 +726,7 @@ impl Pipeline {
         let mut stream = curve.arc_length_parameters(count)?;
         let chunk = match need {
             Need::Verdict => VERDICT_CHUNK,
-            Need::Certificate => count,
+            Need::Whole => count,
         };
         let mut params = Vec::with_capacity(count);
         let mut samples: Vec<Point3<f64>> = Vec::with_capacity(count);
@@ -679,23 +757,89 @@ impl Pipeline {
             }
         }
         timings.fit += clock.elapsed();
-        let radius_m = self.config.uav_radius_m + margin;
+        Ok(Some(Attempt {
+            curve,
+            params,
+            samples,
+            radius_m: self.config.uav_radius_m + margin,
+        }))
+    }
+
+    /// The certificate of an attempt's samples at its radius (clear, or the first collision).
+    fn certify(&self, attempt: &Attempt, timings: &mut StageTimings) -> Result<Certificate> {
         let clock = Instant::now();
-        let certificate = self.world.certify(&samples, radius_m)?;
+        let certificate = self.world.certify(&attempt.samples, attempt.radius_m)?;
         timings.certify += clock.elapsed();
-        Ok(Some((
-            Attempt {
-                curve,
-                params,
-                samples,
-                radius_m,
-            },
-            certificate,
-        )))
+        Ok(certificate)
+    }
+
+    /// The first contact of an attempt's samples at its radius, without the clearance a clear
+    /// certificate reports ([`ObstacleWorld::first_contact`]).
+    fn first_contact(
+        &self,
+        attempt: &Attempt,
+        timings: &mut StageTimings,
+    ) -> Result<Option<Certificate>> {
+        let clock = Instant::now();
+        let contact = self
+            .world
+            .first_contact(&attempt.samples, attempt.radius_m)?;
+        timings.certify += clock.elapsed();
+        Ok(contact)
     }
 }
 
 impl Pipeline {
+    /// The curve parameters of the contacts a refinement mends, in order along the curve: the
+    /// first collision's (segment `segment_index` of the attempt's samples, at `parameter`
+    /// along it) and, past the control-point span each contact lies in, the first contact of
+    /// the rest, to the end of the curve. Each gets a control point, so one refinement mends
+    /// every place the curve strays, not only the first.
+    fn contacts_to_mend(
+        &self,
+        attempt: &Attempt,
+        segment_index: usize,
+        parameter: f64,
+        point: Point3<f64>,
+    ) -> Result<Vec<(f64, Point3<f64>)>> {
+        let params = &attempt.params;
+        let last = params.len() - 1;
+        let at = |segment: usize, t: f64| {
+            let (u0, u1) = (params[segment], params[(segment + 1).min(last)]);
+            u0 + (u1 - u0) * t
+        };
+        let degree = attempt.curve.degree();
+        let knots = attempt.curve.knots();
+        // Greville abscissae, where each control point pulls hardest; they increase.
+        let greville: Vec<f64> = (0..attempt.curve.control_points().len())
+            .map(|i| knots[i + 1..=i + degree].iter().sum::<f64>() / degree as f64)
+            .collect();
+        let mut contacts = vec![(at(segment_index, parameter), point)];
+        loop {
+            let u = contacts[contacts.len() - 1].0;
+            let Some(&next) = greville.iter().find(|&&g| g > u) else {
+                break;
+            };
+            let from = params.partition_point(|&p| p < next);
+            if from >= last {
+                break;
+            }
+            match self
+                .world
+                .first_contact(&attempt.samples[from..], attempt.radius_m)?
+            {
+                Some(Certificate::Collision {
+                    segment_index,
+                    parameter,
+                    point,
+                    ..
+                }) => contacts.push((at(from + segment_index, parameter), point)),
+                _ => break,
+            }
+        }
+        Ok(contacts)
+    }
+
     /// The curvature bound of [`dastar_nurbs::clearance_curvature_bound`] for `points`, each
     /// waypoint's clearance being its distance to the nearest obstacle minus the UAV radius
     /// (infinite in an empty world).
@@ -714,13 +858,15 @@ impl Pipeline {
 
 /// Puts back one dropped node of `raw` near curve parameter `u`: in the waypoint span that
 /// holds `u` (by the control points' Greville abscissae, where each control point pulls hardest),
-/// or the nearest span within the curve's degree of it that has a dropped node; the node
-/// halfway between the span's ends. Returns whether a node was inserted.
+/// or the nearest span within the curve's degree of it that has a dropped node; of that span's
+/// dropped nodes, the one nearest `contact`, where the curve touched, so the curve is pulled
+/// back where it strayed. Returns whether a node was inserted.
 fn insert_control_point(
     waypoints: &mut Waypoints,
     raw: &PlannedPath,
     curve: &NurbsCurve,
     u: f64,
+    contact: &Point3<f64>,
 ) -> bool {
     let spans = waypoints.len().saturating_sub(1);
     if spans == 0 {
@@ -749,7 +895,15 @@ fn insert_control_point(
             waypoints.source_index[span + 1],
         );
         if b >= a + 2 {
-            let node = a.midpoint(b);
+            let node = (a + 1..b)
+                .min_by(|&i, &j| {
+                    let (di, dj) = (
+                        (raw.points[i] - contact).norm_squared(),
+                        (raw.points[j] - contact).norm_squared(),
+                    );
+                    di.total_cmp(&dj)
+                })
+                .expect("a span with a dropped node");
             waypoints.points.insert(span + 1, raw.points[node]);
             waypoints.d_obs.insert(span + 1, raw.d_obs[node]);
             waypoints.source_index.insert(span + 1, node);

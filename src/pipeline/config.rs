@@ -45,8 +45,8 @@ pub struct PipelineConfig {
     /// The highest α tried before control points are inserted, in `[smoothing.alpha, 1]`; equal
     /// to `smoothing.alpha` to keep α fixed.
     pub max_alpha: f64,
-    /// How many control points may be inserted (one per refinement) before giving up; 0 turns
-    /// refinement off.
+    /// How many refinement rounds may run before giving up, each inserting a control point at
+    /// every place where the top mobility setting's curve touches; 0 turns refinement off.
     pub max_refinements: usize,
     /// Bound the curve's curvature by the clearance at its waypoints
     /// ([`dastar_nurbs::clearance_curvature_bound`] with each waypoint's distance to the nearest
@@ -77,8 +77,8 @@ impl Default for PipelineConfig {
     ///   strays from a curve of curvature κ by at most κ·0.01/8 m (1.25 mm at κ = 1/m).
     /// - `alpha_step = 0.1`, `max_alpha = 1.0`: ours; six fits from the default α = 0.5 to
     ///   α = 1, the top of Eq. 8's range ("α can be increased", §2.2.2).
-    /// - `max_refinements = 8`: ours; each inserts one control point, and on the paper's maps a
-    ///   collision that survives α = 1 is fixed by one or two.
+    /// - `max_refinements = 8`: ours; on the paper's maps a collision that survives α = 1 is
+    ///   fixed by one or two rounds, and on the 1 km city by at most four.
     /// - `bound_curvature = true`: a reference a vehicle can turn; Eq. 8 alone leaves
     ///   near-corners with curvature up to about 115 m⁻¹ on the paper's maps.
     /// - `straight_legs = true`: ours; in free space thinner than the curve's sway (real scans

@@ -173,19 +173,21 @@ fn an_early_verdict_is_the_answer_of_the_whole_certificate() {
         let pipeline = Pipeline::from_scene(&scene, PipelineConfig::default()).unwrap();
         for curve in random_curves(seed, 40) {
             let mut timings = StageTimings::default();
-            let (full, certificate) = pipeline
-                .sample_and_certify(curve.clone(), Need::Certificate, &mut timings)
+            let full = pipeline
+                .sample(curve.clone(), Need::Whole, &mut timings)
                 .unwrap()
-                .expect("the whole certificate is always computed");
+                .expect("whole sampling always answers");
+            let certificate = pipeline.certify(&full, &mut timings).unwrap();
             assert_eq!(full.samples.len(), full.params.len());
-            let verdict = pipeline
-                .sample_and_certify(curve, Need::Verdict, &mut timings)
-                .unwrap();
-            if let Some((verdict, verdict_certificate)) = verdict {
+            let verdict = pipeline.sample(curve, Need::Verdict, &mut timings).unwrap();
+            if let Some(verdict) = verdict {
                 assert_eq!(verdict.params, full.params);
                 assert_eq!(verdict.samples, full.samples);
                 assert_eq!(verdict.radius_m.to_bits(), full.radius_m.to_bits());
-                assert_eq!(verdict_certificate, certificate);
+                assert_eq!(
+                    pipeline.certify(&verdict, &mut timings).unwrap(),
+                    certificate
+                );
                 clear += usize::from(certificate.is_clear());
             } else {
                 assert!(!certificate.is_clear(), "{certificate:?}");

@@ -170,9 +170,10 @@ fn inserting_control_points_certifies_when_alpha_cannot_help() {
     assert!(r.certificate.is_clear());
     assert_clear_of(&r.samples, scene.obstacles(), config.uav_radius_m);
 
-    // The inserted control points are nodes of the raw path, in order.
+    // Each round inserts at least one control point, and they are nodes of the raw path, in
+    // order.
     let simplified = dastar::planner::simplify(&r.raw, pipeline.grid(), &config.simplify).unwrap();
-    assert_eq!(r.waypoints.len(), simplified.len() + r.refinements);
+    assert!(r.waypoints.len() >= simplified.len() + r.refinements);
     assert!(r.waypoints.source_index.windows(2).all(|w| w[0] < w[1]));
     for (p, &i) in r.waypoints.points.iter().zip(&r.waypoints.source_index) {
         assert_eq!(*p, r.raw.points[i]);
@@ -571,4 +572,28 @@ fn alpha_still_moves_the_bounded_curve_on_table4_scenes() {
     }
     // Measured: on 6 of the 10 by more than 0.05 m (0.12–0.95 m), on 3 more by 2–5 cm.
     assert!(moved.len() >= 5, "α moved the curve on {moved:?} only");
+}
+
+#[test]
+fn one_round_mends_every_place_the_curve_touches_on_a_long_city_path() {
+    // Across the 1 km city the curve at the top of the mobility ladder touches at several
+    // corners; each round puts a control point back at every one of them, so the smooth curve
+    // certifies within the default budget of rounds.
+    let scene = Scene::city(&CityConfig::default(), 0).unwrap();
+    let mut pipeline = Pipeline::from_scene(&scene, PipelineConfig::default()).unwrap();
+    let r = pipeline
+        .run_without_speed_profile(Point3::new(10.5, 10.5, 5.5), Point3::new(989.5, 989.5, 5.5))
+        .unwrap();
+    assert_eq!(r.form, PathForm::Smooth);
+    assert!(r.refinements > 0);
+    let config = pipeline.config();
+    let simplified = dastar::planner::simplify(&r.raw, pipeline.grid(), &config.simplify).unwrap();
+    let inserted = r.waypoints.len() - simplified.len();
+    assert!(
+        inserted > r.refinements,
+        "{inserted} control points in {} rounds",
+        r.refinements
+    );
+    assert!(r.certificate.is_clear());
+    assert_clear_of(&r.samples, scene.obstacles(), config.uav_radius_m);
 }

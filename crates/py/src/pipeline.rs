@@ -299,7 +299,7 @@ pub struct PyPipelineResult {
     certified_radius_m: f64,
     /// The mobility setting of the certified curve.
     alpha_used: f64,
-    /// Control points inserted.
+    /// Refinement rounds run.
     refinements: usize,
     /// Wall time per stage.
     timings: StageTimings,
@@ -428,7 +428,7 @@ impl PyPipelineResult {
         self.alpha_used
     }
 
-    /// Control points inserted to certify the curve.
+    /// Refinement rounds run to certify the curve (each inserts control points).
     #[getter]
     fn refinements(&self) -> usize {
         self.refinements

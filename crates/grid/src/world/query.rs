@@ -108,6 +108,30 @@ impl ObstacleWorld {
         })
     }
 
+    /// The first contact of the sphere of `radius_m` swept along the polyline through
+    /// `samples`, as a [`Certificate::Collision`], or `None` when nothing touches: the sweep of
+    /// [`certify`](Self::certify) alone, without the clearance a clear certificate reports. A
+    /// contact found here is the one [`certify`](Self::certify) reports.
+    ///
+    /// # Errors
+    /// As [`certify`](Self::certify).
+    pub fn first_contact(
+        &self,
+        samples: &[Point3<f64>],
+        radius_m: f64,
+    ) -> Result<Option<Certificate>> {
+        check_sweep(samples, radius_m)?;
+        if self.is_empty() {
+            return Ok(None);
+        }
+        if samples.len() == 1 {
+            let reach = radius_m + TOUCH_TOLERANCE_M;
+            let certificate = self.point_certificate(&samples[0], reach * reach);
+            return Ok((!certificate.is_clear()).then_some(certificate));
+        }
+        Ok(self.first_sweep_contact(samples, radius_m))
+    }
+
     /// Whether the sphere of `radius_m` swept along the polyline through `samples` touches a
     /// box: the sweep of [`certify`](Self::certify) alone, without the clearance a clear
     /// certificate reports, so much cheaper when nothing touches. When this is true,
@@ -118,17 +142,7 @@ impl ObstacleWorld {
     /// # Errors
     /// As [`certify`](Self::certify).
     pub fn sweep_touches(&self, samples: &[Point3<f64>], radius_m: f64) -> Result<bool> {
-        check_sweep(samples, radius_m)?;
-        if self.is_empty() {
-            return Ok(false);
-        }
-        if samples.len() == 1 {
-            let reach = radius_m + TOUCH_TOLERANCE_M;
-            return Ok(!self
-                .point_certificate(&samples[0], reach * reach)
-                .is_clear());
-        }
-        Ok(self.first_sweep_contact(samples, radius_m).is_some())
+        Ok(self.first_contact(samples, radius_m)?.is_some())
     }
 
     /// The first contact of the sphere swept along two or more samples, as a collision

@@ -1286,7 +1286,8 @@ class Pipeline:
             certify_spacing_m: arc-length spacing of the certified samples, metres.
             alpha_step: how much ``alpha`` grows per re-fit after a collision.
             max_alpha: the highest ``alpha`` tried, in ``[alpha, 1]``.
-            max_refinements: control points that may be inserted before giving up.
+            max_refinements: refinement rounds before giving up, each inserting a control
+                point wherever the curve at ``max_alpha`` touches.
             bound_curvature: bound the smoothed curve's curvature by the clearance at its
                 waypoints (a corner may turn no tighter than its free ball allows); ``False``
                 keeps Eq. 8's weights as printed.
@@ -1381,7 +1382,7 @@ class PipelineResult:
 
     @property
     def refinements(self) -> int:
-        """Control points inserted to certify the curve."""
+        """Refinement rounds run to certify the curve (each inserts control points)."""
 
     @property
     def timings_s(self) -> dict[str, float]:
