@@ -95,9 +95,10 @@ test-wheel: wheel ## Installs the wheel into a fresh venv holding only numpy and
 	$(WHEEL_VENV)/bin/python -m pip install --quiet "numpy>=2,<3" dist/dastar_rs-*.whl
 	cd /tmp && $(abspath $(WHEEL_VENV))/bin/python $(abspath crates/py/tests/wheel_smoke.py) $(abspath README.md)
 
-lint: $(VENV)/.core ## rustfmt, clippy (warnings are errors), and ruff's lints and format check on the Python
+lint: $(VENV)/.core ## rustfmt, clippy and rustdoc (warnings are errors), and ruff's lints and format check on the Python
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps --quiet
 	$(PY) -m ruff check $(PY_SOURCES)
 	$(PY) -m ruff format --check $(PY_SOURCES)
 

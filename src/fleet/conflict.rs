@@ -72,7 +72,7 @@ pub(crate) fn limits(a: &Flight, b: &Flight, sep: &Separation) -> (f64, f64) {
 /// Conflict means horizontal distance below `sep.horizontal_m` and vertical distance below
 /// `sep.vertical_m`, both enlarged by `a.deviation_m() + b.deviation_m()`, while both vehicles
 /// are in the airspace ([`Flight::window_s`]). An empty answer proves that the two references
-/// keep the separation at every instant (see the [module documentation](self)).
+/// keep the separation at every instant (see the [module documentation](crate::fleet)).
 pub fn conflicts(a: &Flight, b: &Flight, sep: &Separation) -> Vec<ConflictInterval> {
     let (h, v) = limits(a, b, sep);
     let (ta, pa) = a.track();

@@ -50,9 +50,9 @@ pub const MAX_RANDOM_INTENTS: usize = 1_000_000;
 /// limits. The same parameters give the same intents on every machine.
 ///
 /// # Errors
-/// [`FleetError::Invalid`] for more than [`MAX_RANDOM_INTENTS`] intents, a non-finite or negative
+/// [`FleetError::Invalid`] for more than 1,000,000 intents, a non-finite or negative
 /// parameter, or when free points cannot
-/// be found ([`MAX_DRAWS_PER_INTENT`] draws per intent).
+/// be found (10,000 draws per intent).
 pub fn random_intents(airspace: &Airspace, params: &RandomIntents) -> Result<Vec<Intent>> {
     if params.count > MAX_RANDOM_INTENTS {
         return Err(FleetError::Invalid {

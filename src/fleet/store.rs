@@ -178,7 +178,10 @@ fn reservation(r: ReservationRecord, line: usize) -> Result<Reservation> {
 }
 
 impl Airspace {
-    /// Writes the airspace to `path` (see the [file format](self)).
+    /// Writes the airspace to `path` as versioned JSON lines: a header line with the format
+    /// name [`FILE_FORMAT`], the version [`FILE_VERSION`] and the airspace's settings, then one
+    /// line per reservation in acceptance order, its flight's track included, with numbers that
+    /// read back bit for bit.
     ///
     /// # Errors
     /// [`FleetError::Io`] when the file cannot be written.

@@ -90,7 +90,7 @@ impl Comparison {
     }
 
     /// Every variant's metrics as one JSON object keyed by [`Variant::key`]: a flown row's
-    /// [`FlightMetrics`](dastar_quadsim::FlightMetrics) with its outcome and plan, or
+    /// [`FlightMetrics`] with its outcome and plan, or
     /// `{"outcome": "failed", "error": …}`.
     pub fn metrics_json(&self) -> serde_json::Value {
         let mut map = serde_json::Map::new();

@@ -62,7 +62,10 @@ fn floor_cell(v: f64) -> i64 {
     i.saturating_sub(i64::from(i as f64 > v))
 }
 
-/// The cells a segment passes through, in order from its start; see the [module docs](self).
+/// The cells a segment passes through, each once, in order from its start (Amanatides & Woo's
+/// exact traversal). Cells are half-open, so every point of the segment lies in exactly one
+/// cell, and a segment that crosses an edge or a corner exactly steps diagonally; a segment is
+/// clipped to the lattice, and one that misses it lists nothing.
 ///
 /// An iterator of [`GridIndex`]; it allocates nothing.
 #[derive(Clone, Debug)]

@@ -26,7 +26,7 @@
 //! Every call that may take long (planning, building a planner, inflating, distance fields,
 //! density maps, voxelising, generating scenes and loading maps, simplifying, fitting and
 //! evaluating curves, certifying, speed profiles, simulating, writing logs) releases the GIL through one helper,
-//! [`detach`].
+//! `detach`.
 
 mod convert;
 pub mod errors;

@@ -175,8 +175,9 @@ fn simulate_source(
 }
 
 /// Simulates the quadrotor flying `reference` (an `(N, 3)` ENU waypoint array, a `NurbsCurve` or
-/// a `Trajectory`) from its first point, with the GIL released. `gains` are the simulation
-/// settings of [`sim_config`] (vehicle, follower, PID, allocation, goal and log).
+/// a `Trajectory`) from its first point, with the GIL released. `gains` are the keyword
+/// simulation settings `simulate` and `fly` share (vehicle, follower, PID, allocation, goal and
+/// log; see [`crate::sim`]).
 #[pyfunction(name = "simulate")]
 #[pyo3(
     signature = (

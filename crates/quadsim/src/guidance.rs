@@ -270,8 +270,9 @@ impl GuidanceModel {
         ]
     }
 
-    /// Advances the state by `dt_s` seconds with the control held constant (exact lags + RK4,
-    /// see the [module docs](self)).
+    /// Advances the state by `dt_s` seconds with the control held constant: the yaw-rate and
+    /// thrust lags exactly, in closed form, and the other eleven states by classical RK4 on
+    /// sub-steps short enough for the attitude PD loop (one sub-step at 1 ms).
     ///
     /// # Errors
     /// [`SimError::InvalidInput`] when `dt_s` is not finite or not in `(0, MAX_STEP_S]`

@@ -44,7 +44,10 @@ use rand_chacha::ChaCha8Rng;
 use crate::check::{non_negative, positive};
 use crate::{Result, SimError};
 
-/// Steady wind and Dryden-style gusts (see the [module docs](self)).
+/// Steady wind and Dryden-style gusts: the wind `w(t)` (steady plus gusts, ENU) pushes the
+/// vehicle with the force per unit mass `c·w(t)`, `c =` [`drag_per_s`](Self::drag_per_s), the
+/// wind-dependent part of linear drag; the gusts follow Dryden's first-order form on each axis,
+/// with RMS [`gust_rms_mps`](Self::gust_rms_mps) at any step size.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindConfig {
     /// Steady wind, ENU (the direction the air moves toward), m/s.
@@ -111,8 +114,10 @@ impl WindConfig {
     }
 }
 
-/// Seeded measurement noise on the guidance loop's position and velocity (see the
-/// [module docs](self)).
+/// Seeded measurement noise on the guidance loop's position and velocity: independent zero-mean
+/// Gaussian noise, white at the simulation step, on the position (seen by the followers) and the
+/// velocity (seen by the followers and the velocity PID) that the loop measures; the logged
+/// states are the true ones.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NoiseConfig {
     /// Standard deviation of the position noise on each axis, m (0: none).

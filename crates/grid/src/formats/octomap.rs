@@ -214,7 +214,8 @@ pub fn parse_octomap(
 /// bytes.
 ///
 /// # Errors
-/// [`OctomapError::NotOctomap`], [`OctomapError::Header`], [`OctomapError::UnsupportedTree`].
+/// [`OctomapError::NotOctomap`], [`OctomapError::Header`], [`OctomapError::Io`]. Any tree type
+/// is accepted ([`OctreeHeader::id`]).
 pub fn read_header<R: BufRead>(reader: &mut R) -> Result<(OctreeHeader, u64), OctomapError> {
     let mut consumed = 0u64;
     let mut line = Vec::new();

@@ -111,7 +111,8 @@ impl Units {
 /// return.
 pub const AIRBORNE_HEADROOM_M: f64 = 20.0;
 
-/// How [`load_map`] turns a file into a [`VoxelGrid`]. Every field has a default; each format
+/// How [`load_map`](super::load_map) turns a file into a [`VoxelGrid`](crate::VoxelGrid). Every
+/// field has a default; each format
 /// uses the fields that apply to it and refuses those that contradict the file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapOptions {

@@ -177,7 +177,10 @@ pub struct Zones {
 }
 
 impl Zones {
-    /// Reads an ED-269 or GeoJSON zones file (see the [module documentation](self)).
+    /// Reads an ED-269 or GeoJSON zones file, the two told apart by their features: ED-269's
+    /// `UASZoneVersion` objects (restriction, volumes, optional applicability), or a GeoJSON
+    /// `FeatureCollection` of `Polygon` or `MultiPolygon` features, every one `PROHIBITED`, with
+    /// optional `lower_m`/`upper_m` heights in metres.
     ///
     /// # Errors
     /// [`GeoError::Io`]; [`GeoError::ZonesTooLarge`] for a file over [`MAX_ZONE_FILE_BYTES`]

@@ -64,7 +64,8 @@ pub struct ZonesReport {
 /// # Errors
 /// [`GeoError::AglZoneNeedsDem`] for a blocking zone with an AGL limit and no `dem`;
 /// [`GeoError::ZoneDatumMismatch`]; [`GeoError::BadTime`] for a window that is not finite or
-/// ends before it starts; [`GeoError::ZonesTooLarge`] past [`MAX_BOUNDARY_POINTS`]; the
+/// ends before it starts; [`GeoError::ZonesTooLarge`] past 20,000,000 boundary points at the
+/// grid's resolution; the
 /// projection's and the DEM's errors ([`super::super::add_terrain`]).
 pub fn add_zones(
     grid: &mut VoxelGrid,
