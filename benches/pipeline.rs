@@ -17,13 +17,14 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
-use dastar::grid::{CityConfig, Scene};
 use dastar::nalgebra::Point3;
-use dastar::pipeline::{Pipeline, PipelineConfig};
 use dastar::planner::PlannedPath;
 
+#[path = "common/city_path.rs"]
+mod city_path;
 #[path = "common/paper_paths.rs"]
 mod paper_paths;
+use city_path::city_corner;
 use paper_paths::{SCENES, scenes};
 
 /// Points evaluated in the NURBS benchmark.
@@ -77,13 +78,7 @@ fn path_generator(c: &mut Criterion) {
 }
 
 fn city_path_generator(c: &mut Criterion) {
-    let scene = Scene::city(&CityConfig::default(), 0).expect("the default city generates");
-    let mut pipeline = Pipeline::from_scene(&scene, PipelineConfig::default())
-        .expect("the default pipeline builds");
-    let raw = pipeline
-        .run_without_speed_profile(Point3::new(10.5, 10.5, 5.5), Point3::new(989.5, 989.5, 5.5))
-        .expect("the corner-to-corner query plans")
-        .raw;
+    let (pipeline, raw) = city_corner();
     let mut group = c.benchmark_group("path-generator/city-1km");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(20));

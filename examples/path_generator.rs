@@ -10,6 +10,8 @@
 //!     target/release/examples/path_generator speed    # the time-optimal speed profile
 //! target/release/examples/path_generator all 200      # both, 200 times: wall time per path
 //! target/release/examples/path_generator digest       # a hash of every output bit per path
+//! valgrind --tool=callgrind --toggle-collect='path_generator::measured_city' \
+//!     target/release/examples/path_generator city     # the 1 km city's corner-to-corner path
 //! ```
 //!
 //! Callgrind's counts repeat to the instruction whatever else the machine runs, so they compare
@@ -23,14 +25,27 @@ use dastar::nurbs::NurbsCurve;
 use dastar::pipeline::Pipeline;
 use dastar::planner::PlannedPath;
 
+#[path = "../benches/common/city_path.rs"]
+mod city_path;
 #[path = "../benches/common/paper_paths.rs"]
 mod paper_paths;
+use city_path::city_corner;
 use paper_paths::scenes;
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let stage = args.next().unwrap_or_else(|| "all".to_owned());
     let repeats: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(1);
+    if stage == "city" {
+        let (pipeline, raw) = city_corner();
+        let clock = Instant::now();
+        for _ in 0..repeats {
+            measured_city(&pipeline, &raw);
+        }
+        let per_path = clock.elapsed().as_secs_f64() / repeats as f64;
+        println!("city: {:.1} ms per path", 1e3 * per_path);
+        return;
+    }
     let scenes = scenes();
     if stage == "digest" {
         digest(&scenes);
@@ -66,6 +81,12 @@ fn measured(stage: &str, scenes: &[(Pipeline, PlannedPath)], curves: &[NurbsCurv
             }
         }
     }
+}
+
+/// Simplify, fit and certify the city's corner-to-corner path.
+#[inline(never)]
+fn measured_city(pipeline: &Pipeline, raw: &PlannedPath) {
+    black_box(pipeline.smooth_path(raw.clone()).expect("certifies"));
 }
 
 /// An FNV-1a hash of bytes.

@@ -221,20 +221,34 @@ impl ObstacleWorld {
     ) -> Option<(f64, f64, usize)> {
         let start = [a.x, a.y, a.z];
         let delta = [b.x - a.x, b.y - a.y, b.z - a.z];
+        let (lo, hi) = (
+            [a.x.min(b.x), a.y.min(b.y), a.z.min(b.z)],
+            [a.x.max(b.x), a.y.max(b.y), a.z.max(b.z)],
+        );
+        // The gap between the segment's bounds and a box is a lower bound of their distance, and
+        // cheap: a box it puts at the search's best so far (`below_sq` at first) or beyond is
+        // pruned as the exact distance would prune it.
+        let cost = |min: &[f64; 3], max: &[f64; 3], best_sq: f64| {
+            let gap_sq: f64 = (0..3)
+                .map(|k| {
+                    let gap = (min[k] - hi[k]).max(lo[k] - max[k]).max(0.0);
+                    gap * gap
+                })
+                .sum();
+            if gap_sq >= best_sq {
+                gap_sq
+            } else {
+                segment_box_distance_sq(&start, &delta, min, max).0
+            }
+        };
         let (leaf, d2) = self.bvh.find_best(
             below_sq,
-            |node: &BvhNode, _| {
-                segment_box_distance_sq(
-                    &start,
-                    &delta,
-                    &node.mins().to_array(),
-                    &node.maxs().to_array(),
-                )
-                .0
+            |node: &BvhNode, best_sq| {
+                cost(&node.mins().to_array(), &node.maxs().to_array(), best_sq)
             },
-            |leaf, _| {
+            |leaf, best_sq| {
                 let bx = &self.boxes[leaf as usize];
-                Some(segment_box_distance_sq(&start, &delta, &bx.min.into(), &bx.max.into()).0)
+                Some(cost(&bx.min.into(), &bx.max.into(), best_sq))
             },
         )?;
         let bx = &self.boxes[leaf as usize];

@@ -630,3 +630,41 @@ proptest! {
         prop_assert!((volume - cell * grid.occupied_count() as f64).abs() <= 1e-9 * (1.0 + volume));
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// With enough boxes for a deep hierarchy, the pruned search of a clear certificate finds
+    /// the same least distance, to the bit, as a scan of every segment against every box.
+    #[test]
+    fn a_clear_certificate_has_the_least_distance_of_an_exhaustive_scan(
+        boxes in prop::collection::vec(
+            (prop::array::uniform3(0.0..40.0_f64), prop::array::uniform3(0.01..2.0_f64)),
+            40..160,
+        ),
+        samples in prop::collection::vec(prop::array::uniform3(-2.0..42.0_f64), 2..12),
+    ) {
+        let boxes: Vec<Aabb> = boxes
+            .iter()
+            .map(|(lo, ext)| bx([lo[0], lo[1], lo[2], lo[0] + ext[0], lo[1] + ext[1], lo[2] + ext[2]]))
+            .collect();
+        let samples: Vec<Point3<f64>> = samples.into_iter().map(Point3::from).collect();
+        let world = ObstacleWorld::from_boxes(&boxes).unwrap();
+        let Certificate::Clear { min_clearance_m, nearest_obstacle, .. } =
+            world.certify(&samples, 0.0).unwrap()
+        else {
+            return Ok(());
+        };
+        let mut least = f64::INFINITY;
+        for w in samples.windows(2) {
+            let delta = [w[1].x - w[0].x, w[1].y - w[0].y, w[1].z - w[0].z];
+            for b in &boxes {
+                let (d2, _) =
+                    segment_box_distance_sq(&[w[0].x, w[0].y, w[0].z], &delta, &b.min.into(), &b.max.into());
+                least = least.min(d2);
+            }
+        }
+        prop_assert_eq!(min_clearance_m.to_bits(), least.sqrt().to_bits());
+        prop_assert!(nearest_obstacle.is_some());
+    }
+}
