@@ -221,20 +221,22 @@ impl ObstacleWorld {
     ) -> Option<(f64, f64, usize)> {
         let start = [a.x, a.y, a.z];
         let delta = [b.x - a.x, b.y - a.y, b.z - a.z];
-        let (lo, hi) = (
-            [a.x.min(b.x), a.y.min(b.y), a.z.min(b.z)],
-            [a.x.max(b.x), a.y.max(b.y), a.z.max(b.z)],
-        );
-        // The gap between the segment's bounds and a box is a lower bound of their distance, and
-        // cheap: a box it puts at the search's best so far (`below_sq` at first) or beyond is
-        // pruned as the exact distance would prune it.
+        // The segment's bounds from its end as the exact distance computes it (`a + delta`,
+        // which may differ from `b` in the last bit): every point that distance evaluates lies
+        // within them, since rounding is monotone.
+        let end: [f64; 3] = std::array::from_fn(|k| start[k] + delta[k]);
+        let lo: [f64; 3] = std::array::from_fn(|k| start[k].min(end[k]));
+        let hi: [f64; 3] = std::array::from_fn(|k| start[k].max(end[k]));
+        // The gap between those bounds and a box, squared and summed in the exact distance's
+        // order, is then at most the exact distance as computed, to the bit: a box it puts at
+        // the search's best so far (`below_sq` at first) or beyond is one the exact distance
+        // prunes too, so the search visits and returns what it would without it.
         let cost = |min: &[f64; 3], max: &[f64; 3], best_sq: f64| {
-            let gap_sq: f64 = (0..3)
-                .map(|k| {
-                    let gap = (min[k] - hi[k]).max(lo[k] - max[k]).max(0.0);
-                    gap * gap
-                })
-                .sum();
+            let mut gap_sq = 0.0;
+            for k in 0..3 {
+                let gap = (min[k] - hi[k]).max(lo[k] - max[k]).max(0.0);
+                gap_sq += gap * gap;
+            }
             if gap_sq >= best_sq {
                 gap_sq
             } else {

@@ -631,11 +631,82 @@ proptest! {
     }
 }
 
+/// The least squared distance from the polyline through `samples` to `boxes` by a scan of every
+/// segment against every box, with the first segment and parameter that attain it.
+fn exhaustive_least_sq(boxes: &[Aabb], samples: &[Point3<f64>]) -> (f64, usize, f64) {
+    let mut least = (f64::INFINITY, 0, 0.0);
+    for (segment, w) in samples.windows(2).enumerate() {
+        let delta = [w[1].x - w[0].x, w[1].y - w[0].y, w[1].z - w[0].z];
+        for b in boxes {
+            let (d2, t) = segment_box_distance_sq(
+                &[w[0].x, w[0].y, w[0].z],
+                &delta,
+                &b.min.into(),
+                &b.max.into(),
+            );
+            if d2 < least.0 {
+                least = (d2, segment, t);
+            }
+        }
+    }
+    least
+}
+
+/// Asserts that a clear certificate reports the exhaustive scan's least distance, at its
+/// segment and parameter (a minimum at a sample belonging to the segment that leaves it), and
+/// a box at that distance.
+fn assert_matches_exhaustive(boxes: &[Aabb], samples: &[Point3<f64>], certificate: &Certificate) {
+    let Certificate::Clear {
+        min_clearance_m,
+        at_index,
+        parameter,
+        nearest_obstacle,
+        ..
+    } = *certificate
+    else {
+        panic!("expected a clear certificate, got {certificate:?}");
+    };
+    let (d2, mut segment, mut t) = exhaustive_least_sq(boxes, samples);
+    if t >= 1.0 && segment + 2 < samples.len() {
+        (segment, t) = (segment + 1, 0.0);
+    }
+    assert_eq!(min_clearance_m.to_bits(), d2.sqrt().to_bits());
+    assert_eq!((at_index, parameter.to_bits()), (segment, t.to_bits()));
+    let (a, b) = (
+        samples[at_index],
+        samples[(at_index + 1).min(samples.len() - 1)],
+    );
+    let delta = [b.x - a.x, b.y - a.y, b.z - a.z];
+    let nearest = &boxes[nearest_obstacle.expect("a world with boxes")];
+    let (box_d2, _) = segment_box_distance_sq(
+        &[a.x, a.y, a.z],
+        &delta,
+        &nearest.min.into(),
+        &nearest.max.into(),
+    );
+    assert!(
+        box_d2.sqrt() <= min_clearance_m.next_up(),
+        "{box_d2} against {min_clearance_m}"
+    );
+}
+
+#[test]
+fn a_segment_whose_computed_end_is_nearer_than_its_sample_keeps_the_nearer_distance() {
+    // `a + (b − a)` of the middle segment ends one ulp below the last sample, so that segment's
+    // exact distance is one ulp under the first's: the search's pruning must not hide it.
+    let boxes = [bx([-1.0, -1.0, -1.0, 6.0, 1.0, 0.0])];
+    let samples = [p(0.0, 0.0, 7.874), p(5.0, 0.0, 22.52), p(0.0, 0.0, 7.874)];
+    let world = ObstacleWorld::from_boxes(&boxes).unwrap();
+    let certificate = world.certify(&samples, 0.0).unwrap();
+    assert_matches_exhaustive(&boxes, &samples, &certificate);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
     /// With enough boxes for a deep hierarchy, the pruned search of a clear certificate finds
-    /// the same least distance, to the bit, as a scan of every segment against every box.
+    /// the same least distance, to the bit, at the same place, as a scan of every segment
+    /// against every box.
     #[test]
     fn a_clear_certificate_has_the_least_distance_of_an_exhaustive_scan(
         boxes in prop::collection::vec(
@@ -650,21 +721,10 @@ proptest! {
             .collect();
         let samples: Vec<Point3<f64>> = samples.into_iter().map(Point3::from).collect();
         let world = ObstacleWorld::from_boxes(&boxes).unwrap();
-        let Certificate::Clear { min_clearance_m, nearest_obstacle, .. } =
-            world.certify(&samples, 0.0).unwrap()
-        else {
+        let certificate = world.certify(&samples, 0.0).unwrap();
+        if !certificate.is_clear() {
             return Ok(());
-        };
-        let mut least = f64::INFINITY;
-        for w in samples.windows(2) {
-            let delta = [w[1].x - w[0].x, w[1].y - w[0].y, w[1].z - w[0].z];
-            for b in &boxes {
-                let (d2, _) =
-                    segment_box_distance_sq(&[w[0].x, w[0].y, w[0].z], &delta, &b.min.into(), &b.max.into());
-                least = least.min(d2);
-            }
         }
-        prop_assert_eq!(min_clearance_m.to_bits(), least.sqrt().to_bits());
-        prop_assert!(nearest_obstacle.is_some());
+        assert_matches_exhaustive(&boxes, &samples, &certificate);
     }
 }
