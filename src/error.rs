@@ -111,10 +111,10 @@ impl From<dastar_grid::geo::GeoError> for Error {
 fn refinement_story(refinements: usize, budget_spent: bool) -> String {
     let rounds = if refinements == 1 { "round" } else { "rounds" };
     match (refinements, budget_spent) {
-        (0, false) => "finding no dropped path node near the collision to put back".to_owned(),
+        (0, false) => "finding no dropped path node near a collision to put back".to_owned(),
         (n, false) => format!(
             "{n} {rounds} of putting back path nodes as control points, until none was left \
-             near the collision"
+             near a collision"
         ),
         (0, true) => "with refinement off (max_refinements = 0)".to_owned(),
         (n, true) => {

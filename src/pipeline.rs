@@ -269,14 +269,41 @@ struct Attempt {
     radius_m: f64,
 }
 
+/// A curve that certifies, at mobility setting `alpha`.
+struct Smooth {
+    attempt: Attempt,
+    certificate: Certificate,
+    alpha: f64,
+}
+
+impl Smooth {
+    /// The certified path of this curve through `waypoints`.
+    fn into_path(
+        self,
+        raw: PlannedPath,
+        waypoints: Waypoints,
+        refinements: usize,
+        timings: StageTimings,
+    ) -> CertifiedPath {
+        CertifiedPath {
+            raw,
+            waypoints,
+            curve: self.attempt.curve,
+            form: PathForm::Smooth,
+            samples: self.attempt.samples,
+            certificate: self.certificate,
+            certified_radius_m: self.attempt.radius_m,
+            alpha_used: self.alpha,
+            refinements,
+            timings,
+        }
+    }
+}
+
 /// What one round of the mobility ladder gave.
 enum Round {
-    /// A curve that certifies, at mobility setting `alpha`.
-    Certified {
-        attempt: Attempt,
-        certificate: Certificate,
-        alpha: f64,
-    },
+    /// A curve that certifies.
+    Certified(Smooth),
     /// The top of the ladder touches: `collision` is its first contact.
     Touches {
         attempt: Attempt,
@@ -288,11 +315,11 @@ impl Round {
     /// A certified round when `certificate` is clear, else the attempt's collision.
     fn new(attempt: Attempt, certificate: Certificate, alpha: f64) -> Self {
         if certificate.is_clear() {
-            Round::Certified {
+            Round::Certified(Smooth {
                 attempt,
                 certificate,
                 alpha,
-            }
+            })
         } else {
             Round::Touches {
                 attempt,
@@ -306,7 +333,7 @@ impl Round {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Need {
     /// Whether it certifies: sampling stops at the first chunk that touches an obstacle. The
-    /// settings between the configured one and the top of the ladder.
+    /// settings below the top of the ladder once the configured one has been tried whole.
     Verdict,
     /// All of it: a curve that usually certifies, or the top of the ladder, whose contacts say
     /// where refinement inserts control points.
@@ -482,29 +509,14 @@ impl Pipeline {
         let ladder = self.config.alpha_ladder();
         let mut refinements = 0;
         loop {
+            let first = refinements == 0;
             let (attempt, collision) =
-                match self.ladder_round(&waypoints, &ladder, refinements == 0, &mut timings)? {
-                    Round::Certified {
-                        attempt,
-                        certificate,
-                        alpha,
-                    } => {
-                        return Ok(CertifiedPath {
-                            raw,
-                            waypoints,
-                            curve: attempt.curve,
-                            form: PathForm::Smooth,
-                            samples: attempt.samples,
-                            certificate,
-                            certified_radius_m: attempt.radius_m,
-                            alpha_used: alpha,
-                            refinements,
-                            timings,
-                        });
+                match self.ladder_round(&waypoints, &ladder, first, &mut timings)? {
+                    Round::Certified(smooth) => {
+                        return Ok(smooth.into_path(raw, waypoints, refinements, timings));
                     }
                     Round::Touches { attempt, collision } => (attempt, collision),
                 };
-            let alpha = ladder[ladder.len() - 1];
             let Certificate::Collision {
                 segment_index,
                 parameter,
@@ -514,21 +526,28 @@ impl Pipeline {
             else {
                 unreachable!("a certificate that is not clear is a collision");
             };
-            let inserted = refinements < self.config.max_refinements && {
-                let clock = Instant::now();
-                let contacts = self.contacts_to_mend(&attempt, segment_index, parameter, point)?;
-                // Latest first, so the spans of the earlier contacts keep their indices.
-                let mut inserted = false;
-                for &(u, at) in contacts.iter().rev() {
-                    inserted |= insert_control_point(&mut waypoints, &raw, &attempt.curve, u, &at);
-                }
-                timings.fit += clock.elapsed();
-                inserted
-            };
-            if inserted {
+            if refinements < self.config.max_refinements
+                && self.mend(
+                    &mut waypoints,
+                    &raw,
+                    &attempt,
+                    (segment_index, parameter, point),
+                    &mut timings,
+                )?
+            {
                 refinements += 1;
                 continue;
             }
+            // Before giving up, the settings below the top that the round skipped.
+            let bound = self.curvature_limit(&waypoints)?;
+            let below = ladder
+                .iter()
+                .take(ladder.len() - 1)
+                .skip(usize::from(first));
+            if let Some(smooth) = self.lowest_certifying(&waypoints, bound, below, &mut timings)? {
+                return Ok(smooth.into_path(raw, waypoints, refinements, timings));
+            }
+            let alpha = ladder[ladder.len() - 1];
             if !self.config.straight_legs {
                 return Err(Error::Uncertifiable {
                     alpha_tried: alpha,
@@ -544,6 +563,60 @@ impl Pipeline {
             path.refinements = refinements;
             return Ok(path);
         }
+    }
+
+    /// Puts a dropped node of `raw` back as a control point at every contact of the attempt's
+    /// curve, the first being `first` (sample segment, parameter along it, point), chosen
+    /// against the waypoints as they are and inserted in order. Returns whether any was.
+    fn mend(
+        &self,
+        waypoints: &mut Waypoints,
+        raw: &PlannedPath,
+        attempt: &Attempt,
+        first: (usize, f64, Point3<f64>),
+        timings: &mut StageTimings,
+    ) -> Result<bool> {
+        let contacts = self.contacts_to_mend(attempt, first, timings)?;
+        let clock = Instant::now();
+        let mut nodes: Vec<usize> = contacts
+            .iter()
+            .filter_map(|(u, at)| node_to_insert(waypoints, raw, &attempt.curve, *u, at))
+            .collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        for &node in &nodes {
+            let at = waypoints.source_index.partition_point(|&i| i < node);
+            waypoints.points.insert(at, raw.points[node]);
+            waypoints.d_obs.insert(at, raw.d_obs[node]);
+            waypoints.source_index.insert(at, node);
+        }
+        timings.fit += clock.elapsed();
+        Ok(!nodes.is_empty())
+    }
+
+    /// The first of `alphas` whose curve through `waypoints` certifies, each sampled with an
+    /// early stop ([`Need::Verdict`]).
+    fn lowest_certifying<'a>(
+        &self,
+        waypoints: &Waypoints,
+        bound: Option<f64>,
+        alphas: impl Iterator<Item = &'a f64>,
+        timings: &mut StageTimings,
+    ) -> Result<Option<Smooth>> {
+        for &alpha in alphas {
+            let curve = self.fit(waypoints, bound, alpha, timings)?;
+            if let Some(attempt) = self.sample(curve, Need::Verdict, timings)? {
+                let certificate = self.certify(&attempt, timings)?;
+                if certificate.is_clear() {
+                    return Ok(Some(Smooth {
+                        attempt,
+                        certificate,
+                        alpha,
+                    }));
+                }
+            }
+        }
+        Ok(None)
     }
 
     /// One round of the mobility ladder on fixed waypoints (see
@@ -577,14 +650,9 @@ impl Pipeline {
         if let Some(collision) = self.first_contact(&attempt, timings)? {
             return Ok(Round::Touches { attempt, collision });
         }
-        for &alpha in ladder.iter().take(top).skip(usize::from(first)) {
-            let curve = self.fit(waypoints, bound, alpha, timings)?;
-            if let Some(tried) = self.sample(curve, Need::Verdict, timings)? {
-                let certificate = self.certify(&tried, timings)?;
-                if certificate.is_clear() {
-                    return Ok(Round::new(tried, certificate, alpha));
-                }
-            }
+        let below = ladder.iter().take(top).skip(usize::from(first));
+        if let Some(smooth) = self.lowest_certifying(waypoints, bound, below, timings)? {
+            return Ok(Round::Certified(smooth));
         }
         // The sweep found no contact; the certificate's distance check may still find one by
         // rounding.
@@ -790,18 +858,19 @@ impl Pipeline {
 }
 
 impl Pipeline {
-    /// The curve parameters of the contacts a refinement mends, in order along the curve: the
-    /// first collision's (segment `segment_index` of the attempt's samples, at `parameter`
-    /// along it) and, past the control-point span each contact lies in, the first contact of
+    /// The curve parameters and points of the contacts a refinement mends, in order along the
+    /// curve: the first collision's (`first`: segment of the attempt's samples, parameter along
+    /// it, point) and, past the control-point span each contact lies in, the first contact of
     /// the rest, to the end of the curve. Each gets a control point, so one refinement mends
     /// every place the curve strays, not only the first.
     fn contacts_to_mend(
         &self,
         attempt: &Attempt,
-        segment_index: usize,
-        parameter: f64,
-        point: Point3<f64>,
+        first: (usize, f64, Point3<f64>),
+        timings: &mut StageTimings,
     ) -> Result<Vec<(f64, Point3<f64>)>> {
+        let clock = Instant::now();
+        let (segment_index, parameter, point) = first;
         let params = &attempt.params;
         let last = params.len() - 1;
         let at = |segment: usize, t: f64| {
@@ -837,6 +906,7 @@ impl Pipeline {
                 _ => break,
             }
         }
+        timings.certify += clock.elapsed();
         Ok(contacts)
     }
 
@@ -856,27 +926,24 @@ impl Pipeline {
     }
 }
 
-/// Puts back one dropped node of `raw` near curve parameter `u`: in the waypoint span that
-/// holds `u` (by the control points' Greville abscissae, where each control point pulls hardest),
-/// or the nearest span within the curve's degree of it that has a dropped node; of that span's
-/// dropped nodes, the one nearest `contact`, where the curve touched, so the curve is pulled
-/// back where it strayed. Returns whether a node was inserted.
-fn insert_control_point(
-    waypoints: &mut Waypoints,
+/// The dropped node of `raw` to put back for a contact at curve parameter `u` and point
+/// `contact`: in the waypoint span that holds `u` (by the control points' Greville abscissae,
+/// where each control point pulls hardest), or the nearest span within the curve's degree of it
+/// that has a dropped node; of that span's dropped nodes, the one nearest `contact`, so the
+/// curve is pulled back where it strayed. `None` when no span near `u` has one.
+fn node_to_insert(
+    waypoints: &Waypoints,
     raw: &PlannedPath,
     curve: &NurbsCurve,
     u: f64,
     contact: &Point3<f64>,
-) -> bool {
-    let spans = waypoints.len().saturating_sub(1);
-    if spans == 0 {
-        return false;
-    }
+) -> Option<usize> {
+    let spans = waypoints.len().checked_sub(1).filter(|&s| s > 0)?;
     let degree = curve.degree();
     let knots = curve.knots();
     // Greville abscissa of control point i: the mean of knots i+1 ..= i+degree.
     let greville = |i: usize| knots[i + 1..=i + degree].iter().sum::<f64>() / degree as f64;
-    let below = (0..waypoints.len())
+    let below = (0..curve.control_points().len())
         .take_while(|&i| greville(i) <= u)
         .count();
     let centre = below.saturating_sub(1).min(spans - 1);
@@ -889,28 +956,19 @@ fn insert_control_point(
             order.push(centre + d);
         }
     }
-    for span in order {
+    order.into_iter().find_map(|span| {
         let (a, b) = (
             waypoints.source_index[span],
             waypoints.source_index[span + 1],
         );
-        if b >= a + 2 {
-            let node = (a + 1..b)
-                .min_by(|&i, &j| {
-                    let (di, dj) = (
-                        (raw.points[i] - contact).norm_squared(),
-                        (raw.points[j] - contact).norm_squared(),
-                    );
-                    di.total_cmp(&dj)
-                })
-                .expect("a span with a dropped node");
-            waypoints.points.insert(span + 1, raw.points[node]);
-            waypoints.d_obs.insert(span + 1, raw.d_obs[node]);
-            waypoints.source_index.insert(span + 1, node);
-            return true;
-        }
-    }
-    false
+        (a + 1..b).min_by(|&i, &j| {
+            let (di, dj) = (
+                (raw.points[i] - contact).norm_squared(),
+                (raw.points[j] - contact).norm_squared(),
+            );
+            di.total_cmp(&dj)
+        })
+    })
 }
 
 /// The time-optimal speed profile over `curve` under `limits`, as [`Pipeline::speed_profile`]
