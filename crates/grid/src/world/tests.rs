@@ -653,8 +653,8 @@ fn exhaustive_least_sq(boxes: &[Aabb], samples: &[Point3<f64>]) -> (f64, usize, 
 }
 
 /// Asserts that a clear certificate reports the exhaustive scan's least distance, at its
-/// segment and parameter (a minimum at a sample belonging to the segment that leaves it), and
-/// a box at that distance.
+/// segment and parameter (a minimum at a sample belonging to the segment that leaves it), and a
+/// box that attains it there.
 fn assert_matches_exhaustive(boxes: &[Aabb], samples: &[Point3<f64>], certificate: &Certificate) {
     let Certificate::Clear {
         min_clearance_m,
@@ -666,16 +666,9 @@ fn assert_matches_exhaustive(boxes: &[Aabb], samples: &[Point3<f64>], certificat
     else {
         panic!("expected a clear certificate, got {certificate:?}");
     };
-    let (d2, mut segment, mut t) = exhaustive_least_sq(boxes, samples);
-    if t >= 1.0 && segment + 2 < samples.len() {
-        (segment, t) = (segment + 1, 0.0);
-    }
-    assert_eq!(min_clearance_m.to_bits(), d2.sqrt().to_bits());
-    assert_eq!((at_index, parameter.to_bits()), (segment, t.to_bits()));
-    let (a, b) = (
-        samples[at_index],
-        samples[(at_index + 1).min(samples.len() - 1)],
-    );
+    let (d2, segment, t) = exhaustive_least_sq(boxes, samples);
+    // The reported box attains the least distance on the scan's segment (another may tie).
+    let (a, b) = (samples[segment], samples[segment + 1]);
     let delta = [b.x - a.x, b.y - a.y, b.z - a.z];
     let nearest = &boxes[nearest_obstacle.expect("a world with boxes")];
     let (box_d2, _) = segment_box_distance_sq(
@@ -684,10 +677,14 @@ fn assert_matches_exhaustive(boxes: &[Aabb], samples: &[Point3<f64>], certificat
         &nearest.min.into(),
         &nearest.max.into(),
     );
-    assert!(
-        box_d2.sqrt() <= min_clearance_m.next_up(),
-        "{box_d2} against {min_clearance_m}"
-    );
+    assert_eq!(box_d2.to_bits(), d2.to_bits());
+    let (segment, t) = if t >= 1.0 && segment + 2 < samples.len() {
+        (segment + 1, 0.0)
+    } else {
+        (segment, t)
+    };
+    assert_eq!(min_clearance_m.to_bits(), d2.sqrt().to_bits());
+    assert_eq!((at_index, parameter.to_bits()), (segment, t.to_bits()));
 }
 
 #[test]
