@@ -23,6 +23,11 @@ const BUCKET_S: f64 = 60.0;
 /// Horizontal cell of the hash, m.
 const CELL_M: f64 = 200.0;
 
+/// Most hash cells one box is filed under. A box that would touch more, such as a flown track
+/// a gale carried far outside the map, is kept in a list that every query scans instead, so no
+/// track can make the index allocate without bound.
+const MAX_CELLS_PER_BOX: f64 = 4096.0;
+
 /// An axis-aligned box in x, y, z (m) and t (s).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Box4 {
@@ -86,6 +91,18 @@ pub(crate) fn chunk_boxes(flight: &Flight) -> Vec<Box4> {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SpaceTimeIndex {
     cells: HashMap<(i64, i64, i64), Vec<(u32, Box4)>>,
+    /// Boxes that touch more than [`MAX_CELLS_PER_BOX`] cells (or have a bound that is not
+    /// finite), checked against every query.
+    oversized: Vec<(u32, Box4)>,
+}
+
+/// Whether `b` is filed under its cells: it touches at most [`MAX_CELLS_PER_BOX`] of them.
+fn fits_cells(b: &Box4) -> bool {
+    let span = |lo: f64, hi: f64, size: f64| (hi / size).floor() - (lo / size).floor() + 1.0;
+    let count = span(b.min[3], b.max[3], BUCKET_S)
+        * span(b.min[0], b.max[0], CELL_M)
+        * span(b.min[1], b.max[1], CELL_M);
+    count.is_finite() && count <= MAX_CELLS_PER_BOX
 }
 
 fn keys(b: &Box4) -> impl Iterator<Item = (i64, i64, i64)> {
@@ -107,6 +124,10 @@ impl SpaceTimeIndex {
     /// Files `flight` under `slot`.
     pub fn insert(&mut self, slot: u32, flight: &Flight) {
         for b in chunk_boxes(flight) {
+            if !fits_cells(&b) {
+                self.oversized.push((slot, b));
+                continue;
+            }
             for key in keys(&b) {
                 self.cells.entry(key).or_default().push((slot, b));
             }
@@ -115,7 +136,11 @@ impl SpaceTimeIndex {
 
     /// Removes `flight`, filed under `slot`.
     pub fn remove(&mut self, slot: u32, flight: &Flight) {
+        self.oversized.retain(|(s, _)| *s != slot);
         for b in chunk_boxes(flight) {
+            if !fits_cells(&b) {
+                continue;
+            }
             for key in keys(&b) {
                 if let Some(list) = self.cells.get_mut(&key) {
                     list.retain(|(s, _)| *s != slot);
@@ -133,9 +158,17 @@ impl SpaceTimeIndex {
         out.clear();
         for b in chunk_boxes(flight) {
             let q = b.grown(h, v);
-            for key in keys(&q) {
-                if let Some(list) = self.cells.get(&key) {
-                    out.extend(list.iter().filter(|(_, e)| e.overlaps(&q)).map(|(s, _)| *s));
+            let near = |(_, e): &&(u32, Box4)| e.overlaps(&q);
+            out.extend(self.oversized.iter().filter(near).map(|(s, _)| *s));
+            if fits_cells(&q) {
+                for key in keys(&q) {
+                    if let Some(list) = self.cells.get(&key) {
+                        out.extend(list.iter().filter(near).map(|(s, _)| *s));
+                    }
+                }
+            } else {
+                for list in self.cells.values() {
+                    out.extend(list.iter().filter(near).map(|(s, _)| *s));
                 }
             }
         }

@@ -232,3 +232,16 @@ def test_simulated_flights_keep_their_separation(grid: ds.VoxelGrid) -> None:
     assert flown["flights"] == len(sky) and flown["reached"] == len(sky)
     assert flown["losses"] == []
     assert flown["closest"] is None or flown["closest"]["horizontal_m"] >= 10.0
+
+
+def test_flights_a_gale_blows_off_the_map_are_flown_without_an_unbounded_index() -> None:
+    # A wind no vehicle holds against carries the flown tracks far outside the map; the index
+    # of flown tracks must not file their boxes under every cell they span (gigabytes).
+    block = ds.Scene((0, 0, 0, 60, 60, 30), [(20, 20, 0, 30, 30, 10)]).voxelize(1.0)
+    sky = ds.Airspace(block)
+    sky.request(ds.Intent(1, (5.5, 5.5, 2.0), (50.5, 50.5, 2.0), 0.0))
+    sky.request(ds.Intent(2, (50.5, 5.5, 2.0), (5.5, 50.5, 2.0), 5.0))
+    for wind in [(1e300, 0.0, 0.0), (-1e300, 1e300, 0.0), (1e6, 0.0, 0.0)]:
+        flown = sky.simulate(dt_s=0.01, wind=wind)
+        assert flown["flights"] == 2
+        assert flown["reached"] == 0
