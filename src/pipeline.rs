@@ -304,27 +304,41 @@ impl Smooth {
 enum Round {
     /// A curve that certifies.
     Certified(Smooth),
-    /// The top of the ladder touches: `collision` is its first contact.
+    /// The top of the ladder touches, first on sample segment `segment_index` at `parameter`
+    /// along it, at `point`, against box `obstacle`; `below_tried` says whether the settings
+    /// below the top were fitted this round.
     Touches {
         attempt: Attempt,
-        collision: Certificate,
+        segment_index: usize,
+        parameter: f64,
+        point: Point3<f64>,
+        obstacle: usize,
+        below_tried: bool,
     },
 }
 
 impl Round {
-    /// A certified round when `certificate` is clear, else the attempt's collision.
-    fn new(attempt: Attempt, certificate: Certificate, alpha: f64) -> Self {
-        if certificate.is_clear() {
-            Round::Certified(Smooth {
+    /// A certified round when `certificate` is clear, else the attempt's first contact.
+    fn new(attempt: Attempt, certificate: Certificate, alpha: f64, below_tried: bool) -> Self {
+        match certificate {
+            Certificate::Clear { .. } => Round::Certified(Smooth {
                 attempt,
                 certificate,
                 alpha,
-            })
-        } else {
-            Round::Touches {
+            }),
+            Certificate::Collision {
+                segment_index,
+                parameter,
+                point,
+                obstacle,
+            } => Round::Touches {
                 attempt,
-                collision: certificate,
-            }
+                segment_index,
+                parameter,
+                point,
+                obstacle,
+                below_tried,
+            },
         }
     }
 }
@@ -510,22 +524,27 @@ impl Pipeline {
         let mut refinements = 0;
         loop {
             let first = refinements == 0;
-            let (attempt, collision) =
+            let (attempt, segment_index, parameter, point, obstacle, below_tried) =
                 match self.ladder_round(&waypoints, &ladder, first, &mut timings)? {
                     Round::Certified(smooth) => {
                         return Ok(smooth.into_path(raw, waypoints, refinements, timings));
                     }
-                    Round::Touches { attempt, collision } => (attempt, collision),
+                    Round::Touches {
+                        attempt,
+                        segment_index,
+                        parameter,
+                        point,
+                        obstacle,
+                        below_tried,
+                    } => (
+                        attempt,
+                        segment_index,
+                        parameter,
+                        point,
+                        obstacle,
+                        below_tried,
+                    ),
                 };
-            let Certificate::Collision {
-                segment_index,
-                parameter,
-                point,
-                obstacle,
-            } = collision
-            else {
-                unreachable!("a certificate that is not clear is a collision");
-            };
             if refinements < self.config.max_refinements
                 && self.mend(
                     &mut waypoints,
@@ -538,14 +557,20 @@ impl Pipeline {
                 refinements += 1;
                 continue;
             }
-            // Before giving up, the settings below the top that the round skipped.
-            let bound = self.curvature_limit(&waypoints)?;
-            let below = ladder
-                .iter()
-                .take(ladder.len() - 1)
-                .skip(usize::from(first));
-            if let Some(smooth) = self.lowest_certifying(&waypoints, bound, below, &mut timings)? {
-                return Ok(smooth.into_path(raw, waypoints, refinements, timings));
+            // Before giving up, the settings below the top, when the round skipped them.
+            if !below_tried {
+                let clock = Instant::now();
+                let bound = self.curvature_limit(&waypoints)?;
+                timings.fit += clock.elapsed();
+                let below = ladder
+                    .iter()
+                    .take(ladder.len() - 1)
+                    .skip(usize::from(first));
+                if let Some(smooth) =
+                    self.lowest_certifying(&waypoints, bound, below, &mut timings)?
+                {
+                    return Ok(smooth.into_path(raw, waypoints, refinements, timings));
+                }
             }
             let alpha = ladder[ladder.len() - 1];
             if !self.config.straight_legs {
@@ -640,15 +665,15 @@ impl Pipeline {
             let attempt = self.fit_and_sample(waypoints, bound, ladder[0], timings)?;
             let certificate = self.certify(&attempt, timings)?;
             if certificate.is_clear() || top == 0 {
-                return Ok(Round::new(attempt, certificate, ladder[0]));
+                return Ok(Round::new(attempt, certificate, ladder[0], true));
             }
         }
         // Then the top of the ladder, whose curve keeps closest to the waypoints: when even it
         // touches, the settings below it touch too as a rule, and the contacts are mended at
         // once; when it does not, the lowest setting that certifies is kept.
         let attempt = self.fit_and_sample(waypoints, bound, ladder[top], timings)?;
-        if let Some(collision) = self.first_contact(&attempt, timings)? {
-            return Ok(Round::Touches { attempt, collision });
+        if let Some(contact) = self.first_contact(&attempt, timings)? {
+            return Ok(Round::new(attempt, contact, ladder[top], false));
         }
         let below = ladder.iter().take(top).skip(usize::from(first));
         if let Some(smooth) = self.lowest_certifying(waypoints, bound, below, timings)? {
@@ -657,7 +682,7 @@ impl Pipeline {
         // The sweep found no contact; the certificate's distance check may still find one by
         // rounding.
         let certificate = self.certify(&attempt, timings)?;
-        Ok(Round::new(attempt, certificate, ladder[top]))
+        Ok(Round::new(attempt, certificate, ladder[top], true))
     }
 
     /// The straight legs through `waypoints`, certified ([`PathForm::StraightLegs`]).
