@@ -1,8 +1,10 @@
 //! Simulated lidar: one 64 × 1024 scan (±15°, 100 m) from a street crossing 20 m up in the
-//! 1 km × 1 km × 150 m `Scene::city` (seed 0), cast into its 1 m voxel grid through the block
-//! index (`IndexedGrid`) on 1 and on 2 threads, through every cell (`SensedWorld::Grid`) and
-//! into the city's boxes on 2 threads; and the time to build the index. The set-up checks that
-//! 1 and 2 threads give the same scan.
+//! 1 km × 1 km × 150 m `Scene::city` (seed 0), cast into its 1 m voxel grid through
+//! `IndexedGrid` level (each azimuth's beams walked as one fan through the columns) on 1 and on
+//! 2 threads and pitched 3° (each ray through the block index) on 2 threads, through every cell
+//! (`SensedWorld::Grid`) and into the city's boxes on 2 threads; and the time to build the
+//! index (the columns; the blocks are marked on the first pitched scan, before the timing). The
+//! set-up checks that 1 and 2 threads give the same scan.
 //!
 //! Run with `cargo bench --bench sensor`.
 
@@ -45,6 +47,18 @@ fn lidar_scan(c: &mut Criterion) {
         plain.hit, scans[0].hit,
         "the index finds the plain traversal's returns"
     );
+    let pitched = pose.with_pitch(3f64.to_radians());
+    assert_eq!(
+        lidar
+            .scan(&grid_world, &pitched, 0.0)
+            .expect("finite pose")
+            .hit,
+        lidar
+            .scan(&indexed, &pitched, 0.0)
+            .expect("finite pose")
+            .hit,
+        "pitched, the block index finds the plain traversal's returns"
+    );
     eprintln!(
         "64 × 1024 scan: {} returns of {} rays; {} boxes",
         scans[0].points.len(),
@@ -62,6 +76,9 @@ fn lidar_scan(c: &mut Criterion) {
             pool.install(|| b.iter(|| lidar.scan(black_box(&indexed), &pose, 0.0)));
         });
     }
+    group.bench_function("indexed_grid_1m_pitched_2threads", |b| {
+        pools[1].install(|| b.iter(|| lidar.scan(black_box(&indexed), &pitched, 0.0)));
+    });
     group.bench_function("plain_grid_1m_2threads", |b| {
         pools[1].install(|| b.iter(|| lidar.scan(black_box(&grid_world), &pose, 0.0)));
     });

@@ -40,6 +40,8 @@
 //! ```
 
 mod blocks;
+mod columns;
+mod fan;
 
 use nalgebra::{Point3, Vector3};
 

@@ -121,4 +121,24 @@ impl RayWorld for SensedTruth<'_> {
         );
         moving.or(still)
     }
+
+    fn first_hits(
+        &self,
+        origin: &Point3<f64>,
+        directions: &[Vector3<f64>],
+        max_range_m: f64,
+        t_s: f64,
+        hits: &mut [Option<f64>],
+    ) {
+        self.index.first_hits(origin, directions, max_range_m, hits);
+        if self.movers.is_empty() {
+            return;
+        }
+        for (direction, hit) in directions.iter().zip(hits) {
+            let limit = hit.unwrap_or(max_range_m);
+            if let Some(d) = first_mover_hit(self.movers, t_s, origin, direction, limit) {
+                *hit = Some(d);
+            }
+        }
+    }
 }

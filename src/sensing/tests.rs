@@ -183,6 +183,107 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// A vertical fan (one heading, elevations from straight down to straight up, sorted or
+    /// not) walked through the columns returns, ray by ray, what the plain traversal does, from
+    /// origins inside and outside the grid; a fan whose rays do not share a heading is cast ray
+    /// by ray and agrees too.
+    #[test]
+    fn fans_walked_through_the_columns_return_the_plain_traversals_hits(
+        seed in any::<u64>(),
+        dims in (1u32..70, 1u32..40, 1u32..30),
+        fill in 0.0..0.2f64,
+        tilt in prop::bool::ANY,
+    ) {
+        let dims = [dims.0, dims.1, dims.2];
+        let mut grid = VoxelGrid::new(dims, 0.5, Point3::new(-1.0, 0.5, 0.0)).expect("valid");
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        // Towers of random height and some floating cells, so columns have gaps.
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                if rng.random::<f64>() < fill {
+                    let top = rng.random_range(0..dims[2]);
+                    for k in 0..=top {
+                        grid.set(GridIndex::new(i, j, k), true).expect("inside");
+                    }
+                }
+                if rng.random::<f64>() < fill {
+                    let k = rng.random_range(0..dims[2]);
+                    grid.set(GridIndex::new(i, j, k), true).expect("inside");
+                }
+            }
+        }
+        let indexed = IndexedGrid::new(&grid);
+        let far = grid.max_corner();
+        for _ in 0..20 {
+            let origin = Point3::new(
+                rng.random_range(-3.0..far.x + 2.0),
+                rng.random_range(-2.0..far.y + 2.0),
+                rng.random_range(-2.0..far.z + 2.0),
+            );
+            let yaw = rng.random_range(-3.2..3.2f64);
+            let pitch = if tilt { rng.random_range(-0.5..0.5f64) } else { 0.0 };
+            let pose = SensorPose::new(origin).with_yaw(yaw).with_pitch(pitch);
+            let rotation = pose.world_from_sensor();
+            let mut elevations: Vec<f64> =
+                (0..rng.random_range(1..40)).map(|_| rng.random_range(-1.6..1.6f64)).collect();
+            elevations.extend([0.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2]);
+            let directions: Vec<Vector3<f64>> = elevations
+                .iter()
+                .map(|&e| rotation * Vector3::new(e.cos(), 0.0, e.sin()))
+                .collect();
+            let range = rng.random_range(0.1..60.0);
+            let mut hits = vec![Some(-1.0); directions.len()];
+            indexed.first_hits(&origin, &directions, range, &mut hits);
+            for (d, fast) in directions.iter().zip(&hits) {
+                let plain = first_cell_hit(&grid, &origin, d, range);
+                match (plain, *fast) {
+                    (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-9, "{a} vs {b} along {d:?}"),
+                    (a, b) => prop_assert_eq!(a, b, "along {:?} from {:?}", d, origin),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_fan_along_cell_faces_keeps_the_half_open_cells() {
+    // The sensor sits on a cell corner, its level beam runs along a face: the cells are
+    // half-open, so the beam is in the layer and the row above the faces, as the plain
+    // traversal has it.
+    let mut grid = VoxelGrid::new([20, 4, 6], 1.0, Point3::origin()).expect("valid");
+    grid.set(GridIndex::new(9, 2, 3), true).expect("inside");
+    grid.set(GridIndex::new(12, 1, 2), true).expect("inside");
+    let indexed = IndexedGrid::new(&grid);
+    let origin = Point3::new(2.0, 2.0, 3.0);
+    let directions: Vec<Vector3<f64>> = [-0.2f64, 0.0, 0.2]
+        .iter()
+        .map(|&e| Vector3::new(e.cos(), 0.0, e.sin()))
+        .collect();
+    let mut hits = vec![None; 3];
+    indexed.first_hits(&origin, &directions, 30.0, &mut hits);
+    assert_eq!(
+        hits[1],
+        Some(7.0),
+        "the level beam meets cell (9, 2, 3) at its face"
+    );
+    for (d, fast) in directions.iter().zip(&hits) {
+        assert_eq!(
+            *fast,
+            first_cell_hit(&grid, &origin, d, 30.0),
+            "along {d:?}"
+        );
+    }
+    // A direction that is not finite sees nothing, and the others are still answered.
+    let mut with_nan = directions.clone();
+    with_nan[0] = Vector3::new(f64::NAN, 0.0, 0.0);
+    indexed.first_hits(&origin, &with_nan, 30.0, &mut hits);
+    assert_eq!(hits[0], None);
+    assert_eq!(hits[1], Some(7.0));
+}
+
 #[test]
 fn a_ray_from_outside_the_grid_is_clipped_and_one_inside_a_cell_hits_at_zero() {
     let mut grid = VoxelGrid::new([4, 4, 4], 1.0, Point3::origin()).expect("valid");

@@ -58,8 +58,9 @@ where
         .with_yaw(yaw_rad)
         .with_pitch(pitch_rad);
     let inner = detach(py, || match &world {
-        // A grid is scanned through its block index, built here: it reads every occupancy word
-        // once, under 10 ms for the 1.5 × 10⁸ cells of a 1 km city at 1 m.
+        // A grid is scanned through its index, built here: its columns read every occupancy
+        // word twice, about 7 ms for the 1.5 × 10⁸ cells of a 1 km city at 1 m (the blocks,
+        // once more, only for a pitched pose).
         Sensed::Grid(grid) => cast(&IndexedGrid::new(grid), &pose),
         Sensed::Scene(scene) => cast(&SensedWorld::Scene(scene), &pose),
         Sensed::Obstacles(obstacles) => cast(&SensedWorld::Obstacles(obstacles), &pose),

@@ -82,6 +82,27 @@ pub trait RayWorld: Sync {
         max_range_m: f64,
         t_s: f64,
     ) -> Option<f64>;
+
+    /// [`first_hit`](Self::first_hit) for each of `directions` (unit vectors) from one
+    /// `origin`, written to `hits` in the same order (`hits.len() == directions.len()`).
+    ///
+    /// A sensor passes the rays that share their horizontal direction together (one lidar
+    /// azimuth: every beam; one depth-camera column: every row), a vertical fan that a world may
+    /// cast faster than ray by ray. The answers must be those of `first_hit`, ray by ray; the
+    /// default is that loop.
+    fn first_hits(
+        &self,
+        origin: &Point3<f64>,
+        directions: &[Vector3<f64>],
+        max_range_m: f64,
+        t_s: f64,
+        hits: &mut [Option<f64>],
+    ) {
+        debug_assert_eq!(directions.len(), hits.len());
+        for (direction, hit) in directions.iter().zip(hits) {
+            *hit = self.first_hit(origin, direction, max_range_m, t_s);
+        }
+    }
 }
 
 /// Where a sensor is and where it looks (see the [module docs](self) for the frames).

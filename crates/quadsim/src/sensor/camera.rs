@@ -178,6 +178,7 @@ impl DepthCamera {
     ) -> Result<Scan> {
         let fan = Fan {
             directions: &self.directions,
+            stride: self.config.width_px as usize,
             range_m: self.config.range_m,
             noise_std_m: self.config.noise_std_m,
             seed: self.config.seed,

@@ -175,6 +175,7 @@ impl Lidar {
     ) -> Result<Scan> {
         let fan = Fan {
             directions: &self.directions,
+            stride: self.config.horizontal_samples as usize,
             range_m: self.config.range_m,
             noise_std_m: self.config.noise_std_m,
             seed: self.config.seed,
