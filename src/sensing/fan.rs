@@ -62,7 +62,7 @@ pub(super) fn cast_fan(
     let resolution = grid.resolution_m();
     let mut rays = Vec::with_capacity(directions.len());
     for (index, d) in directions.iter().enumerate() {
-        let horizontal = d.x.hypot(d.y);
+        let horizontal = horizontal_norm(d);
         if horizontal < MIN_HORIZONTAL {
             hits[index] = alone(d);
             continue;
@@ -80,15 +80,48 @@ pub(super) fn cast_fan(
         return true;
     }
     rays.sort_unstable_by(|a, b| a.slope.total_cmp(&b.slope));
+    let slopes: Vec<f64> = rays.iter().map(|r| r.slope).collect();
     let walk = Walk {
         grid,
         columns,
         start: ((origin - grid.origin()) / resolution).into(),
         rays: &rays,
+        slopes: &slopes,
         max_range_m,
     };
     walk.run(heading, hits);
     true
+}
+
+/// The length of the horizontal part of `d` (a unit vector, so neither overflow nor underflow
+/// needs `hypot`'s care).
+#[inline]
+fn horizontal_norm(d: &Vector3<f64>) -> f64 {
+    (d.x * d.x + d.y * d.y).sqrt()
+}
+
+/// `v.floor() as i64` (saturating) without a call to the C library's `floor`.
+#[inline]
+fn floor_cell(v: f64) -> i64 {
+    let i = v as i64;
+    i.saturating_sub(i64::from(i as f64 > v))
+}
+
+/// How many of the ascending `slopes` are below `bound` (`strict`) or at most `bound`: a count
+/// the compiler vectorises for a lidar's few dozen beams, a binary search for more.
+#[inline]
+fn slopes_before(slopes: &[f64], bound: f64, strict: bool) -> usize {
+    if slopes.len() <= 64 {
+        if strict {
+            slopes.iter().map(|&s| usize::from(s < bound)).sum()
+        } else {
+            slopes.iter().map(|&s| usize::from(s <= bound)).sum()
+        }
+    } else if strict {
+        slopes.partition_point(|&s| s < bound)
+    } else {
+        slopes.partition_point(|&s| s <= bound)
+    }
 }
 
 /// The unit horizontal direction every ray shares, or `None` when two differ or one is not
@@ -99,7 +132,7 @@ fn shared_heading(directions: &[Vector3<f64>]) -> Option<[f64; 2]> {
         if !d.iter().all(|v| v.is_finite()) {
             return None;
         }
-        let horizontal = d.x.hypot(d.y);
+        let horizontal = horizontal_norm(d);
         if horizontal < MIN_HORIZONTAL {
             continue;
         }
@@ -125,6 +158,8 @@ struct Walk<'a> {
     start: [f64; 3],
     /// The fan's rays, by ascending slope.
     rays: &'a [Ray],
+    /// Their slopes, in the same order.
+    slopes: &'a [f64],
     max_range_m: f64,
 }
 
@@ -150,9 +185,8 @@ impl Walk<'_> {
         if enter > exit {
             return;
         }
-        let cell_at = |a: usize, n: i64| {
-            ((self.start[a] + heading[a] * enter).floor() as i64).clamp(0, n - 1)
-        };
+        let cell_at =
+            |a: usize, n: i64| floor_cell(self.start[a] + heading[a] * enter).clamp(0, n - 1);
         let (mut i, mut j) = (cell_at(0, nx), cell_at(1, ny));
         let step = heading.map(|u| if u > 0.0 { 1 } else { -1 });
         // The horizontal distance, cells, at which the walk crosses into the next column along
@@ -220,8 +254,8 @@ impl Walk<'_> {
             let lo = lo - SLOPE_MARGIN * (1.0 + lo.abs());
             let hi = hi + SLOPE_MARGIN * (1.0 + hi.abs());
             (
-                self.rays.partition_point(|r| r.slope < lo),
-                self.rays.partition_point(|r| r.slope <= hi),
+                slopes_before(self.slopes, lo, true),
+                slopes_before(self.slopes, hi, false),
             )
         } else {
             (0, self.rays.len())
@@ -241,7 +275,7 @@ impl Walk<'_> {
             let t1 = (h1 * ray.metres_per_cell).min(self.max_range_m);
             let resolution = self.grid.resolution_m();
             let (za, zb) = (z0 + ray.dz * t0 / resolution, z0 + ray.dz * t1 / resolution);
-            let (ka, kb) = (za.floor() as i64, zb.floor() as i64);
+            let (ka, kb) = (floor_cell(za), floor_cell(zb));
             let (lo, hi) = (i64::from(lowest), i64::from(highest).min(nz as i64 - 1));
             let occupied = |k: i64| {
                 let flat = column + layer * k as usize;

@@ -86,10 +86,10 @@ pub trait RayWorld: Sync {
     /// [`first_hit`](Self::first_hit) for each of `directions` (unit vectors) from one
     /// `origin`, written to `hits` in the same order (`hits.len() == directions.len()`).
     ///
-    /// A sensor passes the rays that share their horizontal direction together (one lidar
-    /// azimuth: every beam; one depth-camera column: every row), a vertical fan that a world may
-    /// cast faster than ray by ray. The answers must be those of `first_hit`, ray by ray; the
-    /// default is that loop.
+    /// A sensor passes together the rays of one lidar azimuth (every beam) or one depth-camera
+    /// column (every row). When the sensor is level they share their horizontal direction, a
+    /// vertical fan that a world may cast faster than ray by ray. The answers must be those of
+    /// `first_hit`, ray by ray; the default is that loop.
     fn first_hits(
         &self,
         origin: &Point3<f64>,
