@@ -235,13 +235,17 @@ def test_simulated_flights_keep_their_separation(grid: ds.VoxelGrid) -> None:
 
 
 def test_flights_a_gale_blows_off_the_map_are_flown_without_an_unbounded_index() -> None:
-    # A wind no vehicle holds against carries the flown tracks far outside the map; the index
-    # of flown tracks must not file their boxes under every cell they span (gigabytes).
+    # The strongest wind allowed, which no vehicle holds against, carries the flown tracks far
+    # outside the map; the index of flown tracks must not file their boxes under every cell they
+    # span (gigabytes). Stronger winds are refused as a mistake of units.
     block = ds.Scene((0, 0, 0, 60, 60, 30), [(20, 20, 0, 30, 30, 10)]).voxelize(1.0)
     sky = ds.Airspace(block)
     sky.request(ds.Intent(1, (5.5, 5.5, 2.0), (50.5, 50.5, 2.0), 0.0))
     sky.request(ds.Intent(2, (50.5, 5.5, 2.0), (5.5, 50.5, 2.0), 5.0))
-    for wind in [(1e300, 0.0, 0.0), (-1e300, 1e300, 0.0), (1e6, 0.0, 0.0)]:
+    for wind in [(150.0, 0.0, 0.0), (-90.0, 120.0, 0.0)]:
         flown = sky.simulate(dt_s=0.01, wind=wind)
         assert flown["flights"] == 2
         assert flown["reached"] == 0
+    for wind in [(1e300, 0.0, 0.0), (-1e300, 1e300, 0.0), (150.1, 0.0, 0.0)]:
+        with pytest.raises(ds.InvalidInputError, match="at most 150 m/s"):
+            sky.simulate(dt_s=0.01, wind=wind)

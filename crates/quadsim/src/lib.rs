@@ -90,7 +90,7 @@ pub use sim::{
     Flight, MAX_LOGGED_STATES, MAX_SIM_DT_S, MAX_SIM_STEPS, Outcome, SimConfig, simulate,
 };
 pub use state::{QuadState, wrap_angle};
-pub use wind::{NoiseConfig, Wind, WindConfig};
+pub use wind::{MAX_WIND_MPS, NoiseConfig, Wind, WindConfig};
 
 /// The math crate dastar is built on, re-exported so users get the same version.
 pub use nalgebra;

@@ -44,6 +44,11 @@ use rand_chacha::ChaCha8Rng;
 use crate::check::{non_negative, positive};
 use crate::{Result, SimError};
 
+/// The strongest wind a [`WindConfig`] may hold, m/s: the steady wind's speed and the gusts' RMS
+/// each. It is above the strongest surface gust ever measured (113 m/s, Barrow Island, 1996), so
+/// a wind beyond it is a mistake of units or scale, not weather, and is refused.
+pub const MAX_WIND_MPS: f64 = 150.0;
+
 /// Steady wind and Dryden-style gusts: the wind `w(t)` (steady plus gusts, ENU) pushes the
 /// vehicle with the force per unit mass `c·w(t)`, `c =` [`drag_per_s`](Self::drag_per_s), the
 /// wind-dependent part of linear drag; the gusts follow Dryden's first-order form on each axis,
@@ -96,7 +101,8 @@ impl WindConfig {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`SimError::InvalidInput`] naming the field: `steady_mps` not finite; `gust_rms_mps` or
+    /// [`SimError::InvalidInput`] naming the field: `steady_mps` not finite or faster than
+    /// [`MAX_WIND_MPS`]; `gust_rms_mps` negative, not finite or above [`MAX_WIND_MPS`];
     /// `drag_per_s` negative or not finite; a length scale or `gust_speed_mps` not finite and
     /// positive.
     pub fn validate(&self) -> Result<()> {
@@ -106,7 +112,27 @@ impl WindConfig {
                 reason: format!("must be finite, got {} on axis {i}", self.steady_mps[i]),
             });
         }
+        let speed = self.steady_mps.norm();
+        if speed > MAX_WIND_MPS {
+            return Err(SimError::InvalidInput {
+                name: "steady_mps",
+                reason: format!(
+                    "must be at most {MAX_WIND_MPS} m/s, stronger than any measured surface wind; \
+                     got {speed} m/s (check the units)"
+                ),
+            });
+        }
         non_negative("gust_rms_mps", self.gust_rms_mps)?;
+        if self.gust_rms_mps > MAX_WIND_MPS {
+            return Err(SimError::InvalidInput {
+                name: "gust_rms_mps",
+                reason: format!(
+                    "must be at most {MAX_WIND_MPS} m/s, stronger than any measured surface wind; \
+                     got {} m/s (check the units)",
+                    self.gust_rms_mps
+                ),
+            });
+        }
         non_negative("drag_per_s", self.drag_per_s)?;
         positive("gust_length_m", self.gust_length_m)?;
         positive("gust_vertical_length_m", self.gust_vertical_length_m)?;
@@ -368,7 +394,21 @@ mod tests {
             ),
             (
                 WindConfig {
+                    steady_mps: Vector3::new(120.0, 90.1, 0.0),
+                    ..WindConfig::default()
+                },
+                "steady_mps",
+            ),
+            (
+                WindConfig {
                     gust_rms_mps: -1.0,
+                    ..WindConfig::default()
+                },
+                "gust_rms_mps",
+            ),
+            (
+                WindConfig {
+                    gust_rms_mps: 150.5,
                     ..WindConfig::default()
                 },
                 "gust_rms_mps",
@@ -388,6 +428,12 @@ mod tests {
                 "drag_per_s",
             ),
         ];
+        let strongest = WindConfig {
+            steady_mps: Vector3::new(90.0, 120.0, 0.0),
+            gust_rms_mps: MAX_WIND_MPS,
+            ..WindConfig::default()
+        };
+        assert!(strongest.validate().is_ok(), "150 m/s is allowed");
         for (config, field) in bad {
             match config.validate() {
                 Err(SimError::InvalidInput { name, .. }) => assert_eq!(name, field),

@@ -1677,8 +1677,8 @@ def simulate(
       ``max_yaw_rate_rad_s=1.5``.
     - Wind, a force disturbance ``drag_per_s · w(t)`` on the vehicle (the wind-dependent part
       of linear drag; the guidance model itself has none): ``wind_mps=(0, 0, 0)`` (steady wind,
-      ENU, m/s, the direction the air moves toward), ``gust_rms_mps=0.0`` (RMS of the gusts on
-      each axis; Dryden's first-order form, an exactly discretised Gauss–Markov process per
+      ENU, m/s, the direction the air moves toward; at most 150 m/s), ``gust_rms_mps=0.0`` (RMS
+      of the gusts on each axis, at most 150 m/s; Dryden's first-order form, an exactly discretised Gauss–Markov process per
       axis with time scale ``L / gust_speed_mps``), ``wind_seed=0``, ``gust_length_m=36.0``
       (horizontal ``L``), ``gust_vertical_length_m=5.0``, ``gust_speed_mps=5.0`` and
       ``drag_per_s=0.3`` (1/s).
@@ -2100,7 +2100,8 @@ class Airspace:
         airspace's clock and measures the flown separations: ``flights``, ``reached``,
         ``span_s``, ``flight_seconds``, ``closest`` (the pair closest horizontally while
         vertically within the minimum, a dict, or None) and ``losses`` (pairs that lost
-        separation)."""
+        separation). ``wind`` (ENU, m/s) and ``gust_rms_mps`` are each at most 150 m/s, above
+        any measured surface wind; stronger ones raise :class:`InvalidInputError`."""
     @property
     def cruise_altitudes_m(self) -> list[float]:
         """The cruise altitudes routes use, m."""
