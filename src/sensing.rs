@@ -7,8 +7,10 @@
 //! - a [`VoxelGrid`] through [`VoxelGrid::cast_ray`]: the first occupied cell along the ray, at
 //!   the point where the ray enters it. A ray that starts outside the grid or leaves it is
 //!   clipped to it; space outside the grid is empty. [`IndexedGrid`] finds the same cells
-//!   faster: it marks the 8 × 8 × 8 blocks that hold an occupied cell, and rays cross the other
-//!   blocks in one step each. Build it once per grid and scan it many times.
+//!   faster: the rays of a level sensor's azimuth (one vertical fan) walk the grid's columns
+//!   together and read only the columns whose occupied span they pass through; other rays cross
+//!   the 8 × 8 × 8 blocks with no occupied cell in one step each. Build it once per grid and scan
+//!   it many times.
 //! - a [`Scene`], an [`ObstacleWorld`] or a slice of [`Aabb`]s through [`first_box_hit`], an
 //!   exact ray–box (slab) test against every box, closed boxes, so a ray grazing a face or an
 //!   edge hits it. The scene's bounds do not clip rays; its obstacles are the world. Their

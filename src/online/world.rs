@@ -142,3 +142,60 @@ impl RayWorld for SensedTruth<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::quadsim::{Lidar, LidarConfig, SensorPose};
+
+    /// The truth cast ray by ray, through `first_hit` alone.
+    struct OneByOne<'a>(&'a SensedTruth<'a>);
+    impl RayWorld for OneByOne<'_> {
+        fn first_hit(
+            &self,
+            o: &Point3<f64>,
+            d: &Vector3<f64>,
+            max_m: f64,
+            t_s: f64,
+        ) -> Option<f64> {
+            self.0.first_hit(o, d, max_m, t_s)
+        }
+    }
+
+    #[test]
+    fn fans_of_the_truth_see_what_its_rays_see_one_by_one_movers_included() {
+        let bounds = Aabb::new(Point3::origin(), Point3::new(100.0, 100.0, 30.0)).expect("valid");
+        let wall =
+            Aabb::new(Point3::new(50.0, 20.0, 0.0), Point3::new(52.0, 80.0, 25.0)).expect("valid");
+        let scene = Scene::new(bounds, vec![wall]).expect("valid scene");
+        let grid = scene.voxelize(1.0).expect("fits");
+        let movers = vec![
+            Mover::new(
+                Vector3::new(4.0, 4.0, 3.0),
+                vec![[0.0, 20.0, 50.0, 10.0], [10.0, 40.0, 50.0, 10.0]],
+            )
+            .expect("valid mover"),
+        ];
+        let truth = SensedTruth {
+            index: IndexedGrid::new(&grid),
+            movers: &movers,
+        };
+        let lidar = Lidar::new(LidarConfig::default()).expect("valid");
+        let pose = SensorPose::new(Point3::new(10.3, 50.2, 10.4)).with_yaw(0.2);
+        let mut seen = Vec::new();
+        for t_s in [0.0, 5.0] {
+            let fanned = lidar.scan(&truth, &pose, t_s).expect("finite");
+            let alone = lidar.scan(&OneByOne(&truth), &pose, t_s).expect("finite");
+            assert_eq!(fanned.hit, alone.hit, "at {t_s} s");
+            for (a, b) in fanned.ranges_m.iter().zip(&alone.ranges_m) {
+                assert!((a - b).abs() < 1e-9, "{a} vs {b} at {t_s} s");
+            }
+            seen.push(fanned.ranges_m);
+        }
+        // The mover, its face 8 m ahead and then 18 m, is seen where it is.
+        let ahead = (0..lidar.ray_count())
+            .filter(|&r| seen[0][r] < seen[1][r] - 5.0)
+            .count();
+        assert!(ahead > 10, "{ahead} rays saw the mover nearer at 0 s");
+    }
+}

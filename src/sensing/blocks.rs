@@ -1,5 +1,6 @@
-//! A voxel grid with an index of its occupied blocks, so sensor rays cross empty space in
-//! block-sized steps.
+//! A voxel grid indexed for sensor rays: its columns' occupied spans, which a level sensor's
+//! fans of rays walk in the plane, and its occupied blocks, which any other ray crosses empty
+//! space between in block-sized steps.
 
 use std::sync::OnceLock;
 
