@@ -42,12 +42,14 @@
 //! ```
 
 mod blocks;
+mod box_fan;
 mod columns;
 mod fan;
 
 use nalgebra::{Point3, Vector3};
 
 pub use blocks::IndexedGrid;
+pub(crate) use box_fan::fan_mover_hits;
 
 use crate::grid::{Aabb, Mover, ObstacleWorld, Scene, VoxelGrid};
 use crate::quadsim::RayWorld;
@@ -108,6 +110,30 @@ impl RayWorld for SensedWorld<'_> {
             Self::Scene(scene) => boxes_and_movers(scene.obstacles(), scene.movers()),
             Self::Obstacles(world) => boxes_and_movers(world.boxes(), world.movers()),
             Self::Boxes(boxes) => first_box_hit(boxes, origin, direction, max_range_m),
+        }
+    }
+
+    fn first_hits(
+        &self,
+        origin: &Point3<f64>,
+        directions: &[Vector3<f64>],
+        max_range_m: f64,
+        t_s: f64,
+        hits: &mut [Option<f64>],
+    ) {
+        let (boxes, movers): (&[Aabb], &[Mover]) = match self {
+            Self::Grid(_) => (&[], &[]),
+            Self::Scene(scene) => (scene.obstacles(), scene.movers()),
+            Self::Obstacles(world) => (world.boxes(), world.movers()),
+            Self::Boxes(boxes) => (boxes, &[]),
+        };
+        // A grid's cells are cast ray by ray here (`IndexedGrid` walks them as fans).
+        let fanned = !matches!(self, Self::Grid(_))
+            && box_fan::fan_hits(boxes, movers, t_s, origin, directions, max_range_m, hits);
+        if !fanned {
+            for (direction, hit) in directions.iter().zip(hits) {
+                *hit = self.first_hit(origin, direction, max_range_m, t_s);
+            }
         }
     }
 }

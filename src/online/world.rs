@@ -5,7 +5,7 @@ use nalgebra::{Point3, Vector3};
 use crate::Result;
 use crate::grid::{Aabb, Mover, ObstacleWorld, Scene, VoxelGrid};
 use crate::quadsim::RayWorld;
-use crate::sensing::{IndexedGrid, first_mover_hit};
+use crate::sensing::{IndexedGrid, fan_mover_hits, first_mover_hit};
 
 /// The true world of an exploration: the static obstacles as a voxel grid (what the sensor
 /// casts through, indexed by [`IndexedGrid`]) and as boxes (for exact clearances), plus the
@@ -131,7 +131,9 @@ impl RayWorld for SensedTruth<'_> {
         hits: &mut [Option<f64>],
     ) {
         self.index.first_hits(origin, directions, max_range_m, hits);
-        if self.movers.is_empty() {
+        if self.movers.is_empty()
+            || fan_mover_hits(self.movers, t_s, origin, directions, max_range_m, hits)
+        {
             return;
         }
         for (direction, hit) in directions.iter().zip(hits) {

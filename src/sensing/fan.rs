@@ -17,7 +17,7 @@ use crate::grid::VoxelGrid;
 
 /// Rays whose horizontal part is shorter than this (unit directions) are cast alone: a fan of
 /// them is close to vertical and crosses one column.
-const MIN_HORIZONTAL: f64 = 1e-6;
+pub(super) const MIN_HORIZONTAL: f64 = 1e-6;
 
 /// How far two rays' horizontal directions may differ (unit vectors, either component) and still
 /// be walked as one fan. Directions rotated from one sensor-frame azimuth differ by rounding.
@@ -126,7 +126,7 @@ fn slopes_before(slopes: &[f64], bound: f64, strict: bool) -> usize {
 
 /// The unit horizontal direction every ray shares, or `None` when two differ or one is not
 /// finite; rays close to vertical have none of their own and are ignored.
-fn shared_heading(directions: &[Vector3<f64>]) -> Option<[f64; 2]> {
+pub(super) fn shared_heading(directions: &[Vector3<f64>]) -> Option<[f64; 2]> {
     let mut heading: Option<[f64; 2]> = None;
     for d in directions {
         if !d.iter().all(|v| v.is_finite()) {

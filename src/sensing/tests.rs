@@ -5,8 +5,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::*;
-use crate::grid::{CityConfig, GridIndex};
-use crate::quadsim::{Lidar, LidarConfig, Scan, SensorPose};
+use crate::grid::{CityConfig, GridIndex, MoverConfig};
+use crate::quadsim::{
+    DepthCamera, DepthCameraConfig, Lidar, LidarConfig, RayWorld, Scan, SensorPose,
+};
 
 fn aabb(min: [f64; 3], max: [f64; 3]) -> Aabb {
     Aabb::new(Point3::from(min), Point3::from(max)).expect("valid box")
@@ -392,6 +394,68 @@ fn the_indexed_city_grid_gives_the_plain_grids_scan() {
     for (a, b) in plain.ranges_m.iter().zip(&fast.ranges_m) {
         assert!((a - b).abs() < 1e-9, "{a} vs {b}");
     }
+}
+
+/// A world cast ray by ray, through `first_hit` alone.
+struct OneByOne<'a>(SensedWorld<'a>);
+
+impl RayWorld for OneByOne<'_> {
+    fn first_hit(&self, o: &Point3<f64>, d: &Vector3<f64>, max_m: f64, t_s: f64) -> Option<f64> {
+        self.0.first_hit(o, d, max_m, t_s)
+    }
+}
+
+#[test]
+fn box_fans_give_the_scan_of_the_rays_one_by_one_to_the_bit() {
+    let (scene, _, pose) = small_city();
+    let movers = MoverConfig {
+        count: 12,
+        altitude_m: [5.0, 20.0],
+        seed: 4,
+        ..MoverConfig::default()
+    };
+    let scene = scene.with_random_movers(&movers).expect("movers fit");
+    let world = ObstacleWorld::from_scene(&scene).expect("valid");
+    let lidar = Lidar::new(LidarConfig::default()).expect("valid");
+    let camera = DepthCamera::new(DepthCameraConfig::default()).expect("valid");
+    let mut moved = 0;
+    for (k, pose) in [
+        pose,
+        pose.with_yaw(2.1),
+        pose.with_pitch(0.2),
+        SensorPose::new(Point3::new(-40.0, 150.3, 30.0)),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        for t_s in [0.0, 7.5] {
+            for sensed in [
+                SensedWorld::from(&scene),
+                SensedWorld::from(&world),
+                SensedWorld::from(scene.obstacles()),
+            ] {
+                let fanned = lidar.scan(&sensed, &pose, t_s).expect("finite");
+                assert_eq!(
+                    fanned,
+                    lidar.scan(&OneByOne(sensed), &pose, t_s).expect("finite"),
+                    "pose {k} at {t_s} s"
+                );
+                let framed = camera.scan(&sensed, &pose, t_s).expect("finite");
+                assert_eq!(
+                    framed,
+                    camera.scan(&OneByOne(sensed), &pose, t_s).expect("finite"),
+                    "camera, pose {k}"
+                );
+            }
+        }
+        let [still, later] = [0.0, 7.5].map(|t| {
+            lidar
+                .scan(&SensedWorld::from(&scene), &pose, t)
+                .expect("finite")
+        });
+        moved += usize::from(still != later);
+    }
+    assert!(moved > 0, "the movers are seen moving");
 }
 
 fn city_scans_on(threads: usize) -> (Scan, Scan, Scan) {
