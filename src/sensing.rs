@@ -15,7 +15,8 @@
 //!   exact ray–box (slab) test against every box, closed boxes, so a ray grazing a face or an
 //!   edge hits it. The scene's bounds do not clip rays; its obstacles are the world. Their
 //!   movers are seen where they are at the scan's time ([`first_mover_hit`]); a grid is a
-//!   snapshot and has none.
+//!   snapshot and has none. A level sensor's azimuth (one vertical fan) tests only the boxes
+//!   whose footprint its half-line crosses, nearest first, and gets the same ranges.
 //!
 //! A sensor inside an obstacle (an occupied cell, or a box) sees it at range 0.
 //!
