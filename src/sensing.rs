@@ -221,5 +221,22 @@ pub fn ray_box_entry(
     Some(enter)
 }
 
+/// A world cast ray by ray through its `first_hit` alone: the answer its fans must give.
+#[cfg(test)]
+pub(crate) struct OneByOne<'a, W: ?Sized>(pub &'a W);
+
+#[cfg(test)]
+impl<W: RayWorld + ?Sized> RayWorld for OneByOne<'_, W> {
+    fn first_hit(
+        &self,
+        origin: &Point3<f64>,
+        direction: &Vector3<f64>,
+        max_range_m: f64,
+        t_s: f64,
+    ) -> Option<f64> {
+        self.0.first_hit(origin, direction, max_range_m, t_s)
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -149,20 +149,7 @@ impl RayWorld for SensedTruth<'_> {
 mod tests {
     use super::*;
     use crate::quadsim::{Lidar, LidarConfig, SensorPose};
-
-    /// The truth cast ray by ray, through `first_hit` alone.
-    struct OneByOne<'a>(&'a SensedTruth<'a>);
-    impl RayWorld for OneByOne<'_> {
-        fn first_hit(
-            &self,
-            o: &Point3<f64>,
-            d: &Vector3<f64>,
-            max_m: f64,
-            t_s: f64,
-        ) -> Option<f64> {
-            self.0.first_hit(o, d, max_m, t_s)
-        }
-    }
+    use crate::sensing::OneByOne;
 
     #[test]
     fn fans_of_the_truth_see_what_its_rays_see_one_by_one_movers_included() {

@@ -396,15 +396,6 @@ fn the_indexed_city_grid_gives_the_plain_grids_scan() {
     }
 }
 
-/// A world cast ray by ray, through `first_hit` alone.
-struct OneByOne<'a>(SensedWorld<'a>);
-
-impl RayWorld for OneByOne<'_> {
-    fn first_hit(&self, o: &Point3<f64>, d: &Vector3<f64>, max_m: f64, t_s: f64) -> Option<f64> {
-        self.0.first_hit(o, d, max_m, t_s)
-    }
-}
-
 #[test]
 fn box_fans_give_the_scan_of_the_rays_one_by_one_to_the_bit() {
     let (scene, _, pose) = small_city();
@@ -437,13 +428,13 @@ fn box_fans_give_the_scan_of_the_rays_one_by_one_to_the_bit() {
                 let fanned = lidar.scan(&sensed, &pose, t_s).expect("finite");
                 assert_eq!(
                     fanned,
-                    lidar.scan(&OneByOne(sensed), &pose, t_s).expect("finite"),
+                    lidar.scan(&OneByOne(&sensed), &pose, t_s).expect("finite"),
                     "pose {k} at {t_s} s"
                 );
                 let framed = camera.scan(&sensed, &pose, t_s).expect("finite");
                 assert_eq!(
                     framed,
-                    camera.scan(&OneByOne(sensed), &pose, t_s).expect("finite"),
+                    camera.scan(&OneByOne(&sensed), &pose, t_s).expect("finite"),
                     "camera, pose {k}"
                 );
             }
