@@ -127,6 +127,23 @@ fn check_known_free(
             .iter()
             .all(|b| b.distance_to(&start) > 1.5 && b.distance_to(&goal) > 1.5)
     );
+    // The cells each pillar touches in the 1 m grid reach past it to the next cell boundary (a
+    // cell beyond when it ends on one); a start or goal within the 0.8 m keep-out of those cells
+    // is rightly enclosed, so it is kept a metre from them.
+    let cells: Vec<Aabb> = boxes
+        .iter()
+        .map(|b| {
+            aabb(
+                [0, 1, 2].map(|a| (b.min[a] - 1.0).ceil()),
+                [0, 1, 2].map(|a| (b.max[a] + 1.0).floor()),
+            )
+        })
+        .collect();
+    prop_assume!(
+        cells
+            .iter()
+            .all(|b| b.distance_to(&start) > 1.0 && b.distance_to(&goal) > 1.0)
+    );
     let config = ExploreConfig {
         horizon_m: 10.0,
         max_time_s: 40.0,
