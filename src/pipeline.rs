@@ -300,19 +300,25 @@ impl Smooth {
     }
 }
 
+/// Where a curve first touches: on sample segment `segment_index`, at `parameter` along it, at
+/// `point`, against box `obstacle`.
+#[derive(Clone, Copy, Debug)]
+struct Contact {
+    segment_index: usize,
+    parameter: f64,
+    point: Point3<f64>,
+    obstacle: usize,
+}
+
 /// What one round of the mobility ladder gave.
 enum Round {
     /// A curve that certifies.
     Certified(Smooth),
-    /// The top of the ladder touches, first on sample segment `segment_index` at `parameter`
-    /// along it, at `point`, against box `obstacle`; `below_tried` says whether the settings
-    /// below the top were fitted this round.
+    /// The top of the ladder touches, first at `contact`; `below_tried` says whether the
+    /// settings below the top were fitted this round.
     Touches {
         attempt: Attempt,
-        segment_index: usize,
-        parameter: f64,
-        point: Point3<f64>,
-        obstacle: usize,
+        contact: Contact,
         below_tried: bool,
     },
 }
@@ -333,10 +339,12 @@ impl Round {
                 obstacle,
             } => Round::Touches {
                 attempt,
-                segment_index,
-                parameter,
-                point,
-                obstacle,
+                contact: Contact {
+                    segment_index,
+                    parameter,
+                    point,
+                    obstacle,
+                },
                 below_tried,
             },
         }
@@ -524,35 +532,19 @@ impl Pipeline {
         let mut refinements = 0;
         loop {
             let first = refinements == 0;
-            let (attempt, segment_index, parameter, point, obstacle, below_tried) =
+            let (attempt, contact, below_tried) =
                 match self.ladder_round(&waypoints, &ladder, first, &mut timings)? {
                     Round::Certified(smooth) => {
                         return Ok(smooth.into_path(raw, waypoints, refinements, timings));
                     }
                     Round::Touches {
                         attempt,
-                        segment_index,
-                        parameter,
-                        point,
-                        obstacle,
+                        contact,
                         below_tried,
-                    } => (
-                        attempt,
-                        segment_index,
-                        parameter,
-                        point,
-                        obstacle,
-                        below_tried,
-                    ),
+                    } => (attempt, contact, below_tried),
                 };
             if refinements < self.config.max_refinements
-                && self.mend(
-                    &mut waypoints,
-                    &raw,
-                    &attempt,
-                    (segment_index, parameter, point),
-                    &mut timings,
-                )?
+                && self.mend(&mut waypoints, &raw, &attempt, contact, &mut timings)?
             {
                 refinements += 1;
                 continue;
@@ -578,9 +570,9 @@ impl Pipeline {
                     alpha_tried: alpha,
                     refinements,
                     budget_spent: refinements >= self.config.max_refinements,
-                    segment_index,
-                    point,
-                    obstacle,
+                    segment_index: contact.segment_index,
+                    point: contact.point,
+                    obstacle: contact.obstacle,
                 });
             }
             let mut path = self.straight_legs(raw, &simplified, timings)?;
@@ -591,14 +583,14 @@ impl Pipeline {
     }
 
     /// Puts a dropped node of `raw` back as a control point at every contact of the attempt's
-    /// curve, the first being `first` (sample segment, parameter along it, point), chosen
-    /// against the waypoints as they are and inserted in order. Returns whether any was.
+    /// curve, the first being `first`, chosen against the waypoints as they are and inserted in
+    /// order. Returns whether any was.
     fn mend(
         &self,
         waypoints: &mut Waypoints,
         raw: &PlannedPath,
         attempt: &Attempt,
-        first: (usize, f64, Point3<f64>),
+        first: Contact,
         timings: &mut StageTimings,
     ) -> Result<bool> {
         let contacts = self.contacts_to_mend(attempt, first, timings)?;
@@ -884,18 +876,22 @@ impl Pipeline {
 
 impl Pipeline {
     /// The curve parameters and points of the contacts a refinement mends, in order along the
-    /// curve: the first collision's (`first`: segment of the attempt's samples, parameter along
-    /// it, point) and, past the control-point span each contact lies in, the first contact of
+    /// curve: the first collision's (`first`, on the attempt's samples) and, past the control-point span each contact lies in, the first contact of
     /// the rest, to the end of the curve. Each gets a control point, so one refinement mends
     /// every place the curve strays, not only the first.
     fn contacts_to_mend(
         &self,
         attempt: &Attempt,
-        first: (usize, f64, Point3<f64>),
+        first: Contact,
         timings: &mut StageTimings,
     ) -> Result<Vec<(f64, Point3<f64>)>> {
         let clock = Instant::now();
-        let (segment_index, parameter, point) = first;
+        let Contact {
+            segment_index,
+            parameter,
+            point,
+            ..
+        } = first;
         let params = &attempt.params;
         let last = params.len() - 1;
         let at = |segment: usize, t: f64| {

@@ -122,15 +122,16 @@ impl RayWorld for SensedWorld<'_> {
         t_s: f64,
         hits: &mut [Option<f64>],
     ) {
-        let (boxes, movers): (&[Aabb], &[Mover]) = match self {
-            Self::Grid(_) => (&[], &[]),
-            Self::Scene(scene) => (scene.obstacles(), scene.movers()),
-            Self::Obstacles(world) => (world.boxes(), world.movers()),
-            Self::Boxes(boxes) => (boxes, &[]),
+        let fan = |boxes: &[Aabb], movers: &[Mover], hits: &mut [Option<f64>]| {
+            box_fan::fan_hits(boxes, movers, t_s, origin, directions, max_range_m, hits)
         };
-        // A grid's cells are cast ray by ray here (`IndexedGrid` walks them as fans).
-        let fanned = !matches!(self, Self::Grid(_))
-            && box_fan::fan_hits(boxes, movers, t_s, origin, directions, max_range_m, hits);
+        let fanned = match self {
+            // A grid's cells are cast ray by ray here (`IndexedGrid` walks them as fans).
+            Self::Grid(_) => false,
+            Self::Scene(scene) => fan(scene.obstacles(), scene.movers(), hits),
+            Self::Obstacles(world) => fan(world.boxes(), world.movers(), hits),
+            Self::Boxes(boxes) => fan(boxes, &[], hits),
+        };
         if !fanned {
             for (direction, hit) in directions.iter().zip(hits) {
                 *hit = self.first_hit(origin, direction, max_range_m, t_s);
