@@ -375,13 +375,15 @@ impl NurbsCurve {
 }
 
 /// A point of the curve whose arc length is known: panel `panel`, parameter `u`, length `s`
-/// from the panel's start, and the speed `|C'(u)|` there.
+/// from the panel's start, the speed `|C'(u)|` there, and an estimate of the speed's rate of
+/// change `d|C'|/du` (from the point known before it in the same span, 0 without one).
 #[derive(Debug, Clone, Copy)]
 struct KnownPoint {
     panel: usize,
     u: f64,
     s: f64,
     speed: f64,
+    slope: f64,
 }
 
 /// The parameters of `count` points evenly spaced in arc length, in order (see
@@ -470,11 +472,15 @@ impl NurbsCurve {
         }
         let target = (s - e.start).clamp(0.0, e.length);
         let tol = 1e-12 * table.total;
+        // The point this call steps from, for the next point's speed slope.
+        let before = known.filter(|p| table.panels[p.panel].span == e.span);
         // f(u) = s_from + ∫_from^u |C'| − target on [lo, hi] ⊆ [a, b].
         let (mut from_u, mut from_s, mut u) = match *known {
-            Some(p) if p.panel == k && p.s <= target && p.speed > 0.0 => {
-                (p.u, p.s, p.u + (target - p.s) / p.speed)
-            }
+            Some(p) if p.panel == k && p.s <= target && p.speed > 0.0 => (
+                p.u,
+                p.s,
+                p.u + second_order_step(target - p.s, p.speed, p.slope),
+            ),
             _ => (e.a, 0.0, e.a + (e.b - e.a) * (target / e.length)),
         };
         let (mut lo, mut hi) = (from_u, e.b);
@@ -485,11 +491,16 @@ impl NurbsCurve {
             let s_u = from_s + table.pieces.gauss_legendre(e.span, from_u, u);
             let f = s_u - target;
             let speed = table.pieces.speed(e.span, u);
+            let slope = match before {
+                Some(p) if u > p.u => (speed - p.speed) / (u - p.u),
+                _ => 0.0,
+            };
             *known = Some(KnownPoint {
                 panel: k,
                 u,
                 s: s_u,
                 speed,
+                slope,
             });
             if f.abs() <= tol {
                 break;
@@ -516,6 +527,22 @@ impl NurbsCurve {
             }
         }
         u
+    }
+}
+
+/// The parameter step that covers arc length `ds` from a point of speed `v > 0` whose speed
+/// changes at `slope` per unit parameter: the inverse of `s(du) ≈ v·du + slope·du²/2` to second
+/// order, `ds/v − slope·ds²/(2v³)`. Only a first guess, which the caller's Newton iteration
+/// corrects; a correction larger than half the first-order step (a slope estimate that does
+/// not hold over the step) is dropped.
+#[inline]
+fn second_order_step(ds: f64, v: f64, slope: f64) -> f64 {
+    let first = ds / v;
+    let correction = 0.5 * slope * first * first / v;
+    if correction.abs() <= 0.5 * first {
+        first - correction
+    } else {
+        first
     }
 }
 
