@@ -1,10 +1,11 @@
 //! Arc length of a [`NurbsCurve`]: adaptive Gauss–Legendre quadrature per knot span, a cached
 //! table of panels, its inverse (the parameter at a given length) and sampling evenly in length.
 //!
-//! The integrand `|C'(u)|` is evaluated from each span's homogeneous Bézier control points by
-//! de Casteljau's algorithm, converted once with the table: no divisions but one per point,
-//! where the basis-function recurrence has one per basis function and level. Sampling a long
-//! curve evenly in length is almost all integrand evaluations.
+//! The integrand `|C'(u)|` is evaluated from each span's homogeneous Bézier control points,
+//! converted once with the table (for a cubic, into power form, evaluated by Horner's rule; by
+//! de Casteljau's algorithm otherwise): no divisions but one per point, where the
+//! basis-function recurrence has one per basis function and level. Sampling a long curve evenly
+//! in length is almost all integrand evaluations.
 
 use nalgebra::Point3;
 
@@ -31,7 +32,8 @@ const MAX_QUADRATURE_DEPTH: u32 = 40;
 struct SpeedPieces {
     degree: usize,
     /// `degree + 1` points per span, spans `degree ..= n` in order (zeros for an empty span,
-    /// which no panel lies in).
+    /// which no panel lies in). For a cubic, each span's points are in power form instead
+    /// ([`cubic_power_form`]).
     points: Vec<[f64; 4]>,
     /// The first knot of each span.
     origin: Vec<f64>,
@@ -58,7 +60,13 @@ impl SpeedPieces {
                     span,
                     (a, b),
                 );
-                points.extend_from_slice(&piece[..=p]);
+                if p == 3 {
+                    points.extend_from_slice(&cubic_power_form([
+                        piece[0], piece[1], piece[2], piece[3],
+                    ]));
+                } else {
+                    points.extend_from_slice(&piece[..=p]);
+                }
                 inv_width.push(1.0 / (b - a));
             } else {
                 points.extend(std::iter::repeat_n([0.0; 4], p + 1));
@@ -83,20 +91,12 @@ impl SpeedPieces {
         let k = span - p;
         let inv_width = self.inv_width[k];
         let t = (u - self.origin[k]) * inv_width;
-        let scale = p as f64 * inv_width;
         let q = &self.points[k * (p + 1)..=k * (p + 1) + p];
-        // The default cubic at a fixed size, so the recurrence unrolls.
-        if let Ok(d) = <[[f64; 4]; 4]>::try_from(q) {
-            return fixed_speed(d, t, scale);
+        // The default cubic in power form: Horner's rule for `H` and `H'`.
+        if let Ok(c) = <&[[f64; 4]; 4]>::try_from(q) {
+            return cubic_speed(c, t, inv_width);
         }
-        let mut d = [[0.0; 4]; MAX_DEGREE + 1];
-        d[..=p].copy_from_slice(q);
-        for r in 1..p {
-            for j in 0..=p - r {
-                d[j] = lerp(d[j], d[j + 1], t);
-            }
-        }
-        last_two_speed(d[0], d[1], t, scale)
+        casteljau_speed(q, t, inv_width)
     }
 
     /// 7-point Gauss–Legendre rule for `∫_a^b |C'|` inside one knot span (exact for polynomials
@@ -132,16 +132,45 @@ impl SpeedPieces {
     }
 }
 
-/// `|C'|` at `t` from the `N` homogeneous Bézier points `d` of one span, `scale` being
-/// `degree / width`: de Casteljau's algorithm down to the last two points.
+/// A cubic span's homogeneous Bézier points `P₀ … P₃` as the coefficients `[a₀, a₁, a₂, a₃]` of
+/// its power form `H(t) = a₀ + a₁t + a₂t² + a₃t³`, so that Horner's rule gives `H` and `H'` in
+/// five steps where de Casteljau's algorithm takes six interpolations. The two speeds agree
+/// within the quadrature's 10⁻⁹ relative (tested on random spans); the largest differences,
+/// about 10⁻¹⁰, are on spans 0.1 m long a kilometre from the origin, where both lose digits to
+/// the cancellation in `A'w − Aw'`.
+fn cubic_power_form([p0, p1, p2, p3]: [[f64; 4]; 4]) -> [[f64; 4]; 4] {
+    let a1 = std::array::from_fn(|c| 3.0 * (p1[c] - p0[c]));
+    let a2 = std::array::from_fn(|c| 3.0 * (p2[c] - 2.0 * p1[c] + p0[c]));
+    let a3 = std::array::from_fn(|c| p3[c] - 3.0 * (p2[c] - p1[c]) - p0[c]);
+    [p0, a1, a2, a3]
+}
+
+/// `|C'|` at `t` of a cubic span in power form `a` ([`cubic_power_form`]) of width
+/// `1 / inv_width`: `H` and `H'` by Horner's rule, then `C' = (A' w − A w') / w²`.
 #[inline]
-fn fixed_speed<const N: usize>(mut d: [[f64; 4]; N], t: f64, scale: f64) -> f64 {
-    for r in 1..N - 1 {
-        for j in 0..N - r {
+fn cubic_speed([a0, a1, a2, a3]: &[[f64; 4]; 4], t: f64, inv_width: f64) -> f64 {
+    let h: [f64; 4] = std::array::from_fn(|c| a0[c] + t * (a1[c] + t * (a2[c] + t * a3[c])));
+    let dh: [f64; 4] =
+        std::array::from_fn(|c| inv_width * (a1[c] + t * (2.0 * a2[c] + t * 3.0 * a3[c])));
+    let (w, dw) = (h[3], dh[3]);
+    let x = dh[0] * w - h[0] * dw;
+    let y = dh[1] * w - h[1] * dw;
+    let z = dh[2] * w - h[2] * dw;
+    (x * x + y * y + z * z).sqrt() / (w * w)
+}
+
+/// `|C'|` at `t` from the homogeneous Bézier points `q` of one span of width `1 / inv_width`
+/// (degree `q.len() − 1`, at least 1): de Casteljau's algorithm down to the last two points.
+fn casteljau_speed(q: &[[f64; 4]], t: f64, inv_width: f64) -> f64 {
+    let p = q.len() - 1;
+    let mut d = [[0.0; 4]; MAX_DEGREE + 1];
+    d[..=p].copy_from_slice(q);
+    for r in 1..p {
+        for j in 0..=p - r {
             d[j] = lerp(d[j], d[j + 1], t);
         }
     }
-    last_two_speed(d[0], d[1], t, scale)
+    last_two_speed(d[0], d[1], t, p as f64 * inv_width)
 }
 
 /// `|C'|` from the last two de Casteljau points `D₀`, `D₁` of the homogeneous curve
@@ -572,5 +601,44 @@ fn checked_length(s: f64, total: f64) -> Result<f64> {
         Ok(total)
     } else {
         Err(NurbsError::ArcLengthOutOfRange { s, length: total })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{casteljau_speed, cubic_power_form, cubic_speed};
+
+    /// The power form's speed agrees with de Casteljau's to the quadrature's tolerance on random
+    /// cubic spans 0.1–20 m long up to a kilometre from the origin, weights from 0.2 to 5,
+    /// across the span.
+    #[test]
+    fn cubic_power_form_speed_matches_de_casteljau() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut worst = 0.0f64;
+        for _ in 0..2000 {
+            // A span some metres long, up to a kilometre from the origin.
+            let base = [0, 1, 2].map(|_| 1000.0 * next());
+            let size = 0.1 + 20.0 * next();
+            let points: [[f64; 4]; 4] = std::array::from_fn(|_| {
+                let w = 0.2 + 4.8 * next();
+                let x = base.map(|b| b + size * next());
+                [w * x[0], w * x[1], w * x[2], w]
+            });
+            let inv_width = 1.0 / (0.01 + 10.0 * next());
+            let power = cubic_power_form(points);
+            for n in 0..=16 {
+                let t = f64::from(n) / 16.0;
+                let exact = casteljau_speed(&points, t, inv_width);
+                let power = cubic_speed(&power, t, inv_width);
+                worst = worst.max((power - exact).abs() / exact.max(1e-300));
+            }
+        }
+        assert!(worst < 1e-9, "relative difference up to {worst:e}");
     }
 }
