@@ -808,7 +808,7 @@ impl Pipeline {
         let chord_margin = |a: &Point3<f64>, b: &Point3<f64>| {
             0.5 * (spacing * spacing - (b - a).norm_squared()).max(0.0).sqrt()
         };
-        let mut stream = curve.arc_length_parameters(count)?;
+        let mut stream = curve.arc_length_samples(count)?;
         let chunk = match need {
             Need::Verdict => VERDICT_CHUNK,
             Need::Whole => count,
@@ -818,9 +818,10 @@ impl Pipeline {
         let mut margin = 0.0_f64;
         loop {
             let from = params.len();
-            params.extend(stream.by_ref().take(chunk));
-            samples.resize(params.len(), Point3::origin());
-            curve.evaluate_into(&params[from..], &mut samples[from..])?;
+            for (u, point) in stream.by_ref().take(chunk) {
+                params.push(u);
+                samples.push(point);
+            }
             margin = samples[from.saturating_sub(1)..]
                 .windows(2)
                 .map(|w| chord_margin(&w[0], &w[1]))

@@ -16,7 +16,9 @@ mod curvature;
 
 pub(crate) use curvature::SPAN_TOLERANCE;
 
-pub use arc_length::{ARC_LENGTH_TOLERANCE, ArcLengthParameters, MAX_ARC_LENGTH_SAMPLES};
+pub use arc_length::{
+    ARC_LENGTH_TOLERANCE, ArcLengthParameters, ArcLengthSamples, MAX_ARC_LENGTH_SAMPLES,
+};
 
 /// The highest derivative order [`NurbsCurve::derivatives`] computes (curvature needs 2).
 pub const MAX_DERIVATIVE_ORDER: usize = 2;

@@ -58,8 +58,8 @@ mod weights;
 
 pub use curvature_bound::CURVATURE_TOLERANCE;
 pub use curve::{
-    ARC_LENGTH_TOLERANCE, ArcLengthParameters, MAX_ARC_LENGTH_SAMPLES, MAX_DERIVATIVE_ORDER,
-    NurbsCurve,
+    ARC_LENGTH_TOLERANCE, ArcLengthParameters, ArcLengthSamples, MAX_ARC_LENGTH_SAMPLES,
+    MAX_DERIVATIVE_ORDER, NurbsCurve,
 };
 pub use error::{NurbsError, Result};
 pub use knots::{
