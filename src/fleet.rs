@@ -37,6 +37,15 @@
 //! whole route slower ([`Flight::retimed`]): every limit still holds, and the track and its
 //! deviation bound scale with it.
 //!
+//! When no cruise altitude has a free slot, a route is searched in space and time around the
+//! accepted flights ([`Routing::SafeInterval`]): safe-interval planning (SIPP) over a coarse
+//! lattice laid along the intent's heading, [`FleetConfig::sipp_spacing_m`] by
+//! [`FleetConfig::sipp_level_m`], whose vertices have safe intervals solved exactly against
+//! the flights the index finds nearby (minima widened by [`SIPP_MARGIN_M`]), and whose moves
+//! are straight legs certified against the obstacles and flown from rest to rest, hovering at a
+//! vertex in between where that waits out a conflict. The path is a candidate only: as every
+//! other slot, it is accepted when the exact solver finds no conflict with any accepted flight.
+//!
 //! ```
 //! use dastar::fleet::{Airspace, FleetConfig, Intent};
 //! use dastar::prelude::*;
@@ -64,9 +73,10 @@ mod retime;
 mod route;
 mod scenario;
 mod simulate;
+mod sipp;
 mod store;
 
-pub use airspace::{Airspace, End, Intent, Refusal, Reservation};
+pub use airspace::{Airspace, End, Intent, Refusal, Reservation, Routing};
 pub use config::{FleetConfig, MAX_DELAY_STEPS};
 pub use conflict::{ClosestApproach, ConflictInterval, ConflictKind, conflicts, first_conflict};
 pub use error::{FleetError, Result};
@@ -76,6 +86,7 @@ pub use output::{TOPIC_FLEET, plot_top_view, write_mcap};
 pub use retime::{MAX_RETIME_STEPS, SLOW_FRACTION};
 pub use scenario::{RandomIntents, random_intents};
 pub use simulate::{FLOWN_TOLERANCE_M, FleetFlight, FlownApproach, simulate};
+pub use sipp::{MAX_SIPP_LEVELS, SIPP_MARGIN_M};
 pub use store::{FILE_FORMAT, FILE_VERSION};
 
 #[cfg(test)]

@@ -10,12 +10,13 @@ use rayon::prelude::*;
 use super::config::FleetConfig;
 use super::conflict::{ConflictInterval, ConflictKind, conflicts, first_conflict};
 use super::error::{FleetError, Result, finite, finite_point};
-use super::flight::Flight;
-use super::index::SpaceTimeIndex;
+use super::flight::{Flight, Separation};
+use super::index::{Box4, SpaceTimeIndex};
 use super::retime::{
     MAX_RETIME_STEPS, SLOW_FRACTION, arc_length_at, slow_before, slowed_legs_trajectory,
 };
 use super::route::{Route, altitude_order, certified_route, cruise_legs};
+use super::sipp::{self, SippRequest, hovering_legs_trajectory};
 
 /// A request for a flight.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,6 +55,28 @@ impl Intent {
     }
 }
 
+/// How a reservation's route was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Routing {
+    /// Climb from the start to the cruise altitude [`Reservation::altitude_m`], fly straight,
+    /// descend onto the goal.
+    Cruise,
+    /// The safe-interval search over a lattice around the reserved flights, the last
+    /// fallback of [`Airspace::request`]: straight legs flown from rest to rest, with hovers
+    /// ([`Reservation::hover_s`]) between them.
+    SafeInterval,
+}
+
+impl Routing {
+    /// `"cruise"` or `"sipp"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cruise => "cruise",
+            Self::SafeInterval => "sipp",
+        }
+    }
+}
+
 /// An accepted flight.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reservation {
@@ -65,7 +88,7 @@ pub struct Reservation {
     pub flight: Flight,
     /// The legs it flies: start, corners, goal.
     pub route: Vec<Point3<f64>>,
-    /// Its cruise altitude, m.
+    /// Its cruise altitude, m (a searched route's highest point).
     pub altitude_m: f64,
     /// The limits its profile was computed under (before any re-timing).
     pub limits: SpeedLimits,
@@ -87,6 +110,12 @@ pub struct Reservation {
     pub solo_duration_s: f64,
     /// Candidate slots tried before this one was free (0: accepted as asked).
     pub attempts: usize,
+    /// How its route was found.
+    pub routing: Routing,
+    /// Empty, or one per vertex of [`route`](Self::route): how long it hovers there before
+    /// flying the next leg, s (0 at the start, whose wait is the delay, and at the goal). Only
+    /// a searched route ([`Routing::SafeInterval`]) hovers.
+    pub hover_s: Vec<f64>,
 }
 
 impl Reservation {
@@ -227,7 +256,11 @@ impl Airspace {
     /// # Errors
     /// As [`FleetConfig::validate`]; [`FleetError::Invalid`] (`cruise_altitudes_m`) for a given
     /// altitude closer than the UAV radius to the map's floor or top or outside them, or when no
-    /// cruise altitude fits above the obstacles and below the map's top.
+    /// cruise altitude fits above the obstacles and below the map's top; (`sipp_level_m`,
+    /// `sipp_spacing_m`) for a search lattice of more than [`MAX_SIPP_LEVELS`] levels or a
+    /// million columns across the map.
+    ///
+    /// [`MAX_SIPP_LEVELS`]: super::MAX_SIPP_LEVELS
     pub fn new(grid: &VoxelGrid, config: FleetConfig) -> Result<Self> {
         config.validate()?;
         let world = ObstacleWorld::from_grid(grid)?;
@@ -258,6 +291,12 @@ impl Airspace {
                 ),
             });
         }
+        // Every intent's search lattice fits these bounds.
+        sipp::check_levels(config.sipp_level_m, bounds.1.z - bounds.0.z)?;
+        sipp::check_spacing(
+            config.sipp_spacing_m,
+            (bounds.1.x - bounds.0.x).max(bounds.1.y - bounds.0.y),
+        )?;
         Ok(Self {
             config,
             world,
@@ -317,9 +356,13 @@ impl Airspace {
     /// earliest departure flown at [`SLOW_FRACTION`] of `v_max` over stretches before its
     /// conflicts, time-optimal elsewhere (up to [`MAX_RETIME_STEPS`] conflicts); then the route
     /// flown uniformly slower by each of [`FleetConfig::retime_factors`]; then the other cruise
-    /// altitudes, each as asked and delayed. A slot must arrive by the latest arrival. Every
-    /// accepted reservation is conflict-free against every earlier one ([`conflicts`] is empty
-    /// for each pair).
+    /// altitudes, each as asked and delayed; last, a route searched in space and time around
+    /// the accepted flights (safe-interval planning over a lattice, at most
+    /// [`FleetConfig::sipp_max_expansions`] steps; [`Routing::SafeInterval`]), departing at
+    /// most [`FleetConfig::max_delay_s`] late and arriving by the latest arrival the refusal
+    /// would name. A slot must arrive by the latest arrival. Every accepted reservation, a
+    /// searched one included, is conflict-free against every earlier one ([`conflicts`] is
+    /// empty for each pair, checked before it is accepted).
     ///
     /// # Errors
     /// A [`Refusal`] saying why.
@@ -395,6 +438,45 @@ impl Airspace {
                 (!c.is_empty()).then_some((r.id, c))
             })
             .collect()
+    }
+
+    /// The accepted flights the broad phase finds within `sep` of `flight` (enlarged by the
+    /// deviation bounds), in acceptance order; `scratch` holds their slots.
+    pub(crate) fn near<'s>(
+        &'s self,
+        flight: &Flight,
+        sep: &Separation,
+        scratch: &'s mut Vec<u32>,
+    ) -> impl Iterator<Item = &'s Reservation> + 's {
+        self.index.candidates(
+            flight,
+            grown(sep.horizontal_m + flight.deviation_m()),
+            grown(sep.vertical_m + flight.deviation_m()),
+            scratch,
+        );
+        scratch
+            .iter()
+            .filter_map(|&s| self.slots[s as usize].as_ref())
+    }
+
+    /// The accepted flights the broad phase finds within `sep` of a vehicle hovering at `p`
+    /// from `from_s` to `to_s`, in acceptance order; `scratch` holds their slots.
+    pub(crate) fn near_hover<'s>(
+        &'s self,
+        p: &Point3<f64>,
+        (from_s, to_s): (f64, f64),
+        sep: &Separation,
+        scratch: &'s mut Vec<u32>,
+    ) -> impl Iterator<Item = &'s Reservation> + 's {
+        let (h, v) = (grown(sep.horizontal_m), grown(sep.vertical_m));
+        let query = Box4 {
+            min: [p.x - h, p.y - h, p.z - v, from_s],
+            max: [p.x + h, p.y + h, p.z + v, to_s],
+        };
+        self.index.candidates_in(&query, scratch);
+        scratch
+            .iter()
+            .filter_map(|&s| self.slots[s as usize].as_ref())
     }
 
     /// The first accepted flight `flight` conflicts with, and the conflict.
@@ -587,12 +669,96 @@ impl Airspace {
                 solo_length_m: solo_length,
                 solo_duration_s: solo_duration,
                 attempts: tally.attempts,
+                routing: Routing::Cruise,
+                hover_s: Vec::new(),
             };
             self.insert_unchecked(reservation.clone())
                 .map_err(invalid)?;
             return Ok(reservation);
         }
-        Err(tally.refusal(id, latest_arrival.min(latest_departure + solo_duration)))
+        let latest_arrival = latest_arrival.min(latest_departure + solo_duration);
+        let window = (latest_departure, latest_arrival);
+        match self.searched_slot(intent, window, (solo_length, solo_duration), &mut tally) {
+            Ok(Some(reservation)) => Ok(reservation),
+            Ok(None) => Err(tally.refusal(id, latest_arrival)),
+            Err(source) => Err(invalid(source)),
+        }
+    }
+
+    /// The safe-interval search's route departing by `latest_departure_s` and arriving by
+    /// `latest_arrival_s`, filed and returned if the search finds one and the route is
+    /// certified against the obstacles and conflict-free by the exact solver against every
+    /// accepted flight; `None` otherwise (a conflict found is noted).
+    fn searched_slot(
+        &mut self,
+        intent: &Intent,
+        (latest_departure_s, latest_arrival_s): (f64, f64),
+        (solo_length_m, solo_duration_s): (f64, f64),
+        tally: &mut Tally,
+    ) -> Result<Option<Reservation>> {
+        let request = SippRequest {
+            start: intent.start,
+            goal: intent.goal,
+            limits: intent.limits,
+            earliest_departure_s: intent.earliest_departure_s,
+            latest_departure_s,
+            latest_arrival_s,
+        };
+        let (found, _) = sipp::search(self, &request)?;
+        let Some(path) = found else {
+            return Ok(None);
+        };
+        let cfg = &self.config;
+        if !self
+            .world
+            .certify(&path.vertices, cfg.uav_radius_m)?
+            .is_clear()
+        {
+            return Ok(None);
+        }
+        let trajectory = hovering_legs_trajectory(&path.vertices, &intent.limits, &path.hover_s);
+        let flight = Flight::from_trajectory(
+            &trajectory,
+            path.departure_s,
+            cfg.uav_radius_m,
+            cfg.rest,
+            cfg.hold_s,
+        )?;
+        if flight.departure_s() > request.latest_departure_s
+            || flight.arrival_s() > request.latest_arrival_s
+        {
+            return Ok(None);
+        }
+        // The lattice is a heuristic; this is the proof.
+        if let Some((other, c)) = self.first_conflict_of(&flight) {
+            tally.note(other, &c, intent);
+            return Ok(None);
+        }
+        let hovered: f64 = path.hover_s.iter().sum();
+        let reservation = Reservation {
+            id: intent.id,
+            priority: intent.priority,
+            altitude_m: path
+                .vertices
+                .iter()
+                .map(|p| p.z)
+                .fold(f64::NEG_INFINITY, f64::max),
+            limits: intent.limits,
+            delay_s: flight.departure_s() - intent.earliest_departure_s,
+            retime_factor: 1.0,
+            slowed_m: Vec::new(),
+            added_time_s: hovered,
+            length_m: path.vertices.windows(2).map(|w| (w[1] - w[0]).norm()).sum(),
+            solo_length_m,
+            solo_duration_s,
+            attempts: tally.attempts,
+            routing: Routing::SafeInterval,
+            hover_s: path.hover_s,
+            route: path.vertices,
+            flight,
+        };
+        self.insert_unchecked(reservation.clone())?;
+        Ok(Some(reservation))
     }
 
     /// The route flown from the earliest departure, slower over stretches before each conflict

@@ -29,6 +29,14 @@ pub struct FleetConfig {
     pub max_delay_s: f64,
     /// The slow-downs tried along the first route, in order (each ≥ 1).
     pub retime_factors: Vec<f64>,
+    /// Horizontal step of the lattice of the safe-interval search, the last fallback of
+    /// [`Airspace::request`](super::Airspace::request), m.
+    pub sipp_spacing_m: f64,
+    /// Vertical step of the safe-interval search's lattice, m.
+    pub sipp_level_m: f64,
+    /// The most states the safe-interval search expands and moves it evaluates for one
+    /// intent before it gives up; 0: no search.
+    pub sipp_max_expansions: usize,
 }
 
 impl Default for FleetConfig {
@@ -39,6 +47,11 @@ impl Default for FleetConfig {
     /// - `cruise_altitudes_m`: empty (chosen from the map).
     /// - `delay_step_s = 10`, `max_delay_s = 900`: ours; a quarter hour in ten-second steps.
     /// - `retime_factors = [1.25, 1.5, 2]`: ours; at most half speed.
+    /// - `sipp_spacing_m = 10`, `sipp_level_m = 5`: the default separation minima, so that a
+    ///   vehicle hovering at one vertex blocks few others.
+    /// - `sipp_max_expansions = 1000`: ours; on the 2 km city with delays capped at a minute,
+    ///   it finds 146 routes (2,000 find 155, 3,000 find 159) and gives up on a hopeless intent
+    ///   in about 15 ms (`docs/fleet.md`).
     fn default() -> Self {
         Self {
             separation: Separation::default(),
@@ -49,6 +62,9 @@ impl Default for FleetConfig {
             delay_step_s: 10.0,
             max_delay_s: 900.0,
             retime_factors: vec![1.25, 1.5, 2.0],
+            sipp_spacing_m: 10.0,
+            sipp_level_m: 5.0,
+            sipp_max_expansions: 1000,
         }
     }
 }
@@ -59,8 +75,9 @@ impl FleetConfig {
     /// # Errors
     /// [`FleetError::Invalid`] naming the field: a separation that is not finite and positive,
     /// a negative or non-finite hold, radius or delay, a delay step that is not positive or
-    /// that would try more than [`MAX_DELAY_STEPS`] delays, a non-finite altitude or a re-timing
-    /// factor below 1.
+    /// that would try more than [`MAX_DELAY_STEPS`] delays, a non-finite altitude, a re-timing
+    /// factor below 1, or a lattice step of the safe-interval search that is not finite and
+    /// positive.
     pub fn validate(&self) -> Result<()> {
         self.separation.validate()?;
         let invalid =
@@ -74,11 +91,14 @@ impl FleetConfig {
                 return invalid(field, format!("must be finite and not negative, got {v}"));
             }
         }
-        if !(self.delay_step_s.is_finite() && self.delay_step_s > 0.0) {
-            return invalid(
-                "delay_step_s",
-                format!("must be finite and positive, got {}", self.delay_step_s),
-            );
+        for (field, v) in [
+            ("delay_step_s", self.delay_step_s),
+            ("sipp_spacing_m", self.sipp_spacing_m),
+            ("sipp_level_m", self.sipp_level_m),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return invalid(field, format!("must be finite and positive, got {v}"));
+            }
         }
         if self.max_delay_s / self.delay_step_s > MAX_DELAY_STEPS {
             return invalid(

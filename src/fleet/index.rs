@@ -31,7 +31,9 @@ const MAX_CELLS_PER_BOX: f64 = 4096.0;
 /// An axis-aligned box in x, y, z (m) and t (s).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Box4 {
+    /// Least x, y, z (m) and t (s).
     pub min: [f64; 4],
+    /// Greatest x, y, z (m) and t (s).
     pub max: [f64; 4],
 }
 
@@ -150,6 +152,27 @@ impl SpaceTimeIndex {
                 }
             }
         }
+    }
+
+    /// The slots of every filed flight with a chunk box that overlaps `query`; sorted, each
+    /// once. Each hash cell is visited once, however long the box lasts.
+    pub fn candidates_in(&self, query: &Box4, out: &mut Vec<u32>) {
+        out.clear();
+        let near = |(_, e): &&(u32, Box4)| e.overlaps(query);
+        out.extend(self.oversized.iter().filter(near).map(|(s, _)| *s));
+        if fits_cells(query) {
+            for key in keys(query) {
+                if let Some(list) = self.cells.get(&key) {
+                    out.extend(list.iter().filter(near).map(|(s, _)| *s));
+                }
+            }
+        } else {
+            for list in self.cells.values() {
+                out.extend(list.iter().filter(near).map(|(s, _)| *s));
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
     }
 
     /// The slots of every filed flight whose chunk boxes come within `h` horizontally (per

@@ -15,6 +15,7 @@ use super::flight::{Flight, Rest, thin};
 use super::index::SpaceTimeIndex;
 use super::retime::slowed_legs_trajectory;
 use super::route::legs_trajectory;
+use super::sipp::hovering_legs_trajectory;
 
 /// How far a flown track may be thinned from its logged states' interpolation, m.
 pub const FLOWN_TOLERANCE_M: f64 = 1e-3;
@@ -150,7 +151,9 @@ pub fn simulate(airspace: &Airspace, config: &SimConfig) -> Result<FleetFlight> 
 
 /// The reservation's reference as the speed profile along its legs, re-timed.
 pub(crate) fn reference_of(r: &Reservation) -> Trajectory {
-    let mut trajectory = if r.slowed_m.is_empty() {
+    let mut trajectory = if !r.hover_s.is_empty() {
+        hovering_legs_trajectory(&r.route, &r.limits, &r.hover_s)
+    } else if r.slowed_m.is_empty() {
         legs_trajectory(&r.route, &r.limits)
     } else {
         slowed_legs_trajectory(&r.route, &r.limits, &r.slowed_m)

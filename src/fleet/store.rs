@@ -1,12 +1,15 @@
 //! The airspace file: versioned JSON lines.
 //!
-//! Line 1 is a header `{"format": "dastar-airspace", "version": 2, "config": {…}}` with the
+//! Line 1 is a header `{"format": "dastar-airspace", "version": 3, "config": {…}}` with the
 //! airspace's settings (the cruise altitudes as used). Every further line is one reservation in
 //! acceptance order: its id, priority, route, limits, delay, re-timing (uniform factor, slowed
-//! stretches and added time), lengths and its flight's
-//! track (times and positions) with the track's deviation bound. Numbers are written in the
-//! shortest form that reads back to the same `f64` and read with `serde_json`'s
-//! `float_roundtrip`, so a loaded airspace holds every reservation bit for bit.
+//! stretches and added time), lengths, how its route was found (`"cruise"` or `"sipp"`) with
+//! its hovers, and its flight's track (times and positions) with the track's deviation bound.
+//! Numbers are written in the shortest form that reads back to the same `f64` and read with
+//! `serde_json`'s `float_roundtrip`, so a loaded airspace holds every reservation bit for bit.
+//!
+//! Version 2 files, written before routes were searched, have no routing, hovers or search
+//! settings: they read as cruise routes without hovers under the default search settings.
 
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::Path;
@@ -16,7 +19,7 @@ use dastar_nurbs::{LimitNorm, SpeedLimits};
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
-use super::airspace::{Airspace, Reservation};
+use super::airspace::{Airspace, Reservation, Routing};
 use super::config::FleetConfig;
 use super::error::{FleetError, Result};
 use super::flight::{Flight, Rest, Separation};
@@ -24,8 +27,11 @@ use super::flight::{Flight, Rest, Separation};
 /// The `format` field of the header.
 pub const FILE_FORMAT: &str = "dastar-airspace";
 
-/// The file version this build writes and reads.
-pub const FILE_VERSION: u32 = 2;
+/// The file version this build writes; it also reads version 2.
+pub const FILE_VERSION: u32 = 3;
+
+/// The oldest file version this build reads.
+const OLDEST_VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct Header {
@@ -45,6 +51,15 @@ struct ConfigRecord {
     delay_step_s: f64,
     max_delay_s: f64,
     retime_factors: Vec<f64>,
+    /// From version 3.
+    #[serde(default)]
+    sipp_spacing_m: Option<f64>,
+    /// From version 3.
+    #[serde(default)]
+    sipp_level_m: Option<f64>,
+    /// From version 3.
+    #[serde(default)]
+    sipp_max_expansions: Option<usize>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -84,6 +99,12 @@ struct ReservationRecord {
     solo_length_m: f64,
     solo_duration_s: f64,
     attempts: usize,
+    /// From version 3: `"cruise"` or `"sipp"`.
+    #[serde(default)]
+    routing: Option<String>,
+    /// From version 3.
+    #[serde(default)]
+    hover_s: Vec<f64>,
     flight: FlightRecord,
 }
 
@@ -94,6 +115,17 @@ fn rest_from(name: &str, line: usize) -> Result<Rest> {
         other => Err(FleetError::Format {
             line,
             reason: format!("rest must be \"pad\" or \"hover\", got {other:?}"),
+        }),
+    }
+}
+
+fn routing_from(name: Option<&str>, version: u32, line: usize) -> Result<Routing> {
+    match (name, version) {
+        (None, 2) | (Some("cruise"), _) => Ok(Routing::Cruise),
+        (Some("sipp"), _) => Ok(Routing::SafeInterval),
+        (other, _) => Err(FleetError::Format {
+            line,
+            reason: format!("routing must be \"cruise\" or \"sipp\", got {other:?}"),
         }),
     }
 }
@@ -121,6 +153,8 @@ fn record(r: &Reservation) -> ReservationRecord {
         solo_length_m: r.solo_length_m,
         solo_duration_s: r.solo_duration_s,
         attempts: r.attempts,
+        routing: Some(r.routing.name().to_owned()),
+        hover_s: r.hover_s.clone(),
         flight: FlightRecord {
             departure_s: f.departure_s(),
             arrival_s: f.arrival_s(),
@@ -135,7 +169,24 @@ fn record(r: &Reservation) -> ReservationRecord {
     }
 }
 
-fn reservation(r: ReservationRecord, line: usize) -> Result<Reservation> {
+fn reservation(r: ReservationRecord, version: u32, line: usize) -> Result<Reservation> {
+    let routing = routing_from(r.routing.as_deref(), version, line)?;
+    if !(r.hover_s.is_empty() || r.hover_s.len() == r.route.len()) {
+        return Err(FleetError::Format {
+            line,
+            reason: format!(
+                "{} hovers for a route of {} vertices",
+                r.hover_s.len(),
+                r.route.len()
+            ),
+        });
+    }
+    if let Some(h) = r.hover_s.iter().find(|h| !(h.is_finite() && **h >= 0.0)) {
+        return Err(FleetError::Format {
+            line,
+            reason: format!("hovers must be finite and not negative, got {h}"),
+        });
+    }
     let f = r.flight;
     let flight = Flight::from_parts(
         f.departure_s,
@@ -174,6 +225,8 @@ fn reservation(r: ReservationRecord, line: usize) -> Result<Reservation> {
         solo_length_m: r.solo_length_m,
         solo_duration_s: r.solo_duration_s,
         attempts: r.attempts,
+        routing,
+        hover_s: r.hover_s,
     })
 }
 
@@ -201,6 +254,9 @@ impl Airspace {
                 delay_step_s: c.delay_step_s,
                 max_delay_s: c.max_delay_s,
                 retime_factors: c.retime_factors.clone(),
+                sipp_spacing_m: Some(c.sipp_spacing_m),
+                sipp_level_m: Some(c.sipp_level_m),
+                sipp_max_expansions: Some(c.sipp_max_expansions),
             },
         };
         let io = |e: serde_json::Error| FleetError::Io(e.into());
@@ -215,7 +271,8 @@ impl Airspace {
     }
 
     /// Reads an airspace written by [`save`](Self::save) over `grid` (the map it was planned
-    /// on; reservations are not re-planned).
+    /// on; reservations are not re-planned). Files of version 2 are read too: their
+    /// reservations are cruise routes without hovers, under the default search settings.
     ///
     /// # Errors
     /// [`FleetError::Io`] when the file cannot be read; [`FleetError::Format`] naming the line
@@ -232,16 +289,33 @@ impl Airspace {
             .next()
             .ok_or_else(|| format(1, &"the file is empty"))??;
         let header: Header = serde_json::from_str(&first).map_err(|e| format(1, &e))?;
-        if header.format != FILE_FORMAT || header.version != FILE_VERSION {
+        let version = header.version;
+        if header.format != FILE_FORMAT || !(OLDEST_VERSION..=FILE_VERSION).contains(&version) {
             return Err(format(
                 1,
                 &format!(
-                    "expected format {FILE_FORMAT:?} version {FILE_VERSION}, got {:?} version {}",
-                    header.format, header.version
+                    "expected format {FILE_FORMAT:?} version {OLDEST_VERSION} to {FILE_VERSION}, got {:?} version {version}",
+                    header.format
                 ),
             ));
         }
         let c = header.config;
+        let defaults = FleetConfig::default();
+        let sipp = (c.sipp_spacing_m, c.sipp_level_m, c.sipp_max_expansions);
+        let (sipp_spacing_m, sipp_level_m, sipp_max_expansions) = match (version, sipp) {
+            (2, _) => (
+                defaults.sipp_spacing_m,
+                defaults.sipp_level_m,
+                defaults.sipp_max_expansions,
+            ),
+            (_, (Some(spacing), Some(level), Some(expansions))) => (spacing, level, expansions),
+            _ => {
+                return Err(format(
+                    1,
+                    &"the configuration lacks the search settings (sipp_spacing_m, sipp_level_m, sipp_max_expansions)",
+                ));
+            }
+        };
         let config = FleetConfig {
             separation: Separation {
                 horizontal_m: c.separation_h_m,
@@ -254,6 +328,9 @@ impl Airspace {
             delay_step_s: c.delay_step_s,
             max_delay_s: c.max_delay_s,
             retime_factors: c.retime_factors,
+            sipp_spacing_m,
+            sipp_level_m,
+            sipp_max_expansions,
         };
         let mut airspace = Airspace::new(grid, config)?;
         for (i, line) in lines.enumerate() {
@@ -264,7 +341,7 @@ impl Airspace {
             }
             let record: ReservationRecord =
                 serde_json::from_str(&line).map_err(|e| format(number, &e))?;
-            let r = reservation(record, number).map_err(|e| match e {
+            let r = reservation(record, version, number).map_err(|e| match e {
                 FleetError::Format { .. } => e,
                 other => format(number, &other),
             })?;

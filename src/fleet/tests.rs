@@ -372,10 +372,13 @@ fn conflicting_requests_are_delayed_retimed_or_rerouted_in_that_order() {
 #[test]
 fn refusals_say_why() {
     let grid = small_map();
+    // The refusals of the slots before the search (which would fly the head-on trip along the
+    // street); its own are in `sipp/tests.rs`.
     let config = FleetConfig {
         cruise_altitudes_m: vec![50.0],
         max_delay_s: 30.0,
         retime_factors: vec![],
+        sipp_max_expansions: 0,
         ..FleetConfig::default()
     };
     let mut sky = Airspace::new(&grid, config).unwrap();
@@ -628,6 +631,49 @@ fn save_and_load_are_exact() {
                 .all(|(u, v)| u.to_bits() == v.to_bits())
         }));
     }
+    // A version 2 file (no routing, hovers or search settings) reads as the same cruise
+    // reservations under the default search settings.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut cruise = Vec::new();
+    let old: Vec<String> = text
+        .lines()
+        .enumerate()
+        .filter_map(|(n, line)| {
+            let mut v: serde_json::Value = serde_json::from_str(line).unwrap();
+            let o = v.as_object_mut().unwrap();
+            if n == 0 {
+                o.insert("version".into(), 2.into());
+                let c = o["config"].as_object_mut().unwrap();
+                for key in ["sipp_spacing_m", "sipp_level_m", "sipp_max_expansions"] {
+                    assert!(c.remove(key).is_some(), "{key}");
+                }
+            } else {
+                if o.remove("routing") != Some("cruise".into()) {
+                    return None;
+                }
+                assert!(o.remove("hover_s").is_some());
+                cruise.push(before[n - 1]);
+            }
+            Some(v.to_string())
+        })
+        .collect();
+    assert!(cruise.len() > 20, "{} cruise reservations", cruise.len());
+    let v2 = dir.join("sky-v2.jsonl");
+    std::fs::write(&v2, old.join("\n")).unwrap();
+    let from_v2 = Airspace::load(&v2, &grid).unwrap();
+    assert!(from_v2.reservations().eq(cruise.iter().copied()));
+    let defaults = FleetConfig::default();
+    assert_eq!(
+        from_v2.config().sipp_max_expansions,
+        defaults.sipp_max_expansions
+    );
+    // Version 3 needs the search settings and the routing.
+    let v3 = old.join("\n").replacen("\"version\":2", "\"version\":3", 1);
+    std::fs::write(&v2, v3).unwrap();
+    assert!(matches!(
+        Airspace::load(&v2, &grid),
+        Err(FleetError::Format { .. })
+    ));
     assert_eq!(loaded.config().rest, Rest::Hover);
     // The loaded airspace answers the next request as the original does.
     let mut original = sky;
@@ -641,7 +687,7 @@ fn save_and_load_are_exact() {
     let text =
         std::fs::read_to_string(&path)
             .unwrap()
-            .replacen("\"version\":2", "\"version\":9", 1);
+            .replacen("\"version\":3", "\"version\":9", 1);
     std::fs::write(&path, text).unwrap();
     assert!(matches!(
         Airspace::load(&path, &grid),

@@ -167,6 +167,8 @@ fn the_fleet_command_writes_its_four_files() {
     assert_eq!(summary["intents"], 3);
     assert_eq!(summary["accepted"], 2);
     assert_eq!(summary["refused"]["invalid"], 1);
+    assert_eq!(summary["routing"]["cruise"], 2);
+    assert_eq!(summary["routing"]["sipp"], 0);
     assert!(
         summary["delay_s"]["max"].as_f64().unwrap() > 0.0,
         "{summary}"

@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use clap::Args;
 use dastar::fleet::{
-    Airspace, FleetConfig, Intent, RandomIntents, Refusal, Reservation, Separation, plot_top_view,
-    random_intents, write_mcap,
+    Airspace, FleetConfig, Intent, RandomIntents, Refusal, Reservation, Routing, Separation,
+    plot_top_view, random_intents, write_mcap,
 };
 use dastar::grid::{CityConfig, Scene, VoxelGrid};
 use dastar::nurbs::SpeedLimits;
@@ -168,6 +168,10 @@ pub(crate) fn fleet(args: &FleetArgs) -> CliResult {
         "accepted": accepted.len(),
         "refused": refused,
         "refusals": answers.iter().filter_map(|a| a.as_ref().err()).map(ToString::to_string).collect::<Vec<_>>(),
+        "routing": {
+            "cruise": accepted.iter().filter(|r| r.routing == Routing::Cruise).count(),
+            "sipp": accepted.iter().filter(|r| r.routing == Routing::SafeInterval).count(),
+        },
         "delay_s": {"mean": delay_mean, "max": delay_max},
         "extra_distance_m": {"mean": extra_mean, "max": extra_max},
         "cruise_altitudes_m": sky.cruise_altitudes_m(),

@@ -214,10 +214,12 @@ fn a_crossing_is_slowed_over_a_stretch_only() {
 #[test]
 fn a_late_stretch_is_refused() {
     let grid = small_map();
+    // Without the search, which would fly the trip around the building at street level.
     let config = FleetConfig {
         cruise_altitudes_m: vec![50.0],
         max_delay_s: 0.0,
         retime_factors: vec![],
+        sipp_max_expansions: 0,
         ..FleetConfig::default()
     };
     let mut sky = Airspace::new(&grid, config).unwrap();
