@@ -8,11 +8,14 @@
 //! (`Pipeline::run`, smooth DA* paths) on the first N intents, for comparison with the cruise
 //! routes the airspace uses; `max_delay=S` caps the departure delays tried (default 900 s), so
 //! more intents move to another cruise altitude instead; `no_uniform` leaves out the uniform
-//! slow-downs, to measure what they add after the re-timing over stretches.
+//! slow-downs, to measure what they add after the re-timing over stretches; `sipp=N` sets the
+//! safe-interval search's budget (`FleetConfig::sipp_max_expansions`, 0: no search).
 
 use std::time::Instant;
 
-use dastar::fleet::{Airspace, FleetConfig, RandomIntents, Refusal, Reservation, random_intents};
+use dastar::fleet::{
+    Airspace, FleetConfig, RandomIntents, Refusal, Reservation, Routing, random_intents,
+};
 use dastar::prelude::*;
 use dastar::quadsim::WindConfig;
 use rayon::prelude::*;
@@ -42,13 +45,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let grid = Scene::city(&city, seed)?.voxelize(1.0)?;
     let t_city = clock.elapsed();
     let clock = Instant::now();
-    let mut config = FleetConfig::default();
-    if let Some(s) = flags.iter().find_map(|a| a.strip_prefix("max_delay=")) {
-        config.max_delay_s = s.parse()?;
-    }
-    if flags.iter().any(|a| a == "no_uniform") {
-        config.retime_factors.clear();
-    }
+    let config = config_from(&flags)?;
     let mut sky = Airspace::new(&grid, config.clone())?;
     let t_sky = clock.elapsed();
     let intents = random_intents(
@@ -126,6 +123,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
+/// The airspace's settings under the flags `max_delay=S`, `no_uniform` and `sipp=N`.
+fn config_from(flags: &[String]) -> Result<FleetConfig, Box<dyn std::error::Error>> {
+    let mut config = FleetConfig::default();
+    if let Some(s) = flags.iter().find_map(|a| a.strip_prefix("max_delay=")) {
+        config.max_delay_s = s.parse()?;
+    }
+    if flags.iter().any(|a| a == "no_uniform") {
+        config.retime_factors.clear();
+    }
+    if let Some(n) = flags.iter().find_map(|a| a.strip_prefix("sipp=")) {
+        config.sipp_max_expansions = n.parse()?;
+    }
+    Ok(config)
+}
+
 /// Times the path generator (every stage, smooth DA* paths at street level) on `intents`.
 fn time_path_generator(grid: &VoxelGrid, intents: &[dastar::fleet::Intent]) {
     let clock = Instant::now();
@@ -198,16 +210,42 @@ fn print_summary(accepted: &[&Reservation]) {
         uniform.len(),
         ux_s = sx,
     );
+    let searched: Vec<&&Reservation> = accepted
+        .iter()
+        .filter(|r| r.routing == Routing::SafeInterval)
+        .collect();
     let rerouted = accepted
         .iter()
-        .filter(|r| (r.length_m - r.solo_length_m).abs() > 1e-9)
+        .filter(|r| r.routing == Routing::Cruise && (r.length_m - r.solo_length_m).abs() > 1e-9)
         .count();
     println!(
-        "as asked {as_asked}, delayed only {}, re-timed {retimed}, other altitude {rerouted}; mean duration {:.0} s, mean length {:.0} m",
-        accepted.len() - as_asked - retimed - rerouted,
+        "as asked {as_asked}, delayed only {}, re-timed {retimed}, other altitude {rerouted}, searched (sipp) {}; mean duration {:.0} s, mean length {:.0} m",
+        accepted.len() - as_asked - retimed - rerouted - searched.len(),
+        searched.len(),
         accepted.iter().map(|r| r.flight.duration_s()).sum::<f64>() / n,
         accepted.iter().map(|r| r.length_m).sum::<f64>() / n,
     );
+    if !searched.is_empty() {
+        let m = searched.len() as f64;
+        let late: Vec<f64> = searched
+            .iter()
+            .map(|r| r.arrival_s() - (r.departure_s() - r.delay_s + r.solo_duration_s))
+            .collect();
+        println!(
+            "searched routes: delay mean {:.1} s, hover mean {:.1} s, {:.1} legs, extra distance mean {:.0} m, late arrival mean {:.1} s max {:.1} s, highest point mean {:.0} m",
+            searched.iter().map(|r| r.delay_s).sum::<f64>() / m,
+            searched.iter().map(|r| r.added_time_s).sum::<f64>() / m,
+            searched.iter().map(|r| r.route.len() - 1).sum::<usize>() as f64 / m,
+            searched
+                .iter()
+                .map(|r| r.length_m - r.solo_length_m)
+                .sum::<f64>()
+                / m,
+            late.iter().sum::<f64>() / m,
+            late.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            searched.iter().map(|r| r.altitude_m).sum::<f64>() / m,
+        );
+    }
 }
 
 /// Samples per block of the dense check (10 s).

@@ -1,7 +1,7 @@
 //! Safe-interval path planning (SIPP): a route through space and time around the reserved
 //! tubes, the last fallback of [`Airspace::request`](super::Airspace::request).
 //!
-//! The search walks a coarse lattice laid along the intent's heading ([`lattice`]): columns
+//! The search walks a coarse lattice laid along the intent's heading ([`Lattice`]): columns
 //! [`FleetConfig::sipp_spacing_m`](super::FleetConfig::sipp_spacing_m) apart, levels
 //! [`FleetConfig::sipp_level_m`](super::FleetConfig::sipp_level_m) apart. Each vertex has safe
 //! intervals: the maximal times during which a vehicle hovering there is separated from every
@@ -15,12 +15,16 @@
 //! with the exact solver; a vehicle may hover at a vertex within its safe interval before
 //! moving on.
 //!
-//! A* runs over (vertex, safe interval) states, earliest arrival first, under the
-//! rest-to-rest time of the straight distance to the goal (admissible: a rest-to-rest profile's
-//! time is concave in the length, so stopping more never helps). Moves are evaluated lazily,
-//! when they come first in the queue. The departure is at most the latest departure, the
-//! arrival by the latest arrival, and the start's and goal's safe intervals must hold the pad
-//! or hover hold before departure and after arrival. The search stops after
+//! A weighted A* runs over (vertex, safe interval) states: earliest arrival plus twice the
+//! rest-to-rest time of the straight distance to the goal, a bound that never overestimates
+//! (a rest-to-rest time is subadditive in the length, so stopping more never helps); the
+//! weight trades optimality for a search that dives: tens of steps instead of thousands round
+//! the building of the tests. Ties go to the state nearer the goal. On expansion, the sphere is
+//! swept once per doubling of each direction ([`Lattice::clear_steps`]), so only moves clear of
+//! the obstacles are queued; their conflicts are checked when they come first in the queue.
+//! The departure is at most the latest departure, the arrival by the latest arrival, and the
+//! start's and goal's safe intervals must hold the pad or hover hold before departure and
+//! after arrival. The search stops after
 //! [`FleetConfig::sipp_max_expansions`](super::FleetConfig::sipp_max_expansions) states
 //! expanded and moves evaluated.
 //!
@@ -28,21 +32,26 @@
 //! accepts it only if the exact solver finds no conflict with any accepted flight.
 
 mod lattice;
+mod profile;
+mod queue;
+mod safe;
 
-use std::cmp::{Ordering, Reverse};
+use std::cmp::Reverse;
 use std::collections::hash_map::Entry;
 use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::rc::Rc;
 
-use dastar_nurbs::{SpeedLimits, Trajectory};
-use nalgebra::{Point3, Vector3};
+use dastar_nurbs::SpeedLimits;
+use nalgebra::Point3;
 
 pub use lattice::MAX_SIPP_LEVELS;
-use lattice::{DIRECTIONS, Lattice, Vertex};
+use lattice::{DIRECTIONS, Lattice, MAX_POWER, Vertex};
 pub(crate) use lattice::{check_levels, check_spacing};
+pub(crate) use profile::{hovering_legs_trajectory, rest_to_rest_s};
+use queue::{Item, Queued};
 
 use super::airspace::Airspace;
-use super::conflict::{ConflictInterval, conflicts, first_conflict};
+use super::conflict::{ConflictInterval, first_conflict};
 use super::error::Result;
 use super::flight::{Flight, Rest, Separation};
 use super::route::legs_trajectory;
@@ -56,12 +65,6 @@ pub const SIPP_MARGIN_M: f64 = 0.1;
 /// Departures tried per move into one safe interval: after a conflict, the next is later by
 /// the conflict's duration (at least [`MIN_BUMP_S`]).
 const MAX_BUMPS: usize = 8;
-
-/// Longest move, in lattice steps: `2^MAX_POWER`.
-const MAX_POWER: u32 = 20;
-
-/// How far a safe interval keeps from the conflicts on either side, s.
-const EDGE_S: f64 = 1e-3;
 
 /// The weight on the heuristic in the queue's order (weighted A*).
 const HEURISTIC_WEIGHT: f64 = 2.0;
@@ -90,52 +93,6 @@ pub(crate) struct SippPath {
     pub departure_s: f64,
 }
 
-/// The time-optimal rest-to-rest time over a straight leg of `length_m`.
-pub(crate) fn rest_to_rest_s(length_m: f64, limits: &SpeedLimits) -> f64 {
-    let (v, a) = (limits.v_max_mps, limits.a_max_mps2);
-    if length_m >= v * v / a {
-        length_m / v + v / a
-    } else {
-        2.0 * (length_m / a).sqrt()
-    }
-}
-
-/// The profile along straight legs through `vertices`, from rest to rest on each leg (as
-/// [`legs_trajectory`]) with a hover of `hover_s[i]` at vertex `i` before its leg (`hover_s`
-/// empty: none). Each leg is profiled alone, so a leg's samples are those of
-/// `legs_trajectory(&[a, b])` shifted in time.
-pub(crate) fn hovering_legs_trajectory(
-    vertices: &[Point3<f64>],
-    limits: &SpeedLimits,
-    hover_s: &[f64],
-) -> Trajectory {
-    let mut out = Trajectory::default();
-    let (mut t0, mut s0) = (0.0, 0.0);
-    for (i, w) in vertices.windows(2).enumerate() {
-        let leg = legs_trajectory(w, limits);
-        let hover = hover_s.get(i).copied().unwrap_or(0.0);
-        let first = usize::from(i > 0);
-        if i > 0 && hover > 0.0 {
-            t0 += hover;
-            out.t_s.push(t0);
-            out.s_m.push(s0);
-            out.position.push(w[0]);
-            out.velocity.push(Vector3::zeros());
-            out.acceleration.push(leg.acceleration[0]);
-        }
-        for k in first..leg.len() {
-            out.t_s.push(t0 + leg.t_s[k]);
-            out.s_m.push(s0 + leg.s_m[k]);
-            out.position.push(leg.position[k]);
-            out.velocity.push(leg.velocity[k]);
-            out.acceleration.push(leg.acceleration[k]);
-        }
-        t0 += leg.duration_s();
-        s0 += leg.s_m.last().copied().unwrap_or(0.0);
-    }
-    out
-}
-
 /// One search state: a vertex reached within one of its safe intervals.
 #[derive(Clone, Copy, Debug)]
 struct State {
@@ -148,52 +105,6 @@ struct State {
     parent: Option<usize>,
     /// When the move here left the parent.
     departed_parent_s: f64,
-}
-
-/// What a queue entry stands for.
-#[derive(Clone, Copy, Debug)]
-enum Item {
-    /// A move from a state, not yet evaluated; `clear` when it is known to keep the UAV radius
-    /// from the obstacles.
-    Move {
-        from: usize,
-        to: Vertex,
-        clear: bool,
-    },
-    /// A state reached.
-    State(usize),
-}
-
-/// A queue entry: ordered by `f`, then by `h` (deeper first), then by insertion.
-#[derive(Clone, Copy, Debug)]
-struct Queued {
-    f: f64,
-    h: f64,
-    tie: u64,
-    item: Item,
-}
-
-impl PartialEq for Queued {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for Queued {}
-
-impl PartialOrd for Queued {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Queued {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.f
-            .total_cmp(&other.f)
-            .then(self.h.total_cmp(&other.h))
-            .then(self.tie.cmp(&other.tie))
-    }
 }
 
 /// The search over one intent's lattice.
@@ -328,46 +239,9 @@ impl Search<'_> {
     /// The safe intervals of `v` within its horizon, sorted and disjoint.
     fn safe_intervals(&mut self, v: Vertex) -> Result<&[[f64; 2]]> {
         if !self.safe.contains_key(&v) {
-            let (h0, h1) = self.horizon(v);
-            let mut safe = Vec::new();
-            if h1 > h0 {
-                let p = self.lattice.point(v);
-                let hover = Flight::from_parts(
-                    h0,
-                    h1,
-                    self.radius_m,
-                    Rest::Hover,
-                    0.0,
-                    vec![h0, h1],
-                    vec![p, p],
-                    0.0,
-                    0.0,
-                )?;
-                let mut taken: Vec<[f64; 2]> = Vec::new();
-                let near = self
-                    .sky
-                    .near_hover(&p, (h0, h1), &self.sep, &mut self.scratch);
-                for r in near {
-                    taken.extend(
-                        conflicts(&hover, &r.flight, &self.sep)
-                            .iter()
-                            .map(|c| [c.start_s, c.end_s]),
-                    );
-                }
-                taken.sort_by(|a, b| a[0].total_cmp(&b[0]));
-                // Conflicts are open intervals, but the exact solver also reports flights whose
-                // windows only touch: keep clear of both ends by `EDGE_S`.
-                let mut from = h0;
-                for c in taken {
-                    if c[0] - EDGE_S > from {
-                        safe.push([from, c[0] - EDGE_S]);
-                    }
-                    from = from.max(c[1] + EDGE_S);
-                }
-                if h1 > from {
-                    safe.push([from, h1]);
-                }
-            }
+            let p = self.lattice.point(v);
+            let horizon = self.horizon(v);
+            let safe = safe::intervals(self.sky, &p, horizon, &self.sep, &mut self.scratch)?;
             self.safe.insert(v, safe);
         }
         Ok(self.safe.get(&v).map_or(&[], Vec::as_slice))
@@ -478,31 +352,16 @@ impl Search<'_> {
         Ok(())
     }
 
-    /// The longest move of `2^p` steps from `v` in direction `dir` that keeps the UAV radius
-    /// from the obstacles (0: none): the sphere is swept over each doubling in turn, from 1
-    /// step to 2, 2 to 4 and so on, up to the first that touches, so that every shorter move
-    /// along the same line is clear too.
+    /// [`Lattice::clear_steps`], cached.
     fn clear_steps(&mut self, v: Vertex, dir: usize) -> Result<i64> {
         if let Some(&m) = self.reach.get(&(v, dir)) {
             return Ok(m);
         }
-        let world = self.sky.world();
-        let mut clear = 0;
-        let mut from = self.lattice.point(v);
-        for p in 0..=MAX_POWER {
-            let m = 1_i64 << p;
-            let Some(to) = self.lattice.step(v, dir, m) else {
-                break;
-            };
-            let to = self.lattice.point(to);
-            if world.sweep_touches(&[from, to], self.radius_m)? {
-                break;
-            }
-            clear = m;
-            from = to;
-        }
-        self.reach.insert((v, dir), clear);
-        Ok(clear)
+        let m = self
+            .lattice
+            .clear_steps(self.sky.world(), v, dir, self.radius_m)?;
+        self.reach.insert((v, dir), m);
+        Ok(m)
     }
 
     /// The move from `a` to `b` as a flight departing at 0, or `None` when the UAV sphere

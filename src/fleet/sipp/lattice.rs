@@ -6,6 +6,7 @@
 //! map's floor and top less the UAV radius, with the goal's height added. The start and goal
 //! are lattice vertices, their columns exactly vertical.
 
+use dastar_grid::ObstacleWorld;
 use nalgebra::{Point3, Vector2};
 
 use super::super::error::{FleetError, Result};
@@ -15,6 +16,9 @@ pub const MAX_SIPP_LEVELS: usize = 4096;
 
 /// The most lattice columns along either horizontal axis: indices stay far inside `i32`.
 const MAX_COLUMNS: f64 = 1e6;
+
+/// Longest move, in lattice steps: `2^MAX_POWER`.
+pub const MAX_POWER: u32 = 20;
 
 /// One lattice vertex: column `(i, j)` (along and across the heading) and level `k`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -200,6 +204,37 @@ impl Lattice {
             k: u32::try_from(i64::from(v.k) + m * dk).ok()?,
         };
         self.inside(to).then_some(to)
+    }
+
+    /// The longest move of `2^p` steps from `v` in direction `dir` whose swept sphere of
+    /// `radius_m` touches no obstacle of `world` (0: none): the sphere is swept over each
+    /// doubling in turn, from 1 step to 2, 2 to 4 and so on, up to the first that touches, so
+    /// every shorter move along the same line is clear too.
+    ///
+    /// # Errors
+    /// As [`ObstacleWorld::sweep_touches`].
+    pub fn clear_steps(
+        &self,
+        world: &ObstacleWorld,
+        v: Vertex,
+        dir: usize,
+        radius_m: f64,
+    ) -> Result<i64> {
+        let mut clear = 0;
+        let mut from = self.point(v);
+        for p in 0..=MAX_POWER {
+            let m = 1_i64 << p;
+            let Some(to) = self.step(v, dir, m) else {
+                break;
+            };
+            let to = self.point(to);
+            if world.sweep_touches(&[from, to], radius_m)? {
+                break;
+            }
+            clear = m;
+            from = to;
+        }
+        Ok(clear)
     }
 
     /// The step counts in direction `dir` from `v` that end on a line the goal lies on: in
