@@ -225,7 +225,22 @@ impl PyReservation {
         self.inner.added_time_s
     }
 
-    /// Its cruise altitude, m.
+    /// How its route was found: `"cruise"` (climb, straight cruise at `altitude_m`, descend)
+    /// or `"sipp"` (searched in space and time around the accepted flights: straight legs from
+    /// rest to rest, hovering `hover_s` at their ends).
+    #[getter]
+    fn routing(&self) -> &'static str {
+        self.inner.routing.name()
+    }
+
+    /// Per vertex of `route`, how long it hovers there before the next leg, s (empty for a
+    /// cruise route).
+    #[getter]
+    fn hover_s(&self) -> Vec<f64> {
+        self.inner.hover_s.clone()
+    }
+
+    /// Its cruise altitude, m (a searched route's highest point).
     #[getter]
     fn altitude_m(&self) -> f64 {
         self.inner.altitude_m
@@ -297,12 +312,13 @@ impl PyReservation {
     fn __repr__(&self) -> String {
         let r = &self.inner;
         format!(
-            "Reservation(id={}, departure_s={:.3}, arrival_s={:.3}, delay_s={}, altitude_m={}, retime={:?}, added_time_s={:.3})",
+            "Reservation(id={}, departure_s={:.3}, arrival_s={:.3}, delay_s={}, altitude_m={}, routing={:?}, retime={:?}, added_time_s={:.3})",
             r.id,
             r.departure_s(),
             r.arrival_s(),
             r.delay_s,
             r.altitude_m,
+            r.routing.name(),
             r.retime(),
             r.added_time_s
         )
@@ -369,8 +385,8 @@ pub struct PyAirspace {
 impl PyAirspace {
     #[new]
     #[pyo3(
-        signature = (grid, *, separation_h_m = 10.0, separation_v_m = 5.0, rest = "pad", hold_s = 30.0, uav_radius_m = 0.5, cruise_altitudes_m = None, delay_step_s = 10.0, max_delay_s = 900.0, retime_factors = vec![1.25, 1.5, 2.0]),
-        text_signature = "(grid, *, separation_h_m=10.0, separation_v_m=5.0, rest='pad', hold_s=30.0, uav_radius_m=0.5, cruise_altitudes_m=None, delay_step_s=10.0, max_delay_s=900.0, retime_factors=(1.25, 1.5, 2.0))"
+        signature = (grid, *, separation_h_m = 10.0, separation_v_m = 5.0, rest = "pad", hold_s = 30.0, uav_radius_m = 0.5, cruise_altitudes_m = None, delay_step_s = 10.0, max_delay_s = 900.0, retime_factors = vec![1.25, 1.5, 2.0], sipp_spacing_m = 10.0, sipp_level_m = 5.0, sipp_max_expansions = Int::Fits(1000)),
+        text_signature = "(grid, *, separation_h_m=10.0, separation_v_m=5.0, rest='pad', hold_s=30.0, uav_radius_m=0.5, cruise_altitudes_m=None, delay_step_s=10.0, max_delay_s=900.0, retime_factors=(1.25, 1.5, 2.0), sipp_spacing_m=10.0, sipp_level_m=5.0, sipp_max_expansions=1000)"
     )]
     #[expect(
         clippy::too_many_arguments,
@@ -388,6 +404,9 @@ impl PyAirspace {
         delay_step_s: f64,
         max_delay_s: f64,
         retime_factors: Vec<f64>,
+        sipp_spacing_m: f64,
+        sipp_level_m: f64,
+        sipp_max_expansions: Int,
     ) -> PyResult<Self> {
         let rest = match rest {
             "pad" => Rest::Pad,
@@ -411,6 +430,9 @@ impl PyAirspace {
             delay_step_s,
             max_delay_s,
             retime_factors,
+            sipp_spacing_m,
+            sipp_level_m,
+            sipp_max_expansions: whole(py, "sipp_max_expansions", sipp_max_expansions)?,
         };
         let grid = grid.inner.clone();
         let inner = py
@@ -436,7 +458,8 @@ impl PyAirspace {
     }
 
     /// Accepts the intent's first conflict-free slot (as asked, delayed, re-timed, at another
-    /// cruise altitude) and returns its `Reservation`, or raises `RefusedError`.
+    /// cruise altitude, then a route searched around the accepted flights) and returns its
+    /// `Reservation`, or raises `RefusedError`.
     fn request(&mut self, py: Python<'_>, intent: &PyIntent) -> PyResult<PyReservation> {
         let intent = intent.inner.clone();
         let answer = py.detach(|| self.inner.request(&intent).map_err(Box::new));
@@ -591,6 +614,8 @@ impl PyAirspace {
             d.set_item(name, PyArray1::from_vec(py, column(f)))?;
         }
         d.set_item("attempts", PyArray1::from_vec(py, attempts))?;
+        let routing: Vec<&str> = rs.iter().map(|r| r.routing.name()).collect();
+        d.set_item("routing", routing)?;
         let pandas = py.import("pandas")?;
         pandas.call_method1("DataFrame", (d,))
     }

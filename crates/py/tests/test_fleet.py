@@ -136,7 +136,7 @@ def test_save_and_load_are_exact(grid: ds.VoxelGrid, tmp_path: Path) -> None:
     assert {"departure_s", "arrival_s", "delay_s", "altitude_m", "length_m", "solo_length_m"} <= set(frame.columns)
     assert frame.equals(loaded)
     header = path.read_text().splitlines()[0]
-    assert '"format":"dastar-airspace"' in header and '"version":2' in header
+    assert '"format":"dastar-airspace"' in header and '"version":3' in header
 
 
 def test_a_crossing_is_slowed_over_a_stretch_with_the_departure_kept(grid: ds.VoxelGrid, tmp_path: Path) -> None:
@@ -161,7 +161,8 @@ def test_a_crossing_is_slowed_over_a_stretch_with_the_departure_kept(grid: ds.Vo
 
 
 def test_refusals_carry_their_reason(grid: ds.VoxelGrid) -> None:
-    sky = ds.Airspace(grid, cruise_altitudes_m=[50.0], max_delay_s=30.0, retime_factors=[])
+    # Without the search, which would fly the head-on trip along the street (next test).
+    sky = ds.Airspace(grid, cruise_altitudes_m=[50.0], max_delay_s=30.0, retime_factors=[], sipp_max_expansions=0)
     sky.request(ds.Intent(1, (10.0, 10.0, 2.0), (290.0, 10.0, 2.0), 0.0))
     with pytest.raises(ds.RefusedError) as pad:
         sky.request(ds.Intent(2, (12.0, 10.0, 2.0), (10.0, 290.0, 2.0), 0.0, 200.0))
@@ -177,6 +178,35 @@ def test_refusals_carry_their_reason(grid: ds.VoxelGrid) -> None:
     # In a batch the refusal is returned, not raised.
     answers = sky.request_many([ds.Intent(5, (12.0, 10.0, 2.0), (10.0, 290.0, 2.0), 0.0, 200.0)])
     assert isinstance(answers[0], ds.RefusedError) and answers[0].reason == "pad_occupied"
+
+
+def test_a_head_on_trip_with_no_free_slot_is_searched_around(grid: ds.VoxelGrid, tmp_path: Path) -> None:
+    sky = ds.Airspace(grid, cruise_altitudes_m=[50.0], max_delay_s=30.0, retime_factors=[])
+    first = sky.request(ds.Intent(1, (10.0, 10.0, 2.0), (290.0, 10.0, 2.0), 0.0))
+    head_on = ds.Intent(3, (290.0, 14.0, 2.0), (10.0, 14.0, 2.0), 0.0, 110.0)
+    r = sky.request(head_on)
+    assert (first.routing, first.hover_s) == ("cruise", [])
+    assert r.routing == "sipp" and len(r.hover_s) == len(r.route) and all(h >= 0.0 for h in r.hover_s)
+    assert r.arrival_s <= 110.0 and r.delay_s <= 30.0
+    assert np.allclose(r.route[0], head_on.start) and np.allclose(r.route[-1], head_on.goal)
+    assert "routing='sipp'" in repr(r) or 'routing="sipp"' in repr(r)
+    # The airspace's exact solver and numpy dense sampling agree that it keeps the separation.
+    assert ds.conflicts(first, r) == []
+    assert dense_breaks(first, r, 10.0, 5.0, dt=0.02).size == 0
+    rows = r.sample(0.05)
+    speed = np.linalg.norm(np.diff(rows[:, 1:], axis=0), axis=1) / np.diff(rows[:, 0])
+    assert speed.max() <= head_on.v_max_mps * (1 + 1e-6)
+    assert list(sky.to_frame()["routing"]) == ["cruise", "sipp"]
+    path = tmp_path / "sky.jsonl"
+    sky.save(path)
+    back = {b.id: b for b in ds.Airspace.load(path, grid).reservations()}[3]
+    assert (back.routing, back.hover_s) == (r.routing, r.hover_s)
+    np.testing.assert_array_equal(back.sample(0.1), r.sample(0.1))
+    # Without the search the same trip is refused.
+    without = ds.Airspace(grid, cruise_altitudes_m=[50.0], max_delay_s=30.0, retime_factors=[], sipp_max_expansions=0)
+    without.request(ds.Intent(1, (10.0, 10.0, 2.0), (290.0, 10.0, 2.0), 0.0))
+    with pytest.raises(ds.RefusedError, match="no conflict-free slot"):
+        without.request(head_on)
 
 
 @pytest.mark.parametrize(
@@ -203,6 +233,12 @@ def test_bad_settings_raise_invalid_input(grid: ds.VoxelGrid) -> None:
         ds.Airspace(grid, rest="ground")
     with pytest.raises(ds.InvalidInputError, match="retime_factors"):
         ds.Airspace(grid, retime_factors=[0.5])
+    with pytest.raises(ds.InvalidInputError, match="sipp_spacing_m"):
+        ds.Airspace(grid, sipp_spacing_m=0.0)
+    with pytest.raises(ds.InvalidInputError, match="sipp_level_m"):
+        ds.Airspace(grid, sipp_level_m=1e-6)
+    with pytest.raises(ds.InvalidInputError, match="sipp_max_expansions"):
+        ds.Airspace(grid, sipp_max_expansions=-1)
     sky = ds.Airspace(grid)
     with pytest.raises(ds.InvalidInputError, match="no reservation"):
         sky.cancel(3)

@@ -914,6 +914,9 @@ FUZZ.update(
                 "delay_step_s": either(num(0, 60)),
                 "max_delay_s": either(num(0, 900)),
                 "retime_factors": either(st.lists(num(0.5, 3), max_size=3)),
+                "sipp_spacing_m": either(num(0, 50)),
+                "sipp_level_m": either(num(0, 20)),
+                "sipp_max_expansions": either(st.one_of(st.integers(0, 200), st.sampled_from(EDGE_INTS))),
             }
         ),
         "Airspace.load": Spec({"path": map_path(), "grid": either(instances("VoxelGrid"))}, paths=True),

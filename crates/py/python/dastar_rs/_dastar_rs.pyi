@@ -1955,7 +1955,9 @@ class Intent:
 @final
 class Reservation:
     """An accepted flight: a timed reference along straight legs (vertical climb, cruise,
-    vertical descent), at rest at its start before departure and at its goal after arrival."""
+    vertical descent; or, for a route searched around the accepted flights, lattice legs flown
+    from rest to rest with hovers between them), at rest at its start before departure and at
+    its goal after arrival."""
 
     @property
     def id(self) -> int:
@@ -1983,8 +1985,17 @@ class Reservation:
     def added_time_s(self) -> float:
         """How much longer it flies than its route's time-optimal profile, s."""
     @property
+    def routing(self) -> Literal["cruise", "sipp"]:
+        """How its route was found: ``"cruise"`` (climb, straight cruise at ``altitude_m``,
+        descend) or ``"sipp"`` (searched in space and time around the accepted flights: straight
+        legs from rest to rest, hovering ``hover_s`` at their ends)."""
+    @property
+    def hover_s(self) -> list[float]:
+        """Per vertex of ``route``, how long it hovers there before the next leg, s (empty for a
+        cruise route)."""
+    @property
     def altitude_m(self) -> float:
-        """Its cruise altitude, m."""
+        """Its cruise altitude, m (a searched route's highest point)."""
     @property
     def length_m(self) -> float:
         """Length of its legs, m."""
@@ -2031,7 +2042,11 @@ class Airspace:
     alternatives), fly straight and descend; the slots tried are: as asked, delayed in
     ``delay_step_s`` steps up to ``max_delay_s``, from the earliest departure at half ``v_max``
     over stretches before its conflicts (time-optimal elsewhere), re-timed uniformly by each of
-    ``retime_factors``, then the other cruise altitudes."""
+    ``retime_factors``, then the other cruise altitudes. Last, a route is searched in space and
+    time around the accepted flights (safe-interval planning over a lattice ``sipp_spacing_m``
+    by ``sipp_level_m``, at most ``sipp_max_expansions`` steps, 0: none), departing at most
+    ``max_delay_s`` late; like every slot, it is accepted only when the exact solver proves it
+    separated from every accepted flight."""
 
     def __new__(
         cls,
@@ -2046,6 +2061,9 @@ class Airspace:
         delay_step_s: float = 10.0,
         max_delay_s: float = 900.0,
         retime_factors: Sequence[float] = (1.25, 1.5, 2.0),
+        sipp_spacing_m: float = 10.0,
+        sipp_level_m: float = 5.0,
+        sipp_max_expansions: int = 1000,
     ) -> Airspace: ...
     @staticmethod
     def load(path: Union[str, os.PathLike[str]], grid: VoxelGrid) -> "Airspace":
