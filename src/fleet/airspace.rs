@@ -156,7 +156,8 @@ pub enum End {
 #[non_exhaustive]
 pub enum Refusal {
     /// Every slot tried (delays, re-timings and routes) conflicts with an accepted flight, or
-    /// arrives after the latest arrival.
+    /// arrives after the latest arrival, and the search around the accepted flights found no
+    /// route within its budget (or its route failed the exact check).
     #[error(
         "flight {id}: no conflict-free slot before {latest_arrival_s} s ({attempts} tried; blocked by {blocking:?})"
     )]

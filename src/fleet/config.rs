@@ -51,7 +51,7 @@ impl Default for FleetConfig {
     ///   vehicle hovering at one vertex blocks few others.
     /// - `sipp_max_expansions = 1000`: ours; on the 2 km city with delays capped at a minute,
     ///   it finds 146 routes (2,000 find 155, 3,000 find 159) and gives up on a hopeless intent
-    ///   in about 15 ms (`docs/fleet.md`).
+    ///   in about 20 ms (`docs/fleet.md`).
     fn default() -> Self {
         Self {
             separation: Separation::default(),
