@@ -50,8 +50,8 @@ impl Default for FleetConfig {
     /// - `sipp_spacing_m = 10`, `sipp_level_m = 5`: the default separation minima, so that a
     ///   vehicle hovering at one vertex blocks few others.
     /// - `sipp_max_expansions = 1000`: ours; on the 2 km city with delays capped at a minute,
-    ///   it finds 146 routes (2,000 find 155, 3,000 find 159) and gives up on a hopeless intent
-    ///   in about 20 ms (`docs/fleet.md`).
+    ///   it finds 155 routes (3,000 find 169, 20,000 find 193) and gives up on a hopeless
+    ///   intent in about 15 ms (`docs/fleet.md`).
     fn default() -> Self {
         Self {
             separation: Separation::default(),

@@ -19,12 +19,14 @@
 //! rest-to-rest time of the straight distance to the goal, a bound that never overestimates
 //! (a rest-to-rest time is subadditive in the length, so stopping more never helps); the
 //! weight trades optimality for a search that dives: tens of steps instead of thousands round
-//! the building of the tests. Ties go to the state nearer the goal. On expansion, the sphere is
-//! swept once per doubling of each direction ([`Lattice::clear_steps`]), so only moves clear of
-//! the obstacles are queued; their conflicts are checked when they come first in the queue.
-//! The departure is at most the latest departure, the arrival by the latest arrival, and the
-//! start's and goal's safe intervals must hold the pad or hover hold before departure and
-//! after arrival. The search stops after
+//! the building of the tests. No key is earlier than the first time the goal can be landed on,
+//! ties go to the state nearer the goal, and the first arrival at the goal found is taken, so a
+//! goal taken for a while is waited out near it rather than after a search of everything that
+//! could arrive sooner. On expansion, the sphere is swept once per doubling of each direction
+//! ([`Lattice::clear_steps`]), so only moves clear of the obstacles are queued; their conflicts
+//! are checked when they come first in the queue. The departure is at most the latest
+//! departure, the arrival by the latest arrival, and the start's and goal's safe intervals
+//! must hold the pad or hover hold before departure and after arrival. The search stops after
 //! [`FleetConfig::sipp_max_expansions`](super::FleetConfig::sipp_max_expansions) states
 //! expanded and moves evaluated.
 //!
@@ -116,6 +118,10 @@ struct Search<'a> {
     sep: Separation,
     radius_m: f64,
     hold_s: f64,
+    /// The earliest arrival at the goal whose hold fits a safe interval there.
+    goal_open_s: f64,
+    /// The state of the earliest arrival at the goal found so far.
+    reached_goal: Option<usize>,
     safe: HashMap<Vertex, Vec<[f64; 2]>>,
     /// Per move, its flight departing at 0; `None` when it touches an obstacle.
     legs: HashMap<(Vertex, Vertex), Option<Rc<Flight>>>,
@@ -162,6 +168,8 @@ pub(crate) fn search(sky: &Airspace, request: &SippRequest) -> Result<(Option<Si
         sep,
         radius_m: cfg.uav_radius_m,
         hold_s: cfg.hold_s,
+        goal_open_s: f64::INFINITY,
+        reached_goal: None,
         safe: HashMap::new(),
         legs: HashMap::new(),
         reach: HashMap::new(),
@@ -195,6 +203,12 @@ pub(crate) fn search(sky: &Airspace, request: &SippRequest) -> Result<(Option<Si
             Item::Move { from, to, clear } => {
                 work += 1;
                 s.evaluate(from, to, clear)?;
+                // The first arrival found is taken: the weighted order gave up optimality
+                // already, and waiting for the goal's entry to come first would expand every
+                // state keyed before it.
+                if let Some(idx) = s.reached_goal {
+                    return Ok((Some(s.path(idx)), work));
+                }
             }
             Item::State(idx) => {
                 let state = s.states[idx];
@@ -253,10 +267,20 @@ impl Search<'_> {
         let goal = self.lattice.goal();
         let (lo, _) = self.horizon(goal);
         let (hold, latest) = (self.hold_s, self.request.latest_arrival_s);
-        Ok(self.safe_intervals(goal)?.iter().any(|j| {
+        let first = self.safe_intervals(goal)?.iter().find_map(|j| {
             let arrival = j[0].max(lo);
-            arrival <= latest && arrival + hold <= j[1]
-        }))
+            (arrival <= latest && arrival + hold <= j[1]).then_some(arrival)
+        });
+        self.goal_open_s = first.unwrap_or(f64::INFINITY);
+        Ok(first.is_some())
+    }
+
+    /// The queue's key for reaching `v` at `arrival_s` (with `h = heuristic_s(v)`): the
+    /// weighted estimate of the arrival at the goal, but never before the goal can first be
+    /// landed on (a bound on every arrival there), so that while the goal is taken the
+    /// states nearest to it come first.
+    fn key(&self, arrival_s: f64, h: f64) -> f64 {
+        (arrival_s + HEURISTIC_WEIGHT * h).max(self.goal_open_s)
     }
 
     /// Records `at` reached in its safe interval `interval` at `arrival_s`, unless reached
@@ -290,8 +314,15 @@ impl Search<'_> {
             parent,
             departed_parent_s,
         });
+        if at == self.lattice.goal()
+            && self
+                .reached_goal
+                .is_none_or(|b| self.states[b].arrival_s > arrival_s)
+        {
+            self.reached_goal = Some(idx);
+        }
         let h = self.heuristic_s(at);
-        self.push(arrival_s + HEURISTIC_WEIGHT * h, h, Item::State(idx));
+        self.push(self.key(arrival_s, h), h, Item::State(idx));
     }
 
     fn push(&mut self, f: f64, h: f64, item: Item) {
@@ -334,7 +365,7 @@ impl Search<'_> {
                 let leg_s = rest_to_rest_s((self.lattice.point(to) - here).norm(), &r.limits);
                 let h = self.heuristic_s(to);
                 if state.arrival_s + leg_s + h <= r.latest_arrival_s {
-                    let f = state.arrival_s + leg_s + HEURISTIC_WEIGHT * h;
+                    let f = self.key(state.arrival_s + leg_s, h);
                     let clear = m <= clear;
                     self.push(
                         f,

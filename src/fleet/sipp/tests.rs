@@ -158,6 +158,30 @@ fn a_route_around_is_found_when_every_altitude_and_delay_is_blocked() {
 }
 
 #[test]
+fn the_search_waits_out_a_goal_taken_for_a_while() {
+    let grid = small_map();
+    let mut sky = sky(&grid, FleetConfig::default().sipp_max_expansions);
+    block_the_altitudes(&mut sky);
+    // A vehicle rests 3 m from the goal until 100 s: the earliest arrival around the building
+    // (about 70 s) would land beside it.
+    let beside = across(1).goal + nalgebra::Vector3::new(3.0, 0.0, 0.0);
+    let parked = park(&mut sky, 300, beside, -100.0, 100.0);
+    let r = sky.request(&across(1)).unwrap();
+    assert_eq!(r.routing, Routing::SafeInterval);
+    assert!(
+        (100.0..=135.3).contains(&r.arrival_s()),
+        "arrives at {}",
+        r.arrival_s()
+    );
+    let sep = sky.config().separation;
+    assert!(conflicts(&r.flight, &parked.flight, &sep).is_empty());
+    let closest = dense_separation(&r.flight, &parked.flight, &sep);
+    assert!(closest >= 1.0, "{closest}");
+    // It waited, on the pad or hovering on the way.
+    assert!(r.delay_s + r.hover_s.iter().sum::<f64>() > 20.0, "{r:?}");
+}
+
+#[test]
 fn a_hopeless_intent_is_refused_with_a_reason() {
     let grid = small_map();
     let mut sky = sky(&grid, FleetConfig::default().sipp_max_expansions);
