@@ -563,7 +563,8 @@ impl NurbsCurve {
     /// interval by bisection (so it converges even where the curve stops), to about `1e-12` of
     /// the length. Each integral starts at the last point evaluated, whose length is a sum of
     /// quadratures over pieces of the panel (each at least as accurate as the panel's own), and
-    /// the first guess steps from the known point at its speed.
+    /// the first guess steps from the known point to second order, at its speed and the slope of
+    /// the speed ([`second_order_step`]).
     fn invert_after(&self, s: f64, known: &mut Option<KnownPoint>) -> f64 {
         let table = self.table();
         let (min, max) = self.domain();
