@@ -132,6 +132,8 @@ def test_map_files_pick_endpoints_from_the_seed(tmp_path: Path) -> None:
         ("plan", {"variant": ["original_astar"]}, "variant: task 'plan' has"),
         ("plan", {"obstacles": []}, "has no values"),
         ("plan", {"obstacles": [1.5]}, "obstacles: expected an integer"),
+        ("plan", {"w_alt": np.array([1 + 2j, 0j])}, "w_alt: expected a real number"),
+        ("plan", {"obstacles": [np.complex64(3)]}, "obstacles: expected a real number"),
         ("walk", {}, "task: expected one of"),
     ],
 )

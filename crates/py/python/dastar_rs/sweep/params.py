@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import numbers
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Union
@@ -168,6 +169,9 @@ def _convert(param: Param, value: Any) -> Any:
                 return False
             raise ValueError(f"{param.name}: expected true or false, got {value!r}")
         return bool(value)
+    # float() of a numpy complex only warns and drops the imaginary part.
+    if isinstance(value, numbers.Complex) and not isinstance(value, numbers.Real):
+        raise ValueError(f"{param.name}: expected a real number, got {value!r}")
     try:
         converted = param.kind(value)
     except (TypeError, ValueError) as err:
