@@ -158,6 +158,25 @@ impl SpaceTimeIndex {
     /// once. Each hash cell is visited once, however long the box lasts.
     pub fn candidates_in(&self, query: &Box4, out: &mut Vec<u32>) {
         out.clear();
+        self.extend_overlapping(query, out);
+        out.sort_unstable();
+        out.dedup();
+    }
+
+    /// The slots of every filed flight whose chunk boxes come within `h` horizontally (per
+    /// axis) and `v` vertically of `flight`'s, at overlapping times; sorted, each once.
+    pub fn candidates(&self, flight: &Flight, h: f64, v: f64, out: &mut Vec<u32>) {
+        out.clear();
+        for b in chunk_boxes(flight) {
+            self.extend_overlapping(&b.grown(h, v), out);
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+
+    /// Appends the slot of every filed chunk box that overlaps `query` (unsorted, with
+    /// repeats), visiting each hash cell of `query` once.
+    fn extend_overlapping(&self, query: &Box4, out: &mut Vec<u32>) {
         let near = |(_, e): &&(u32, Box4)| e.overlaps(query);
         out.extend(self.oversized.iter().filter(near).map(|(s, _)| *s));
         if fits_cells(query) {
@@ -171,31 +190,5 @@ impl SpaceTimeIndex {
                 out.extend(list.iter().filter(near).map(|(s, _)| *s));
             }
         }
-        out.sort_unstable();
-        out.dedup();
-    }
-
-    /// The slots of every filed flight whose chunk boxes come within `h` horizontally (per
-    /// axis) and `v` vertically of `flight`'s, at overlapping times; sorted, each once.
-    pub fn candidates(&self, flight: &Flight, h: f64, v: f64, out: &mut Vec<u32>) {
-        out.clear();
-        for b in chunk_boxes(flight) {
-            let q = b.grown(h, v);
-            let near = |(_, e): &&(u32, Box4)| e.overlaps(&q);
-            out.extend(self.oversized.iter().filter(near).map(|(s, _)| *s));
-            if fits_cells(&q) {
-                for key in keys(&q) {
-                    if let Some(list) = self.cells.get(&key) {
-                        out.extend(list.iter().filter(near).map(|(s, _)| *s));
-                    }
-                }
-            } else {
-                for list in self.cells.values() {
-                    out.extend(list.iter().filter(near).map(|(s, _)| *s));
-                }
-            }
-        }
-        out.sort_unstable();
-        out.dedup();
     }
 }
