@@ -190,7 +190,14 @@ pub(crate) fn search(sky: &Airspace, request: &SippRequest) -> Result<(Option<Si
         let arrival = request.earliest_departure_s.max(interval[0] + s.hold_s);
         let leave_by = interval[1].min(request.latest_departure_s);
         if arrival <= leave_by {
-            s.reach(start, idx as u32, arrival, leave_by, None, arrival);
+            s.reach(State {
+                at: start,
+                interval: idx as u32,
+                arrival_s: arrival,
+                leave_by_s: leave_by,
+                parent: None,
+                departed_parent_s: arrival,
+            });
         }
     }
     let goal = s.lattice.goal();
@@ -283,19 +290,12 @@ impl Search<'_> {
         (arrival_s + HEURISTIC_WEIGHT * h).max(self.goal_open_s)
     }
 
-    /// Records `at` reached in its safe interval `interval` at `arrival_s`, unless reached
-    /// there no later already.
-    fn reach(
-        &mut self,
-        at: Vertex,
-        interval: u32,
-        arrival_s: f64,
-        leave_by_s: f64,
-        parent: Option<usize>,
-        departed_parent_s: f64,
-    ) {
+    /// Records `state` (its vertex reached in its safe interval), unless that vertex and
+    /// interval were reached no later already.
+    fn reach(&mut self, state: State) {
+        let State { at, arrival_s, .. } = state;
         let idx = self.states.len();
-        match self.best.entry((at, interval)) {
+        match self.best.entry((at, state.interval)) {
             Entry::Occupied(mut e) => {
                 if self.states[*e.get()].arrival_s <= arrival_s {
                     return;
@@ -306,14 +306,7 @@ impl Search<'_> {
                 e.insert(idx);
             }
         }
-        self.states.push(State {
-            at,
-            interval,
-            arrival_s,
-            leave_by_s,
-            parent,
-            departed_parent_s,
-        });
+        self.states.push(state);
         if at == self.lattice.goal()
             && self
                 .reached_goal
@@ -466,7 +459,14 @@ impl Search<'_> {
                 }
                 match self.leg_conflict(&leg, departure)? {
                     None => {
-                        self.reach(to, idx as u32, arrival, j[1], Some(from), departure);
+                        self.reach(State {
+                            at: to,
+                            interval: idx as u32,
+                            arrival_s: arrival,
+                            leave_by_s: j[1],
+                            parent: Some(from),
+                            departed_parent_s: departure,
+                        });
                         break;
                     }
                     Some(c) => departure += (c.end_s - c.start_s).max(MIN_BUMP_S),
