@@ -437,9 +437,11 @@ impl NurbsCurve {
 ///    shape, as the whole curve would without this per-span treatment.
 /// 2. Every other ratio shares one `λ`, from 1 (Eq. 8) down to 0: the largest `λ` that keeps
 ///    every span that is not tight within the bound, found by regula falsi (Illinois) on
-///    `ln κ_max(λ) − ln bound`, which is close to linear in `λ` (a heavy control point's pull
-///    grows like its weight ratio), in at most [`CONTRAST_FITS`] fits. At `λ = 0` every such
-///    span meets the bound by definition, so the search always has a feasible end.
+///    `ln κ_max(λ) − ln bound` over the spans that change with `λ`, in at most
+///    [`CONTRAST_FITS`] fits. Each span's `ln κ` is close to linear in `λ` (a heavy control
+///    point's pull grows like its weight ratio), so each secant is that of the span sharpest at
+///    the infeasible end. At `λ = 0` every such span meets the bound by definition, so the
+///    search always has a feasible end.
 ///
 /// Where a span is not tight the order of consecutive weights, and with it α's pull toward the
 /// sharper corners, is kept for every `λ > 0`; one tight corner does not flatten the rest of
@@ -492,14 +494,16 @@ fn bound_curvature(
         tight_ratio[s..s + degree].fill(true);
     }
     let fit_at = |lambda: f64| fit(&|j| if tight_ratio[j] { 0.0 } else { lambda });
-    // The sharpest span that is not tight (tight spans keep their flat shape for every λ).
-    let sharpest = |curve: &NurbsCurve| curve.max_span_curvature(|s| tight[s], 0.0, SPAN_TOLERANCE);
+    // The spans that keep their flat shape keep the bound at every λ (they are not tight), so
+    // the largest λ that keeps it is where the varying spans reach it: the search runs on them.
+    let mut sharpest =
+        SharpestSpan::new(degree, &tight, |j| tight_ratio[j] || log_ratios[j] == 0.0);
     let full = fit_at(1.0)?;
-    let k1 = sharpest(&full);
+    let (k1, mut hi_span) = sharpest.varying(&full);
     if k1 <= bound {
         return Ok(full);
     }
-    // g(λ) = ln κ(λ) − ln bound: g(lo) < 0 (keeps the bound), g(hi) > 0.
+    // g(λ) = ln κ(λ) − ln bound over the varying spans: g(lo) < 0 (keeps the bound), g(hi) > 0.
     let g = |k: f64| {
         if k.is_finite() {
             (k.max(f64::MIN_POSITIVE) / bound).ln()
@@ -507,21 +511,27 @@ fn bound_curvature(
             f64::INFINITY
         }
     };
-    let (mut lo, mut g_lo) = (0.0, g(sharpest(&flat)));
-    let mut best = flat;
+    // Each span's g is close to linear in λ, but their maximum is not: a span that barely
+    // changes can be the sharpest at `lo` while a steeper one is at `hi`. So the secant is that
+    // of the span sharpest at `hi`, whose value at `lo` is bounded afresh: it is where that
+    // span reaches the bound, and no later than where the maximum does.
+    let (mut lo, mut best) = (0.0, flat);
     let (mut hi, mut g_hi) = (1.0, g(k1));
+    let mut lo_scale = 1.0;
     let mut side = 0_i8;
     for _ in 0..CONTRAST_FITS {
         let lambda = if g_hi.is_finite() {
+            let g_lo = lo_scale * hi_span.map_or(0.0, |s| g(span_curvature(&best, s)));
             (lo - g_lo * (hi - lo) / (g_hi - g_lo))
                 .clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo))
         } else {
             0.5 * (lo + hi)
         };
         let curve = fit_at(lambda)?;
-        let gk = g(sharpest(&curve));
+        let (k, at) = sharpest.varying(&curve);
+        let gk = g(k);
         if gk <= 0.0 {
-            (lo, g_lo, best) = (lambda, gk, curve);
+            (lo, best, lo_scale) = (lambda, curve, 1.0);
             if side == -1 {
                 g_hi *= 0.5;
             }
@@ -531,9 +541,9 @@ fn bound_curvature(
                 break;
             }
         } else {
-            (hi, g_hi) = (lambda, gk);
+            (hi, g_hi, hi_span) = (lambda, gk, at);
             if side == 1 {
-                g_lo *= 0.5;
+                lo_scale *= 0.5;
             }
             side = 1;
         }
@@ -542,6 +552,54 @@ fn bound_curvature(
         }
     }
     Ok(best)
+}
+
+/// The bound of the span at offset `span` of `curve`, to [`SPAN_TOLERANCE`].
+fn span_curvature(curve: &NurbsCurve, span: usize) -> f64 {
+    curve.sharpest_of_spans([span], 0.0, SPAN_TOLERANCE).0
+}
+
+/// The sharpest span that is not tight, over the curves of the contrast search (tight spans
+/// keep their flat shape for every λ).
+///
+/// A span whose ratios are all at 0 for every λ (tight, or equal weights in Eq. 8 already) has
+/// its flat shape in every fit (its weights differ only by a common factor), so it keeps the
+/// bound in every fit and is left out. The others are searched with the sharpest of the
+/// previous fit first: the sharpest moves little from one λ to the next, and every span after
+/// it stops at its first bound below it.
+struct SharpestSpan {
+    /// Offsets of the spans whose shape changes with λ.
+    varying: Vec<usize>,
+    /// The offset of the sharpest varying span of the latest curve, searched first.
+    first: Option<usize>,
+}
+
+impl SharpestSpan {
+    /// The spans of a curve of `degree` that are not `tight` and have a ratio `j` that is not
+    /// `fixed(j)`.
+    fn new(degree: usize, tight: &[bool], fixed: impl Fn(usize) -> bool) -> Self {
+        let varying = (0..tight.len())
+            .filter(|&s| !tight[s] && !(s..s + degree).all(&fixed))
+            .collect();
+        Self {
+            varying,
+            first: None,
+        }
+    }
+
+    /// The largest span bound of `curve` over the varying spans, to [`SPAN_TOLERANCE`], and the
+    /// offset of its span (`(0, None)` for none).
+    fn varying(&mut self, curve: &NurbsCurve) -> (f64, Option<usize>) {
+        let first = self.first;
+        let order = first
+            .into_iter()
+            .chain(self.varying.iter().copied().filter(|&s| Some(s) != first));
+        let (k, at) = curve.sharpest_of_spans(order, 0.0, SPAN_TOLERANCE);
+        if at.is_some() {
+            self.first = at;
+        }
+        (k, at)
+    }
 }
 
 #[cfg(test)]

@@ -153,6 +153,26 @@ impl NurbsCurve {
         max
     }
 
+    /// As [`max_span_curvature`](Self::max_span_curvature) over the span offsets `spans`, taken
+    /// in that order, starting from `floor`: the largest bound above `floor` and the offset of
+    /// its span, or `(floor, None)` when no span exceeds it. Searching the likely sharpest span
+    /// first lets every later span stop at its first bound below that one.
+    pub(crate) fn sharpest_of_spans(
+        &self,
+        spans: impl IntoIterator<Item = usize>,
+        floor: f64,
+        tolerance: f64,
+    ) -> (f64, Option<usize>) {
+        let mut best = (floor, None);
+        for s in spans {
+            let k = self.span_bound(self.degree + s, best.0, tolerance);
+            if k > best.0 {
+                best = (k, Some(s));
+            }
+        }
+        best
+    }
+
     /// Span `span`'s curvature bound to `tolerance`, or some bound at most `floor` once one
     /// falls to it (∞ at a cusp, 0 for an empty span).
     fn span_bound(&self, span: usize, floor: f64, tolerance: f64) -> f64 {

@@ -685,3 +685,54 @@ fn pruned_span_maxima_decide_as_the_full_bounds_do() {
         assert!(max > 0.0, "the zig-zag turns");
     }
 }
+
+#[test]
+fn a_span_that_keeps_its_shape_near_the_bound_does_not_end_the_contrast_search() {
+    // A small regular zig-zag of equal densities and equal turns (equal Eq. 8 weights, so two
+    // of its spans keep their shape for every contrast), then the pinned zig-zag, whose
+    // alternating densities sharpen its spans with the contrast.
+    let wide: Vec<_> = (0..6)
+        .map(|i| {
+            Point3::new(
+                f64::from(i) * 0.75 - 4.5,
+                if i % 2 == 0 { 0.0 } else { 0.375 },
+                1.0,
+            )
+        })
+        .collect();
+    let (zig, d_zig) = pinned_zig_zag();
+    let points: Vec<_> = wide.iter().copied().chain(zig).collect();
+    let d_obs: Vec<f64> = std::iter::repeat_n(0.05, wide.len()).chain(d_zig).collect();
+    let alphas = curvature_indices(&points, 0.5).unwrap();
+    let w8 = density_weights(&d_obs, &alphas, 0.5, 10.0, 1e-3).unwrap();
+    let flat = {
+        let knots = chord_length_knots(&points, 3).unwrap();
+        NurbsCurve::new(3, points.clone(), vec![1.0; points.len()], knots).unwrap()
+    };
+    let flat_spans = flat.span_max_curvatures();
+    let eq8_spans = NurbsCurve::from_waypoints(&points, &d_obs, &config(0.5))
+        .unwrap()
+        .span_max_curvatures();
+    let fixed = |s: usize| w8[s..=s + 3].iter().all(|&w| w == w8[s]);
+    assert!(fixed(1) && fixed(2) && !fixed(3), "{w8:?}");
+    // The fixed spans 1.5 % below the bound: within the 2 % the search settles for.
+    let bound = flat_spans[1].max(flat_spans[2]) / 0.985;
+    assert!(
+        flat_spans[5..].iter().all(|&k| k < bound) && eq8_spans[5..].iter().any(|&k| k > bound),
+        "{flat_spans:?} {eq8_spans:?}"
+    );
+    let cfg = SmoothingConfig {
+        max_curvature_per_m: Some(bound),
+        ..config(0.5)
+    };
+    let spans = NurbsCurve::from_waypoints(&points, &d_obs, &cfg)
+        .unwrap()
+        .span_max_curvatures();
+    // The spans the contrast moves reach the bound, to within 2 %, and keep it.
+    let varying = (0..spans.len()).filter(|&s| !fixed(s) && flat_spans[s] < bound);
+    let sharpest = varying.map(|s| spans[s]).fold(0.0, f64::max);
+    assert!(
+        sharpest <= bound && sharpest >= bound * (-0.02_f64).exp(),
+        "sharpest span that the contrast moves {sharpest}, bound {bound}: {spans:?}"
+    );
+}
