@@ -5,8 +5,11 @@ use nalgebra::Point3;
 
 /// Segments per leaf of the bounding-sphere tree.
 const LEAF: usize = 8;
-/// Segments either side of the previous nearest one searched first.
-const WINDOW: usize = 8;
+/// Segments either side of the previous nearest one searched first. Two at the 0.1 m spacing
+/// tracking errors are measured at: a wider window costs every query more segments than the
+/// sphere tree costs the queries whose bound runs out (at a 1 kHz log, ±8 took 2.3 times the
+/// instructions of ±2; at 100 Hz both cost the same within 5 %).
+const WINDOW: usize = 2;
 
 /// A bounding sphere.
 #[derive(Debug, Clone, Copy)]
@@ -202,7 +205,7 @@ impl<'a> Polyline<'a> {
 /// `s` that bound is still valid minus `s`; while the nearest segment of the window is no
 /// farther than it, the window's answer is exact. The tree is searched only when the bound runs
 /// out, and then the bound is renewed exactly. A state 5 mm from the last one (5 m/s at 1 kHz)
-/// with the path 0.8 m of window away typically reuses it for dozens of steps.
+/// with the path 0.2 m of window away typically reuses it for dozens of steps.
 pub(crate) struct Tracker<'a> {
     polyline: Polyline<'a>,
     /// The nearest segment of the last query.
