@@ -11,6 +11,10 @@ const LEAF: usize = 8;
 /// instructions of ±2; at 100 Hz both cost the same within 5 %).
 const WINDOW: usize = 2;
 
+/// A subtree the sphere-tree search has still to visit: its level, its index there and the
+/// lower bound of its distance.
+type Pending = (usize, usize, f64);
+
 /// A bounding sphere.
 #[derive(Debug, Clone, Copy)]
 struct Sphere {
@@ -118,8 +122,8 @@ impl<'a> Polyline<'a> {
     }
 
     /// Exact distance from `p` to the polyline; `hint` is the nearest segment of the previous
-    /// query on input and of this one on output.
-    fn distance(&self, p: Point3<f64>, hint: &mut usize) -> f64 {
+    /// query on input and of this one on output; `stack` is the tree search's scratch.
+    fn distance(&self, p: Point3<f64>, hint: &mut usize, stack: &mut Vec<Pending>) -> f64 {
         let segments = self.segments();
         if segments == 0 {
             return (self.points[0] - p).norm();
@@ -134,29 +138,28 @@ impl<'a> Polyline<'a> {
                 *hint = i;
             }
         }
-        self.tree_min(p, best, hint, 0..0)
+        self.tree_min(p, best, hint, 0..0, stack)
     }
 
     /// The smaller of `best` and the distance from `p` to the nearest segment outside `skip`
     /// (∞ when there is none), by the sphere tree; `nearest` becomes that segment's index when
-    /// one beats `best`.
+    /// one beats `best`. `stack` is scratch, kept by the caller so that a search allocates
+    /// nothing once it has grown to the tree's depth.
     fn tree_min(
         &self,
         p: Point3<f64>,
         mut best: f64,
         nearest: &mut usize,
         skip: std::ops::Range<usize>,
+        stack: &mut Vec<Pending>,
     ) -> f64 {
         let segments = self.segments();
-        // Depth-first through the tree, nearer child first; a fixed stack (no allocation): each
-        // level holds at most one pending sibling.
-        let mut stack = [(0usize, 0usize, 0.0f64); 130];
+        // Depth-first through the tree, nearer child first: each level holds at most one
+        // pending sibling.
         let top = self.levels.len() - 1;
-        stack[0] = (top, 0, self.levels[top][0].lower_bound(p));
-        let mut len = 1;
-        while len > 0 {
-            len -= 1;
-            let (level, index, bound) = stack[len];
+        stack.clear();
+        stack.push((top, 0, self.levels[top][0].lower_bound(p)));
+        while let Some((level, index, bound)) = stack.pop() {
             if bound >= best {
                 continue;
             }
@@ -187,9 +190,7 @@ impl<'a> Polyline<'a> {
             // Farther first onto the stack, so the nearer is explored first.
             for (child, bound) in children {
                 if bound < best {
-                    debug_assert!(len < stack.len(), "tree deeper than the stack");
-                    stack[len] = (level - 1, child, bound);
-                    len += 1;
+                    stack.push((level - 1, child, bound));
                 }
             }
         }
@@ -213,6 +214,8 @@ pub(crate) struct Tracker<'a> {
     /// The last query point, and a lower bound on its distance to every segment outside the
     /// window around `nearest` (`None` before the first query).
     last: Option<(Point3<f64>, f64)>,
+    /// Scratch of the tree searches.
+    stack: Vec<Pending>,
 }
 
 impl<'a> Tracker<'a> {
@@ -222,6 +225,7 @@ impl<'a> Tracker<'a> {
             polyline: Polyline::new(points),
             nearest: 0,
             last: None,
+            stack: Vec::new(),
         }
     }
 
@@ -259,9 +263,9 @@ impl<'a> Tracker<'a> {
                 return best;
             }
         }
-        let best = polyline.distance(p, &mut self.nearest);
+        let best = polyline.distance(p, &mut self.nearest, &mut self.stack);
         let (lo, hi) = polyline.window(self.nearest);
-        let outside = polyline.tree_min(p, f64::INFINITY, &mut 0, lo..hi);
+        let outside = polyline.tree_min(p, f64::INFINITY, &mut 0, lo..hi, &mut self.stack);
         self.last = Some((p, outside));
         best
     }
@@ -281,10 +285,10 @@ mod tests {
         ) {
             let points: Vec<Point3<f64>> = points.into_iter().map(|(x, y, z)| Point3::new(x, y, z)).collect();
             let polyline = Polyline::new(&points);
-            let mut hint = 0;
+            let (mut hint, mut stack) = (0, Vec::new());
             for (x, y, z) in queries {
                 let q = Point3::new(x, y, z);
-                let fast = polyline.distance(q, &mut hint);
+                let fast = polyline.distance(q, &mut hint, &mut stack);
                 let brute = if points.len() == 1 {
                     (points[0] - q).norm()
                 } else {
