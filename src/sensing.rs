@@ -49,7 +49,7 @@ mod fan;
 
 use nalgebra::{Point3, Vector3};
 
-pub use blocks::IndexedGrid;
+pub use blocks::{IndexedGrid, ScanIndex};
 pub(crate) use box_fan::fan_mover_hits;
 
 use crate::grid::{Aabb, Mover, ObstacleWorld, Scene, VoxelGrid};

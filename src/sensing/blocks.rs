@@ -2,6 +2,7 @@
 //! fans of rays walk in the plane, and its occupied blocks, which any other ray crosses empty
 //! space between in block-sized steps.
 
+use std::borrow::Cow;
 use std::sync::OnceLock;
 
 use nalgebra::{Point3, Vector3};
@@ -10,6 +11,7 @@ use super::columns::Columns;
 use super::fan::cast_fan;
 use crate::grid::{VoxelGrid, VoxelRay};
 use crate::quadsim::RayWorld;
+use crate::{Error, Result};
 
 /// Edge of an index block, cells.
 const BLOCK: u32 = 8;
@@ -30,11 +32,22 @@ const OVERLAP: f64 = 1e-9;
 /// finds the same first occupied cell as a ray cast through every cell, clipped to the grid as
 /// there.
 ///
-/// Building the index reads every occupancy word twice for the columns; the blocks are marked
-/// (one more read) the first time a ray needs them.
+/// Building the index ([`ScanIndex`]) reads every occupancy word twice for the columns; the
+/// blocks are marked (one more read) the first time a ray needs them. A caller that scans one
+/// grid many times builds the index once and lends it ([`with_index`](Self::with_index)).
 #[derive(Clone, Debug)]
 pub struct IndexedGrid<'a> {
     grid: &'a VoxelGrid,
+    index: Cow<'a, ScanIndex>,
+}
+
+/// What [`IndexedGrid`] knows of a grid beside its cells: each column's occupied span and the
+/// occupied blocks (marked on first use), kept apart from the grid so that it can be built once
+/// and lent to every scan of the same grid.
+#[derive(Clone, Debug)]
+pub struct ScanIndex {
+    /// The indexed grid's cells per axis.
+    dims: [u32; 3],
     /// Blocks per axis.
     block_dims: [u32; 3],
     /// One bit per block, flat index `bi + bx·(bj + by·bk)`, once a ray has needed them.
@@ -43,15 +56,47 @@ pub struct IndexedGrid<'a> {
     columns: Option<Columns>,
 }
 
-impl<'a> IndexedGrid<'a> {
+impl ScanIndex {
     /// The index of `grid`.
-    pub fn new(grid: &'a VoxelGrid) -> Self {
+    pub fn new(grid: &VoxelGrid) -> Self {
         Self {
-            grid,
+            dims: grid.dims(),
             block_dims: grid.dims().map(|n| n.div_ceil(BLOCK)),
             marked: OnceLock::new(),
             columns: Columns::new(grid),
         }
+    }
+}
+
+impl<'a> IndexedGrid<'a> {
+    /// `grid` with an index of its own.
+    pub fn new(grid: &'a VoxelGrid) -> Self {
+        Self {
+            grid,
+            index: Cow::Owned(ScanIndex::new(grid)),
+        }
+    }
+
+    /// `grid` with `index`, which must be [`ScanIndex::new`] of this same grid (or of a clone
+    /// of it: clones share their cells).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when `index` was built for a grid of other dimensions.
+    pub fn with_index(grid: &'a VoxelGrid, index: &'a ScanIndex) -> Result<Self> {
+        if index.dims != grid.dims() {
+            return Err(Error::InvalidConfig {
+                field: "index",
+                reason: format!(
+                    "was built for a grid of {:?} cells, not for this grid's {:?}",
+                    index.dims,
+                    grid.dims()
+                ),
+            });
+        }
+        Ok(Self {
+            grid,
+            index: Cow::Borrowed(index),
+        })
     }
 
     /// The grid.
@@ -61,12 +106,13 @@ impl<'a> IndexedGrid<'a> {
 
     /// The block bits, marked on first use.
     fn marked(&self) -> &[u64] {
-        self.marked
-            .get_or_init(|| mark_blocks(self.grid, self.block_dims))
+        self.index
+            .marked
+            .get_or_init(|| mark_blocks(self.grid, self.index.block_dims))
     }
 
     fn is_marked(&self, marked: &[u64], bi: u32, bj: u32, bk: u32) -> bool {
-        let b = flat_block(self.block_dims, bi as usize, bj as usize, bk as usize);
+        let b = flat_block(self.index.block_dims, bi as usize, bj as usize, bk as usize);
         marked[b >> 6] >> (b & 63) & 1 == 1
     }
 
@@ -91,7 +137,8 @@ impl<'a> IndexedGrid<'a> {
         let end = origin + direction * max_range_m;
         let grid = self.grid;
         let size = grid.resolution_m() * f64::from(BLOCK);
-        let mut blocks = VoxelRay::new(self.block_dims, size, grid.origin(), *origin, end).ok()?;
+        let mut blocks =
+            VoxelRay::new(self.index.block_dims, size, grid.origin(), *origin, end).ok()?;
         let marked = self.marked();
         // The entry fraction of the current run of marked blocks.
         let mut run: Option<f64> = None;
@@ -125,7 +172,7 @@ impl<'a> IndexedGrid<'a> {
     ) {
         assert_eq!(directions.len(), hits.len(), "one hit per direction");
         let alone = |d: &Vector3<f64>| self.first_hit(origin, d, max_range_m);
-        let fanned = self.columns.as_ref().is_some_and(|columns| {
+        let fanned = self.index.columns.as_ref().is_some_and(|columns| {
             cast_fan(
                 self.grid,
                 columns,

@@ -520,3 +520,25 @@ fn movers_are_seen_where_they_are_at_the_scan_time() {
         30.0
     );
 }
+
+#[test]
+fn a_lent_index_gives_the_scans_of_an_own_one_and_refuses_another_grid() {
+    let (_, grid, pose) = small_city();
+    let index = ScanIndex::new(&grid);
+    let lidar = Lidar::new(LidarConfig::default()).expect("valid");
+    let own = lidar
+        .scan(&IndexedGrid::new(&grid), &pose, 0.0)
+        .expect("finite");
+    assert!(
+        own.points.len() > 1000,
+        "the city is seen: {} returns",
+        own.points.len()
+    );
+    for _ in 0..2 {
+        let lent = IndexedGrid::with_index(&grid, &index).expect("its own index");
+        assert_eq!(lidar.scan(&lent, &pose, 0.0).expect("finite"), own);
+    }
+    let other = VoxelGrid::new([10, 10, 10], 1.0, Point3::origin()).expect("valid");
+    let err = IndexedGrid::with_index(&other, &index).expect_err("another grid's index");
+    assert!(err.to_string().contains("[10, 10, 10]"), "{err}");
+}

@@ -1,6 +1,7 @@
 //! `VoxelGrid` and `Scene`: occupancy grids and box scenes, numpy arrays in and out.
 
 use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
 
 use dastar::grid::formats::octomap::save_octomap;
 use dastar::grid::{
@@ -8,6 +9,7 @@ use dastar::grid::{
     load_map_with_report, read_3dmap,
 };
 use dastar::nalgebra::Point3;
+use dastar::sensing::ScanIndex;
 use numpy::ndarray::{ArrayView1, ArrayView3, s};
 use numpy::{PyArray2, PyArray3, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray};
 use numpy::{PyUntypedArrayMethods, dtype};
@@ -27,15 +29,28 @@ use crate::{detach, maps};
 /// A 3D occupancy grid, one bit per cell (set = occupied). Copies share their bits; compare
 /// grids with `==`.
 #[pyclass(name = "VoxelGrid", module = "dastar_rs", frozen, eq)]
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct PyVoxelGrid {
     /// The grid; clones share its bits.
     pub inner: VoxelGrid,
+    /// The index sensors cast rays through, built by the first scan of this grid (or of a copy:
+    /// copies share it, as they share the bits, which never change).
+    pub scan_index: Arc<OnceLock<ScanIndex>>,
 }
 
 impl From<VoxelGrid> for PyVoxelGrid {
     fn from(inner: VoxelGrid) -> Self {
-        Self { inner }
+        Self {
+            inner,
+            scan_index: Arc::default(),
+        }
+    }
+}
+
+/// Grids are equal by their cells; the scan index is a cache.
+impl PartialEq for PyVoxelGrid {
+    fn eq(&self, other: &Self) -> bool {
+        self.inner == other.inner
     }
 }
 

@@ -1,11 +1,13 @@
 //! `Lidar` and `DepthCamera`: simulated range scans of a `VoxelGrid`, `Scene` or
 //! `ObstacleWorld`, returned as a `Scan` of numpy arrays.
 
+use std::sync::OnceLock;
+
 use dastar::grid::{ObstacleWorld, Scene, VoxelGrid};
 use dastar::quadsim::{
     DepthCamera, DepthCameraConfig, Lidar, LidarConfig, RayWorld, Scan, SensorPose,
 };
-use dastar::sensing::{IndexedGrid, SensedWorld};
+use dastar::sensing::{IndexedGrid, ScanIndex, SensedWorld};
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -15,11 +17,11 @@ use crate::detach;
 use crate::grid::{PyScene, PyVoxelGrid};
 use crate::world::PyObstacleWorld;
 
-/// The true world a `world` argument names, held for a scan with the GIL released: a grid or an
-/// obstacle world by reference (both are immutable), a scene copied (a Python `Scene` can gain
-/// movers, so it is not borrowed across the scan).
+/// The true world a `world` argument names, held for a scan with the GIL released: a grid (with
+/// its scan index) or an obstacle world by reference (both are immutable), a scene copied (a
+/// Python `Scene` can gain movers, so it is not borrowed across the scan).
 enum Sensed<'a> {
-    Grid(&'a VoxelGrid),
+    Grid(&'a VoxelGrid, &'a OnceLock<ScanIndex>),
     Scene(Scene),
     Obstacles(&'a ObstacleWorld),
 }
@@ -27,7 +29,8 @@ enum Sensed<'a> {
 /// The true world `world` names: a `VoxelGrid`, `Scene` or `ObstacleWorld`.
 fn sensed<'a>(world: &'a Bound<'_, PyAny>) -> PyResult<Sensed<'a>> {
     if let Ok(grid) = world.cast::<PyVoxelGrid>() {
-        return Ok(Sensed::Grid(&grid.get().inner));
+        let grid = grid.get();
+        return Ok(Sensed::Grid(&grid.inner, &grid.scan_index));
     }
     if let Ok(scene) = world.cast::<PyScene>() {
         return Ok(Sensed::Scene(scene.borrow().inner.clone()));
@@ -58,10 +61,15 @@ where
         .with_yaw(yaw_rad)
         .with_pitch(pitch_rad);
     let inner = detach(py, || match &world {
-        // A grid is scanned through its index, built here: its columns read every occupancy
-        // word twice, about 7 ms for the 1.5 × 10⁸ cells of a 1 km city at 1 m (the blocks,
-        // once more, only for a pitched pose).
-        Sensed::Grid(grid) => cast(&IndexedGrid::new(grid), &pose),
+        // A grid is scanned through its index, built by its first scan and kept: its columns
+        // read every occupancy word twice, about 7 ms for the 1.5 × 10⁸ cells of a 1 km city at
+        // 1 m (the blocks, once more, only for a pitched pose), more than a scan.
+        Sensed::Grid(grid, index) => {
+            let index = index.get_or_init(|| ScanIndex::new(grid));
+            let indexed = IndexedGrid::with_index(grid, index)
+                .expect("a grid's own index has its dimensions");
+            cast(&indexed, &pose)
+        }
         Sensed::Scene(scene) => cast(&SensedWorld::Scene(scene), &pose),
         Sensed::Obstacles(obstacles) => cast(&SensedWorld::Obstacles(obstacles), &pose),
     })?;

@@ -98,15 +98,17 @@ def test_grid_scans_agree_with_trimesh_on_the_occupied_cells() -> None:
     idx = np.argwhere(cells)
     boxes = np.hstack([grid_origin + idx * res, grid_origin + (idx + 1) * res])
     lidar = ds.Lidar(channels=16, horizontal_samples=180, vertical_fov_deg=(-40.0, 40.0), range_m=12.0)
-    for _ in range(3):
+    # The grid's scan index is built by its first scan and kept for the others, level (fans
+    # through its columns) and pitched (through its blocks).
+    for n in range(4):
         # Inside the grid in a free cell, or outside it (the rays are clipped to the grid).
         origin = rng.uniform(grid_origin - 2.0, grid_origin + np.array([10, 8, 5]) + 2.0)
         inside = np.all((boxes[:, :3] <= origin) & (origin <= boxes[:, 3:]), axis=1)
         if inside.any():
             continue
-        yaw = rng.uniform(-3, 3)
-        scan = lidar.scan(grid, origin, yaw_rad=yaw)
-        dirs = lidar.directions() @ world_from_sensor(yaw, 0.0).T
+        yaw, pitch = rng.uniform(-3, 3), (0.0 if n < 2 else rng.uniform(-0.5, 0.5))
+        scan = lidar.scan(grid, origin, yaw_rad=yaw, pitch_rad=pitch)
+        dirs = lidar.directions() @ world_from_sensor(yaw, pitch).T
         expected = trimesh_ranges(boxes_mesh(boxes), origin, dirs, lidar.range_m)
         seen = np.isfinite(expected)
         assert seen.any()
