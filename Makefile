@@ -27,7 +27,7 @@ SLOW_PYTHON = crates/py/tests/test_sweep_ray.py
 # The checks on real files outside the repository, which only `make verify-real-maps` runs.
 REAL_PYTHON = crates/py/tests/test_real_maps.py
 
-.PHONY: help run check test test-rust test-python test-stubs test-wheel test-slow python wheel lint fmt bench bench-build ci verify-benchmarks verify-flight verify-city-flights verify-real-maps fuzz clean
+.PHONY: help run check test test-rust test-python test-stubs test-wheel test-slow python wheel lint fmt bench bench-build ci verify-benchmarks verify-benchmarks-all verify-flight verify-city-flights verify-real-maps fuzz clean
 
 help: ## List the targets
 	@grep -hE '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-18s %s\n", $$1, $$2}'
@@ -123,6 +123,24 @@ fuzz: ## Every fuzz target for FUZZ_SECONDS each (cargo fuzz + libFuzzer; instal
 		echo "== fuzz $$t ($(FUZZ_SECONDS) s)"; \
 		RUSTC_BOOTSTRAP=1 $(CARGO) fuzz run --fuzz-dir fuzz $$t -- \
 			-max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -print_final_stats=1; \
+	done
+
+# The five voxel benchmark maps, smallest first.
+BENCH_MAPS ?= Simple Complex DA1 BC1 A1
+
+verify-benchmarks-all: ## All 50,000 scenarios of the five voxel benchmark maps, default algorithm, 2 threads: a per-map table (minutes; not in CI)
+	$(CARGO) build --release --bin dastar
+	@set -eo pipefail; \
+	echo "| map | scenarios at the listed optimum | wall, 2 threads | peak RSS |"; \
+	echo "|---|---:|---:|---:|"; \
+	for m in $(BENCH_MAPS); do \
+		map=$(DASTAR_DATA)/voxel-benchmarks/$$m.3dmap; \
+		out=$$(/usr/bin/time -f 'peak %M' target/release/dastar scen $$map $$map.3dscen --threads 2 2>&1 | grep -E 'scenarios:|^wall time|^peak'); \
+		ok=$$(sed -nE 's/^([0-9]+) scenarios: ([0-9]+) match.*/\2 of \1/p' <<< "$$out"); \
+		wall=$$(sed -nE 's/^wall time ([0-9.]+) s.*/\1 s/p' <<< "$$out"); \
+		peak=$$(sed -nE 's/^peak ([0-9]+)/\1/p' <<< "$$out"); \
+		echo "| $$m | $$ok | $$wall | $$((peak / 1024)) MB |"; \
+		grep -q ', 0 do not;' <<< "$$out" || { echo "$$m: a cost differs from the listed optimum" >&2; exit 1; }; \
 	done
 
 verify-flight: ## Every follower (all four Table-4 variants) keeps the UAV radius on 100 random scenes, release build
