@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{Int, point3, points_array, tuple3, vectors_array, whole};
 use crate::detach;
+use crate::errors::PyDastarError;
 use crate::grid::{PyScene, PyVoxelGrid};
 use crate::world::PyObstacleWorld;
 
@@ -60,18 +61,19 @@ where
     let pose = SensorPose::new(point3(position, "position")?)
         .with_yaw(yaw_rad)
         .with_pitch(pitch_rad);
-    let inner = detach(py, || match &world {
-        // A grid is scanned through its index, built by its first scan and kept: its columns
-        // read every occupancy word twice, about 7 ms for the 1.5 × 10⁸ cells of a 1 km city at
-        // 1 m (the blocks, once more, only for a pitched pose), more than a scan.
-        Sensed::Grid(grid, index) => {
-            let index = index.get_or_init(|| ScanIndex::new(grid));
-            let indexed = IndexedGrid::with_index(grid, index)
-                .expect("a grid's own index has its dimensions");
-            cast(&indexed, &pose)
-        }
-        Sensed::Scene(scene) => cast(&SensedWorld::Scene(scene), &pose),
-        Sensed::Obstacles(obstacles) => cast(&SensedWorld::Obstacles(obstacles), &pose),
+    let inner = detach(py, || -> Result<Scan, PyDastarError> {
+        Ok(match &world {
+            // A grid is scanned through its index, built by its first scan and kept: its
+            // columns read every occupancy word twice, about 7 ms for the 1.5 × 10⁸ cells of a
+            // 1 km city at 1 m (the blocks, once more, only for a pitched pose), more than a
+            // scan. Its own index always has its dimensions, so `with_index` accepts it.
+            Sensed::Grid(grid, index) => {
+                let index = index.get_or_init(|| ScanIndex::new(grid));
+                cast(&IndexedGrid::with_index(grid, index)?, &pose)?
+            }
+            Sensed::Scene(scene) => cast(&SensedWorld::Scene(scene), &pose)?,
+            Sensed::Obstacles(obstacles) => cast(&SensedWorld::Obstacles(obstacles), &pose)?,
+        })
     })?;
     Ok(PyScan { inner })
 }
