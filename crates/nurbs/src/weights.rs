@@ -499,7 +499,7 @@ fn bound_curvature(
     let mut sharpest =
         SharpestSpan::new(degree, &tight, |j| tight_ratio[j] || log_ratios[j] == 0.0);
     let full = fit_at(1.0)?;
-    let (k1, mut hi_span) = sharpest.varying(&full);
+    let (k1, mut hi_span) = sharpest.of(&full);
     if k1 <= bound {
         return Ok(full);
     }
@@ -528,7 +528,7 @@ fn bound_curvature(
             0.5 * (lo + hi)
         };
         let curve = fit_at(lambda)?;
-        let (k, at) = sharpest.varying(&curve);
+        let (k, at) = sharpest.of(&curve);
         let gk = g(k);
         if gk <= 0.0 {
             (lo, best, lo_scale) = (lambda, curve, 1.0);
@@ -589,7 +589,7 @@ impl SharpestSpan {
 
     /// The largest span bound of `curve` over the varying spans, to [`SPAN_TOLERANCE`], and the
     /// offset of its span (`(0, None)` for none).
-    fn varying(&mut self, curve: &NurbsCurve) -> (f64, Option<usize>) {
+    fn of(&mut self, curve: &NurbsCurve) -> (f64, Option<usize>) {
         let first = self.first;
         let order = first
             .into_iter()
